@@ -1,0 +1,150 @@
+//! Normal maps and colour maps: the data every method starts from.
+//!
+//! Tangent space, z is the geometric normal. Texel (x, y): x is the column, y the row,
+//! row 0 the top of the image. Normal y points UP the image (towards row 0), as in an
+//! OpenGL normal map; DirectX maps are flipped on load.
+
+use glam::Vec3;
+
+/// Unit normals, row-major, row 0 at the top.
+#[derive(Clone, Debug)]
+pub struct NormalMap {
+    pub width: usize,
+    pub height: usize,
+    pub normals: Vec<Vec3>,
+    /// What was learnt and changed while making the map (for `info` and the app).
+    pub report: MapReport,
+}
+
+/// Linear RGB albedo, row-major, row 0 at the top.
+#[derive(Clone, Debug)]
+pub struct ColorMap {
+    pub width: usize,
+    pub height: usize,
+    pub texels: Vec<Vec3>,
+}
+
+/// A normal map and an optional colour map of the same size.
+#[derive(Clone, Debug)]
+pub struct Surface {
+    pub normals: NormalMap,
+    pub albedo: Option<ColorMap>,
+}
+
+/// Green-channel convention of a normal map.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Convention {
+    /// OpenGL: +Y (green) points up the image.
+    OpenGl,
+    /// DirectX: -Y, green points down the image.
+    DirectX,
+}
+
+/// How a float map stores its vectors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FloatEncoding {
+    /// Components in [-1, 1].
+    Signed,
+    /// Components stored as (n + 1) / 2 in [0, 1].
+    Encoded,
+}
+
+/// Counts and facts about a loaded or generated map.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct MapReport {
+    /// File path or `builtin:NAME`.
+    pub source: String,
+    /// e.g. "png", "jpeg", "tga", "exr", "builtin", "height".
+    pub format: String,
+    /// Bits per channel of the file (8, 16, 32 for float, 16 for half).
+    pub bit_depth: u32,
+    /// Channels in the file (1 grey, 2 grey+alpha, 3 RGB, 4 RGBA).
+    pub channels: u32,
+    /// Encoding used for a float map (detected or overridden); None for integer maps.
+    pub float_encoding: Option<FloatEncoding>,
+    /// Convention applied on load.
+    pub convention: Option<Convention>,
+    /// Convention guessed from the data (integrability of the normal field).
+    pub convention_guess: Option<Convention>,
+    /// NaN, infinite or zero texels replaced by (0, 0, 1).
+    pub repaired_invalid: usize,
+    /// Back-facing texels (n.z <= 0) given n.z = 1e-3 and renormalised.
+    pub repaired_back_facing: usize,
+}
+
+impl NormalMap {
+    /// A map from normals as given (each repaired and normalised, counts kept).
+    pub fn from_normals(
+        width: usize,
+        height: usize,
+        raw: Vec<Vec3>,
+        source: &str,
+        format: &str,
+    ) -> Self {
+        assert_eq!(raw.len(), width * height);
+        let mut report = MapReport {
+            source: source.to_string(),
+            format: format.to_string(),
+            ..Default::default()
+        };
+        let normals = raw.into_iter().map(|n| repair(n, &mut report)).collect();
+        NormalMap {
+            width,
+            height,
+            normals,
+            report,
+        }
+    }
+
+    #[inline]
+    pub fn at(&self, x: usize, y: usize) -> Vec3 {
+        self.normals[y * self.width + x]
+    }
+
+    /// A uniform map (every texel the same normal).
+    pub fn constant(width: usize, height: usize, n: Vec3) -> Self {
+        NormalMap::from_normals(
+            width,
+            height,
+            vec![n; width * height],
+            "constant",
+            "builtin",
+        )
+    }
+}
+
+/// The repair rule of MATH.md: NaN, infinite or zero becomes (0,0,1); back-facing
+/// (n.z <= 0) gets n.z = 1e-3 and is renormalised, keeping its azimuth.
+pub fn repair(n: Vec3, report: &mut MapReport) -> Vec3 {
+    if !n.is_finite() || n.length_squared() < 1e-20 {
+        report.repaired_invalid += 1;
+        return Vec3::Z;
+    }
+    let mut n = n.normalize();
+    if n.z <= 0.0 {
+        report.repaired_back_facing += 1;
+        let xy = glam::Vec2::new(n.x, n.y);
+        if xy.length_squared() < 1e-20 {
+            // Straight down: no azimuth to keep.
+            return Vec3::Z;
+        }
+        n = Vec3::new(n.x, n.y, 1e-3).normalize();
+    }
+    n
+}
+
+impl ColorMap {
+    pub fn constant(width: usize, height: usize, c: Vec3) -> Self {
+        ColorMap {
+            width,
+            height,
+            texels: vec![c; width * height],
+        }
+    }
+    #[inline]
+    pub fn at(&self, x: usize, y: usize) -> Vec3 {
+        self.texels[y * self.width + x]
+    }
+}

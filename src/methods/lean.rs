@@ -1,0 +1,126 @@
+//! **LEAN mapping** (Olano & Baker 2010).
+//!
+//! Stores: the slopes B = (n.x/n.z, n.y/n.z) and their second moments
+//! M = (Bx^2, By^2, Bx By): 5 numbers, all averaged by the MIP reduction (n.z is clamped
+//! to at least 1e-3 first).
+//!
+//! Evaluates: Sigma = M - B B^T + (1/alpha) I, a 2D Gaussian of slopes (the base lobe
+//! adds variance 1/alpha). With t = (h.x/h.z, h.y/h.z) - B the slope density is
+//! P(t) = exp(-1/2 t^T Sigma^-1 t) / (2 pi sqrt(det Sigma)); per solid angle
+//! f_A(h) = P(t) / h.z^3. Diffuse: max(0, normalize(Bx, By, 1).l)/pi.
+//!
+//! Gets right: anisotropy. Scratches and grooves give elongated highlights, and the lobe
+//! filters exactly as MIP hardware filters.
+//!
+//! Gets wrong: one Gaussian only, so two facet directions (a V-groove) merge into one
+//! elongated lobe between them; slopes blow up at grazing normals; at level 0 the slope
+//! Gaussian is close to, not equal to, Blinn-Phong.
+//!
+//! Source: M. Olano and D. Baker, "LEAN mapping", I3D 2010.
+
+use super::{Evaluator, Method, MethodEntry, MethodInfo, MethodSettings, Stat};
+use crate::brdf::lambert;
+use glam::{Vec2, Vec3};
+use std::f32::consts::PI;
+use std::sync::Arc;
+
+pub static INFO: MethodInfo = MethodInfo {
+    id: "lean",
+    name: "LEAN (Gaussian of slopes)",
+    source: include_str!("lean.rs"),
+};
+
+pub const ENTRY: MethodEntry = MethodEntry {
+    info: &INFO,
+    make: |_s: &MethodSettings| Arc::new(Lean),
+};
+
+pub struct Lean;
+
+/// Smallest n.z used to form slopes.
+pub const MIN_NZ: f32 = 1e-3;
+/// Smallest determinant of Sigma accepted; below it Sigma is widened isotropically.
+const MIN_DET: f32 = 1e-14;
+
+impl Method for Lean {
+    fn info(&self) -> &'static MethodInfo {
+        &INFO
+    }
+    fn channels(&self) -> usize {
+        5
+    }
+    fn encode(&self, n: Vec3, out: &mut [f32]) {
+        let nz = n.z.max(MIN_NZ);
+        let b = Vec2::new(n.x / nz, n.y / nz);
+        out.copy_from_slice(&[b.x, b.y, b.x * b.x, b.y * b.y, b.x * b.y]);
+    }
+    fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
+        Box::new(LeanEval { alpha })
+    }
+}
+
+/// Mean slope and 2x2 covariance (xx, yy, xy) of the parameters, plus `extra` on the diagonal.
+fn slope_gaussian(p: &[f32], extra: f32) -> (Vec2, [f32; 3]) {
+    let b = Vec2::new(p[0], p[1]);
+    let sxx = (p[2] - b.x * b.x).max(0.0) + extra;
+    let syy = (p[3] - b.y * b.y).max(0.0) + extra;
+    let mut sxy = p[4] - b.x * b.y;
+    // Keep Sigma positive definite under rounding.
+    let lim = (sxx * syy).sqrt() * 0.999_999;
+    sxy = sxy.clamp(-lim, lim);
+    (b, [sxx, syy, sxy])
+}
+
+/// Per-solid-angle density at direction `h` of the slope Gaussian (b, s).
+fn density(b: Vec2, s: [f32; 3], h: Vec3) -> f32 {
+    if h.z <= 0.0 {
+        return 0.0;
+    }
+    let [sxx, syy, mut sxy] = s;
+    let mut det = sxx * syy - sxy * sxy;
+    let (mut sxx, mut syy) = (sxx, syy);
+    if det < MIN_DET {
+        let e = MIN_DET.sqrt();
+        sxx += e;
+        syy += e;
+        sxy *= 0.999;
+        det = sxx * syy - sxy * sxy;
+    }
+    let t = Vec2::new(h.x / h.z, h.y / h.z) - b;
+    // Sigma^-1 = [syy, -sxy; -sxy, sxx] / det
+    let q = (syy * t.x * t.x - 2.0 * sxy * t.x * t.y + sxx * t.y * t.y) / det;
+    let p = (-0.5 * q).exp() / (2.0 * PI * det.sqrt());
+    p / (h.z * h.z * h.z)
+}
+
+struct LeanEval {
+    alpha: f32,
+}
+
+impl Evaluator for LeanEval {
+    fn specular(&self, p: &[f32], h: Vec3) -> f32 {
+        let (b, s) = slope_gaussian(p, 1.0 / self.alpha);
+        density(b, s, h)
+    }
+    fn diffuse(&self, p: &[f32], l: Vec3) -> f32 {
+        lambert(Vec3::new(p[0], p[1], 1.0).normalize().dot(l))
+    }
+    fn ndf(&self, p: &[f32], n: Vec3, blur: f32) -> f32 {
+        let (b, s) = slope_gaussian(p, blur);
+        density(b, s, n)
+    }
+    fn stats(&self, p: &[f32]) -> Vec<Stat> {
+        let (b, s) = slope_gaussian(p, 0.0);
+        let tr = s[0] + s[1];
+        let det = s[0] * s[1] - s[2] * s[2];
+        let disc = ((tr * tr / 4.0) - det).max(0.0).sqrt();
+        vec![
+            Stat::new("mean slope B", vec![b.x, b.y]),
+            Stat::new("slope covariance (xx, yy, xy)", s.to_vec()),
+            Stat::new(
+                "slope covariance eigenvalues",
+                vec![tr / 2.0 + disc, (tr / 2.0 - disc).max(0.0)],
+            ),
+        ]
+    }
+}

@@ -1,0 +1,72 @@
+//! **Linear MIP** (what every naive MIP chain does).
+//!
+//! Stores: the normal n (3 numbers), averaged by the MIP reduction.
+//!
+//! Evaluates: n_A = normalize(R_k n); specular s(n_A, h) = (alpha+1)/(2 pi) max(0, n_A.h)^alpha,
+//! diffuse max(0, n_A.l)/pi.
+//!
+//! Gets wrong: the spread of the normals is thrown away, so a distant bumpy surface
+//! shades like a flat mirror: highlights stay too sharp and too bright, and they
+//! shimmer as the camera moves. Exact at level 0 only.
+//!
+//! Source: standard MIP mapping of normal maps; see Bruneton & Neyret 2012.
+
+use super::{Evaluator, Method, MethodEntry, MethodInfo, MethodSettings, Stat, blurred_delta};
+use crate::brdf::{blinn_phong, lambert};
+use glam::Vec3;
+use std::sync::Arc;
+
+pub static INFO: MethodInfo = MethodInfo {
+    id: "linear",
+    name: "Linear MIP (averaged normals)",
+    source: include_str!("linear.rs"),
+};
+
+pub const ENTRY: MethodEntry = MethodEntry {
+    info: &INFO,
+    make: |_s: &MethodSettings| Arc::new(Linear),
+};
+
+pub struct Linear;
+
+impl Method for Linear {
+    fn info(&self) -> &'static MethodInfo {
+        &INFO
+    }
+    fn channels(&self) -> usize {
+        3
+    }
+    fn encode(&self, n: Vec3, out: &mut [f32]) {
+        out.copy_from_slice(&n.to_array());
+    }
+    fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
+        Box::new(LinearEval { alpha })
+    }
+}
+
+struct LinearEval {
+    alpha: f32,
+}
+
+#[inline]
+fn mean_normal(p: &[f32]) -> Vec3 {
+    Vec3::new(p[0], p[1], p[2]).normalize_or(Vec3::Z)
+}
+
+impl Evaluator for LinearEval {
+    fn specular(&self, p: &[f32], h: Vec3) -> f32 {
+        blinn_phong(mean_normal(p).dot(h), self.alpha)
+    }
+    fn diffuse(&self, p: &[f32], l: Vec3) -> f32 {
+        lambert(mean_normal(p).dot(l))
+    }
+    fn ndf(&self, p: &[f32], n: Vec3, blur: f32) -> f32 {
+        blurred_delta(mean_normal(p), n, blur)
+    }
+    fn stats(&self, p: &[f32]) -> Vec<Stat> {
+        vec![Stat::new(
+            "n_A (renormalised mean)",
+            mean_normal(p).to_array().to_vec(),
+        )]
+    }
+}

@@ -1,0 +1,293 @@
+//! The methods: per-texel parameters that filter linearly (or, for vmf, are fitted per
+//! level), and their non-linear evaluation (MATH.md, "The methods").
+//!
+//! A method is one file in this folder with one `ENTRY`, and one line in [`METHODS`].
+//! The UI, the command line, the exports and the tests iterate over [`METHODS`]: no
+//! method is named anywhere else.
+
+use crate::map::NormalMap;
+use crate::planes::Planes;
+use crate::pyramid::{self, Footprints};
+use glam::Vec3;
+use std::sync::Arc;
+
+pub mod gaussian;
+pub mod lean;
+pub mod linear;
+pub mod sh;
+pub mod toksvig;
+pub mod vmf;
+
+/// Every method, in the order the UI and reports show them.
+pub static METHODS: &[MethodEntry] = &[
+    linear::ENTRY,
+    toksvig::ENTRY,
+    gaussian::ENTRY,
+    lean::ENTRY,
+    sh::ENTRY,
+    vmf::ENTRY,
+];
+
+/// Settings that change what a method bakes (a change re-bakes; alpha does not).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct MethodSettings {
+    /// SH order L: bands 0..=L, (L+1)^2 coefficients. 1..=12, default 7 (Han et al.).
+    pub sh_order: usize,
+    /// vMF lobes K per texel, 1..=8, default 4.
+    pub vmf_lobes: usize,
+}
+
+impl Default for MethodSettings {
+    fn default() -> Self {
+        MethodSettings {
+            sh_order: 7,
+            vmf_lobes: 4,
+        }
+    }
+}
+
+pub const SH_ORDERS: std::ops::RangeInclusive<usize> = 1..=12;
+pub const VMF_LOBES: std::ops::RangeInclusive<usize> = 1..=8;
+
+impl MethodSettings {
+    pub fn validate(&self) -> crate::Result<()> {
+        if !SH_ORDERS.contains(&self.sh_order) {
+            return Err(crate::Error::invalid(format!(
+                "sh order {} is out of range 1..=12",
+                self.sh_order
+            )));
+        }
+        if !VMF_LOBES.contains(&self.vmf_lobes) {
+            return Err(crate::Error::invalid(format!(
+                "vmf lobes {} is out of range 1..=8",
+                self.vmf_lobes
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// What a method is, for lists, labels and teaching text.
+pub struct MethodInfo {
+    /// Short id used in files, the command line and JSON: "linear", "sh", ...
+    pub id: &'static str,
+    /// Human name: "Spherical harmonics (Han et al. 2007)".
+    pub name: &'static str,
+    /// The method's source file; its leading `//!` lines are the user documentation.
+    pub source: &'static str,
+}
+
+impl MethodInfo {
+    /// The teaching text: the `//!` header of the method's own file (one source).
+    pub fn doc(&self) -> String {
+        doc_of(self.source)
+    }
+}
+
+/// The leading `//!` lines of a Rust source file, without the markers.
+pub fn doc_of(source: &str) -> String {
+    let mut out = String::new();
+    for line in source.lines() {
+        let t = line.trim_start();
+        if let Some(rest) = t.strip_prefix("//!") {
+            out.push_str(rest.strip_prefix(' ').unwrap_or(rest));
+            out.push('\n');
+        } else if !t.is_empty() {
+            break;
+        }
+    }
+    out.trim_end().to_string()
+}
+
+/// One entry of the list of methods.
+pub struct MethodEntry {
+    pub info: &'static MethodInfo,
+    pub make: fn(&MethodSettings) -> Arc<dyn Method>,
+}
+
+impl MethodEntry {
+    pub fn id(&self) -> &'static str {
+        self.info.id
+    }
+}
+
+/// The method with this id.
+pub fn by_id(id: &str) -> Option<&'static MethodEntry> {
+    METHODS.iter().find(|m| m.info.id == id)
+}
+
+/// Parse a comma-separated list of ids ("all" or empty = every method).
+pub fn parse_list(list: &str) -> crate::Result<Vec<&'static MethodEntry>> {
+    let list = list.trim();
+    if list.is_empty() || list == "all" {
+        return Ok(METHODS.iter().collect());
+    }
+    let mut out = Vec::new();
+    for id in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        match by_id(id) {
+            Some(m) => {
+                if !out.iter().any(|e: &&MethodEntry| e.id() == id) {
+                    out.push(m)
+                }
+            }
+            None => {
+                let known: Vec<_> = METHODS.iter().map(|m| m.id()).collect();
+                return Err(crate::Error::invalid(format!(
+                    "unknown method '{id}' (known: {})",
+                    known.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// A named group of numbers about one texel's parameters, for the inspector and JSON.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Stat {
+    pub name: String,
+    pub values: Vec<f32>,
+}
+
+impl Stat {
+    pub fn new(name: &str, values: Vec<f32>) -> Self {
+        Stat {
+            name: name.to_string(),
+            values,
+        }
+    }
+}
+
+/// A configured method: how to encode one normal, how to build its pyramid, and an
+/// evaluator for a given Blinn-Phong exponent.
+pub trait Method: Send + Sync {
+    fn info(&self) -> &'static MethodInfo;
+
+    /// Parameters per texel.
+    fn channels(&self) -> usize;
+
+    /// Level-0 parameters of one unit normal, written into `out` (`channels()` long).
+    fn encode(&self, n: Vec3, out: &mut [f32]);
+
+    /// True when the parameters filter linearly: the pyramid is R_k of the encoding,
+    /// and between texels the parameters are interpolated before evaluation. False
+    /// (vmf) means blend evaluated lobes instead.
+    fn linear(&self) -> bool {
+        true
+    }
+
+    /// Levels 1..n of the pyramid (level 0 is `encode` of the map, never stored).
+    /// The default is R_k of the encoding; a non-linear method overrides it.
+    fn bake_levels(
+        &self,
+        map: &NormalMap,
+        _footprints: &Footprints,
+        progress: &(dyn Fn(f32) + Sync),
+    ) -> Vec<Planes> {
+        pyramid::build_implicit(
+            (map.width, map.height),
+            self.channels(),
+            |x, y, out| self.encode(map.at(x, y), out),
+            progress,
+        )
+    }
+
+    /// The evaluator for Blinn-Phong exponent `alpha` (per-alpha tables are made here).
+    fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator>;
+}
+
+/// Evaluation of one texel's (possibly interpolated) parameters `p`.
+pub trait Evaluator: Send + Sync {
+    /// The filtered specular lobe f_A(h), a density over the sphere of half vectors.
+    fn specular(&self, p: &[f32], h: Vec3) -> f32;
+    /// The filtered diffuse term D_A(l).
+    fn diffuse(&self, p: &[f32], l: Vec3) -> f32;
+    /// The method's model of the distribution of normals at direction `n`, a density
+    /// per steradian, widened by an extra variance `blur` (squared radians; 0 = as is)
+    /// so that a delta shows as a spot of that size on a finite grid.
+    fn ndf(&self, p: &[f32], n: Vec3, blur: f32) -> f32;
+    /// Numbers that describe the parameters (alpha', lobes, band energies, ...).
+    fn stats(&self, p: &[f32]) -> Vec<Stat>;
+}
+
+/// A baked pyramid of one method over one map.
+pub struct Baked {
+    pub method: Arc<dyn Method>,
+    pub map: Arc<NormalMap>,
+    /// `levels[k - 1]` is level k; level 0 is the encoding of `map`.
+    pub levels: Vec<Planes>,
+}
+
+impl Baked {
+    pub fn new(
+        method: Arc<dyn Method>,
+        map: Arc<NormalMap>,
+        footprints: &Footprints,
+        progress: &(dyn Fn(f32) + Sync),
+    ) -> Self {
+        let levels = method.bake_levels(&map, footprints, progress);
+        Baked {
+            method,
+            map,
+            levels,
+        }
+    }
+
+    pub fn level_count(&self) -> usize {
+        self.levels.len() + 1
+    }
+
+    pub fn size(&self, k: usize) -> (usize, usize) {
+        pyramid::level_size(self.map.width, self.map.height, k)
+    }
+
+    pub fn channels(&self) -> usize {
+        self.method.channels()
+    }
+
+    /// Parameters of texel (x, y) at level k.
+    #[inline]
+    pub fn params(&self, k: usize, x: usize, y: usize, out: &mut [f32]) {
+        if k == 0 {
+            self.method.encode(self.map.at(x, y), out)
+        } else {
+            out.copy_from_slice(self.levels[k - 1].texel(x, y))
+        }
+    }
+
+    /// Level k as stored planes (level 0 is encoded on demand).
+    pub fn level(&self, k: usize) -> std::borrow::Cow<'_, Planes> {
+        if k == 0 {
+            let c = self.channels();
+            std::borrow::Cow::Owned(Planes::from_fn(
+                self.map.width,
+                self.map.height,
+                c,
+                |x, y, out| self.method.encode(self.map.at(x, y), out),
+            ))
+        } else {
+            std::borrow::Cow::Borrowed(&self.levels[k - 1])
+        }
+    }
+
+    /// Bytes held by the stored levels.
+    pub fn bytes(&self) -> usize {
+        self.levels.iter().map(Planes::bytes).sum()
+    }
+}
+
+/// Largest concentration used anywhere (MATH.md: the vMF cap), also the sharpest a
+/// blurred delta gets when `blur` is 0.
+pub const KAPPA_CAP: f32 = 1e6;
+
+/// A unit mass at direction `mu`, widened to a vMF of variance `blur` (kappa = 1/blur,
+/// capped at [`KAPPA_CAP`]): the NDF of a single normal on a finite grid.
+#[inline]
+pub fn blurred_delta(mu: Vec3, n: Vec3, blur: f32) -> f32 {
+    let kappa = if blur > 0.0 {
+        (1.0 / blur).min(KAPPA_CAP)
+    } else {
+        KAPPA_CAP
+    };
+    crate::brdf::vmf_density(mu.dot(n), kappa)
+}

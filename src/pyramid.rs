@@ -1,0 +1,282 @@
+//! The one linear reduction operator R_k (MATH.md, "Frame, decoding, footprints").
+//!
+//! Level k is `max(1, floor(W / 2^k))` by `max(1, floor(H / 2^k))` texels. One step maps
+//! level k-1 to level k per axis with an area-weighted box: parent i covers
+//! `[i s, (i+1) s)` of the level below, `s = W_(k-1) / W_k`, and each child is weighted by
+//! its overlap divided by `s` (the plain 2x2 box when the size halves exactly). The step is
+//! separable, so R_k (k steps) is too: its footprint of a level-k texel over level 0 is the
+//! outer product of two per-axis weight lists, [`Footprints`].
+//!
+//! Every linear quantity (moments, SH coefficients, colours, shaded values) goes through
+//! the same steps, so every method is compared with the ground truth under the same
+//! footprint weights.
+
+use crate::planes::Planes;
+use rayon::prelude::*;
+
+/// Size of level `k` of a `width` x `height` map (the GPU rule).
+pub fn level_size(width: usize, height: usize, k: usize) -> (usize, usize) {
+    let f = |n: usize| {
+        if k >= usize::BITS as usize {
+            1
+        } else {
+            (n >> k).max(1)
+        }
+    };
+    (f(width), f(height))
+}
+
+/// Number of levels, level 0 included, down to 1x1.
+pub fn level_count(width: usize, height: usize) -> usize {
+    let m = width.max(height).max(1);
+    (usize::BITS - m.leading_zeros()) as usize
+}
+
+/// Per-axis weights of one step or of a composite of steps, in compressed rows:
+/// parent `i` has taps `idx[start[i]..start[i+1]]` with weights `w[..]` (summing to 1).
+#[derive(Clone, Debug)]
+pub struct AxisTaps {
+    pub start: Vec<u32>,
+    pub idx: Vec<u32>,
+    pub w: Vec<f32>,
+}
+
+impl AxisTaps {
+    /// One area-weighted box step from `n_child` texels to `n_parent` texels.
+    pub fn step(n_child: usize, n_parent: usize) -> Self {
+        assert!(n_parent >= 1 && n_parent <= n_child);
+        let s = n_child as f64 / n_parent as f64;
+        let mut t = AxisTaps {
+            start: vec![0],
+            idx: Vec::new(),
+            w: Vec::new(),
+        };
+        for i in 0..n_parent {
+            let a = i as f64 * s;
+            let b = (i + 1) as f64 * s;
+            let c0 = a.floor() as usize;
+            let c1 = (b.ceil() as usize).min(n_child);
+            for c in c0..c1 {
+                let overlap = (b.min(c as f64 + 1.0) - a.max(c as f64)).max(0.0);
+                if overlap > 1e-12 {
+                    t.idx.push(c as u32);
+                    t.w.push((overlap / s) as f32);
+                }
+            }
+            t.start.push(t.idx.len() as u32);
+        }
+        t
+    }
+
+    /// The taps of one step followed by `next` (child -> parent -> grandparent).
+    pub fn then(&self, next: &AxisTaps) -> AxisTaps {
+        let mut t = AxisTaps {
+            start: vec![0],
+            idx: Vec::new(),
+            w: Vec::new(),
+        };
+        let mut acc: Vec<(u32, f64)> = Vec::new();
+        for g in 0..next.len() {
+            acc.clear();
+            for (p, wp) in next.taps(g) {
+                for (c, wc) in self.taps(p as usize) {
+                    match acc.iter_mut().find(|(i, _)| *i == c) {
+                        Some(e) => e.1 += wp as f64 * wc as f64,
+                        None => acc.push((c, wp as f64 * wc as f64)),
+                    }
+                }
+            }
+            acc.sort_by_key(|e| e.0);
+            for &(c, w) in &acc {
+                t.idx.push(c);
+                t.w.push(w as f32);
+            }
+            t.start.push(t.idx.len() as u32);
+        }
+        t
+    }
+
+    /// The identity on `n` texels (level 0's footprint of itself).
+    pub fn identity(n: usize) -> Self {
+        AxisTaps {
+            start: (0..=n as u32).collect(),
+            idx: (0..n as u32).collect(),
+            w: vec![1.0; n],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    #[inline]
+    pub fn taps(&self, i: usize) -> impl Iterator<Item = (u32, f32)> + '_ {
+        let r = self.start[i] as usize..self.start[i + 1] as usize;
+        self.idx[r.clone()]
+            .iter()
+            .copied()
+            .zip(self.w[r].iter().copied())
+    }
+}
+
+/// One reduction step from a `cw` x `ch` level to a `pw` x `ph` level of `channels`
+/// channels, reading child texels through `fetch(x, y, out)`. With `fetch` copying a
+/// stored level this is the plain step; with `fetch` encoding a normal, it fuses the
+/// encoding of level 0 into the first step so level 0 is never stored.
+pub fn reduce_with(
+    (cw, ch): (usize, usize),
+    (pw, ph): (usize, usize),
+    channels: usize,
+    fetch: impl Fn(usize, usize, &mut [f32]) + Sync,
+) -> Planes {
+    let tx = AxisTaps::step(cw, pw);
+    let ty = AxisTaps::step(ch, ph);
+    let mut out = Planes::new(pw, ph, channels);
+    if channels == 0 {
+        return out;
+    }
+    out.data
+        .par_chunks_mut(pw * channels)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let mut tmp = vec![0.0f32; channels];
+            for x in 0..pw {
+                let dst = &mut row[x * channels..(x + 1) * channels];
+                for (cy, wy) in ty.taps(y) {
+                    for (cx, wx) in tx.taps(x) {
+                        fetch(cx as usize, cy as usize, &mut tmp);
+                        let w = wx * wy;
+                        for (d, s) in dst.iter_mut().zip(&tmp) {
+                            *d += w * s;
+                        }
+                    }
+                }
+            }
+        });
+    out
+}
+
+/// One step of a stored level.
+pub fn reduce(src: &Planes) -> Planes {
+    let (w, h) = next_size(src.width, src.height);
+    reduce_with(
+        (src.width, src.height),
+        (w, h),
+        src.channels,
+        |x, y, out| out.copy_from_slice(src.texel(x, y)),
+    )
+}
+
+/// Size of the level below a `w` x `h` level.
+pub fn next_size(w: usize, h: usize) -> (usize, usize) {
+    ((w / 2).max(1), (h / 2).max(1))
+}
+
+/// The whole pyramid of a stored level 0, level 0 included.
+pub fn pyramid(level0: Planes) -> Vec<Planes> {
+    let n = level_count(level0.width, level0.height);
+    let mut levels = vec![level0];
+    for _ in 1..n {
+        let next = reduce(levels.last().unwrap());
+        levels.push(next);
+    }
+    levels
+}
+
+/// Levels 1..n of a pyramid whose level 0 is given implicitly by `fetch0` (never stored).
+/// `progress(f)` is called with the fraction of work done, in [0, 1].
+pub fn build_implicit(
+    (w, h): (usize, usize),
+    channels: usize,
+    fetch0: impl Fn(usize, usize, &mut [f32]) + Sync,
+    progress: &(dyn Fn(f32) + Sync),
+) -> Vec<Planes> {
+    let n = level_count(w, h);
+    let mut levels: Vec<Planes> = Vec::with_capacity(n.saturating_sub(1));
+    if n <= 1 {
+        progress(1.0);
+        return levels;
+    }
+    let total: f64 = (1..n)
+        .map(|k| {
+            let (a, b) = level_size(w, h, k - 1);
+            (a * b) as f64
+        })
+        .sum();
+    let mut done = 0.0;
+    let first = reduce_with((w, h), next_size(w, h), channels, fetch0);
+    done += (w * h) as f64;
+    progress((done / total) as f32);
+    levels.push(first);
+    for _ in 2..n {
+        let prev = levels.last().unwrap();
+        done += prev.len_texels() as f64;
+        let next = reduce(prev);
+        levels.push(next);
+        progress((done / total) as f32);
+    }
+    levels
+}
+
+/// The composite footprints of R_k over level 0, per axis, for every level.
+#[derive(Clone, Debug)]
+pub struct Footprints {
+    pub width: usize,
+    pub height: usize,
+    /// `x[k]`, `y[k]`: taps from level-k texels to level-0 columns / rows.
+    pub x: Vec<AxisTaps>,
+    pub y: Vec<AxisTaps>,
+}
+
+impl Footprints {
+    pub fn new(width: usize, height: usize) -> Self {
+        let n = level_count(width, height);
+        let mut x = vec![AxisTaps::identity(width)];
+        let mut y = vec![AxisTaps::identity(height)];
+        for k in 1..n {
+            let (pw, ph) = level_size(width, height, k - 1);
+            let (cw, chh) = level_size(width, height, k);
+            let sx = AxisTaps::step(pw, cw);
+            let sy = AxisTaps::step(ph, chh);
+            let nx = x[k - 1].then(&sx);
+            let ny = y[k - 1].then(&sy);
+            x.push(nx);
+            y.push(ny);
+        }
+        Footprints {
+            width,
+            height,
+            x,
+            y,
+        }
+    }
+
+    pub fn levels(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Every level-0 texel under level-k texel (i, j), with its weight (the weights sum to 1).
+    pub fn texels(
+        &self,
+        k: usize,
+        i: usize,
+        j: usize,
+    ) -> impl Iterator<Item = (usize, usize, f32)> + '_ {
+        let ty = &self.y[k];
+        let tx = &self.x[k];
+        ty.taps(j).flat_map(move |(y0, wy)| {
+            tx.taps(i)
+                .map(move |(x0, wx)| (x0 as usize, y0 as usize, wx * wy))
+        })
+    }
+
+    /// Number of level-0 texels under level-k texel (i, j).
+    pub fn count(&self, k: usize, i: usize, j: usize) -> usize {
+        let c = |t: &AxisTaps, i: usize| (t.start[i + 1] - t.start[i]) as usize;
+        c(&self.x[k], i) * c(&self.y[k], j)
+    }
+}
