@@ -11,3 +11,9 @@ pub mod planes;
 pub mod pyramid;
 
 pub use error::{Error, Result};
+pub mod color;
+pub mod export;
+pub mod inspect;
+pub mod metrics;
+pub mod render;
+pub mod scene;

@@ -187,15 +187,16 @@ pub fn pyramid(level0: Planes) -> Vec<Planes> {
     levels
 }
 
-/// Levels 1..n of a pyramid whose level 0 is given implicitly by `fetch0` (never stored).
-/// `progress(f)` is called with the fraction of work done, in [0, 1].
+/// Levels 1..=max_level (at most to 1x1) of a pyramid whose level 0 is given implicitly
+/// by `fetch0` (never stored). `progress(f)` is called with the fraction done, in [0, 1].
 pub fn build_implicit(
     (w, h): (usize, usize),
     channels: usize,
+    max_level: usize,
     fetch0: impl Fn(usize, usize, &mut [f32]) + Sync,
     progress: &(dyn Fn(f32) + Sync),
 ) -> Vec<Planes> {
-    let n = level_count(w, h);
+    let n = level_count(w, h).min(max_level.saturating_add(1));
     let mut levels: Vec<Planes> = Vec::with_capacity(n.saturating_sub(1));
     if n <= 1 {
         progress(1.0);

@@ -166,6 +166,11 @@ pub trait Method: Send + Sync {
     /// Parameters per texel.
     fn channels(&self) -> usize;
 
+    /// Names of the channels, for exports ("p00", "p01", ... unless a method says better).
+    fn channel_names(&self) -> Vec<String> {
+        (0..self.channels()).map(|i| format!("p{i:02}")).collect()
+    }
+
     /// Level-0 parameters of one unit normal, written into `out` (`channels()` long).
     fn encode(&self, n: Vec3, out: &mut [f32]);
 
@@ -176,17 +181,20 @@ pub trait Method: Send + Sync {
         true
     }
 
-    /// Levels 1..n of the pyramid (level 0 is `encode` of the map, never stored).
-    /// The default is R_k of the encoding; a non-linear method overrides it.
+    /// Levels 1..=max_level of the pyramid, fewer if the map reaches 1x1 first (level 0
+    /// is `encode` of the map, never stored). The default is R_k of the encoding; a
+    /// non-linear method overrides it.
     fn bake_levels(
         &self,
         map: &NormalMap,
         _footprints: &Footprints,
+        max_level: usize,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Vec<Planes> {
         pyramid::build_implicit(
             (map.width, map.height),
             self.channels(),
+            max_level,
             |x, y, out| self.encode(map.at(x, y), out),
             progress,
         )
@@ -219,13 +227,15 @@ pub struct Baked {
 }
 
 impl Baked {
+    /// Bake levels 1..=max_level (use `usize::MAX` for the whole pyramid).
     pub fn new(
         method: Arc<dyn Method>,
         map: Arc<NormalMap>,
         footprints: &Footprints,
+        max_level: usize,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Self {
-        let levels = method.bake_levels(&map, footprints, progress);
+        let levels = method.bake_levels(&map, footprints, max_level, progress);
         Baked {
             method,
             map,
@@ -233,6 +243,7 @@ impl Baked {
         }
     }
 
+    /// Levels baked, level 0 included.
     pub fn level_count(&self) -> usize {
         self.levels.len() + 1
     }

@@ -1,0 +1,88 @@
+//! Turning linear values into display colours: exposure + tone mapping + sRGB for
+//! radiance, and colour scales for densities and signed errors.
+//!
+//! Tone mapping: `x = I * 2^exposure`, then Reinhard `x / (1 + x)` per channel, then the
+//! sRGB transfer curve. Reinhard keeps bright highlights apart (a lobe of exponent 512
+//! peaks at 80) where a clamp would flatten them all to white.
+
+/// sRGB encoding of a linear value in [0, 1].
+#[inline]
+pub fn srgb_encode(x: f32) -> f32 {
+    let x = x.clamp(0.0, 1.0);
+    if x <= 0.003_130_8 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// sRGB decoding to linear.
+#[inline]
+pub fn srgb_decode(x: f32) -> f32 {
+    if x <= 0.040_45 {
+        x / 12.92
+    } else {
+        ((x + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// One radiance value to an 8-bit display value.
+#[inline]
+pub fn tonemap(v: f32, exposure: f32) -> u8 {
+    let x = (v * exposure.exp2()).max(0.0);
+    let x = if x.is_finite() { x / (1.0 + x) } else { 1.0 };
+    (srgb_encode(x) * 255.0 + 0.5) as u8
+}
+
+/// A 3-channel radiance image to RGB8.
+pub fn tonemap_rgb(data: &[f32], exposure: f32) -> Vec<u8> {
+    data.iter().map(|&v| tonemap(v, exposure)).collect()
+}
+
+/// A perceptual sequential colour scale (an approximation of "inferno"), t in [0, 1].
+pub fn sequential(t: f32) -> [u8; 3] {
+    const STOPS: [[f32; 3]; 6] = [
+        [0.001, 0.000, 0.014],
+        [0.258, 0.039, 0.406],
+        [0.578, 0.148, 0.404],
+        [0.865, 0.317, 0.226],
+        [0.988, 0.645, 0.040],
+        [0.988, 0.998, 0.645],
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let f = t * (STOPS.len() - 1) as f32;
+    let i = (f.floor() as usize).min(STOPS.len() - 2);
+    let u = f - i as f32;
+    let mut out = [0u8; 3];
+    for c in 0..3 {
+        let v = STOPS[i][c] * (1.0 - u) + STOPS[i + 1][c] * u;
+        out[c] = (v * 255.0 + 0.5) as u8;
+    }
+    out
+}
+
+/// A diverging scale for a signed error e in [-1, 1]: blue (too dark), white (right),
+/// red (too bright).
+pub fn diverging(e: f32) -> [u8; 3] {
+    let e = if e.is_finite() {
+        e.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let (r, g, b) = if e >= 0.0 {
+        (1.0, 1.0 - e * 0.85, 1.0 - e)
+    } else {
+        (1.0 + e, 1.0 + e * 0.75, 1.0)
+    };
+    [(r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8]
+}
+
+/// RGB8 heatmap of a signed error field, `scale` mapping to full colour.
+pub fn error_heatmap(err: &[f32], scale: f32) -> Vec<u8> {
+    let s = if scale > 0.0 { 1.0 / scale } else { 0.0 };
+    err.iter().flat_map(|&e| diverging(e * s)).collect()
+}

@@ -1,0 +1,378 @@
+//! The CPU reference renderer (rayon): the ground truth and every method, in the
+//! texel-aligned view and in the perspective view of the tiled plane.
+//!
+//! Output images are `Planes` of 3 channels holding the linear radiance
+//! `I = kd * albedo * D(l) + ks * f(h)` (MATH.md), light intensity 1.
+//!
+//! Perspective view: the level of detail is `log2` of the pixel footprint in level-0
+//! texels (the larger of the two screen-axis derivatives, as GPUs do), clamped to the
+//! pyramid; methods whose parameters filter linearly are sampled trilinearly (bilinear
+//! within a level, linear between the two nearest levels, wrapping at the borders) and
+//! then evaluated; vmf evaluates the 8 texels and blends the results. The supersampled
+//! ground truth shades the level-0 texel under each of N stratified jittered samples.
+
+use crate::brdf::{blinn_phong, half_vector, lambert};
+use crate::map::{NormalMap, Surface};
+use crate::methods::{Baked, Evaluator, Method};
+use crate::planes::Planes;
+use crate::pyramid::{self, Footprints};
+use crate::scene::{Perspective, Shading};
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// A surface made ready for rendering: the map, its colour pyramid and its footprints.
+pub struct Prepared {
+    pub map: Arc<NormalMap>,
+    /// Albedo pyramid, level 0 included (R_k of the colour map); None = albedo 1.
+    pub albedo: Option<Vec<Planes>>,
+    pub footprints: Footprints,
+}
+
+impl Prepared {
+    pub fn new(surface: Surface) -> Self {
+        let map = Arc::new(surface.normals);
+        let albedo = surface.albedo.map(|c| {
+            let flat: Vec<f32> = c.texels.iter().flat_map(|t| t.to_array()).collect();
+            pyramid::pyramid(Planes {
+                width: c.width,
+                height: c.height,
+                channels: 3,
+                data: flat,
+            })
+        });
+        let footprints = Footprints::new(map.width, map.height);
+        Prepared {
+            map,
+            albedo,
+            footprints,
+        }
+    }
+
+    pub fn level_count(&self) -> usize {
+        pyramid::level_count(self.map.width, self.map.height)
+    }
+
+    pub fn level_size(&self, k: usize) -> (usize, usize) {
+        pyramid::level_size(self.map.width, self.map.height, k)
+    }
+
+    /// Filtered albedo of texel (x, y) at level k (1 without a colour map).
+    #[inline]
+    pub fn albedo_at(&self, k: usize, x: usize, y: usize) -> Vec3 {
+        match &self.albedo {
+            Some(p) => Vec3::from_slice(p[k].texel(x, y)),
+            None => Vec3::ONE,
+        }
+    }
+
+    /// Bake one method's whole pyramid over this surface.
+    pub fn bake(&self, method: Arc<dyn Method>, progress: &(dyn Fn(f32) + Sync)) -> Baked {
+        self.bake_to(method, usize::MAX, progress)
+    }
+
+    /// Bake one method's levels 0..=max_level (what a view of level max_level needs).
+    pub fn bake_to(
+        &self,
+        method: Arc<dyn Method>,
+        max_level: usize,
+        progress: &(dyn Fn(f32) + Sync),
+    ) -> Baked {
+        Baked::new(
+            method,
+            self.map.clone(),
+            &self.footprints,
+            max_level,
+            progress,
+        )
+    }
+
+    /// Check a level index against this surface.
+    pub fn check_level(&self, k: usize) -> crate::Result<()> {
+        if k >= self.level_count() {
+            return Err(crate::Error::invalid(format!(
+                "level {k} does not exist: a {}x{} map has levels 0..={}",
+                self.map.width,
+                self.map.height,
+                self.level_count() - 1
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Radiance of one normal with one albedo (the ground truth's per-texel value).
+#[inline]
+pub fn shade_normal(n: Vec3, albedo: Vec3, l: Vec3, h: Vec3, s: &Shading) -> Vec3 {
+    albedo * (s.kd * lambert(n.dot(l))) + Vec3::splat(s.ks * blinn_phong(n.dot(h), s.alpha))
+}
+
+/// Ground truth of the texel-aligned view at level k: R_k of the shaded level-0 texels.
+/// The first reduction step shades on the fly, so level 0 is never stored.
+pub fn ground_truth_texel_aligned(p: &Prepared, s: &Shading, k: usize) -> Planes {
+    let (l, h) = (s.l(), s.h());
+    let map = &p.map;
+    let fetch = |x: usize, y: usize, out: &mut [f32]| {
+        let c = shade_normal(map.at(x, y), p.albedo_at(0, x, y), l, h, s);
+        out.copy_from_slice(&c.to_array());
+    };
+    if k == 0 {
+        return Planes::from_fn(map.width, map.height, 3, fetch);
+    }
+    let mut img = pyramid::reduce_with(
+        (map.width, map.height),
+        pyramid::next_size(map.width, map.height),
+        3,
+        fetch,
+    );
+    for _ in 1..k {
+        img = pyramid::reduce(&img);
+    }
+    img
+}
+
+/// One method in the texel-aligned view at level k.
+pub fn method_texel_aligned(p: &Prepared, baked: &Baked, s: &Shading, k: usize) -> Planes {
+    let eval = baked.method.evaluator(s.alpha);
+    let (l, h) = (s.l(), s.h());
+    let (w, hh) = p.level_size(k);
+    let c = baked.channels();
+    let mut out = Planes::new(w, hh, 3);
+    out.data
+        .par_chunks_mut(w * 3)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let mut par = vec![0.0f32; c];
+            for x in 0..w {
+                baked.params(k, x, y, &mut par);
+                let v = radiance(eval.as_ref(), &par, p.albedo_at(k, x, y), l, h, s);
+                row[x * 3..x * 3 + 3].copy_from_slice(&v.to_array());
+            }
+        });
+    out
+}
+
+/// `kd * albedo * D_A(l) + ks * f_A(h)` for one set of parameters.
+#[inline]
+pub fn radiance(
+    e: &dyn Evaluator,
+    par: &[f32],
+    albedo: Vec3,
+    l: Vec3,
+    h: Vec3,
+    s: &Shading,
+) -> Vec3 {
+    let mut v = Vec3::ZERO;
+    if s.kd != 0.0 {
+        v += albedo * (s.kd * e.diffuse(par, l));
+    }
+    if s.ks != 0.0 {
+        v += Vec3::splat(s.ks * e.specular(par, h));
+    }
+    v
+}
+
+/// Up to 8 trilinear taps (level, x, y, weight) at level-0 texel coordinates `t` and
+/// level of detail `lod`, wrapping.
+pub fn trilinear_taps(
+    map_w: usize,
+    map_h: usize,
+    levels: usize,
+    t: Vec2,
+    lod: f32,
+) -> ([(usize, usize, usize, f32); 8], usize) {
+    let lod = lod.clamp(0.0, (levels - 1) as f32);
+    let k0 = lod.floor() as usize;
+    let k1 = (k0 + 1).min(levels - 1);
+    let f = lod - k0 as f32;
+    let mut taps = [(0, 0, 0, 0.0f32); 8];
+    let mut n = 0;
+    for (k, wk) in [(k0, 1.0 - f), (k1, f)] {
+        if wk <= 0.0 {
+            continue;
+        }
+        let (w, h) = pyramid::level_size(map_w, map_h, k);
+        let x = t.x * w as f32 / map_w as f32 - 0.5;
+        let y = t.y * h as f32 / map_h as f32 - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        for (dy, wy) in [(0, 1.0 - fy), (1, fy)] {
+            for (dx, wx) in [(0, 1.0 - fx), (1, fx)] {
+                let wt = wk * wx * wy;
+                if wt <= 0.0 {
+                    continue;
+                }
+                let xi = (x0 as i64 + dx).rem_euclid(w as i64) as usize;
+                let yi = (y0 as i64 + dy).rem_euclid(h as i64) as usize;
+                taps[n] = (k, xi, yi, wt);
+                n += 1;
+            }
+        }
+    }
+    (taps, n)
+}
+
+/// Level of detail at pixel (px, py): log2 of the larger screen-axis derivative of the
+/// level-0 texel coordinates (one-pixel differences).
+pub fn lod_at(
+    cam: &Perspective,
+    px: f32,
+    py: f32,
+    map_w: usize,
+    map_h: usize,
+) -> Option<(Vec2, Vec3, f32)> {
+    let c = cam.hit(px, py, map_w, map_h)?;
+    let dx = cam.hit(px + 1.0, py, map_w, map_h);
+    let dy = cam.hit(px, py + 1.0, map_w, map_h);
+    let rx = dx
+        .map(|d| (d.texel - c.texel).length())
+        .unwrap_or(f32::INFINITY);
+    let ry = dy
+        .map(|d| (d.texel - c.texel).length())
+        .unwrap_or(f32::INFINITY);
+    let rho = rx.max(ry).max(1e-6);
+    Some((c.texel, c.to_eye, rho.log2()))
+}
+
+/// One method in the perspective view.
+pub fn method_perspective(p: &Prepared, baked: &Baked, s: &Shading, cam: &Perspective) -> Planes {
+    let eval = baked.method.evaluator(s.alpha);
+    let l = s.l();
+    let (mw, mh) = (p.map.width, p.map.height);
+    let levels = baked.level_count();
+    let c = baked.channels();
+    let linear = baked.method.linear();
+    let mut out = Planes::new(cam.width, cam.height, 3);
+    out.data
+        .par_chunks_mut(cam.width * 3)
+        .enumerate()
+        .for_each(|(py, row)| {
+            let mut par = vec![0.0f32; c];
+            let mut acc = vec![0.0f32; c];
+            for px in 0..cam.width {
+                let Some((t, to_eye, lod)) = lod_at(cam, px as f32 + 0.5, py as f32 + 0.5, mw, mh)
+                else {
+                    continue;
+                };
+                let h = half_vector(l, to_eye);
+                let (taps, n) = trilinear_taps(mw, mh, levels, t, lod);
+                let mut albedo = Vec3::ZERO;
+                for &(k, x, y, w) in &taps[..n] {
+                    albedo += p.albedo_at(k, x, y) * w;
+                }
+                let v = if linear {
+                    acc.iter_mut().for_each(|a| *a = 0.0);
+                    for &(k, x, y, w) in &taps[..n] {
+                        baked.params(k, x, y, &mut par);
+                        for (a, q) in acc.iter_mut().zip(&par) {
+                            *a += w * q;
+                        }
+                    }
+                    radiance(eval.as_ref(), &acc, albedo, l, h, s)
+                } else {
+                    // Parameters that do not filter linearly: blend evaluated lobes
+                    // (shading is linear in the NDF); the albedo is filtered on its own.
+                    let mut v = Vec3::ZERO;
+                    for &(k, x, y, w) in &taps[..n] {
+                        baked.params(k, x, y, &mut par);
+                        v += radiance(eval.as_ref(), &par, albedo, l, h, s) * w;
+                    }
+                    v
+                };
+                row[px * 3..px * 3 + 3].copy_from_slice(&v.to_array());
+            }
+        });
+    out
+}
+
+/// A small deterministic hash-based generator (splitmix64), for jitter.
+#[derive(Clone)]
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Rng(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    #[inline]
+    pub fn next_f32(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// N stratified jittered sample positions in the unit square: an N-rooks (Latin
+/// hypercube) pattern, one sample in each of N columns and each of N rows, jittered
+/// within its cell. Deterministic for a given generator state.
+pub fn stratified_samples(n: usize, rng: &mut Rng, out: &mut Vec<Vec2>) {
+    out.clear();
+    let mut rows: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        rows.swap(i, j);
+    }
+    for (i, &r) in rows.iter().enumerate() {
+        out.push(Vec2::new(
+            (i as f32 + rng.next_f32()) / n as f32,
+            (r as f32 + rng.next_f32()) / n as f32,
+        ));
+    }
+}
+
+/// The supersampled ground truth of the perspective view: `spp` stratified jittered
+/// samples per pixel, each shading the level-0 texel it lands on with its own view
+/// direction, averaged with a box filter over the pixel. `seed` fixes the jitter.
+pub fn supersampled_perspective(
+    p: &Prepared,
+    s: &Shading,
+    cam: &Perspective,
+    spp: usize,
+    seed: u64,
+) -> Planes {
+    let spp = spp.max(1);
+    let l = s.l();
+    let (mw, mh) = (p.map.width, p.map.height);
+    let (eye, right, up, forward) = cam.frame();
+    let mut out = Planes::new(cam.width, cam.height, 3);
+    out.data
+        .par_chunks_mut(cam.width * 3)
+        .enumerate()
+        .for_each(|(py, row)| {
+            let mut pts = Vec::with_capacity(spp);
+            for px in 0..cam.width {
+                let mut rng = Rng::new(
+                    seed ^ ((py as u64) << 32 | px as u64).wrapping_mul(0x2545_F491_4F6C_DD1D),
+                );
+                stratified_samples(spp, &mut rng, &mut pts);
+                let mut acc = Vec3::ZERO;
+                for q in &pts {
+                    let Some(hit) = cam.hit_with(
+                        eye,
+                        right,
+                        up,
+                        forward,
+                        px as f32 + q.x,
+                        py as f32 + q.y,
+                        mw,
+                        mh,
+                    ) else {
+                        continue;
+                    };
+                    let x = (hit.texel.x.floor() as i64).rem_euclid(mw as i64) as usize;
+                    let y = (hit.texel.y.floor() as i64).rem_euclid(mh as i64) as usize;
+                    let h = half_vector(l, hit.to_eye);
+                    acc += shade_normal(p.map.at(x, y), p.albedo_at(0, x, y), l, h, s);
+                }
+                let v = acc / spp as f32;
+                row[px * 3..px * 3 + 3].copy_from_slice(&v.to_array());
+            }
+        });
+    out
+}

@@ -1,0 +1,192 @@
+//! What is rendered: the shading settings (light, view, exponent, weights) and the
+//! views: texel-aligned (one pixel = one texel of a MIP level) and a perspective view
+//! of the tiled plane seen at a grazing angle.
+
+use glam::{Vec2, Vec3};
+
+/// Distant light and viewer, Blinn-Phong exponent and the weights of
+/// `I = kd * albedo * D(l) + ks * f(h)` (MATH.md, "One normal's shading").
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Shading {
+    pub alpha: f32,
+    /// Direction towards the light (normalised on use).
+    pub light: Vec3,
+    /// Direction towards the viewer, used by the texel-aligned view (normalised on use).
+    pub view: Vec3,
+    pub kd: f32,
+    pub ks: f32,
+}
+
+impl Default for Shading {
+    fn default() -> Self {
+        Shading {
+            alpha: 64.0,
+            light: Vec3::new(-0.4, 0.3, 0.866),
+            view: Vec3::new(0.4, -0.3, 0.866),
+            kd: 0.0,
+            ks: 1.0,
+        }
+    }
+}
+
+impl Shading {
+    pub fn validate(&self) -> crate::Result<()> {
+        if !(self.alpha.is_finite() && self.alpha > 0.0 && self.alpha <= 1e5) {
+            return Err(crate::Error::invalid(format!(
+                "alpha {} must be a positive exponent up to 100000",
+                self.alpha
+            )));
+        }
+        for (name, v) in [("light", self.light), ("view", self.view)] {
+            if !v.is_finite() || v.length() < 1e-6 {
+                return Err(crate::Error::invalid(format!(
+                    "{name} direction {v} must be a non-zero vector"
+                )));
+            }
+        }
+        if !(self.kd.is_finite() && self.ks.is_finite()) {
+            return Err(crate::Error::invalid("kd and ks must be finite"));
+        }
+        Ok(())
+    }
+
+    pub fn l(&self) -> Vec3 {
+        self.light.normalize()
+    }
+    pub fn v(&self) -> Vec3 {
+        self.view.normalize()
+    }
+    pub fn h(&self) -> Vec3 {
+        crate::brdf::half_vector(self.l(), self.v())
+    }
+}
+
+/// A pinhole camera over the plane z = 0, on which the map tiles with period `tile`
+/// world units (map x along +x, map rows along -y: row 0 is up the image, +y).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Perspective {
+    /// Image size in pixels.
+    pub width: usize,
+    pub height: usize,
+    /// Angle of the view axis above the plane, degrees (small = grazing).
+    pub elevation_deg: f32,
+    /// Rotation of the camera about the plane normal, degrees.
+    pub azimuth_deg: f32,
+    /// Distance from the eye to the point looked at, world units.
+    pub distance: f32,
+    /// Vertical field of view, degrees.
+    pub fov_y_deg: f32,
+    /// World units per repetition of the map.
+    pub tile: f32,
+    /// The point looked at, on the plane.
+    pub target: Vec2,
+}
+
+impl Default for Perspective {
+    fn default() -> Self {
+        Perspective {
+            width: 512,
+            height: 512,
+            elevation_deg: 20.0,
+            azimuth_deg: 0.0,
+            distance: 4.0,
+            fov_y_deg: 50.0,
+            tile: 1.0,
+            target: Vec2::ZERO,
+        }
+    }
+}
+
+/// A hit of a pixel ray on the plane.
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    /// Level-0 texel coordinates (continuous, not wrapped): x = column, y = row.
+    pub texel: Vec2,
+    /// Unit direction from the point towards the eye.
+    pub to_eye: Vec3,
+}
+
+impl Perspective {
+    pub fn validate(&self) -> crate::Result<()> {
+        let ok = self.width >= 1
+            && self.height >= 1
+            && self.width <= 8192
+            && self.height <= 8192
+            && self.elevation_deg > 0.0
+            && self.elevation_deg <= 90.0
+            && self.distance > 0.0
+            && self.distance.is_finite()
+            && self.fov_y_deg > 0.0
+            && self.fov_y_deg < 170.0
+            && self.tile > 0.0
+            && self.tile.is_finite()
+            && self.target.is_finite();
+        if ok {
+            Ok(())
+        } else {
+            Err(crate::Error::invalid(format!(
+                "bad perspective view: size {}x{} (1..=8192), elevation {} (0..90], distance {} (>0), fov {} (0..170), tile {} (>0)",
+                self.width,
+                self.height,
+                self.elevation_deg,
+                self.distance,
+                self.fov_y_deg,
+                self.tile
+            )))
+        }
+    }
+
+    /// Eye position and the camera frame (right, up, forward).
+    pub fn frame(&self) -> (Vec3, Vec3, Vec3, Vec3) {
+        let el = self.elevation_deg.to_radians();
+        let az = self.azimuth_deg.to_radians();
+        // Looking along +y (up the map) when azimuth is 0.
+        let horiz = Vec3::new(az.sin(), az.cos(), 0.0);
+        let forward = (horiz * el.cos() - Vec3::Z * el.sin()).normalize();
+        let target = self.target.extend(0.0);
+        let eye = target - forward * self.distance;
+        let right = forward.cross(Vec3::Z).normalize_or(Vec3::X);
+        let up = right.cross(forward);
+        (eye, right, up, forward)
+    }
+
+    /// Where the ray through image point (px, py) (pixels, y down, continuous) meets the
+    /// plane, for a map of `map_w` x `map_h` texels; None above the horizon.
+    pub fn hit(&self, px: f32, py: f32, map_w: usize, map_h: usize) -> Option<Hit> {
+        let (eye, right, up, forward) = self.frame();
+        self.hit_with(eye, right, up, forward, px, py, map_w, map_h)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn hit_with(
+        &self,
+        eye: Vec3,
+        right: Vec3,
+        up: Vec3,
+        forward: Vec3,
+        px: f32,
+        py: f32,
+        map_w: usize,
+        map_h: usize,
+    ) -> Option<Hit> {
+        let t = (self.fov_y_deg.to_radians() * 0.5).tan();
+        let aspect = self.width as f32 / self.height as f32;
+        let sx = (2.0 * px / self.width as f32 - 1.0) * t * aspect;
+        let sy = (1.0 - 2.0 * py / self.height as f32) * t;
+        let dir = (forward + right * sx + up * sy).normalize();
+        if dir.z > -1e-6 {
+            return None;
+        }
+        let s = -eye.z / dir.z;
+        let p = eye + dir * s;
+        let texel = Vec2::new(
+            p.x / self.tile * map_w as f32,
+            -p.y / self.tile * map_h as f32,
+        );
+        Some(Hit {
+            texel,
+            to_eye: (eye - p).normalize(),
+        })
+    }
+}
