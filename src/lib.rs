@@ -9,5 +9,6 @@ pub mod map;
 pub mod methods;
 pub mod planes;
 pub mod pyramid;
+pub mod sh;
 
 pub use error::{Error, Result};
