@@ -31,6 +31,9 @@ pub const MAX_ORDER: usize = 12;
 /// that holds any evaluation.
 pub const MAX_COEFFS: usize = (MAX_ORDER + 1) * (MAX_ORDER + 1);
 
+/// `Y_00 = 1 / (2 sqrt(pi))`, the constant function.
+pub const Y00: f64 = 0.282_094_791_773_878_14;
+
 /// Number of coefficients of order `order` (bands 0..=order): `(order + 1)^2`.
 #[inline]
 pub const fn coeff_count(order: usize) -> usize {
@@ -176,7 +179,7 @@ pub fn eval_f64(order: usize, d: [f64; 3], out: &mut [f64]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use std::f64::consts::PI;
 
@@ -253,6 +256,7 @@ mod tests {
             c2 * x * z,
             0.5 * c2 * (x * x - y * y),
         ];
+        assert!((Y00 - 0.5 / PI.sqrt()).abs() < 1e-16);
         for (i, (a, b)) in out.iter().zip(want).enumerate() {
             assert!((a - b).abs() < 1e-14, "index {i}: {a} vs {b}");
         }
