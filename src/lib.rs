@@ -9,6 +9,7 @@ pub mod map;
 pub mod methods;
 pub mod planes;
 pub mod pyramid;
+pub mod sh;
 
 pub use error::{Error, Result};
 pub mod color;
