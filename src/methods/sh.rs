@@ -379,6 +379,7 @@ mod tests {
         let levels = pyramid::build_implicit(
             (7, 5),
             m.channels(),
+            usize::MAX,
             |x, y, out| m.encode(map.at(x, y), out),
             &|_| {},
         );
@@ -513,7 +514,7 @@ mod tests {
         let m = Sh::new(7);
         let fp = pyramid::Footprints::new(w, h);
         let t = std::time::Instant::now();
-        let levels = m.bake_levels(&map, &fp, &|_| {});
+        let levels = m.bake_levels(&map, &fp, usize::MAX, &|_| {});
         let dt = t.elapsed().as_secs_f64();
         println!("bake 2048x2048 L=7: {dt:.3} s, {} levels", levels.len());
         assert_eq!(levels.len(), 11);
