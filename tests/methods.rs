@@ -1,0 +1,181 @@
+//! Properties every method is held to (MATH.md, "Properties the tests can hold the code
+//! to"), iterating over the list of methods.
+
+use glam::Vec3;
+use ndfscope::map::{NormalMap, Surface};
+use ndfscope::methods::{METHODS, MethodSettings};
+use ndfscope::metrics;
+use ndfscope::render::{self, Prepared, Rng};
+use ndfscope::scene::{Perspective, Shading};
+
+fn bumpy(w: usize, h: usize, seed: u64, spread: f32) -> NormalMap {
+    let mut rng = Rng::new(seed);
+    let raw: Vec<Vec3> = (0..w * h)
+        .map(|_| {
+            let a = rng.next_f32() * std::f32::consts::TAU;
+            let t = rng.next_f32().sqrt() * spread;
+            Vec3::new(t * a.cos(), t * a.sin() * 0.6, 1.0)
+        })
+        .collect();
+    NormalMap::from_normals(w, h, raw, "test", "test")
+}
+
+fn prepared(map: NormalMap) -> Prepared {
+    Prepared::new(Surface { normals: map, albedo: None })
+}
+
+fn settings() -> MethodSettings {
+    MethodSettings::default()
+}
+
+/// Directions on the sphere, equal-area (Fibonacci), for quadrature: each carries
+/// 4 pi / N sr. Its error on a lobe of exponent 64 is far below 0.1% at N = 400k.
+fn fibonacci(n: usize) -> Vec<Vec3> {
+    let g = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let p = g * i as f64;
+            Vec3::new((r * p.cos()) as f32, (r * p.sin()) as f32, z as f32)
+        })
+        .collect()
+}
+
+/// A footprint of identical normals makes every method reduce to its level-0 form:
+/// a constant tilted map, evaluated at levels 0..=3 at several half vectors (relative
+/// 2e-4: f32 sums of identical values, and exp/pow of nearly equal arguments).
+#[test]
+fn identical_normals_reduce_to_level_zero() {
+    let n = Vec3::new(0.2, -0.3, 0.9).normalize();
+    let p = prepared(NormalMap::constant(24, 16, n));
+    let hs = [n, Vec3::new(0.3, -0.2, 0.93).normalize(), Vec3::Z];
+    for e in METHODS {
+        let b = p.bake((e.make)(&settings()), &|_| {});
+        let eval = b.method.evaluator(32.0);
+        let mut p0 = vec![0.0; b.channels()];
+        let mut pk = p0.clone();
+        b.params(0, 0, 0, &mut p0);
+        for k in 1..=3 {
+            b.params(k, 1, 0, &mut pk);
+            for h in hs {
+                let (a, c) = (eval.specular(&p0, h), eval.specular(&pk, h));
+                assert!((a - c).abs() <= 2e-4 * a.abs().max(1e-3), "{} level {k} h {h}: {c} vs {a}", e.id());
+                let (a, c) = (eval.diffuse(&p0, h), eval.diffuse(&pk, h));
+                assert!((a - c).abs() <= 2e-4 * a.abs().max(1e-3), "{} diffuse level {k}: {c} vs {a}", e.id());
+            }
+        }
+    }
+}
+
+/// Every filtered specular lobe is a density: it integrates to 1 over the sphere.
+/// Footprints of a bumpy map at level 3 (64 normals each), alpha 16 and 64, by the
+/// Fibonacci rule above. Tolerance: 1.5% below, and 1.5% above, except sh, whose clamp
+/// to >= 0 adds the ringing's negative area (MATH.md: sh integrates to 1 before the
+/// clamp; its own tests check that): there up to 8% above is accepted.
+#[test]
+fn every_lobe_integrates_to_one() {
+    let p = prepared(bumpy(64, 64, 3, 0.5));
+    let dirs = fibonacci(400_000);
+    let dw = 4.0 * std::f64::consts::PI / dirs.len() as f64;
+    for e in METHODS {
+        let b = p.bake((e.make)(&settings()), &|_| {});
+        for alpha in [16.0, 64.0] {
+            let eval = b.method.evaluator(alpha);
+            let mut par = vec![0.0; b.channels()];
+            for (i, j) in [(0, 0), (3, 5), (7, 7)] {
+                b.params(3, i, j, &mut par);
+                let s: f64 = dirs.iter().map(|&d| eval.specular(&par, d) as f64).sum::<f64>() * dw;
+                let hi = if e.id() == "sh" { 1.08 } else { 1.015 };
+                assert!(s > 0.985 && s < hi, "{} alpha {alpha} texel {i},{j}: integral {s}", e.id());
+            }
+        }
+    }
+}
+
+/// Flipping the green channel and mirroring l and v in y leaves every result unchanged
+/// (texel-aligned images at levels 0..=3 equal to relative 1e-4 of the image's peak).
+#[test]
+fn green_flip_symmetry() {
+    let a = bumpy(32, 32, 4, 0.6);
+    let flipped: Vec<Vec3> = a.normals.iter().map(|n| Vec3::new(n.x, -n.y, n.z)).collect();
+    let b = NormalMap::from_normals(32, 32, flipped, "flipped", "test");
+    let (pa, pb) = (prepared(a), prepared(b));
+    let s = Shading {
+        alpha: 24.0,
+        light: Vec3::new(0.3, 0.4, 0.8),
+        view: Vec3::new(-0.2, 0.3, 0.9),
+        kd: 0.5,
+        ks: 1.0,
+    };
+    let mirror = |v: Vec3| Vec3::new(v.x, -v.y, v.z);
+    let sm = Shading { light: mirror(s.light), view: mirror(s.view), ..s };
+    for e in METHODS {
+        let ba = pa.bake((e.make)(&settings()), &|_| {});
+        let bb = pb.bake((e.make)(&settings()), &|_| {});
+        for k in 0..=3 {
+            let ia = render::method_texel_aligned(&pa, &ba, &s, k);
+            let ib = render::method_texel_aligned(&pb, &bb, &sm, k);
+            let peak = ia.data.iter().fold(0.0f32, |m, &v| m.max(v));
+            let worst = ia.data.iter().zip(&ib.data).fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+            assert!(worst <= 1e-4 * peak, "{} level {k}: {worst} (peak {peak})", e.id());
+        }
+    }
+}
+
+/// Level 0: every method is close to the ground truth at a moderate exponent (alpha 8,
+/// relative RMSE < 15%: the gaussian's vMF base lobe is about 11% off Blinn-Phong there,
+/// the largest of the methods' own level-0 approximations).
+#[test]
+fn level_zero_close_to_ground_truth() {
+    let p = prepared(bumpy(32, 32, 5, 0.6));
+    let s = Shading { alpha: 8.0, kd: 0.5, ..Shading::default() };
+    let gt = render::ground_truth_texel_aligned(&p, &s, 0);
+    for e in METHODS {
+        let b = p.bake((e.make)(&settings()), &|_| {});
+        let m = metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, 0));
+        assert!(m.rel_rmse < 0.15, "{}: {m:?}", e.id());
+    }
+}
+
+/// The point of prefiltering: at level 3 of a bumpy map every other method is closer to
+/// the ground truth than averaged normals (alpha 16, where SH at order 7 still holds).
+#[test]
+fn linear_is_worst_at_a_distance() {
+    let p = prepared(bumpy(128, 128, 6, 0.5));
+    let s = Shading { alpha: 16.0, ..Shading::default() };
+    let gt = render::ground_truth_texel_aligned(&p, &s, 3);
+    let errs: Vec<(&str, f64)> = METHODS
+        .iter()
+        .map(|e| {
+            let b = p.bake_to((e.make)(&settings()), 3, &|_| {});
+            (e.id(), metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, 3)).rel_rmse)
+        })
+        .collect();
+    let linear = errs.iter().find(|e| e.0 == METHODS[0].id()).unwrap().1;
+    for (id, e) in &errs {
+        if *id != METHODS[0].id() {
+            assert!(*e < linear, "{id}: {e} vs linear {linear} ({errs:?})");
+        }
+    }
+}
+
+/// The perspective view renders something for every method: finite, non-negative, and
+/// not black where the plane is; and close to the supersampled truth near the camera,
+/// where pixels cover about one texel.
+#[test]
+fn perspective_renders_every_method() {
+    let p = prepared(bumpy(128, 128, 7, 0.4));
+    let cam = Perspective { width: 64, height: 48, ..Default::default() };
+    let s = Shading { alpha: 16.0, ..Shading::default() };
+    let gt = render::supersampled_perspective(&p, &s, &cam, 64, 1);
+    let gt_mean = gt.data.iter().map(|&v| v as f64).sum::<f64>();
+    assert!(gt_mean > 0.0);
+    for e in METHODS {
+        let b = p.bake((e.make)(&settings()), &|_| {});
+        let img = render::method_perspective(&p, &b, &s, &cam);
+        assert!(img.data.iter().all(|v| v.is_finite() && *v >= 0.0), "{}", e.id());
+        let m = metrics::compare(&gt, &img);
+        assert!(m.mean_ratio > 0.3 && m.mean_ratio < 3.0, "{}: {m:?}", e.id());
+    }
+}
