@@ -4,7 +4,22 @@
 //! row 0 the top of the image. Normal y points UP the image (towards row 0), as in an
 //! OpenGL normal map; DirectX maps are flipped on load.
 
+use std::path::Path;
+
 use glam::Vec3;
+
+use crate::error::{Error, Result};
+
+pub mod convention;
+pub mod height;
+pub mod load;
+pub mod procedural;
+
+pub use convention::guess_convention;
+pub(crate) use convention::guess_convention_of;
+pub use height::height_to_normals;
+pub use load::{LoadOptions, MAX_SIDE, MAX_TEXELS, load_color_map, load_normal_map};
+pub use procedural::{BUILTINS, BuiltinInfo, DEFAULT_BUILTIN, builtin};
 
 /// Unit normals, row-major, row 0 at the top.
 #[derive(Clone, Debug)]
@@ -72,6 +87,10 @@ pub struct MapReport {
     pub repaired_invalid: usize,
     /// Back-facing texels (n.z <= 0) given n.z = 1e-3 and renormalised.
     pub repaired_back_facing: usize,
+    /// Some(s) when the normals were made from a height map with strength s.
+    pub height_strength: Option<f32>,
+    /// The height map was read as a depth map (1 - h).
+    pub depth: bool,
 }
 
 impl NormalMap {
@@ -147,4 +166,66 @@ impl ColorMap {
     pub fn at(&self, x: usize, y: usize) -> Vec3 {
         self.texels[y * self.width + x]
     }
+}
+
+/// Default size of a builtin surface named without a size.
+pub const DEFAULT_BUILTIN_SIZE: (usize, usize) = (512, 512);
+
+/// Opens a surface: `builtin:NAME` (512x512), `builtin:NAME@WxH`, or else a file path
+/// (a normal map, or a height map when `opts.height_strength` is set). Colour maps are
+/// not loaded here; see [`attach_color`]. Builtins bring their own colour map, if any.
+pub fn open(spec: &str, opts: &LoadOptions) -> Result<Surface> {
+    if let Some(rest) = spec.strip_prefix("builtin:") {
+        let (name, (w, h)) = match rest.split_once('@') {
+            None => (rest, DEFAULT_BUILTIN_SIZE),
+            Some((name, size)) => (name, parse_size(size)?),
+        };
+        return builtin(name, w, h);
+    }
+    let normals = load_normal_map(Path::new(spec), opts)?;
+    Ok(Surface {
+        normals,
+        albedo: None,
+    })
+}
+
+/// Parses "WxH" (also "W" for a square), checked against the load limits.
+fn parse_size(s: &str) -> Result<(usize, usize)> {
+    let bad = || {
+        Error::invalid(format!(
+            "bad size '{s}' in a builtin name: expected WxH, e.g. builtin:tiles@512x512"
+        ))
+    };
+    let (w, h) = match s.split_once(['x', 'X']) {
+        Some((w, h)) => (w.trim(), h.trim()),
+        None => (s.trim(), s.trim()),
+    };
+    let w: u64 = w.parse().map_err(|_| bad())?;
+    let h: u64 = h.parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 {
+        return Err(bad());
+    }
+    if w > MAX_SIDE || h > MAX_SIDE || w * h > MAX_TEXELS {
+        return Err(Error::invalid(format!(
+            "builtin size {w}x{h} is larger than the limit ({MAX_SIDE} per side, {MAX_TEXELS} texels)"
+        )));
+    }
+    Ok((w as usize, h as usize))
+}
+
+/// Attaches a colour map to a surface; it must have the normal map's size. On a
+/// mismatch the error names the colour file and both sizes.
+pub fn attach_color(surface: &mut Surface, color: ColorMap, color_path: &Path) -> Result<()> {
+    let n = &surface.normals;
+    if color.width != n.width || color.height != n.height {
+        return Err(Error::bad_file(
+            color_path,
+            format!(
+                "the colour map is {}x{} texels but the normal map ({}) is {}x{}; they must be the same size",
+                color.width, color.height, n.report.source, n.width, n.height
+            ),
+        ));
+    }
+    surface.albedo = Some(color);
+    Ok(())
 }

@@ -1,0 +1,83 @@
+//! Guessing a normal map's green-channel convention from its data.
+//!
+//! A normal map made from a height field h has slopes p = -n.x/n.z = dh/dx and
+//! q = -n.y/n.z = dh/dy, and a gradient field has no curl: dp/dy = dq/dx. Under the
+//! wrong convention q changes sign and the curl is as large as the signal. With rows r
+//! growing down the image (y = -r for an OpenGL map), the OpenGL hypothesis predicts
+//! dp/dr = -dq/dx and the DirectX one dp/dr = +dq/dx. The score
+//! -2 sum(a b) / sum(a^2 + b^2), with a = dp/dr and b = dq/dx at each texel corner, is
+//! +1 for an integrable OpenGL map, -1 for a DirectX one, and near 0 when the data do
+//! not tell (a flat map, grooves along one axis, noise).
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::{Convention, NormalMap};
+
+/// |score| below this is undecidable. Real maps score well above it (see the tests:
+/// every map in shared/maps scores beyond +-0.3).
+pub const DECISION_THRESHOLD: f64 = 0.1;
+
+/// Smallest n.z used for slopes, so that grazing texels (slope up to 5) do not dominate.
+const MIN_NZ: f32 = 0.2;
+
+/// The integrability score of a map as stored: > 0 says OpenGL, < 0 DirectX (see the
+/// module documentation). None when the map has no curl-sensitive detail at all.
+pub fn convention_score(width: usize, height: usize, normals: &[Vec3]) -> Option<f64> {
+    if width < 2 || height < 2 {
+        return None;
+    }
+    let slope = |n: Vec3| {
+        let z = n.z.max(MIN_NZ);
+        (-n.x / z, -n.y / z)
+    };
+    // Borders are not wrapped: real maps do not always tile.
+    let (ab, aa_bb) = (0..height - 1)
+        .into_par_iter()
+        .map(|r| {
+            let mut ab = 0.0f64;
+            let mut sq = 0.0f64;
+            for x in 0..width - 1 {
+                let (p00, q00) = slope(normals[r * width + x]);
+                let (p10, q10) = slope(normals[r * width + x + 1]);
+                let (p01, q01) = slope(normals[(r + 1) * width + x]);
+                let (p11, q11) = slope(normals[(r + 1) * width + x + 1]);
+                let a = 0.5 * ((p01 - p00) + (p11 - p10)) as f64;
+                let b = 0.5 * ((q10 - q00) + (q11 - q01)) as f64;
+                ab += a * b;
+                sq += a * a + b * b;
+            }
+            (ab, sq)
+        })
+        .reduce(|| (0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
+    let texels = ((width - 1) * (height - 1)) as f64;
+    // Mean squared slope change below 1e-10: flat for every practical purpose.
+    if aa_bb / texels < 1e-10 {
+        return None;
+    }
+    Some(-2.0 * ab / aa_bb)
+}
+
+/// The convention of normals as stored, or None if undecidable.
+pub(crate) fn guess_convention_of(
+    width: usize,
+    height: usize,
+    normals: &[Vec3],
+) -> Option<Convention> {
+    let s = convention_score(width, height, normals)?;
+    if s > DECISION_THRESHOLD {
+        Some(Convention::OpenGl)
+    } else if s < -DECISION_THRESHOLD {
+        Some(Convention::DirectX)
+    } else {
+        None
+    }
+}
+
+/// Guesses the convention of the map's data from the integrability (curl) of its slope
+/// field under both conventions. A map loaded with the DirectX flip is already OpenGL
+/// data, so it guesses OpenGL; `MapReport::convention_guess` records the guess for the
+/// file as stored. None if undecidable (a flat map, or detail along one axis only).
+pub fn guess_convention(map: &NormalMap) -> Option<Convention> {
+    guess_convention_of(map.width, map.height, &map.normals)
+}

@@ -1,0 +1,580 @@
+//! Reading normal maps, height maps and colour maps from files.
+//!
+//! PNG (8 and 16 bit, grey, grey+alpha, RGB, RGBA), JPEG, TGA and OpenEXR (half and
+//! float). The format is found from the content, not the extension (TGA, which has no
+//! signature, is recognised by its extension). The image size is read from the header
+//! and checked against [`MAX_SIDE`] and [`MAX_TEXELS`] before any texel buffer is
+//! allocated, and the decoders get limits too, as a second line of defence.
+//!
+//! Normal maps are linear data: 8/16-bit texels decode as n = normalize(2c - 1), never
+//! through sRGB. Float maps are signed or encoded (MATH.md's rule, or the user's
+//! override). Every texel goes through [`repair`](super::repair), counted in the report.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::{ColorMap, Convention, FloatEncoding, MapReport, NormalMap, repair};
+use crate::error::{Error, Result};
+
+/// Largest accepted width or height, in texels.
+pub const MAX_SIDE: u64 = 16384;
+/// Largest accepted texel count (8192 x 8192): larger images are refused before decoding.
+pub const MAX_TEXELS: u64 = 1 << 26;
+
+/// Memory the image decoders may allocate: the largest accepted image at 16-bit RGBA,
+/// plus room for the decoder's own buffers.
+const DECODER_MAX_ALLOC: u64 = MAX_TEXELS * 8 + (256 << 20);
+
+/// How to interpret a file.
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// The map is a DirectX (-Y) map: flip n.y on load.
+    pub directx: bool,
+    /// How a float map stores its vectors; None detects it by MATH.md's rule.
+    pub float_encoding: Option<FloatEncoding>,
+    /// Some(s): the file is a height map, converted to normals with strength s (in
+    /// texel units, see [`height_to_normals`](super::height_to_normals)).
+    pub height_strength: Option<f32>,
+    /// The height map is a depth map: 1 - h is used.
+    pub depth: bool,
+}
+
+/// Checks a size against [`MAX_SIDE`] and [`MAX_TEXELS`] (and refuses an empty image).
+pub fn check_size(path: &Path, width: u64, height: u64) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::bad_file(
+            path,
+            format!("the image is {width}x{height} texels: it has no texels"),
+        ));
+    }
+    if width > MAX_SIDE || height > MAX_SIDE || width * height > MAX_TEXELS {
+        let limit = if width > MAX_SIDE || height > MAX_SIDE {
+            MAX_SIDE
+        } else {
+            // Within the per-side limit but too many texels: quote the square limit.
+            (MAX_TEXELS as f64).sqrt() as u64
+        };
+        return Err(Error::TooLarge {
+            path: path.to_path_buf(),
+            width,
+            height,
+            limit,
+        });
+    }
+    Ok(())
+}
+
+/// Texel values as read from the file, interleaved, `stride` values per texel.
+pub(crate) enum Samples {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+    F32(Vec<f32>),
+}
+
+/// A decoded image before it becomes normals, heights or colours.
+pub(crate) struct Raster {
+    pub width: usize,
+    pub height: usize,
+    /// Channels in the file (1 grey, 2 grey+alpha, 3 RGB, 4 RGBA).
+    pub channels: u32,
+    /// Bits per channel of the file.
+    pub bit_depth: u32,
+    /// "png", "jpeg", "tga" or "exr".
+    pub format: &'static str,
+    /// Values per texel in `samples` (equal to `channels`).
+    pub stride: usize,
+    pub samples: Samples,
+}
+
+impl Raster {
+    /// Channel `c` of every texel as f32; integers scaled to [0, 1].
+    fn channel(&self, c: usize) -> Vec<f32> {
+        let s = self.stride;
+        match &self.samples {
+            Samples::U8(v) => v.par_chunks_exact(s).map(|t| t[c] as f32 / 255.0).collect(),
+            Samples::U16(v) => v
+                .par_chunks_exact(s)
+                .map(|t| t[c] as f32 / 65535.0)
+                .collect(),
+            Samples::F32(v) => v.par_chunks_exact(s).map(|t| t[c]).collect(),
+        }
+    }
+
+    /// The first three channels of every texel as f32; integers scaled to [0, 1].
+    fn rgb(&self) -> Vec<Vec3> {
+        let s = self.stride;
+        assert!(s >= 3);
+        match &self.samples {
+            Samples::U8(v) => v
+                .par_chunks_exact(s)
+                .map(|t| Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) / 255.0)
+                .collect(),
+            Samples::U16(v) => v
+                .par_chunks_exact(s)
+                .map(|t| Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) / 65535.0)
+                .collect(),
+            Samples::F32(v) => v
+                .par_chunks_exact(s)
+                .map(|t| Vec3::new(t[0], t[1], t[2]))
+                .collect(),
+        }
+    }
+
+    fn is_float(&self) -> bool {
+        matches!(self.samples, Samples::F32(_))
+    }
+}
+
+/// Reads the file into memory, refusing an unreadable or empty one.
+fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if bytes.is_empty() {
+        return Err(Error::bad_file(path, "the file is empty"));
+    }
+    Ok(bytes)
+}
+
+const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
+const EXR_MAGIC: &[u8] = &[0x76, 0x2f, 0x31, 0x01];
+
+/// The file's extension, lower case ("" if none).
+fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+/// Words for content that is no supported image, to help the user see what it is.
+fn describe_unknown(bytes: &[u8]) -> String {
+    let head = &bytes[..bytes.len().min(4096)];
+    let text = match std::str::from_utf8(head) {
+        Ok(s) => Some(s),
+        // A multi-byte character cut at the end of the sample is still text.
+        Err(e) if e.valid_up_to() + 4 >= head.len() && e.error_len().is_none() => {
+            std::str::from_utf8(&head[..e.valid_up_to()]).ok()
+        }
+        Err(_) => None,
+    };
+    let looks_text = text.is_some_and(|s| {
+        s.chars()
+            .all(|c| !c.is_control() || c == '\n' || c == '\r' || c == '\t')
+    });
+    if looks_text {
+        "it looks like a text file, not an image (supported: PNG, JPEG, TGA, OpenEXR)".into()
+    } else {
+        "the content is not a supported image (PNG, JPEG, TGA or OpenEXR)".into()
+    }
+}
+
+/// Decodes any supported file into a [`Raster`], checking the size from the header first.
+pub(crate) fn read_raster(path: &Path) -> Result<Raster> {
+    let bytes = read_bytes(path)?;
+    let ext = extension(path);
+    if bytes.starts_with(EXR_MAGIC) {
+        return read_exr(path, &bytes);
+    }
+    let format = match image::guess_format(&bytes) {
+        Ok(f @ (image::ImageFormat::Png | image::ImageFormat::Jpeg)) => f,
+        Ok(other) => {
+            return Err(Error::bad_file(
+                path,
+                format!(
+                    "the file is a {other:?} image, which is not supported \
+                     (supported: PNG, JPEG, TGA, OpenEXR)"
+                ),
+            ));
+        }
+        // TGA has no signature: trust the extension, the decoder checks the rest.
+        Err(_) if ext == "tga" => image::ImageFormat::Tga,
+        Err(_) => {
+            let mut reason = describe_unknown(&bytes);
+            if matches!(ext.as_str(), "png" | "jpg" | "jpeg" | "exr") {
+                reason = format!(
+                    "the name ends in .{ext} but the content is not such an image; {reason}"
+                );
+            }
+            return Err(Error::bad_file(path, reason));
+        }
+    };
+    read_with_image(path, &bytes, format)
+}
+
+/// Width and height from a PNG's IHDR chunk, read by hand so that a huge size is refused
+/// even when the rest of the file is missing.
+fn png_header_size(path: &Path, bytes: &[u8]) -> Result<(u64, u64)> {
+    if bytes.len() < 24 || &bytes[12..16] != b"IHDR" {
+        return Err(Error::bad_file(
+            path,
+            "truncated or damaged PNG: the IHDR header chunk is missing",
+        ));
+    }
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    Ok((w as u64, h as u64))
+}
+
+fn read_with_image(path: &Path, bytes: &[u8], format: image::ImageFormat) -> Result<Raster> {
+    use image::ImageDecoder;
+    let name: &'static str = match format {
+        image::ImageFormat::Png => "png",
+        image::ImageFormat::Jpeg => "jpeg",
+        _ => "tga",
+    };
+    if bytes.starts_with(PNG_SIGNATURE) {
+        let (w, h) = png_header_size(path, bytes)?;
+        check_size(path, w, h)?;
+    }
+    let decode_err = |e: image::ImageError| {
+        Error::bad_file(path, format!("cannot decode the {name} image: {e}"))
+    };
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(DECODER_MAX_ALLOC);
+    let mut reader = image::ImageReader::with_format(Cursor::new(bytes), format);
+    reader.limits(limits.clone());
+    let mut decoder = reader.into_decoder().map_err(decode_err)?;
+    let (w, h) = decoder.dimensions();
+    check_size(path, w as u64, h as u64)?;
+    limits.max_image_width = Some(MAX_SIDE as u32);
+    limits.max_image_height = Some(MAX_SIDE as u32);
+    decoder.set_limits(limits).map_err(decode_err)?;
+    let img = image::DynamicImage::from_decoder(decoder).map_err(decode_err)?;
+    let (width, height) = (img.width() as usize, img.height() as usize);
+    use image::DynamicImage as D;
+    let (channels, bit_depth, samples) = match img {
+        D::ImageLuma8(b) => (1, 8, Samples::U8(b.into_raw())),
+        D::ImageLumaA8(b) => (2, 8, Samples::U8(b.into_raw())),
+        D::ImageRgb8(b) => (3, 8, Samples::U8(b.into_raw())),
+        D::ImageRgba8(b) => (4, 8, Samples::U8(b.into_raw())),
+        D::ImageLuma16(b) => (1, 16, Samples::U16(b.into_raw())),
+        D::ImageLumaA16(b) => (2, 16, Samples::U16(b.into_raw())),
+        D::ImageRgb16(b) => (3, 16, Samples::U16(b.into_raw())),
+        D::ImageRgba16(b) => (4, 16, Samples::U16(b.into_raw())),
+        D::ImageRgb32F(b) => (3, 32, Samples::F32(b.into_raw())),
+        D::ImageRgba32F(b) => (4, 32, Samples::F32(b.into_raw())),
+        other => (4, 32, Samples::F32(other.into_rgba32f().into_raw())),
+    };
+    Ok(Raster {
+        width,
+        height,
+        channels,
+        bit_depth,
+        format: name,
+        stride: channels as usize,
+        samples,
+    })
+}
+
+/// The last part of an EXR channel name ("normal.R" -> "r"), lower case.
+fn exr_base_name(name: &str) -> String {
+    name.rsplit('.').next().unwrap_or(name).to_ascii_lowercase()
+}
+
+fn read_exr(path: &Path, bytes: &[u8]) -> Result<Raster> {
+    use exr::prelude::{FlatSamples, ReadChannels, ReadLayers, Vec2, read};
+    let exr_err = |e: exr::error::Error| {
+        Error::bad_file(path, format!("cannot decode the OpenEXR image: {e}"))
+    };
+    let meta =
+        exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false).map_err(exr_err)?;
+    if meta.headers.is_empty() {
+        return Err(Error::bad_file(path, "the OpenEXR file has no layers"));
+    }
+    for header in meta.headers.iter() {
+        check_size(
+            path,
+            header.layer_size.width() as u64,
+            header.layer_size.height() as u64,
+        )?;
+    }
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .non_parallel()
+        .from_buffered(Cursor::new(bytes))
+        .map_err(exr_err)?;
+    let layer = image.layer_data;
+    let (width, height) = (layer.size.width(), layer.size.height());
+    let list = &layer.channel_data.list;
+    if list.is_empty() {
+        return Err(Error::bad_file(path, "the OpenEXR layer has no channels"));
+    }
+    let names: Vec<String> = list
+        .iter()
+        .map(|c| exr_base_name(&c.name.to_string()))
+        .collect();
+    let find = |wanted: &[&str]| {
+        wanted
+            .iter()
+            .find_map(|w| names.iter().position(|n| n == w))
+    };
+    // Channels are stored alphabetically; put them back in R, G, B, A order.
+    let mut order: Vec<usize> = Vec::new();
+    if let (Some(r), Some(g)) = (find(&["r", "x"]), find(&["g", "y"])) {
+        order.push(r);
+        order.push(g);
+        if let Some(b) = find(&["b", "z"]) {
+            order.push(b);
+            if let Some(a) = find(&["a"]) {
+                order.push(a);
+            }
+        }
+    } else {
+        // One channel (a height map): luminance, red, or else the first listed.
+        order.push(find(&["y", "r", "l", "h", "height", "z"]).unwrap_or(0));
+    }
+    let mut bit_depth = 16;
+    let mut planes: Vec<Vec<f32>> = Vec::with_capacity(order.len());
+    for &i in &order {
+        let ch = &list[i];
+        if ch.sampling != Vec2(1, 1) {
+            return Err(Error::bad_file(
+                path,
+                format!(
+                    "the OpenEXR channel {} is subsampled, which is not supported",
+                    ch.name
+                ),
+            ));
+        }
+        planes.push(match &ch.sample_data {
+            FlatSamples::F16(v) => v.par_iter().map(|h| h.to_f32()).collect(),
+            FlatSamples::F32(v) => {
+                bit_depth = 32;
+                v.clone()
+            }
+            FlatSamples::U32(_) => {
+                return Err(Error::bad_file(
+                    path,
+                    format!(
+                        "the OpenEXR channel {} holds unsigned integers, not float data",
+                        ch.name
+                    ),
+                ));
+            }
+        });
+    }
+    let channels = planes.len() as u32;
+    let n = width * height;
+    let stride = planes.len();
+    // Two channels (x and y only) stay two: z is reconstructed once the encoding is known.
+    let mut data = vec![0.0f32; n * stride];
+    data.par_chunks_exact_mut(stride)
+        .enumerate()
+        .for_each(|(i, t)| {
+            for (c, p) in planes.iter().enumerate() {
+                t[c] = p[i];
+            }
+        });
+    Ok(Raster {
+        width,
+        height,
+        channels,
+        bit_depth,
+        format: "exr",
+        stride,
+        samples: Samples::F32(data),
+    })
+}
+
+/// MATH.md's rule: a float map is encoded ([0,1]) unless its x or y channel goes below
+/// -0.1 or the mean of x and y is below 0.25. Non-finite texels are ignored.
+pub fn detect_float_encoding(xy: impl IntoParallelIterator<Item = (f32, f32)>) -> FloatEncoding {
+    let (min, sum, count) = xy
+        .into_par_iter()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (x.min(y), x as f64 + y as f64, 1usize))
+        .reduce(
+            || (f32::INFINITY, 0.0, 0),
+            |a, b| (a.0.min(b.0), a.1 + b.1, a.2 + b.2),
+        );
+    if count == 0 {
+        return FloatEncoding::Encoded;
+    }
+    let mean = sum / (2.0 * count as f64);
+    if min < -0.1 || mean < 0.25 {
+        FloatEncoding::Signed
+    } else {
+        FloatEncoding::Encoded
+    }
+}
+
+/// Repairs every texel in parallel, summing the counts into `report`.
+pub(crate) fn repair_all(raw: Vec<Vec3>, report: &mut MapReport) -> Vec<Vec3> {
+    let mut out = raw;
+    let (invalid, back) = out
+        .par_chunks_mut(4096)
+        .map(|chunk| {
+            let mut r = MapReport::default();
+            for n in chunk.iter_mut() {
+                *n = repair(*n, &mut r);
+            }
+            (r.repaired_invalid, r.repaired_back_facing)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    report.repaired_invalid += invalid;
+    report.repaired_back_facing += back;
+    out
+}
+
+/// Loads a normal map (or, with `opts.height_strength`, a height map converted to
+/// normals). The report records the file's format, bit depth, channels, float encoding,
+/// the convention applied, the convention guessed from the data, and the repairs.
+pub fn load_normal_map(path: &Path, opts: &LoadOptions) -> Result<NormalMap> {
+    let raster = read_raster(path)?;
+    let source = path.display().to_string();
+    if let Some(strength) = opts.height_strength {
+        if !strength.is_finite() {
+            return Err(Error::invalid(format!(
+                "the height strength must be a finite number, not {strength}"
+            )));
+        }
+        let h = raster.channel(0);
+        let mut map = super::height_to_normals(
+            raster.width,
+            raster.height,
+            &h,
+            strength,
+            opts.depth,
+            &source,
+        );
+        let r = &mut map.report;
+        r.format = raster.format.to_string();
+        r.bit_depth = raster.bit_depth;
+        r.channels = raster.channels;
+        return Ok(map);
+    }
+    if raster.channels < 3 && !(raster.is_float() && raster.channels == 2) {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "the image has {} channel{} ({}): it looks like a height map, not a normal map; \
+                 load it with --height STRENGTH to convert it",
+                raster.channels,
+                if raster.channels == 1 { "" } else { "s" },
+                if raster.channels == 1 {
+                    "grey"
+                } else {
+                    "grey and alpha"
+                },
+            ),
+        ));
+    }
+    let mut report = MapReport {
+        source,
+        format: raster.format.to_string(),
+        bit_depth: raster.bit_depth,
+        channels: raster.channels,
+        ..Default::default()
+    };
+    let raw: Vec<Vec3> = if let Samples::F32(v) = &raster.samples {
+        let s = raster.stride;
+        let enc = opts
+            .float_encoding
+            .unwrap_or_else(|| detect_float_encoding(v.par_chunks_exact(s).map(|t| (t[0], t[1]))));
+        report.float_encoding = Some(enc);
+        v.par_chunks_exact(s)
+            .map(|t| {
+                let (mut x, mut y) = (t[0], t[1]);
+                let z = if s >= 3 { t[2] } else { f32::NAN };
+                if enc == FloatEncoding::Encoded {
+                    x = 2.0 * x - 1.0;
+                    y = 2.0 * y - 1.0;
+                }
+                let z = if s >= 3 {
+                    if enc == FloatEncoding::Encoded {
+                        2.0 * z - 1.0
+                    } else {
+                        z
+                    }
+                } else {
+                    // x and y only: the unit normal's z.
+                    (1.0 - x * x - y * y).max(0.0).sqrt()
+                };
+                Vec3::new(x, y, z)
+            })
+            .collect()
+    } else {
+        raster
+            .rgb()
+            .into_par_iter()
+            .map(|c| 2.0 * c - Vec3::ONE)
+            .collect()
+    };
+    let (width, height) = (raster.width, raster.height);
+    drop(raster);
+    let mut normals = repair_all(raw, &mut report);
+    // The guess describes the file as stored, before any flip.
+    let guess = super::guess_convention_of(width, height, &normals);
+    if opts.directx {
+        normals.par_iter_mut().for_each(|n| n.y = -n.y);
+    }
+    report.convention = Some(if opts.directx {
+        Convention::DirectX
+    } else {
+        Convention::OpenGl
+    });
+    report.convention_guess = guess;
+    let map = NormalMap {
+        width,
+        height,
+        normals,
+        report,
+    };
+    Ok(map)
+}
+
+/// Loads a colour map as linear RGB: 8/16-bit files are sRGB-decoded, EXR is taken as
+/// linear, grey becomes (g, g, g); alpha is ignored.
+pub fn load_color_map(path: &Path) -> Result<ColorMap> {
+    let raster = read_raster(path)?;
+    let texels: Vec<Vec3> = match (raster.stride, raster.is_float()) {
+        (s, _) if s >= 3 => raster.rgb(),
+        _ => raster.channel(0).into_par_iter().map(Vec3::splat).collect(),
+    };
+    let texels = if raster.is_float() {
+        texels
+            .into_par_iter()
+            .map(|c| {
+                if c.is_finite() {
+                    c.max(Vec3::ZERO)
+                } else {
+                    Vec3::ZERO
+                }
+            })
+            .collect()
+    } else {
+        texels
+            .into_par_iter()
+            .map(|c| {
+                Vec3::new(
+                    srgb_to_linear(c.x),
+                    srgb_to_linear(c.y),
+                    srgb_to_linear(c.z),
+                )
+            })
+            .collect()
+    };
+    Ok(ColorMap {
+        width: raster.width,
+        height: raster.height,
+        texels,
+    })
+}
+
+/// The sRGB transfer function, inverted (IEC 61966-2-1).
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}

@@ -1,0 +1,987 @@
+//! Making maps: files (real and hand-made, good and bad), height maps, conventions and
+//! the builtin surfaces.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use glam::Vec3;
+use ndfscope::Error;
+use ndfscope::map::{
+    self, BUILTINS, Convention, FloatEncoding, LoadOptions, guess_convention, height_to_normals,
+    load_color_map, load_normal_map,
+};
+
+// ---------------------------------------------------------------------------------
+// Helpers
+
+/// A fresh path in the system's temp folder, unique per process and call.
+fn temp_path(name: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let k = N.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("ndfscope-maps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(format!("{k}-{name}"))
+}
+
+fn shared_maps() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "SKIPPED: {} is absent; the real-map tests need the shared maps folder",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// The error's message must name the file.
+fn assert_names_file<T: std::fmt::Debug>(r: ndfscope::Result<T>, path: &Path) -> Error {
+    let e = r.expect_err("expected an error");
+    let msg = e.to_string();
+    let name = path.file_name().unwrap().to_string_lossy();
+    assert!(msg.contains(&*name), "message does not name {name}: {msg}");
+    e
+}
+
+fn write_exr(path: &Path, w: usize, h: usize, channels: &[(&str, Vec<f32>)], half: bool) {
+    use exr::prelude::*;
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
+        .iter()
+        .map(|(name, v)| {
+            let data = if half {
+                FlatSamples::F16(v.iter().map(|&x| f16::from_f32(x)).collect())
+            } else {
+                FlatSamples::F32(v.clone())
+            };
+            AnyChannel::new(*name, data)
+        })
+        .collect();
+    let layer = Layer::new(
+        (w, h),
+        LayerAttributes::default(),
+        Encoding::FAST_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    Image::from_layer(layer).write().to_file(path).unwrap();
+}
+
+/// CRC-32 (IEEE, as PNG uses), bit by bit.
+fn crc32(data: &[u8]) -> u32 {
+    let mut crc = 0xFFFF_FFFFu32;
+    for &b in data {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+fn png_chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
+    out.extend_from_slice(&(data.len() as u32).to_be_bytes());
+    let mut body = kind.to_vec();
+    body.extend_from_slice(data);
+    out.extend_from_slice(&body);
+    out.extend_from_slice(&crc32(&body).to_be_bytes());
+}
+
+fn max_angle_deg(a: &[Vec3], b: &[Vec3]) -> f32 {
+    a.iter()
+        .zip(b)
+        // atan2 of |a x b| and a.b stays accurate for tiny angles, unlike acos.
+        .map(|(x, y)| x.cross(*y).length().atan2(x.dot(*y)).to_degrees())
+        .fold(0.0, f32::max)
+}
+
+// ---------------------------------------------------------------------------------
+// Real maps (shared/maps, see its SOURCES.md)
+
+enum Kind {
+    Normal(Convention),
+    Color,
+    Height,
+}
+
+#[test]
+fn real_maps_load_with_size_depth_and_convention() {
+    let Some(dir) = shared_maps() else { return };
+    use Convention::{DirectX as Dx, OpenGl as Gl};
+    // File, width, height, bits per channel, channels in the file, kind. (The Poly Haven
+    // displacement map is stored as 16-bit RGB with equal channels.)
+    #[rustfmt::skip]
+    let table: &[(&str, usize, usize, u32, u32, Kind)] = &[
+        ("khronos_NormalTangentTest_normal.png", 2048, 2048, 8, 3, Kind::Normal(Gl)),
+        ("khronos_NormalTangentTest_basecolor.png", 2048, 2048, 8, 3, Kind::Color),
+        ("materialx_brick_normal_2k.jpg", 2048, 2048, 8, 3, Kind::Normal(Dx)),
+        ("materialx_brick_base_gray_2k.jpg", 2048, 2048, 8, 1, Kind::Color),
+        ("adsk_bricks_10_normal_256.exr", 256, 256, 16, 3, Kind::Normal(Gl)),
+        ("adsk_bricks_10_height_256.exr", 256, 256, 16, 1, Kind::Height),
+        ("bevy_ScratchedGold_normal.png", 1024, 1024, 8, 4, Kind::Normal(Dx)),
+        ("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png", 1024, 512, 16, 4, Kind::Normal(Gl)),
+        ("polyhaven_wood_cabinet_worn_long_disp_1k.png", 1024, 512, 16, 3, Kind::Height),
+    ];
+    for (file, w, h, bits, channels, kind) in table {
+        let path = dir.join(file);
+        match kind {
+            Kind::Normal(conv) => {
+                let t = std::time::Instant::now();
+                let m = load_normal_map(&path, &LoadOptions::default()).unwrap();
+                let secs = t.elapsed().as_secs_f64();
+                let score = map::convention::convention_score(m.width, m.height, &m.normals);
+                eprintln!(
+                    "{file}: {}x{} {}-bit {} ch, loaded in {secs:.2} s, curl score {score:?}, \
+                     repaired {} + {}",
+                    m.width,
+                    m.height,
+                    m.report.bit_depth,
+                    m.report.channels,
+                    m.report.repaired_invalid,
+                    m.report.repaired_back_facing
+                );
+                assert_eq!((m.width, m.height), (*w, *h), "{file}");
+                assert_eq!(m.report.bit_depth, *bits, "{file}");
+                assert_eq!(m.report.channels, *channels, "{file}");
+                assert_eq!(m.normals.len(), w * h);
+                assert_eq!(guess_convention(&m), Some(*conv), "{file}");
+                assert_eq!(m.report.convention_guess, Some(*conv), "{file}");
+                assert_eq!(m.report.convention, Some(Gl));
+                assert_eq!(m.report.source, path.display().to_string());
+                assert!(m.normals.iter().all(|n| (n.length() - 1.0).abs() < 1e-4));
+                // Clear of the decision threshold by a margin.
+                assert!(
+                    score.is_some_and(|s| s.abs() > 2.0 * map::convention::DECISION_THRESHOLD),
+                    "{file}: {score:?}"
+                );
+                // Loaded with the flip, a DirectX map is OpenGL data.
+                if *conv == Dx {
+                    let opts = LoadOptions {
+                        directx: true,
+                        ..Default::default()
+                    };
+                    let f = load_normal_map(&path, &opts).unwrap();
+                    assert_eq!(guess_convention(&f), Some(Gl), "{file} flipped");
+                    assert_eq!(f.report.convention_guess, Some(Dx), "{file} flipped");
+                    assert_eq!(f.report.convention, Some(Dx));
+                }
+            }
+            Kind::Color => {
+                let c = load_color_map(&path).unwrap();
+                assert_eq!((c.width, c.height), (*w, *h), "{file}");
+                if *channels == 1 {
+                    assert!(c.texels.iter().all(|t| t.x == t.y && t.y == t.z), "{file}");
+                }
+                assert!(
+                    c.texels
+                        .iter()
+                        .all(|t| t.is_finite() && t.min_element() >= 0.0)
+                );
+            }
+            Kind::Height => {
+                let opts = LoadOptions {
+                    height_strength: Some(4.0),
+                    ..Default::default()
+                };
+                let m = load_normal_map(&path, &opts).unwrap();
+                assert_eq!((m.width, m.height), (*w, *h), "{file}");
+                assert_eq!(m.report.bit_depth, *bits, "{file}");
+                assert_eq!(m.report.channels, *channels, "{file}");
+                assert_eq!(m.report.height_strength, Some(4.0));
+            }
+        }
+    }
+}
+
+/// Cosine similarity of the x slopes and of the y slopes of two maps (p = -n.x/n.z,
+/// q = -n.y/n.z), uncentred.
+fn slope_agreement(a: &[Vec3], b: &[Vec3]) -> (f64, f64) {
+    let (mut xx, mut aa_x, mut bb_x, mut yy, mut aa_y, mut bb_y) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for (m, n) in a.iter().zip(b) {
+        let (pa, qa) = ((-m.x / m.z) as f64, (-m.y / m.z) as f64);
+        let (pb, qb) = ((-n.x / n.z) as f64, (-n.y / n.z) as f64);
+        xx += pa * pb;
+        aa_x += pa * pa;
+        bb_x += pb * pb;
+        yy += qa * qb;
+        aa_y += qa * qa;
+        bb_y += qb * qb;
+    }
+    (xx / (aa_x * bb_x).sqrt(), yy / (aa_y * bb_y).sqrt())
+}
+
+/// The real height maps, converted, point their slopes the way the supplied normal maps
+/// do, in x and (the y-up convention) in y: cosine similarity of each slope field above
+/// 0.5. A wrong y convention would make the y similarity negative.
+#[test]
+fn real_height_maps_agree_with_their_normal_maps() {
+    let Some(dir) = shared_maps() else { return };
+    let pairs = [
+        (
+            "adsk_bricks_10_height_256.exr",
+            "adsk_bricks_10_normal_256.exr",
+        ),
+        (
+            "polyhaven_wood_cabinet_worn_long_disp_1k.png",
+            "polyhaven_wood_cabinet_worn_long_nor_gl_1k.png",
+        ),
+    ];
+    for (hf, nf) in pairs {
+        let opts = LoadOptions {
+            height_strength: Some(8.0),
+            ..Default::default()
+        };
+        let from_height = load_normal_map(&dir.join(hf), &opts).unwrap();
+        let normal = load_normal_map(&dir.join(nf), &LoadOptions::default()).unwrap();
+        assert_eq!(
+            (from_height.width, from_height.height),
+            (normal.width, normal.height)
+        );
+        let (sx, sy) = slope_agreement(&from_height.normals, &normal.normals);
+        eprintln!("{hf} vs {nf}: slope similarity x {sx:.3}, y {sy:.3}");
+        assert!(sx > 0.5 && sy > 0.5, "{hf}: x {sx}, y {sy}");
+        // As a depth map, every slope turns round.
+        let depth = LoadOptions {
+            depth: true,
+            ..opts
+        };
+        let d = load_normal_map(&dir.join(hf), &depth).unwrap();
+        let (dx, dy) = slope_agreement(&d.normals, &normal.normals);
+        assert!(dx < -0.5 && dy < -0.5, "{hf} as depth: x {dx}, y {dy}");
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Bad input
+
+#[test]
+fn missing_file_is_an_io_error_naming_it() {
+    let p = temp_path("does-not-exist.png");
+    let e = assert_names_file(load_normal_map(&p, &LoadOptions::default()), &p);
+    assert!(matches!(e, Error::Io { .. }), "{e:?}");
+    assert_names_file(load_color_map(&p), &p);
+}
+
+#[test]
+fn bad_files_are_typed_errors_naming_the_file() {
+    // A good PNG to cut short.
+    let good = temp_path("good.png");
+    image::RgbImage::from_fn(64, 64, |x, y| image::Rgb([x as u8 * 3, y as u8 * 2, 200]))
+        .save(&good)
+        .unwrap();
+    let bytes = std::fs::read(&good).unwrap();
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("empty.png", vec![]),
+        ("truncated.png", bytes[..bytes.len() / 2].to_vec()),
+        ("header-only.png", bytes[..20].to_vec()),
+        (
+            "random.png",
+            (0..5000u32)
+                .map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8)
+                .collect(),
+        ),
+        (
+            "notes.png",
+            b"this is a text file\nwith two lines\n".to_vec(),
+        ),
+        (
+            "notes.txt",
+            "plain text, with a non-ASCII character: é\n".into(),
+        ),
+        (
+            "unknown.xyz",
+            vec![1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17],
+        ),
+        ("bad.exr", vec![0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0, 0, 0]),
+        ("bad.tga", vec![0, 0, 2, 0, 0]),
+    ];
+    for (name, data) in cases {
+        let p = temp_path(name);
+        std::fs::write(&p, &data).unwrap();
+        let e = assert_names_file(load_normal_map(&p, &LoadOptions::default()), &p);
+        assert!(matches!(e, Error::BadFile { .. }), "{name}: {e:?}");
+        eprintln!("{name}: {e}");
+        assert_names_file(load_color_map(&p), &p);
+        let h = LoadOptions {
+            height_strength: Some(1.0),
+            ..Default::default()
+        };
+        assert_names_file(load_normal_map(&p, &h), &p);
+    }
+    let e = load_normal_map(
+        &temp_path_with(b"hello\n", "t.png"),
+        &LoadOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("text"), "{e}");
+}
+
+fn temp_path_with(data: &[u8], name: &str) -> PathBuf {
+    let p = temp_path(name);
+    std::fs::write(&p, data).unwrap();
+    p
+}
+
+#[test]
+fn huge_png_header_is_refused_before_allocating() {
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut ihdr = Vec::new();
+    ihdr.extend_from_slice(&100_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&100_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]); // 8-bit RGB, deflate, no filter, no interlace
+    png_chunk(&mut png, b"IHDR", &ihdr);
+    png_chunk(&mut png, b"IEND", &[]);
+    let p = temp_path_with(&png, "huge.png");
+    let e = assert_names_file(load_normal_map(&p, &LoadOptions::default()), &p);
+    match e {
+        Error::TooLarge { width, height, .. } => assert_eq!((width, height), (100_000, 100_000)),
+        other => panic!("expected TooLarge, got {other:?}"),
+    }
+    // Within the per-side limit but over the texel limit.
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut ihdr = Vec::new();
+    ihdr.extend_from_slice(&16_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&16_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    png_chunk(&mut png, b"IHDR", &ihdr);
+    let p = temp_path_with(&png, "wide.png");
+    let e = assert_names_file(load_color_map(&p), &p);
+    assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
+}
+
+#[test]
+fn huge_exr_header_is_refused_before_allocating() {
+    // A real EXR header, then a data window patched to 100000 x 100000.
+    let p = temp_path("small.exr");
+    write_exr(
+        &p,
+        4,
+        4,
+        &[
+            ("R", vec![0.5; 16]),
+            ("G", vec![0.5; 16]),
+            ("B", vec![1.0; 16]),
+        ],
+        true,
+    );
+    let mut bytes = std::fs::read(&p).unwrap();
+    let key = b"dataWindow\0box2i\0";
+    let at = bytes
+        .windows(key.len())
+        .position(|w| w == key)
+        .expect("dataWindow attribute")
+        + key.len()
+        + 4;
+    // box2i: xMin, yMin, xMax, yMax.
+    bytes[at + 8..at + 12].copy_from_slice(&99_999i32.to_le_bytes());
+    bytes[at + 12..at + 16].copy_from_slice(&99_999i32.to_le_bytes());
+    let p = temp_path_with(&bytes, "huge.exr");
+    let e = assert_names_file(load_normal_map(&p, &LoadOptions::default()), &p);
+    assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
+}
+
+#[test]
+fn grey_normal_map_is_refused_as_a_height_map() {
+    for (name, img) in [
+        (
+            "grey.png",
+            image::DynamicImage::ImageLuma8(image::GrayImage::new(8, 8)),
+        ),
+        (
+            "greyalpha.png",
+            image::DynamicImage::ImageLumaA8(image::GrayAlphaImage::new(8, 8)),
+        ),
+    ] {
+        let p = temp_path(name);
+        img.save(&p).unwrap();
+        let e = assert_names_file(load_normal_map(&p, &LoadOptions::default()), &p).to_string();
+        assert!(e.contains("height map") && e.contains("--height"), "{e}");
+    }
+    let p = temp_path("grey.exr");
+    write_exr(&p, 4, 4, &[("Y", vec![0.5; 16])], false);
+    let e = assert_names_file(load_normal_map(&p, &LoadOptions::default()), &p).to_string();
+    assert!(e.contains("height map"), "{e}");
+}
+
+#[test]
+fn one_texel_images_load() {
+    let p = temp_path("one.png");
+    image::RgbImage::from_pixel(1, 1, image::Rgb([128, 128, 255]))
+        .save(&p)
+        .unwrap();
+    let m = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    assert_eq!((m.width, m.height), (1, 1));
+    assert!((m.normals[0] - Vec3::Z).length() < 0.01);
+    assert_eq!(m.report.convention_guess, None);
+    let h = LoadOptions {
+        height_strength: Some(3.0),
+        ..Default::default()
+    };
+    let m = load_normal_map(&p, &h).unwrap();
+    assert_eq!(m.normals, vec![Vec3::Z]);
+    let c = load_color_map(&p).unwrap();
+    assert_eq!(c.texels.len(), 1);
+}
+
+#[test]
+fn format_comes_from_the_content_not_the_name() {
+    let p = temp_path("looks-like.dat");
+    image::RgbImage::from_pixel(3, 2, image::Rgb([255, 128, 128]))
+        .save_with_format(&p, image::ImageFormat::Png)
+        .unwrap();
+    let m = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(m.report.format, "png");
+    // A PNG named .jpg is still a PNG.
+    let q = temp_path("really-png.jpg");
+    std::fs::copy(&p, &q).unwrap();
+    assert_eq!(
+        load_normal_map(&q, &LoadOptions::default())
+            .unwrap()
+            .report
+            .format,
+        "png"
+    );
+}
+
+// ---------------------------------------------------------------------------------
+// Formats and precision
+
+#[test]
+fn sixteen_bit_png_keeps_its_precision() {
+    // Values 32768 + k differ by far less than one 8-bit step (257).
+    let (w, h) = (16u32, 4u32);
+    let img = image::ImageBuffer::<image::Rgb<u16>, Vec<u16>>::from_fn(w, h, |x, y| {
+        let k = (y * w + x) as u16;
+        image::Rgb([32768 + k, 32768 - k, 65535])
+    });
+    let p = temp_path("sixteen.png");
+    img.save(&p).unwrap();
+    let m = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(m.report.bit_depth, 16);
+    assert_eq!(m.report.channels, 3);
+    for (i, n) in m.normals.iter().enumerate() {
+        let c = Vec3::new(
+            (32768 + i) as f32 / 65535.0,
+            (32768 - i) as f32 / 65535.0,
+            1.0,
+        );
+        let want = (2.0 * c - Vec3::ONE).normalize();
+        assert!((*n - want).length() < 2e-6, "texel {i}: {n} vs {want}");
+    }
+    // Neighbours differ: an 8-bit reduction would have made them equal.
+    assert!(m.normals[0] != m.normals[1]);
+    let distinct: std::collections::HashSet<u32> =
+        m.normals.iter().map(|n| n.x.to_bits()).collect();
+    assert_eq!(distinct.len(), (w * h) as usize);
+
+    // 16-bit grey as a height map keeps its steps too.
+    let g = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(8, 1, |x, _| {
+        image::Luma([30000 + x as u16])
+    });
+    let p = temp_path("sixteen-grey.png");
+    g.save(&p).unwrap();
+    let opts = LoadOptions {
+        height_strength: Some(7.0),
+        ..Default::default()
+    };
+    let m = load_normal_map(&p, &opts).unwrap();
+    assert_eq!(m.report.bit_depth, 16);
+    // Interior texels: a ramp of one unit per texel after scaling.
+    for x in 1..7 {
+        let want = Vec3::new(-1.0, 0.0, 1.0).normalize();
+        assert!(
+            (m.normals[x] - want).length() < 1e-4,
+            "{x}: {}",
+            m.normals[x]
+        );
+    }
+}
+
+#[test]
+fn eight_bit_decoding_is_linear_and_alpha_is_ignored() {
+    let p = temp_path("rgba8.png");
+    image::RgbaImage::from_fn(2, 1, |x, _| {
+        if x == 0 {
+            image::Rgba([255, 128, 128, 0])
+        } else {
+            image::Rgba([64, 192, 200, 255])
+        }
+    })
+    .save(&p)
+    .unwrap();
+    let m = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    assert_eq!((m.report.channels, m.report.bit_depth), (4, 8));
+    let want = |r: f32, g: f32, b: f32| (Vec3::new(r, g, b) / 255.0 * 2.0 - Vec3::ONE).normalize();
+    assert!((m.normals[0] - want(255.0, 128.0, 128.0)).length() < 1e-6);
+    assert!((m.normals[1] - want(64.0, 192.0, 200.0)).length() < 1e-6);
+}
+
+#[test]
+fn tga_and_jpeg_load() {
+    let img = image::RgbImage::from_fn(20, 10, |x, y| {
+        image::Rgb([100 + x as u8, 120 + y as u8, 240])
+    });
+    let t = temp_path("map.tga");
+    img.save(&t).unwrap();
+    let m = load_normal_map(&t, &LoadOptions::default()).unwrap();
+    assert_eq!(
+        (m.width, m.height, m.report.format.as_str()),
+        (20, 10, "tga")
+    );
+    let want = (Vec3::new(105.0, 123.0, 240.0) / 255.0 * 2.0 - Vec3::ONE).normalize();
+    assert!((m.at(5, 3) - want).length() < 1e-6);
+    let j = temp_path("map.jpg");
+    img.save(&j).unwrap();
+    let m = load_normal_map(&j, &LoadOptions::default()).unwrap();
+    assert_eq!(
+        (m.width, m.height, m.report.format.as_str()),
+        (20, 10, "jpeg")
+    );
+    // Lossy, but close.
+    assert!(m.at(5, 3).dot(want) > 0.99);
+}
+
+#[test]
+fn color_maps_are_srgb_decoded_and_grey_expands() {
+    let p = temp_path("colour.png");
+    image::RgbImage::from_fn(2, 1, |x, _| {
+        if x == 0 {
+            image::Rgb([128, 0, 255])
+        } else {
+            image::Rgb([10, 188, 64])
+        }
+    })
+    .save(&p)
+    .unwrap();
+    let c = load_color_map(&p).unwrap();
+    let srgb = |v: f32| {
+        let v = v / 255.0;
+        if v <= 0.04045 {
+            v / 12.92
+        } else {
+            ((v + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    assert!((c.texels[0] - Vec3::new(srgb(128.0), 0.0, 1.0)).length() < 1e-6);
+    assert!((c.texels[0].x - 0.2158605).abs() < 1e-5);
+    assert!((c.texels[1] - Vec3::new(srgb(10.0), srgb(188.0), srgb(64.0))).length() < 1e-6);
+    let g = temp_path("grey-colour.png");
+    image::GrayImage::from_pixel(3, 3, image::Luma([128]))
+        .save(&g)
+        .unwrap();
+    let c = load_color_map(&g).unwrap();
+    assert!(
+        c.texels
+            .iter()
+            .all(|t| (*t - Vec3::splat(srgb(128.0))).length() < 1e-6)
+    );
+    // EXR colour is linear as stored.
+    let e = temp_path("colour.exr");
+    write_exr(
+        &e,
+        2,
+        2,
+        &[
+            ("R", vec![0.25; 4]),
+            ("G", vec![0.5; 4]),
+            ("B", vec![2.0; 4]),
+        ],
+        false,
+    );
+    let c = load_color_map(&e).unwrap();
+    assert!(c.texels.iter().all(|t| *t == Vec3::new(0.25, 0.5, 2.0)));
+}
+
+#[test]
+fn float_encoding_is_detected_and_can_be_overridden() {
+    let (w, h) = (8, 8);
+    let signed: Vec<Vec3> = (0..w * h)
+        .map(|i| {
+            let a = i as f32 * 0.37;
+            Vec3::new(0.4 * a.cos(), 0.4 * a.sin(), 1.0).normalize()
+        })
+        .collect();
+    let plane = |v: &[Vec3], f: fn(Vec3) -> f32| v.iter().map(|n| f(*n)).collect::<Vec<f32>>();
+    let p = temp_path("signed.exr");
+    write_exr(
+        &p,
+        w,
+        h,
+        &[
+            ("R", plane(&signed, |n| n.x)),
+            ("G", plane(&signed, |n| n.y)),
+            ("B", plane(&signed, |n| n.z)),
+        ],
+        false,
+    );
+    let m = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(m.report.float_encoding, Some(FloatEncoding::Signed));
+    assert_eq!(m.report.bit_depth, 32);
+    assert!(max_angle_deg(&m.normals, &signed) < 0.01);
+
+    let q = temp_path("encoded.exr");
+    write_exr(
+        &q,
+        w,
+        h,
+        &[
+            ("R", plane(&signed, |n| (n.x + 1.0) / 2.0)),
+            ("G", plane(&signed, |n| (n.y + 1.0) / 2.0)),
+            ("B", plane(&signed, |n| (n.z + 1.0) / 2.0)),
+            ("A", vec![1.0; w * h]),
+        ],
+        true,
+    );
+    let m = load_normal_map(&q, &LoadOptions::default()).unwrap();
+    assert_eq!(m.report.float_encoding, Some(FloatEncoding::Encoded));
+    assert_eq!((m.report.bit_depth, m.report.channels), (16, 4));
+    assert!(max_angle_deg(&m.normals, &signed) < 0.2, "half precision");
+
+    // Overridden: the encoded file read as signed gives other normals.
+    let opts = LoadOptions {
+        float_encoding: Some(FloatEncoding::Signed),
+        ..Default::default()
+    };
+    let m = load_normal_map(&q, &opts).unwrap();
+    assert_eq!(m.report.float_encoding, Some(FloatEncoding::Signed));
+    assert!(max_angle_deg(&m.normals, &signed) > 5.0);
+
+    // The rule's edges: all x, y in [-0.05, 0.6] with mean 0.275 is encoded; a single
+    // value below -0.1 makes it signed; a mean below 0.25 too.
+    use ndfscope::map::load::detect_float_encoding;
+    let xy = vec![(-0.05f32, 0.6f32), (0.5, 0.05)];
+    assert_eq!(detect_float_encoding(xy.clone()), FloatEncoding::Encoded);
+    let mut below = xy.clone();
+    below.push((-0.11, 0.9));
+    assert_eq!(detect_float_encoding(below), FloatEncoding::Signed);
+    assert_eq!(
+        detect_float_encoding(vec![(0.2f32, 0.2f32)]),
+        FloatEncoding::Signed
+    );
+    assert_eq!(
+        detect_float_encoding(vec![(0.5f32, 0.5f32), (f32::NAN, -5.0)]),
+        FloatEncoding::Encoded
+    );
+}
+
+#[test]
+fn nan_and_bad_texels_are_repaired_and_counted() {
+    // Signed float normals: NaN, infinite, zero, two back-facing, the rest fine.
+    let texels = [
+        Vec3::new(f32::NAN, 0.0, 1.0),
+        Vec3::new(0.0, f32::INFINITY, 1.0),
+        Vec3::ZERO,
+        Vec3::new(0.6, 0.0, -0.8),
+        Vec3::new(0.0, 0.0, -1.0),
+        Vec3::new(-0.3, 0.2, 0.9),
+    ];
+    let mut all = texels.to_vec();
+    all.resize(16, Vec3::new(-0.5, -0.5, 0.7));
+    let plane = |f: fn(&Vec3) -> f32| all.iter().map(f).collect::<Vec<f32>>();
+    let p = temp_path("nan.exr");
+    write_exr(
+        &p,
+        4,
+        4,
+        &[
+            ("R", plane(|n| n.x)),
+            ("G", plane(|n| n.y)),
+            ("B", plane(|n| n.z)),
+        ],
+        false,
+    );
+    let m = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(m.report.float_encoding, Some(FloatEncoding::Signed));
+    assert_eq!(m.report.repaired_invalid, 3);
+    assert_eq!(m.report.repaired_back_facing, 2);
+    assert_eq!(&m.normals[..3], &[Vec3::Z; 3]);
+    // Back-facing: keeps its azimuth, z = 1e-3 before normalising.
+    assert!((m.normals[3] - Vec3::new(0.6, 0.0, 1e-3).normalize()).length() < 1e-6);
+    assert!(
+        m.normals
+            .iter()
+            .all(|n| (n.length() - 1.0).abs() < 1e-5 && n.z > 0.0)
+    );
+    // A NaN in a height map counts as the lowest height, not an error.
+    let q = temp_path("nan-height.exr");
+    let mut h = vec![0.5f32; 16];
+    h[5] = f32::NAN;
+    write_exr(&q, 4, 4, &[("Y", h)], false);
+    let opts = LoadOptions {
+        height_strength: Some(1.0),
+        ..Default::default()
+    };
+    let m = load_normal_map(&q, &opts).unwrap();
+    assert!(m.normals.iter().all(|n| n.is_finite()));
+}
+
+#[test]
+fn directx_flag_flips_y() {
+    let p = temp_path("dx.png");
+    image::RgbImage::from_fn(5, 3, |x, y| {
+        image::Rgb([60 + 30 * x as u8, 50 + 60 * y as u8, 230])
+    })
+    .save(&p)
+    .unwrap();
+    let gl = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    let dx = load_normal_map(
+        &p,
+        &LoadOptions {
+            directx: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(dx.report.convention, Some(Convention::DirectX));
+    assert_eq!(gl.report.convention, Some(Convention::OpenGl));
+    for (a, b) in gl.normals.iter().zip(&dx.normals) {
+        assert_eq!(*b, Vec3::new(a.x, -a.y, a.z));
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// Height maps and conventions
+
+/// A plane h = 2 x + 3 (31 - row) on 32 x 32 texels: min 0, max 155, so strength 155
+/// keeps the heights as they are. Away from the wrapped borders, central differences
+/// are exact: n = normalize(-2, -3, 1) (y up: heights grow towards row 0), to 1e-6
+/// (1e-5 for the depth map, whose 1 - t loses a few bits).
+#[test]
+fn height_ramp_gives_the_analytic_normal() {
+    let (w, h) = (32, 32);
+    let hf: Vec<f32> = (0..w * h)
+        .map(|i| 2.0 * (i % w) as f32 + 3.0 * (31 - i / w) as f32)
+        .collect();
+    let m = height_to_normals(w, h, &hf, 155.0, false, "ramp");
+    let want = Vec3::new(-2.0, -3.0, 1.0).normalize();
+    let d = height_to_normals(w, h, &hf, 155.0, true, "ramp");
+    let want_depth = Vec3::new(2.0, 3.0, 1.0).normalize();
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            assert!(
+                (m.at(x, y) - want).length() < 1e-6,
+                "({x},{y}) {}",
+                m.at(x, y)
+            );
+            assert!((d.at(x, y) - want_depth).length() < 1e-5);
+        }
+    }
+    assert_eq!(m.report.convention, Some(Convention::OpenGl));
+    assert_eq!(m.report.height_strength, Some(155.0));
+    assert!(d.report.depth);
+    // Scaling the input does not matter (it is normalised); the strength does.
+    let hf2: Vec<f32> = hf.iter().map(|v| 10.0 * v - 4.0).collect();
+    let m2 = height_to_normals(w, h, &hf2, 155.0, false, "ramp");
+    assert!(max_angle_deg(&m.normals, &m2.normals) < 1e-3);
+    let flat = height_to_normals(w, h, &vec![3.0; w * h], 10.0, false, "flat");
+    assert!(flat.normals.iter().all(|n| *n == Vec3::Z));
+    assert_eq!(guess_convention(&flat), None);
+}
+
+/// A periodic height field (so the wrap is seamless): everywhere
+/// dh/dx = s * 2 pi/W cos(2 pi x/W) to within the central difference's sin(k)/k.
+#[test]
+fn height_wraps_at_the_borders() {
+    let (w, h) = (16, 4);
+    let k = std::f32::consts::TAU / w as f32;
+    let hf: Vec<f32> = (0..w * h).map(|i| ((i % w) as f32 * k).sin()).collect();
+    // Heights span [-1, 1]: scaled by s / 2.
+    let s = 8.0;
+    let m = height_to_normals(w, h, &hf, s, false, "sine");
+    for x in 0..w {
+        let dhdx = s / 2.0 * (x as f32 * k).cos() * k.sin();
+        let want = Vec3::new(-dhdx, 0.0, 1.0).normalize();
+        assert!((m.at(x, 2) - want).length() < 1e-5, "{x}");
+    }
+}
+
+/// A height field's normals guess OpenGL; with y flipped, DirectX.
+#[test]
+fn convention_guess_from_curl() {
+    let (w, h) = (64, 48);
+    let hf: Vec<f32> = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f32, (i / w) as f32);
+            (x * 0.3).sin() * (y * 0.2).cos() + 0.5 * ((x + y) * 0.15).sin()
+        })
+        .collect();
+    let m = height_to_normals(w, h, &hf, 6.0, false, "waves");
+    assert_eq!(guess_convention(&m), Some(Convention::OpenGl));
+    let flipped: Vec<Vec3> = m
+        .normals
+        .iter()
+        .map(|n| Vec3::new(n.x, -n.y, n.z))
+        .collect();
+    let f = map::NormalMap::from_normals(w, h, flipped, "flipped", "test");
+    assert_eq!(guess_convention(&f), Some(Convention::DirectX));
+    // Detail along one axis only cannot tell.
+    let ridges: Vec<f32> = (0..w * h).map(|i| ((i % w) as f32 * 0.4).sin()).collect();
+    let r = height_to_normals(w, h, &ridges, 6.0, false, "ridges");
+    assert_eq!(guess_convention(&r), None);
+}
+
+// ---------------------------------------------------------------------------------
+// Builtins and open
+
+#[test]
+fn builtins_are_deterministic_unit_and_work_at_any_size() {
+    for b in BUILTINS {
+        for (w, h) in [(1, 1), (745, 745), (1024, 512), (3, 17)] {
+            let s = map::builtin(b.name, w, h).unwrap();
+            let n = &s.normals;
+            assert_eq!(
+                (n.width, n.height, n.normals.len()),
+                (w, h, w * h),
+                "{}",
+                b.name
+            );
+            assert!(
+                n.normals
+                    .iter()
+                    .all(|v| (v.length() - 1.0).abs() < 1e-5 && v.z > 0.0),
+                "{} {w}x{h}",
+                b.name
+            );
+            assert_eq!(n.report.repaired_invalid + n.report.repaired_back_facing, 0);
+            assert_eq!(s.albedo.is_some(), b.has_color, "{}", b.name);
+            if let Some(c) = &s.albedo {
+                assert_eq!((c.width, c.height, c.texels.len()), (w, h, w * h));
+                assert!(
+                    c.texels
+                        .iter()
+                        .all(|t| t.min_element() >= 0.0 && t.max_element() <= 1.0)
+                );
+            }
+            if (w, h) == (745, 745) {
+                let again = map::builtin(b.name, w, h).unwrap();
+                let bits = |v: &[Vec3]| {
+                    v.iter()
+                        .flat_map(|n| n.to_array().map(f32::to_bits))
+                        .collect::<Vec<_>>()
+                };
+                assert_eq!(bits(&n.normals), bits(&again.normals.normals), "{}", b.name);
+                if let (Some(a), Some(c)) = (&s.albedo, &again.albedo) {
+                    assert_eq!(bits(&a.texels), bits(&c.texels));
+                }
+                // Not flat: every builtin has detail.
+                assert!(n.normals.iter().any(|v| v.z < 0.97), "{}", b.name);
+            }
+        }
+        assert!(!b.description.is_empty());
+    }
+    assert!(BUILTINS.iter().any(|b| b.name == map::DEFAULT_BUILTIN));
+    for name in ["vgrooves", "bumps", "scratches", "flakes", "tiles"] {
+        assert!(BUILTINS.iter().any(|b| b.name == name), "{name}");
+    }
+}
+
+#[test]
+fn vgrooves_have_exactly_two_symmetric_normals() {
+    let s = map::builtin("vgrooves", 512, 512).unwrap();
+    let mut set: Vec<[u32; 3]> = s
+        .normals
+        .normals
+        .iter()
+        .map(|n| n.to_array().map(f32::to_bits))
+        .collect();
+    set.sort();
+    set.dedup();
+    assert_eq!(set.len(), 2);
+    let a = Vec3::from_array(set[0].map(f32::from_bits));
+    let b = Vec3::from_array(set[1].map(f32::from_bits));
+    assert_eq!(a, Vec3::new(-b.x, b.y, b.z));
+    assert_eq!(a.y, 0.0);
+    assert!((a.x.abs().asin().to_degrees() - 30.0).abs() < 1e-3);
+    // Both facets cover half the texels.
+    let left = s.normals.normals.iter().filter(|n| n.x > 0.0).count();
+    assert_eq!(left, 512 * 512 / 2);
+}
+
+#[test]
+fn tiles_colour_is_dark_where_normals_tilt() {
+    let s = map::builtin("tiles", 512, 512).unwrap();
+    let c = s.albedo.as_ref().unwrap();
+    let (mut tilt, mut nt, mut flat, mut nf) = (0.0f64, 0, 0.0f64, 0);
+    for (n, a) in s.normals.normals.iter().zip(&c.texels) {
+        let lum = a.dot(Vec3::new(0.2126, 0.7152, 0.0722)) as f64;
+        if n.z < 20f32.to_radians().cos() {
+            tilt += lum;
+            nt += 1;
+        } else if n.z > 5f32.to_radians().cos() {
+            flat += lum;
+            nf += 1;
+        }
+    }
+    let (tilt, flat) = (tilt / nt as f64, flat / nf as f64);
+    eprintln!(
+        "tiles: mean albedo {tilt:.3} where tilted ({nt} texels), {flat:.3} where flat ({nf})"
+    );
+    assert!(nt > 512 * 512 / 20 && nf > 512 * 512 / 2);
+    assert!(tilt < 0.3 * flat, "tilted {tilt}, flat {flat}");
+}
+
+#[test]
+fn builtins_and_convention_guess() {
+    // Bumps and tiles have 2D detail: their data must read as OpenGL.
+    for name in ["bumps", "tiles"] {
+        let s = map::builtin(name, 256, 256).unwrap();
+        assert_eq!(
+            guess_convention(&s.normals),
+            Some(Convention::OpenGl),
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn open_parses_builtin_specs_and_paths() {
+    let s = map::open("builtin:bumps", &LoadOptions::default()).unwrap();
+    assert_eq!((s.normals.width, s.normals.height), (512, 512));
+    assert_eq!(s.normals.report.source, "builtin:bumps");
+    let s = map::open("builtin:tiles@64x32", &LoadOptions::default()).unwrap();
+    assert_eq!((s.normals.width, s.normals.height), (64, 32));
+    assert!(s.albedo.is_some());
+    for bad in [
+        "builtin:nope",
+        "builtin:tiles@0x4",
+        "builtin:tiles@axb",
+        "builtin:tiles@99999x99999",
+    ] {
+        let e = map::open(bad, &LoadOptions::default()).unwrap_err();
+        assert!(matches!(e, Error::Invalid(_)), "{bad}: {e:?}");
+    }
+    let e = map::open("builtin:nope", &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    for b in BUILTINS {
+        assert!(e.contains(b.name), "{e}");
+    }
+    let p = temp_path("open.png");
+    image::RgbImage::from_pixel(4, 4, image::Rgb([128, 128, 255]))
+        .save(&p)
+        .unwrap();
+    let s = map::open(p.to_str().unwrap(), &LoadOptions::default()).unwrap();
+    assert!(s.albedo.is_none());
+    assert_eq!(s.normals.width, 4);
+}
+
+#[test]
+fn attach_color_checks_the_size() {
+    let mut s = map::builtin("bumps", 8, 4).unwrap();
+    let p = temp_path("colour-wrong.png");
+    let e = map::attach_color(&mut s, map::ColorMap::constant(4, 8, Vec3::ONE), &p)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("colour-wrong.png") && e.contains("4x8") && e.contains("8x4"),
+        "{e}"
+    );
+    assert!(s.albedo.is_none());
+    map::attach_color(&mut s, map::ColorMap::constant(8, 4, Vec3::ONE), &p).unwrap();
+    assert!(s.albedo.is_some());
+}
