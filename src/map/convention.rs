@@ -27,25 +27,29 @@ pub fn convention_score(width: usize, height: usize, normals: &[Vec3]) -> Option
     if width < 2 || height < 2 {
         return None;
     }
-    let slope = |n: Vec3| {
-        let z = n.z.max(MIN_NZ);
-        (-n.x / z, -n.y / z)
+    let slopes = |row: &[Vec3]| -> Vec<(f32, f32)> {
+        row.iter()
+            .map(|n| {
+                let z = n.z.max(MIN_NZ);
+                (-n.x / z, -n.y / z)
+            })
+            .collect()
     };
     // Borders are not wrapped: real maps do not always tile.
     let (ab, aa_bb) = (0..height - 1)
         .into_par_iter()
         .map(|r| {
+            let top = slopes(&normals[r * width..(r + 1) * width]);
+            let bottom = slopes(&normals[(r + 1) * width..(r + 2) * width]);
             let mut ab = 0.0f64;
             let mut sq = 0.0f64;
             for x in 0..width - 1 {
-                let (p00, q00) = slope(normals[r * width + x]);
-                let (p10, q10) = slope(normals[r * width + x + 1]);
-                let (p01, q01) = slope(normals[(r + 1) * width + x]);
-                let (p11, q11) = slope(normals[(r + 1) * width + x + 1]);
-                let a = 0.5 * ((p01 - p00) + (p11 - p10)) as f64;
-                let b = 0.5 * ((q10 - q00) + (q11 - q01)) as f64;
-                ab += a * b;
-                sq += a * a + b * b;
+                let ((p00, q00), (p10, q10)) = (top[x], top[x + 1]);
+                let ((p01, q01), (p11, q11)) = (bottom[x], bottom[x + 1]);
+                let a = 0.5 * ((p01 - p00) + (p11 - p10));
+                let b = 0.5 * ((q10 - q00) + (q11 - q01));
+                ab += (a * b) as f64;
+                sq += (a * a + b * b) as f64;
             }
             (ab, sq)
         })
@@ -80,4 +84,37 @@ pub(crate) fn guess_convention_of(
 /// file as stored. None if undecidable (a flat map, or detail along one axis only).
 pub fn guess_convention(map: &NormalMap) -> Option<Convention> {
     guess_convention_of(map.width, map.height, &map.normals)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Normals of h = sin(x/5) sin(row/7) (OpenGL, y = -row): dh/dx and dh/dy.
+    fn bumps(w: usize, h: usize) -> Vec<Vec3> {
+        (0..w * h)
+            .map(|i| {
+                let (x, r) = ((i % w) as f32, (i / w) as f32);
+                let hx = (x / 5.0).cos() / 5.0 * (r / 7.0).sin();
+                let hy = -(x / 5.0).sin() * (r / 7.0).cos() / 7.0;
+                Vec3::new(-hx, -hy, 1.0).normalize()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn integrable_fields_score_near_one() {
+        let n = bumps(60, 40);
+        let s = convention_score(60, 40, &n).unwrap();
+        assert!(s > 0.95, "{s}");
+        let f: Vec<Vec3> = n.iter().map(|v| Vec3::new(v.x, -v.y, v.z)).collect();
+        let s = convention_score(60, 40, &f).unwrap();
+        assert!(s < -0.95, "{s}");
+    }
+
+    #[test]
+    fn flat_and_tiny_maps_are_undecidable() {
+        assert_eq!(convention_score(8, 8, &[Vec3::Z; 64]), None);
+        assert_eq!(convention_score(1, 5, &[Vec3::Z; 5]), None);
+    }
 }

@@ -212,7 +212,7 @@ fn png_header_size(path: &Path, bytes: &[u8]) -> Result<(u64, u64)> {
     if bytes.len() < 24 || &bytes[12..16] != b"IHDR" {
         return Err(Error::bad_file(
             path,
-            "truncated or damaged PNG: the IHDR header chunk is missing",
+            "truncated or damaged PNG: the IHDR header is missing or cut short",
         ));
     }
     let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
@@ -231,8 +231,12 @@ fn read_with_image(path: &Path, bytes: &[u8], format: image::ImageFormat) -> Res
         let (w, h) = png_header_size(path, bytes)?;
         check_size(path, w, h)?;
     }
+    let upper = name.to_ascii_uppercase();
     let decode_err = |e: image::ImageError| {
-        Error::bad_file(path, format!("cannot decode the {name} image: {e}"))
+        Error::bad_file(
+            path,
+            format!("cannot decode the {upper} image (damaged or cut short?): {e}"),
+        )
     };
     let mut limits = image::Limits::default();
     limits.max_alloc = Some(DECODER_MAX_ALLOC);
@@ -279,7 +283,10 @@ fn exr_base_name(name: &str) -> String {
 fn read_exr(path: &Path, bytes: &[u8]) -> Result<Raster> {
     use exr::prelude::{FlatSamples, ReadChannels, ReadLayers, Vec2, read};
     let exr_err = |e: exr::error::Error| {
-        Error::bad_file(path, format!("cannot decode the OpenEXR image: {e}"))
+        Error::bad_file(
+            path,
+            format!("cannot decode the OpenEXR image (damaged or cut short?): {e}"),
+        )
     };
     let meta =
         exr::meta::MetaData::read_from_buffered(Cursor::new(bytes), false).map_err(exr_err)?;
@@ -299,7 +306,6 @@ fn read_exr(path: &Path, bytes: &[u8]) -> Result<Raster> {
         .all_channels()
         .first_valid_layer()
         .all_attributes()
-        .non_parallel()
         .from_buffered(Cursor::new(bytes))
         .map_err(exr_err)?;
     let layer = image.layer_data;
@@ -407,6 +413,32 @@ pub fn detect_float_encoding(xy: impl IntoParallelIterator<Item = (f32, f32)>) -
     }
 }
 
+/// Decodes texels (`stride` values each) with `decode` and repairs them, in parallel,
+/// in one pass; the repair counts are added to `report`.
+fn decode_repair<T: Sync>(
+    values: &[T],
+    stride: usize,
+    report: &mut MapReport,
+    decode: impl Fn(&[T]) -> Vec3 + Sync,
+) -> Vec<Vec3> {
+    const BLOCK: usize = 4096;
+    let mut out = vec![Vec3::ZERO; values.len() / stride];
+    let (invalid, back) = out
+        .par_chunks_mut(BLOCK)
+        .zip(values.par_chunks(BLOCK * stride))
+        .map(|(dst, src)| {
+            let mut r = MapReport::default();
+            for (d, t) in dst.iter_mut().zip(src.chunks_exact(stride)) {
+                *d = repair(decode(t), &mut r);
+            }
+            (r.repaired_invalid, r.repaired_back_facing)
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    report.repaired_invalid += invalid;
+    report.repaired_back_facing += back;
+    out
+}
+
 /// Repairs every texel in parallel, summing the counts into `report`.
 pub(crate) fn repair_all(raw: Vec<Vec3>, report: &mut MapReport) -> Vec<Vec3> {
     let mut out = raw;
@@ -475,54 +507,62 @@ pub fn load_normal_map(path: &Path, opts: &LoadOptions) -> Result<NormalMap> {
         channels: raster.channels,
         ..Default::default()
     };
-    let raw: Vec<Vec3> = if let Samples::F32(v) = &raster.samples {
-        let s = raster.stride;
-        let enc = opts
-            .float_encoding
-            .unwrap_or_else(|| detect_float_encoding(v.par_chunks_exact(s).map(|t| (t[0], t[1]))));
-        report.float_encoding = Some(enc);
-        v.par_chunks_exact(s)
-            .map(|t| {
-                let (mut x, mut y) = (t[0], t[1]);
-                let z = if s >= 3 { t[2] } else { f32::NAN };
-                if enc == FloatEncoding::Encoded {
-                    x = 2.0 * x - 1.0;
-                    y = 2.0 * y - 1.0;
-                }
+    // y is flipped while decoding; the flip negates the curl score exactly, so the
+    // guess for the file as stored is the opposite of the guess for the flipped data.
+    let fy = if opts.directx { -1.0 } else { 1.0 };
+    let s = raster.stride;
+    let normals = match &raster.samples {
+        Samples::F32(v) => {
+            let enc = opts.float_encoding.unwrap_or_else(|| {
+                detect_float_encoding(v.par_chunks_exact(s).map(|t| (t[0], t[1])))
+            });
+            report.float_encoding = Some(enc);
+            let (a, b) = match enc {
+                FloatEncoding::Encoded => (2.0, -1.0),
+                FloatEncoding::Signed => (1.0, 0.0),
+            };
+            decode_repair(v, s, &mut report, |t| {
+                let (x, y) = (a * t[0] + b, a * t[1] + b);
+                // x and y only: the unit normal's z.
                 let z = if s >= 3 {
-                    if enc == FloatEncoding::Encoded {
-                        2.0 * z - 1.0
-                    } else {
-                        z
-                    }
+                    a * t[2] + b
                 } else {
-                    // x and y only: the unit normal's z.
                     (1.0 - x * x - y * y).max(0.0).sqrt()
                 };
-                Vec3::new(x, y, z)
+                Vec3::new(x, fy * y, z)
             })
-            .collect()
-    } else {
-        raster
-            .rgb()
-            .into_par_iter()
-            .map(|c| 2.0 * c - Vec3::ONE)
-            .collect()
+        }
+        Samples::U8(v) => {
+            let lut: [f32; 256] = std::array::from_fn(|c| 2.0 * c as f32 / 255.0 - 1.0);
+            decode_repair(v, s, &mut report, |t| {
+                Vec3::new(
+                    lut[t[0] as usize],
+                    fy * lut[t[1] as usize],
+                    lut[t[2] as usize],
+                )
+            })
+        }
+        Samples::U16(v) => decode_repair(v, s, &mut report, |t| {
+            let d = |c: u16| 2.0 * c as f32 / 65535.0 - 1.0;
+            Vec3::new(d(t[0]), fy * d(t[1]), d(t[2]))
+        }),
     };
     let (width, height) = (raster.width, raster.height);
     drop(raster);
-    let mut normals = repair_all(raw, &mut report);
-    // The guess describes the file as stored, before any flip.
     let guess = super::guess_convention_of(width, height, &normals);
-    if opts.directx {
-        normals.par_iter_mut().for_each(|n| n.y = -n.y);
-    }
+    report.convention_guess = if opts.directx {
+        guess.map(|g| match g {
+            Convention::OpenGl => Convention::DirectX,
+            Convention::DirectX => Convention::OpenGl,
+        })
+    } else {
+        guess
+    };
     report.convention = Some(if opts.directx {
         Convention::DirectX
     } else {
         Convention::OpenGl
     });
-    report.convention_guess = guess;
     let map = NormalMap {
         width,
         height,
@@ -576,5 +616,47 @@ pub fn srgb_to_linear(c: f32) -> f32 {
         c / 12.92
     } else {
         ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn size_limits() {
+        let p = Path::new("x.png");
+        assert!(check_size(p, 1, 1).is_ok());
+        assert!(check_size(p, 8192, 8192).is_ok());
+        assert!(check_size(p, 16384, 4096).is_ok());
+        assert!(matches!(
+            check_size(p, 16385, 1),
+            Err(Error::TooLarge { .. })
+        ));
+        assert!(matches!(
+            check_size(p, 8193, 8192),
+            Err(Error::TooLarge { .. })
+        ));
+        assert!(matches!(check_size(p, 0, 5), Err(Error::BadFile { .. })));
+    }
+
+    #[test]
+    fn unknown_content_is_described() {
+        assert!(describe_unknown(b"hello world\n").contains("text"));
+        assert!(describe_unknown("caf\u{e9}".as_bytes()).contains("text"));
+        assert!(!describe_unknown(&[0, 1, 2, 255, 254, 0]).contains("text"));
+    }
+
+    #[test]
+    fn srgb_decoding() {
+        assert_eq!(srgb_to_linear(0.0), 0.0);
+        assert!((srgb_to_linear(1.0) - 1.0).abs() < 1e-6);
+        assert!((srgb_to_linear(0.5) - 0.21404).abs() < 1e-4);
+    }
+
+    #[test]
+    fn exr_channel_names() {
+        assert_eq!(exr_base_name("normal.R"), "r");
+        assert_eq!(exr_base_name("G"), "g");
     }
 }

@@ -95,7 +95,7 @@ pub fn builtin(name: &str, width: usize, height: usize) -> Result<Surface> {
             )));
         }
     };
-    let normals = slopes.into_par_iter().map(|g| slope_normal(g)).collect();
+    let normals = slopes.into_par_iter().map(slope_normal).collect();
     Ok(finish(name, &g, normals, color))
 }
 
@@ -276,7 +276,11 @@ fn bumps(g: &Grid) -> Vec<Vec2> {
             rng.range(r, cells.ly - r).max(0.0),
         );
         let steep = rng.range(25.0, 50.0).to_radians().tan();
-        let mut sign = if (c.i + c.j) % 2 == 0 { 1.0 } else { -1.0 };
+        let mut sign = if (c.i + c.j).is_multiple_of(2) {
+            1.0
+        } else {
+            -1.0
+        };
         if rng.unit() < 0.2 {
             sign = -sign;
         }
