@@ -985,3 +985,56 @@ fn attach_color_checks_the_size() {
     map::attach_color(&mut s, map::ColorMap::constant(8, 4, Vec3::ONE), &p).unwrap();
     assert!(s.albedo.is_some());
 }
+
+#[test]
+fn huge_tga_header_is_refused_before_allocating() {
+    // 18-byte header: uncompressed true colour, 65535 x 65535, 24 bits per texel.
+    let mut tga = vec![0u8; 18];
+    tga[2] = 2;
+    tga[12..14].copy_from_slice(&65535u16.to_le_bytes());
+    tga[14..16].copy_from_slice(&65535u16.to_le_bytes());
+    tga[16] = 24;
+    let p = temp_path_with(&tga, "huge.tga");
+    let e = assert_names_file(load_normal_map(&p, &LoadOptions::default()), &p);
+    assert!(matches!(e, Error::TooLarge { .. }), "{e:?}");
+}
+
+/// A float map with x and y only: z is reconstructed as sqrt(1 - x^2 - y^2).
+#[test]
+fn two_channel_float_map_reconstructs_z() {
+    let p = temp_path("rg.exr");
+    write_exr(
+        &p,
+        2,
+        1,
+        &[("R", vec![0.6, -0.3]), ("G", vec![0.0, 0.4])],
+        false,
+    );
+    let m = load_normal_map(&p, &LoadOptions::default()).unwrap();
+    assert_eq!(m.report.float_encoding, Some(FloatEncoding::Signed));
+    assert_eq!(m.report.channels, 2);
+    assert!((m.normals[0] - Vec3::new(0.6, 0.0, 0.8)).length() < 1e-6);
+    assert!((m.normals[1] - Vec3::new(-0.3, 0.4, 0.75f32.sqrt())).length() < 1e-6);
+}
+
+#[test]
+fn open_reads_height_maps_when_asked() {
+    let p = temp_path("height.png");
+    image::GrayImage::from_fn(16, 8, |x, _| image::Luma([(x * 10) as u8]))
+        .save(&p)
+        .unwrap();
+    let opts = LoadOptions {
+        height_strength: Some(150.0),
+        ..Default::default()
+    };
+    let s = map::open(p.to_str().unwrap(), &opts).unwrap();
+    let n = &s.normals;
+    assert_eq!((n.width, n.height, n.report.channels), (16, 8, 1));
+    assert_eq!(n.report.format, "png");
+    // Heights 0..150 in steps of 10 texel units: slope 10 inside.
+    let want = Vec3::new(-10.0, 0.0, 1.0).normalize();
+    assert!((n.at(5, 3) - want).length() < 1e-5, "{}", n.at(5, 3));
+    // Without the option the same file is refused as a height map.
+    let e = map::open(p.to_str().unwrap(), &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("--height"), "{e}");
+}
