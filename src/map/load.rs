@@ -103,26 +103,6 @@ impl Raster {
         }
     }
 
-    /// The first three channels of every texel as f32; integers scaled to [0, 1].
-    fn rgb(&self) -> Vec<Vec3> {
-        let s = self.stride;
-        assert!(s >= 3);
-        match &self.samples {
-            Samples::U8(v) => v
-                .par_chunks_exact(s)
-                .map(|t| Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) / 255.0)
-                .collect(),
-            Samples::U16(v) => v
-                .par_chunks_exact(s)
-                .map(|t| Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32) / 65535.0)
-                .collect(),
-            Samples::F32(v) => v
-                .par_chunks_exact(s)
-                .map(|t| Vec3::new(t[0], t[1], t[2]))
-                .collect(),
-        }
-    }
-
     fn is_float(&self) -> bool {
         matches!(self.samples, Samples::F32(_))
     }
@@ -576,32 +556,36 @@ pub fn load_normal_map(path: &Path, opts: &LoadOptions) -> Result<NormalMap> {
 /// linear, grey becomes (g, g, g); alpha is ignored.
 pub fn load_color_map(path: &Path) -> Result<ColorMap> {
     let raster = read_raster(path)?;
-    let texels: Vec<Vec3> = match (raster.stride, raster.is_float()) {
-        (s, _) if s >= 3 => raster.rgb(),
-        _ => raster.channel(0).into_par_iter().map(Vec3::splat).collect(),
-    };
-    let texels = if raster.is_float() {
-        texels
-            .into_par_iter()
-            .map(|c| {
+    let s = raster.stride;
+    // Grey (and grey + alpha) repeats the first channel.
+    let (r, g, b) = if s >= 3 { (0, 1, 2) } else { (0, 0, 0) };
+    let texels: Vec<Vec3> = match &raster.samples {
+        Samples::U8(v) => {
+            let lut: Vec<f32> = (0..256).map(|c| srgb_to_linear(c as f32 / 255.0)).collect();
+            v.par_chunks_exact(s)
+                .map(|t| Vec3::new(lut[t[r] as usize], lut[t[g] as usize], lut[t[b] as usize]))
+                .collect()
+        }
+        Samples::U16(v) => {
+            let lut: Vec<f32> = (0..65536)
+                .map(|c| srgb_to_linear(c as f32 / 65535.0))
+                .collect();
+            v.par_chunks_exact(s)
+                .map(|t| Vec3::new(lut[t[r] as usize], lut[t[g] as usize], lut[t[b] as usize]))
+                .collect()
+        }
+        // Linear already; negative and non-finite values become 0.
+        Samples::F32(v) => v
+            .par_chunks_exact(s)
+            .map(|t| {
+                let c = Vec3::new(t[r], t[g], t[b]);
                 if c.is_finite() {
                     c.max(Vec3::ZERO)
                 } else {
                     Vec3::ZERO
                 }
             })
-            .collect()
-    } else {
-        texels
-            .into_par_iter()
-            .map(|c| {
-                Vec3::new(
-                    srgb_to_linear(c.x),
-                    srgb_to_linear(c.y),
-                    srgb_to_linear(c.z),
-                )
-            })
-            .collect()
+            .collect(),
     };
     Ok(ColorMap {
         width: raster.width,
