@@ -3,6 +3,11 @@
 //! Tangent space, z is the geometric normal. Texel (x, y): x is the column, y the row,
 //! row 0 the top of the image. Normal y points UP the image (towards row 0), as in an
 //! OpenGL normal map; DirectX maps are flipped on load.
+//!
+//! Maps come from files ([`load`]: normal, height and colour maps with size limits and
+//! typed errors), from height fields ([`height`]), or from the builtin procedural
+//! surfaces ([`procedural`]); [`open`] takes either a file path or `builtin:NAME[@WxH]`.
+//! [`convention`] guesses a map's green-channel convention from its data.
 
 use std::path::Path;
 
