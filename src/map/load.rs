@@ -8,7 +8,7 @@
 //!
 //! Normal maps are linear data: 8/16-bit texels decode as n = normalize(2c - 1), never
 //! through sRGB. Float maps are signed or encoded (MATH.md's rule, or the user's
-//! override). Every texel goes through [`repair`](super::repair), counted in the report.
+//! override). Every texel goes through [`repair`], counted in the report.
 
 use std::io::Cursor;
 use std::path::Path;
@@ -371,7 +371,7 @@ fn read_exr(path: &Path, bytes: &[u8]) -> Result<Raster> {
     })
 }
 
-/// MATH.md's rule: a float map is encoded ([0,1]) unless its x or y channel goes below
+/// MATH.md's rule: a float map is encoded (in \[0, 1\]) unless its x or y channel goes below
 /// -0.1 or the mean of x and y is below 0.25. Non-finite texels are ignored.
 pub fn detect_float_encoding(xy: impl IntoParallelIterator<Item = (f32, f32)>) -> FloatEncoding {
     let (min, sum, count) = xy
