@@ -11,7 +11,9 @@
 //! sphere, so that f_A is a density. Diffuse: max(0, M1.l)/pi, exact for the unclamped
 //! cosine. At level 0 (M1 = n, Sigma = I/alpha) G(h) = exp(-alpha (1 - n.h)): a vMF
 //! lobe of concentration alpha, close to Blinn-Phong (the peak is alpha/(alpha+1) of it:
-//! 11% low at alpha = 8, 0.2% at 512).
+//! 11% low at alpha = 8, 0.2% at 512). Its NDF is the same Gaussian with the blur
+//! variance in place of 1/alpha (at least 1e-6 = 1/KAPPA_CAP, so a single normal shows as
+//! a vMF of concentration at most 1e6), normalised on the sphere the same way.
 //!
 //! Computing Z: where Sigma = s I (level 0, round footprints) exactly,
 //! Z = 2 pi s/d (exp(-(1-d)^2/(2s)) - exp(-(1+d)^2/(2s))), d = |M1|. Otherwise Z is
@@ -20,10 +22,13 @@
 //! two peaks). That density is the inverse Laplace transform of the closed-form
 //! transform E[exp(-t |x|^2)] = prod_i (1 + 2 s_i t)^(-1/2) exp(-m_i^2 t / (1 + 2 s_i t))
 //! (s_i, m_i: eigenvalues of Sigma and M1 in its eigenframe), taken by a trapezoid rule
-//! on a parabola through the saddle point: 41 complex exponentials per evaluation.
-//! Measured against a brute-force sphere quadrature over round, elongated (variance
-//! ratio 100 and 1000) and two-peaked (V-groove) footprints, alpha 1 to 1024, its worst
-//! relative error is below 1e-6 (the test asserts 1e-4).
+//! on a contour through the saddle point that bends like the path of steepest descent:
+//! at most 64 nodes (13 to 22 measured), each one complex exp and three complex logs,
+//! after a 3x3 Jacobi eigen-solve and a Newton search for the saddle (no exp).
+//! Measured against a brute-force sphere quadrature (4M-point Fibonacci grid, itself
+//! exact to 1e-8) over round, elongated (variance ratio up to 1000), ring-shaped and
+//! two-peaked (V-grooves of 5 to 60 degrees) footprints and nearly uniform ones
+//! (M1 ~ 0), alpha 1 to 1024, its worst relative error is 1e-5 (the tests assert 1e-4).
 //!
 //! Gets right: anisotropy, and, because the centre of the Gaussian lies inside the
 //! sphere, a V-groove can show its two peaks on the sphere.
@@ -447,7 +452,10 @@ impl Evaluator for GaussianEval {
             Stat::new("M1 (mean normal)", m.map(|x| x as f32).to_vec()),
             Stat::new("|M1|", vec![len as f32]),
             Stat::new("covariance eigenvalues", cov.map(|x| x as f32).to_vec()),
-            Stat::new("Z (sphere integral of G)", vec![lobe.ln_z.exp() as f32]),
+            Stat::new(
+                "Z (sphere integral of G, with 1/alpha)",
+                vec![lobe.ln_z.exp() as f32],
+            ),
         ]
     }
 }
