@@ -1,5 +1,7 @@
-//! The `ndfscope` binary: the headless command line (see `ndfscope --help`).
+//! The `ndfscope` binary: the desktop app when run without a subcommand, else the
+//! headless command line (see `ndfscope --help`).
 
+mod app;
 mod cli;
 
 use clap::Parser;
@@ -14,11 +16,13 @@ fn main() -> ExitCode {
         Some(cli::Command::Bake(a)) => cli::bake(a),
         Some(cli::Command::Info(a)) => cli::info(a),
         None => {
-            eprintln!(
-                "ndfscope: the desktop app is not built into this version; use the command line: \
-                 `ndfscope compare --map builtin:tiles --level 3 --out out` (see `ndfscope --help`)"
-            );
-            return ExitCode::from(2);
+            return match app::run() {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(msg) => {
+                    eprintln!("ndfscope: {msg}");
+                    ExitCode::from(2)
+                }
+            };
         }
     };
     match result {

@@ -1,0 +1,388 @@
+//! The work the background threads do: load and bake a map, render the panes at the
+//! current view (CPU reference renderer), the error-versus-level curves, the inspection
+//! of one texel. Everything here is plain data in, plain data out; no UI.
+
+use super::jobs::{Token, guarded};
+use super::settings::MapSpec;
+use egui::ColorImage;
+use ndfscope::map::{self, LoadOptions};
+use ndfscope::methods::{Baked, METHODS, MethodSettings};
+use ndfscope::metrics::{self, Metrics};
+use ndfscope::planes::Planes;
+use ndfscope::render::{self, Prepared};
+use ndfscope::scene::{Perspective, Shading};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// Progress of the running bake, read by the UI every frame.
+#[derive(Default)]
+pub struct Progress {
+    pub fraction: AtomicU32,
+    pub text: Mutex<String>,
+}
+
+impl Progress {
+    pub fn set(&self, text: &str, f: f32) {
+        self.fraction.store(f.to_bits(), Ordering::Relaxed);
+        *self.text.lock().unwrap() = text.to_string();
+    }
+    pub fn get(&self) -> (String, f32) {
+        (
+            self.text.lock().unwrap().clone(),
+            f32::from_bits(self.fraction.load(Ordering::Relaxed)),
+        )
+    }
+}
+
+/// A loaded map and every method baked over it.
+pub struct Loaded {
+    pub spec: MapSpec,
+    pub prepared: Arc<Prepared>,
+    /// A small picture of the normal map ((n + 1) / 2 as RGB), for the inspector.
+    pub thumb: ColorImage,
+    /// Per entry of METHODS: the bake, or why there is none.
+    pub bakes: Vec<Result<Arc<Baked>, String>>,
+}
+
+pub struct BakeRequest {
+    pub spec: MapSpec,
+    pub settings: MethodSettings,
+    /// The same map already loaded (a change of method settings only re-bakes).
+    pub reuse: Option<(Arc<Prepared>, ColorImage)>,
+    pub progress: Arc<Progress>,
+}
+
+pub fn load_options(spec: &MapSpec) -> LoadOptions {
+    LoadOptions {
+        directx: spec.directx,
+        height_strength: spec.height.then_some(spec.height_strength),
+        ..Default::default()
+    }
+}
+
+/// Load (unless reused) and bake every method. Err names the file and the reason.
+pub fn bake(q: BakeRequest, token: &Token) -> Option<Result<Loaded, String>> {
+    let (prepared, thumb) = match q.reuse {
+        Some(r) => r,
+        None => {
+            q.progress.set(&format!("loading {}", q.spec.spec), 0.0);
+            let loaded = guarded("loading", || {
+                let mut surface = map::open(&q.spec.spec, &load_options(&q.spec))?;
+                if let Some(c) = &q.spec.color {
+                    let cm = map::load_color_map(c)?;
+                    map::attach_color(&mut surface, cm, c)?;
+                }
+                Ok::<_, ndfscope::Error>(surface)
+            });
+            let surface = match loaded {
+                Ok(Ok(s)) => s,
+                Ok(Err(e)) => return Some(Err(e.to_string())),
+                Err(e) => return Some(Err(e)),
+            };
+            let p = Arc::new(Prepared::new(surface));
+            let thumb = thumbnail(&p, 256);
+            (p, thumb)
+        }
+    };
+    let mut bakes = Vec::new();
+    let n = METHODS.len() as f32;
+    for (i, m) in METHODS.iter().enumerate() {
+        if token.superseded() {
+            return None;
+        }
+        let progress = &q.progress;
+        let name = m.info.name;
+        progress.set(&format!("baking {name}"), i as f32 / n);
+        let r = guarded(m.info.id, || {
+            let method = (m.make)(&q.settings);
+            Arc::new(prepared.bake(method, &|f| {
+                progress.set(&format!("baking {name}"), (i as f32 + f) / n)
+            }))
+        });
+        bakes.push(r);
+    }
+    q.progress.set("done", 1.0);
+    Some(Ok(Loaded {
+        spec: q.spec,
+        prepared,
+        thumb,
+        bakes,
+    }))
+}
+
+/// The normal map as a colour picture, box-downsampled to at most `max` per side.
+pub fn thumbnail(p: &Prepared, max: usize) -> ColorImage {
+    let m = &p.map;
+    let step = m.width.max(m.height).div_ceil(max).max(1);
+    let (w, h) = (m.width.div_ceil(step), m.height.div_ceil(step));
+    let mut rgb = Vec::with_capacity(w * h * 3);
+    for y in 0..h {
+        for x in 0..w {
+            let n = m.at((x * step).min(m.width - 1), (y * step).min(m.height - 1));
+            for c in n.to_array() {
+                rgb.push(((c * 0.5 + 0.5) * 255.0).round().clamp(0.0, 255.0) as u8);
+            }
+        }
+    }
+    ColorImage::from_rgb([w, h], &rgb)
+}
+
+/// What a pane shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Source {
+    /// Index into METHODS.
+    Method(usize),
+    GroundTruth,
+}
+
+impl Source {
+    pub fn name(self) -> &'static str {
+        match self {
+            Source::Method(i) => METHODS[i].info.name,
+            Source::GroundTruth => "Supersampled (ground truth)",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ViewKey {
+    TexelAligned { level: usize },
+    Perspective(Perspective),
+}
+
+#[derive(Clone)]
+pub struct RenderRequest {
+    pub prepared: Arc<Prepared>,
+    pub bakes: Vec<Result<Arc<Baked>, String>>,
+    pub panes: Vec<Source>,
+    pub shading: Shading,
+    pub view: ViewKey,
+    pub spp: u32,
+    pub exposure: f32,
+    /// Heatmap colour scale as a fraction of the ground truth's peak.
+    pub heat_scale: f32,
+}
+
+pub struct PaneImage {
+    pub source: Source,
+    pub radiance: Option<ColorImage>,
+    pub heat: Option<ColorImage>,
+    pub planes: Option<Arc<Planes>>,
+    pub metrics: Option<Metrics>,
+    pub error: Option<String>,
+}
+
+pub struct Rendered {
+    pub view: ViewKey,
+    pub panes: Vec<PaneImage>,
+    pub seconds: f32,
+}
+
+/// Cached float images: radiance depends on the content key, not on exposure.
+#[derive(Default)]
+pub struct RenderCache {
+    key: Option<(usize, Shading, ViewKey, u32)>,
+    planes: HashMap<(Source, usize), Arc<Planes>>,
+}
+
+fn render_one(q: &RenderRequest, src: Source) -> Result<Planes, String> {
+    let p = &q.prepared;
+    match (src, q.view) {
+        (Source::GroundTruth, ViewKey::TexelAligned { level }) => {
+            Ok(render::ground_truth_texel_aligned(p, &q.shading, level))
+        }
+        (Source::GroundTruth, ViewKey::Perspective(cam)) => Ok(render::supersampled_perspective(
+            p,
+            &q.shading,
+            &cam,
+            q.spp as usize,
+            0x5eed,
+        )),
+        (Source::Method(i), view) => {
+            let b = q.bakes[i].as_ref().map_err(Clone::clone)?;
+            guarded(METHODS[i].info.id, || match view {
+                ViewKey::TexelAligned { level } => {
+                    render::method_texel_aligned(p, b, &q.shading, level)
+                }
+                ViewKey::Perspective(cam) => render::method_perspective(p, b, &q.shading, &cam),
+            })
+        }
+    }
+}
+
+fn bake_id(q: &RenderRequest, src: Source) -> usize {
+    match src {
+        Source::Method(i) => q.bakes[i]
+            .as_ref()
+            .map(|b| Arc::as_ptr(b) as *const u8 as usize)
+            .unwrap_or(0),
+        Source::GroundTruth => 0,
+    }
+}
+
+/// Render every pane (the ground truth first: the metrics need it).
+pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) -> Option<Rendered> {
+    let start = std::time::Instant::now();
+    let key = (Arc::as_ptr(&q.prepared) as usize, q.shading, q.view, q.spp);
+    if cache.key != Some(key) {
+        cache.key = Some(key);
+        cache.planes.clear();
+    }
+    let mut order = vec![Source::GroundTruth];
+    order.extend(
+        q.panes
+            .iter()
+            .copied()
+            .filter(|s| *s != Source::GroundTruth),
+    );
+    let mut floats: HashMap<Source, Result<Arc<Planes>, String>> = HashMap::new();
+    for &src in &order {
+        if token.superseded() {
+            return None;
+        }
+        let ck = (src, bake_id(&q, src));
+        let r = match cache.planes.get(&ck) {
+            Some(p) => Ok(p.clone()),
+            None => render_one(&q, src).map(Arc::new),
+        };
+        if let Ok(p) = &r {
+            cache.planes.insert(ck, p.clone());
+        }
+        floats.insert(src, r);
+    }
+    let gt = floats[&Source::GroundTruth].as_ref().ok().cloned();
+    let peak = gt
+        .as_ref()
+        .map(|g| g.data.iter().fold(0.0f32, |m, &v| m.max(v)))
+        .unwrap_or(1.0)
+        .max(1e-12);
+    let mut panes = Vec::new();
+    for &src in &q.panes {
+        let r = &floats[&src];
+        let mut pane = PaneImage {
+            source: src,
+            radiance: None,
+            heat: None,
+            planes: None,
+            metrics: None,
+            error: None,
+        };
+        match r {
+            Err(e) => pane.error = Some(e.clone()),
+            Ok(img) => {
+                let rgb = ndfscope::color::tonemap_rgb(&img.data, q.exposure);
+                pane.radiance = Some(ColorImage::from_rgb([img.width, img.height], &rgb));
+                if let Some(g) = &gt {
+                    pane.metrics = Some(metrics::compare(g, img));
+                    let err = metrics::signed_error(g, img);
+                    let heat = ndfscope::color::error_heatmap(&err, q.heat_scale * peak);
+                    pane.heat = Some(ColorImage::from_rgb([img.width, img.height], &heat));
+                }
+                pane.planes = Some(img.clone());
+            }
+        }
+        panes.push(pane);
+    }
+    Some(Rendered {
+        view: q.view,
+        panes,
+        seconds: start.elapsed().as_secs_f32(),
+    })
+}
+
+pub struct PlotRequest {
+    pub prepared: Arc<Prepared>,
+    pub bakes: Vec<Result<Arc<Baked>, String>>,
+    pub shading: Shading,
+}
+
+/// Per method (index into METHODS): relative RMSE per level, texel-aligned view.
+pub struct ErrorCurves {
+    pub curves: Vec<(usize, Vec<[f64; 2]>)>,
+}
+
+pub fn error_curves(q: PlotRequest, token: &Token) -> Option<ErrorCurves> {
+    let levels = q.prepared.level_count();
+    let mut curves: Vec<(usize, Vec<[f64; 2]>)> = q
+        .bakes
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.is_ok())
+        .map(|(i, _)| (i, Vec::new()))
+        .collect();
+    for k in 0..levels {
+        if token.superseded() {
+            return None;
+        }
+        let gt = render::ground_truth_texel_aligned(&q.prepared, &q.shading, k);
+        for (i, pts) in curves.iter_mut() {
+            let Ok(b) = &q.bakes[*i] else { continue };
+            if token.superseded() {
+                return None;
+            }
+            if let Ok(img) = guarded("plot", || {
+                render::method_texel_aligned(&q.prepared, b, &q.shading, k)
+            }) {
+                let m = metrics::compare(&gt, &img);
+                if m.rel_rmse.is_finite() {
+                    pts.push([k as f64, m.rel_rmse]);
+                }
+            }
+        }
+    }
+    Some(ErrorCurves { curves })
+}
+
+pub struct InspectRequest {
+    pub prepared: Arc<Prepared>,
+    pub bakes: Vec<Result<Arc<Baked>, String>>,
+    pub shading: Shading,
+    pub level: usize,
+    /// Texel at that level.
+    pub texel: [usize; 2],
+    pub grid: usize,
+}
+
+pub struct Inspected {
+    pub inspection: ndfscope::inspect::Inspection,
+    /// METHODS index of each entry of inspection.methods.
+    pub method_index: Vec<usize>,
+}
+
+pub fn inspect(q: InspectRequest, _token: &Token) -> Option<Result<Inspected, String>> {
+    let mut bakes = Vec::new();
+    let mut idx = Vec::new();
+    for (i, b) in q.bakes.iter().enumerate() {
+        if let Ok(b) = b {
+            // A method that cannot evaluate is left out of the inspection.
+            let ok = guarded("probe", || {
+                let _ = b.method.evaluator(q.shading.alpha);
+            })
+            .is_ok();
+            if ok {
+                bakes.push(b.as_ref());
+                idx.push(i);
+            }
+        }
+    }
+    let r = guarded("inspect", || {
+        ndfscope::inspect::inspect(
+            &q.prepared,
+            &bakes,
+            &q.shading,
+            q.level,
+            q.texel[0],
+            q.texel[1],
+            ndfscope::inspect::HemiGrid::new(q.grid),
+        )
+    });
+    Some(match r {
+        Ok(Ok(i)) => Ok(Inspected {
+            inspection: i,
+            method_index: idx,
+        }),
+        Ok(Err(e)) => Err(e.to_string()),
+        Err(e) => Err(e),
+    })
+}

@@ -1,0 +1,275 @@
+//! The side panel: map, conventions, shading, method settings, view and display.
+//! A control that changes what is shown only re-renders; the map and the method
+//! settings (SH order, vMF lobes) re-bake.
+
+use super::NdfApp;
+use super::settings::{MapSpec, ViewMode};
+use egui::Slider;
+use ndfscope::map::BUILTINS;
+use ndfscope::methods::{METHODS, SH_ORDERS, VMF_LOBES};
+
+pub fn show(app: &mut NdfApp, ui: &mut egui::Ui) {
+    map_section(app, ui);
+    ui.separator();
+    panes_section(app, ui);
+    ui.separator();
+    shading_section(app, ui);
+    ui.separator();
+    view_section(app, ui);
+    ui.separator();
+    ui.horizontal_wrapped(|ui| {
+        if ui
+            .button("Save PNG")
+            .on_hover_text("the panes side by side (Ctrl+S)")
+            .clicked()
+        {
+            app.save_png(None);
+        }
+        if ui
+            .button("Save EXR")
+            .on_hover_text("the panes' linear values, one layer each (Ctrl+E)")
+            .clicked()
+        {
+            app.save_exr(None);
+        }
+        ui.toggle_value(&mut app.show_inspector, "Inspector");
+        ui.toggle_value(&mut app.show_plot, "Error plot");
+        ui.toggle_value(&mut app.show_help, "Help");
+    });
+}
+
+fn map_section(app: &mut NdfApp, ui: &mut egui::Ui) {
+    ui.heading("Map");
+    let current = app.settings.map.spec.clone();
+    ui.add(egui::Label::new(egui::RichText::new(&current).monospace()).truncate())
+        .on_hover_text(&current);
+    if let Some(l) = &app.loaded {
+        let m = &l.prepared.map;
+        ui.weak(format!(
+            "{}x{}, {} levels{}",
+            m.width,
+            m.height,
+            l.prepared.level_count(),
+            if l.prepared.albedo.is_some() {
+                ", colour map"
+            } else {
+                ""
+            }
+        ));
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("Open…")
+            .on_hover_text("a normal or height map (Ctrl+O); or drop a file on the window")
+            .clicked()
+        {
+            app.open_dialog();
+        }
+        let mut pick: Option<String> = None;
+        egui::ComboBox::new("builtin", "built-in")
+            .selected_text("choose")
+            .show_ui(ui, |ui| {
+                for b in BUILTINS {
+                    if ui
+                        .selectable_label(current == format!("builtin:{}", b.name), b.name)
+                        .on_hover_text(b.description)
+                        .clicked()
+                    {
+                        pick = Some(b.name.to_string());
+                    }
+                }
+            });
+        if let Some(name) = pick {
+            app.open_spec(MapSpec::builtin(&name));
+        }
+    });
+    if !app.settings.recent.is_empty() {
+        let mut pick = None;
+        egui::ComboBox::new("recent", "recent")
+            .selected_text("choose a file")
+            .width(220.0)
+            .show_ui(ui, |ui| {
+                for r in &app.settings.recent {
+                    if ui.selectable_label(false, r).clicked() {
+                        pick = Some(r.clone());
+                    }
+                }
+            });
+        if let Some(p) = pick {
+            app.open_path(std::path::Path::new(&p));
+        }
+    }
+    let mut reload = false;
+    let s = &mut app.settings.map;
+    if s.is_file() {
+        ui.horizontal(|ui| {
+            ui.label("Green:");
+            reload |= ui
+                .radio_value(&mut s.directx, false, "OpenGL (+Y)")
+                .changed();
+            reload |= ui
+                .radio_value(&mut s.directx, true, "DirectX (−Y)")
+                .changed();
+        });
+        reload |= ui
+            .checkbox(&mut s.height, "height map")
+            .on_hover_text("the file holds heights; normals come from its slopes")
+            .changed();
+        if s.height {
+            reload |= ui
+                .add(
+                    Slider::new(&mut s.height_strength, 0.1..=64.0)
+                        .logarithmic(true)
+                        .text("strength"),
+                )
+                .on_hover_text("height range in texel units")
+                .drag_stopped();
+        }
+        ui.horizontal(|ui| {
+            if ui.button("Colour map…").clicked() {
+                if let Some(p) = rfd::FileDialog::new()
+                    .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
+                    .pick_file()
+                {
+                    s.color = Some(p);
+                    reload = true;
+                }
+            }
+            if s.color.is_some() && ui.button("no colour").clicked() {
+                s.color = None;
+                reload = true;
+            }
+        });
+    }
+    if reload {
+        app.reload();
+    }
+}
+
+fn panes_section(app: &mut NdfApp, ui: &mut egui::Ui) {
+    ui.heading("Panes");
+    for m in METHODS {
+        let mut on = app.settings.is_shown(m.info.id);
+        if ui
+            .checkbox(&mut on, m.info.name)
+            .on_hover_text(m.info.doc())
+            .changed()
+        {
+            app.settings.set_shown(m.info.id, on);
+        }
+    }
+    ui.checkbox(
+        &mut app.settings.show_ground_truth,
+        "Supersampled (ground truth)",
+    );
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut app.settings.heatmap, "error heatmaps (H)");
+        if app.settings.heatmap {
+            ui.add(Slider::new(&mut app.settings.heat_scale, 0.01..=1.0).logarithmic(true).text("scale"))
+                .on_hover_text("full colour at this fraction of the ground truth's peak; red = too bright, blue = too dark");
+        }
+    });
+}
+
+fn shading_section(app: &mut NdfApp, ui: &mut egui::Ui) {
+    ui.heading("Shading");
+    let s = &mut app.settings;
+    ui.add(
+        Slider::new(&mut s.shading.alpha, 1.0..=4096.0)
+            .logarithmic(true)
+            .text("exponent α"),
+    )
+    .on_hover_text("Blinn-Phong exponent of the base lobe");
+    ui.add(Slider::new(&mut s.shading.ks, 0.0..=1.0).text("specular k_s"));
+    ui.add(Slider::new(&mut s.shading.kd, 0.0..=1.0).text("diffuse k_d"));
+    let mut rebake = false;
+    let mut m = s.methods;
+    rebake |= ui
+        .add(Slider::new(&mut m.sh_order, SH_ORDERS).text("SH order L"))
+        .on_hover_text("bands 0..=L, (L+1)² coefficients; re-bakes")
+        .changed();
+    rebake |= ui
+        .add(Slider::new(&mut m.vmf_lobes, VMF_LOBES).text("vMF lobes K"))
+        .on_hover_text("lobes per texel; re-bakes")
+        .changed();
+    ui.horizontal(|ui| {
+        let mut l = s.shading.light;
+        if super::widgets::direction_picker(ui, "light", &mut l, 120.0) {
+            s.shading.light = l;
+        }
+        let mut v = s.shading.view;
+        if super::widgets::direction_picker(ui, "view", &mut v, 120.0) {
+            s.shading.view = v;
+        }
+    });
+    if s.view == ViewMode::Perspective {
+        ui.weak("(the perspective view uses the camera's view directions)");
+    }
+    if rebake {
+        s.methods = m;
+        app.rebake();
+    }
+}
+
+fn view_section(app: &mut NdfApp, ui: &mut egui::Ui) {
+    ui.heading("View");
+    let levels = app.level_count();
+    let s = &mut app.settings;
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut s.view, ViewMode::TexelAligned, "Texel-aligned")
+            .on_hover_text("one pixel = one texel of the chosen MIP level: the quantitative view");
+        ui.selectable_value(&mut s.view, ViewMode::Perspective, "Perspective")
+            .on_hover_text("the tiled plane at a grazing angle");
+    });
+    match s.view {
+        ViewMode::TexelAligned => {
+            if app.loaded.is_some() {
+                // (A slider clamps its value: show it only once the levels are known.)
+                ui.add(Slider::new(&mut s.level, 0..=levels - 1).text("MIP level"))
+                    .on_hover_text("[ and ] step through the levels");
+            } else {
+                ui.label(format!("MIP level {}", s.level));
+            }
+            ui.add(
+                Slider::new(&mut s.zoom, 0.05..=64.0)
+                    .logarithmic(true)
+                    .text("zoom (px/texel)"),
+            );
+            if ui.button("1:1, centred").clicked() {
+                s.zoom = 1.0;
+                if let Some(l) = &app.loaded {
+                    s.center = Some([
+                        l.prepared.map.width as f32 / 2.0,
+                        l.prepared.map.height as f32 / 2.0,
+                    ]);
+                }
+            }
+        }
+        ViewMode::Perspective => {
+            let c = &mut s.camera;
+            ui.add(
+                Slider::new(&mut c.distance, 0.1..=100.0)
+                    .logarithmic(true)
+                    .text("distance"),
+            );
+            ui.add(Slider::new(&mut c.elevation_deg, 2.0..=90.0).text("elevation °"));
+            ui.add(Slider::new(&mut c.azimuth_deg, -180.0..=180.0).text("azimuth °"));
+            ui.add(
+                Slider::new(&mut c.tile, 0.05..=10.0)
+                    .logarithmic(true)
+                    .text("tile size"),
+            );
+            ui.add(Slider::new(&mut s.perspective_resolution, 64..=768).text("render size"))
+                .on_hover_text(
+                    "largest side of the CPU render, in pixels (the panes show it scaled)",
+                );
+            ui.add(
+                Slider::new(&mut s.spp, 1..=1024)
+                    .logarithmic(true)
+                    .text("samples / pixel"),
+            )
+            .on_hover_text("stratified jittered samples of the supersampled ground truth");
+        }
+    }
+    ui.add(Slider::new(&mut s.exposure, -12.0..=6.0).text("exposure (stops)"));
+}

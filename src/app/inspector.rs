@@ -1,0 +1,278 @@
+//! The lobe inspector: the texel selected by a click, its footprint on the normal map,
+//! the NDF histogram next to each method's NDF, the ground truth's effective specular
+//! lobe next to each method's (one colour scale per row), a slice through the peak, a
+//! rotatable 3D lobe and the numbers.
+
+use super::NdfApp;
+use super::widgets;
+use egui::{Color32, Rect, Stroke, TextureHandle, TextureOptions, vec2};
+use ndfscope::methods::METHODS;
+
+/// Textures made from the latest inspection.
+#[derive(Default)]
+pub struct Tex {
+    key: usize,
+    thumb_key: usize,
+    thumb: Option<TextureHandle>,
+    ndf: Vec<TextureHandle>,
+    lobe: Vec<TextureHandle>,
+}
+
+impl Tex {
+    pub fn invalidate(&mut self) {
+        self.key = usize::MAX;
+    }
+}
+
+fn row_max(rows: &[&[f32]]) -> f32 {
+    rows.iter()
+        .flat_map(|r| r.iter())
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f32::max)
+}
+
+pub fn show(app: &mut NdfApp, ui: &mut egui::Ui) {
+    ui.heading("Lobe inspector");
+    let Some(sel) = app.selection else {
+        ui.label("Click a pane to inspect the texel under the pointer.");
+        return;
+    };
+    let levels = app.level_count();
+    let texel = app.selected_texel(sel);
+    ui.label(format!(
+        "Texel ({}, {}) at level {}",
+        texel[0], texel[1], sel.level
+    ));
+    let mut k = sel.level;
+    if ui
+        .add(egui::Slider::new(&mut k, 0..=levels - 1).text("level"))
+        .on_hover_text("the same spot at another MIP level")
+        .changed()
+        && let Some(s) = &mut app.selection
+    {
+        s.level = k;
+    }
+    let ctx = ui.ctx().clone();
+    let opts = TextureOptions::NEAREST;
+    if let Some(l) = &app.loaded {
+        let tk = std::sync::Arc::as_ptr(&l.prepared) as usize;
+        if app.insp_tex.thumb_key != tk {
+            app.insp_tex.thumb_key = tk;
+            app.insp_tex.thumb =
+                Some(ctx.load_texture("thumb", l.thumb.clone(), TextureOptions::LINEAR));
+        }
+    }
+    let insp = match &app.inspection {
+        None => {
+            ui.spinner();
+            return;
+        }
+        Some(Err(e)) => {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+            return;
+        }
+        Some(Ok(i)) => i,
+    };
+    let i = &insp.inspection;
+    let n = i.grid.n;
+    let key = i as *const _ as usize;
+    if app.insp_tex.key != key {
+        app.insp_tex.key = key;
+        let mut ndf_rows: Vec<&[f32]> = vec![&i.histogram];
+        ndf_rows.extend(i.methods.iter().map(|m| m.ndf.as_slice()));
+        let mut lobe_rows: Vec<&[f32]> = vec![&i.ground_truth_lobe];
+        lobe_rows.extend(i.methods.iter().map(|m| m.lobe.as_slice()));
+        let (mn, ml) = (row_max(&ndf_rows), row_max(&lobe_rows));
+        app.insp_tex.ndf = ndf_rows
+            .iter()
+            .enumerate()
+            .map(|(j, v)| {
+                ctx.load_texture(format!("ndf-{j}"), widgets::density_image(v, n, mn), opts)
+            })
+            .collect();
+        app.insp_tex.lobe = lobe_rows
+            .iter()
+            .enumerate()
+            .map(|(j, v)| {
+                ctx.load_texture(format!("lobe-{j}"), widgets::density_image(v, n, ml), opts)
+            })
+            .collect();
+    }
+
+    // Footprint on the normal map.
+    if let (Some(t), Some(l)) = (&app.insp_tex.thumb, &app.loaded) {
+        let (mw, mh) = (l.prepared.map.width as f32, l.prepared.map.height as f32);
+        let side = 160.0;
+        let size = if mw >= mh {
+            vec2(side, side * mh / mw)
+        } else {
+            vec2(side * mw / mh, side)
+        };
+        ui.horizontal(|ui| {
+            let r = ui.add(egui::Image::new((t.id(), size))).rect;
+            let [x0, y0, x1, y1] = i.footprint_rect.map(|v| v as f32);
+            let fr = Rect::from_min_max(
+                r.min + vec2(x0 / mw * size.x, y0 / mh * size.y),
+                r.min + vec2(x1 / mw * size.x, y1 / mh * size.y),
+            );
+            let fr = fr.expand(if fr.width() < 3.0 { 1.5 } else { 0.0 });
+            ui.painter_at(r).rect_stroke(
+                fr,
+                0.0,
+                Stroke::new(1.5, Color32::from_rgb(0, 230, 255)),
+                egui::StrokeKind::Outside,
+            );
+            ui.vertical(|ui| {
+                ui.label(format!("footprint: {} texels", i.footprint_count));
+                ui.label(format!(
+                    "x {}..{}, y {}..{}",
+                    i.footprint_rect[0],
+                    i.footprint_rect[2],
+                    i.footprint_rect[1],
+                    i.footprint_rect[3]
+                ));
+                let m = i.mean_normal;
+                ui.label(format!(
+                    "mean normal ({:.3}, {:.3}, {:.3})",
+                    m[0], m[1], m[2]
+                ));
+                ui.label(format!("r = |E[n]| = {:.4}", i.r));
+                let e = i.covariance_eigenvalues;
+                ui.label(format!(
+                    "covariance eigenvalues {:.2e}, {:.2e}, {:.2e}",
+                    e[0], e[1], e[2]
+                ));
+            });
+        });
+    }
+
+    let names: Vec<&str> = insp
+        .method_index
+        .iter()
+        .map(|&j| METHODS[j].info.id)
+        .collect();
+    let cell = 84.0;
+    ui.label(egui::RichText::new("NDF (density of normals, one scale)").strong())
+        .on_hover_text(
+            "equal-area projection of the upper hemisphere; √ colour scale shared by the row",
+        );
+    egui::ScrollArea::horizontal()
+        .id_salt("ndf-row")
+        .show(ui, |ui| {
+            ui.horizontal(|ui| {
+                for (j, t) in app.insp_tex.ndf.iter().enumerate() {
+                    let cap = if j == 0 { "histogram" } else { names[j - 1] };
+                    widgets::captioned(ui, t, cell, cap);
+                }
+            });
+        });
+    ui.label(egui::RichText::new("Effective specular lobe f(h) (one scale)").strong());
+    egui::ScrollArea::horizontal()
+        .id_salt("lobe-row")
+        .show(ui, |ui| {
+            ui.horizontal(|ui| {
+                for (j, t) in app.insp_tex.lobe.iter().enumerate() {
+                    let cap = if j == 0 { "ground truth" } else { names[j - 1] };
+                    widgets::captioned(ui, t, cell, cap);
+                }
+            });
+        });
+
+    // Slice through the ground truth's peak (the grid row holding it).
+    let peak = i
+        .ground_truth_lobe
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_finite())
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(j, _)| j / n)
+        .unwrap_or(n / 2);
+    ui.label(egui::RichText::new("Slice through the peak").strong())
+        .on_hover_text("f(h) along the row of the hemisphere grid through the ground truth's maximum; x = disk coordinate");
+    let line = |v: &[f32]| -> Vec<[f64; 2]> {
+        (0..n)
+            .filter_map(|cx| {
+                let y = v[peak * n + cx];
+                y.is_finite()
+                    .then(|| [i.grid.cell_centre(cx, peak).x as f64, y as f64])
+            })
+            .collect()
+    };
+    let gt_line = line(&i.ground_truth_lobe);
+    let method_lines: Vec<(String, Vec<[f64; 2]>)> = i
+        .methods
+        .iter()
+        .zip(&names)
+        .map(|(m, name)| (name.to_string(), line(&m.lobe)))
+        .collect();
+    egui_plot::Plot::new("slice")
+        .height(150.0)
+        .legend(egui_plot::Legend::default())
+        .allow_scroll(false)
+        .show(ui, |p| {
+            p.line(
+                egui_plot::Line::new("ground truth", gt_line)
+                    .width(2.5)
+                    .color(Color32::WHITE),
+            );
+            for (name, pts) in method_lines {
+                p.line(egui_plot::Line::new(name, pts));
+            }
+        });
+
+    // 3D lobe.
+    ui.horizontal(|ui| {
+        ui.label(egui::RichText::new("3D lobe").strong());
+        let sel_name = match app.lobe_view.which {
+            None => "ground truth",
+            Some(j) => names.get(j).copied().unwrap_or("ground truth"),
+        };
+        egui::ComboBox::new("lobe3d", "shown")
+            .selected_text(sel_name)
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut app.lobe_view.which, None, "ground truth");
+                for (j, name) in names.iter().enumerate() {
+                    ui.selectable_value(&mut app.lobe_view.which, Some(j), *name);
+                }
+            });
+    });
+    let values = match app.lobe_view.which {
+        Some(j) if j < i.methods.len() => &i.methods[j].lobe,
+        _ => &i.ground_truth_lobe,
+    };
+    widgets::lobe_3d(ui, &mut app.lobe_view, values, n, 260.0);
+
+    // Numbers.
+    ui.label(egui::RichText::new("Numbers").strong());
+    egui::Grid::new("insp-numbers")
+        .striped(true)
+        .show(ui, |ui| {
+            ui.label("method");
+            ui.label("f(h) at shading h");
+            ui.label("D(l)");
+            ui.label("stats");
+            ui.end_row();
+            ui.label("ground truth");
+            ui.label(format!("{:.4}", i.ground_truth_at_h));
+            ui.label("");
+            ui.label("");
+            ui.end_row();
+            for (m, name) in i.methods.iter().zip(&names) {
+                ui.label(*name);
+                ui.label(format!("{:.4}", m.specular_at_h));
+                ui.label(format!("{:.4}", m.diffuse_at_l));
+                let st: Vec<String> = m
+                    .stats
+                    .iter()
+                    .map(|s| {
+                        let v: Vec<String> =
+                            s.values.iter().take(6).map(|x| format!("{x:.3}")).collect();
+                        format!("{}: {}", s.name, v.join(", "))
+                    })
+                    .collect();
+                ui.add(egui::Label::new(st.join("; ")).wrap());
+                ui.end_row();
+            }
+        });
+}

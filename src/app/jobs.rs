@@ -1,0 +1,183 @@
+//! Background work: one thread per kind of job (bake, render, plot, inspect), each fed
+//! through a single-slot mailbox so that a newer request replaces an older one that has
+//! not started yet, and a running job can see that it has been superseded and stop.
+//! Results come back through a channel; the UI polls it once per frame and never waits.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::sync::{Arc, Condvar, Mutex};
+
+/// What a running job can ask: has a newer request arrived?
+#[derive(Clone)]
+pub struct Token {
+    generation: u64,
+    latest: Arc<AtomicU64>,
+}
+
+impl Token {
+    pub fn superseded(&self) -> bool {
+        self.latest.load(Ordering::Relaxed) != self.generation
+    }
+}
+
+struct Slot<Q> {
+    request: Mutex<(Option<(u64, Q)>, bool)>,
+    wake: Condvar,
+}
+
+/// A background thread that runs the latest request it was given.
+pub struct Worker<Q: Send + 'static, R: Send + 'static> {
+    slot: Arc<Slot<Q>>,
+    latest: Arc<AtomicU64>,
+    results: Receiver<(u64, R)>,
+    /// Generation of the request whose result has not come back yet (None = idle).
+    pending: Option<u64>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
+    /// `run` computes a result; it returns None when it gave up because it was superseded.
+    /// `notify` is called after every result (to wake the UI).
+    pub fn new(
+        name: &str,
+        mut run: impl FnMut(Q, &Token) -> Option<R> + Send + 'static,
+        notify: impl Fn() + Send + 'static,
+    ) -> Self {
+        let slot = Arc::new(Slot {
+            request: Mutex::new((None, false)),
+            wake: Condvar::new(),
+        });
+        let latest = Arc::new(AtomicU64::new(0));
+        let (tx, results): (Sender<(u64, R)>, _) = channel();
+        let (s, l) = (slot.clone(), latest.clone());
+        let thread = std::thread::Builder::new()
+            .name(name.to_string())
+            .spawn(move || {
+                loop {
+                    let (generation, q) = {
+                        let mut g = s.request.lock().unwrap();
+                        loop {
+                            if g.1 {
+                                return;
+                            }
+                            if let Some(r) = g.0.take() {
+                                break r;
+                            }
+                            g = s.wake.wait(g).unwrap();
+                        }
+                    };
+                    let token = Token {
+                        generation,
+                        latest: l.clone(),
+                    };
+                    if let Some(r) = run(q, &token) {
+                        if tx.send((generation, r)).is_err() {
+                            return;
+                        }
+                        notify();
+                    }
+                }
+            })
+            .expect("cannot start a background thread");
+        Worker {
+            slot,
+            latest,
+            results,
+            pending: None,
+            thread: Some(thread),
+        }
+    }
+
+    /// Replace any waiting request with this one; a running one sees it is superseded.
+    pub fn submit(&mut self, q: Q) {
+        let generation = self.latest.fetch_add(1, Ordering::Relaxed) + 1;
+        self.pending = Some(generation);
+        let mut g = self.slot.request.lock().unwrap();
+        g.0 = Some((generation, q));
+        self.slot.wake.notify_one();
+    }
+
+    /// The result of the latest request, once it is there (older results are dropped).
+    pub fn poll(&mut self) -> Option<R> {
+        let mut out = None;
+        while let Ok((generation, r)) = self.results.try_recv() {
+            if Some(generation) == self.pending {
+                self.pending = None;
+                out = Some(r);
+            }
+        }
+        out
+    }
+
+    /// A request is waiting or running.
+    pub fn busy(&self) -> bool {
+        self.pending.is_some()
+    }
+}
+
+impl<Q: Send + 'static, R: Send + 'static> Drop for Worker<Q, R> {
+    fn drop(&mut self) {
+        // Supersede whatever runs, and stop the thread once it is done.
+        self.latest.fetch_add(1, Ordering::Relaxed);
+        {
+            let mut g = self.slot.request.lock().unwrap();
+            g.1 = true;
+            self.slot.wake.notify_one();
+        }
+        if let Some(t) = self.thread.take() {
+            // A job checks its token often; do not wait for one that is stuck.
+            if t.is_finished() {
+                let _ = t.join();
+            }
+        }
+    }
+}
+
+/// Run `f`, turning a panic into an error message (a method that cannot evaluate must
+/// not take the app down).
+pub fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|e| {
+        let msg = e
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| e.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown failure".into());
+        format!("{what}: {msg}")
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn latest_request_wins() {
+        let mut w: Worker<u32, u32> = Worker::new(
+            "test",
+            |q, t| {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+                (!t.superseded()).then_some(q * 2)
+            },
+            || {},
+        );
+        for q in 0..5 {
+            w.submit(q);
+        }
+        let start = std::time::Instant::now();
+        let r = loop {
+            if let Some(r) = w.poll() {
+                break r;
+            }
+            assert!(start.elapsed().as_secs() < 10);
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        };
+        assert_eq!(r, 8);
+        assert!(!w.busy());
+    }
+
+    #[test]
+    fn panics_become_messages() {
+        let r: Result<(), String> = guarded("m", || panic!("boom"));
+        assert_eq!(r.unwrap_err(), "m: boom");
+    }
+}

@@ -1,0 +1,397 @@
+//! The grid of panes: each method and the ground truth at the current view, labelled
+//! with its name and its relative RMSE, optionally as an error heatmap. Scroll zooms and
+//! drag pans every pane at once; a click selects the texel under the pointer.
+//!
+//! Panes are drawn from images of the CPU reference renderer (computed in the
+//! background, uploaded as textures); `PaneDraw` is the one place that knows how, so
+//! another renderer (paint callbacks) only changes it.
+
+use super::NdfApp;
+use super::compute::{Rendered, Source, ViewKey};
+use super::settings::ViewMode;
+use egui::{Color32, Rect, Sense, TextureHandle, TextureOptions, Vec2, pos2, vec2};
+use ndfscope::methods::METHODS;
+
+/// Textures of the latest rendered panes.
+#[derive(Default)]
+pub struct Textures {
+    radiance: Vec<(Source, Option<TextureHandle>, Option<TextureHandle>)>,
+}
+
+impl Textures {
+    pub fn update(&mut self, ctx: &egui::Context, r: &Rendered) {
+        let opts = TextureOptions {
+            magnification: egui::TextureFilter::Nearest,
+            minification: egui::TextureFilter::Linear,
+            wrap_mode: match r.view {
+                ViewKey::TexelAligned { .. } => egui::TextureWrapMode::Repeat,
+                ViewKey::Perspective(_) => egui::TextureWrapMode::ClampToEdge,
+            },
+            mipmap_mode: None,
+        };
+        self.radiance = r
+            .panes
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let load = |img: &Option<egui::ColorImage>, what: &str| {
+                    img.as_ref()
+                        .map(|c| ctx.load_texture(format!("pane-{i}-{what}"), c.clone(), opts))
+                };
+                (p.source, load(&p.radiance, "rad"), load(&p.heat, "heat"))
+            })
+            .collect();
+    }
+
+    fn get(&self, src: Source, heat: bool) -> Option<&TextureHandle> {
+        self.radiance
+            .iter()
+            .find(|t| t.0 == src)
+            .and_then(|t| if heat { t.2.as_ref() } else { t.1.as_ref() })
+    }
+}
+
+/// How a pane's picture maps to the screen.
+enum PaneDraw {
+    /// Texel-aligned: the UV rectangle of the level image shown in the pane.
+    Texel { uv: Rect },
+    /// Perspective: the image fitted in this rectangle.
+    Fit { image: Rect },
+}
+
+pub fn show(app: &mut NdfApp, ui: &mut egui::Ui) {
+    let sources = app.pane_sources();
+    if sources.is_empty() {
+        ui.label("No pane is switched on: tick a method in the side panel.");
+        return;
+    }
+    let avail = ui.available_size();
+    let n = sources.len();
+    // Columns that make the panes as large (and as square) as possible.
+    let gap = 6.0;
+    let label_h = 22.0;
+    let mut best = (1, 0.0f32);
+    for cols in 1..=n {
+        let rows = n.div_ceil(cols);
+        let w = (avail.x - gap * (cols - 1) as f32) / cols as f32;
+        let h = (avail.y - gap * (rows - 1) as f32) / rows as f32 - label_h;
+        let side = w.min(h);
+        if side > best.1 {
+            best = (cols, side);
+        }
+    }
+    let cols = best.0;
+    let rows = n.div_ceil(cols);
+    let pane_w = ((avail.x - gap * (cols - 1) as f32) / cols as f32).max(32.0);
+    let pane_h = ((avail.y - gap * (rows - 1) as f32) / rows as f32 - label_h).max(32.0);
+    app.pane_size = vec2(pane_w, pane_h);
+    let origin = ui.cursor().min;
+    let ppp = ui.ctx().pixels_per_point();
+
+    // One interaction for all panes: zoom and pan are shared.
+    let mut drag = Vec2::ZERO;
+    let mut scroll = 0.0;
+    let mut clicked: Option<(usize, egui::Pos2)> = None;
+    for (idx, &src) in sources.iter().enumerate() {
+        let (c, r) = (idx % cols, idx / cols);
+        let top_left = origin
+            + vec2(
+                c as f32 * (pane_w + gap),
+                r as f32 * (pane_h + label_h + gap),
+            );
+        let label_rect = Rect::from_min_size(top_left, vec2(pane_w, label_h));
+        let rect = Rect::from_min_size(top_left + vec2(0.0, label_h), vec2(pane_w, pane_h));
+        pane_label(app, ui, label_rect, src);
+        let resp = ui
+            .allocate_rect(rect, Sense::click_and_drag())
+            .on_hover_cursor(egui::CursorIcon::Crosshair);
+        resp.widget_info(|| {
+            egui::WidgetInfo::labeled(egui::Role::Image, true, format!("pane: {}", src.name()))
+        });
+        draw_pane(app, ui, rect, src, ppp);
+        if resp.dragged() {
+            drag += resp.drag_delta();
+        }
+        if resp.hovered() {
+            scroll += ui.input(|i| i.smooth_scroll_delta.y);
+        }
+        if resp.clicked()
+            && let Some(p) = resp.interact_pointer_pos()
+        {
+            clicked = Some((idx, p));
+        }
+        if let Some(sel) = app.selection
+            && let Some(p) = selection_on_screen(app, rect, sel.pos, ppp)
+        {
+            let painter = ui.painter_at(rect);
+            painter.circle_stroke(p, 5.0, (1.5, Color32::from_rgb(0, 220, 255)));
+        }
+    }
+    ui.allocate_rect(
+        Rect::from_min_size(origin, vec2(avail.x, avail.y)),
+        Sense::hover(),
+    );
+    apply_navigation(app, drag, scroll, ppp);
+    if let Some((idx, p)) = clicked {
+        let (c, r) = (idx % cols, idx / cols);
+        let top_left = origin
+            + vec2(
+                c as f32 * (pane_w + gap),
+                r as f32 * (pane_h + label_h + gap),
+            );
+        let rect = Rect::from_min_size(top_left + vec2(0.0, label_h), vec2(pane_w, pane_h));
+        if let Some((pos, level)) = screen_to_texel(app, rect, p, ppp) {
+            app.select(pos, level);
+        }
+    }
+}
+
+fn pane_label(app: &mut NdfApp, ui: &mut egui::Ui, rect: Rect, src: Source) {
+    let pane = app
+        .rendered
+        .as_ref()
+        .and_then(|r| r.panes.iter().find(|p| p.source == src));
+    let err = match (src, pane.and_then(|p| p.metrics)) {
+        (Source::GroundTruth, _) => "reference".to_string(),
+        (_, Some(m)) => format!("rel. RMSE {:.1}%", m.rel_rmse * 100.0),
+        (_, None) => match pane.and_then(|p| p.error.as_ref()) {
+            Some(_) => "unavailable".into(),
+            None => "…".into(),
+        },
+    };
+    let text = format!("{} — {err}", src.name());
+    let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rect));
+    let resp = child.add(
+        egui::Label::new(egui::RichText::new(text).strong())
+            .truncate()
+            .sense(Sense::click()),
+    );
+    let how = metrics_note(app);
+    let resp = match src {
+        Source::Method(i) => {
+            let doc = METHODS[i].info.doc();
+            let m = pane.and_then(|p| p.metrics);
+            let extra = pane.and_then(|p| p.error.clone());
+            resp.on_hover_ui(|ui| {
+                ui.set_max_width(440.0);
+                if let Some(m) = m {
+                    ui.label(format!(
+                        "RMSE {:.4}, RMSE / peak {:.2}%, mean ratio {:.3}",
+                        m.rmse,
+                        m.peak_rmse * 100.0,
+                        m.mean_ratio
+                    ));
+                }
+                if let Some(e) = extra {
+                    ui.colored_label(ui.visuals().error_fg_color, e);
+                }
+                ui.weak(&how);
+                ui.separator();
+                ui.label(doc);
+                ui.weak("(click for the full text in a window)");
+            })
+        }
+        Source::GroundTruth => resp.on_hover_text(format!(
+            "Ground truth: R_k of the shaded level-0 texels (texel-aligned view) or {} \
+             stratified jittered samples per pixel of level-0 texels (perspective view).\n{how}",
+            app.settings.spp
+        )),
+    };
+    if resp.clicked()
+        && let Source::Method(i) = src
+    {
+        app.info = Some(i);
+    }
+}
+
+fn metrics_note(app: &NdfApp) -> String {
+    match app.rendered.as_ref().map(|r| r.view) {
+        Some(ViewKey::Perspective(cam)) => format!(
+            "Errors over the whole perspective image, computed at {}x{} pixels (reduced \
+             resolution; the pane shows that image scaled), against the supersampled \
+             ground truth.",
+            cam.width, cam.height
+        ),
+        Some(ViewKey::TexelAligned { level }) => {
+            format!("Errors over every texel of level {level}, against the exact ground truth.")
+        }
+        None => String::new(),
+    }
+}
+
+fn draw_pane(app: &NdfApp, ui: &egui::Ui, rect: Rect, src: Source, ppp: f32) {
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 0.0, Color32::from_gray(12));
+    let Some(r) = &app.rendered else {
+        painter.text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "rendering…",
+            egui::FontId::proportional(14.0),
+            Color32::GRAY,
+        );
+        return;
+    };
+    let heat = app.settings.heatmap && src != Source::GroundTruth;
+    let Some(tex) = app.textures.get(src, heat) else {
+        let msg = r
+            .panes
+            .iter()
+            .find(|p| p.source == src)
+            .and_then(|p| p.error.clone())
+            .unwrap_or_else(|| "rendering…".into());
+        painter.text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            msg,
+            egui::FontId::proportional(13.0),
+            Color32::GRAY,
+        );
+        return;
+    };
+    match pane_draw(app, r, rect, ppp) {
+        PaneDraw::Texel { uv } => {
+            painter.image(tex.id(), rect, uv, Color32::WHITE);
+        }
+        PaneDraw::Fit { image } => {
+            painter.image(
+                tex.id(),
+                image,
+                Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0)),
+                Color32::WHITE,
+            );
+        }
+    }
+}
+
+fn pane_draw(app: &NdfApp, r: &Rendered, rect: Rect, ppp: f32) -> PaneDraw {
+    match r.view {
+        ViewKey::TexelAligned { level } => {
+            let Some(l) = &app.loaded else {
+                return PaneDraw::Texel {
+                    uv: Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0)),
+                };
+            };
+            let (mw, mh) = (l.prepared.map.width as f32, l.prepared.map.height as f32);
+            let (w, h) = l.prepared.level_size(level);
+            let c = app.center();
+            let z = app.settings.zoom;
+            // Pane half size in level-k texels.
+            let hx = rect.width() * 0.5 * ppp / z;
+            let hy = rect.height() * 0.5 * ppp / z;
+            let (cu, cv) = (c[0] / mw, c[1] / mh);
+            PaneDraw::Texel {
+                uv: Rect::from_min_max(
+                    pos2(cu - hx / w as f32, cv - hy / h as f32),
+                    pos2(cu + hx / w as f32, cv + hy / h as f32),
+                ),
+            }
+        }
+        ViewKey::Perspective(cam) => {
+            let aspect = cam.width as f32 / cam.height as f32;
+            let size = if rect.width() / rect.height() > aspect {
+                vec2(rect.height() * aspect, rect.height())
+            } else {
+                vec2(rect.width(), rect.width() / aspect)
+            };
+            PaneDraw::Fit {
+                image: Rect::from_center_size(rect.center(), size),
+            }
+        }
+    }
+}
+
+fn apply_navigation(app: &mut NdfApp, drag: Vec2, scroll: f32, ppp: f32) {
+    if drag == Vec2::ZERO && scroll == 0.0 {
+        return;
+    }
+    let Some(l) = &app.loaded else { return };
+    let s = &mut app.settings;
+    match s.view {
+        ViewMode::TexelAligned => {
+            let (w, _) = l.prepared.level_size(s.level);
+            let texel0 = l.prepared.map.width as f32 / w as f32;
+            let mut c = s.center.unwrap_or([
+                l.prepared.map.width as f32 / 2.0,
+                l.prepared.map.height as f32 / 2.0,
+            ]);
+            c[0] -= drag.x * ppp / s.zoom * texel0;
+            c[1] -= drag.y * ppp / s.zoom * texel0;
+            s.center = Some(c);
+            if scroll != 0.0 {
+                s.zoom = (s.zoom * (scroll * 0.005).exp()).clamp(0.05, 64.0);
+            }
+        }
+        ViewMode::Perspective => {
+            let cam = &mut s.camera;
+            let az = cam.azimuth_deg.to_radians();
+            let k = cam.distance * 0.003 * cam.tile;
+            let (right, fwd) = (
+                glam::Vec2::new(az.cos(), -az.sin()),
+                glam::Vec2::new(az.sin(), az.cos()),
+            );
+            cam.target += -right * drag.x * k + fwd * drag.y * k;
+            if scroll != 0.0 {
+                cam.distance = (cam.distance * (-scroll * 0.003).exp()).clamp(0.05, 200.0);
+            }
+        }
+    }
+}
+
+/// Where a level-0 position shows in a pane (texel-aligned view only).
+fn selection_on_screen(app: &NdfApp, rect: Rect, pos: [f32; 2], ppp: f32) -> Option<egui::Pos2> {
+    let r = app.rendered.as_ref()?;
+    let ViewKey::TexelAligned { level } = r.view else {
+        return None;
+    };
+    let l = app.loaded.as_ref()?;
+    let (w, _) = l.prepared.level_size(level);
+    let texel0 = l.prepared.map.width as f32 / w as f32;
+    let c = app.center();
+    let s = app.settings.zoom / (ppp * texel0);
+    let p = rect.center() + vec2((pos[0] - c[0]) * s, (pos[1] - c[1]) * s);
+    rect.contains(p).then_some(p)
+}
+
+/// The level-0 position and the level under a screen point of a pane.
+fn screen_to_texel(app: &NdfApp, rect: Rect, p: egui::Pos2, ppp: f32) -> Option<([f32; 2], usize)> {
+    let r = app.rendered.as_ref()?;
+    let l = app.loaded.as_ref()?;
+    let (mw, mh) = (l.prepared.map.width, l.prepared.map.height);
+    match pane_draw(app, r, rect, ppp) {
+        PaneDraw::Texel { .. } => {
+            let ViewKey::TexelAligned { level } = r.view else {
+                return None;
+            };
+            let (w, _) = l.prepared.level_size(level);
+            let texel0 = mw as f32 / w as f32;
+            let d = (p - rect.center()) * ppp / app.settings.zoom * texel0;
+            let c = app.center();
+            Some((
+                [
+                    (c[0] + d.x).rem_euclid(mw as f32),
+                    (c[1] + d.y).rem_euclid(mh as f32),
+                ],
+                level,
+            ))
+        }
+        PaneDraw::Fit { image } => {
+            let ViewKey::Perspective(cam) = r.view else {
+                return None;
+            };
+            if !image.contains(p) {
+                return None;
+            }
+            let px = (p.x - image.min.x) / image.width() * cam.width as f32;
+            let py = (p.y - image.min.y) / image.height() * cam.height as f32;
+            let (t, _, lod) = ndfscope::render::lod_at(&cam, px, py, mw, mh)?;
+            let level = lod
+                .round()
+                .clamp(0.0, (l.prepared.level_count() - 1) as f32) as usize;
+            Some((
+                [t.x.rem_euclid(mw as f32), t.y.rem_euclid(mh as f32)],
+                level,
+            ))
+        }
+    }
+}

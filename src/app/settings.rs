@@ -1,0 +1,162 @@
+//! Everything the user sets, persisted between runs through eframe's storage.
+
+use ndfscope::methods::{METHODS, MethodSettings};
+use ndfscope::scene::{Perspective, Shading};
+use std::path::PathBuf;
+
+/// Methods shown when the app first starts (with the ground truth): the seed's three.
+/// Configuration only; every method in METHODS can be switched on or off in the app.
+pub const DEFAULT_PANES: &[&str] = &["linear", "gaussian", "sh"];
+
+/// Which map, and how to read it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MapSpec {
+    /// A file path or `builtin:NAME[@WxH]`.
+    pub spec: String,
+    /// DirectX (-Y) convention: flip green.
+    pub directx: bool,
+    /// The file is a height map.
+    pub height: bool,
+    pub height_strength: f32,
+    /// A colour map of the same size.
+    pub color: Option<PathBuf>,
+}
+
+impl MapSpec {
+    pub fn builtin(name: &str) -> Self {
+        MapSpec {
+            spec: format!("builtin:{name}"),
+            directx: false,
+            height: false,
+            height_strength: 4.0,
+            color: None,
+        }
+    }
+    pub fn is_file(&self) -> bool {
+        !self.spec.starts_with("builtin:")
+    }
+    /// The input files (never written over by a save).
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let mut v = Vec::new();
+        if self.is_file() {
+            v.push(PathBuf::from(&self.spec));
+        }
+        v.extend(self.color.clone());
+        v
+    }
+}
+
+impl Default for MapSpec {
+    fn default() -> Self {
+        MapSpec::builtin(ndfscope::map::DEFAULT_BUILTIN)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum ViewMode {
+    TexelAligned,
+    Perspective,
+}
+
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    pub map: MapSpec,
+    pub recent: Vec<String>,
+    pub shading: Shading,
+    pub methods: MethodSettings,
+    /// Ids of the methods shown, in any order (shown in METHODS order).
+    pub shown: Vec<String>,
+    pub show_ground_truth: bool,
+    pub view: ViewMode,
+    pub level: usize,
+    /// Screen pixels per texel of the shown level (texel-aligned view).
+    pub zoom: f32,
+    /// Level-0 texel coordinates at the pane centre (texel-aligned view); None = the
+    /// map's centre.
+    pub center: Option<[f32; 2]>,
+    pub camera: Perspective,
+    /// Largest side of a perspective render (the panes are drawn scaled to fit).
+    pub perspective_resolution: usize,
+    pub spp: u32,
+    pub exposure: f32,
+    pub heatmap: bool,
+    /// Heatmap full colour at this fraction of the ground truth's peak.
+    pub heat_scale: f32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            map: MapSpec::default(),
+            recent: Vec::new(),
+            shading: Shading::default(),
+            methods: MethodSettings::default(),
+            shown: DEFAULT_PANES.iter().map(|s| s.to_string()).collect(),
+            show_ground_truth: true,
+            view: ViewMode::TexelAligned,
+            level: 2,
+            zoom: 1.0,
+            center: None,
+            camera: Perspective::default(),
+            perspective_resolution: 256,
+            spp: 16,
+            exposure: -3.0,
+            heatmap: false,
+            heat_scale: 0.25,
+        }
+    }
+}
+
+impl Settings {
+    /// Keep restored values inside the ranges the controls allow.
+    pub fn sanitize(&mut self) {
+        if self.shading.validate().is_err() {
+            self.shading = Shading::default();
+        }
+        if self.methods.validate().is_err() {
+            self.methods = MethodSettings::default();
+        }
+        self.shown
+            .retain(|id| METHODS.iter().any(|m| m.info.id == id));
+        self.spp = self.spp.clamp(1, 1024);
+        self.zoom = if self.zoom.is_finite() {
+            self.zoom.clamp(0.05, 64.0)
+        } else {
+            1.0
+        };
+        if self.camera.validate().is_err() {
+            self.camera = Perspective::default();
+        }
+        self.perspective_resolution = self.perspective_resolution.clamp(64, 1024);
+        if self
+            .center
+            .is_some_and(|c| !(c[0].is_finite() && c[1].is_finite()))
+        {
+            self.center = None;
+        }
+        if !self.exposure.is_finite() {
+            self.exposure = 0.0;
+        }
+        if !(self.heat_scale.is_finite() && self.heat_scale > 0.0) {
+            self.heat_scale = 0.25;
+        }
+    }
+
+    pub fn is_shown(&self, id: &str) -> bool {
+        self.shown.iter().any(|s| s == id)
+    }
+
+    pub fn set_shown(&mut self, id: &str, on: bool) {
+        self.shown.retain(|s| s != id);
+        if on {
+            self.shown.push(id.to_string());
+        }
+    }
+
+    pub fn push_recent(&mut self, spec: &str) {
+        self.recent.retain(|s| s != spec);
+        self.recent.insert(0, spec.to_string());
+        self.recent.truncate(8);
+    }
+}

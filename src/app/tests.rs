@@ -1,0 +1,202 @@
+//! The app driven headless through egui_kittest: start-up panes, a click that selects a
+//! texel, a corrupt file refused (through the drop path), a level change.
+
+use super::NdfApp;
+use super::compute::{Source, ViewKey};
+use super::settings::{DEFAULT_PANES, MapSpec, Settings};
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use ndfscope::methods::by_id;
+use std::time::{Duration, Instant};
+
+fn small_settings() -> Settings {
+    Settings {
+        map: MapSpec::builtin("tiles@128x128"),
+        level: 1,
+        ..Default::default()
+    }
+}
+
+fn harness(settings: Settings) -> Harness<'static, NdfApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_max_steps(1000)
+        .build_eframe(move |cc| NdfApp::new(&cc.egui_ctx, settings))
+}
+
+/// Step frames until every background job is done (and the result is drawn).
+fn settle(h: &mut Harness<'_, NdfApp>) {
+    let start = Instant::now();
+    loop {
+        h.step();
+        if !h.state().busy() {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "background work did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // Draw the results, then let the accessibility tree catch up.
+    h.step();
+    h.step();
+}
+
+fn pane_names() -> Vec<&'static str> {
+    let mut v: Vec<&str> = DEFAULT_PANES
+        .iter()
+        .map(|id| by_id(id).unwrap().info.name)
+        .collect();
+    v.push(Source::GroundTruth.name());
+    v
+}
+
+#[test]
+fn starts_on_the_builtin_map_with_four_panes() {
+    let mut h = harness(small_settings());
+    settle(&mut h);
+    let app = h.state();
+    let loaded = app.loaded.as_ref().expect("the builtin map is loaded");
+    assert_eq!(loaded.spec.spec, "builtin:tiles@128x128");
+    assert_eq!(app.pane_sources().len(), 4);
+    for name in pane_names() {
+        h.get_by_label(&format!("pane: {name}"));
+        // The label carries the name and, for a method, its live error.
+        let query = format!("{name} — ");
+        let label = h.get_by_label_contains(&query);
+        let node = label.accesskit_node();
+        let text = format!(
+            "{} {}",
+            node.label().unwrap_or_default(),
+            node.value().unwrap_or_default()
+        );
+        if name != Source::GroundTruth.name() {
+            assert!(text.contains("rel. RMSE"), "{text}");
+        }
+    }
+    // Every method pane has metrics against the ground truth.
+    let r = h.state().rendered.as_ref().unwrap();
+    for p in &r.panes {
+        if let Source::Method(_) = p.source {
+            let m = p.metrics.expect("metrics");
+            assert!(m.rel_rmse.is_finite() && m.rel_rmse >= 0.0);
+        }
+    }
+}
+
+#[test]
+fn a_click_on_a_pane_selects_a_texel_for_the_inspector() {
+    let mut h = harness(small_settings());
+    settle(&mut h);
+    assert!(h.state().selection.is_none());
+    h.get_by_label(&format!("pane: {}", Source::GroundTruth.name()))
+        .click();
+    settle(&mut h);
+    let app = h.state();
+    let sel = app.selection.expect("a texel is selected");
+    assert_eq!(sel.level, 1);
+    let texel = app.selected_texel(sel);
+    let insp = match app.inspection.as_ref().expect("inspected") {
+        Ok(i) => i,
+        Err(e) => panic!("inspection failed: {e}"),
+    };
+    assert_eq!(insp.inspection.texel, texel);
+    assert_eq!(insp.inspection.level, 1);
+    // The pane centre is the map centre at start: texel (32, 32) of the 64x64 level 1.
+    assert_eq!(texel, [32, 32]);
+    assert_eq!(insp.inspection.footprint_count, 4);
+    h.get_by_label(&format!("Texel ({}, {}) at level 1", texel[0], texel[1]));
+    h.get_by_label("footprint: 4 texels");
+}
+
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn a_corrupt_file_is_refused_and_the_previous_map_stays() {
+    let mut h = harness(small_settings());
+    settle(&mut h);
+    let dir = std::env::temp_dir().join(format!("ndfscope-app-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("corrupt.png");
+    let mut rng = ndfscope::render::Rng::new(7);
+    let bytes: Vec<u8> = (0..4096).map(|_| rng.next_u64() as u8).collect();
+    std::fs::write(&path, bytes).unwrap();
+    // Dropped on the window: the same path as the open dialog (`open_path`).
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(path.clone())));
+    settle(&mut h);
+    let app = h.state();
+    let status = app.status.clone().expect("a message");
+    assert!(status.error);
+    assert!(status.text.contains("corrupt.png"), "{}", status.text);
+    assert!(
+        status.text.contains("previous map stays"),
+        "{}",
+        status.text
+    );
+    assert!(app.modal.is_some());
+    assert_eq!(app.settings.map.spec, "builtin:tiles@128x128");
+    assert_eq!(
+        app.loaded.as_ref().unwrap().spec.spec,
+        "builtin:tiles@128x128"
+    );
+    assert!(h.query_all_by_label_contains("corrupt.png").count() >= 1);
+    h.get_by_label("OK").click();
+    h.step();
+    h.step();
+    assert!(h.state().modal.is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn changing_the_level_changes_the_panes() {
+    let mut h = harness(small_settings());
+    settle(&mut h);
+    let before = h.state().rendered.as_ref().unwrap();
+    assert_eq!(before.view, ViewKey::TexelAligned { level: 1 });
+    let size_before = before.panes[0].radiance.as_ref().unwrap().size;
+    let rmse_before: Vec<f64> = before
+        .panes
+        .iter()
+        .filter_map(|p| p.metrics.map(|m| m.rel_rmse))
+        .collect();
+    h.key_press(egui::Key::CloseBracket);
+    settle(&mut h);
+    let after = h.state().rendered.as_ref().unwrap();
+    assert_eq!(h.state().settings.level, 2);
+    assert_eq!(after.view, ViewKey::TexelAligned { level: 2 });
+    let size_after = after.panes[0].radiance.as_ref().unwrap().size;
+    assert_eq!(size_before, [64, 64]);
+    assert_eq!(size_after, [32, 32]);
+    let rmse_after: Vec<f64> = after
+        .panes
+        .iter()
+        .filter_map(|p| p.metrics.map(|m| m.rel_rmse))
+        .collect();
+    assert_ne!(rmse_before, rmse_after);
+}
+
+#[test]
+fn settings_survive_a_round_trip_and_are_sanitised() {
+    let mut s = small_settings();
+    s.spp = 5000;
+    s.shown.push("no-such-method".into());
+    let json = serde_json::to_string(&s).unwrap();
+    let mut back: Settings = serde_json::from_str(&json).unwrap();
+    back.sanitize();
+    assert_eq!(back.spp, 1024);
+    assert!(!back.shown.iter().any(|m| m == "no-such-method"));
+    assert_eq!(back.map, s.map);
+}
