@@ -1,0 +1,37 @@
+//! Peak memory of a bake of every method over a 2048x2048 map: the bytes the pyramids
+//! hold, and the process's peak resident size (VmHWM, Linux).
+//!
+//! cargo run --release --example bake_memory [-- MAP]
+
+use ndfscope::map::{self, LoadOptions};
+use ndfscope::methods::{METHODS, MethodSettings};
+use ndfscope::render::Prepared;
+
+fn vm_hwm_mib() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+fn main() -> anyhow::Result<()> {
+    let spec = std::env::args().nth(1).unwrap_or_else(|| {
+        let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/maps/khronos_NormalTangentTest_normal.png");
+        if std::path::Path::new(p).exists() { p.to_string() } else { "builtin:flakes@2048x2048".to_string() }
+    });
+    let surface = map::open(&spec, &LoadOptions::default())?;
+    println!("map {spec}: {}x{}", surface.normals.width, surface.normals.height);
+    println!("after load: peak RSS {:.0} MiB", vm_hwm_mib().unwrap_or(f64::NAN));
+    let p = Prepared::new(surface);
+    let settings = MethodSettings::default();
+    let t = std::time::Instant::now();
+    let bakes: Vec<_> = METHODS.iter().map(|e| p.bake((e.make)(&settings), &|_| {})).collect();
+    let mut total = 0;
+    for b in &bakes {
+        println!("{:<9} {:>4} channels {:>8.1} MiB", b.method.info().id, b.channels(), b.bytes() as f64 / 1048576.0);
+        total += b.bytes();
+    }
+    println!("all bakes: {:.1} MiB held, {:.2} s", total as f64 / 1048576.0, t.elapsed().as_secs_f64());
+    println!("peak RSS {:.0} MiB", vm_hwm_mib().unwrap_or(f64::NAN));
+    Ok(())
+}

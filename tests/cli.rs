@@ -1,0 +1,288 @@
+//! The command line end to end: built-in maps, every real map in ../shared/maps, and bad
+//! inputs (each refused with a non-zero exit and one line naming the file).
+
+use ndfscope::export::read_exr_layers;
+use ndfscope::methods::METHODS;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ndfscope"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ndfscope-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn shared(file: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps").join(file);
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!("skipping {file}: ../shared/maps is absent");
+        None
+    }
+}
+
+/// Run, expecting success; returns stdout.
+fn ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "ndfscope {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Run, expecting failure with one line of error naming `needle`.
+fn fails(args: &[&str], needle: &str) -> String {
+    let out = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "ndfscope {args:?} should fail");
+    let lines: Vec<_> = err.lines().filter(|l| l.starts_with("ndfscope: error")).collect();
+    assert_eq!(lines.len(), 1, "one error line expected: {err}");
+    assert!(lines[0].contains(needle), "'{}' should name '{needle}'", lines[0]);
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+fn report(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn compare_writes_the_contract() {
+    let out = tmp("compare");
+    let o = out.to_str().unwrap();
+    ok(&[
+        "compare", "--map", "builtin:tiles@96x64", "--level", "2", "--alpha", "32", "--light", "0.2,0.3,0.9",
+        "--view=-0.5,0.3,0.8", "--kd", "0.3", "--out", o,
+    ]);
+    let r = report(&out);
+    for e in METHODS {
+        let m = &r["methods"][e.id()];
+        for k in ["rmse", "rel_rmse", "peak_rmse", "mean_ratio", "seconds"] {
+            assert!(m[k].is_number(), "{} {k}: {m}", e.id());
+        }
+        assert!(m["rmse"].as_f64().unwrap() >= 0.0);
+        let layers = read_exr_layers(&out.join(format!("{}.exr", e.id()))).unwrap();
+        assert_eq!((layers[0].1.width, layers[0].1.height), (24, 16));
+        for f in [format!("{}.png", e.id()), format!("{}_error.png", e.id())] {
+            assert!(out.join(&f).exists(), "{f}");
+        }
+    }
+    assert!(out.join("side_by_side.png").exists() && out.join("ground_truth.png").exists());
+    // The EXR holds the value I of MATH.md: the library's ground truth, exactly.
+    let gt = read_exr_layers(&out.join("ground_truth.exr")).unwrap();
+    let (names, img) = (&gt[0].2, &gt[0].1);
+    assert_eq!(names, &["B", "G", "R"]);
+    let s = ndfscope::scene::Shading {
+        alpha: 32.0,
+        light: glam::Vec3::new(0.2, 0.3, 0.9),
+        view: glam::Vec3::new(-0.5, 0.3, 0.8),
+        kd: 0.3,
+        ks: 1.0,
+    };
+    let surface = ndfscope::map::open("builtin:tiles@96x64", &Default::default()).unwrap();
+    let p = ndfscope::render::Prepared::new(surface);
+    let want = ndfscope::render::ground_truth_texel_aligned(&p, &s, 2);
+    for (i, t) in want.data.chunks(3).enumerate() {
+        // File channels are sorted B, G, R.
+        let got = [img.data[i * 3 + 2], img.data[i * 3 + 1], img.data[i * 3]];
+        assert_eq!(got, [t[0], t[1], t[2]]);
+    }
+    // Negative vectors parse with a space too.
+    ok(&["compare", "--map", "builtin:bumps@16x16", "--view", "-0.5,0.3,0.8", "--methods", "linear", "--out", o]);
+}
+
+#[test]
+fn compare_every_shared_map() {
+    let cases: &[(&str, &[&str])] = &[
+        ("khronos_NormalTangentTest_normal.png", &[]),
+        ("materialx_brick_normal_2k.jpg", &["--dx"]),
+        ("adsk_bricks_10_normal_256.exr", &[]),
+        ("bevy_ScratchedGold_normal.png", &["--dx"]),
+        ("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png", &[]),
+        ("adsk_bricks_10_height_256.exr", &["--height", "4"]),
+        ("polyhaven_wood_cabinet_worn_long_disp_1k.png", &["--height", "8"]),
+    ];
+    for (file, extra) in cases {
+        let Some(path) = shared(file) else { return };
+        let out = tmp(&format!("shared-{file}"));
+        let mut args = vec!["compare", "--map", path.to_str().unwrap(), "--level", "6", "--alpha", "48", "--kd", "0.5"];
+        args.extend_from_slice(extra);
+        if file.starts_with("materialx") {
+            args.extend_from_slice(&["--color"]);
+            args.push(Box::leak(shared("materialx_brick_base_gray_2k.jpg").unwrap().into_os_string().into_string().unwrap().into_boxed_str()));
+        }
+        args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        ok(&args);
+        let r = report(&out);
+        assert_eq!(r["methods"].as_object().unwrap().len(), METHODS.len(), "{file}");
+        let gt_max = r["methods"]["linear"]["peak_rmse"].as_f64().unwrap();
+        assert!(gt_max.is_finite(), "{file}");
+    }
+}
+
+#[test]
+fn info_reports_conventions_and_repairs() {
+    if let Some(p) = shared("materialx_brick_normal_2k.jpg") {
+        let v: Value = serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
+        assert_eq!(v["width"], 2048);
+        assert_eq!(v["convention_guess"], "directx");
+    }
+    if let Some(p) = shared("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png") {
+        let v: Value = serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
+        assert_eq!((v["width"].as_u64(), v["height"].as_u64(), v["bit_depth"].as_u64()), (Some(1024), Some(512), Some(16)));
+        assert_eq!(v["convention_guess"], "opengl");
+    }
+    let text = ok(&["info", "--list"]);
+    for e in METHODS {
+        assert!(text.contains(e.id()));
+    }
+    // A float EXR with NaN texels: repaired and counted, not refused.
+    let d = tmp("nan");
+    let f = d.join("nan.exr");
+    let mut planes = ndfscope::planes::Planes::new(4, 4, 3);
+    for (i, t) in planes.data.chunks_mut(3).enumerate() {
+        t.copy_from_slice(&if i % 5 == 0 { [f32::NAN, 0.5, 1.0] } else { [0.5, 0.5, 1.0] });
+    }
+    ndfscope::export::write_exr_rgb(&f, &planes).unwrap();
+    let v: Value = serde_json::from_str(&ok(&["info", "--map", f.to_str().unwrap(), "--json"])).unwrap();
+    assert_eq!(v["repaired_invalid"], 4);
+    ok(&["compare", "--map", f.to_str().unwrap(), "--level", "1", "--out", d.join("o").to_str().unwrap()]);
+}
+
+#[test]
+fn bad_inputs_are_refused_with_the_file_named() {
+    let d = tmp("bad");
+    let o = d.join("out");
+    let o = o.to_str().unwrap();
+    let write = |name: &str, bytes: &[u8]| -> String {
+        let p = d.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let empty = write("empty.png", b"");
+    fails(&["compare", "--map", &empty, "--out", o], "empty.png");
+    // A real PNG cut in half.
+    let mut png = Vec::new();
+    {
+        use image::ImageEncoder;
+        let px: Vec<u8> = (0..64 * 64 * 3).map(|i| (i * 7 % 251) as u8).collect();
+        image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(&px, 64, 64, image::ExtendedColorType::Rgb8)
+            .unwrap();
+    }
+    let truncated = write("truncated.png", &png[..png.len() / 2]);
+    fails(&["compare", "--map", &truncated, "--out", o], "truncated.png");
+    let mut rng = ndfscope::render::Rng::new(1);
+    let noise: Vec<u8> = (0..4096).map(|_| rng.next_u64() as u8).collect();
+    let random = write("random.png", &noise);
+    fails(&["compare", "--map", &random, "--out", o], "random.png");
+    let text = write("notes.txt", b"this is not an image\n");
+    fails(&["compare", "--map", &text, "--out", o], "notes.txt");
+    fails(&["info", "--map", &d.join("missing.png").to_string_lossy()], "missing.png");
+    // A header claiming 100000 x 100000 texels: refused before allocating.
+    let mut huge = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend_from_slice(&100_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&100_000u32.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    huge.extend_from_slice(&13u32.to_be_bytes());
+    huge.extend_from_slice(&ihdr);
+    huge.extend_from_slice(&crc32(&ihdr).to_be_bytes());
+    let huge = write("huge.png", &huge);
+    fails(&["compare", "--map", &huge, "--out", o], "huge.png");
+    // A 1x1 image works (one level).
+    let mut one = Vec::new();
+    {
+        use image::ImageEncoder;
+        image::codecs::png::PngEncoder::new(&mut one)
+            .write_image(&[128, 140, 250], 1, 1, image::ExtendedColorType::Rgb8)
+            .unwrap();
+    }
+    let one = write("one.png", &one);
+    ok(&["compare", "--map", &one, "--level", "0", "--out", o]);
+    fails(&["compare", "--map", &one, "--level", "1", "--out", o], "level 1");
+    // Other bad arguments.
+    fails(&["compare", "--map", "builtin:nosuch", "--out", o], "nosuch");
+    fails(&["compare", "--map", "builtin:bumps@8x8", "--methods", "linear,bogus", "--out", o], "bogus");
+    fails(&["compare", "--map", "builtin:bumps@8x8", "--sh-order", "13", "--out", o], "13");
+    fails(&["compare", "--map", "builtin:bumps@8x8", "--alpha", "-3", "--out", o], "alpha");
+    // An input file is never overwritten.
+    let input = write("in.exr", b"");
+    ndfscope::export::write_exr_rgb(Path::new(&input), &ndfscope::planes::Planes::new(2, 2, 3)).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    fails(&["bake", "--map", &input, "--method", "linear", "--out", &input], "in.exr");
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+}
+
+fn crc32(data: &[u8]) -> u32 {
+    let mut c = 0xFFFF_FFFFu32;
+    for &b in data {
+        c ^= b as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+        }
+    }
+    !c
+}
+
+#[test]
+fn bake_writes_every_level_and_channel() {
+    let d = tmp("bake");
+    for e in METHODS {
+        let f = d.join(format!("{}.exr", e.id()));
+        ok(&["bake", "--map", "builtin:bumps@40x24", "--method", e.id(), "--sh-order", "3", "--out", f.to_str().unwrap()]);
+        let layers = read_exr_layers(&f).unwrap();
+        let settings = ndfscope::methods::MethodSettings { sh_order: 3, ..Default::default() };
+        let method = (e.make)(&settings);
+        assert_eq!(layers.len(), ndfscope::pyramid::level_count(40, 24), "{}", e.id());
+        let surface = ndfscope::map::open("builtin:bumps@40x24", &Default::default()).unwrap();
+        let p = ndfscope::render::Prepared::new(surface);
+        let baked = p.bake(method.clone(), &|_| {});
+        let names = method.channel_names();
+        for (k, (name, planes, chans)) in layers.iter().enumerate() {
+            assert_eq!(name, &format!("level{k:02}"));
+            assert_eq!((planes.width, planes.height), ndfscope::pyramid::level_size(40, 24, k));
+            assert_eq!(chans.len(), method.channels());
+            // Values equal the library's, channel by channel (file order is sorted by name).
+            let lvl = baked.level(k);
+            for (ci, cname) in chans.iter().enumerate() {
+                let src = names.iter().position(|n| n == cname).unwrap();
+                for t in 0..planes.len_texels() {
+                    assert_eq!(planes.data[t * chans.len() + ci], lvl.data[t * lvl.channels + src]);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn render_and_lobe() {
+    let d = tmp("render");
+    ok(&[
+        "render", "--map", "builtin:scratches@64x64", "--width", "40", "--height-px", "24", "--spp", "16", "--out",
+        d.to_str().unwrap(),
+    ]);
+    let r = report(&d);
+    assert_eq!(r["methods"].as_object().unwrap().len(), METHODS.len());
+    assert!(d.join("supersampled.exr").exists());
+    let l = tmp("lobe");
+    let text = ok(&["lobe", "--map", "builtin:vgrooves@64x64", "--level", "2", "--texel", "3,4", "--grid", "16", "--out", l.to_str().unwrap()]);
+    assert!(text.contains("normals"));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(l.join("lobe.json")).unwrap()).unwrap();
+    assert_eq!(v["footprint_count"], 16);
+    assert_eq!(v["methods"].as_array().unwrap().len(), METHODS.len());
+    assert_eq!(v["histogram"].as_array().unwrap().len(), 256);
+    for f in ["ndf_row.png", "lobe_row.png", "ndf_footprint.png"] {
+        assert!(l.join(f).exists());
+    }
+    fails(&["lobe", "--map", "builtin:vgrooves@64x64", "--level", "2", "--texel", "16,0", "--out", l.to_str().unwrap()], "16,0");
+}
