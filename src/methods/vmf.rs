@@ -1,28 +1,844 @@
-//! PLACEHOLDER: to be written.
-use super::{Evaluator, Method, MethodEntry, MethodInfo, MethodSettings};
+//! **vMF mixtures** (Han et al. 2007, fitted by the EM of Banerjee et al. 2005).
+//!
+//! Stores: per texel K lobes (K = 1..8, default 4), each a von Mises-Fisher distribution
+//! of normals with weight a_j, mean direction mu_j and concentration kappa_j: 5 numbers per
+//! lobe (a, mu x, mu y, mu z, kappa), 5K in all, heaviest lobe first, unused lobes all zero.
+//! Level 0 is one lobe (1, n, 10^6) per texel: a delta at the texel's normal (every kappa
+//! is capped at 10^6).
+//!
+//! Bakes: these parameters do not filter linearly, so every level-k texel is fitted anew to
+//! the level-0 normals under it, each weighted as the MIP reduction R_k weights it, by
+//! maximum-likelihood EM:
+//! - E-step: normal n belongs to lobe j in proportion to a_j vMF(n; mu_j, kappa_j), with
+//!   log vMF = log(kappa / (2 pi (1 - exp(-2 kappa)))) - kappa |mu_j - n|^2 / 2, in log space
+//!   (stable from kappa = 0 to 10^6).
+//! - M-step: a_j = the weighted sum of the memberships; r_j = the same sum of the normals;
+//!   mu_j = r_j / |r_j|; mean resultant length rbar = |r_j| / a_j; Banerjee's estimate
+//!   kappa_j = rbar (3 - rbar^2) / (1 - rbar^2), capped at 10^6 (rbar = 1 gives the cap).
+//!   A lobe left with less than 10^-6 of the weight is dropped.
+//! - Exact fits: a footprint of at most K distinct normals gets one lobe per normal (its
+//!   total weight, kappa 10^6), without EM. So identical normals give the level-0 form.
+//! - Start (deterministic): the lobes of the texel's children at level k-1, weighted by the
+//!   reduction step, merged down to K. The heaviest is chosen first, then again and again
+//!   the one with the largest weight x distance to those chosen (farthest point); every
+//!   child lobe joins its nearest chosen one, and each group becomes one lobe with the same
+//!   total weight and mean vector (a A(kappa) mu summed). A one-off fit of a list of
+//!   normals seeds the same way from the normals themselves.
+//! - Budget: at most 16 EM iterations; it stops as soon as the weighted log-likelihood per
+//!   unit weight changes by less than 10^-4 between iterations.
+//!
+//! Evaluates: each lobe convolved with the Blinn-Phong lobe of exponent alpha (both are
+//! close to Gaussians of variance 1/kappa and 1/alpha, and variances add):
+//! alpha_j' = kappa_j alpha / (kappa_j + alpha);
+//! specular f_A(h) = sum_j a_j (alpha_j' + 1) / (2 pi) max(0, mu_j.h)^alpha_j';
+//! diffuse D_A(l) = sum_j a_j A(kappa_j) max(0, mu_j.l) / pi, with A(kappa) =
+//! coth(kappa) - 1/kappa the mean length of a vMF lobe. Between texels and levels the
+//! evaluated lobes are blended, never the parameters (lobe j of one texel has nothing to
+//! do with lobe j of its neighbour; shading is linear in the distribution, so blending
+//! evaluations is exact).
+//!
+//! Gets right: several facet directions at once. A V-groove gives two lobes, where the
+//! moment methods give one lobe between the facets.
+//!
+//! Gets wrong: each lobe is round, so a continuous anisotropic spread (scratches) is cut
+//! into a few round blobs; with more distinct directions than K, EM finds a local optimum
+//! and neighbouring texels may split their normals differently; Banerjee's estimate is an
+//! approximation (normals drawn from kappa 10 give 10.37); the convolution rule for
+//! alpha' is exact only for Gaussians; the fit costs far more to bake than a MIP chain and
+//! the parameters cannot be filtered by texture hardware.
+//!
+//! Source: C. Han, B. Sun, R. Ramamoorthi and E. Grinspun, "Frequency domain normal map
+//! filtering", SIGGRAPH 2007; A. Banerjee, I. Dhillon, J. Ghosh and S. Sra, "Clustering on
+//! the unit hypersphere using von Mises-Fisher distributions", JMLR 2005.
+
+use super::{Evaluator, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings, Stat};
+use crate::brdf::{blinn_phong, vmf_density};
+use crate::map::NormalMap;
+use crate::planes::Planes;
+use crate::pyramid::{AxisTaps, Footprints, level_size};
 use glam::Vec3;
+use rayon::prelude::*;
+use std::f32::consts::PI;
 use std::sync::Arc;
+
 pub static INFO: MethodInfo = MethodInfo {
     id: "vmf",
-    name: "vmf",
+    name: "vMF mixture (Han et al., EM fit)",
     source: include_str!("vmf.rs"),
 };
+
 pub const ENTRY: MethodEntry = MethodEntry {
     info: &INFO,
-    make: |_s: &MethodSettings| Arc::new(Todo),
+    make: |s: &MethodSettings| Arc::new(Vmf::new(s.vmf_lobes)),
 };
-pub struct Todo;
-impl Method for Todo {
+
+/// Numbers per lobe: weight, mean x, y, z, kappa.
+pub const LOBE_CHANNELS: usize = 5;
+/// Most EM iterations per texel.
+pub const EM_MAX_ITERS: usize = 16;
+/// EM stops when the log-likelihood per unit weight changes by less than this.
+pub const EM_TOL: f64 = 1e-4;
+/// A lobe with less than this fraction of the weight is dropped.
+pub const MIN_LOBE_WEIGHT: f64 = 1e-6;
+/// Footprints with at least this many normals run their E-step in parallel chunks.
+const PAR_FOOTPRINT: usize = 1 << 16;
+/// Normals per parallel chunk of one E-step.
+const CHUNK_NORMALS: usize = 1 << 14;
+
+/// One vMF lobe.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lobe {
+    pub weight: f32,
+    pub mean: Vec3,
+    pub kappa: f32,
+}
+
+/// The vMF-mixture method with K lobes per texel.
+pub struct Vmf {
+    k: usize,
+}
+
+impl Vmf {
+    /// K lobes, clamped to 1..=8.
+    pub fn new(k: usize) -> Self {
+        Vmf {
+            k: k.clamp(*super::VMF_LOBES.start(), *super::VMF_LOBES.end()),
+        }
+    }
+
+    pub fn lobes(&self) -> usize {
+        self.k
+    }
+}
+
+impl Method for Vmf {
     fn info(&self) -> &'static MethodInfo {
         &INFO
     }
     fn channels(&self) -> usize {
-        3
+        LOBE_CHANNELS * self.k
     }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
-        out.copy_from_slice(&n.to_array());
+        out.fill(0.0);
+        out[..LOBE_CHANNELS].copy_from_slice(&[1.0, n.x, n.y, n.z, KAPPA_CAP]);
     }
-    fn evaluator(&self, _alpha: f32) -> Box<dyn Evaluator> {
-        unimplemented!()
+    fn linear(&self) -> bool {
+        false
+    }
+    fn bake_levels(
+        &self,
+        map: &NormalMap,
+        footprints: &Footprints,
+        progress: &(dyn Fn(f32) + Sync),
+    ) -> Vec<Planes> {
+        bake(map, footprints, self.k, progress).0
+    }
+    fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
+        Box::new(VmfEval { alpha })
+    }
+}
+
+/// The lobes stored in one texel's parameters (unused, zero-weight lobes skipped).
+pub fn lobes(p: &[f32]) -> impl Iterator<Item = Lobe> + '_ {
+    p.chunks_exact(LOBE_CHANNELS)
+        .filter(|c| c[0] > 0.0)
+        .map(|c| Lobe {
+            weight: c[0],
+            mean: Vec3::new(c[1], c[2], c[3]),
+            kappa: c[4],
+        })
+}
+
+/// Mean length of a vMF lobe, A(kappa) = coth(kappa) - 1/kappa = E[mu.n]: 0 at kappa = 0,
+/// kappa/3 for small kappa, 1 - 1/kappa for large kappa.
+pub fn mean_length(kappa: f32) -> f32 {
+    mean_length_f64(kappa as f64) as f32
+}
+
+fn mean_length_f64(k: f64) -> f64 {
+    if !(k > 0.0) {
+        return 0.0;
+    }
+    if k < 1e-3 {
+        // Series: k/3 - k^3/45 + 2 k^5/945.
+        let k2 = k * k;
+        return k * (1.0 / 3.0 - k2 * (1.0 / 45.0 - k2 * (2.0 / 945.0)));
+    }
+    // coth k = (1 + e) / (1 - e) with e = exp(-2k), 1 - e = -expm1(-2k).
+    let e = (-2.0 * k).exp();
+    (1.0 + e) / (-(-2.0 * k).exp_m1()) - 1.0 / k
+}
+
+/// Banerjee's concentration estimate from the mean resultant length `r`,
+/// r (3 - r^2) / (1 - r^2), capped at [`KAPPA_CAP`] (r >= 1 gives the cap, r <= 0 gives 0).
+pub fn banerjee_kappa(r: f64) -> f32 {
+    if !(r > 0.0) {
+        return 0.0;
+    }
+    if r >= 1.0 {
+        return KAPPA_CAP;
+    }
+    let d = (1.0 - r) * (1.0 + r);
+    let k = r * (3.0 - r * r) / d;
+    k.min(KAPPA_CAP as f64) as f32
+}
+
+/// log of the vMF normaliser on the sphere, log(kappa / (2 pi (1 - exp(-2 kappa)))), so that
+/// log vMF(n) = this + kappa (mu.n - 1).
+pub fn log_norm(kappa: f64) -> f64 {
+    if kappa < 1e-6 {
+        // kappa / (1 - exp(-2 kappa)) = (1 + kappa + O(kappa^2)) / 2.
+        return -(4.0 * std::f64::consts::PI).ln() + kappa.max(0.0);
+    }
+    kappa.ln() - (2.0 * std::f64::consts::PI).ln() - (-(-2.0 * kappa).exp_m1()).ln()
+}
+
+/// Statistics of a bake.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BakeStats {
+    /// Texels fitted exactly (at most K distinct normals).
+    pub exact: usize,
+    /// Texels fitted by EM.
+    pub em: usize,
+    /// EM iterations over all EM texels.
+    pub iterations: usize,
+    /// Level-0 normals visited by E-steps.
+    pub visits: u64,
+}
+
+impl BakeStats {
+    fn add(mut self, o: BakeStats) -> Self {
+        self.exact += o.exact;
+        self.em += o.em;
+        self.iterations += o.iterations;
+        self.visits += o.visits;
+        self
+    }
+}
+
+/// Levels 1..n of the vMF pyramid of `map` with `k` lobes (1..=8), and what it cost.
+pub fn bake(
+    map: &NormalMap,
+    fp: &Footprints,
+    k: usize,
+    progress: &(dyn Fn(f32) + Sync),
+) -> (Vec<Planes>, BakeStats) {
+    match k {
+        1 => bake_k::<1>(map, fp, progress),
+        2 => bake_k::<2>(map, fp, progress),
+        3 => bake_k::<3>(map, fp, progress),
+        4 => bake_k::<4>(map, fp, progress),
+        5 => bake_k::<5>(map, fp, progress),
+        6 => bake_k::<6>(map, fp, progress),
+        7 => bake_k::<7>(map, fp, progress),
+        8 => bake_k::<8>(map, fp, progress),
+        _ => panic!("vmf lobes {k} is out of range 1..=8"),
+    }
+}
+
+/// One-off fit of K lobes (1..=8) to weighted unit normals (weights > 0, any total).
+/// At most K distinct normals: one lobe each. Otherwise EM started from farthest-point
+/// seeds on the normals (heaviest first), with the budget and tolerance of the bake.
+/// Lobes sorted by weight, heaviest first, weights summing to 1.
+pub fn fit(samples: &[(Vec3, f32)], k: usize) -> Vec<Lobe> {
+    match k {
+        1 => fit_k::<1>(samples),
+        2 => fit_k::<2>(samples),
+        3 => fit_k::<3>(samples),
+        4 => fit_k::<4>(samples),
+        5 => fit_k::<5>(samples),
+        6 => fit_k::<6>(samples),
+        7 => fit_k::<7>(samples),
+        8 => fit_k::<8>(samples),
+        _ => panic!("vmf lobes {k} is out of range 1..=8"),
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The mixture during a fit, its E-step form, and the E-step sums.
+
+/// A mixture of up to K lobes; weight 0 = unused.
+#[derive(Clone, Copy, Debug)]
+struct Mix<const K: usize> {
+    a: [f64; K],
+    mu: [Vec3; K],
+    kappa: [f32; K],
+}
+
+impl<const K: usize> Mix<K> {
+    fn lobes(&self) -> Vec<Lobe> {
+        let mut v: Vec<Lobe> = (0..K)
+            .filter(|&j| self.a[j] > 0.0)
+            .map(|j| Lobe {
+                weight: self.a[j] as f32,
+                mean: self.mu[j],
+                kappa: self.kappa[j],
+            })
+            .collect();
+        sort_lobes(&mut v);
+        v
+    }
+}
+
+/// Heaviest first; ties keep their order.
+fn sort_lobes(v: &mut [Lobe]) {
+    v.sort_by(|a, b| b.weight.total_cmp(&a.weight));
+}
+
+/// The E-step's view of a mixture: log(a_j) + log normaliser, kappa_j / 2, mean.
+struct EParams<const K: usize> {
+    c: [f32; K],
+    hk: [f32; K],
+    mx: [f32; K],
+    my: [f32; K],
+    mz: [f32; K],
+}
+
+impl<const K: usize> EParams<K> {
+    fn new(m: &Mix<K>) -> Self {
+        let mut p = EParams {
+            c: [-1e30; K],
+            hk: [0.0; K],
+            mx: [0.0; K],
+            my: [0.0; K],
+            mz: [0.0; K],
+        };
+        for j in 0..K {
+            if m.a[j] > 0.0 {
+                p.c[j] = (m.a[j].ln() + log_norm(m.kappa[j] as f64)) as f32;
+                p.hk[j] = 0.5 * m.kappa[j];
+                p.mx[j] = m.mu[j].x;
+                p.my[j] = m.mu[j].y;
+                p.mz[j] = m.mu[j].z;
+            }
+        }
+        p
+    }
+}
+
+/// Sums of one E-step: per lobe the weighted memberships and membership-weighted normals,
+/// the weighted log-likelihood and the total weight.
+#[derive(Clone, Copy, Debug)]
+struct Acc<const K: usize> {
+    a: [f64; K],
+    rx: [f64; K],
+    ry: [f64; K],
+    rz: [f64; K],
+    ll: f64,
+    w: f64,
+    visits: u64,
+}
+
+impl<const K: usize> Acc<K> {
+    fn zero() -> Self {
+        Acc {
+            a: [0.0; K],
+            rx: [0.0; K],
+            ry: [0.0; K],
+            rz: [0.0; K],
+            ll: 0.0,
+            w: 0.0,
+            visits: 0,
+        }
+    }
+    fn add(mut self, o: Self) -> Self {
+        for j in 0..K {
+            self.a[j] += o.a[j];
+            self.rx[j] += o.rx[j];
+            self.ry[j] += o.ry[j];
+            self.rz[j] += o.rz[j];
+        }
+        self.ll += o.ll;
+        self.w += o.w;
+        self.visits += o.visits;
+        self
+    }
+}
+
+/// exp(x) for x <= 0 (0 below -87), to about 2e-7 relative: 2^t = 2^i 2^(f + 1/2) / sqrt 2
+/// with a degree-6 Taylor polynomial of 2^g on |g| <= 1/2. Branch-free, so it vectorises.
+#[inline(always)]
+fn fast_exp(x: f32) -> f32 {
+    const L: f32 = std::f32::consts::LN_2;
+    let t = (x * std::f32::consts::LOG2_E).max(-126.0);
+    let i = t as i32; // toward zero: i in [-126, 0]
+    let g = t - i as f32 + 0.5; // in (-0.5, 0.5]
+    let y = g * L;
+    let p = 1.0
+        + y * (1.0
+            + y * (0.5
+                + y * (1.0 / 6.0 + y * (1.0 / 24.0 + y * (1.0 / 120.0 + y * (1.0 / 720.0))))));
+    let r = f32::from_bits(((i + 127) as u32) << 23) * (p * std::f32::consts::FRAC_1_SQRT_2);
+    if x < -87.0 { 0.0 } else { r }
+}
+
+/// E-step sums over a run of weighted normals, added to `acc` times `scale` (sums are kept
+/// in f32 within the run and in f64 across runs).
+#[inline(always)]
+fn accumulate<const K: usize>(
+    p: &EParams<K>,
+    run: impl Iterator<Item = (Vec3, f32)>,
+    scale: f32,
+    acc: &mut Acc<K>,
+) {
+    let mut a = [0f32; K];
+    let mut rx = [0f32; K];
+    let mut ry = [0f32; K];
+    let mut rz = [0f32; K];
+    let mut ll = 0f32;
+    let mut ws = 0f32;
+    let mut count = 0u64;
+    for (n, w) in run {
+        let mut l = [0f32; K];
+        let mut m = f32::NEG_INFINITY;
+        for j in 0..K {
+            let dx = p.mx[j] - n.x;
+            let dy = p.my[j] - n.y;
+            let dz = p.mz[j] - n.z;
+            // 1 - mu.n = |mu - n|^2 / 2, accurate when mu and n nearly agree.
+            l[j] = p.c[j] - p.hk[j] * (dx * dx + dy * dy + dz * dz);
+            m = m.max(l[j]);
+        }
+        let mut s = 0f32;
+        for v in l.iter_mut() {
+            *v = fast_exp(*v - m);
+            s += *v;
+        }
+        let g = w / s;
+        for j in 0..K {
+            let q = l[j] * g;
+            a[j] += q;
+            rx[j] += q * n.x;
+            ry[j] += q * n.y;
+            rz[j] += q * n.z;
+        }
+        ll += w * (m + s.ln());
+        ws += w;
+        count += 1;
+    }
+    let sc = scale as f64;
+    for j in 0..K {
+        acc.a[j] += sc * a[j] as f64;
+        acc.rx[j] += sc * rx[j] as f64;
+        acc.ry[j] += sc * ry[j] as f64;
+        acc.rz[j] += sc * rz[j] as f64;
+    }
+    acc.ll += sc * ll as f64;
+    acc.w += sc * ws as f64;
+    acc.visits += count;
+}
+
+/// The M-step: new weights, means and (Banerjee) concentrations from E-step sums.
+fn m_step<const K: usize>(acc: &Acc<K>, old: &Mix<K>) -> Mix<K> {
+    let mut m = *old;
+    for j in 0..K {
+        let aj = acc.a[j];
+        if !(aj > MIN_LOBE_WEIGHT * acc.w) || old.a[j] <= 0.0 {
+            m.a[j] = 0.0;
+            m.mu[j] = Vec3::ZERO;
+            m.kappa[j] = 0.0;
+            continue;
+        }
+        m.a[j] = aj / acc.w;
+        let (x, y, z) = (acc.rx[j], acc.ry[j], acc.rz[j]);
+        let len = (x * x + y * y + z * z).sqrt();
+        if len > 0.0 {
+            m.mu[j] = Vec3::new((x / len) as f32, (y / len) as f32, (z / len) as f32);
+            m.kappa[j] = banerjee_kappa(len / aj);
+        } else {
+            m.kappa[j] = 0.0;
+        }
+    }
+    m
+}
+
+/// EM from `start` with E-step `estep`: returns the fit and the iterations run.
+fn em<const K: usize>(start: Mix<K>, estep: impl Fn(&EParams<K>) -> Acc<K>) -> (Mix<K>, u64, u64) {
+    let mut mix = start;
+    let mut prev: Option<f64> = None;
+    let mut iters = 0;
+    let mut visits = 0;
+    for _ in 0..EM_MAX_ITERS {
+        let acc = estep(&EParams::new(&mix));
+        iters += 1;
+        visits += acc.visits;
+        if !(acc.w > 0.0) {
+            break;
+        }
+        let ll = acc.ll / acc.w;
+        mix = m_step(&acc, &mix);
+        if let Some(p) = prev {
+            if (ll - p).abs() < EM_TOL {
+                break;
+            }
+        }
+        prev = Some(ll);
+    }
+    (mix, iters, visits)
+}
+
+// ---------------------------------------------------------------------------------------
+// Starts: exact fits and merging candidate lobes down to K.
+
+/// Scratch space reused across the texels of one thread.
+#[derive(Default)]
+struct Scratch {
+    cands: Vec<Lobe>,
+    mind: Vec<f32>,
+    lobes: Vec<Lobe>,
+}
+
+/// When the candidates (all deltas) hold at most K distinct means: one lobe per mean with
+/// its total weight (normalised), kappa the cap, heaviest first, into `out`.
+fn exact_union<const K: usize>(cands: &[Lobe], out: &mut Vec<Lobe>) -> bool {
+    out.clear();
+    let mut total = 0.0f64;
+    let mut sums = [0.0f64; K];
+    for c in cands {
+        total += c.weight as f64;
+        let key = c.mean.to_array().map(f32::to_bits);
+        match out
+            .iter()
+            .position(|l| l.mean.to_array().map(f32::to_bits) == key)
+        {
+            Some(i) => sums[i] += c.weight as f64,
+            None => {
+                if out.len() == K {
+                    return false;
+                }
+                sums[out.len()] = c.weight as f64;
+                out.push(Lobe {
+                    weight: 0.0,
+                    mean: c.mean,
+                    kappa: KAPPA_CAP,
+                });
+            }
+        }
+    }
+    for (l, s) in out.iter_mut().zip(sums) {
+        l.weight = (s / total) as f32;
+    }
+    sort_lobes(out);
+    true
+}
+
+#[inline]
+fn dist(a: Vec3, b: Vec3) -> f32 {
+    // 1 - a.b for unit vectors.
+    0.5 * (a - b).length_squared()
+}
+
+/// Merge weighted candidate lobes down to at most K: seeds by weighted farthest point
+/// (heaviest first, then the largest weight x distance to the seeds, ties to the first),
+/// each candidate to its nearest seed, each group moment-matched into one lobe.
+fn merge<const K: usize>(cands: &[Lobe], mind: &mut Vec<f32>) -> Mix<K> {
+    let mut seeds = [0usize; K];
+    let mut ns = 0;
+    let mut best = 0;
+    for (i, c) in cands.iter().enumerate() {
+        if c.weight > cands[best].weight {
+            best = i;
+        }
+    }
+    seeds[ns] = best;
+    ns += 1;
+    mind.clear();
+    mind.resize(cands.len(), f32::INFINITY);
+    while ns < K {
+        let s = cands[seeds[ns - 1]].mean;
+        let mut best = usize::MAX;
+        let mut score = 0.0f32;
+        for (i, c) in cands.iter().enumerate() {
+            let d = dist(c.mean, s).min(mind[i]);
+            mind[i] = d;
+            let sc = c.weight * d;
+            if sc > score {
+                score = sc;
+                best = i;
+            }
+        }
+        if best == usize::MAX {
+            break;
+        }
+        seeds[ns] = best;
+        ns += 1;
+    }
+    let mut w = [0.0f64; K];
+    let mut r = [[0.0f64; 3]; K];
+    let mut total = 0.0f64;
+    for c in cands {
+        let mut bj = 0;
+        let mut bd = f32::INFINITY;
+        for (j, &s) in seeds[..ns].iter().enumerate() {
+            let d = dist(c.mean, cands[s].mean);
+            if d < bd {
+                bd = d;
+                bj = j;
+            }
+        }
+        let cw = c.weight as f64;
+        let q = cw * mean_length_f64(c.kappa as f64);
+        w[bj] += cw;
+        total += cw;
+        for (rr, v) in r[bj].iter_mut().zip(c.mean.to_array()) {
+            *rr += q * v as f64;
+        }
+    }
+    let mut mix = Mix {
+        a: [0.0; K],
+        mu: [Vec3::ZERO; K],
+        kappa: [0.0; K],
+    };
+    for j in 0..ns {
+        if !(w[j] > 0.0) {
+            continue;
+        }
+        let [x, y, z] = r[j];
+        let len = (x * x + y * y + z * z).sqrt();
+        mix.a[j] = w[j] / total;
+        if len > 0.0 {
+            mix.mu[j] = Vec3::new((x / len) as f32, (y / len) as f32, (z / len) as f32);
+            mix.kappa[j] = banerjee_kappa(len / w[j]);
+        } else {
+            mix.mu[j] = cands[seeds[j]].mean;
+        }
+    }
+    mix
+}
+
+fn write_lobes(lobes: &[Lobe], out: &mut [f32]) {
+    out.fill(0.0);
+    for (l, o) in lobes.iter().zip(out.chunks_exact_mut(LOBE_CHANNELS)) {
+        o.copy_from_slice(&[l.weight, l.mean.x, l.mean.y, l.mean.z, l.kappa]);
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// The bake and the one-off fit.
+
+fn fit_k<const K: usize>(samples: &[(Vec3, f32)]) -> Vec<Lobe> {
+    let cands: Vec<Lobe> = samples
+        .iter()
+        .filter(|s| s.1 > 0.0)
+        .map(|&(n, w)| Lobe {
+            weight: w,
+            mean: n,
+            kappa: KAPPA_CAP,
+        })
+        .collect();
+    if cands.is_empty() {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    if exact_union::<K>(&cands, &mut out) {
+        return out;
+    }
+    let mut mind = Vec::new();
+    let start = merge::<K>(&cands, &mut mind);
+    let (mix, _, _) = em(start, |p| {
+        let mut acc = Acc::zero();
+        for chunk in samples.chunks(1024) {
+            accumulate(p, chunk.iter().copied().filter(|s| s.1 > 0.0), 1.0, &mut acc);
+        }
+        acc
+    });
+    mix.lobes()
+}
+
+fn bake_k<const K: usize>(
+    map: &NormalMap,
+    fp: &Footprints,
+    progress: &(dyn Fn(f32) + Sync),
+) -> (Vec<Planes>, BakeStats) {
+    let (w, h) = (map.width, map.height);
+    assert_eq!((fp.width, fp.height), (w, h), "footprints of another map");
+    let n = fp.levels();
+    let c = LOBE_CHANNELS * K;
+    let mut levels: Vec<Planes> = Vec::with_capacity(n.saturating_sub(1));
+    let mut stats = BakeStats::default();
+    let mut prev_exact = vec![true; w * h];
+    if n <= 1 {
+        progress(1.0);
+        return (levels, stats);
+    }
+    for k in 1..n {
+        let (cw, ch) = level_size(w, h, k - 1);
+        let (pw, ph) = level_size(w, h, k);
+        let sx = AxisTaps::step(cw, pw);
+        let sy = AxisTaps::step(ch, ph);
+        let mut out = Planes::new(pw, ph, c);
+        let mut exact = vec![false; pw * ph];
+        let level_stats = {
+            let prev = levels.last();
+            let ctx = Ctx {
+                map,
+                fp,
+                k,
+                sx: &sx,
+                sy: &sy,
+                prev,
+                prev_exact: &prev_exact,
+                cw,
+            };
+            out.data
+                .par_chunks_mut(pw * c)
+                .zip(exact.par_chunks_mut(pw))
+                .enumerate()
+                .map_init(Scratch::default, |sc, (j, (row, ex))| {
+                    let mut st = BakeStats::default();
+                    for i in 0..pw {
+                        fit_texel::<K>(&ctx, i, j, sc, &mut row[i * c..(i + 1) * c], &mut ex[i], &mut st);
+                    }
+                    st
+                })
+                .reduce(BakeStats::default, BakeStats::add)
+        };
+        stats = stats.add(level_stats);
+        levels.push(out);
+        prev_exact = exact;
+        progress(k as f32 / (n - 1) as f32);
+    }
+    (levels, stats)
+}
+
+struct Ctx<'a> {
+    map: &'a NormalMap,
+    fp: &'a Footprints,
+    k: usize,
+    sx: &'a AxisTaps,
+    sy: &'a AxisTaps,
+    prev: Option<&'a Planes>,
+    prev_exact: &'a [bool],
+    cw: usize,
+}
+
+/// Fit level-k texel (i, j) into `out`; `exact` tells whether it has at most K normals.
+fn fit_texel<const K: usize>(
+    ctx: &Ctx,
+    i: usize,
+    j: usize,
+    sc: &mut Scratch,
+    out: &mut [f32],
+    exact: &mut bool,
+    st: &mut BakeStats,
+) {
+    // Candidates: the children's lobes, weighted by the reduction step.
+    sc.cands.clear();
+    let mut all_exact = true;
+    for (cy, wy) in ctx.sy.taps(j) {
+        for (cx, wx) in ctx.sx.taps(i) {
+            let (cx, cy) = (cx as usize, cy as usize);
+            let wc = wx * wy;
+            all_exact &= ctx.prev_exact[cy * ctx.cw + cx];
+            match ctx.prev {
+                None => sc.cands.push(Lobe {
+                    weight: wc,
+                    mean: ctx.map.at(cx, cy),
+                    kappa: KAPPA_CAP,
+                }),
+                Some(p) => sc.cands.extend(lobes(p.texel(cx, cy)).map(|l| Lobe {
+                    weight: wc * l.weight,
+                    ..l
+                })),
+            }
+        }
+    }
+    if all_exact && exact_union::<K>(&sc.cands, &mut sc.lobes) {
+        write_lobes(&sc.lobes, out);
+        *exact = true;
+        st.exact += 1;
+        return;
+    }
+    *exact = false;
+    let start = merge::<K>(&sc.cands, &mut sc.mind);
+
+    // EM over the level-0 normals of the footprint, with the weights of R_k.
+    let (map, xt, yt) = (ctx.map, &ctx.fp.x[ctx.k], &ctx.fp.y[ctx.k]);
+    let xr = xt.start[i] as usize..xt.start[i + 1] as usize;
+    let yr = yt.start[j] as usize..yt.start[j + 1] as usize;
+    let (xi, xw) = (&xt.idx[xr.clone()], &xt.w[xr]);
+    let (yi, yw) = (&yt.idx[yr.clone()], &yt.w[yr]);
+    let width = map.width;
+    let rows = |p: &EParams<K>, yi: &[u32], yw: &[f32]| {
+        let mut acc = Acc::zero();
+        for (&y, &wy) in yi.iter().zip(yw) {
+            let row = &map.normals[y as usize * width..(y as usize + 1) * width];
+            let run = xi.iter().zip(xw).map(|(&x, &wx)| (row[x as usize], wx));
+            accumulate(p, run, wy, &mut acc);
+        }
+        acc
+    };
+    let estep = |p: &EParams<K>| {
+        if xi.len() * yi.len() >= PAR_FOOTPRINT {
+            // Fixed chunks summed in order: the same result on any number of threads.
+            let per = (CHUNK_NORMALS / xi.len()).max(1);
+            yi.par_chunks(per)
+                .zip(yw.par_chunks(per))
+                .map(|(a, b)| rows(p, a, b))
+                .collect::<Vec<_>>()
+                .into_iter()
+                .fold(Acc::zero(), Acc::add)
+        } else {
+            rows(p, yi, yw)
+        }
+    };
+    let (mix, iters, visits) = em(start, estep);
+    st.em += 1;
+    st.iterations += iters as usize;
+    st.visits += visits;
+    write_lobes(&mix.lobes(), out);
+}
+
+// ---------------------------------------------------------------------------------------
+// Evaluation.
+
+/// Each lobe's exponent after convolution with the Blinn-Phong lobe of exponent `alpha`.
+#[inline]
+pub fn convolved_alpha(kappa: f32, alpha: f32) -> f32 {
+    let d = kappa + alpha;
+    if d > 0.0 { kappa * alpha / d } else { 0.0 }
+}
+
+struct VmfEval {
+    alpha: f32,
+}
+
+impl Evaluator for VmfEval {
+    fn specular(&self, p: &[f32], h: Vec3) -> f32 {
+        lobes(p)
+            .map(|l| l.weight * blinn_phong(l.mean.dot(h), convolved_alpha(l.kappa, self.alpha)))
+            .sum()
+    }
+    fn diffuse(&self, p: &[f32], l: Vec3) -> f32 {
+        lobes(p)
+            .map(|o| o.weight * mean_length(o.kappa) * o.mean.dot(l).max(0.0))
+            .sum::<f32>()
+            / PI
+    }
+    fn ndf(&self, p: &[f32], n: Vec3, blur: f32) -> f32 {
+        lobes(p)
+            .map(|l| {
+                let k = l.kappa / (1.0 + l.kappa * blur.max(0.0));
+                l.weight * vmf_density(l.mean.dot(n), k)
+            })
+            .sum()
+    }
+    fn stats(&self, p: &[f32]) -> Vec<Stat> {
+        let mut v: Vec<Stat> = lobes(p)
+            .enumerate()
+            .map(|(j, l)| {
+                Stat::new(
+                    &format!("lobe {} (weight, mean x y z, kappa)", j + 1),
+                    vec![l.weight, l.mean.x, l.mean.y, l.mean.z, l.kappa],
+                )
+            })
+            .collect();
+        v.push(Stat::new(
+            "alpha' per lobe",
+            lobes(p)
+                .map(|l| convolved_alpha(l.kappa, self.alpha))
+                .collect(),
+        ));
+        v
     }
 }

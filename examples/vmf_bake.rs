@@ -1,0 +1,61 @@
+//! Times the vMF bake on a synthetic bumpy map:
+//! `cargo run --release --example vmf_bake -- [size] [lobes] [noise|bumps]`.
+
+use ndfscope::map::NormalMap;
+use ndfscope::methods::vmf;
+use ndfscope::pyramid::Footprints;
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let size: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(2048);
+    let k: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(4);
+    let kind = args.get(3).map(String::as_str).unwrap_or("bumps");
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut rnd = move || {
+        // splitmix64
+        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let mut normals = Vec::with_capacity(size * size);
+    for y in 0..size {
+        for x in 0..size {
+            let n = match kind {
+                "noise" => glam::Vec3::new(rnd() - 0.5, rnd() - 0.5, 0.6),
+                _ => {
+                    let (u, v) = (x as f32 * 0.05, y as f32 * 0.037);
+                    let dx = (u).cos() * 0.6 + (u * 3.1 + v).cos() * 0.3;
+                    let dy = (v).cos() * 0.6 + (v * 2.3 - u).sin() * 0.3;
+                    glam::Vec3::new(-dx + 0.2 * (rnd() - 0.5), -dy + 0.2 * (rnd() - 0.5), 1.0)
+                }
+            };
+            normals.push(n);
+        }
+    }
+    let map = NormalMap::from_normals(size, size, normals, "synthetic", kind);
+    let t0 = Instant::now();
+    let fp = Footprints::new(size, size);
+    let t1 = Instant::now();
+    let (levels, st) = vmf::bake(&map, &fp, k, &|_| {});
+    let t2 = Instant::now();
+    println!(
+        "{size}x{size} {kind} K={k} threads={}: footprints {:.3} s, bake {:.3} s, {} levels",
+        rayon::current_num_threads(),
+        (t1 - t0).as_secs_f64(),
+        (t2 - t1).as_secs_f64(),
+        levels.len()
+    );
+    println!(
+        "texels exact {} em {}; EM iterations {} ({:.2} per EM texel); normal visits {:.1} M",
+        st.exact,
+        st.em,
+        st.iterations,
+        st.iterations as f64 / st.em.max(1) as f64,
+        st.visits as f64 / 1e6
+    );
+    let top = levels.last().unwrap().texel(0, 0);
+    println!("top texel: {:?}", vmf::lobes(top).collect::<Vec<_>>());
+}
