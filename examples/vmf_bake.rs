@@ -56,6 +56,7 @@ fn main() {
         st.iterations as f64 / st.em.max(1) as f64,
         st.visits as f64 / 1e6
     );
+    println!("iterations histogram {:?}", st.histogram);
     let top = levels.last().unwrap().texel(0, 0);
     println!("top texel: {:?}", vmf::lobes(top).collect::<Vec<_>>());
 }

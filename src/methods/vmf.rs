@@ -204,6 +204,8 @@ pub struct BakeStats {
     pub iterations: usize,
     /// Level-0 normals visited by E-steps.
     pub visits: u64,
+    /// Texels by EM iterations run (index = iterations, 0..=EM_MAX_ITERS).
+    pub histogram: [usize; EM_MAX_ITERS + 1],
 }
 
 impl BakeStats {
@@ -212,6 +214,9 @@ impl BakeStats {
         self.em += o.em;
         self.iterations += o.iterations;
         self.visits += o.visits;
+        for (a, b) in self.histogram.iter_mut().zip(o.histogram) {
+            *a += b;
+        }
         self
     }
 }
@@ -355,77 +360,289 @@ impl<const K: usize> Acc<K> {
     }
 }
 
-/// exp(x) for x <= 0 (0 below -87), to about 2e-7 relative: 2^t = 2^i 2^(f + 1/2) / sqrt 2
-/// with a degree-6 Taylor polynomial of 2^g on |g| <= 1/2. Branch-free, so it vectorises.
-#[inline(always)]
-fn fast_exp(x: f32) -> f32 {
-    const L: f32 = std::f32::consts::LN_2;
-    let t = (x * std::f32::consts::LOG2_E).max(-126.0);
-    let i = t as i32; // toward zero: i in [-126, 0]
-    let g = t - i as f32 + 0.5; // in (-0.5, 0.5]
-    let y = g * L;
-    let p = 1.0
-        + y * (1.0
-            + y * (0.5
-                + y * (1.0 / 6.0 + y * (1.0 / 24.0 + y * (1.0 / 120.0 + y * (1.0 / 720.0))))));
-    let r = f32::from_bits(((i + 127) as u32) << 23) * (p * std::f32::consts::FRAC_1_SQRT_2);
-    if x < -87.0 { 0.0 } else { r }
+/// Lanes of the E-step kernel: normals are taken 8 at a time, one per lane.
+const LANES: usize = 8;
+/// Normals summed in f32 before the sums go to f64.
+const BLOCK: usize = 512;
+
+/// Per-lane f32 sums of the E-step.
+struct Lanes<const K: usize> {
+    a: [[f32; LANES]; K],
+    rx: [[f32; LANES]; K],
+    ry: [[f32; LANES]; K],
+    rz: [[f32; LANES]; K],
+    ll: [f32; LANES],
+    w: [f32; LANES],
 }
 
-/// E-step sums over a run of weighted normals, added to `acc` times `scale` (sums are kept
-/// in f32 within the run and in f64 across runs).
+impl<const K: usize> Lanes<K> {
+    fn zero() -> Self {
+        Lanes {
+            a: [[0.0; LANES]; K],
+            rx: [[0.0; LANES]; K],
+            ry: [[0.0; LANES]; K],
+            rz: [[0.0; LANES]; K],
+            ll: [0.0; LANES],
+            w: [0.0; LANES],
+        }
+    }
+
+    fn flush(&mut self, scale: f32, acc: &mut Acc<K>) {
+        let sc = scale as f64;
+        let sum = |v: &[f32; LANES]| v.iter().map(|&x| x as f64).sum::<f64>() * sc;
+        for j in 0..K {
+            acc.a[j] += sum(&self.a[j]);
+            acc.rx[j] += sum(&self.rx[j]);
+            acc.ry[j] += sum(&self.ry[j]);
+            acc.rz[j] += sum(&self.rz[j]);
+        }
+        acc.ll += sum(&self.ll);
+        acc.w += sum(&self.w);
+        *self = Self::zero();
+    }
+}
+
+/// Eight f32 lanes; every operation is one loop over the lanes, which the compiler turns
+/// into one vector instruction (or two, or eight scalar ones, by target).
+#[derive(Clone, Copy)]
+struct F8([f32; LANES]);
+
+impl F8 {
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        F8([v; LANES])
+    }
+    #[inline(always)]
+    fn map2(self, o: F8, f: impl Fn(f32, f32) -> f32) -> F8 {
+        let mut r = [0f32; LANES];
+        for t in 0..LANES {
+            r[t] = f(self.0[t], o.0[t]);
+        }
+        F8(r)
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f32) -> f32) -> F8 {
+        let mut r = [0f32; LANES];
+        for t in 0..LANES {
+            r[t] = f(self.0[t]);
+        }
+        F8(r)
+    }
+}
+
+macro_rules! f8_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl std::ops::$tr for F8 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, o: F8) -> F8 {
+                self.map2(o, |a, b| a $op b)
+            }
+        }
+    };
+}
+f8_op!(Add, add, +);
+f8_op!(Sub, sub, -);
+f8_op!(Mul, mul, *);
+f8_op!(Div, div, /);
+
+impl F8 {
+    /// exp(x) for x <= 0 (0 below -87), to about 2e-7 relative: 2^t = 2^i 2^f with i the
+    /// nearest integer (the 1.5 * 2^23 rounding trick) and a degree-6 Taylor polynomial of
+    /// 2^f on |f| <= 1/2. One step at a time over the lanes, so each step vectorises.
+    #[inline(always)]
+    fn exp(self) -> F8 {
+        const MAGIC: f32 = 12_582_912.0;
+        let t = self.map(|x| {
+            let t = x * std::f32::consts::LOG2_E;
+            if t > -126.0 { t } else { -126.0 }
+        });
+        let r = t.map(|t| t + MAGIC);
+        let f = t.map2(r, |t, r| t - (r - MAGIC));
+        let y = f * F8::splat(std::f32::consts::LN_2);
+        let mut p = F8::splat(1.0 / 720.0);
+        for c in [1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0] {
+            p = p * y + F8::splat(c);
+        }
+        let mut out = [0f32; LANES];
+        for t in 0..LANES {
+            let i = r.0[t].to_bits().wrapping_sub(MAGIC.to_bits());
+            out[t] = f32::from_bits(i.wrapping_add(127) << 23);
+        }
+        let e = F8(out) * p;
+        self.map2(e, |x, e| if x < -87.0 { 0.0 } else { e })
+    }
+
+    /// ln(s) for s in [1, 2^24) (only there), to about 1e-6 absolute: s = 2^e m with m in
+    /// [1, 2), ln m = 2 atanh z = 2 (z + z^3/3 + ... + z^9/9), z = (m - 1)/(m + 1) <= 1/3.
+    #[inline(always)]
+    fn ln(self) -> F8 {
+        let mut e = [0f32; LANES];
+        let mut m = [0f32; LANES];
+        for t in 0..LANES {
+            let b = self.0[t].to_bits();
+            e[t] = ((b >> 23) as i32 - 127) as f32;
+            m[t] = f32::from_bits((b & 0x007f_ffff) | 0x3f80_0000);
+        }
+        let (e, m) = (F8(e), F8(m));
+        let one = F8::splat(1.0);
+        let z = (m - one) / (m + one);
+        let z2 = z * z;
+        let mut p = F8::splat(1.0 / 9.0);
+        for c in [1.0 / 7.0, 1.0 / 5.0, 1.0 / 3.0, 1.0] {
+            p = p * z2 + F8::splat(c);
+        }
+        e * F8::splat(std::f32::consts::LN_2) + F8::splat(2.0) * z * p
+    }
+}
+
+/// E-step of 8 normals (x, y, z, weight w; a weight 0 lane adds nothing).
 #[inline(always)]
-fn accumulate<const K: usize>(
+fn block<const K: usize>(
     p: &EParams<K>,
-    run: impl Iterator<Item = (Vec3, f32)>,
+    x: &[f32; LANES],
+    y: &[f32; LANES],
+    z: &[f32; LANES],
+    w: &[f32; LANES],
+    la: &mut Lanes<K>,
+) {
+    let (x, y, z, w) = (F8(*x), F8(*y), F8(*z), F8(*w));
+    let mut l = [F8::splat(0.0); K];
+    let mut m = F8::splat(f32::NEG_INFINITY);
+    for j in 0..K {
+        let dx = F8::splat(p.mx[j]) - x;
+        let dy = F8::splat(p.my[j]) - y;
+        let dz = F8::splat(p.mz[j]) - z;
+        // 1 - mu.n = |mu - n|^2 / 2, accurate when mu and n nearly agree.
+        let v = F8::splat(p.c[j]) - F8::splat(p.hk[j]) * (dx * dx + dy * dy + dz * dz);
+        l[j] = v;
+        m = m.map2(v, |a, b| if b > a { b } else { a });
+    }
+    let mut s = F8::splat(0.0);
+    for lj in l.iter_mut() {
+        *lj = (*lj - m).exp();
+        s = s + *lj;
+    }
+    let g = w / s;
+    let ll = w * (m + s.ln());
+    la.ll = (F8(la.ll) + ll).0;
+    la.w = (F8(la.w) + w).0;
+    for j in 0..K {
+        let q = l[j] * g;
+        la.a[j] = (F8(la.a[j]) + q).0;
+        la.rx[j] = (F8(la.rx[j]) + q * x).0;
+        la.ry[j] = (F8(la.ry[j]) + q * y).0;
+        la.rz[j] = (F8(la.rz[j]) + q * z).0;
+    }
+}
+
+/// E-step sums over a run of normals (struct of arrays; `w` their weights), added to
+/// `acc` times `scale`. Sums are kept in f32 over blocks of 512 normals, in f64 beyond.
+#[inline(always)]
+fn run_body<const K: usize>(
+    p: &EParams<K>,
+    x: &[f32],
+    y: &[f32],
+    z: &[f32],
+    w: &[f32],
     scale: f32,
     acc: &mut Acc<K>,
 ) {
-    let mut a = [0f32; K];
-    let mut rx = [0f32; K];
-    let mut ry = [0f32; K];
-    let mut rz = [0f32; K];
-    let mut ll = 0f32;
-    let mut ws = 0f32;
-    let mut count = 0u64;
-    for (n, w) in run {
-        let mut l = [0f32; K];
-        let mut m = f32::NEG_INFINITY;
-        for j in 0..K {
-            let dx = p.mx[j] - n.x;
-            let dy = p.my[j] - n.y;
-            let dz = p.mz[j] - n.z;
-            // 1 - mu.n = |mu - n|^2 / 2, accurate when mu and n nearly agree.
-            l[j] = p.c[j] - p.hk[j] * (dx * dx + dy * dy + dz * dz);
-            m = m.max(l[j]);
+    let n = w.len();
+    let (x, y, z) = (&x[..n], &y[..n], &z[..n]);
+    let mut la = Lanes::<K>::zero();
+    let full = n / LANES * LANES;
+    let mut i = 0;
+    while i < full {
+        let end = (i + BLOCK).min(full);
+        while i < end {
+            let r = i..i + LANES;
+            block(
+                p,
+                x[r.clone()].try_into().unwrap(),
+                y[r.clone()].try_into().unwrap(),
+                z[r.clone()].try_into().unwrap(),
+                w[r].try_into().unwrap(),
+                &mut la,
+            );
+            i += LANES;
         }
-        let mut s = 0f32;
-        for v in l.iter_mut() {
-            *v = fast_exp(*v - m);
-            s += *v;
-        }
-        let g = w / s;
-        for j in 0..K {
-            let q = l[j] * g;
-            a[j] += q;
-            rx[j] += q * n.x;
-            ry[j] += q * n.y;
-            rz[j] += q * n.z;
-        }
-        ll += w * (m + s.ln());
-        ws += w;
-        count += 1;
+        la.flush(scale, acc);
     }
-    let sc = scale as f64;
-    for j in 0..K {
-        acc.a[j] += sc * a[j] as f64;
-        acc.rx[j] += sc * rx[j] as f64;
-        acc.ry[j] += sc * ry[j] as f64;
-        acc.rz[j] += sc * rz[j] as f64;
+    if full < n {
+        let (mut tx, mut ty, mut tz, mut tw) =
+            ([0f32; LANES], [0f32; LANES], [1f32; LANES], [0f32; LANES]);
+        let k = n - full;
+        tx[..k].copy_from_slice(&x[full..]);
+        ty[..k].copy_from_slice(&y[full..]);
+        tz[..k].copy_from_slice(&z[full..]);
+        tw[..k].copy_from_slice(&w[full..]);
+        block(p, &tx, &ty, &tz, &tw, &mut la);
+        la.flush(scale, acc);
     }
-    acc.ll += sc * ll as f64;
-    acc.w += sc * ws as f64;
-    acc.visits += count;
+    acc.visits += n as u64;
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_avx2<const K: usize>(
+    p: &EParams<K>,
+    x: &[f32],
+    y: &[f32],
+    z: &[f32],
+    w: &[f32],
+    scale: f32,
+    acc: &mut Acc<K>,
+) {
+    run_body(p, x, y, z, w, scale, acc)
+}
+
+/// [`run_body`], 8 lanes wide where the CPU has AVX2 (the same operations, so the same
+/// results, on either path).
+fn run<const K: usize>(
+    p: &EParams<K>,
+    x: &[f32],
+    y: &[f32],
+    z: &[f32],
+    w: &[f32],
+    scale: f32,
+    acc: &mut Acc<K>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { run_avx2(p, x, y, z, w, scale, acc) };
+    }
+    run_body(p, x, y, z, w, scale, acc)
+}
+
+/// Normals as a struct of arrays, with weights.
+#[derive(Default)]
+struct Soa {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+    w: Vec<f32>,
+}
+
+impl Soa {
+    fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        self.w.clear();
+    }
+    fn push(&mut self, n: Vec3, w: f32) {
+        self.x.push(n.x);
+        self.y.push(n.y);
+        self.z.push(n.z);
+        self.w.push(w);
+    }
+    fn estep<const K: usize>(&self, p: &EParams<K>) -> Acc<K> {
+        let mut acc = Acc::zero();
+        run(p, &self.x, &self.y, &self.z, &self.w, 1.0, &mut acc);
+        acc
+    }
 }
 
 /// The M-step: new weights, means and (Banerjee) concentrations from E-step sums.
@@ -486,6 +703,7 @@ struct Scratch {
     cands: Vec<Lobe>,
     mind: Vec<f32>,
     lobes: Vec<Lobe>,
+    soa: Soa,
 }
 
 /// When the candidates (all deltas) hold at most K distinct means: one lobe per mean with
@@ -635,13 +853,11 @@ fn fit_k<const K: usize>(samples: &[(Vec3, f32)]) -> Vec<Lobe> {
     }
     let mut mind = Vec::new();
     let start = merge::<K>(&cands, &mut mind);
-    let (mix, _, _) = em(start, |p| {
-        let mut acc = Acc::zero();
-        for chunk in samples.chunks(1024) {
-            accumulate(p, chunk.iter().copied().filter(|s| s.1 > 0.0), 1.0, &mut acc);
-        }
-        acc
-    });
+    let mut soa = Soa::default();
+    for c in &cands {
+        soa.push(c.mean, c.weight);
+    }
+    let (mix, _, _) = em(start, |p| soa.estep(p));
     mix.lobes()
 }
 
@@ -661,6 +877,11 @@ fn bake_k<const K: usize>(
         progress(1.0);
         return (levels, stats);
     }
+    let mut soa = Soa::default();
+    for &nn in &map.normals {
+        soa.push(nn, 0.0);
+    }
+    soa.w = Vec::new();
     for k in 1..n {
         let (cw, ch) = level_size(w, h, k - 1);
         let (pw, ph) = level_size(w, h, k);
@@ -672,6 +893,7 @@ fn bake_k<const K: usize>(
             let prev = levels.last();
             let ctx = Ctx {
                 map,
+                soa: &soa,
                 fp,
                 k,
                 sx: &sx,
@@ -687,7 +909,15 @@ fn bake_k<const K: usize>(
                 .map_init(Scratch::default, |sc, (j, (row, ex))| {
                     let mut st = BakeStats::default();
                     for i in 0..pw {
-                        fit_texel::<K>(&ctx, i, j, sc, &mut row[i * c..(i + 1) * c], &mut ex[i], &mut st);
+                        fit_texel::<K>(
+                            &ctx,
+                            i,
+                            j,
+                            sc,
+                            &mut row[i * c..(i + 1) * c],
+                            &mut ex[i],
+                            &mut st,
+                        );
                     }
                     st
                 })
@@ -703,6 +933,7 @@ fn bake_k<const K: usize>(
 
 struct Ctx<'a> {
     map: &'a NormalMap,
+    soa: &'a Soa,
     fp: &'a Footprints,
     k: usize,
     sx: &'a AxisTaps,
@@ -753,39 +984,64 @@ fn fit_texel<const K: usize>(
     let start = merge::<K>(&sc.cands, &mut sc.mind);
 
     // EM over the level-0 normals of the footprint, with the weights of R_k.
-    let (map, xt, yt) = (ctx.map, &ctx.fp.x[ctx.k], &ctx.fp.y[ctx.k]);
+    let (soa, width) = (ctx.soa, ctx.map.width);
+    let (xt, yt) = (&ctx.fp.x[ctx.k], &ctx.fp.y[ctx.k]);
     let xr = xt.start[i] as usize..xt.start[i + 1] as usize;
     let yr = yt.start[j] as usize..yt.start[j + 1] as usize;
     let (xi, xw) = (&xt.idx[xr.clone()], &xt.w[xr]);
     let (yi, yw) = (&yt.idx[yr.clone()], &yt.w[yr]);
-    let width = map.width;
-    let rows = |p: &EParams<K>, yi: &[u32], yw: &[f32]| {
-        let mut acc = Acc::zero();
-        for (&y, &wy) in yi.iter().zip(yw) {
-            let row = &map.normals[y as usize * width..(y as usize + 1) * width];
-            let run = xi.iter().zip(xw).map(|(&x, &wx)| (row[x as usize], wx));
-            accumulate(p, run, wy, &mut acc);
-        }
-        acc
-    };
-    let estep = |p: &EParams<K>| {
-        if xi.len() * yi.len() >= PAR_FOOTPRINT {
-            // Fixed chunks summed in order: the same result on any number of threads.
-            let per = (CHUNK_NORMALS / xi.len()).max(1);
+    let x0 = xi[0] as usize;
+    let contiguous = xi[xi.len() - 1] as usize - x0 + 1 == xi.len();
+    let (mix, iters, visits) = if contiguous && xi.len() * yi.len() >= PAR_FOOTPRINT {
+        // Large footprints: rows straight from the map, in fixed chunks of rows summed in
+        // order (the same result on any number of threads).
+        let nx = xi.len();
+        let rows = |p: &EParams<K>, yi: &[u32], yw: &[f32]| {
+            let mut acc = Acc::zero();
+            for (&y, &wy) in yi.iter().zip(yw) {
+                let o = y as usize * width + x0;
+                let r = o..o + nx;
+                run(
+                    p,
+                    &soa.x[r.clone()],
+                    &soa.y[r.clone()],
+                    &soa.z[r],
+                    xw,
+                    wy,
+                    &mut acc,
+                );
+            }
+            acc
+        };
+        let per = (CHUNK_NORMALS / nx).max(1);
+        em(start, |p: &EParams<K>| {
             yi.par_chunks(per)
                 .zip(yw.par_chunks(per))
                 .map(|(a, b)| rows(p, a, b))
                 .collect::<Vec<_>>()
                 .into_iter()
                 .fold(Acc::zero(), Acc::add)
-        } else {
-            rows(p, yi, yw)
+        })
+    } else {
+        // Small footprints: gathered once, then every iteration runs over one array.
+        let g = &mut sc.soa;
+        g.clear();
+        for (&y, &wy) in yi.iter().zip(yw) {
+            for (&x, &wx) in xi.iter().zip(xw) {
+                let o = y as usize * width + x as usize;
+                g.x.push(soa.x[o]);
+                g.y.push(soa.y[o]);
+                g.z.push(soa.z[o]);
+                g.w.push(wx * wy);
+            }
         }
+        let g = &sc.soa;
+        em(start, |p: &EParams<K>| g.estep(p))
     };
-    let (mix, iters, visits) = em(start, estep);
     st.em += 1;
     st.iterations += iters as usize;
     st.visits += visits;
+    st.histogram[iters as usize] += 1;
     write_lobes(&mix.lobes(), out);
 }
 
