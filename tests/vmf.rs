@@ -105,7 +105,7 @@ fn v_groove(w: usize, h: usize) -> (NormalMap, Vec3, Vec3) {
     let a = Vec3::new(s.sin(), 0.0, s.cos());
     let b = Vec3::new(-s.sin(), 0.0, s.cos());
     let v = (0..w * h)
-        .map(|i| if i % w % 2 == 0 { a } else { b })
+        .map(|i| if (i % w).is_multiple_of(2) { a } else { b })
         .collect();
     (NormalMap::from_normals(w, h, v, "groove", "test"), a, b)
 }

@@ -156,7 +156,7 @@ pub fn mean_length(kappa: f32) -> f32 {
 }
 
 fn mean_length_f64(k: f64) -> f64 {
-    if !(k > 0.0) {
+    if k.is_nan() || k <= 0.0 {
         return 0.0;
     }
     if k < 1e-3 {
@@ -172,7 +172,7 @@ fn mean_length_f64(k: f64) -> f64 {
 /// Banerjee's concentration estimate from the mean resultant length `r`,
 /// r (3 - r^2) / (1 - r^2), capped at [`KAPPA_CAP`] (r >= 1 gives the cap, r <= 0 gives 0).
 pub fn banerjee_kappa(r: f64) -> f32 {
-    if !(r > 0.0) {
+    if r.is_nan() || r <= 0.0 {
         return 0.0;
     }
     if r >= 1.0 {
@@ -407,6 +407,8 @@ impl<const K: usize> Lanes<K> {
 #[derive(Clone, Copy)]
 struct F8([f32; LANES]);
 
+// Index loops over the lanes are what the vectoriser reads best.
+#[allow(clippy::needless_range_loop)]
 impl F8 {
     #[inline(always)]
     fn splat(v: f32) -> Self {
@@ -446,6 +448,8 @@ f8_op!(Sub, sub, -);
 f8_op!(Mul, mul, *);
 f8_op!(Div, div, /);
 
+// Index loops over the lanes are what the vectoriser reads best.
+#[allow(clippy::needless_range_loop)]
 impl F8 {
     /// exp(x) for x <= 0 (0 below -87), to about 2e-7 relative: 2^t = 2^i 2^f with i the
     /// nearest integer (the 1.5 * 2^23 rounding trick) and a degree-6 Taylor polynomial of
@@ -497,6 +501,7 @@ impl F8 {
 }
 
 /// E-step of 8 normals (x, y, z, weight w; a weight 0 lane adds nothing).
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn block<const K: usize>(
     p: &EParams<K>,
@@ -650,7 +655,7 @@ fn m_step<const K: usize>(acc: &Acc<K>, old: &Mix<K>) -> Mix<K> {
     let mut m = *old;
     for j in 0..K {
         let aj = acc.a[j];
-        if !(aj > MIN_LOBE_WEIGHT * acc.w) || old.a[j] <= 0.0 {
+        if aj.is_nan() || aj <= MIN_LOBE_WEIGHT * acc.w || old.a[j] <= 0.0 {
             m.a[j] = 0.0;
             m.mu[j] = Vec3::ZERO;
             m.kappa[j] = 0.0;
@@ -679,15 +684,13 @@ fn em<const K: usize>(start: Mix<K>, estep: impl Fn(&EParams<K>) -> Acc<K>) -> (
         let acc = estep(&EParams::new(&mix));
         iters += 1;
         visits += acc.visits;
-        if !(acc.w > 0.0) {
+        if acc.w.is_nan() || acc.w <= 0.0 {
             break;
         }
         let ll = acc.ll / acc.w;
         mix = m_step(&acc, &mix);
-        if let Some(p) = prev {
-            if (ll - p).abs() < EM_TOL {
-                break;
-            }
+        if prev.is_some_and(|p| (ll - p).abs() < EM_TOL) {
+            break;
         }
         prev = Some(ll);
     }
@@ -808,7 +811,7 @@ fn merge<const K: usize>(cands: &[Lobe], mind: &mut Vec<f32>) -> Mix<K> {
         kappa: [0.0; K],
     };
     for j in 0..ns {
-        if !(w[j] > 0.0) {
+        if w[j] <= 0.0 {
             continue;
         }
         let [x, y, z] = r[j];
