@@ -474,3 +474,33 @@ fn the_method_entry_bakes_through_the_trait() {
     assert_eq!(stats[0].values.len(), 5);
     assert!(entry.info.doc().contains("Banerjee"));
 }
+
+#[test]
+fn one_lobe_is_the_mean_and_banerjee_at_every_size() {
+    // K = 1 has a closed form: the weighted mean direction and Banerjee's kappa of its
+    // length. 256 x 256 puts the top texel's 65536 normals through the chunked parallel
+    // E-step, the lower levels through the gathered one.
+    let map = bumpy(256, 256, 21);
+    let fp = Footprints::new(256, 256);
+    let levels = bake(&map, 1);
+    for (k, x, y) in [(2, 7, 3), (5, 1, 6), (8, 0, 0)] {
+        let mut m = glam::DVec3::ZERO;
+        for (x0, y0, w) in fp.texels(k, x, y) {
+            m += map.at(x0, y0).as_dvec3() * w as f64;
+        }
+        let l = all_lobes(levels[k - 1].texel(x, y));
+        assert_eq!(l.len(), 1);
+        let want = vmf::banerjee_kappa(m.length());
+        assert!(
+            (l[0].kappa - want).abs() <= 1e-4 * want,
+            "level {k}: {l:?} vs {want}"
+        );
+        let angle = l[0]
+            .mean
+            .as_dvec3()
+            .normalize()
+            .cross(m.normalize())
+            .length();
+        assert!(angle < 1e-5, "level {k}: {angle} rad");
+    }
+}

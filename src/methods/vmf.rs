@@ -310,7 +310,14 @@ impl<const K: usize> EParams<K> {
         };
         for j in 0..K {
             if m.a[j] > 0.0 {
-                p.c[j] = (m.a[j].ln() + log_norm(m.kappa[j] as f64)) as f32;
+                let k = m.kappa[j];
+                // For kappa > 20, 1 - exp(-2 kappa) is 1 in f32: one f32 log suffices.
+                let ln_norm = if k > 20.0 {
+                    k.ln() - (2.0 * PI).ln()
+                } else {
+                    log_norm(k as f64) as f32
+                };
+                p.c[j] = (m.a[j] as f32).ln() + ln_norm;
                 p.hk[j] = 0.5 * m.kappa[j];
                 p.mx[j] = m.mu[j].x;
                 p.my[j] = m.mu[j].y;
@@ -389,7 +396,7 @@ impl<const K: usize> Lanes<K> {
 
     fn flush(&mut self, scale: f32, acc: &mut Acc<K>) {
         let sc = scale as f64;
-        let sum = |v: &[f32; LANES]| v.iter().map(|&x| x as f64).sum::<f64>() * sc;
+        let sum = |v: &[f32; LANES]| v.iter().sum::<f32>() as f64 * sc;
         for j in 0..K {
             acc.a[j] += sum(&self.a[j]);
             acc.rx[j] += sum(&self.rx[j]);
@@ -1044,7 +1051,7 @@ fn fit_texel<const K: usize>(
     st.em += 1;
     st.iterations += iters as usize;
     st.visits += visits;
-    st.histogram[iters as usize] += 1;
+    st.histogram[(iters as usize).min(EM_MAX_ITERS)] += 1;
     write_lobes(&mix.lobes(), out);
 }
 
