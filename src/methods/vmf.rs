@@ -458,7 +458,7 @@ f8_op!(Div, div, /);
 // Index loops over the lanes are what the vectoriser reads best.
 #[allow(clippy::needless_range_loop)]
 impl F8 {
-    /// exp(x) for x <= 0 (0 below -87), to about 2e-7 relative: 2^t = 2^i 2^f with i the
+    /// exp(x) for x <= 0 (0 below -87), to about 2e-7 (1 + |x|) relative: 2^t = 2^i 2^f, i the
     /// nearest integer (the 1.5 * 2^23 rounding trick) and a degree-6 Taylor polynomial of
     /// 2^f on |f| <= 1/2. One step at a time over the lanes, so each step vectorises.
     #[inline(always)]
@@ -681,7 +681,7 @@ fn m_step<const K: usize>(acc: &Acc<K>, old: &Mix<K>) -> Mix<K> {
     m
 }
 
-/// EM from `start` with E-step `estep`: returns the fit and the iterations run.
+/// EM from `start` with E-step `estep`: the fit, the iterations run and the normals visited.
 fn em<const K: usize>(start: Mix<K>, estep: impl Fn(&EParams<K>) -> Acc<K>) -> (Mix<K>, u64, u64) {
     let mut mix = start;
     let mut prev: Option<f64> = None;
@@ -1106,5 +1106,114 @@ impl Evaluator for VmfEval {
                 .collect(),
         ));
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lane_exp_and_ln_are_accurate() {
+        // exp to 4e-7 (1 + |x|) relative on [-87, 0] (the rounding of x log2 e grows with
+        // |x|) and exactly 0 below; ln to 2e-6 absolute on [1, 8].
+        for i in 0..=8700 {
+            let x = -(i as f32) * 0.01;
+            let got = F8::splat(x).exp().0[0] as f64;
+            let want = (x as f64).exp();
+            let tol = 4e-7 * (1.0 - x as f64) * want;
+            assert!((got - want).abs() <= tol, "exp({x}) = {got}, not {want}");
+        }
+        assert_eq!(F8::splat(-87.5).exp().0[0], 0.0);
+        assert_eq!(F8::splat(-1e30).exp().0[0], 0.0);
+        for i in 0..=7000 {
+            let s = 1.0 + i as f32 * 1e-3;
+            let got = F8::splat(s).ln().0[0] as f64;
+            assert!((got - (s as f64).ln()).abs() < 2e-6, "ln({s}) = {got}");
+        }
+    }
+
+    /// The E-step sums in f64, directly from the formulas.
+    fn reference<const K: usize>(m: &Mix<K>, n: &[(Vec3, f32)]) -> Acc<K> {
+        let mut acc = Acc::zero();
+        for &(v, w) in n {
+            let mut d = [0.0f64; K];
+            for j in 0..K {
+                if m.a[j] > 0.0 {
+                    let k = m.kappa[j] as f64;
+                    let c = m.mu[j].as_dvec3().dot(v.as_dvec3());
+                    d[j] = m.a[j] * (log_norm(k) + k * (c - 1.0)).exp();
+                }
+            }
+            let s: f64 = d.iter().sum();
+            for j in 0..K {
+                let q = w as f64 * d[j] / s;
+                acc.a[j] += q;
+                acc.rx[j] += q * v.x as f64;
+                acc.ry[j] += q * v.y as f64;
+                acc.rz[j] += q * v.z as f64;
+            }
+            acc.ll += w as f64 * s.ln();
+            acc.w += w as f64;
+        }
+        acc
+    }
+
+    #[test]
+    fn e_step_kernel_matches_the_formulas() {
+        // 1003 normals (a padded tail), three used lobes from kappa 0.5 to 1e6, one unused.
+        let mut state = 1u32;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as f32 / u32::MAX as f32
+        };
+        let mix = Mix::<4> {
+            a: [0.5, 0.3, 0.2, 0.0],
+            mu: [
+                Vec3::new(0.3, 0.1, 0.9).normalize(),
+                Vec3::new(-0.4, 0.2, 0.8).normalize(),
+                Vec3::Z,
+                Vec3::ZERO,
+            ],
+            kappa: [30.0, 0.5, KAPPA_CAP, 0.0],
+        };
+        let mut pts: Vec<(Vec3, f32)> = (0..1003)
+            .map(|_| {
+                let v = Vec3::new(rnd() - 0.5, rnd() - 0.5, 0.8).normalize();
+                (v, 0.5 + rnd())
+            })
+            .collect();
+        pts[17].0 = Vec3::Z; // exactly on the sharp lobe
+        let mut soa = Soa::default();
+        for &(v, w) in &pts {
+            soa.push(v, w);
+        }
+        let p = EParams::new(&mix);
+        let got = soa.estep(&p);
+        let mut generic = Acc::zero();
+        run_body(&p, &soa.x, &soa.y, &soa.z, &soa.w, 1.0, &mut generic);
+        let want = reference(&mix, &pts);
+        assert_eq!(got.visits, 1003);
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 2e-5 * b.abs().max(1.0),
+                "{what}: {a} vs {b}"
+            );
+        };
+        close(got.w, want.w, "w");
+        close(got.ll, want.ll, "ll");
+        for j in 0..4 {
+            close(got.a[j], want.a[j], "a");
+            close(got.rx[j], want.rx[j], "rx");
+            close(got.ry[j], want.ry[j], "ry");
+            close(got.rz[j], want.rz[j], "rz");
+            // Eight lanes of AVX2 or of plain code: the same operations, the same bits.
+            assert_eq!(got.a[j].to_bits(), generic.a[j].to_bits());
+            assert_eq!(got.rz[j].to_bits(), generic.rz[j].to_bits());
+        }
+        assert_eq!(got.a[3], 0.0);
+        assert_eq!(got.ll.to_bits(), generic.ll.to_bits());
     }
 }
