@@ -1134,6 +1134,7 @@ mod tests {
     }
 
     /// The E-step sums in f64, directly from the formulas.
+    #[allow(clippy::needless_range_loop)]
     fn reference<const K: usize>(m: &Mix<K>, n: &[(Vec3, f32)]) -> Acc<K> {
         let mut acc = Acc::zero();
         for &(v, w) in n {
