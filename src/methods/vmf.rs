@@ -25,7 +25,8 @@
 //!   total weight and mean vector (a A(kappa) mu summed). A one-off fit of a list of
 //!   normals seeds the same way from the normals themselves.
 //! - Budget: at most 16 EM iterations; it stops as soon as the weighted log-likelihood per
-//!   unit weight changes by less than 10^-4 between iterations.
+//!   unit weight changes by less than 10^-4 between iterations. K = 1 takes one iteration:
+//!   its fit is the footprint's mean direction and Banerjee's kappa of its length.
 //!
 //! Evaluates: each lobe convolved with the Blinn-Phong lobe of exponent alpha (both are
 //! close to Gaussians of variance 1/kappa and 1/alpha, and variances add):
@@ -696,6 +697,10 @@ fn em<const K: usize>(start: Mix<K>, estep: impl Fn(&EParams<K>) -> Acc<K>) -> (
         }
         let ll = acc.ll / acc.w;
         mix = m_step(&acc, &mix);
+        // One lobe owns every normal whatever its parameters: one M-step is the fit.
+        if K == 1 {
+            break;
+        }
         if prev.is_some_and(|p| (ll - p).abs() < EM_TOL) {
             break;
         }
