@@ -44,9 +44,12 @@
 //! Gets wrong: each lobe is round, so a continuous anisotropic spread (scratches) is cut
 //! into a few round blobs; with more distinct directions than K, EM finds a local optimum
 //! and neighbouring texels may split their normals differently; Banerjee's estimate is an
-//! approximation (normals drawn from kappa 10 give 10.37); the convolution rule for
-//! alpha' is exact only for Gaussians; the fit costs far more to bake than a MIP chain and
-//! the parameters cannot be filtered by texture hardware.
+//! approximation (normals drawn from kappa 10 give 10.37); maximum likelihood on a few
+//! normals pulls lobes onto single normals (kappa at the cap), and EM converges slowly, so
+//! on bumpy maps many texels stop at the 16-iteration budget; the convolution rule for
+//! alpha' is exact only for Gaussians, and the diffuse term only for the unclamped cosine
+//! (off near the horizon of a broad lobe); the fit costs far more to bake than a MIP chain,
+//! and the parameters cannot be filtered by texture hardware.
 //!
 //! Source: C. Han, B. Sun, R. Ramamoorthi and E. Grinspun, "Frequency domain normal map
 //! filtering", SIGGRAPH 2007; A. Banerjee, I. Dhillon, J. Ghosh and S. Sra, "Clustering on
