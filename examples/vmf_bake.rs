@@ -39,7 +39,7 @@ fn main() {
     let t0 = Instant::now();
     let fp = Footprints::new(size, size);
     let t1 = Instant::now();
-    let (levels, st) = vmf::bake(&map, &fp, k, &|_| {});
+    let (levels, st) = vmf::bake(&map, &fp, k, usize::MAX, &|_| {});
     let t2 = Instant::now();
     println!(
         "{size}x{size} {kind} K={k} threads={}: footprints {:.3} s, bake {:.3} s, {} levels",

@@ -39,7 +39,7 @@ fn sample_vmf(rng: &mut Rng, mu: Vec3, kappa: f64) -> Vec3 {
 
 fn bake(map: &NormalMap, k: usize) -> Vec<Planes> {
     let fp = Footprints::new(map.width, map.height);
-    vmf::bake(map, &fp, k, &|_| {}).0
+    vmf::bake(map, &fp, k, usize::MAX, &|_| {}).0
 }
 
 fn all_lobes(p: &[f32]) -> Vec<Lobe> {
@@ -460,7 +460,7 @@ fn the_method_entry_bakes_through_the_trait() {
     let map = Arc::new(bumpy(16, 8, 1));
     let fp = Footprints::new(16, 8);
     let last = std::sync::Mutex::new(0.0f32);
-    let baked = Baked::new(method.clone(), map.clone(), &fp, &|f| {
+    let baked = Baked::new(method.clone(), map.clone(), &fp, usize::MAX, &|f| {
         *last.lock().unwrap() = f
     });
     assert_eq!(*last.lock().unwrap(), 1.0);

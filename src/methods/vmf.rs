@@ -133,9 +133,10 @@ impl Method for Vmf {
         &self,
         map: &NormalMap,
         footprints: &Footprints,
+        max_level: usize,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Vec<Planes> {
-        bake(map, footprints, self.k, progress).0
+        bake(map, footprints, self.k, max_level, progress).0
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
         Box::new(VmfEval { alpha })
@@ -230,17 +231,18 @@ pub fn bake(
     map: &NormalMap,
     fp: &Footprints,
     k: usize,
+    max_level: usize,
     progress: &(dyn Fn(f32) + Sync),
 ) -> (Vec<Planes>, BakeStats) {
     match k {
-        1 => bake_k::<1>(map, fp, progress),
-        2 => bake_k::<2>(map, fp, progress),
-        3 => bake_k::<3>(map, fp, progress),
-        4 => bake_k::<4>(map, fp, progress),
-        5 => bake_k::<5>(map, fp, progress),
-        6 => bake_k::<6>(map, fp, progress),
-        7 => bake_k::<7>(map, fp, progress),
-        8 => bake_k::<8>(map, fp, progress),
+        1 => bake_k::<1>(map, fp, max_level, progress),
+        2 => bake_k::<2>(map, fp, max_level, progress),
+        3 => bake_k::<3>(map, fp, max_level, progress),
+        4 => bake_k::<4>(map, fp, max_level, progress),
+        5 => bake_k::<5>(map, fp, max_level, progress),
+        6 => bake_k::<6>(map, fp, max_level, progress),
+        7 => bake_k::<7>(map, fp, max_level, progress),
+        8 => bake_k::<8>(map, fp, max_level, progress),
         _ => panic!("vmf lobes {k} is out of range 1..=8"),
     }
 }
@@ -882,11 +884,12 @@ fn fit_k<const K: usize>(samples: &[(Vec3, f32)]) -> Vec<Lobe> {
 fn bake_k<const K: usize>(
     map: &NormalMap,
     fp: &Footprints,
+    max_level: usize,
     progress: &(dyn Fn(f32) + Sync),
 ) -> (Vec<Planes>, BakeStats) {
     let (w, h) = (map.width, map.height);
     assert_eq!((fp.width, fp.height), (w, h), "footprints of another map");
-    let n = fp.levels();
+    let n = fp.levels().min(max_level.saturating_add(1));
     let c = LOBE_CHANNELS * K;
     let mut levels: Vec<Planes> = Vec::with_capacity(n.saturating_sub(1));
     let mut stats = BakeStats::default();
