@@ -152,32 +152,24 @@ pub fn show(app: &mut NdfApp, ui: &mut egui::Ui) {
         .iter()
         .map(|&j| METHODS[j].info.id)
         .collect();
-    let cell = 84.0;
+    let cell = 64.0;
     ui.label(egui::RichText::new("NDF (density of normals, one scale)").strong())
         .on_hover_text(
             "equal-area projection of the upper hemisphere; √ colour scale shared by the row",
         );
-    egui::ScrollArea::horizontal()
-        .id_salt("ndf-row")
-        .show(ui, |ui| {
-            ui.horizontal(|ui| {
-                for (j, t) in app.insp_tex.ndf.iter().enumerate() {
-                    let cap = if j == 0 { "histogram" } else { names[j - 1] };
-                    widgets::captioned(ui, t, cell, cap);
-                }
-            });
-        });
+    ui.horizontal_wrapped(|ui| {
+        for (j, t) in app.insp_tex.ndf.iter().enumerate() {
+            let cap = if j == 0 { "histogram" } else { names[j - 1] };
+            widgets::captioned(ui, t, cell, cap);
+        }
+    });
     ui.label(egui::RichText::new("Effective specular lobe f(h) (one scale)").strong());
-    egui::ScrollArea::horizontal()
-        .id_salt("lobe-row")
-        .show(ui, |ui| {
-            ui.horizontal(|ui| {
-                for (j, t) in app.insp_tex.lobe.iter().enumerate() {
-                    let cap = if j == 0 { "ground truth" } else { names[j - 1] };
-                    widgets::captioned(ui, t, cell, cap);
-                }
-            });
-        });
+    ui.horizontal_wrapped(|ui| {
+        for (j, t) in app.insp_tex.lobe.iter().enumerate() {
+            let cap = if j == 0 { "ground truth" } else { names[j - 1] };
+            widgets::captioned(ui, t, cell, cap);
+        }
+    });
 
     // Slice through the ground truth's peak (the grid row holding it).
     let peak = i
@@ -206,73 +198,74 @@ pub fn show(app: &mut NdfApp, ui: &mut egui::Ui) {
         .zip(&names)
         .map(|(m, name)| (name.to_string(), line(&m.lobe)))
         .collect();
-    egui_plot::Plot::new("slice")
-        .height(150.0)
-        .legend(egui_plot::Legend::default())
-        .allow_scroll(false)
-        .show(ui, |p| {
-            p.line(
-                egui_plot::Line::new("ground truth", gt_line)
-                    .width(2.5)
-                    .color(Color32::WHITE),
-            );
-            for (name, pts) in method_lines {
-                p.line(egui_plot::Line::new(name, pts));
-            }
+    let side = 200.0;
+    ui.horizontal_top(|ui| {
+        ui.vertical(|ui| {
+            ui.set_width((ui.available_width() - side - 12.0).max(160.0));
+            egui_plot::Plot::new("slice")
+                .height(side)
+                .legend(egui_plot::Legend::default())
+                .allow_scroll(false)
+                .show(ui, |p| {
+                    p.line(
+                        egui_plot::Line::new("ground truth", gt_line)
+                            .width(2.5)
+                            .color(Color32::WHITE),
+                    );
+                    for (name, pts) in method_lines {
+                        p.line(egui_plot::Line::new(name, pts));
+                    }
+                });
         });
-
-    // 3D lobe.
-    ui.horizontal(|ui| {
-        ui.label(egui::RichText::new("3D lobe").strong());
-        let sel_name = match app.lobe_view.which {
-            None => "ground truth",
-            Some(j) => names.get(j).copied().unwrap_or("ground truth"),
-        };
-        egui::ComboBox::new("lobe3d", "shown")
-            .selected_text(sel_name)
-            .show_ui(ui, |ui| {
-                ui.selectable_value(&mut app.lobe_view.which, None, "ground truth");
-                for (j, name) in names.iter().enumerate() {
-                    ui.selectable_value(&mut app.lobe_view.which, Some(j), *name);
-                }
+        ui.vertical(|ui| {
+            // 3D lobe.
+            ui.horizontal(|ui| {
+                ui.label(egui::RichText::new("3D lobe").strong());
+                let sel_name = match app.lobe_view.which {
+                    None => "ground truth",
+                    Some(j) => names.get(j).copied().unwrap_or("ground truth"),
+                };
+                egui::ComboBox::new("lobe3d", "shown")
+                    .selected_text(sel_name)
+                    .show_ui(ui, |ui| {
+                        ui.selectable_value(&mut app.lobe_view.which, None, "ground truth");
+                        for (j, name) in names.iter().enumerate() {
+                            ui.selectable_value(&mut app.lobe_view.which, Some(j), *name);
+                        }
+                    });
             });
+            let values = match app.lobe_view.which {
+                Some(j) if j < i.methods.len() => &i.methods[j].lobe,
+                _ => &i.ground_truth_lobe,
+            };
+            widgets::lobe_3d(ui, &mut app.lobe_view, values, n, side);
+        });
     });
-    let values = match app.lobe_view.which {
-        Some(j) if j < i.methods.len() => &i.methods[j].lobe,
-        _ => &i.ground_truth_lobe,
-    };
-    widgets::lobe_3d(ui, &mut app.lobe_view, values, n, 260.0);
 
     // Numbers.
     ui.label(egui::RichText::new("Numbers").strong());
-    egui::Grid::new("insp-numbers")
-        .striped(true)
-        .show(ui, |ui| {
-            ui.label("method");
-            ui.label("f(h) at shading h");
-            ui.label("D(l)");
-            ui.label("stats");
-            ui.end_row();
-            ui.label("ground truth");
-            ui.label(format!("{:.4}", i.ground_truth_at_h));
-            ui.label("");
-            ui.label("");
-            ui.end_row();
-            for (m, name) in i.methods.iter().zip(&names) {
-                ui.label(*name);
-                ui.label(format!("{:.4}", m.specular_at_h));
-                ui.label(format!("{:.4}", m.diffuse_at_l));
-                let st: Vec<String> = m
-                    .stats
-                    .iter()
-                    .map(|s| {
-                        let v: Vec<String> =
-                            s.values.iter().take(6).map(|x| format!("{x:.3}")).collect();
-                        format!("{}: {}", s.name, v.join(", "))
-                    })
-                    .collect();
-                ui.add(egui::Label::new(st.join("; ")).wrap());
-                ui.end_row();
-            }
-        });
+    ui.label(format!(
+        "ground truth: f(h) = {:.4} at the shading half vector",
+        i.ground_truth_at_h
+    ));
+    for (m, name) in i.methods.iter().zip(&names) {
+        let st: Vec<String> = m
+            .stats
+            .iter()
+            .map(|s| {
+                let v: Vec<String> = s.values.iter().take(6).map(|x| format!("{x:.3}")).collect();
+                let more = if s.values.len() > 6 { ", …" } else { "" };
+                format!("{} = {}{more}", s.name, v.join(", "))
+            })
+            .collect();
+        ui.add(
+            egui::Label::new(format!(
+                "{name}: f(h) = {:.4}, D(l) = {:.4}; {}",
+                m.specular_at_h,
+                m.diffuse_at_l,
+                st.join("; ")
+            ))
+            .wrap(),
+        );
+    }
 }

@@ -89,8 +89,10 @@ pub struct NdfApp {
     insp_tex: inspector::Tex,
     /// Pane size in points from the last frame (sizes the perspective renders).
     pane_size: egui::Vec2,
+    /// Time spent building the UI in the last frames, milliseconds.
     frame_ms: std::collections::VecDeque<f32>,
-    last_frame: Option<Instant>,
+    /// eframe's CPU time of the previous whole frame (UI + tessellation + submit).
+    cpu_ms: Option<f32>,
 }
 
 impl NdfApp {
@@ -133,7 +135,7 @@ impl NdfApp {
             insp_tex: Default::default(),
             pane_size: egui::vec2(320.0, 320.0),
             frame_ms: Default::default(),
-            last_frame: None,
+            cpu_ms: None,
         };
         let spec = app.settings.map.clone();
         app.open_spec(spec);
@@ -254,7 +256,9 @@ impl NdfApp {
     fn perspective_camera(&self) -> ndfscope::scene::Perspective {
         let mut cam = self.settings.camera;
         let r = self.settings.perspective_resolution as f32;
-        let s = self.pane_size.max(egui::vec2(16.0, 16.0));
+        // Whole multiples of 16 points, so that a small change of layout does not
+        // restart the render.
+        let s = (self.pane_size / 16.0).round().max(egui::vec2(1.0, 1.0)) * 16.0;
         let scale = r / s.x.max(s.y);
         cam.width = ((s.x * scale).round() as usize).max(8);
         cam.height = ((s.y * scale).round() as usize).max(8);
@@ -443,7 +447,7 @@ impl NdfApp {
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
-        if ui.ctx().egui_wants_keyboard_input() {
+        if ui.ctx().text_edit_focused() {
             return;
         }
         let (open, save, exr) = ui.input_mut(|i| {
@@ -622,7 +626,7 @@ impl NdfApp {
         self.plotter.busy()
     }
 
-    /// Mean frame interval over the last frames, milliseconds.
+    /// Mean time spent building the UI over the last 60 frames, milliseconds.
     pub fn frame_time_ms(&self) -> Option<f32> {
         (!self.frame_ms.is_empty())
             .then(|| self.frame_ms.iter().sum::<f32>() / self.frame_ms.len() as f32)
@@ -630,14 +634,7 @@ impl NdfApp {
 
     /// One frame of the whole app.
     pub fn show(&mut self, ui: &mut egui::Ui) {
-        let now = Instant::now();
-        if let Some(t) = self.last_frame {
-            self.frame_ms.push_back((now - t).as_secs_f32() * 1000.0);
-            if self.frame_ms.len() > 60 {
-                self.frame_ms.pop_front();
-            }
-        }
-        self.last_frame = Some(now);
+        let start = Instant::now();
         let ctx = ui.ctx().clone();
         self.poll_jobs(&ctx);
         self.shortcuts(ui);
@@ -647,15 +644,19 @@ impl NdfApp {
         egui::Panel::left("controls")
             .resizable(true)
             .default_size(270.0)
+            .size_range(220.0..=400.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| controls::show(self, ui));
             });
         if self.show_inspector {
             egui::Panel::right("inspector")
                 .resizable(true)
-                .default_size(430.0)
+                .default_size(470.0)
+                .size_range(300.0..=540.0)
                 .show(ui, |ui| {
-                    egui::ScrollArea::vertical().show(ui, |ui| inspector::show(self, ui));
+                    egui::ScrollArea::vertical()
+                        .auto_shrink(false)
+                        .show(ui, |ui| inspector::show(self, ui));
                 });
         }
         if self.show_plot {
@@ -669,6 +670,11 @@ impl NdfApp {
         self.submit_jobs();
         if self.busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        self.frame_ms
+            .push_back(start.elapsed().as_secs_f32() * 1000.0);
+        if self.frame_ms.len() > 60 {
+            self.frame_ms.pop_front();
         }
     }
 
@@ -696,8 +702,14 @@ impl NdfApp {
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 if let Some(ms) = self.frame_time_ms() {
-                    ui.weak(format!("frame {ms:.1} ms"))
-                        .on_hover_text("mean interval between the last 60 frames drawn");
+                    let cpu = self
+                        .cpu_ms
+                        .map(|c| format!(", whole frame on the CPU {c:.1} ms"))
+                        .unwrap_or_default();
+                    ui.weak(format!("ui {ms:.1} ms{cpu}")).on_hover_text(
+                        "time to build the UI, mean of the last 60 frames; the whole frame \
+                         (UI, tessellation, submission) as eframe measures it",
+                    );
                 }
                 if let Some(r) = &self.rendered {
                     ui.weak(format!("render {:.0} ms", r.seconds * 1000.0))
@@ -761,7 +773,8 @@ impl NdfApp {
 }
 
 impl eframe::App for NdfApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        self.cpu_ms = frame.info().cpu_usage.map(|s| s * 1000.0);
         self.show(ui);
     }
 

@@ -159,7 +159,7 @@ fn pane_label(app: &mut NdfApp, ui: &mut egui::Ui, rect: Rect, src: Source) {
             None => "…".into(),
         },
     };
-    let text = format!("{} — {err}", src.name());
+    let text = format!("{err} — {}", src.name());
     let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rect));
     let resp = child.add(
         egui::Label::new(egui::RichText::new(text).strong())

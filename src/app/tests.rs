@@ -63,7 +63,7 @@ fn starts_on_the_builtin_map_with_four_panes() {
     for name in pane_names() {
         h.get_by_label(&format!("pane: {name}"));
         // The label carries the name and, for a method, its live error.
-        let query = format!("{name} — ");
+        let query = format!(" — {name}");
         let label = h.get_by_label_contains(&query);
         let node = label.accesskit_node();
         let text = format!(

@@ -126,7 +126,7 @@ pub fn lobe_3d(ui: &mut egui::Ui, view: &mut LobeView, values: &[f32], n: usize,
         view.pitch.cos(),
         view.pitch.sin(),
     );
-    let c = rect.center() + vec2(0.0, size * 0.2);
+    let c = rect.center() + vec2(0.0, size * 0.18);
     let scale = size * 0.42;
     let project = |p: Vec3| -> Pos2 {
         // Yaw about z, then pitch about the screen x axis; z up on screen.
