@@ -87,7 +87,7 @@ fn map_section(app: &mut NdfApp, ui: &mut egui::Ui) {
         let mut pick = None;
         egui::ComboBox::new("recent", "recent")
             .selected_text("choose a file")
-            .width(220.0)
+            .width(170.0)
             .show_ui(ui, |ui| {
                 for r in &app.settings.recent {
                     if ui.selectable_label(false, r).clicked() {
