@@ -83,9 +83,10 @@ pub struct ShadingArgs {
     /// Specular weight.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub ks: f32,
-    /// Exposure of the PNGs, in stops.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub exposure: f32,
+    /// Exposure of the PNGs, in stops; default: the ground truth's mean maps to 0.25
+    /// before tone mapping (one exposure for every image of a run, so they compare).
+    #[arg(long, allow_hyphen_values = true)]
+    pub exposure: Option<f32>,
 }
 
 /// Which methods, and their settings.
@@ -386,9 +387,10 @@ fn write_comparison(
     gt_name: &str,
     gt: &Planes,
     results: &[(&'static str, Planes, f64, f64)],
-    exposure: f32,
+    exposure: Option<f32>,
     inputs: &[PathBuf],
-) -> Result<(serde_json::Map<String, Value>, f32)> {
+) -> Result<(serde_json::Map<String, Value>, f32, f32)> {
+    let exposure = exposure.unwrap_or_else(|| auto_exposure(gt));
     write_radiance(dir, gt_name, gt, exposure, inputs)?;
     let mut pngs = vec![tonemap_rgb(&gt.data, exposure)];
     let mut report = serde_json::Map::new();
@@ -418,7 +420,17 @@ fn write_comparison(
         gt.height,
         &sbs,
     )?;
-    Ok((report, scale))
+    Ok((report, scale, exposure))
+}
+
+/// The exposure (stops) that maps the mean of `img` to 0.25 before tone mapping.
+fn auto_exposure(img: &Planes) -> f32 {
+    let mean = img.data.iter().map(|&v| v as f64).sum::<f64>() / img.data.len().max(1) as f64;
+    if mean > 0.0 {
+        (0.25 / mean).log2() as f32
+    } else {
+        0.0
+    }
 }
 
 fn write_json(path: &Path, v: &Value) -> Result<()> {
@@ -462,7 +474,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             )
         })
         .collect();
-    let (report, scale) = write_comparison(
+    let (report, scale, exposure) = write_comparison(
         &a.out,
         "ground_truth",
         &gt,
@@ -485,6 +497,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             "settings": settings,
             "ground_truth_seconds": gt_secs,
             "heatmap_scale": scale,
+            "exposure": exposure,
             "side_by_side_order": order,
             "map": map_json(&prepared),
         }),
@@ -552,7 +565,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             )
         })
         .collect();
-    let (report, scale) = write_comparison(
+    let (report, scale, exposure) = write_comparison(
         &a.out,
         "supersampled",
         &gt,
@@ -574,6 +587,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             "settings": settings,
             "supersampled_seconds": gt_secs,
             "heatmap_scale": scale,
+            "exposure": exposure,
             "side_by_side_order": order,
             "map": map_json(&prepared),
         }),
@@ -595,6 +609,18 @@ fn grid_png(v: &[f32], max: f32) -> Vec<u8> {
             }
         })
         .collect()
+}
+
+/// Nearest-neighbour enlargement of an RGB8 image by an integer factor.
+fn upscale(rgb: &[u8], w: usize, h: usize, f: usize) -> Vec<u8> {
+    let mut out = Vec::with_capacity(rgb.len() * f * f);
+    for y in 0..h * f {
+        for x in 0..w * f {
+            let i = ((y / f) * w + x / f) * 3;
+            out.extend_from_slice(&rgb[i..i + 3]);
+        }
+    }
+    out
 }
 
 fn grid_max<'a>(grids: impl Iterator<Item = &'a Vec<f32>>) -> f32 {
@@ -619,7 +645,10 @@ pub fn lobe(a: &LobeArgs) -> Result<()> {
     let grid = ndfscope::inspect::HemiGrid::new(a.grid);
     let ins =
         ndfscope::inspect::inspect(&prepared, &refs, &s, a.level, a.texel.0, a.texel.1, grid)?;
-    let n = grid.n;
+    // Grid pictures are enlarged to at least 256 pixels a side.
+    let f = (256 / grid.n).max(1);
+    let n = grid.n * f;
+    let grid_png = |v: &[f32], max: f32| upscale(&grid_png(v, max), grid.n, grid.n, f);
     // One shared scale per row: NDFs (histogram and methods), lobes (ground truth and methods).
     let ndf_max =
         grid_max(std::iter::once(&ins.histogram).chain(ins.methods.iter().map(|m| &m.ndf)));
