@@ -499,24 +499,4 @@ mod tests {
         assert!(doc.starts_with("**Spherical harmonics**"));
         assert!(doc.contains("53%"));
     }
-
-    #[test]
-    #[ignore = "timing; run with --ignored (debug build numbers are pessimistic)"]
-    fn bake_2048_order_7_timing() {
-        let (w, h) = (2048, 2048);
-        let normals: Vec<Vec3> = (0..w * h)
-            .map(|i| {
-                let (x, y) = ((i % w) as f32, (i / w) as f32);
-                Vec3::new((x * 0.05).sin() * 0.4, (y * 0.031).cos() * 0.4, 1.0)
-            })
-            .collect();
-        let map = NormalMap::from_normals(w, h, normals, "test", "builtin");
-        let m = Sh::new(7);
-        let fp = pyramid::Footprints::new(w, h);
-        let t = std::time::Instant::now();
-        let levels = m.bake_levels(&map, &fp, usize::MAX, &|_| {});
-        let dt = t.elapsed().as_secs_f64();
-        println!("bake 2048x2048 L=7: {dt:.3} s, {} levels", levels.len());
-        assert_eq!(levels.len(), 11);
-    }
 }
