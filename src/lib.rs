@@ -18,3 +18,4 @@ pub mod inspect;
 pub mod metrics;
 pub mod render;
 pub mod scene;
+pub mod gpu;

@@ -1,0 +1,84 @@
+//! Frame time of the GPU renderer: four 512x512 perspective panes (the first four
+//! methods of the list) of the default builtin surface at 512x512, rendered and
+//! waited for, averaged over a few frames; then a 512x512 supersampled ground truth pane.
+//!
+//! `cargo run --example gpu_frame` (needs a Vulkan device; lavapipe works).
+
+use ndfscope::gpu::{Display, GpuContext, GpuRenderer, PaneDesc, PaneSource, View};
+use ndfscope::methods::{METHODS, MethodSettings};
+use ndfscope::render::Prepared;
+use ndfscope::scene::{Perspective, Shading};
+use std::time::Instant;
+
+fn main() -> anyhow::Result<()> {
+    let ctx = GpuContext::headless()?;
+    println!("device: {} ({:?})", ctx.info.name, ctx.info.device_type);
+    let surface = ndfscope::map::builtin(ndfscope::map::DEFAULT_BUILTIN, 512, 512)?;
+    let p = Prepared::new(surface);
+    let mut r = GpuRenderer::new(&ctx.device, wgpu::TextureFormat::Rgba8UnormSrgb);
+    r.set_surface(&ctx.device, &ctx.queue, &p);
+    let cam = Perspective::default();
+    let shading = Shading {
+        kd: 0.3,
+        ..Shading::default()
+    };
+    let mut panes = Vec::new();
+    for entry in METHODS
+        .iter()
+        .filter(|e| ndfscope::gpu::method_shader_source(e.id()).is_some())
+        .take(4)
+    {
+        let baked = p.bake((entry.make)(&MethodSettings::default()), &|_| {});
+        r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+        panes.push(PaneDesc {
+            source: PaneSource::Method(entry.id()),
+            view: View::Perspective(cam),
+            shading,
+            spp: 64,
+            seed: 1,
+            exposure: 0.0,
+            display: Display::Radiance,
+            width: 512,
+            height: 512,
+        });
+    }
+    let names: Vec<_> = panes.iter().map(|d| format!("{:?}", d.source)).collect();
+    let frame = |r: &mut GpuRenderer, panes: &[PaneDesc]| {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        for (i, d) in panes.iter().enumerate() {
+            r.render(&ctx.device, &ctx.queue, &mut enc, i, d);
+        }
+        ctx.queue.submit([enc.finish()]);
+        let _ = ctx.device.poll(wgpu::PollType::wait_indefinitely());
+    };
+    frame(&mut r, &panes);
+    let n = 5;
+    let t = Instant::now();
+    for _ in 0..n {
+        frame(&mut r, &panes);
+    }
+    let ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
+    println!("{} panes 512x512 ({}): {ms:.1} ms/frame", panes.len(), names.join(", "));
+    for (i, d) in panes.iter().enumerate() {
+        frame(&mut r, std::slice::from_ref(d));
+        let t = Instant::now();
+        for _ in 0..n {
+            frame(&mut r, std::slice::from_ref(d));
+        }
+        let ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
+        println!("  pane {i} {:?}: {ms:.1} ms", d.source);
+    }
+    let gt = PaneDesc {
+        source: PaneSource::GroundTruth,
+        ..panes[0]
+    };
+    frame(&mut r, std::slice::from_ref(&gt));
+    let t = Instant::now();
+    frame(&mut r, std::slice::from_ref(&gt));
+    println!(
+        "ground truth 512x512 at {} spp: {:.1} ms",
+        gt.spp,
+        t.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(())
+}

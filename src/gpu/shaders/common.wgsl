@@ -1,0 +1,254 @@
+// Shared code of every pass: the uniform block, the base lobes, camera rays and hits,
+// the level of detail, trilinear taps and tone mapping. It declares no bindings (each
+// pass file declares its own), so it can be prepended to any of them. Every function
+// follows its Rust counterpart (named in its comment) operation for operation.
+
+const PI: f32 = 3.14159265358979;
+/// Stands for f32::INFINITY where a neighbouring pixel's ray misses the plane.
+const BIG: f32 = 1e30;
+
+/// One pane's settings (mirrors `Uniforms` in src/gpu/mod.rs).
+struct Uniforms {
+    eye: vec4f,
+    right: vec4f,
+    up: vec4f,
+    forward: vec4f,
+    // xyz: unit direction to the light; w: Blinn-Phong exponent alpha.
+    light: vec4f,
+    // xyz: unit view direction of the texel-aligned view; w: kd.
+    view: vec4f,
+    // xyz: half vector of light and view; w: ks.
+    half_v: vec4f,
+    // tan(fov_y / 2), aspect, tile, exposure.
+    cam: vec4f,
+    // Texel-aligned view: level-k texel coordinates of the pane centre (xy), zoom; error scale.
+    texel: vec4f,
+    // Pane width, height; map width, height (level 0).
+    size: vec4u,
+    // View (0 texel-aligned, 1 perspective); level; levels of the pyramid; channels.
+    mode: vec4u,
+    // Samples per pixel; seed; albedo map present; display (0 radiance, 1 error).
+    misc: vec4u,
+    // Parameters filter linearly; output is an sRGB format; layers of the parameter array; spare.
+    flags: vec4u,
+}
+
+/// glam's `normalize_or(Vec3::Z)`.
+fn normalize_or_z(v: vec3f) -> vec3f {
+    let len = length(v);
+    if len > 0.0 && len < BIG {
+        return v * (1.0 / len);
+    }
+    return vec3f(0.0, 0.0, 1.0);
+}
+
+/// brdf::blinn_phong.
+fn blinn_phong(n_dot_h: f32, alpha: f32) -> f32 {
+    if n_dot_h <= 0.0 {
+        return 0.0;
+    }
+    return (alpha + 1.0) / (2.0 * PI) * pow(n_dot_h, alpha);
+}
+
+/// brdf::lambert.
+fn lambert(n_dot_l: f32) -> f32 {
+    return max(n_dot_l, 0.0) / PI;
+}
+
+/// brdf::half_vector.
+fn half_vector(l: vec3f, v: vec3f) -> vec3f {
+    return normalize_or_z(l + v);
+}
+
+/// A ray's hit on the plane z = 0 (scene::Hit); `ok` false above the horizon.
+struct Hit {
+    ok: bool,
+    texel: vec2f,
+    to_eye: vec3f,
+}
+
+/// Perspective::hit_with for image point (px, py) of a pane of the uniform block's size.
+fn ray_hit(u: Uniforms, px: f32, py: f32) -> Hit {
+    var out: Hit;
+    let t = u.cam.x;
+    let aspect = u.cam.y;
+    let w = f32(u.size.x);
+    let h = f32(u.size.y);
+    let sx = (2.0 * px / w - 1.0) * t * aspect;
+    let sy = (1.0 - 2.0 * py / h) * t;
+    let dir = normalize(u.forward.xyz + u.right.xyz * sx + u.up.xyz * sy);
+    if dir.z > -1e-6 {
+        out.ok = false;
+        return out;
+    }
+    let s = -u.eye.z / dir.z;
+    let p = u.eye.xyz + dir * s;
+    out.ok = true;
+    out.texel = vec2f(p.x / u.cam.z * f32(u.size.z), -p.y / u.cam.z * f32(u.size.w));
+    out.to_eye = normalize(u.eye.xyz - p);
+    return out;
+}
+
+/// render::lod_at: log2 of the larger one-pixel difference of level-0 texel
+/// coordinates along the screen axes, from analytic hits (no hardware derivatives).
+fn lod_at(u: Uniforms, c: Hit, px: f32, py: f32) -> f32 {
+    let dx = ray_hit(u, px + 1.0, py);
+    let dy = ray_hit(u, px, py + 1.0);
+    var rx = BIG;
+    var ry = BIG;
+    if dx.ok {
+        rx = length(dx.texel - c.texel);
+    }
+    if dy.ok {
+        ry = length(dy.texel - c.texel);
+    }
+    let rho = max(max(rx, ry), 1e-6);
+    return log2(rho);
+}
+
+/// pyramid::level_size.
+fn level_size(u: Uniforms, k: u32) -> vec2u {
+    return max(u.size.zw >> vec2u(k), vec2u(1u));
+}
+
+/// rem_euclid of a texel index.
+fn wrap(i: vec2i, n: vec2u) -> vec2i {
+    let m = vec2i(n);
+    return ((i % m) + m) % m;
+}
+
+/// The up to 8 taps of render::trilinear_taps: level, texel and weight of each; taps
+/// with zero weight are left out, as there.
+struct Taps {
+    n: u32,
+    level: array<u32, 8>,
+    xy: array<vec2i, 8>,
+    w: array<f32, 8>,
+}
+
+fn trilinear_taps(u: Uniforms, t: vec2f, lod_in: f32) -> Taps {
+    var taps: Taps;
+    taps.n = 0u;
+    let levels = u.mode.z;
+    let lod = clamp(lod_in, 0.0, f32(levels - 1u));
+    let k0 = u32(floor(lod));
+    let k1 = min(k0 + 1u, levels - 1u);
+    let f = lod - f32(k0);
+    let mw = f32(u.size.z);
+    let mh = f32(u.size.w);
+    for (var lv = 0u; lv < 2u; lv++) {
+        var k = k0;
+        var wk = 1.0 - f;
+        if lv == 1u {
+            k = k1;
+            wk = f;
+        }
+        if wk <= 0.0 {
+            continue;
+        }
+        let size = level_size(u, k);
+        let x = t.x * f32(size.x) / mw - 0.5;
+        let y = t.y * f32(size.y) / mh - 0.5;
+        let x0 = floor(x);
+        let y0 = floor(y);
+        let fx = x - x0;
+        let fy = y - y0;
+        for (var dy = 0; dy < 2; dy++) {
+            var wy = 1.0 - fy;
+            if dy == 1 {
+                wy = fy;
+            }
+            for (var dx = 0; dx < 2; dx++) {
+                var wx = 1.0 - fx;
+                if dx == 1 {
+                    wx = fx;
+                }
+                let wt = wk * wx * wy;
+                if wt <= 0.0 {
+                    continue;
+                }
+                taps.level[taps.n] = k;
+                taps.xy[taps.n] = wrap(vec2i(i32(x0) + dx, i32(y0) + dy), size);
+                taps.w[taps.n] = wt;
+                taps.n += 1u;
+            }
+        }
+    }
+    return taps;
+}
+
+/// The level-k texel under pixel (px, py) of the texel-aligned view (nearest, wrapping).
+fn texel_aligned_texel(u: Uniforms, px: u32, py: u32, k: u32) -> vec2i {
+    let half_size = vec2f(f32(u.size.x), f32(u.size.y)) * 0.5;
+    let t = u.texel.xy + (vec2f(f32(px), f32(py)) + 0.5 - half_size) / u.texel.z;
+    return wrap(vec2i(floor(t)), level_size(u, k));
+}
+
+/// color::srgb_encode.
+fn srgb_encode(x_in: f32) -> f32 {
+    let x = clamp(x_in, 0.0, 1.0);
+    if x <= 0.0031308 {
+        return 12.92 * x;
+    }
+    return 1.055 * pow(x, 1.0 / 2.4) - 0.055;
+}
+
+/// color::srgb_decode.
+fn srgb_decode(x: f32) -> f32 {
+    if x <= 0.04045 {
+        return x / 12.92;
+    }
+    return pow((x + 0.055) / 1.055, 2.4);
+}
+
+/// color::tonemap before the sRGB curve: exposure, then Reinhard (non-finite -> 1).
+fn reinhard(v: f32, exposure: f32) -> f32 {
+    let x = max(v * exp2(exposure), 0.0);
+    if x < BIG {
+        return x / (1.0 + x);
+    }
+    return 1.0;
+}
+
+/// color::diverging, as display values in [0, 1] (quantised to bytes as there).
+fn diverging(e_in: f32) -> vec3f {
+    var e = 0.0;
+    if e_in == e_in && abs(e_in) < BIG {
+        e = clamp(e_in, -1.0, 1.0);
+    }
+    var c: vec3f;
+    if e >= 0.0 {
+        c = vec3f(1.0, 1.0 - e * 0.85, 1.0 - e);
+    } else {
+        c = vec3f(1.0 + e, 1.0 + e * 0.75, 1.0);
+    }
+    return floor(c * 255.0) / 255.0;
+}
+
+/// A 32-bit integer hash (PCG output permutation), for the jitter of the ground truth.
+fn pcg(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+/// Uniform in [0, 1) from a hash.
+fn unit_float(h: u32) -> f32 {
+    return f32(h >> 8u) / 16777216.0;
+}
+
+/// Output of the full-screen triangle of the display pass and the blit.
+struct VsOut {
+    @builtin(position) pos: vec4f,
+    @location(0) uv: vec2f,
+}
+
+/// One triangle covering the viewport; uv (0, 0) at the top left.
+@vertex
+fn fullscreen(@builtin(vertex_index) i: u32) -> VsOut {
+    let uv = vec2f(f32((i << 1u) & 2u), f32(i & 2u));
+    var o: VsOut;
+    o.pos = vec4f(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0, 0.0, 1.0);
+    o.uv = uv;
+    return o;
+}

@@ -1,0 +1,16 @@
+// Linear MIP (src/methods/linear.rs): the renormalised mean normal under Blinn-Phong
+// and Lambert.
+
+const MAX_LAYERS: u32 = 1u;
+
+fn linear_mean_normal(p: ptr<function, Params>) -> vec3f {
+    return normalize_or_z((*p)[0].xyz);
+}
+
+fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
+    return blinn_phong(dot(linear_mean_normal(p), h), alpha());
+}
+
+fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
+    return lambert(dot(linear_mean_normal(p), l));
+}

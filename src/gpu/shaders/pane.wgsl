@@ -1,0 +1,122 @@
+// The radiance pass of a method's pane: common.wgsl + the method's file + this file.
+// The method's file defines `const MAX_LAYERS: u32`, `fn method_specular(p, h)` and
+// `fn method_diffuse(p, l)`, with `p: ptr<function, Params>` the texel's parameters
+// (channel c at p[c / 4][c % 4]); it reads `alpha()` and `channels()` from here.
+
+@group(0) @binding(0) var<uniform> U: Uniforms;
+@group(0) @binding(1) var out_radiance: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(2) var params: texture_2d_array<f32>;
+@group(0) @binding(3) var albedo_tex: texture_2d<f32>;
+
+/// A texel's parameters, four channels per element.
+alias Params = array<vec4f, MAX_LAYERS>;
+
+/// The Blinn-Phong exponent of the shading.
+fn alpha() -> f32 {
+    return U.light.w;
+}
+
+/// The number of channels of the method's parameters.
+fn channels() -> u32 {
+    return U.mode.w;
+}
+
+/// Channel c of the parameters.
+fn par(p: ptr<function, Params>, c: u32) -> f32 {
+    return (*p)[c / 4u][c % 4u];
+}
+
+fn layers() -> u32 {
+    return min(U.flags.z, MAX_LAYERS);
+}
+
+fn load_params(k: u32, xy: vec2i, p: ptr<function, Params>) {
+    for (var i = 0u; i < layers(); i++) {
+        (*p)[i] = textureLoad(params, xy, i, i32(k));
+    }
+}
+
+fn add_params(k: u32, xy: vec2i, w: f32, p: ptr<function, Params>) {
+    for (var i = 0u; i < layers(); i++) {
+        (*p)[i] += w * textureLoad(params, xy, i, i32(k));
+    }
+}
+
+/// Prepared::albedo_at.
+fn albedo_at(k: u32, xy: vec2i) -> vec3f {
+    if U.misc.z == 0u {
+        return vec3f(1.0);
+    }
+    return textureLoad(albedo_tex, xy, i32(k)).xyz;
+}
+
+/// render::radiance: kd * albedo * D_A(l) + ks * f_A(h).
+fn radiance(p: ptr<function, Params>, albedo: vec3f, l: vec3f, h: vec3f) -> vec3f {
+    var v = vec3f(0.0);
+    let kd = U.view.w;
+    let ks = U.half_v.w;
+    if kd != 0.0 {
+        v += albedo * (kd * method_diffuse(p, l));
+    }
+    if ks != 0.0 {
+        v += vec3f(ks * method_specular(p, h));
+    }
+    return v;
+}
+
+/// render::method_texel_aligned for one pixel.
+fn texel_aligned(px: u32, py: u32) -> vec3f {
+    let k = U.mode.y;
+    let xy = texel_aligned_texel(U, px, py, k);
+    var p: Params;
+    load_params(k, xy, &p);
+    return radiance(&p, albedo_at(k, xy), U.light.xyz, U.half_v.xyz);
+}
+
+/// render::method_perspective for one pixel.
+fn perspective(px: u32, py: u32) -> vec3f {
+    let fx = f32(px) + 0.5;
+    let fy = f32(py) + 0.5;
+    let c = ray_hit(U, fx, fy);
+    if !c.ok {
+        return vec3f(0.0);
+    }
+    let lod = lod_at(U, c, fx, fy);
+    let l = U.light.xyz;
+    let h = half_vector(l, c.to_eye);
+    let taps = trilinear_taps(U, c.texel, lod);
+    var albedo = vec3f(0.0);
+    for (var i = 0u; i < taps.n; i++) {
+        albedo += albedo_at(taps.level[i], taps.xy[i]) * taps.w[i];
+    }
+    if U.flags.x != 0u {
+        // Parameters that filter linearly: interpolate, then evaluate once.
+        var acc: Params;
+        for (var i = 0u; i < taps.n; i++) {
+            add_params(taps.level[i], taps.xy[i], taps.w[i], &acc);
+        }
+        return radiance(&acc, albedo, l, h);
+    }
+    // Otherwise blend the evaluated taps (shading is linear in the NDF).
+    var v = vec3f(0.0);
+    for (var i = 0u; i < taps.n; i++) {
+        var p: Params;
+        load_params(taps.level[i], taps.xy[i], &p);
+        v += radiance(&p, albedo, l, h) * taps.w[i];
+    }
+    return v;
+}
+
+@compute @workgroup_size(8, 8)
+fn pane_main(@builtin(global_invocation_id) gid: vec3u) {
+    if gid.x >= U.size.x || gid.y >= U.size.y {
+        return;
+    }
+    var c: vec3f;
+    if U.mode.x == 0u {
+        c = texel_aligned(gid.x, gid.y);
+    } else {
+        c = perspective(gid.x, gid.y);
+    }
+    textureStore(out_radiance, gid.xy, vec4f(c, 1.0));
+}

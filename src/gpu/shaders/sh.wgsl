@@ -1,0 +1,85 @@
+// Spherical harmonics (src/methods/sh.rs, src/sh.rs): f_A(h) = max(0, sum_l lambda_l
+// sum_m p_lm Y_lm(h)), the Funk-Hecke factors lambda_l of the clamped cosine power by
+// brdf::cosine_power_lambdas, Y_lm by the Cartesian recurrence of sh::eval_with (its
+// constants computed here in closed form instead of tabulated). The order L follows
+// from the channel count (L + 1)^2.
+
+/// 169 channels at the highest order, 12.
+const MAX_LAYERS: u32 = 43u;
+const SH_MAX_ORDER: u32 = 12u;
+
+fn sh_order() -> u32 {
+    let n = min(channels(), 169u);
+    return min(u32(round(sqrt(f32(n)))) - 1u, SH_MAX_ORDER);
+}
+
+/// sum_l lambda_l(a) sum_m p_lm Y_lm(d) for the kernel (a + 1)/(2 pi) max(0, t)^a.
+fn sh_series(p: ptr<function, Params>, d: vec3f, a: f32) -> f32 {
+    let order = sh_order();
+    // brdf::cosine_power_lambdas
+    var lam: array<f32, 13>;
+    for (var l = 0u; l <= order; l++) {
+        if l == 0u {
+            lam[l] = 1.0;
+        } else if l == 1u {
+            lam[l] = (a + 1.0) / (a + 2.0);
+        } else {
+            let lf = f32(l);
+            lam[l] = lam[l - 2u] * (a - lf + 2.0) / (a + lf + 1.0);
+        }
+    }
+    let u = normalize_or_z(d);
+    var c = 1.0;
+    var s = 0.0;
+    // prod_{j <= m} (2j - 1) / (2j), for the diagonal constants.
+    var dprod = 1.0;
+    var sum = 0.0;
+    for (var m = 0u; m <= order; m++) {
+        let mf = f32(m);
+        if m > 0u {
+            dprod *= (2.0 * mf - 1.0) / (2.0 * mf);
+        }
+        // K_mm (2m - 1)!! (times sqrt 2 for m > 0)
+        var diag = sqrt((2.0 * mf + 1.0) / (4.0 * PI) * dprod);
+        if m > 0u {
+            diag = diag * sqrt(2.0);
+        }
+        var q2 = 0.0;
+        var q1 = diag;
+        var l = m;
+        loop {
+            let base = l * l + l;
+            if m == 0u {
+                sum += lam[l] * par(p, base) * q1;
+            } else {
+                sum += lam[l] * (par(p, base + m) * (q1 * c) + par(p, base - m) * (q1 * s));
+            }
+            l += 1u;
+            if l > order {
+                break;
+            }
+            let lf = f32(l);
+            let dd = lf * lf - mf * mf;
+            let ca = sqrt((4.0 * lf * lf - 1.0) / dd);
+            var cb = 0.0;
+            if l >= m + 2u {
+                cb = -sqrt(((lf - 1.0) * (lf - 1.0) - mf * mf) * (2.0 * lf + 1.0) / ((2.0 * lf - 3.0) * dd));
+            }
+            let q = ca * u.z * q1 + cb * q2;
+            q2 = q1;
+            q1 = q;
+        }
+        let nc = u.x * c - u.y * s;
+        s = u.x * s + u.y * c;
+        c = nc;
+    }
+    return sum;
+}
+
+fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
+    return max(sh_series(p, h, alpha()), 0.0);
+}
+
+fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
+    return max(sh_series(p, l, 1.0), 0.0);
+}

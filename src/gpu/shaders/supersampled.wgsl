@@ -1,0 +1,83 @@
+// The ground truth: common.wgsl + this file.
+//
+// `gt_shade` shades every level-0 texel (render::shade_normal) into a map-sized image;
+// reduce.wgsl then applies R_k to it step by step, which is
+// render::ground_truth_texel_aligned; `gt_main` shows that level-k image in the
+// texel-aligned view (nearest, wrapping), or supersamples the perspective view as
+// render::supersampled_perspective: spp jittered N-rooks samples per pixel (column i,
+// row (i g + o) mod spp with g coprime to spp and o a per-pixel hash: a jittered rank-1
+// lattice, stratified like the CPU's shuffled pattern but not the same numbers), each
+// shading the level-0 texel it lands in with its own view direction, box-averaged.
+
+@group(0) @binding(0) var<uniform> U: Uniforms;
+@group(0) @binding(1) var out_radiance: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(3) var albedo_tex: texture_2d<f32>;
+@group(0) @binding(4) var normals: texture_2d<f32>;
+@group(0) @binding(5) var gt_level: texture_2d<f32>;
+
+fn albedo0(xy: vec2i) -> vec3f {
+    if U.misc.z == 0u {
+        return vec3f(1.0);
+    }
+    return textureLoad(albedo_tex, xy, 0).xyz;
+}
+
+/// render::shade_normal.
+fn shade_normal(n: vec3f, albedo: vec3f, l: vec3f, h: vec3f) -> vec3f {
+    let kd = U.view.w;
+    let ks = U.half_v.w;
+    return albedo * (kd * lambert(dot(n, l))) + vec3f(ks * blinn_phong(dot(n, h), U.light.w));
+}
+
+fn shade_texel(xy: vec2i, l: vec3f, h: vec3f) -> vec3f {
+    return shade_normal(textureLoad(normals, xy, 0).xyz, albedo0(xy), l, h);
+}
+
+@compute @workgroup_size(8, 8)
+fn gt_shade(@builtin(global_invocation_id) gid: vec3u) {
+    if gid.x >= U.size.z || gid.y >= U.size.w {
+        return;
+    }
+    let c = shade_texel(vec2i(gid.xy), U.light.xyz, U.half_v.xyz);
+    textureStore(out_radiance, gid.xy, vec4f(c, 1.0));
+}
+
+fn supersampled(px: u32, py: u32) -> vec3f {
+    let n = max(U.misc.x, 1u);
+    let g = U.flags.w;
+    let pixel = pcg(U.misc.y ^ pcg(px ^ pcg(py + 0x9e3779b9u)));
+    let o = pixel % n;
+    let l = U.light.xyz;
+    let mw = vec2u(U.size.z, U.size.w);
+    var acc = vec3f(0.0);
+    for (var i = 0u; i < n; i++) {
+        let row = (i * g + o) % n;
+        let r = pcg(pixel + i * 2u);
+        let r2 = pcg(r);
+        let qx = (f32(i) + unit_float(r)) / f32(n);
+        let qy = (f32(row) + unit_float(r2)) / f32(n);
+        let hit = ray_hit(U, f32(px) + qx, f32(py) + qy);
+        if !hit.ok {
+            continue;
+        }
+        let xy = wrap(vec2i(floor(hit.texel)), mw);
+        let h = half_vector(l, hit.to_eye);
+        acc += shade_texel(xy, l, h);
+    }
+    return acc / f32(n);
+}
+
+@compute @workgroup_size(8, 8)
+fn gt_main(@builtin(global_invocation_id) gid: vec3u) {
+    if gid.x >= U.size.x || gid.y >= U.size.y {
+        return;
+    }
+    var c: vec3f;
+    if U.mode.x == 0u {
+        let xy = texel_aligned_texel(U, gid.x, gid.y, U.mode.y);
+        c = textureLoad(gt_level, xy, 0).xyz;
+    } else {
+        c = supersampled(gid.x, gid.y);
+    }
+    textureStore(out_radiance, gid.xy, vec4f(c, 1.0));
+}
