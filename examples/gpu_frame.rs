@@ -58,7 +58,11 @@ fn main() -> anyhow::Result<()> {
         frame(&mut r, &panes);
     }
     let ms = t.elapsed().as_secs_f64() * 1e3 / n as f64;
-    println!("{} panes 512x512 ({}): {ms:.1} ms/frame", panes.len(), names.join(", "));
+    println!(
+        "{} panes 512x512 ({}): {ms:.1} ms/frame",
+        panes.len(),
+        names.join(", ")
+    );
     for (i, d) in panes.iter().enumerate() {
         frame(&mut r, std::slice::from_ref(d));
         let t = Instant::now();

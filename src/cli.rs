@@ -222,7 +222,8 @@ pub struct InfoArgs {
 }
 
 fn parse_floats(s: &str, n: usize) -> std::result::Result<Vec<f32>, String> {
-    let v: std::result::Result<Vec<f32>, _> = s.split(',').map(|t| t.trim().parse::<f32>()).collect();
+    let v: std::result::Result<Vec<f32>, _> =
+        s.split(',').map(|t| t.trim().parse::<f32>()).collect();
     match v {
         Ok(v) if v.len() == n && v.iter().all(|x| x.is_finite()) => Ok(v),
         _ => Err(format!("expected {n} comma-separated numbers, got '{s}'")),
@@ -295,7 +296,8 @@ fn method_list(a: &MethodArgs) -> Result<(Vec<&'static MethodEntry>, MethodSetti
 }
 
 fn out_dir(dir: &Path, inputs: &[PathBuf]) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
     for i in inputs {
         if let (Ok(a), Ok(b)) = (std::fs::canonicalize(i), std::fs::canonicalize(dir)) {
             if a == b {
@@ -345,7 +347,13 @@ fn metrics_json(m: &Metrics, seconds: f64, bake: f64) -> Value {
 }
 
 /// Write `name`.exr and `name`.png of a radiance image.
-fn write_radiance(dir: &Path, name: &str, img: &Planes, exposure: f32, inputs: &[PathBuf]) -> Result<()> {
+fn write_radiance(
+    dir: &Path,
+    name: &str,
+    img: &Planes,
+    exposure: f32,
+    inputs: &[PathBuf],
+) -> Result<()> {
     write_exr_rgb(&out_file(dir, &format!("{name}.exr"), inputs)?, img)?;
     write_png_rgb8(
         &out_file(dir, &format!("{name}.png"), inputs)?,
@@ -398,10 +406,18 @@ fn write_comparison(
             img.height,
             &error_heatmap(&err, scale),
         )?;
-        report.insert(id.to_string(), metrics_json(&metrics::compare(gt, img), *secs, *bake));
+        report.insert(
+            id.to_string(),
+            metrics_json(&metrics::compare(gt, img), *secs, *bake),
+        );
     }
     let (sbs, total) = side_by_side(&pngs, gt.width, gt.height);
-    write_png_rgb8(&out_file(dir, "side_by_side.png", inputs)?, total, gt.height, &sbs)?;
+    write_png_rgb8(
+        &out_file(dir, "side_by_side.png", inputs)?,
+        total,
+        gt.height,
+        &sbs,
+    )?;
     Ok((report, scale))
 }
 
@@ -409,10 +425,11 @@ fn write_json(path: &Path, v: &Value) -> Result<()> {
     let text = serde_json::to_string_pretty(v)?;
     ndfscope::export::write_atomic(path, |f| {
         use std::io::Write;
-        f.write_all(text.as_bytes()).map_err(|e| ndfscope::Error::Write {
-            path: path.to_path_buf(),
-            source: e,
-        })
+        f.write_all(text.as_bytes())
+            .map_err(|e| ndfscope::Error::Write {
+                path: path.to_path_buf(),
+                source: e,
+            })
     })?;
     Ok(())
 }
@@ -437,12 +454,26 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         .map(|(b, bake_s)| {
             let t = Instant::now();
             let img = render::method_texel_aligned(&prepared, b, &s, a.level);
-            (b.method.info().id, img, bake_s + t.elapsed().as_secs_f64(), *bake_s)
+            (
+                b.method.info().id,
+                img,
+                bake_s + t.elapsed().as_secs_f64(),
+                *bake_s,
+            )
         })
         .collect();
-    let (report, scale) = write_comparison(&a.out, "ground_truth", &gt, &results, a.shading.exposure, &inputs)?;
+    let (report, scale) = write_comparison(
+        &a.out,
+        "ground_truth",
+        &gt,
+        &results,
+        a.shading.exposure,
+        &inputs,
+    )?;
     let (w, h) = prepared.level_size(a.level);
-    let order: Vec<_> = std::iter::once("ground_truth").chain(results.iter().map(|r| r.0)).collect();
+    let order: Vec<_> = std::iter::once("ground_truth")
+        .chain(results.iter().map(|r| r.0))
+        .collect();
     write_json(
         &a.out.join("report.json"),
         &json!({
@@ -464,7 +495,10 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
 }
 
 fn print_table(report: &serde_json::Map<String, Value>) {
-    println!("{:<10} {:>12} {:>10} {:>10} {:>10} {:>9}", "method", "rmse", "rel_rmse", "peak_rmse", "mean_ratio", "seconds");
+    println!(
+        "{:<10} {:>12} {:>10} {:>10} {:>10} {:>9}",
+        "method", "rmse", "rel_rmse", "peak_rmse", "mean_ratio", "seconds"
+    );
     for (id, m) in report {
         let g = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
         println!(
@@ -510,11 +544,25 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         .map(|(b, bake_s)| {
             let t = Instant::now();
             let img = render::method_perspective(&prepared, b, &s, &cam);
-            (b.method.info().id, img, bake_s + t.elapsed().as_secs_f64(), *bake_s)
+            (
+                b.method.info().id,
+                img,
+                bake_s + t.elapsed().as_secs_f64(),
+                *bake_s,
+            )
         })
         .collect();
-    let (report, scale) = write_comparison(&a.out, "supersampled", &gt, &results, a.shading.exposure, &inputs)?;
-    let order: Vec<_> = std::iter::once("supersampled").chain(results.iter().map(|r| r.0)).collect();
+    let (report, scale) = write_comparison(
+        &a.out,
+        "supersampled",
+        &gt,
+        &results,
+        a.shading.exposure,
+        &inputs,
+    )?;
+    let order: Vec<_> = std::iter::once("supersampled")
+        .chain(results.iter().map(|r| r.0))
+        .collect();
     write_json(
         &a.out.join("report.json"),
         &json!({
@@ -550,7 +598,10 @@ fn grid_png(v: &[f32], max: f32) -> Vec<u8> {
 }
 
 fn grid_max<'a>(grids: impl Iterator<Item = &'a Vec<f32>>) -> f32 {
-    grids.flat_map(|g| g.iter()).filter(|x| x.is_finite()).fold(0.0f32, |m, &x| m.max(x))
+    grids
+        .flat_map(|g| g.iter())
+        .filter(|x| x.is_finite())
+        .fold(0.0f32, |m, &x| m.max(x))
 }
 
 pub fn lobe(a: &LobeArgs) -> Result<()> {
@@ -566,20 +617,44 @@ pub fn lobe(a: &LobeArgs) -> Result<()> {
     let bakes = bake_all(&prepared, &list, &settings, a.level);
     let refs: Vec<&Baked> = bakes.iter().map(|b| &b.0).collect();
     let grid = ndfscope::inspect::HemiGrid::new(a.grid);
-    let ins = ndfscope::inspect::inspect(&prepared, &refs, &s, a.level, a.texel.0, a.texel.1, grid)?;
+    let ins =
+        ndfscope::inspect::inspect(&prepared, &refs, &s, a.level, a.texel.0, a.texel.1, grid)?;
     let n = grid.n;
     // One shared scale per row: NDFs (histogram and methods), lobes (ground truth and methods).
-    let ndf_max = grid_max(std::iter::once(&ins.histogram).chain(ins.methods.iter().map(|m| &m.ndf)));
-    let lobe_max = grid_max(std::iter::once(&ins.ground_truth_lobe).chain(ins.methods.iter().map(|m| &m.lobe)));
+    let ndf_max =
+        grid_max(std::iter::once(&ins.histogram).chain(ins.methods.iter().map(|m| &m.ndf)));
+    let lobe_max = grid_max(
+        std::iter::once(&ins.ground_truth_lobe).chain(ins.methods.iter().map(|m| &m.lobe)),
+    );
     let mut ndf_row = vec![grid_png(&ins.histogram, ndf_max)];
     let mut lobe_row = vec![grid_png(&ins.ground_truth_lobe, lobe_max)];
-    write_png_rgb8(&out_file(&a.out, "ndf_footprint.png", &inputs)?, n, n, &ndf_row[0])?;
-    write_png_rgb8(&out_file(&a.out, "lobe_ground_truth.png", &inputs)?, n, n, &lobe_row[0])?;
+    write_png_rgb8(
+        &out_file(&a.out, "ndf_footprint.png", &inputs)?,
+        n,
+        n,
+        &ndf_row[0],
+    )?;
+    write_png_rgb8(
+        &out_file(&a.out, "lobe_ground_truth.png", &inputs)?,
+        n,
+        n,
+        &lobe_row[0],
+    )?;
     for m in &ins.methods {
         let np = grid_png(&m.ndf, ndf_max);
         let lp = grid_png(&m.lobe, lobe_max);
-        write_png_rgb8(&out_file(&a.out, &format!("ndf_{}.png", m.id), &inputs)?, n, n, &np)?;
-        write_png_rgb8(&out_file(&a.out, &format!("lobe_{}.png", m.id), &inputs)?, n, n, &lp)?;
+        write_png_rgb8(
+            &out_file(&a.out, &format!("ndf_{}.png", m.id), &inputs)?,
+            n,
+            n,
+            &np,
+        )?;
+        write_png_rgb8(
+            &out_file(&a.out, &format!("lobe_{}.png", m.id), &inputs)?,
+            n,
+            n,
+            &lp,
+        )?;
         ndf_row.push(np);
         lobe_row.push(lp);
     }
@@ -611,7 +686,10 @@ pub fn lobe(a: &LobeArgs) -> Result<()> {
     println!("{:<10} {:>12} {:>12}", "", "f(h)", "D(l)");
     println!("{:<10} {:>12.5}", "truth", ins.ground_truth_at_h);
     for m in &ins.methods {
-        println!("{:<10} {:>12.5} {:>12.5}", m.id, m.specular_at_h, m.diffuse_at_l);
+        println!(
+            "{:<10} {:>12.5} {:>12.5}",
+            m.id, m.specular_at_h, m.diffuse_at_l
+        );
         for st in &m.stats {
             println!("{:<10}   {}: {:?}", "", st.name, st.values);
         }
@@ -632,8 +710,16 @@ pub fn bake(a: &BakeArgs) -> Result<()> {
     };
     settings.validate()?;
     refuse_overwrite(&a.out, &inputs)?;
-    if a.out.extension().and_then(|e| e.to_str()).map(|e| e.eq_ignore_ascii_case("exr")) != Some(true) {
-        bail!("{}: the bake is written as OpenEXR; name the file .exr", a.out.display());
+    if a.out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.eq_ignore_ascii_case("exr"))
+        != Some(true)
+    {
+        bail!(
+            "{}: the bake is written as OpenEXR; name the file .exr",
+            a.out.display()
+        );
     }
     let prepared = Prepared::new(surface);
     let top = prepared.level_count() - 1;
@@ -654,7 +740,16 @@ pub fn info(a: &InfoArgs) -> Result<()> {
     if a.list {
         println!("built-in maps (builtin:NAME or builtin:NAME@WxH):");
         for b in map::BUILTINS {
-            println!("  {:<10} {}{}", b.name, b.description, if b.has_color { " (with colour map)" } else { "" });
+            println!(
+                "  {:<10} {}{}",
+                b.name,
+                b.description,
+                if b.has_color {
+                    " (with colour map)"
+                } else {
+                    ""
+                }
+            );
         }
         println!("methods:");
         for m in methods::METHODS {
@@ -680,15 +775,22 @@ pub fn info(a: &InfoArgs) -> Result<()> {
     }
     let r = &m.report;
     println!("map          {}", r.source);
-    println!("size         {}x{} ({} MIP levels, down to 1x1)", m.width, m.height, levels);
-    println!("format       {}, {} channel(s), {} bit", r.format, r.channels, r.bit_depth);
+    println!(
+        "size         {}x{} ({} MIP levels, down to 1x1)",
+        m.width, m.height, levels
+    );
+    println!(
+        "format       {}, {} channel(s), {} bit",
+        r.format, r.channels, r.bit_depth
+    );
     if let Some(e) = r.float_encoding {
         println!("encoding     {e:?}");
     }
     println!(
         "convention   applied {}, guessed from the data {}",
         r.convention.map_or("-".to_string(), |c| format!("{c:?}")),
-        r.convention_guess.map_or("undecided".to_string(), |c| format!("{c:?}"))
+        r.convention_guess
+            .map_or("undecided".to_string(), |c| format!("{c:?}"))
     );
     println!(
         "repaired     {} invalid (NaN, infinite, zero) -> (0,0,1), {} back-facing -> n.z = 1e-3",

@@ -61,7 +61,11 @@ fn surface() -> Prepared {
                 1.0,
             );
             normals.push(n);
-            colors.push(Vec3::new(0.5 + 0.4 * u, 0.8 - 0.3 * v, 0.3 + 0.5 * rng.next_f32()));
+            colors.push(Vec3::new(
+                0.5 + 0.4 * u,
+                0.8 - 0.3 * v,
+                0.3 + 0.5 * rng.next_f32(),
+            ));
         }
     }
     Prepared::new(Surface {
@@ -162,7 +166,11 @@ fn methods_match_the_cpu_renderer() {
         for k in [0usize, 2] {
             let (view, w, h) = texel_view(&p, k);
             let want = render::method_texel_aligned(&p, &baked, &s, k);
-            cases.push((format!("level {k}"), desc(PaneSource::Method(id), view, w, h), want));
+            cases.push((
+                format!("level {k}"),
+                desc(PaneSource::Method(id), view, w, h),
+                want,
+            ));
         }
         let cam = camera();
         cases.push((
@@ -178,7 +186,9 @@ fn methods_match_the_cpu_renderer() {
         for (name, d, want) in cases {
             let got = draw(&ctx, &mut r, 0, &d);
             let (max_err, rel, peak) = compare(&got, &want);
-            println!("{id} {name}: max abs error {max_err:.3e} (peak {peak:.3}), rel RMSE {rel:.3e}");
+            println!(
+                "{id} {name}: max abs error {max_err:.3e} (peak {peak:.3}), rel RMSE {rel:.3e}"
+            );
             assert!(peak > 0.0, "{id} {name}: black reference");
             assert!(
                 max_err <= 1e-3 * peak + 1e-4,
@@ -204,8 +214,13 @@ fn ground_truth_matches_the_cpu() {
         let got = draw(&ctx, &mut r, 0, &desc(PaneSource::GroundTruth, view, w, h));
         let want = render::ground_truth_texel_aligned(&p, &s, k);
         let (max_err, rel, peak) = compare(&got, &want);
-        println!("ground truth level {k}: max abs error {max_err:.3e} (peak {peak:.3}), rel RMSE {rel:.3e}");
-        assert!(max_err <= 1e-4 * peak + 1e-5, "level {k}: {max_err} (peak {peak})");
+        println!(
+            "ground truth level {k}: max abs error {max_err:.3e} (peak {peak:.3}), rel RMSE {rel:.3e}"
+        );
+        assert!(
+            max_err <= 1e-4 * peak + 1e-5,
+            "level {k}: {max_err} (peak {peak})"
+        );
     }
     // Supersampled perspective, statistically.
     let cam = camera();
@@ -278,10 +293,15 @@ fn display_matches_color_tonemap() {
                 / 3.0;
             let want = ndfscope::color::diverging(e / 0.05);
             for c in 0..3 {
-                worst.1 = worst.1.max((shown1[i * 4 + c] as i32 - want[c] as i32).abs());
+                worst.1 = worst
+                    .1
+                    .max((shown1[i * 4 + c] as i32 - want[c] as i32).abs());
             }
         }
-        println!("{format:?}: worst tonemap difference {} / 255, error colours {} / 255", worst.0, worst.1);
+        println!(
+            "{format:?}: worst tonemap difference {} / 255, error colours {} / 255",
+            worst.0, worst.1
+        );
         assert!(worst.0 <= 1 && worst.1 <= 1, "{format:?}: {worst:?}");
     }
 }

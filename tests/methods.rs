@@ -21,7 +21,10 @@ fn bumpy(w: usize, h: usize, seed: u64, spread: f32) -> NormalMap {
 }
 
 fn prepared(map: NormalMap) -> Prepared {
-    Prepared::new(Surface { normals: map, albedo: None })
+    Prepared::new(Surface {
+        normals: map,
+        albedo: None,
+    })
 }
 
 fn settings() -> MethodSettings {
@@ -60,9 +63,17 @@ fn identical_normals_reduce_to_level_zero() {
             b.params(k, 1, 0, &mut pk);
             for h in hs {
                 let (a, c) = (eval.specular(&p0, h), eval.specular(&pk, h));
-                assert!((a - c).abs() <= 2e-4 * a.abs().max(1e-3), "{} level {k} h {h}: {c} vs {a}", e.id());
+                assert!(
+                    (a - c).abs() <= 2e-4 * a.abs().max(1e-3),
+                    "{} level {k} h {h}: {c} vs {a}",
+                    e.id()
+                );
                 let (a, c) = (eval.diffuse(&p0, h), eval.diffuse(&pk, h));
-                assert!((a - c).abs() <= 2e-4 * a.abs().max(1e-3), "{} diffuse level {k}: {c} vs {a}", e.id());
+                assert!(
+                    (a - c).abs() <= 2e-4 * a.abs().max(1e-3),
+                    "{} diffuse level {k}: {c} vs {a}",
+                    e.id()
+                );
             }
         }
     }
@@ -85,9 +96,17 @@ fn every_lobe_integrates_to_one() {
             let mut par = vec![0.0; b.channels()];
             for (i, j) in [(0, 0), (3, 5), (7, 7)] {
                 b.params(3, i, j, &mut par);
-                let s: f64 = dirs.iter().map(|&d| eval.specular(&par, d) as f64).sum::<f64>() * dw;
+                let s: f64 = dirs
+                    .iter()
+                    .map(|&d| eval.specular(&par, d) as f64)
+                    .sum::<f64>()
+                    * dw;
                 let hi = if e.id() == "sh" { 1.08 } else { 1.015 };
-                assert!(s > 0.985 && s < hi, "{} alpha {alpha} texel {i},{j}: integral {s}", e.id());
+                assert!(
+                    s > 0.985 && s < hi,
+                    "{} alpha {alpha} texel {i},{j}: integral {s}",
+                    e.id()
+                );
             }
         }
     }
@@ -98,7 +117,11 @@ fn every_lobe_integrates_to_one() {
 #[test]
 fn green_flip_symmetry() {
     let a = bumpy(32, 32, 4, 0.6);
-    let flipped: Vec<Vec3> = a.normals.iter().map(|n| Vec3::new(n.x, -n.y, n.z)).collect();
+    let flipped: Vec<Vec3> = a
+        .normals
+        .iter()
+        .map(|n| Vec3::new(n.x, -n.y, n.z))
+        .collect();
     let b = NormalMap::from_normals(32, 32, flipped, "flipped", "test");
     let (pa, pb) = (prepared(a), prepared(b));
     let s = Shading {
@@ -109,7 +132,11 @@ fn green_flip_symmetry() {
         ks: 1.0,
     };
     let mirror = |v: Vec3| Vec3::new(v.x, -v.y, v.z);
-    let sm = Shading { light: mirror(s.light), view: mirror(s.view), ..s };
+    let sm = Shading {
+        light: mirror(s.light),
+        view: mirror(s.view),
+        ..s
+    };
     for e in METHODS {
         let ba = pa.bake((e.make)(&settings()), &|_| {});
         let bb = pb.bake((e.make)(&settings()), &|_| {});
@@ -117,8 +144,16 @@ fn green_flip_symmetry() {
             let ia = render::method_texel_aligned(&pa, &ba, &s, k);
             let ib = render::method_texel_aligned(&pb, &bb, &sm, k);
             let peak = ia.data.iter().fold(0.0f32, |m, &v| m.max(v));
-            let worst = ia.data.iter().zip(&ib.data).fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
-            assert!(worst <= 1e-4 * peak, "{} level {k}: {worst} (peak {peak})", e.id());
+            let worst = ia
+                .data
+                .iter()
+                .zip(&ib.data)
+                .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
+            assert!(
+                worst <= 1e-4 * peak,
+                "{} level {k}: {worst} (peak {peak})",
+                e.id()
+            );
         }
     }
 }
@@ -129,7 +164,11 @@ fn green_flip_symmetry() {
 #[test]
 fn level_zero_close_to_ground_truth() {
     let p = prepared(bumpy(32, 32, 5, 0.6));
-    let s = Shading { alpha: 8.0, kd: 0.5, ..Shading::default() };
+    let s = Shading {
+        alpha: 8.0,
+        kd: 0.5,
+        ..Shading::default()
+    };
     let gt = render::ground_truth_texel_aligned(&p, &s, 0);
     for e in METHODS {
         let b = p.bake((e.make)(&settings()), &|_| {});
@@ -143,13 +182,19 @@ fn level_zero_close_to_ground_truth() {
 #[test]
 fn linear_is_worst_at_a_distance() {
     let p = prepared(bumpy(128, 128, 6, 0.5));
-    let s = Shading { alpha: 16.0, ..Shading::default() };
+    let s = Shading {
+        alpha: 16.0,
+        ..Shading::default()
+    };
     let gt = render::ground_truth_texel_aligned(&p, &s, 3);
     let errs: Vec<(&str, f64)> = METHODS
         .iter()
         .map(|e| {
             let b = p.bake_to((e.make)(&settings()), 3, &|_| {});
-            (e.id(), metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, 3)).rel_rmse)
+            (
+                e.id(),
+                metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, 3)).rel_rmse,
+            )
         })
         .collect();
     let linear = errs.iter().find(|e| e.0 == METHODS[0].id()).unwrap().1;
@@ -166,16 +211,31 @@ fn linear_is_worst_at_a_distance() {
 #[test]
 fn perspective_renders_every_method() {
     let p = prepared(bumpy(128, 128, 7, 0.4));
-    let cam = Perspective { width: 64, height: 48, ..Default::default() };
-    let s = Shading { alpha: 16.0, ..Shading::default() };
+    let cam = Perspective {
+        width: 64,
+        height: 48,
+        ..Default::default()
+    };
+    let s = Shading {
+        alpha: 16.0,
+        ..Shading::default()
+    };
     let gt = render::supersampled_perspective(&p, &s, &cam, 64, 1);
     let gt_mean = gt.data.iter().map(|&v| v as f64).sum::<f64>();
     assert!(gt_mean > 0.0);
     for e in METHODS {
         let b = p.bake((e.make)(&settings()), &|_| {});
         let img = render::method_perspective(&p, &b, &s, &cam);
-        assert!(img.data.iter().all(|v| v.is_finite() && *v >= 0.0), "{}", e.id());
+        assert!(
+            img.data.iter().all(|v| v.is_finite() && *v >= 0.0),
+            "{}",
+            e.id()
+        );
         let m = metrics::compare(&gt, &img);
-        assert!(m.mean_ratio > 0.3 && m.mean_ratio < 3.0, "{}: {m:?}", e.id());
+        assert!(
+            m.mean_ratio > 0.3 && m.mean_ratio < 3.0,
+            "{}: {m:?}",
+            e.id()
+        );
     }
 }

@@ -14,18 +14,36 @@ fn vgroove() -> (NormalMap, Vec3, Vec3) {
     let t = 30f32.to_radians();
     let a = Vec3::new(t.sin(), 0.0, t.cos());
     let b = Vec3::new(-t.sin(), 0.0, t.cos());
-    let raw = (0..16 * 16).map(|i| if (i % 16) % 2 == 0 { a } else { b }).collect();
-    (NormalMap::from_normals(16, 16, raw, "vgroove", "test"), a, b)
+    let raw = (0..16 * 16)
+        .map(|i| if (i % 16) % 2 == 0 { a } else { b })
+        .collect();
+    (
+        NormalMap::from_normals(16, 16, raw, "vgroove", "test"),
+        a,
+        b,
+    )
 }
 
 #[test]
 fn vgroove_peaks() {
     let (map, a, b) = vgroove();
-    let p = Prepared::new(Surface { normals: map, albedo: None });
-    let settings = MethodSettings { vmf_lobes: 2, ..Default::default() };
-    let bakes: Vec<_> = METHODS.iter().map(|e| p.bake((e.make)(&settings), &|_| {})).collect();
+    let p = Prepared::new(Surface {
+        normals: map,
+        albedo: None,
+    });
+    let settings = MethodSettings {
+        vmf_lobes: 2,
+        ..Default::default()
+    };
+    let bakes: Vec<_> = METHODS
+        .iter()
+        .map(|e| p.bake((e.make)(&settings), &|_| {}))
+        .collect();
     let refs: Vec<_> = bakes.iter().collect();
-    let s = Shading { alpha: 512.0, ..Shading::default() };
+    let s = Shading {
+        alpha: 512.0,
+        ..Shading::default()
+    };
     let ins = inspect(&p, &refs, &s, 1, 0, 0, HemiGrid::new(32)).unwrap();
     assert_eq!(ins.footprint_count, 4);
     // The footprint NDF: two cells, half the weight each.
@@ -35,7 +53,12 @@ fn vgroove_peaks() {
 
     let mid = Vec3::Z;
     // Ground truth: two peaks, nothing between.
-    let gt = |h: Vec3| -> f32 { [a, b].iter().map(|n| 0.5 * ndfscope::brdf::blinn_phong(n.dot(h), 512.0)).sum() };
+    let gt = |h: Vec3| -> f32 {
+        [a, b]
+            .iter()
+            .map(|n| 0.5 * ndfscope::brdf::blinn_phong(n.dot(h), 512.0))
+            .sum()
+    };
     assert!(gt(a) > 100.0 * gt(mid).max(1e-9));
     for (e, baked) in METHODS.iter().zip(&bakes) {
         let eval = baked.method.evaluator(512.0);
@@ -51,12 +74,21 @@ fn vgroove_peaks() {
             // One lobe, elongated across the groove (x) rather than along it (y).
             "lean" => {
                 assert!(fm >= fa && fm >= fb, "lean: {fa} {fb} {fm}");
-                assert!(sway(Vec3::X) > 10.0 * sway(Vec3::Y), "lean: {} {}", sway(Vec3::X), sway(Vec3::Y));
+                assert!(
+                    sway(Vec3::X) > 10.0 * sway(Vec3::Y),
+                    "lean: {} {}",
+                    sway(Vec3::X),
+                    sway(Vec3::Y)
+                );
             }
             // Two lobes, at the facets, as the ground truth.
             "vmf" | "gaussian" => assert!(two_peaks, "{}: {fa} {fb} {fm}", e.id()),
             // Order 7 cannot resolve exponent 512: it must at least stay symmetric.
-            _ => assert!((fa - fb).abs() <= 1e-3 * fa.abs().max(1e-3), "{}: {fa} {fb}", e.id()),
+            _ => assert!(
+                (fa - fb).abs() <= 1e-3 * fa.abs().max(1e-3),
+                "{}: {fa} {fb}",
+                e.id()
+            ),
         }
     }
 }

@@ -481,7 +481,10 @@ impl GpuRenderer {
         });
         let reduce_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("reduce"),
-            entries: &[tex_entry(0, wgpu::TextureViewDimension::D2), storage_entry(1)],
+            entries: &[
+                tex_entry(0, wgpu::TextureViewDimension::D2),
+                storage_entry(1),
+            ],
         });
         let display_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("display"),
@@ -565,8 +568,8 @@ impl GpuRenderer {
             ..Default::default()
         });
         let usage = wgpu::TextureUsages::TEXTURE_BINDING;
-        let dummy_2d = float_texture(device, "dummy", (1, 1, 1), 1, usage)
-            .create_view(&Default::default());
+        let dummy_2d =
+            float_texture(device, "dummy", (1, 1, 1), 1, usage).create_view(&Default::default());
         let dummy_array = float_texture(device, "dummy array", (1, 1, 1), 1, usage).create_view(
             &wgpu::TextureViewDescriptor {
                 dimension: Some(wgpu::TextureViewDimension::D2Array),
@@ -1152,7 +1155,8 @@ fn read_texture(
     bpp: u32,
 ) -> Vec<u8> {
     let row = w * bpp;
-    let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded =
+        row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buf = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("readback"),
         size: (padded * h) as u64,
