@@ -133,9 +133,12 @@ impl Method for Vmf {
         &self,
         map: &NormalMap,
         footprints: &Footprints,
+        max_level: usize,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Vec<Planes> {
-        bake(map, footprints, self.k, progress).0
+        let mut levels = bake(map, footprints, self.k, progress).0;
+        levels.truncate(max_level);
+        levels
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
         Box::new(VmfEval { alpha })
