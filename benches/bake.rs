@@ -12,23 +12,43 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 fn shared_map(file: &str, dx: bool, fallback: &str) -> Surface {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/maps").join(file);
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/maps")
+        .join(file);
     if path.exists() {
-        let opts = LoadOptions { directx: dx, ..Default::default() };
+        let opts = LoadOptions {
+            directx: dx,
+            ..Default::default()
+        };
         map::open(path.to_str().unwrap(), &opts).expect("shared map loads")
     } else {
-        eprintln!("{} is absent: benchmarking {fallback} instead", path.display());
+        eprintln!(
+            "{} is absent: benchmarking {fallback} instead",
+            path.display()
+        );
         map::open(fallback, &LoadOptions::default()).unwrap()
     }
 }
 
 fn bakes(c: &mut Criterion) {
-    let surface = shared_map("khronos_NormalTangentTest_normal.png", false, "builtin:flakes@2048x2048");
+    let surface = shared_map(
+        "khronos_NormalTangentTest_normal.png",
+        false,
+        "builtin:flakes@2048x2048",
+    );
     let p = Prepared::new(surface);
-    let settings = MethodSettings { sh_order: 7, vmf_lobes: 4 };
+    let settings = MethodSettings {
+        sh_order: 7,
+        vmf_lobes: 4,
+    };
     let mut g = c.benchmark_group("bake_2048");
-    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(8));
-    let linear_ones: Vec<_> = METHODS.iter().filter(|e| (e.make)(&settings).channels() <= 9).collect();
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(8));
+    let linear_ones: Vec<_> = METHODS
+        .iter()
+        .filter(|e| (e.make)(&settings).channels() <= 9)
+        .collect();
     let ids: Vec<_> = linear_ones.iter().map(|e| e.id()).collect();
     g.bench_function(format!("{}", ids.join("+")), |b| {
         b.iter(|| {
@@ -37,18 +57,29 @@ fn bakes(c: &mut Criterion) {
             }
         })
     });
-    for e in METHODS.iter().filter(|e| (e.make)(&settings).channels() > 9) {
-        g.bench_function(e.id(), |b| b.iter(|| std::hint::black_box(p.bake((e.make)(&settings), &|_| {}))));
+    for e in METHODS
+        .iter()
+        .filter(|e| (e.make)(&settings).channels() > 9)
+    {
+        g.bench_function(e.id(), |b| {
+            b.iter(|| std::hint::black_box(p.bake((e.make)(&settings), &|_| {})))
+        });
     }
     g.finish();
 }
 
 fn compare(c: &mut Criterion) {
-    let surface = shared_map("bevy_ScratchedGold_normal.png", true, "builtin:scratches@1024x1024");
+    let surface = shared_map(
+        "bevy_ScratchedGold_normal.png",
+        true,
+        "builtin:scratches@1024x1024",
+    );
     let settings = MethodSettings::default();
     let s = Shading::default();
     let mut g = c.benchmark_group("compare_1024");
-    g.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(8));
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(8));
     // What `ndfscope compare --level 3` computes, without the file writes: the exact
     // ground truth, every method baked to level 3 and rendered texel-aligned.
     g.bench_function("level3_all_methods", |b| {

@@ -16,22 +16,47 @@ fn vm_hwm_mib() -> Option<f64> {
 
 fn main() -> anyhow::Result<()> {
     let spec = std::env::args().nth(1).unwrap_or_else(|| {
-        let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/maps/khronos_NormalTangentTest_normal.png");
-        if std::path::Path::new(p).exists() { p.to_string() } else { "builtin:flakes@2048x2048".to_string() }
+        let p = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/maps/khronos_NormalTangentTest_normal.png"
+        );
+        if std::path::Path::new(p).exists() {
+            p.to_string()
+        } else {
+            "builtin:flakes@2048x2048".to_string()
+        }
     });
     let surface = map::open(&spec, &LoadOptions::default())?;
-    println!("map {spec}: {}x{}", surface.normals.width, surface.normals.height);
-    println!("after load: peak RSS {:.0} MiB", vm_hwm_mib().unwrap_or(f64::NAN));
+    println!(
+        "map {spec}: {}x{}",
+        surface.normals.width, surface.normals.height
+    );
+    println!(
+        "after load: peak RSS {:.0} MiB",
+        vm_hwm_mib().unwrap_or(f64::NAN)
+    );
     let p = Prepared::new(surface);
     let settings = MethodSettings::default();
     let t = std::time::Instant::now();
-    let bakes: Vec<_> = METHODS.iter().map(|e| p.bake((e.make)(&settings), &|_| {})).collect();
+    let bakes: Vec<_> = METHODS
+        .iter()
+        .map(|e| p.bake((e.make)(&settings), &|_| {}))
+        .collect();
     let mut total = 0;
     for b in &bakes {
-        println!("{:<9} {:>4} channels {:>8.1} MiB", b.method.info().id, b.channels(), b.bytes() as f64 / 1048576.0);
+        println!(
+            "{:<9} {:>4} channels {:>8.1} MiB",
+            b.method.info().id,
+            b.channels(),
+            b.bytes() as f64 / 1048576.0
+        );
         total += b.bytes();
     }
-    println!("all bakes: {:.1} MiB held, {:.2} s", total as f64 / 1048576.0, t.elapsed().as_secs_f64());
+    println!(
+        "all bakes: {:.1} MiB held, {:.2} s",
+        total as f64 / 1048576.0,
+        t.elapsed().as_secs_f64()
+    );
     println!("peak RSS {:.0} MiB", vm_hwm_mib().unwrap_or(f64::NAN));
     Ok(())
 }

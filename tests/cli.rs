@@ -19,7 +19,9 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn shared(file: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps").join(file);
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/maps")
+        .join(file);
     if p.exists() {
         Some(p)
     } else {
@@ -44,9 +46,16 @@ fn fails(args: &[&str], needle: &str) -> String {
     let out = bin().args(args).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(!out.status.success(), "ndfscope {args:?} should fail");
-    let lines: Vec<_> = err.lines().filter(|l| l.starts_with("ndfscope: error")).collect();
+    let lines: Vec<_> = err
+        .lines()
+        .filter(|l| l.starts_with("ndfscope: error"))
+        .collect();
     assert_eq!(lines.len(), 1, "one error line expected: {err}");
-    assert!(lines[0].contains(needle), "'{}' should name '{needle}'", lines[0]);
+    assert!(
+        lines[0].contains(needle),
+        "'{}' should name '{needle}'",
+        lines[0]
+    );
     assert!(!err.contains("panicked"), "{err}");
     err
 }
@@ -60,8 +69,20 @@ fn compare_writes_the_contract() {
     let out = tmp("compare");
     let o = out.to_str().unwrap();
     ok(&[
-        "compare", "--map", "builtin:tiles@96x64", "--level", "2", "--alpha", "32", "--light", "0.2,0.3,0.9",
-        "--view=-0.5,0.3,0.8", "--kd", "0.3", "--out", o,
+        "compare",
+        "--map",
+        "builtin:tiles@96x64",
+        "--level",
+        "2",
+        "--alpha",
+        "32",
+        "--light",
+        "0.2,0.3,0.9",
+        "--view=-0.5,0.3,0.8",
+        "--kd",
+        "0.3",
+        "--out",
+        o,
     ]);
     let r = report(&out);
     for e in METHODS {
@@ -97,7 +118,17 @@ fn compare_writes_the_contract() {
         assert_eq!(got, [t[0], t[1], t[2]]);
     }
     // Negative vectors parse with a space too.
-    ok(&["compare", "--map", "builtin:bumps@16x16", "--view", "-0.5,0.3,0.8", "--methods", "linear", "--out", o]);
+    ok(&[
+        "compare",
+        "--map",
+        "builtin:bumps@16x16",
+        "--view",
+        "-0.5,0.3,0.8",
+        "--methods",
+        "linear",
+        "--out",
+        o,
+    ]);
 }
 
 #[test]
@@ -109,21 +140,45 @@ fn compare_every_shared_map() {
         ("bevy_ScratchedGold_normal.png", &["--dx"]),
         ("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png", &[]),
         ("adsk_bricks_10_height_256.exr", &["--height", "4"]),
-        ("polyhaven_wood_cabinet_worn_long_disp_1k.png", &["--height", "8"]),
+        (
+            "polyhaven_wood_cabinet_worn_long_disp_1k.png",
+            &["--height", "8"],
+        ),
     ];
     for (file, extra) in cases {
         let Some(path) = shared(file) else { return };
         let out = tmp(&format!("shared-{file}"));
-        let mut args = vec!["compare", "--map", path.to_str().unwrap(), "--level", "6", "--alpha", "48", "--kd", "0.5"];
+        let mut args = vec![
+            "compare",
+            "--map",
+            path.to_str().unwrap(),
+            "--level",
+            "6",
+            "--alpha",
+            "48",
+            "--kd",
+            "0.5",
+        ];
         args.extend_from_slice(extra);
         if file.starts_with("materialx") {
             args.extend_from_slice(&["--color"]);
-            args.push(Box::leak(shared("materialx_brick_base_gray_2k.jpg").unwrap().into_os_string().into_string().unwrap().into_boxed_str()));
+            args.push(Box::leak(
+                shared("materialx_brick_base_gray_2k.jpg")
+                    .unwrap()
+                    .into_os_string()
+                    .into_string()
+                    .unwrap()
+                    .into_boxed_str(),
+            ));
         }
         args.extend_from_slice(&["--out", out.to_str().unwrap()]);
         ok(&args);
         let r = report(&out);
-        assert_eq!(r["methods"].as_object().unwrap().len(), METHODS.len(), "{file}");
+        assert_eq!(
+            r["methods"].as_object().unwrap().len(),
+            METHODS.len(),
+            "{file}"
+        );
         let gt_max = r["methods"]["linear"]["peak_rmse"].as_f64().unwrap();
         assert!(gt_max.is_finite(), "{file}");
     }
@@ -132,13 +187,22 @@ fn compare_every_shared_map() {
 #[test]
 fn info_reports_conventions_and_repairs() {
     if let Some(p) = shared("materialx_brick_normal_2k.jpg") {
-        let v: Value = serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
+        let v: Value =
+            serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
         assert_eq!(v["width"], 2048);
         assert_eq!(v["convention_guess"], "directx");
     }
     if let Some(p) = shared("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png") {
-        let v: Value = serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
-        assert_eq!((v["width"].as_u64(), v["height"].as_u64(), v["bit_depth"].as_u64()), (Some(1024), Some(512), Some(16)));
+        let v: Value =
+            serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
+        assert_eq!(
+            (
+                v["width"].as_u64(),
+                v["height"].as_u64(),
+                v["bit_depth"].as_u64()
+            ),
+            (Some(1024), Some(512), Some(16))
+        );
         assert_eq!(v["convention_guess"], "opengl");
     }
     let text = ok(&["info", "--list"]);
@@ -150,12 +214,25 @@ fn info_reports_conventions_and_repairs() {
     let f = d.join("nan.exr");
     let mut planes = ndfscope::planes::Planes::new(4, 4, 3);
     for (i, t) in planes.data.chunks_mut(3).enumerate() {
-        t.copy_from_slice(&if i % 5 == 0 { [f32::NAN, 0.5, 1.0] } else { [0.5, 0.5, 1.0] });
+        t.copy_from_slice(&if i % 5 == 0 {
+            [f32::NAN, 0.5, 1.0]
+        } else {
+            [0.5, 0.5, 1.0]
+        });
     }
     ndfscope::export::write_exr_rgb(&f, &planes).unwrap();
-    let v: Value = serde_json::from_str(&ok(&["info", "--map", f.to_str().unwrap(), "--json"])).unwrap();
+    let v: Value =
+        serde_json::from_str(&ok(&["info", "--map", f.to_str().unwrap(), "--json"])).unwrap();
     assert_eq!(v["repaired_invalid"], 4);
-    ok(&["compare", "--map", f.to_str().unwrap(), "--level", "1", "--out", d.join("o").to_str().unwrap()]);
+    ok(&[
+        "compare",
+        "--map",
+        f.to_str().unwrap(),
+        "--level",
+        "1",
+        "--out",
+        d.join("o").to_str().unwrap(),
+    ]);
 }
 
 #[test]
@@ -180,14 +257,20 @@ fn bad_inputs_are_refused_with_the_file_named() {
             .unwrap();
     }
     let truncated = write("truncated.png", &png[..png.len() / 2]);
-    fails(&["compare", "--map", &truncated, "--out", o], "truncated.png");
+    fails(
+        &["compare", "--map", &truncated, "--out", o],
+        "truncated.png",
+    );
     let mut rng = ndfscope::render::Rng::new(1);
     let noise: Vec<u8> = (0..4096).map(|_| rng.next_u64() as u8).collect();
     let random = write("random.png", &noise);
     fails(&["compare", "--map", &random, "--out", o], "random.png");
     let text = write("notes.txt", b"this is not an image\n");
     fails(&["compare", "--map", &text, "--out", o], "notes.txt");
-    fails(&["info", "--map", &d.join("missing.png").to_string_lossy()], "missing.png");
+    fails(
+        &["info", "--map", &d.join("missing.png").to_string_lossy()],
+        "missing.png",
+    );
     // A header claiming 100000 x 100000 texels: refused before allocating.
     let mut huge = b"\x89PNG\r\n\x1a\n".to_vec();
     let mut ihdr = b"IHDR".to_vec();
@@ -209,17 +292,62 @@ fn bad_inputs_are_refused_with_the_file_named() {
     }
     let one = write("one.png", &one);
     ok(&["compare", "--map", &one, "--level", "0", "--out", o]);
-    fails(&["compare", "--map", &one, "--level", "1", "--out", o], "level 1");
+    fails(
+        &["compare", "--map", &one, "--level", "1", "--out", o],
+        "level 1",
+    );
     // Other bad arguments.
-    fails(&["compare", "--map", "builtin:nosuch", "--out", o], "nosuch");
-    fails(&["compare", "--map", "builtin:bumps@8x8", "--methods", "linear,bogus", "--out", o], "bogus");
-    fails(&["compare", "--map", "builtin:bumps@8x8", "--sh-order", "13", "--out", o], "13");
-    fails(&["compare", "--map", "builtin:bumps@8x8", "--alpha", "-3", "--out", o], "alpha");
+    fails(
+        &["compare", "--map", "builtin:nosuch", "--out", o],
+        "nosuch",
+    );
+    fails(
+        &[
+            "compare",
+            "--map",
+            "builtin:bumps@8x8",
+            "--methods",
+            "linear,bogus",
+            "--out",
+            o,
+        ],
+        "bogus",
+    );
+    fails(
+        &[
+            "compare",
+            "--map",
+            "builtin:bumps@8x8",
+            "--sh-order",
+            "13",
+            "--out",
+            o,
+        ],
+        "13",
+    );
+    fails(
+        &[
+            "compare",
+            "--map",
+            "builtin:bumps@8x8",
+            "--alpha",
+            "-3",
+            "--out",
+            o,
+        ],
+        "alpha",
+    );
     // An input file is never overwritten.
     let input = write("in.exr", b"");
-    ndfscope::export::write_exr_rgb(Path::new(&input), &ndfscope::planes::Planes::new(2, 2, 3)).unwrap();
+    ndfscope::export::write_exr_rgb(Path::new(&input), &ndfscope::planes::Planes::new(2, 2, 3))
+        .unwrap();
     let before = std::fs::read(&input).unwrap();
-    fails(&["bake", "--map", &input, "--method", "linear", "--out", &input], "in.exr");
+    fails(
+        &[
+            "bake", "--map", &input, "--method", "linear", "--out", &input,
+        ],
+        "in.exr",
+    );
     assert_eq!(std::fs::read(&input).unwrap(), before);
 }
 
@@ -228,7 +356,11 @@ fn crc32(data: &[u8]) -> u32 {
     for &b in data {
         c ^= b as u32;
         for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -239,25 +371,49 @@ fn bake_writes_every_level_and_channel() {
     let d = tmp("bake");
     for e in METHODS {
         let f = d.join(format!("{}.exr", e.id()));
-        ok(&["bake", "--map", "builtin:bumps@40x24", "--method", e.id(), "--sh-order", "3", "--out", f.to_str().unwrap()]);
+        ok(&[
+            "bake",
+            "--map",
+            "builtin:bumps@40x24",
+            "--method",
+            e.id(),
+            "--sh-order",
+            "3",
+            "--out",
+            f.to_str().unwrap(),
+        ]);
         let layers = read_exr_layers(&f).unwrap();
-        let settings = ndfscope::methods::MethodSettings { sh_order: 3, ..Default::default() };
+        let settings = ndfscope::methods::MethodSettings {
+            sh_order: 3,
+            ..Default::default()
+        };
         let method = (e.make)(&settings);
-        assert_eq!(layers.len(), ndfscope::pyramid::level_count(40, 24), "{}", e.id());
+        assert_eq!(
+            layers.len(),
+            ndfscope::pyramid::level_count(40, 24),
+            "{}",
+            e.id()
+        );
         let surface = ndfscope::map::open("builtin:bumps@40x24", &Default::default()).unwrap();
         let p = ndfscope::render::Prepared::new(surface);
         let baked = p.bake(method.clone(), &|_| {});
         let names = method.channel_names();
         for (k, (name, planes, chans)) in layers.iter().enumerate() {
             assert_eq!(name, &format!("level{k:02}"));
-            assert_eq!((planes.width, planes.height), ndfscope::pyramid::level_size(40, 24, k));
+            assert_eq!(
+                (planes.width, planes.height),
+                ndfscope::pyramid::level_size(40, 24, k)
+            );
             assert_eq!(chans.len(), method.channels());
             // Values equal the library's, channel by channel (file order is sorted by name).
             let lvl = baked.level(k);
             for (ci, cname) in chans.iter().enumerate() {
                 let src = names.iter().position(|n| n == cname).unwrap();
                 for t in 0..planes.len_texels() {
-                    assert_eq!(planes.data[t * chans.len() + ci], lvl.data[t * lvl.channels + src]);
+                    assert_eq!(
+                        planes.data[t * chans.len() + ci],
+                        lvl.data[t * lvl.channels + src]
+                    );
                 }
             }
         }
@@ -268,21 +424,56 @@ fn bake_writes_every_level_and_channel() {
 fn render_and_lobe() {
     let d = tmp("render");
     ok(&[
-        "render", "--map", "builtin:scratches@64x64", "--width", "40", "--height-px", "24", "--spp", "16", "--out",
+        "render",
+        "--map",
+        "builtin:scratches@64x64",
+        "--width",
+        "40",
+        "--height-px",
+        "24",
+        "--spp",
+        "16",
+        "--out",
         d.to_str().unwrap(),
     ]);
     let r = report(&d);
     assert_eq!(r["methods"].as_object().unwrap().len(), METHODS.len());
     assert!(d.join("supersampled.exr").exists());
     let l = tmp("lobe");
-    let text = ok(&["lobe", "--map", "builtin:vgrooves@64x64", "--level", "2", "--texel", "3,4", "--grid", "16", "--out", l.to_str().unwrap()]);
+    let text = ok(&[
+        "lobe",
+        "--map",
+        "builtin:vgrooves@64x64",
+        "--level",
+        "2",
+        "--texel",
+        "3,4",
+        "--grid",
+        "16",
+        "--out",
+        l.to_str().unwrap(),
+    ]);
     assert!(text.contains("normals"));
-    let v: Value = serde_json::from_str(&std::fs::read_to_string(l.join("lobe.json")).unwrap()).unwrap();
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(l.join("lobe.json")).unwrap()).unwrap();
     assert_eq!(v["footprint_count"], 16);
     assert_eq!(v["methods"].as_array().unwrap().len(), METHODS.len());
     assert_eq!(v["histogram"].as_array().unwrap().len(), 256);
     for f in ["ndf_row.png", "lobe_row.png", "ndf_footprint.png"] {
         assert!(l.join(f).exists());
     }
-    fails(&["lobe", "--map", "builtin:vgrooves@64x64", "--level", "2", "--texel", "16,0", "--out", l.to_str().unwrap()], "16,0");
+    fails(
+        &[
+            "lobe",
+            "--map",
+            "builtin:vgrooves@64x64",
+            "--level",
+            "2",
+            "--texel",
+            "16,0",
+            "--out",
+            l.to_str().unwrap(),
+        ],
+        "16,0",
+    );
 }

@@ -152,10 +152,6 @@ fn methods_match_the_cpu_renderer() {
     let mut checked = 0;
     for entry in METHODS {
         let id = entry.id();
-        if entry.info.doc().starts_with("PLACEHOLDER") {
-            println!("{id}: not written yet, skipped");
-            continue;
-        }
         assert!(
             ndfscope::gpu::method_shader_source(id).is_some(),
             "{id} has no WGSL shader"
@@ -198,7 +194,7 @@ fn methods_match_the_cpu_renderer() {
         }
         checked += 1;
     }
-    assert!(checked >= 4, "only {checked} methods checked");
+    assert_eq!(checked, METHODS.len());
 }
 
 #[test]

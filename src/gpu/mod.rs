@@ -57,8 +57,10 @@ use std::collections::HashMap;
 pub const METHOD_SHADERS: &[(&str, &str)] = &[
     ("linear", include_str!("shaders/linear.wgsl")),
     ("toksvig", include_str!("shaders/toksvig.wgsl")),
+    ("gaussian", include_str!("shaders/gaussian.wgsl")),
     ("lean", include_str!("shaders/lean.wgsl")),
     ("sh", include_str!("shaders/sh.wgsl")),
+    ("vmf", include_str!("shaders/vmf.wgsl")),
 ];
 
 /// Shared WGSL (no bindings), prepended to every pass.

@@ -1,0 +1,293 @@
+// 3D Gaussian of normals (src/methods/gaussian.rs): Sigma = M2 - M1 M1^T + I / alpha,
+// f_A(h) = G(h) / Z on the sphere. Z follows the Rust scheme step by step, in f32: the
+// closed form when Sigma is isotropic, otherwise (2 pi)^(3/2) sqrt(det Sigma) 2 f_S(1),
+// f_S(1) by the Bromwich integral on the bent contour through the Newton saddle, after
+// a cyclic Jacobi eigen-solve. Where f32 would cancel (1 - exp(-x) for small x) a series
+// stands in; the tolerances that stop f64 iterations are loosened to f32's precision.
+
+const MAX_LAYERS: u32 = 3u;
+/// gaussian::COV_NOISE, MIN_EXTRA, MAX_EXTRA; the contour constants.
+const G_COV_NOISE: f32 = 1e-6;
+const G_MIN_EXTRA: f32 = 1e-6;
+const G_MAX_EXTRA: f32 = 1e3;
+const G_CONTOUR_NODES: u32 = 64u;
+const G_CONTOUR_STEP: f32 = 0.25;
+const G_RAY_SLOPE: f32 = 0.5;
+
+/// The lobe in its eigenframe (gaussian::Lobe).
+struct GLobe {
+    m: vec3f,
+    axes: array<vec3f, 3>,
+    var_: vec3f,
+    mu: vec3f,
+    ln_z: f32,
+}
+
+fn g_sym_eigen(s: array<f32, 6>, vals: ptr<function, vec3f>, vecs: ptr<function, array<vec3f, 3>>) {
+    var a = array<array<f32, 3>, 3>(
+        array<f32, 3>(s[0], s[3], s[4]),
+        array<f32, 3>(s[3], s[1], s[5]),
+        array<f32, 3>(s[4], s[5], s[2]),
+    );
+    var v = array<array<f32, 3>, 3>(
+        array<f32, 3>(1.0, 0.0, 0.0),
+        array<f32, 3>(0.0, 1.0, 0.0),
+        array<f32, 3>(0.0, 0.0, 1.0),
+    );
+    var scale = 0.0;
+    for (var i = 0u; i < 3u; i++) {
+        for (var j = 0u; j < 3u; j++) {
+            scale = max(scale, abs(a[i][j]));
+        }
+    }
+    if !(scale > 0.0 && scale < BIG) {
+        *vals = vec3f(0.0);
+        *vecs = array<vec3f, 3>(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), vec3f(0.0, 0.0, 1.0));
+        return;
+    }
+    let pairs = array<vec2u, 3>(vec2u(0u, 1u), vec2u(0u, 2u), vec2u(1u, 2u));
+    for (var sweep = 0u; sweep < 12u; sweep++) {
+        let off = abs(a[0][1]) + abs(a[0][2]) + abs(a[1][2]);
+        if off <= 1e-9 * scale {
+            break;
+        }
+        for (var r = 0u; r < 3u; r++) {
+            let p = pairs[r].x;
+            let q = pairs[r].y;
+            let apq = a[p][q];
+            if abs(apq) <= 1e-30 {
+                continue;
+            }
+            let theta = (a[q][q] - a[p][p]) / (2.0 * apq);
+            var t = sign(theta) / (abs(theta) + sqrt(theta * theta + 1.0));
+            if theta == 0.0 {
+                t = 1.0;
+            }
+            let c = 1.0 / sqrt(t * t + 1.0);
+            let sn = t * c;
+            for (var k = 0u; k < 3u; k++) {
+                let akp = a[k][p];
+                let akq = a[k][q];
+                a[k][p] = c * akp - sn * akq;
+                a[k][q] = sn * akp + c * akq;
+            }
+            for (var k = 0u; k < 3u; k++) {
+                let apk = a[p][k];
+                let aqk = a[q][k];
+                a[p][k] = c * apk - sn * aqk;
+                a[q][k] = sn * apk + c * aqk;
+            }
+            for (var k = 0u; k < 3u; k++) {
+                let vp = v[k][p];
+                let vq = v[k][q];
+                v[k][p] = c * vp - sn * vq;
+                v[k][q] = sn * vp + c * vq;
+            }
+        }
+    }
+    *vals = vec3f(a[0][0], a[1][1], a[2][2]);
+    *vecs = array<vec3f, 3>(
+        vec3f(v[0][0], v[1][0], v[2][0]),
+        vec3f(v[0][1], v[1][1], v[2][1]),
+        vec3f(v[0][2], v[1][2], v[2][2]),
+    );
+}
+
+/// gaussian::ln_z_isotropic.
+fn g_ln_z_isotropic(s: f32, d: f32) -> f32 {
+    let x = 2.0 * d / s;
+    var ratio: f32;
+    if x < 0.1 {
+        // (1 - exp(-x)) / d = (2 / s) (1 - x/2 + x^2/6 - x^3/24 + x^4/120 ...)
+        ratio = 2.0 / s * (1.0 - x * (0.5 - x * (1.0 / 6.0 - x * (1.0 / 24.0 - x * (1.0 / 120.0)))));
+    } else {
+        ratio = (1.0 - exp(-x)) / d;
+    }
+    return log(2.0 * PI * s) + log(ratio) - (1.0 - d) * (1.0 - d) / (2.0 * s);
+}
+
+fn c_mul(a: vec2f, b: vec2f) -> vec2f {
+    return vec2f(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
+}
+
+fn c_div(a: vec2f, b: vec2f) -> vec2f {
+    let n = b.x * b.x + b.y * b.y;
+    return vec2f((a.x * b.x + a.y * b.y) / n, (a.y * b.x - a.x * b.y) / n);
+}
+
+fn c_ln(a: vec2f) -> vec2f {
+    return vec2f(log(length(a)), atan2(a.y, a.x));
+}
+
+fn c_exp(a: vec2f) -> vec2f {
+    let r = exp(a.x);
+    return vec2f(r * cos(a.y), r * sin(a.y));
+}
+
+/// gaussian::phi: t + ln E[exp(-t |x|^2)].
+fn g_phi(t: vec2f, v: vec3f, mu: vec3f) -> vec2f {
+    var acc = t;
+    for (var i = 0u; i < 3u; i++) {
+        let u = vec2f(1.0 + 2.0 * v[i] * t.x, 2.0 * v[i] * t.y);
+        let l = c_ln(u);
+        let q = c_div(t, u);
+        let m2 = mu[i] * mu[i];
+        acc -= 0.5 * l + m2 * q;
+    }
+    return acc;
+}
+
+fn g_d1(t: f32, v: vec3f, m2: vec3f) -> f32 {
+    var s = 1.0;
+    for (var i = 0u; i < 3u; i++) {
+        let u = 1.0 + 2.0 * v[i] * t;
+        s -= v[i] / u + m2[i] / (u * u);
+    }
+    return s;
+}
+
+fn g_d2(t: f32, v: vec3f, m2: vec3f) -> f32 {
+    var s = 0.0;
+    for (var i = 0u; i < 3u; i++) {
+        let u = 1.0 + 2.0 * v[i] * t;
+        s += 2.0 * v[i] * v[i] / (u * u) + 4.0 * v[i] * m2[i] / (u * u * u);
+    }
+    return s;
+}
+
+fn g_d3(t: f32, v: vec3f, m2: vec3f) -> f32 {
+    var s = 0.0;
+    for (var i = 0u; i < 3u; i++) {
+        let u = 1.0 + 2.0 * v[i] * t;
+        let u2 = u * u;
+        s -= 8.0 * v[i] * v[i] * v[i] / (u2 * u) + 24.0 * v[i] * v[i] * m2[i] / (u2 * u2);
+    }
+    return s;
+}
+
+/// gaussian::laplace_ln_f.
+fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
+    let m2 = mu * mu;
+    let vmax = max(max(v.x, v.y), v.z);
+    var t = 0.0;
+    if g_d1(0.0, v, m2) > 0.0 {
+        let lo = -1.0 / (2.0 * vmax);
+        t = max((vmax - 1.0) / (2.0 * vmax), lo * (1.0 - 1e-6));
+    }
+    for (var it = 0u; it < 100u; it++) {
+        let g = g_d1(t, v, m2);
+        let step = -g / g_d2(t, v, m2);
+        if !(step > 0.0) || !(step < BIG) {
+            break;
+        }
+        t += step;
+        if step <= 1e-7 * (1.0 + abs(t)) {
+            break;
+        }
+    }
+    let c2 = g_d2(t, v, m2);
+    let b = 1.0 / sqrt(c2);
+    let k = min(max(-g_d3(t, v, m2) / (6.0 * c2), 0.0), G_RAY_SLOPE / (2.0 * b));
+    let c = max(2.0 * b * b * k, 1e-30);
+    let phi0 = g_phi(vec2f(t, 0.0), v, mu).x;
+    var sum = 0.5 * b;
+    for (var j = 1u; j <= G_CONTOUR_NODES; j++) {
+        let u = f32(j) * G_CONTOUR_STEP;
+        let sh = sinh(u);
+        let ch = cosh(u);
+        let z = vec2f(t - c * (ch - 1.0), b * sh);
+        var e = g_phi(z, v, mu);
+        e.x -= phi0;
+        if e.x < -50.0 {
+            if u > 2.0 {
+                break;
+            }
+            continue;
+        }
+        let w = c_mul(c_exp(e), vec2f(b * ch, c * sh));
+        sum += w.x;
+    }
+    let integral = sum * G_CONTOUR_STEP / PI;
+    if integral > 0.0 && integral < BIG {
+        return phi0 + log(integral);
+    }
+    return phi0 - 0.5 * log(2.0 * PI * c2);
+}
+
+/// gaussian::ln_z.
+fn g_ln_z(v: vec3f, mu: vec3f) -> f32 {
+    let vmax = max(max(v.x, v.y), v.z);
+    let vmin = min(min(v.x, v.y), v.z);
+    if vmax - vmin <= 1e-12 * vmax {
+        let s = (v.x + v.y + v.z) / 3.0;
+        return g_ln_z_isotropic(s, length(mu));
+    }
+    return 1.5 * log(2.0 * PI) + 0.5 * (log(v.x) + log(v.y) + log(v.z)) + log(2.0)
+        + g_laplace_ln_f(v, mu);
+}
+
+/// gaussian::Lobe::new.
+fn g_lobe(p: ptr<function, Params>, extra_in: f32) -> GLobe {
+    var q: array<f32, 9>;
+    var finite = true;
+    for (var i = 0u; i < 9u; i++) {
+        q[i] = par(p, i);
+        if !(abs(q[i]) < BIG) {
+            finite = false;
+        }
+    }
+    if !finite {
+        q = array<f32, 9>(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+    }
+    var lobe: GLobe;
+    let m = vec3f(q[0], q[1], q[2]);
+    lobe.m = m;
+    let c = array<f32, 6>(
+        q[3] - m.x * m.x,
+        q[4] - m.y * m.y,
+        q[5] - m.z * m.z,
+        q[6] - m.x * m.y,
+        q[7] - m.x * m.z,
+        q[8] - m.y * m.z,
+    );
+    var cov: vec3f;
+    var axes: array<vec3f, 3>;
+    g_sym_eigen(c, &cov, &axes);
+    for (var i = 0u; i < 3u; i++) {
+        if !(cov[i] > G_COV_NOISE) {
+            cov[i] = 0.0;
+        }
+    }
+    var extra = G_MIN_EXTRA;
+    if extra_in >= G_MIN_EXTRA {
+        extra = min(extra_in, G_MAX_EXTRA);
+    }
+    lobe.axes = axes;
+    lobe.var_ = cov + vec3f(extra);
+    lobe.mu = vec3f(dot(axes[0], m), dot(axes[1], m), dot(axes[2], m));
+    lobe.ln_z = g_ln_z(lobe.var_, lobe.mu);
+    return lobe;
+}
+
+fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
+    let lobe = g_lobe(p, 1.0 / alpha());
+    let d = normalize_or_z(h) - lobe.m;
+    var q = 0.0;
+    for (var i = 0u; i < 3u; i++) {
+        let t = dot(lobe.axes[i], d);
+        q += t * t / lobe.var_[i];
+    }
+    let v = exp(-0.5 * q - lobe.ln_z);
+    if v < BIG {
+        return v;
+    }
+    return 0.0;
+}
+
+fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
+    let v = max(dot((*p)[0].xyz, l), 0.0) / PI;
+    if v < BIG {
+        return v;
+    }
+    return 0.0;
+}

@@ -1,0 +1,56 @@
+// vMF mixtures (src/methods/vmf.rs): K lobes (a, mu, kappa), 5 channels each; each lobe
+// convolved with Blinn-Phong (alpha' = kappa alpha / (kappa + alpha)), the diffuse term
+// scaled by the lobe's mean length A(kappa). The parameters do not filter linearly:
+// pane.wgsl blends the evaluated taps.
+
+/// 40 channels at the most lobes, 8.
+const MAX_LAYERS: u32 = 10u;
+
+/// vmf::convolved_alpha.
+fn vmf_convolved_alpha(kappa: f32, a: f32) -> f32 {
+    let d = kappa + a;
+    if d > 0.0 {
+        return kappa * a / d;
+    }
+    return 0.0;
+}
+
+/// vmf::mean_length, A(kappa) = coth(kappa) - 1/kappa. The CPU has f64; in f32 the
+/// difference cancels for small kappa, so the series is used up to 0.5 (its next term
+/// is below 3e-7 of the value there).
+fn vmf_mean_length(k: f32) -> f32 {
+    if !(k > 0.0) {
+        return 0.0;
+    }
+    if k < 0.5 {
+        let k2 = k * k;
+        return k * (1.0 / 3.0 - k2 * (1.0 / 45.0 - k2 * (2.0 / 945.0 - k2 * (1.0 / 4725.0))));
+    }
+    let e = exp(-2.0 * k);
+    return (1.0 + e) / (1.0 - e) - 1.0 / k;
+}
+
+fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
+    var s = 0.0;
+    for (var j = 0u; j < channels() / 5u; j++) {
+        let w = par(p, 5u * j);
+        if w > 0.0 {
+            let mu = vec3f(par(p, 5u * j + 1u), par(p, 5u * j + 2u), par(p, 5u * j + 3u));
+            let kappa = par(p, 5u * j + 4u);
+            s += w * blinn_phong(dot(mu, h), vmf_convolved_alpha(kappa, alpha()));
+        }
+    }
+    return s;
+}
+
+fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
+    var s = 0.0;
+    for (var j = 0u; j < channels() / 5u; j++) {
+        let w = par(p, 5u * j);
+        if w > 0.0 {
+            let mu = vec3f(par(p, 5u * j + 1u), par(p, 5u * j + 2u), par(p, 5u * j + 3u));
+            s += w * vmf_mean_length(par(p, 5u * j + 4u)) * max(dot(mu, l), 0.0);
+        }
+    }
+    return s / PI;
+}
