@@ -1,8 +1,9 @@
-//! Frame time of the GPU renderer: four 512x512 perspective panes (the first four
-//! methods of the list) of the default builtin surface at 512x512, rendered and
-//! waited for, averaged over a few frames; then a 512x512 supersampled ground truth pane.
+//! Frame time of the GPU renderer: four 512x512 perspective panes of the default builtin
+//! surface at 512x512, rendered and waited for, averaged over a few frames; each pane
+//! alone; then a 512x512 supersampled ground truth pane.
 //!
-//! `cargo run --example gpu_frame` (needs a Vulkan device; lavapipe works).
+//! `cargo run --example gpu_frame [-- ids]` (needs a Vulkan device; lavapipe works):
+//! `ids` is a comma-separated list of methods (default: the first four of the list).
 
 use ndfscope::gpu::{Display, GpuContext, GpuRenderer, PaneDesc, PaneSource, View};
 use ndfscope::methods::{METHODS, MethodSettings};
@@ -23,11 +24,13 @@ fn main() -> anyhow::Result<()> {
         ..Shading::default()
     };
     let mut panes = Vec::new();
-    for entry in METHODS
-        .iter()
-        .filter(|e| ndfscope::gpu::method_shader_source(e.id()).is_some())
-        .take(4)
-    {
+    let list = std::env::args().nth(1).unwrap_or_default();
+    let entries: Vec<_> = if list.is_empty() {
+        METHODS.iter().take(4).collect()
+    } else {
+        ndfscope::methods::parse_list(&list)?
+    };
+    for entry in entries {
         let baked = p.bake((entry.make)(&MethodSettings::default()), &|_| {});
         r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
         panes.push(PaneDesc {
