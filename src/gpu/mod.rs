@@ -34,13 +34,17 @@
 //! CPU by `Perspective::frame` and passed in, and the camera's size is the pane's.
 //!
 //! # Agreement with the CPU
-//! The GPU evaluates in f32 what the CPU evaluates in f32 (in f64 for the SH basis and
-//! the Funk-Hecke factors); `pow`, `exp`, `sqrt` and the GPU's contraction of `a * b + c`
-//! differ in the last bits. tests/gpu.rs holds every method to a maximum absolute error
-//! of `1e-3 * peak + 1e-4` and a relative RMSE under `1e-3` against the CPU, the
-//! texel-aligned ground truth to `1e-4 * peak + 1e-5`, and the supersampled ground truth
-//! (a different random pattern) to a relative RMSE of a few percent.
-//!
+//! The GPU evaluates in f32 what the CPU evaluates in f32 (in f64 for the SH basis, the
+//! Funk-Hecke factors, the vMF mean length and the Gaussian's normalisation Z: the WGSL
+//! follows the same schemes in f32, with series where f32 would cancel); `pow`, `exp`,
+//! `sqrt` and the GPU's contraction of `a * b + c` differ in the last bits, and a lobe of
+//! exponent alpha multiplies a relative error of n.h by alpha. tests/gpu.rs holds every
+//! method to a maximum absolute error of `1e-3 * peak + 1e-4` and a relative RMSE under
+//! `1e-3` against the CPU (texel-aligned levels 0 and 2, and a perspective view); the
+//! texel-aligned ground truth to `1e-4 * peak + 1e-5`; the supersampled ground truth (a
+//! different random pattern) statistically, against a 1024-spp CPU estimate. Measured on
+//! lavapipe: at most 1.6e-4 absolute for peaks near 10, relative RMSE at most 7e-6.
+
 //! # Display
 //! A texel-aligned pane wraps around the map like the perspective view tiles it. An
 //! error display reads the reference pane's current radiance: render the reference
