@@ -69,7 +69,7 @@ pub struct MapArgs {
 #[derive(Args, Debug, Clone)]
 pub struct ShadingArgs {
     /// Blinn-Phong exponent.
-    #[arg(long, default_value_t = 64.0)]
+    #[arg(long, default_value_t = 64.0, allow_hyphen_values = true)]
     pub alpha: f32,
     /// Direction towards the light, X,Y,Z (tangent space, z up).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true, default_value = "-0.4,0.3,0.866")]
