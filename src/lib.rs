@@ -14,6 +14,7 @@ pub mod sh;
 pub use error::{Error, Result};
 pub mod color;
 pub mod export;
+pub mod gpu;
 pub mod inspect;
 pub mod metrics;
 pub mod render;
