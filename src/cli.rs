@@ -48,6 +48,16 @@ pub struct MapArgs {
     /// Normal map file, or builtin:NAME[@WxH].
     #[arg(long)]
     pub map: String,
+    #[command(flatten)]
+    pub format: FormatArgs,
+    /// Colour map (sRGB) multiplying the diffuse term; same size as the normal map.
+    #[arg(long, value_name = "PATH")]
+    pub color: Option<PathBuf>,
+}
+
+/// How to decode a normal map file.
+#[derive(Args, Debug, Clone)]
+pub struct FormatArgs {
     /// The map is DirectX (-Y): flip the green channel.
     #[arg(long)]
     pub dx: bool,
@@ -60,9 +70,6 @@ pub struct MapArgs {
     /// Float maps: override the detected encoding.
     #[arg(long, value_parser = ["signed", "encoded"])]
     pub float_encoding: Option<String>,
-    /// Colour map (sRGB) multiplying the diffuse term; same size as the normal map.
-    #[arg(long, value_name = "PATH")]
-    pub color: Option<PathBuf>,
 }
 
 /// Light, view and the shading model.
@@ -206,14 +213,8 @@ pub struct InfoArgs {
     /// Normal map file or builtin:NAME[@WxH]; omit with --list.
     #[arg(long)]
     pub map: Option<String>,
-    #[arg(long)]
-    pub dx: bool,
-    #[arg(long, value_name = "STRENGTH", allow_hyphen_values = true)]
-    pub height: Option<f32>,
-    #[arg(long)]
-    pub depth: bool,
-    #[arg(long, value_parser = ["signed", "encoded"])]
-    pub float_encoding: Option<String>,
+    #[command(flatten)]
+    pub format: FormatArgs,
     /// List the built-in maps and the methods.
     #[arg(long)]
     pub list: bool,
@@ -247,21 +248,21 @@ fn parse_usize2(s: &str) -> std::result::Result<(usize, usize), String> {
     }
 }
 
-fn load_options(dx: bool, height: Option<f32>, depth: bool, enc: &Option<String>) -> LoadOptions {
+fn load_options(f: &FormatArgs) -> LoadOptions {
     LoadOptions {
-        directx: dx,
-        float_encoding: enc.as_deref().map(|e| match e {
+        directx: f.dx,
+        float_encoding: f.float_encoding.as_deref().map(|e| match e {
             "signed" => map::FloatEncoding::Signed,
             _ => map::FloatEncoding::Encoded,
         }),
-        height_strength: height,
-        depth,
+        height_strength: f.height,
+        depth: f.depth,
     }
 }
 
 /// The surface and the input files it was read from.
 fn load_surface(a: &MapArgs) -> Result<(Surface, Vec<PathBuf>)> {
-    let opts = load_options(a.dx, a.height, a.depth, &a.float_encoding);
+    let opts = load_options(&a.format);
     let mut surface = map::open(&a.map, &opts)?;
     let mut inputs = Vec::new();
     if !a.map.starts_with("builtin:") {
@@ -789,7 +790,7 @@ pub fn info(a: &InfoArgs) -> Result<()> {
     let Some(spec) = &a.map else {
         bail!("info needs --map PATH|builtin:NAME, or --list");
     };
-    let opts = load_options(a.dx, a.height, a.depth, &a.float_encoding);
+    let opts = load_options(&a.format);
     let surface = map::open(spec, &opts)?;
     let m = &surface.normals;
     let levels = ndfscope::pyramid::level_count(m.width, m.height);

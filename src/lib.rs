@@ -17,5 +17,6 @@ pub mod export;
 pub mod gpu;
 pub mod inspect;
 pub mod metrics;
+pub mod quadrature;
 pub mod render;
 pub mod scene;

@@ -34,15 +34,7 @@ fn settings() -> MethodSettings {
 /// Directions on the sphere, equal-area (Fibonacci), for quadrature: each carries
 /// 4 pi / N sr. Its error on a lobe of exponent 64 is far below 0.1% at N = 400k.
 fn fibonacci(n: usize) -> Vec<Vec3> {
-    let g = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..n)
-        .map(|i| {
-            let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let p = g * i as f64;
-            Vec3::new((r * p.cos()) as f32, (r * p.sin()) as f32, z as f32)
-        })
-        .collect()
+    ndfscope::quadrature::fibonacci_sphere(n)
 }
 
 /// A footprint of identical normals makes every method reduce to its level-0 form:

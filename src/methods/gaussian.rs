@@ -680,17 +680,9 @@ mod tests {
         a * (a * (t - 1.0)).exp() / (2.0 * PI * -(-2.0 * a).exp_m1())
     }
 
-    /// Directions spread over the sphere (a small Fibonacci set).
+    /// Directions spread over the sphere (a Fibonacci set).
     fn dirs(n: usize) -> Vec<Vec3> {
-        let golden = PI * (3.0 - 5.0f64.sqrt());
-        (0..n)
-            .map(|i| {
-                let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
-                let r = (1.0 - z * z).sqrt();
-                let p = golden * i as f64;
-                Vec3::new((r * p.cos()) as f32, (r * p.sin()) as f32, z as f32)
-            })
-            .collect()
+        crate::quadrature::fibonacci_sphere(n)
     }
 
     #[test]
