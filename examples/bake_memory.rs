@@ -38,19 +38,21 @@ fn main() -> anyhow::Result<()> {
     let p = Prepared::new(surface);
     let settings = MethodSettings::default();
     let t = std::time::Instant::now();
-    let bakes: Vec<_> = METHODS
-        .iter()
-        .map(|e| p.bake((e.make)(&settings), &|_| {}))
-        .collect();
+    // Every bake is kept, so the peak holds all of them at once.
+    let mut bakes = Vec::new();
     let mut total = 0;
-    for b in &bakes {
+    for e in METHODS {
+        let t = std::time::Instant::now();
+        let b = p.bake((e.make)(&settings), &|_| {});
         println!(
-            "{:<9} {:>4} channels {:>8.1} MiB",
+            "{:<9} {:>4} channels {:>8.1} MiB {:>7.3} s",
             b.method.info().id,
             b.channels(),
-            b.bytes() as f64 / 1048576.0
+            b.bytes() as f64 / 1048576.0,
+            t.elapsed().as_secs_f64()
         );
         total += b.bytes();
+        bakes.push(b);
     }
     println!(
         "all bakes: {:.1} MiB held, {:.2} s",
