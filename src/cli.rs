@@ -134,11 +134,9 @@ pub struct RenderArgs {
     pub shading: ShadingArgs,
     #[command(flatten)]
     pub methods: MethodArgs,
-    /// Image width and height in pixels.
-    #[arg(long, default_value_t = 512)]
-    pub width: usize,
-    #[arg(long, default_value_t = 512)]
-    pub height_px: usize,
+    /// Image size in pixels, WxH.
+    #[arg(long, value_parser = parse_size, default_value = "512x512")]
+    pub size: (usize, usize),
     /// Camera elevation above the plane, degrees (small = grazing).
     #[arg(long, default_value_t = 20.0)]
     pub elevation: f32,
@@ -238,6 +236,17 @@ fn parse_vec3(s: &str) -> std::result::Result<Vec3, String> {
 
 fn parse_vec2(s: &str) -> std::result::Result<Vec2, String> {
     parse_floats(s, 2).map(|v| Vec2::new(v[0], v[1]))
+}
+
+fn parse_size(s: &str) -> std::result::Result<(usize, usize), String> {
+    let v: Vec<_> = s
+        .split(['x', 'X'])
+        .map(|t| t.trim().parse::<usize>())
+        .collect();
+    match v.as_slice() {
+        [Ok(a), Ok(b)] => Ok((*a, *b)),
+        _ => Err(format!("expected WxH (e.g. 512x320), got '{s}'")),
+    }
 }
 
 fn parse_usize2(s: &str) -> std::result::Result<(usize, usize), String> {
@@ -535,8 +544,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         bail!("--spp {} must be between 1 and 65536", a.spp);
     }
     let cam = Perspective {
-        width: a.width,
-        height: a.height_px,
+        width: a.size.0,
+        height: a.size.1,
         elevation_deg: a.elevation,
         azimuth_deg: a.azimuth,
         distance: a.distance,
