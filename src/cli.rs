@@ -48,6 +48,16 @@ pub struct MapArgs {
     /// Normal map file, or builtin:NAME[@WxH].
     #[arg(long)]
     pub map: String,
+    #[command(flatten)]
+    pub format: FormatArgs,
+    /// Colour map (sRGB) multiplying the diffuse term; same size as the normal map.
+    #[arg(long, value_name = "PATH")]
+    pub color: Option<PathBuf>,
+}
+
+/// How to decode a normal map file.
+#[derive(Args, Debug, Clone)]
+pub struct FormatArgs {
     /// The map is DirectX (-Y): flip the green channel.
     #[arg(long)]
     pub dx: bool,
@@ -60,9 +70,6 @@ pub struct MapArgs {
     /// Float maps: override the detected encoding.
     #[arg(long, value_parser = ["signed", "encoded"])]
     pub float_encoding: Option<String>,
-    /// Colour map (sRGB) multiplying the diffuse term; same size as the normal map.
-    #[arg(long, value_name = "PATH")]
-    pub color: Option<PathBuf>,
 }
 
 /// Light, view and the shading model.
@@ -83,9 +90,10 @@ pub struct ShadingArgs {
     /// Specular weight.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub ks: f32,
-    /// Exposure of the PNGs, in stops.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub exposure: f32,
+    /// Exposure of the PNGs, in stops; default: the ground truth's mean maps to 0.25
+    /// before tone mapping (one exposure for every image of a run, so they compare).
+    #[arg(long, allow_hyphen_values = true)]
+    pub exposure: Option<f32>,
 }
 
 /// Which methods, and their settings.
@@ -126,11 +134,9 @@ pub struct RenderArgs {
     pub shading: ShadingArgs,
     #[command(flatten)]
     pub methods: MethodArgs,
-    /// Image width and height in pixels.
-    #[arg(long, default_value_t = 512)]
-    pub width: usize,
-    #[arg(long, default_value_t = 512)]
-    pub height_px: usize,
+    /// Image size in pixels, WxH.
+    #[arg(long, value_parser = parse_size, default_value = "512x512")]
+    pub size: (usize, usize),
     /// Camera elevation above the plane, degrees (small = grazing).
     #[arg(long, default_value_t = 20.0)]
     pub elevation: f32,
@@ -205,14 +211,8 @@ pub struct InfoArgs {
     /// Normal map file or builtin:NAME[@WxH]; omit with --list.
     #[arg(long)]
     pub map: Option<String>,
-    #[arg(long)]
-    pub dx: bool,
-    #[arg(long, value_name = "STRENGTH", allow_hyphen_values = true)]
-    pub height: Option<f32>,
-    #[arg(long)]
-    pub depth: bool,
-    #[arg(long, value_parser = ["signed", "encoded"])]
-    pub float_encoding: Option<String>,
+    #[command(flatten)]
+    pub format: FormatArgs,
     /// List the built-in maps and the methods.
     #[arg(long)]
     pub list: bool,
@@ -238,6 +238,17 @@ fn parse_vec2(s: &str) -> std::result::Result<Vec2, String> {
     parse_floats(s, 2).map(|v| Vec2::new(v[0], v[1]))
 }
 
+fn parse_size(s: &str) -> std::result::Result<(usize, usize), String> {
+    let v: Vec<_> = s
+        .split(['x', 'X'])
+        .map(|t| t.trim().parse::<usize>())
+        .collect();
+    match v.as_slice() {
+        [Ok(a), Ok(b)] => Ok((*a, *b)),
+        _ => Err(format!("expected WxH (e.g. 512x320), got '{s}'")),
+    }
+}
+
 fn parse_usize2(s: &str) -> std::result::Result<(usize, usize), String> {
     let v: Vec<_> = s.split(',').map(|t| t.trim().parse::<usize>()).collect();
     match v.as_slice() {
@@ -246,21 +257,21 @@ fn parse_usize2(s: &str) -> std::result::Result<(usize, usize), String> {
     }
 }
 
-fn load_options(dx: bool, height: Option<f32>, depth: bool, enc: &Option<String>) -> LoadOptions {
+fn load_options(f: &FormatArgs) -> LoadOptions {
     LoadOptions {
-        directx: dx,
-        float_encoding: enc.as_deref().map(|e| match e {
+        directx: f.dx,
+        float_encoding: f.float_encoding.as_deref().map(|e| match e {
             "signed" => map::FloatEncoding::Signed,
             _ => map::FloatEncoding::Encoded,
         }),
-        height_strength: height,
-        depth,
+        height_strength: f.height,
+        depth: f.depth,
     }
 }
 
 /// The surface and the input files it was read from.
 fn load_surface(a: &MapArgs) -> Result<(Surface, Vec<PathBuf>)> {
-    let opts = load_options(a.dx, a.height, a.depth, &a.float_encoding);
+    let opts = load_options(&a.format);
     let mut surface = map::open(&a.map, &opts)?;
     let mut inputs = Vec::new();
     if !a.map.starts_with("builtin:") {
@@ -386,9 +397,10 @@ fn write_comparison(
     gt_name: &str,
     gt: &Planes,
     results: &[(&'static str, Planes, f64, f64)],
-    exposure: f32,
+    exposure: Option<f32>,
     inputs: &[PathBuf],
-) -> Result<(serde_json::Map<String, Value>, f32)> {
+) -> Result<(serde_json::Map<String, Value>, f32, f32)> {
+    let exposure = exposure.unwrap_or_else(|| auto_exposure(gt));
     write_radiance(dir, gt_name, gt, exposure, inputs)?;
     let mut pngs = vec![tonemap_rgb(&gt.data, exposure)];
     let mut report = serde_json::Map::new();
@@ -418,7 +430,17 @@ fn write_comparison(
         gt.height,
         &sbs,
     )?;
-    Ok((report, scale))
+    Ok((report, scale, exposure))
+}
+
+/// The exposure (stops) that maps the mean of `img` to 0.25 before tone mapping.
+fn auto_exposure(img: &Planes) -> f32 {
+    let mean = img.data.iter().map(|&v| v as f64).sum::<f64>() / img.data.len().max(1) as f64;
+    if mean > 0.0 {
+        (0.25 / mean).log2() as f32
+    } else {
+        0.0
+    }
 }
 
 fn write_json(path: &Path, v: &Value) -> Result<()> {
@@ -462,7 +484,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             )
         })
         .collect();
-    let (report, scale) = write_comparison(
+    let (report, scale, exposure) = write_comparison(
         &a.out,
         "ground_truth",
         &gt,
@@ -485,6 +507,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             "settings": settings,
             "ground_truth_seconds": gt_secs,
             "heatmap_scale": scale,
+            "exposure": exposure,
             "side_by_side_order": order,
             "map": map_json(&prepared),
         }),
@@ -521,8 +544,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         bail!("--spp {} must be between 1 and 65536", a.spp);
     }
     let cam = Perspective {
-        width: a.width,
-        height: a.height_px,
+        width: a.size.0,
+        height: a.size.1,
         elevation_deg: a.elevation,
         azimuth_deg: a.azimuth,
         distance: a.distance,
@@ -552,7 +575,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             )
         })
         .collect();
-    let (report, scale) = write_comparison(
+    let (report, scale, exposure) = write_comparison(
         &a.out,
         "supersampled",
         &gt,
@@ -574,6 +597,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             "settings": settings,
             "supersampled_seconds": gt_secs,
             "heatmap_scale": scale,
+            "exposure": exposure,
             "side_by_side_order": order,
             "map": map_json(&prepared),
         }),
@@ -595,6 +619,18 @@ fn grid_png(v: &[f32], max: f32) -> Vec<u8> {
             }
         })
         .collect()
+}
+
+/// Nearest-neighbour enlargement of an RGB8 image by an integer factor.
+fn upscale(rgb: &[u8], w: usize, h: usize, f: usize) -> Vec<u8> {
+    let mut out = Vec::with_capacity(rgb.len() * f * f);
+    for y in 0..h * f {
+        for x in 0..w * f {
+            let i = ((y / f) * w + x / f) * 3;
+            out.extend_from_slice(&rgb[i..i + 3]);
+        }
+    }
+    out
 }
 
 fn grid_max<'a>(grids: impl Iterator<Item = &'a Vec<f32>>) -> f32 {
@@ -619,7 +655,10 @@ pub fn lobe(a: &LobeArgs) -> Result<()> {
     let grid = ndfscope::inspect::HemiGrid::new(a.grid);
     let ins =
         ndfscope::inspect::inspect(&prepared, &refs, &s, a.level, a.texel.0, a.texel.1, grid)?;
-    let n = grid.n;
+    // Grid pictures are enlarged to at least 256 pixels a side.
+    let f = (256 / grid.n).max(1);
+    let n = grid.n * f;
+    let grid_png = |v: &[f32], max: f32| upscale(&grid_png(v, max), grid.n, grid.n, f);
     // One shared scale per row: NDFs (histogram and methods), lobes (ground truth and methods).
     let ndf_max =
         grid_max(std::iter::once(&ins.histogram).chain(ins.methods.iter().map(|m| &m.ndf)));
@@ -760,7 +799,7 @@ pub fn info(a: &InfoArgs) -> Result<()> {
     let Some(spec) = &a.map else {
         bail!("info needs --map PATH|builtin:NAME, or --list");
     };
-    let opts = load_options(a.dx, a.height, a.depth, &a.float_encoding);
+    let opts = load_options(&a.format);
     let surface = map::open(spec, &opts)?;
     let m = &surface.normals;
     let levels = ndfscope::pyramid::level_count(m.width, m.height);
