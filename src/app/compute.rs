@@ -177,6 +177,8 @@ pub struct Rendered {
     pub view: ViewKey,
     pub panes: Vec<PaneImage>,
     pub seconds: f32,
+    /// Largest value of the ground truth (the heatmaps' scale is relative to it).
+    pub peak: f32,
 }
 
 /// Cached float images: radiance depends on the content key, not on exposure.
@@ -288,6 +290,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         view: q.view,
         panes,
         seconds: start.elapsed().as_secs_f32(),
+        peak,
     })
 }
 

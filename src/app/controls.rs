@@ -162,6 +162,18 @@ fn panes_section(app: &mut NdfApp, ui: &mut egui::Ui) {
         &mut app.settings.show_ground_truth,
         "Supersampled (ground truth)",
     );
+    match &app.gpu {
+        Some(g) => {
+            ui.checkbox(&mut app.settings.gpu_panes, "draw panes on the GPU")
+                .on_hover_text(format!(
+                    "wgpu renderer on {}; the errors in the labels come from the CPU reference renderer either way",
+                    g.adapter
+                ));
+        }
+        None => {
+            ui.weak("panes drawn from CPU renders (no GPU renderer)");
+        }
+    }
     ui.horizontal(|ui| {
         ui.checkbox(&mut app.settings.heatmap, "error heatmaps (H)");
         if app.settings.heatmap {

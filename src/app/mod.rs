@@ -5,6 +5,7 @@
 
 mod compute;
 mod controls;
+mod gpu_panes;
 mod inspector;
 mod jobs;
 mod panes;
@@ -89,6 +90,8 @@ pub struct NdfApp {
     insp_tex: inspector::Tex,
     /// Pane size in points from the last frame (sizes the perspective renders).
     pane_size: egui::Vec2,
+    /// The wgpu renderer of the panes, when eframe's device can run it.
+    pub gpu: Option<gpu_panes::GpuPanes>,
     /// Time spent building the UI in the last frames, milliseconds.
     frame_ms: std::collections::VecDeque<f32>,
     /// eframe's CPU time of the previous whole frame (UI + tessellation + submit).
@@ -136,6 +139,7 @@ impl NdfApp {
             pane_size: egui::vec2(320.0, 320.0),
             frame_ms: Default::default(),
             cpu_ms: None,
+            gpu: None,
         };
         let spec = app.settings.map.clone();
         app.open_spec(spec);
@@ -148,7 +152,14 @@ impl NdfApp {
             .storage
             .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
             .unwrap_or_default();
-        NdfApp::new(&cc.egui_ctx, settings)
+        let mut app = NdfApp::new(&cc.egui_ctx, settings);
+        app.gpu = gpu_panes::GpuPanes::new(cc.wgpu_render_state.as_ref());
+        app
+    }
+
+    /// Panes are drawn by the GPU renderer (else from the CPU renders).
+    pub fn gpu_drawn(&self) -> bool {
+        self.gpu.is_some() && self.settings.gpu_panes
     }
 
     /// Start loading a map (file or builtin); the current map stays until it is ready,
@@ -637,6 +648,9 @@ impl NdfApp {
         let start = Instant::now();
         let ctx = ui.ctx().clone();
         self.poll_jobs(&ctx);
+        if let (Some(g), Some(l)) = (&mut self.gpu, &self.loaded) {
+            g.sync(&l.prepared, &l.bakes);
+        }
         self.shortcuts(ui);
         self.handle_drops(ui);
 
@@ -800,6 +814,7 @@ pub fn run() -> Result<(), String> {
             .with_title("ndfscope")
             .with_inner_size([1280.0, 800.0])
             .with_drag_and_drop(true),
+        wgpu_options: gpu_panes::wgpu_options(),
         ..Default::default()
     };
     eframe::run_native(

@@ -92,7 +92,11 @@ pub fn show(app: &mut NdfApp, ui: &mut egui::Ui) {
     let mut drag = Vec2::ZERO;
     let mut scroll = 0.0;
     let mut clicked: Option<(usize, egui::Pos2)> = None;
-    for (idx, &src) in sources.iter().enumerate() {
+    // The ground truth first: the GPU's error displays read its current image.
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| sources[i] != Source::GroundTruth);
+    for idx in order {
+        let src = sources[idx];
         let (c, r) = (idx % cols, idx / cols);
         let top_left = origin
             + vec2(
@@ -222,6 +226,9 @@ fn metrics_note(app: &NdfApp) -> String {
 fn draw_pane(app: &NdfApp, ui: &egui::Ui, rect: Rect, src: Source, ppp: f32) {
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 0.0, Color32::from_gray(12));
+    if app.gpu_drawn() && app.loaded.is_some() {
+        return gpu_pane(app, &painter, rect, src, ppp);
+    }
     let Some(r) = &app.rendered else {
         painter.text(
             rect.center(),
@@ -394,4 +401,52 @@ fn screen_to_texel(app: &NdfApp, rect: Rect, p: egui::Pos2, ppp: f32) -> Option<
             ))
         }
     }
+}
+
+/// A pane as a paint callback of the GPU renderer.
+fn gpu_pane(app: &NdfApp, painter: &egui::Painter, rect: Rect, src: Source, ppp: f32) {
+    use super::gpu_panes as g;
+    let s = &app.settings;
+    let (view, target) = match s.view {
+        ViewMode::TexelAligned => (
+            ndfscope::gpu::View::TexelAligned {
+                level: s.level,
+                center: glam::Vec2::from(app.center()),
+                zoom: s.zoom,
+            },
+            rect,
+        ),
+        ViewMode::Perspective => {
+            let target = match app.rendered.as_ref() {
+                Some(r) if matches!(r.view, ViewKey::Perspective(_)) => {
+                    match pane_draw(app, r, rect, ppp) {
+                        PaneDraw::Fit { image } => image,
+                        PaneDraw::Texel { .. } => rect,
+                    }
+                }
+                _ => rect,
+            };
+            (ndfscope::gpu::View::Perspective(s.camera), target)
+        }
+    };
+    let peak = app.rendered.as_ref().map(|r| r.peak).unwrap_or(1.0);
+    let heat = s.heatmap && src != Source::GroundTruth;
+    let desc = ndfscope::gpu::PaneDesc {
+        source: g::source_of(src),
+        view,
+        shading: s.shading,
+        spp: s.spp,
+        seed: 0x5eed,
+        exposure: s.exposure,
+        display: g::display(heat, s.heat_scale, peak),
+        width: (target.width() * ppp).round().max(1.0) as u32,
+        height: (target.height() * ppp).round().max(1.0) as u32,
+    };
+    painter.add(egui_wgpu::Callback::new_paint_callback(
+        target,
+        g::PaneCallback {
+            index: g::pane_index(src),
+            desc,
+        },
+    ));
 }

@@ -83,6 +83,8 @@ pub struct Settings {
     pub heatmap: bool,
     /// Heatmap full colour at this fraction of the ground truth's peak.
     pub heat_scale: f32,
+    /// Draw the panes with the GPU renderer where there is one.
+    pub gpu_panes: bool,
 }
 
 impl Default for Settings {
@@ -104,6 +106,7 @@ impl Default for Settings {
             exposure: -3.0,
             heatmap: false,
             heat_scale: 0.25,
+            gpu_panes: true,
         }
     }
 }

@@ -1,0 +1,150 @@
+//! Panes drawn by the wgpu renderer (`ndfscope::gpu`) through egui paint callbacks: the
+//! renderer lives in eframe's `callback_resources`; each pane adds one callback whose
+//! `prepare` records the pane's passes and whose `paint` blits its image. Pane indices
+//! are stable: the position in METHODS, and METHODS.len() for the ground truth.
+
+use super::compute::Source;
+use egui_wgpu::wgpu;
+use ndfscope::gpu::{self, Display, GpuRenderer, PaneDesc, PaneSource};
+use ndfscope::methods::{Baked, METHODS};
+use ndfscope::render::Prepared;
+use std::sync::Arc;
+
+/// What the app keeps to drive the GPU panes.
+pub struct GpuPanes {
+    state: egui_wgpu::RenderState,
+    surface: usize,
+    bakes: Vec<usize>,
+    pub adapter: String,
+}
+
+/// Ask eframe for a device that the renderer can use (where the adapter offers it).
+pub fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
+    let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    setup.device_descriptor = Arc::new(|adapter: &wgpu::Adapter| wgpu::DeviceDescriptor {
+        label: Some("ndfscope"),
+        required_features: gpu::required_features() & adapter.features(),
+        required_limits: wgpu::Limits {
+            max_texture_dimension_2d: adapter.limits().max_texture_dimension_2d.min(16384),
+            ..gpu::required_limits(adapter)
+        },
+        ..Default::default()
+    });
+    egui_wgpu::WgpuConfiguration {
+        wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
+        ..Default::default()
+    }
+}
+
+pub fn pane_index(src: Source) -> usize {
+    match src {
+        Source::Method(i) => i,
+        Source::GroundTruth => METHODS.len(),
+    }
+}
+
+impl GpuPanes {
+    /// The renderer on eframe's device, when the device has what it needs.
+    pub fn new(state: Option<&egui_wgpu::RenderState>) -> Option<GpuPanes> {
+        let state = state?;
+        if !state.device.features().contains(gpu::required_features()) {
+            return None;
+        }
+        let r = super::jobs::guarded("gpu", || {
+            GpuRenderer::new(&state.device, state.target_format)
+        })
+        .ok()?;
+        state.renderer.write().callback_resources.insert(r);
+        Some(GpuPanes {
+            adapter: state.adapter.get_info().name,
+            state: state.clone(),
+            surface: 0,
+            bakes: Vec::new(),
+        })
+    }
+
+    /// Upload a new surface and new bakes (once each).
+    pub fn sync(&mut self, prepared: &Arc<Prepared>, bakes: &[Result<Arc<Baked>, String>]) {
+        let sid = Arc::as_ptr(prepared) as usize;
+        let ids: Vec<usize> = bakes
+            .iter()
+            .map(|b| {
+                b.as_ref()
+                    .map(|b| Arc::as_ptr(b) as *const u8 as usize)
+                    .unwrap_or(0)
+            })
+            .collect();
+        if sid == self.surface && ids == self.bakes {
+            return;
+        }
+        let (device, queue) = (&self.state.device, &self.state.queue);
+        let mut w = self.state.renderer.write();
+        let Some(r) = w.callback_resources.get_mut::<GpuRenderer>() else {
+            return;
+        };
+        if sid != self.surface {
+            r.set_surface(device, queue, prepared);
+            self.bakes.clear();
+        }
+        for (i, b) in bakes.iter().enumerate() {
+            if let Ok(b) = b
+                && self.bakes.get(i) != Some(&ids[i])
+            {
+                r.set_bake(device, queue, prepared, b);
+            }
+        }
+        self.surface = sid;
+        self.bakes = ids;
+    }
+}
+
+/// One pane's callback.
+pub struct PaneCallback {
+    pub index: usize,
+    pub desc: PaneDesc,
+}
+
+impl egui_wgpu::CallbackTrait for PaneCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _screen: &egui_wgpu::ScreenDescriptor,
+        encoder: &mut wgpu::CommandEncoder,
+        resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        if let Some(r) = resources.get_mut::<GpuRenderer>() {
+            r.render(device, queue, encoder, self.index, &self.desc);
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &egui_wgpu::CallbackResources,
+    ) {
+        if let Some(r) = resources.get::<GpuRenderer>() {
+            r.paint(pass, self.index);
+        }
+    }
+}
+
+pub fn source_of(src: Source) -> PaneSource {
+    match src {
+        Source::Method(i) => PaneSource::Method(METHODS[i].info.id),
+        Source::GroundTruth => PaneSource::GroundTruth,
+    }
+}
+
+pub fn display(heat: bool, heat_scale: f32, reference_peak: f32) -> Display {
+    if heat {
+        Display::ErrorAgainst {
+            reference: METHODS.len(),
+            scale: heat_scale * reference_peak,
+        }
+    } else {
+        Display::Radiance
+    }
+}
