@@ -100,6 +100,7 @@ fn map_section(app: &mut NdfApp, ui: &mut egui::Ui) {
         }
     }
     let mut reload = false;
+    let mut no_dialog = false;
     let s = &mut app.settings.map;
     if s.is_file() {
         ui.horizontal(|ui| {
@@ -133,6 +134,8 @@ fn map_section(app: &mut NdfApp, ui: &mut egui::Ui) {
                 {
                     s.color = Some(p);
                     reload = true;
+                } else {
+                    no_dialog = true;
                 }
             }
             if s.color.is_some() && ui.button("no colour").clicked() {
@@ -140,6 +143,12 @@ fn map_section(app: &mut NdfApp, ui: &mut egui::Ui) {
                 reload = true;
             }
         });
+    }
+    if no_dialog {
+        app.set_status(
+            "no colour map chosen (the file dialog needs a desktop portal)",
+            false,
+        );
     }
     if reload {
         app.reload();

@@ -94,6 +94,9 @@ pub struct NdfApp {
     pub gpu: Option<gpu_panes::GpuPanes>,
     /// Time spent building the UI in the last frames, milliseconds.
     frame_ms: std::collections::VecDeque<f32>,
+    /// Intervals between frames drawn back to back (under 250 ms apart), milliseconds.
+    intervals: std::collections::VecDeque<f32>,
+    last_frame: Option<Instant>,
     /// eframe's CPU time of the previous whole frame (UI + tessellation + submit).
     cpu_ms: Option<f32>,
 }
@@ -140,6 +143,8 @@ impl NdfApp {
             frame_ms: Default::default(),
             cpu_ms: None,
             gpu: None,
+            intervals: Default::default(),
+            last_frame: None,
         };
         let spec = app.settings.map.clone();
         app.open_spec(spec);
@@ -637,15 +642,24 @@ impl NdfApp {
         self.plotter.busy()
     }
 
-    /// Mean time spent building the UI over the last 60 frames, milliseconds.
+    /// Median time spent building the UI over the last 60 frames, milliseconds.
     pub fn frame_time_ms(&self) -> Option<f32> {
-        (!self.frame_ms.is_empty())
-            .then(|| self.frame_ms.iter().sum::<f32>() / self.frame_ms.len() as f32)
+        median(&self.frame_ms)
     }
 
     /// One frame of the whole app.
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let start = Instant::now();
+        if let Some(t) = self.last_frame {
+            let dt = (start - t).as_secs_f32() * 1000.0;
+            if dt < 250.0 {
+                self.intervals.push_back(dt);
+                if self.intervals.len() > 60 {
+                    self.intervals.pop_front();
+                }
+            }
+        }
+        self.last_frame = Some(start);
         let ctx = ui.ctx().clone();
         self.poll_jobs(&ctx);
         if let (Some(g), Some(l)) = (&mut self.gpu, &self.loaded) {
@@ -720,9 +734,13 @@ impl NdfApp {
                         .cpu_ms
                         .map(|c| format!(", whole frame on the CPU {c:.1} ms"))
                         .unwrap_or_default();
-                    ui.weak(format!("ui {ms:.1} ms{cpu}")).on_hover_text(
-                        "time to build the UI, mean of the last 60 frames; the whole frame \
-                         (UI, tessellation, submission) as eframe measures it",
+                    let fps = median(&self.intervals)
+                        .map(|m| format!(", interval {m:.1} ms"))
+                        .unwrap_or_default();
+                    ui.weak(format!("ui {ms:.1} ms{cpu}{fps}")).on_hover_text(
+                        "time to build the UI, median of the last 60 frames; the whole frame \
+                         (UI, tessellation, submission) as eframe measures it; the median interval between \
+                         frames drawn back to back (while something moves)",
                     );
                 }
                 if let Some(r) = &self.rendered {
@@ -784,6 +802,15 @@ impl NdfApp {
             }
         }
     }
+}
+
+fn median(v: &std::collections::VecDeque<f32>) -> Option<f32> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s: Vec<f32> = v.iter().copied().collect();
+    s.sort_by(f32::total_cmp);
+    Some(s[s.len() / 2])
 }
 
 impl eframe::App for NdfApp {
