@@ -90,6 +90,8 @@ pub struct NdfApp {
     insp_tex: inspector::Tex,
     /// Pane size in points from the last frame (sizes the perspective renders).
     pane_size: egui::Vec2,
+    /// Show timings in the status bar (off for reproducible pictures).
+    pub show_timings: bool,
     /// The wgpu renderer of the panes, when eframe's device can run it.
     pub gpu: Option<gpu_panes::GpuPanes>,
     /// Time spent building the UI in the last frames, milliseconds.
@@ -142,6 +144,7 @@ impl NdfApp {
             pane_size: egui::vec2(320.0, 320.0),
             frame_ms: Default::default(),
             cpu_ms: None,
+            show_timings: true,
             gpu: None,
             intervals: Default::default(),
             last_frame: None,
@@ -690,7 +693,8 @@ impl NdfApp {
         if self.show_plot {
             egui::Panel::bottom("plot")
                 .resizable(true)
-                .default_size(220.0)
+                .default_size(240.0)
+                .min_size(200.0)
                 .show(ui, |ui| plots::show(self, ui));
         }
         egui::CentralPanel::default_margins().show(ui, |ui| panes::show(self, ui));
@@ -727,6 +731,9 @@ impl NdfApp {
                     ui.visuals().text_color()
                 };
                 ui.colored_label(color, &s.text);
+            }
+            if !self.show_timings {
+                return;
             }
             ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                 if let Some(ms) = self.frame_time_ms() {

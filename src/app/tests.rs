@@ -200,3 +200,40 @@ fn settings_survive_a_round_trip_and_are_sanitised() {
     assert!(!back.shown.iter().any(|m| m == "no-such-method"));
     assert_eq!(back.map, s.map);
 }
+
+/// A Vulkan adapter (lavapipe here), or None: the snapshot is only taken on Vulkan, where
+/// lavapipe's output is stable; GL on llvmpipe would differ.
+fn vulkan_setup() -> Option<egui_wgpu::WgpuSetup> {
+    let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    setup.instance_descriptor.backends = egui_wgpu::wgpu::Backends::VULKAN;
+    let mut desc = egui_wgpu::wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = egui_wgpu::wgpu::Backends::VULKAN;
+    let instance = egui_wgpu::wgpu::Instance::new(desc);
+    let adapter = pollster::block_on(instance.request_adapter(&Default::default())).ok()?;
+    (adapter.get_info().device_type == egui_wgpu::wgpu::DeviceType::Cpu)
+        .then_some(egui_wgpu::WgpuSetup::CreateNew(setup))
+}
+
+#[test]
+fn snapshot_of_the_start_view_with_an_inspected_texel() {
+    let Some(setup) = vulkan_setup() else {
+        eprintln!("no software Vulkan adapter (lavapipe): snapshot skipped");
+        return;
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1200.0, 760.0))
+        .with_max_steps(1000)
+        .wgpu_setup(setup)
+        .build_eframe(move |cc| {
+            let mut app = NdfApp::new(&cc.egui_ctx, small_settings());
+            app.show_timings = false;
+            app
+        });
+    settle(&mut h);
+    h.get_by_label(&format!("pane: {}", Source::GroundTruth.name()))
+        .click();
+    settle(&mut h);
+    h.remove_cursor();
+    h.step();
+    h.snapshot("app_start_inspector");
+}
