@@ -117,14 +117,15 @@ fn map_section(app: &mut NdfApp, ui: &mut egui::Ui) {
             .on_hover_text("the file holds heights; normals come from its slopes")
             .changed();
         if s.height {
-            reload |= ui
+            let r = ui
                 .add(
                     Slider::new(&mut s.height_strength, 0.1..=64.0)
                         .logarithmic(true)
                         .text("strength"),
                 )
-                .on_hover_text("height range in texel units")
-                .drag_stopped();
+                .on_hover_text("height range in texel units; the map is re-read when you let go");
+            // Re-read when a drag ends or a value is typed, not on every step of a drag.
+            reload |= r.drag_stopped() || (r.changed() && !r.dragged());
         }
         ui.horizontal(|ui| {
             if ui.button("Colour map…").clicked() {

@@ -237,3 +237,50 @@ fn snapshot_of_the_start_view_with_an_inspected_texel() {
     h.step();
     h.snapshot("app_start_inspector");
 }
+
+#[test]
+fn saves_the_panes_and_never_overwrites_the_input_map() {
+    let dir = std::env::temp_dir().join(format!("ndfscope-app-save-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // A small flat normal map as the input file.
+    let input = dir.join("flat.png");
+    let rgb: Vec<u8> = (0..16 * 16).flat_map(|_| [128u8, 128, 255]).collect();
+    ndfscope::export::write_png_rgb8(&input, 16, 16, &rgb).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let mut h = harness(small_settings());
+    settle(&mut h);
+    h.state_mut().open_path(&input);
+    settle(&mut h);
+    assert_eq!(h.state().settings.map.spec, input.display().to_string());
+    assert_eq!(h.state().settings.recent[0], input.display().to_string());
+
+    let out = dir.join("panes.png");
+    h.state_mut().save_png(Some(out.clone()));
+    let status = h.state().status.clone().unwrap();
+    assert!(!status.error, "{}", status.text);
+    let img = image::open(&out).unwrap();
+    let r = h.state().rendered.as_ref().unwrap();
+    let n = r.panes.len();
+    let w: usize = r
+        .panes
+        .iter()
+        .map(|p| p.radiance.as_ref().unwrap().size[0])
+        .sum();
+    assert_eq!(img.width() as usize, w + 4 * (n - 1));
+
+    let exr = dir.join("panes.exr");
+    h.state_mut().save_exr(Some(exr.clone()));
+    assert!(!h.state().status.as_ref().unwrap().error);
+    let layers = ndfscope::export::read_exr_layers(&exr).unwrap();
+    assert_eq!(layers.len(), n);
+
+    h.state_mut().save_png(Some(input.clone()));
+    let status = h.state().status.clone().unwrap();
+    assert!(
+        status.error && status.text.contains("refusing"),
+        "{}",
+        status.text
+    );
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+    let _ = std::fs::remove_dir_all(&dir);
+}
