@@ -831,6 +831,16 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         r.convention_guess
             .map_or("undecided".to_string(), |c| format!("{c:?}"))
     );
+    if let (Some(applied), Some(guess)) = (r.convention, r.convention_guess) {
+        if applied != guess {
+            let flag = if guess == map::Convention::DirectX {
+                "add --dx"
+            } else {
+                "drop --dx"
+            };
+            println!("             the data looks {guess:?}: {flag}");
+        }
+    }
     println!(
         "repaired     {} invalid (NaN, infinite, zero) -> (0,0,1), {} back-facing -> n.z = 1e-3",
         r.repaired_invalid, r.repaired_back_facing
