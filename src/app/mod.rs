@@ -74,6 +74,8 @@ pub struct NdfApp {
     pub rendered: Option<Rendered>,
     textures: panes::Textures,
     render_key: Option<String>,
+    /// The latest wanted render and since when it has been wanted.
+    render_wait: Option<(String, Instant)>,
     plot_key: Option<String>,
     inspect_key: Option<String>,
     pub status: Option<Status>,
@@ -128,6 +130,7 @@ impl NdfApp {
             rendered: None,
             textures: Default::default(),
             render_key: None,
+            render_wait: None,
             plot_key: None,
             inspect_key: None,
             status: None,
@@ -262,6 +265,7 @@ impl NdfApp {
             || self.plotter.busy()
             || self.inspecting.busy()
             || self.render_key.is_none()
+            || self.render_wait.as_ref().map(|w| &w.0) != self.render_key.as_ref()
     }
 
     pub fn set_status(&mut self, text: impl Into<String>, error: bool) {
@@ -400,7 +404,19 @@ impl NdfApp {
             "{map_id} {bake_ids:?} {panes:?} {:?} {view:?} {} {} {}",
             s.shading, s.spp, s.exposure, s.heat_scale
         );
-        if self.render_key.as_ref() != Some(&key) {
+        // With GPU panes the CPU render only feeds the labels' errors: wait until the
+        // settings rest for a moment, so that it does not take the cores from the
+        // GPU (a software one shares them) while something is dragged.
+        let now = Instant::now();
+        let settled = match &self.render_wait {
+            Some((k, t)) if *k == key => now.duration_since(*t).as_millis() >= 150,
+            _ => {
+                self.render_wait = Some((key.clone(), now));
+                false
+            }
+        };
+        let gpu = self.gpu_drawn();
+        if self.render_key.as_ref() != Some(&key) && (settled || !gpu || self.rendered.is_none()) {
             self.render_key = Some(key);
             self.painter.submit(RenderRequest {
                 prepared: l.prepared.clone(),
