@@ -95,7 +95,24 @@ impl GpuPanes {
         }
         self.surface = sid;
         self.bakes = ids;
+        match w.callback_resources.get_mut::<Rendered>() {
+            Some(r) => r.generation += 1,
+            None => {
+                w.callback_resources.insert(Rendered {
+                    generation: 1,
+                    ..Default::default()
+                });
+            }
+        }
     }
+}
+
+/// What each pane was last rendered with, and the upload generation it saw: a pane
+/// whose description and data did not change is not rendered again (its image stays).
+#[derive(Default)]
+struct Rendered {
+    generation: u64,
+    panes: std::collections::HashMap<usize, (PaneDesc, u64)>,
 }
 
 /// One pane's callback.
@@ -113,8 +130,23 @@ impl egui_wgpu::CallbackTrait for PaneCallback {
         encoder: &mut wgpu::CommandEncoder,
         resources: &mut egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
+        if resources.get::<Rendered>().is_none() {
+            resources.insert(Rendered::default());
+        }
+        let generation = resources.get::<Rendered>().map_or(0, |r| r.generation);
+        let last = resources
+            .get::<Rendered>()
+            .and_then(|r| r.panes.get(&self.index).copied());
+        // An error display reads the reference pane: render it whenever that one is.
+        let depends = matches!(self.desc.display, Display::ErrorAgainst { .. });
+        if last == Some((self.desc, generation)) && !depends {
+            return Vec::new();
+        }
         if let Some(r) = resources.get_mut::<GpuRenderer>() {
             r.render(device, queue, encoder, self.index, &self.desc);
+        }
+        if let Some(r) = resources.get_mut::<Rendered>() {
+            r.panes.insert(self.index, (self.desc, generation));
         }
         Vec::new()
     }

@@ -92,6 +92,8 @@ pub struct NdfApp {
     insp_tex: inspector::Tex,
     /// Pane size in points from the last frame (sizes the perspective renders).
     pane_size: egui::Vec2,
+    /// Redraw every frame, to measure the frame rate (help window).
+    pub continuous: bool,
     /// Show timings in the status bar (off for reproducible pictures).
     pub show_timings: bool,
     /// The wgpu renderer of the panes, when eframe's device can run it.
@@ -148,6 +150,7 @@ impl NdfApp {
             frame_ms: Default::default(),
             cpu_ms: None,
             show_timings: true,
+            continuous: false,
             gpu: None,
             intervals: Default::default(),
             last_frame: None,
@@ -716,7 +719,9 @@ impl NdfApp {
         egui::CentralPanel::default_margins().show(ui, |ui| panes::show(self, ui));
         self.windows(&ctx);
         self.submit_jobs();
-        if self.busy() {
+        if self.continuous {
+            ctx.request_repaint();
+        } else if self.busy() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         self.frame_ms
@@ -805,6 +810,8 @@ impl NdfApp {
                      pane to inspect the texel under the pointer. Drop a file on the window \
                      to open it.",
                 );
+                ui.checkbox(&mut self.continuous, "redraw every frame")
+                    .on_hover_text("to measure the frame rate: see the interval in the status bar");
             });
         self.show_help = help;
         if let Some(i) = self.info {
