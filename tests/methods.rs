@@ -231,3 +231,31 @@ fn perspective_renders_every_method() {
         );
     }
 }
+
+/// A method's bake key names everything its bake reads besides the map: equal keys
+/// under two settings give identical pyramids, different keys different ones (the app
+/// keeps the bakes whose key a settings change leaves alone).
+#[test]
+fn bake_keys_tell_when_a_bake_changes() {
+    let p = prepared(bumpy(16, 16, 9, 0.5));
+    let a = MethodSettings::default();
+    let b = MethodSettings {
+        sh_order: 3,
+        vmf_lobes: 2,
+    };
+    for e in METHODS {
+        let (ma, mb) = ((e.make)(&a), (e.make)(&b));
+        let (ba, bb) = (p.bake(ma.clone(), &|_| {}), p.bake(mb.clone(), &|_| {}));
+        let same = ba.levels.len() == bb.levels.len()
+            && ba.levels.iter().zip(&bb.levels).all(|(x, y)| x == y);
+        assert_eq!(
+            ma.bake_key() == mb.bake_key(),
+            same,
+            "{}: keys {} / {}",
+            e.id(),
+            ma.bake_key(),
+            mb.bake_key()
+        );
+        assert!(ma.bake_key().starts_with(e.id()));
+    }
+}

@@ -50,6 +50,8 @@ pub struct BakeRequest {
     pub settings: MethodSettings,
     /// The same map already loaded (a change of method settings only re-bakes).
     pub reuse: Option<(Arc<Prepared>, ColorImage)>,
+    /// Bakes of that map to keep where a method's bake key is unchanged.
+    pub keep: Vec<Arc<Baked>>,
     pub progress: Arc<Progress>,
 }
 
@@ -94,8 +96,13 @@ pub fn bake(q: BakeRequest, token: &Token) -> Option<Result<Loaded, String>> {
         let progress = &q.progress;
         let name = m.info.name;
         progress.set(&format!("baking {name}"), i as f32 / n);
+        let method = (m.make)(&q.settings);
+        let key = method.bake_key();
+        if let Some(b) = q.keep.iter().find(|b| b.method.bake_key() == key) {
+            bakes.push(Ok(b.clone()));
+            continue;
+        }
         let r = guarded(m.info.id, || {
-            let method = (m.make)(&q.settings);
             Arc::new(prepared.bake(method, &|f| {
                 progress.set(&format!("baking {name}"), (i as f32 + f) / n)
             }))

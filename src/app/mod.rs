@@ -184,6 +184,7 @@ impl NdfApp {
             spec,
             settings: self.settings.methods,
             reuse: None,
+            keep: Vec::new(),
             progress: self.progress.clone(),
         });
     }
@@ -221,6 +222,11 @@ impl NdfApp {
             spec: l.spec.clone(),
             settings: self.settings.methods,
             reuse: Some((l.prepared.clone(), l.thumb.clone())),
+            keep: l
+                .bakes
+                .iter()
+                .filter_map(|b| b.as_ref().ok().cloned())
+                .collect(),
             progress: self.progress.clone(),
         });
     }

@@ -166,6 +166,12 @@ pub trait Method: Send + Sync {
     /// Parameters per texel.
     fn channels(&self) -> usize;
 
+    /// What the bake depends on besides the map: the id and the settings this method
+    /// reads (two methods with equal keys bake the same pyramid from the same map).
+    fn bake_key(&self) -> String {
+        self.info().id.to_string()
+    }
+
     /// Names of the channels, for exports ("p00", "p01", ... unless a method says better).
     fn channel_names(&self) -> Vec<String> {
         (0..self.channels()).map(|i| format!("p{i:02}")).collect()

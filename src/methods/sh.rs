@@ -76,6 +76,9 @@ impl Method for Sh {
     fn channels(&self) -> usize {
         coeff_count(self.order)
     }
+    fn bake_key(&self) -> String {
+        format!("sh order {}", self.order)
+    }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
         sh::eval(self.order, n, out);
     }

@@ -122,6 +122,9 @@ impl Method for Vmf {
     fn channels(&self) -> usize {
         LOBE_CHANNELS * self.k
     }
+    fn bake_key(&self) -> String {
+        format!("vmf {} lobes", self.k)
+    }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
         out.fill(0.0);
         out[..LOBE_CHANNELS].copy_from_slice(&[1.0, n.x, n.y, n.z, KAPPA_CAP]);
