@@ -345,6 +345,22 @@ fn bake_all(
         .collect()
 }
 
+/// Render every bake with `render`: (id, image, bake + render seconds, bake seconds).
+fn render_each(
+    bakes: &[(Baked, f64)],
+    render: impl Fn(&Baked) -> Planes,
+) -> Vec<(&'static str, Planes, f64, f64)> {
+    bakes
+        .iter()
+        .map(|(b, bake_s)| {
+            let t = Instant::now();
+            let img = render(b);
+            let total = bake_s + t.elapsed().as_secs_f64();
+            (b.method.info().id, img, total, *bake_s)
+        })
+        .collect()
+}
+
 fn metrics_json(m: &Metrics, seconds: f64, bake: f64) -> Value {
     json!({
         "rmse": m.rmse,
@@ -471,19 +487,9 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     let gt = render::ground_truth_texel_aligned(&prepared, &s, a.level);
     let gt_secs = t.elapsed().as_secs_f64();
     let bakes = bake_all(&prepared, &list, &settings, a.level);
-    let results: Vec<_> = bakes
-        .iter()
-        .map(|(b, bake_s)| {
-            let t = Instant::now();
-            let img = render::method_texel_aligned(&prepared, b, &s, a.level);
-            (
-                b.method.info().id,
-                img,
-                bake_s + t.elapsed().as_secs_f64(),
-                *bake_s,
-            )
-        })
-        .collect();
+    let results = render_each(&bakes, |b| {
+        render::method_texel_aligned(&prepared, b, &s, a.level)
+    });
     let (report, scale, exposure) = write_comparison(
         &a.out,
         "ground_truth",
@@ -562,19 +568,9 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     eprintln!("supersampled {} spp in {gt_secs:.3} s", a.spp);
     let top = prepared.level_count() - 1;
     let bakes = bake_all(&prepared, &list, &settings, top);
-    let results: Vec<_> = bakes
-        .iter()
-        .map(|(b, bake_s)| {
-            let t = Instant::now();
-            let img = render::method_perspective(&prepared, b, &s, &cam);
-            (
-                b.method.info().id,
-                img,
-                bake_s + t.elapsed().as_secs_f64(),
-                *bake_s,
-            )
-        })
-        .collect();
+    let results = render_each(&bakes, |b| {
+        render::method_perspective(&prepared, b, &s, &cam)
+    });
     let (report, scale, exposure) = write_comparison(
         &a.out,
         "supersampled",

@@ -1053,22 +1053,7 @@ impl GpuRenderer {
                 },
             ],
         });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("display"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &p.display_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = cleared_pass(encoder, &p.display_view, "display");
         pass.set_pipeline(&self.display);
         pass.set_bind_group(0, &dbg, &[]);
         pass.draw(0..3, 0..1);
@@ -1077,22 +1062,7 @@ impl GpuRenderer {
     /// Clear a pane's images to black (nothing to draw).
     fn clear_pane(&self, encoder: &mut wgpu::CommandEncoder, p: &Pane) {
         for view in [&p.radiance_view, &p.display_view] {
-            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("clear pane"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            cleared_pass(encoder, view, "clear pane");
         }
     }
 
@@ -1205,4 +1175,28 @@ fn read_texture(
     }
     buf.unmap();
     out
+}
+
+/// A render pass into one colour target, cleared to black first.
+fn cleared_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    label: &str,
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
