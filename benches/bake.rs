@@ -50,7 +50,7 @@ fn bakes(c: &mut Criterion) {
         .filter(|e| (e.make)(&settings).channels() <= 9)
         .collect();
     let ids: Vec<_> = linear_ones.iter().map(|e| e.id()).collect();
-    g.bench_function(format!("{}", ids.join("+")), |b| {
+    g.bench_function(ids.join("+").to_string(), |b| {
         b.iter(|| {
             for e in &linear_ones {
                 std::hint::black_box(p.bake((e.make)(&settings), &|_| {}));

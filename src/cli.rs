@@ -310,10 +310,10 @@ fn out_dir(dir: &Path, inputs: &[PathBuf]) -> Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("{}: cannot create the output folder", dir.display()))?;
     for i in inputs {
-        if let (Ok(a), Ok(b)) = (std::fs::canonicalize(i), std::fs::canonicalize(dir)) {
-            if a == b {
-                bail!("{}: the output folder is an input file", dir.display());
-            }
+        if let (Ok(a), Ok(b)) = (std::fs::canonicalize(i), std::fs::canonicalize(dir))
+            && a == b
+        {
+            bail!("{}: the output folder is an input file", dir.display());
         }
     }
     Ok(())
@@ -827,15 +827,15 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         r.convention_guess
             .map_or("undecided".to_string(), |c| format!("{c:?}"))
     );
-    if let (Some(applied), Some(guess)) = (r.convention, r.convention_guess) {
-        if applied != guess {
-            let flag = if guess == map::Convention::DirectX {
-                "add --dx"
-            } else {
-                "drop --dx"
-            };
-            println!("             the data looks {guess:?}: {flag}");
-        }
+    if let (Some(applied), Some(guess)) = (r.convention, r.convention_guess)
+        && applied != guess
+    {
+        let flag = if guess == map::Convention::DirectX {
+            "add --dx"
+        } else {
+            "drop --dx"
+        };
+        println!("             the data looks {guess:?}: {flag}");
     }
     println!(
         "repaired     {} invalid (NaN, infinite, zero) -> (0,0,1), {} back-facing -> n.z = 1e-3",

@@ -75,7 +75,7 @@ fn identical_normals_reduce_to_level_zero() {
 /// Footprints of a bumpy map at level 3 (64 normals each), alpha 16 and 64, by the
 /// Fibonacci rule above. Tolerance: 1.5% either way, except above for sh, whose clamp to
 /// >= 0 adds back the ringing's negative area (MATH.md: sh integrates to 1 before the
-/// clamp, which its own tests check; at order 7 and alpha 64 the clamp adds about 18%).
+/// > clamp, which its own tests check; at order 7 and alpha 64 the clamp adds about 18%).
 #[test]
 fn every_lobe_integrates_to_one() {
     let p = prepared(bumpy(64, 64, 3, 0.5));

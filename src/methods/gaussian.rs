@@ -583,7 +583,7 @@ mod tests {
         let mut cone2 = cone.clone();
         cone2.push((Vec3::new(0.3, 0.0, 1.0), 8.0));
         cases.push((
-            format!("cone 15 + tilted, alpha 512"),
+            "cone 15 + tilted, alpha 512".to_string(),
             Lobe::new(&footprint(&cone2), 1.0 / 512.0),
         ));
         // Nearly uniform: six axis normals (M1 = 0), then slightly uneven.
