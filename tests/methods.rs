@@ -259,3 +259,27 @@ fn bake_keys_tell_when_a_bake_changes() {
         assert!(ma.bake_key().starts_with(e.id()));
     }
 }
+
+/// Linear and toksvig equal the ground truth exactly at level 0 (MATH.md): one normal,
+/// r = 1, alpha' = alpha, so both are the Blinn-Phong lobe and Lambert term of the
+/// texel's own normal. Exact up to f32 rounding: renormalising a unit normal moves n.h
+/// by about 1e-7, which the power alpha = 90 amplifies to about 1e-5; relative RMSE
+/// below 2e-5 is asserted.
+#[test]
+fn linear_and_toksvig_are_exact_at_level_zero() {
+    let p = prepared(bumpy(32, 32, 10, 0.7));
+    let s = Shading {
+        alpha: 90.0,
+        kd: 0.7,
+        ..Shading::default()
+    };
+    let gt = render::ground_truth_texel_aligned(&p, &s, 0);
+    for e in METHODS
+        .iter()
+        .filter(|e| ["linear", "toksvig"].contains(&e.id()))
+    {
+        let b = p.bake((e.make)(&settings()), &|_| {});
+        let m = metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, 0));
+        assert!(m.rel_rmse < 2e-5, "{}: {m:?}", e.id());
+    }
+}
