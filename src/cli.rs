@@ -102,12 +102,31 @@ pub struct MethodArgs {
     /// Comma-separated method ids, or "all".
     #[arg(long, default_value = "all")]
     pub methods: String,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
+}
+
+/// What changes a method's bake.
+#[derive(Args, Debug, Clone)]
+pub struct SettingsArgs {
     /// SH order L (bands 0..=L), 1..=12.
     #[arg(long, default_value_t = 7)]
     pub sh_order: usize,
     /// vMF lobes per texel, 1..=8.
     #[arg(long, default_value_t = 4)]
     pub vmf_lobes: usize,
+}
+
+impl SettingsArgs {
+    /// The settings, checked.
+    fn settings(&self) -> Result<MethodSettings> {
+        let s = MethodSettings {
+            sh_order: self.sh_order,
+            vmf_lobes: self.vmf_lobes,
+        };
+        s.validate()?;
+        Ok(s)
+    }
 }
 
 #[derive(Args, Debug)]
@@ -195,12 +214,8 @@ pub struct BakeArgs {
     /// Method id.
     #[arg(long)]
     pub method: String,
-    /// SH order L, 1..=12.
-    #[arg(long, default_value_t = 7)]
-    pub sh_order: usize,
-    /// vMF lobes, 1..=8.
-    #[arg(long, default_value_t = 4)]
-    pub vmf_lobes: usize,
+    #[command(flatten)]
+    pub settings: SettingsArgs,
     /// Output OpenEXR file.
     #[arg(long)]
     pub out: PathBuf,
@@ -298,12 +313,7 @@ fn shading(a: &ShadingArgs) -> Result<Shading> {
 }
 
 fn method_list(a: &MethodArgs) -> Result<(Vec<&'static MethodEntry>, MethodSettings)> {
-    let settings = MethodSettings {
-        sh_order: a.sh_order,
-        vmf_lobes: a.vmf_lobes,
-    };
-    settings.validate()?;
-    Ok((methods::parse_list(&a.methods)?, settings))
+    Ok((methods::parse_list(&a.methods)?, a.settings.settings()?))
 }
 
 fn out_dir(dir: &Path, inputs: &[PathBuf]) -> Result<()> {
@@ -739,11 +749,7 @@ pub fn bake(a: &BakeArgs) -> Result<()> {
     let [entry] = entry.as_slice() else {
         bail!("--method takes one method id, got '{}'", a.method);
     };
-    let settings = MethodSettings {
-        sh_order: a.sh_order,
-        vmf_lobes: a.vmf_lobes,
-    };
-    settings.validate()?;
+    let settings = a.settings.settings()?;
     refuse_overwrite(&a.out, &inputs)?;
     if a.out
         .extension()

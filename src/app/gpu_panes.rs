@@ -66,14 +66,7 @@ impl GpuPanes {
     /// Upload a new surface and new bakes (once each).
     pub fn sync(&mut self, prepared: &Arc<Prepared>, bakes: &[Result<Arc<Baked>, String>]) {
         let sid = Arc::as_ptr(prepared) as usize;
-        let ids: Vec<usize> = bakes
-            .iter()
-            .map(|b| {
-                b.as_ref()
-                    .map(|b| Arc::as_ptr(b) as *const u8 as usize)
-                    .unwrap_or(0)
-            })
-            .collect();
+        let ids = super::compute::bake_identities(bakes);
         if sid == self.surface && ids == self.bakes {
             return;
         }

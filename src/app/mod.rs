@@ -394,15 +394,7 @@ impl NdfApp {
     fn submit_jobs(&mut self) {
         let Some(l) = &self.loaded else { return };
         let s = &self.settings;
-        let bake_ids: Vec<usize> = l
-            .bakes
-            .iter()
-            .map(|b| {
-                b.as_ref()
-                    .map(|b| Arc::as_ptr(b) as *const u8 as usize)
-                    .unwrap_or(0)
-            })
-            .collect();
+        let bake_ids = compute::bake_identities(&l.bakes);
         let map_id = Arc::as_ptr(&l.prepared) as usize;
         let view = match s.view {
             ViewMode::TexelAligned => ViewKey::TexelAligned { level: s.level },
