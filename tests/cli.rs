@@ -147,6 +147,7 @@ fn compare_writes_the_contract() {
         view: glam::Vec3::new(-0.5, 0.3, 0.8),
         kd: 0.3,
         ks: 1.0,
+        ..Default::default()
     };
     let surface = ndfscope_core::map::open("builtin:tiles@96x64", &Default::default()).unwrap();
     let p = ndfscope_core::render::Prepared::new(surface);

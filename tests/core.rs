@@ -174,11 +174,13 @@ fn texel_aligned_ground_truth_equals_brute_force() {
         view: Vec3::new(-0.2, 0.1, 1.0),
         kd: 0.3,
         ks: 1.0,
+        ..Default::default()
     };
     let map = bumpy(64, 64, 5);
     let p = Prepared::new(Surface {
         normals: map.clone(),
         albedo: None,
+        roughness: None,
     });
     let gt = render::ground_truth_texel_aligned(&p, &s, 3);
     let (l, hv) = (s.l(), s.h());
@@ -212,6 +214,7 @@ fn texel_aligned_ground_truth_equals_brute_force() {
     let p = Prepared::new(Surface {
         normals: map.clone(),
         albedo: None,
+        roughness: None,
     });
     for k in 0..p.level_count() {
         let gt = render::ground_truth_texel_aligned(&p, &s, k);
@@ -241,6 +244,7 @@ fn supersampling_converges() {
     let p = Prepared::new(Surface {
         normals: bumpy(128, 128, 8),
         albedo: None,
+        roughness: None,
     });
     let cam = ndfscope_core::scene::Perspective {
         width: 48,
@@ -280,4 +284,42 @@ fn repair_counts_and_rules() {
     let want = Vec3::new(unit.x, unit.y, 1e-3).normalize();
     assert!((b - want).length() < 1e-6, "{b}");
     assert_eq!(m.at(4, 0), Vec3::Z);
+}
+
+/// Records written before the GGX lobe and roughness maps existed still read: a missing
+/// lobe is Blinn-Phong with roughness 0.5, a missing roughness map is none.
+#[test]
+fn older_shading_and_map_records_read_with_defaults() {
+    let old = r#"{"alpha": 32.0, "light": [0.0, 0.0, 1.0], "view": [0.0, 0.0, 1.0], "kd": 0.0, "ks": 1.0}"#;
+    let s: Shading = serde_json::from_str(old).unwrap();
+    assert_eq!(s.lobe, ndfscope_core::scene::Lobe::BlinnPhong);
+    assert_eq!(s.roughness, 0.5);
+    let v = serde_json::to_value(Shading {
+        lobe: ndfscope_core::scene::Lobe::Ggx,
+        roughness: 0.3,
+        ..s
+    })
+    .unwrap();
+    assert_eq!(v["lobe"], "ggx");
+    assert_eq!(v["roughness"].as_f64().unwrap() as f32, 0.3);
+    for bad in [-0.1f32, 1.5, f32::NAN] {
+        let e = Shading {
+            roughness: bad,
+            ..s
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("roughness"), "{e}");
+    }
+    let spec: ndfscope_core::map::MapSpec =
+        serde_json::from_str(r#"{"spec": "builtin:tiles@8x8", "color": null}"#).unwrap();
+    assert_eq!(
+        (spec.roughness.clone(), spec.roughness_channel, spec.gloss),
+        (None, None, false)
+    );
+    let mut spec = spec;
+    spec.roughness_channel = Some(ndfscope_core::map::RoughnessChannel::Grey);
+    let v = serde_json::to_value(&spec).unwrap();
+    assert_eq!(v["roughness_channel"], "grey");
 }

@@ -75,6 +75,7 @@ fn surface() -> Prepared {
             height: h,
             texels: colors,
         }),
+        roughness: None,
     })
 }
 

@@ -177,6 +177,7 @@ fn the_ground_truth_is_r_k_of_the_shaded_texels() {
     let p = Prepared::new(Surface {
         normals: map,
         albedo: Some(color),
+        roughness: None,
     });
     let s = Shading {
         alpha: 24.0,

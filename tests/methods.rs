@@ -112,6 +112,7 @@ fn green_flip_symmetry() {
         view: Vec3::new(-0.2, 0.3, 0.9),
         kd: 0.5,
         ks: 1.0,
+        ..Default::default()
     };
     let mirror = |v: Vec3| Vec3::new(v.x, -v.y, v.z);
     let sm = Shading {

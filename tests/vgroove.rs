@@ -31,6 +31,7 @@ fn vgroove_peaks() {
     let p = Prepared::new(Surface {
         normals: map,
         albedo: None,
+        roughness: None,
     });
     let settings = MethodSettings::with(&VMF_LOBES, 2);
     let bakes: Vec<_> = METHODS

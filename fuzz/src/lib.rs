@@ -7,7 +7,7 @@ use std::path::Path;
 use ndfscope_core::map::load::{
     LoadOptions, load_color_map_from_bytes, load_normal_map_from_bytes,
 };
-use ndfscope_core::map::{ColorMap, FloatEncoding, NormalMap};
+use ndfscope_core::map::{ColorMap, FloatEncoding, NormalMap, RoughnessChannel, RoughnessMap};
 
 /// Options picked from the input's length, so that the fuzzer reaches every option by
 /// adding or removing trailing bytes (which PNG, JPEG and EXR decoders ignore).
@@ -51,6 +51,23 @@ pub fn check_colors(c: &ColorMap) {
     assert_eq!(c.texels.len(), c.width * c.height, "texel count");
     for t in &c.texels {
         assert!(t.is_finite() && t.min_element() >= 0.0, "bad colour {t}");
+    }
+}
+
+/// The roughness loader's channel and gloss flag, picked from the input's length (as
+/// [`options_for`]): no channel (the default), each of the five, with and without gloss.
+pub fn roughness_options_for(data: &[u8]) -> (Option<RoughnessChannel>, bool) {
+    let i = data.len() % 6;
+    let channel = (i > 0).then(|| RoughnessChannel::ALL[i - 1]);
+    (channel, (data.len() / 6) % 2 == 1)
+}
+
+/// The promises of a loaded roughness map: the size agrees, every value in [0, 1].
+pub fn check_roughness(r: &RoughnessMap) {
+    assert!(r.width >= 1 && r.height >= 1, "empty map accepted");
+    assert_eq!(r.texels.len(), r.width * r.height, "texel count");
+    for &t in &r.texels {
+        assert!((0.0..=1.0).contains(&t), "roughness {t} outside [0, 1]");
     }
 }
 

@@ -5,12 +5,13 @@
 use anyhow::Result;
 use clap::Args;
 use glam::Vec3;
+use ndfscope_core::map::RoughnessChannel;
 use ndfscope_core::map::{self, LoadOptions, MapSpec, Surface};
 use ndfscope_core::methods::{self, Baked, MethodEntry, MethodSettings};
 use ndfscope_core::parse;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::Shading;
+use ndfscope_core::scene::{DEFAULT_ROUGHNESS, Lobe, Shading};
 use std::ops::RangeInclusive;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -26,6 +27,51 @@ pub struct MapArgs {
     /// Colour map (sRGB) multiplying the diffuse term; same size as the normal map.
     #[arg(long, value_name = "PATH")]
     pub color: Option<PathBuf>,
+    /// Roughness map (linear perceptual roughness) for --lobe ggx; same size as the
+    /// normal map. Without it the GGX lobe uses the constant --roughness.
+    #[arg(long, value_name = "PATH")]
+    pub roughness_map: Option<PathBuf>,
+    /// The roughness map's channel; default G of RGB(A) (glTF metallicRoughness), the
+    /// grey channel of a grey image.
+    #[arg(long, value_name = "r|g|b|a|grey", value_parser = parse_roughness_channel)]
+    pub roughness_channel: Option<RoughnessChannel>,
+    /// The roughness map holds gloss: roughness = 1 - value.
+    #[arg(long)]
+    pub gloss: bool,
+}
+
+fn parse_roughness_channel(s: &str) -> std::result::Result<RoughnessChannel, String> {
+    RoughnessChannel::parse(s).map_err(|e| e.to_string())
+}
+
+impl LobeArgs {
+    /// Refuses a roughness outside [0, 1].
+    pub fn check(&self) -> Result<()> {
+        if !(self.roughness.is_finite() && (0.0..=1.0).contains(&self.roughness)) {
+            anyhow::bail!(
+                "--roughness {} must be a perceptual roughness in [0, 1]",
+                self.roughness
+            );
+        }
+        Ok(())
+    }
+}
+
+fn parse_lobe(s: &str) -> std::result::Result<Lobe, String> {
+    Lobe::parse(s).map_err(|e| e.to_string())
+}
+
+/// The base lobe: Blinn-Phong (exponent --alpha) or GGX (roughness --roughness, or the
+/// surface's --roughness-map).
+#[derive(Args, Debug, Clone)]
+pub struct LobeArgs {
+    /// The base lobe of one normal's shading.
+    #[arg(long, value_name = "blinn-phong|ggx", value_parser = parse_lobe, default_value = "blinn-phong")]
+    pub lobe: Lobe,
+    /// GGX: constant perceptual roughness in [0, 1] where there is no roughness map
+    /// (alpha = max(r^2, 0.002)).
+    #[arg(long, value_name = "R", default_value_t = DEFAULT_ROUGHNESS, allow_hyphen_values = true)]
+    pub roughness: f32,
 }
 
 /// How to decode a normal map file.
@@ -51,6 +97,8 @@ pub struct ShadingArgs {
     /// Blinn-Phong exponent.
     #[arg(long, default_value_t = 64.0, allow_hyphen_values = true)]
     pub alpha: f32,
+    #[command(flatten)]
+    pub base: LobeArgs,
     /// Direction towards the light, X,Y,Z (tangent space, z up).
     #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true, default_value = "-0.4,0.3,0.866")]
     pub light: Vec3,
@@ -173,6 +221,9 @@ impl MapArgs {
             spec: self.map.clone(),
             options: load_options(&self.format),
             color: self.color.clone(),
+            roughness: self.roughness_map.clone(),
+            roughness_channel: self.roughness_channel,
+            gloss: self.gloss,
         }
     }
 }
@@ -190,9 +241,21 @@ pub fn shading(a: &ShadingArgs) -> Result<Shading> {
         view: a.view,
         kd: a.kd,
         ks: a.ks,
+        lobe: a.base.lobe,
+        roughness: a.base.roughness,
     };
     s.validate()?;
     Ok(s)
+}
+
+/// The shading as report.json records it: the fields of [`Shading`], with "roughness"
+/// the roughness map's path where the surface has one (the constant is then unused).
+pub fn shading_json(s: &Shading, map: &MapArgs) -> serde_json::Value {
+    let mut v = serde_json::to_value(s).unwrap_or(serde_json::Value::Null);
+    if let Some(p) = &map.roughness_map {
+        v["roughness"] = serde_json::Value::String(p.display().to_string());
+    }
+    v
 }
 
 pub fn method_list(a: &MethodArgs) -> Result<(Vec<&'static MethodEntry>, MethodSettings)> {

@@ -1,6 +1,6 @@
 //! `ndfscope bake`: one method's whole pyramid as a multi-part OpenEXR file.
 
-use super::args::{MapArgs, SettingsArgs, bake_all, load_surface};
+use super::args::{LobeArgs, MapArgs, SettingsArgs, bake_all, load_surface};
 use anyhow::{Result, bail};
 use clap::Args;
 use ndfscope_core::export::{refuse_overwrite, write_bake_exr};
@@ -17,6 +17,8 @@ pub struct BakeArgs {
     pub method: String,
     #[command(flatten)]
     pub settings: SettingsArgs,
+    #[command(flatten)]
+    pub base: LobeArgs,
     /// Output OpenEXR file.
     #[arg(long)]
     pub out: PathBuf,
@@ -29,6 +31,7 @@ pub fn bake(a: &BakeArgs) -> Result<()> {
         bail!("--method takes one method id, got '{}'", a.method);
     };
     let settings = a.settings.settings()?;
+    a.base.check()?;
     refuse_overwrite(&a.out, &inputs)?;
     if a.out
         .extension()

@@ -3,6 +3,7 @@
 
 use super::args::{
     MapArgs, MethodArgs, ShadingArgs, bake_and_render_each, load_surface, method_list, shading,
+    shading_json,
 };
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use anyhow::Result;
@@ -61,7 +62,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             "view": "texel-aligned",
             "level": a.level,
             "size": [w, h],
-            "shading": s,
+            "shading": shading_json(&s, &a.map),
             "settings": settings,
             "ground_truth_seconds": gt_secs,
             "heatmap_scale": scale,

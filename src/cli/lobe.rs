@@ -1,7 +1,9 @@
 //! `ndfscope lobe`: one texel at one level, its footprint's NDF and every method's NDF
 //! and lobe on one hemisphere grid.
 
-use super::args::{MapArgs, MethodArgs, ShadingArgs, bake_all, load_surface, method_list, shading};
+use super::args::{
+    MapArgs, MethodArgs, ShadingArgs, bake_all, load_surface, method_list, shading, shading_json,
+};
 use super::output::{map_json, out_dir, out_file, write_json};
 use anyhow::{Result, bail};
 use clap::Args;
@@ -111,7 +113,7 @@ pub fn lobe(a: &LobeArgs) -> Result<()> {
     let mut v = serde_json::to_value(&ins)?;
     v["ndf_scale_max"] = json!(ndf_max);
     v["lobe_scale_max"] = json!(lobe_max);
-    v["shading"] = serde_json::to_value(s)?;
+    v["shading"] = shading_json(&s, &a.map);
     v["settings"] = serde_json::to_value(settings)?;
     v["map"] = map_json(&prepared);
     write_json(&a.out.join("lobe.json"), &v)?;

@@ -4,6 +4,7 @@
 
 use super::args::{
     MapArgs, MethodArgs, ShadingArgs, bake_and_render_each, load_surface, method_list, shading,
+    shading_json,
 };
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use anyhow::Result;
@@ -190,7 +191,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             "footprint": {"rel_rmse": footprint.rel_rmse, "rel_std_error": fp.rel_std_error(Some(&mask)), "spp": a.footprint_spp},
             "supersampling": curve,
             "renderer": "cpu",
-            "shading": s,
+            "shading": shading_json(&s, &a.map),
             "settings": settings,
             "supersampled_seconds": ref_secs,
             "heatmap_scale": scale,

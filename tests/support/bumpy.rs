@@ -23,5 +23,6 @@ pub fn prepared(map: NormalMap) -> Prepared {
     Prepared::new(Surface {
         normals: map,
         albedo: None,
+        roughness: None,
     })
 }

@@ -1,13 +1,68 @@
-//! What is rendered: the shading settings (light, view, exponent, weights) and the
+//! What is rendered: the shading settings (light, view, base lobe, weights) and the
 //! views: texel-aligned (one pixel = one texel of a MIP level) and a perspective view
 //! of the tiled plane seen at a grazing angle.
 
 use glam::{Vec2, Vec3};
 
-/// Distant light and viewer, Blinn-Phong exponent and the weights of
-/// `I = kd * albedo * D(l) + ks * f(h)` (MATH.md, "One normal's shading").
+/// The base lobe of one normal's shading (MATH.md, "One normal's shading" and "GGX base
+/// lobe and roughness maps").
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Lobe {
+    /// Normalised Blinn-Phong of exponent `Shading::alpha`.
+    #[default]
+    BlinnPhong,
+    /// GGX of alpha = max(r^2, 0.002), r the texel's perceptual roughness (the surface's
+    /// roughness map, else `Shading::roughness`).
+    Ggx,
+}
+
+impl Lobe {
+    /// Both lobes, in the order the command line and the app list them.
+    pub const ALL: [Lobe; 2] = [Lobe::BlinnPhong, Lobe::Ggx];
+
+    /// The name used on the command line and in JSON: "blinn-phong", "ggx".
+    pub fn name(self) -> &'static str {
+        match self {
+            Lobe::BlinnPhong => "blinn-phong",
+            Lobe::Ggx => "ggx",
+        }
+    }
+
+    /// Parses "blinn-phong" or "ggx".
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        let t = s.trim().to_ascii_lowercase();
+        Lobe::ALL
+            .into_iter()
+            .find(|l| l.name() == t)
+            .ok_or_else(|| {
+                crate::Error::invalid(format!("unknown lobe '{s}' (known: blinn-phong, ggx)"))
+            })
+    }
+}
+
+impl std::str::FromStr for Lobe {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> crate::Result<Self> {
+        Lobe::parse(s)
+    }
+}
+
+impl std::fmt::Display for Lobe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Distant light and viewer, the base lobe (Blinn-Phong exponent or GGX roughness) and
+/// the weights of `I = kd * albedo * D(l) + ks * f(h)` (MATH.md, "One normal's
+/// shading"). A missing `lobe` or `roughness` (an older record) reads as Blinn-Phong
+/// and 0.5.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Shading {
+    /// Blinn-Phong exponent (the Blinn-Phong lobe only).
     pub alpha: f32,
     /// Direction towards the light (normalised on use).
     pub light: Vec3,
@@ -15,6 +70,20 @@ pub struct Shading {
     pub view: Vec3,
     pub kd: f32,
     pub ks: f32,
+    /// The base lobe.
+    #[serde(default)]
+    pub lobe: Lobe,
+    /// Constant perceptual roughness in [0, 1] of the GGX lobe where the surface has no
+    /// roughness map.
+    #[serde(default = "default_roughness")]
+    pub roughness: f32,
+}
+
+/// The constant roughness of a surface without a roughness map.
+pub const DEFAULT_ROUGHNESS: f32 = 0.5;
+
+fn default_roughness() -> f32 {
+    DEFAULT_ROUGHNESS
 }
 
 impl Default for Shading {
@@ -25,6 +94,8 @@ impl Default for Shading {
             view: Vec3::new(0.4, -0.3, 0.866),
             kd: 0.0,
             ks: 1.0,
+            lobe: Lobe::BlinnPhong,
+            roughness: DEFAULT_ROUGHNESS,
         }
     }
 }
@@ -35,6 +106,12 @@ impl Shading {
             return Err(crate::Error::invalid(format!(
                 "alpha {} must be a positive exponent up to 100000",
                 self.alpha
+            )));
+        }
+        if !(self.roughness.is_finite() && (0.0..=1.0).contains(&self.roughness)) {
+            return Err(crate::Error::invalid(format!(
+                "roughness {} must be a perceptual roughness in [0, 1]",
+                self.roughness
             )));
         }
         for (name, v) in [("light", self.light), ("view", self.view)] {

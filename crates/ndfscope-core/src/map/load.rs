@@ -121,7 +121,7 @@ impl Raster {
 }
 
 /// Reads the file into memory, refusing an unreadable one.
-fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
     std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,

@@ -7,8 +7,8 @@
 //! Maps come from files ([`load`]: normal, height and colour maps with size limits and
 //! typed errors), from height fields ([`height`]), or from the builtin procedural
 //! surfaces ([`procedural`]); [`open`] takes either a file path or `builtin:NAME[@WxH]`,
-//! and [`MapSpec`] is that text with its load options and colour map, as the command
-//! line and the app both carry it.
+//! and [`MapSpec`] is that text with its load options, colour map and roughness map, as
+//! the command line and the app both carry it. Roughness maps: [`roughness`].
 //! [`convention`] guesses a map's green-channel convention from its data.
 
 use std::path::{Path, PathBuf};
@@ -21,12 +21,16 @@ pub mod convention;
 pub mod height;
 pub mod load;
 pub mod procedural;
+pub mod roughness;
 
 pub use convention::guess_convention;
 pub(crate) use convention::guess_convention_of;
 pub use height::height_to_normals;
 pub use load::{LoadOptions, MAX_SIDE, MAX_TEXELS, load_color_map, load_normal_map};
 pub use procedural::{BUILTINS, BuiltinInfo, DEFAULT_BUILTIN, builtin};
+pub use roughness::{
+    RoughnessChannel, RoughnessMap, load_roughness_map, load_roughness_map_from_bytes,
+};
 
 /// Unit normals, row-major, row 0 at the top.
 #[derive(Clone, Debug)]
@@ -46,11 +50,13 @@ pub struct ColorMap {
     pub texels: Vec<Vec3>,
 }
 
-/// A normal map and an optional colour map of the same size.
+/// A normal map and an optional colour map and roughness map of the same size.
 #[derive(Clone, Debug)]
 pub struct Surface {
     pub normals: NormalMap,
     pub albedo: Option<ColorMap>,
+    /// Perceptual roughness per texel for the GGX lobe; None: the shading's constant.
+    pub roughness: Option<RoughnessMap>,
 }
 
 /// Green-channel convention of a normal map.
@@ -203,6 +209,7 @@ pub fn open(spec: &str, opts: &LoadOptions) -> Result<Surface> {
     Ok(Surface {
         normals,
         albedo: None,
+        roughness: None,
     })
 }
 
@@ -218,6 +225,12 @@ pub struct MapSpec {
     pub options: LoadOptions,
     /// A colour map (sRGB) of the normal map's size, multiplying the diffuse term.
     pub color: Option<PathBuf>,
+    /// A roughness map (linear) of the normal map's size, for the GGX lobe.
+    pub roughness: Option<PathBuf>,
+    /// Its channel; None: G of an RGB(A) image, the grey channel of a grey one.
+    pub roughness_channel: Option<RoughnessChannel>,
+    /// The roughness map holds gloss: r = 1 - value.
+    pub gloss: bool,
 }
 
 impl MapSpec {
@@ -227,6 +240,9 @@ impl MapSpec {
             spec: spec.into(),
             options: LoadOptions::default(),
             color: None,
+            roughness: None,
+            roughness_channel: None,
+            gloss: false,
         }
     }
 
@@ -240,23 +256,29 @@ impl MapSpec {
         builtin_part(&self.spec).is_some()
     }
 
-    /// The files this spec reads (the map unless builtin, then the colour map): what an
-    /// export must never write over.
+    /// The files this spec reads (the map unless builtin, then the colour map and the
+    /// roughness map): what an export must never write over.
     pub fn input_files(&self) -> Vec<PathBuf> {
         let mut v = Vec::new();
         if !self.is_builtin() {
             v.push(PathBuf::from(&self.spec));
         }
         v.extend(self.color.clone());
+        v.extend(self.roughness.clone());
         v
     }
 
-    /// The surface: the map read with the options, and the colour map attached.
+    /// The surface: the map read with the options, the colour map and the roughness map
+    /// attached.
     pub fn open(&self) -> Result<Surface> {
         let mut surface = open(&self.spec, &self.options)?;
         if let Some(c) = &self.color {
             let cm = load_color_map(c)?;
             attach_color(&mut surface, cm, c)?;
+        }
+        if let Some(r) = &self.roughness {
+            let rm = load_roughness_map(r, self.roughness_channel, self.gloss)?;
+            attach_roughness(&mut surface, rm, r)?;
         }
         Ok(surface)
     }
@@ -302,6 +324,27 @@ pub fn attach_color(surface: &mut Surface, color: ColorMap, color_path: &Path) -
     Ok(())
 }
 
+/// Attaches a roughness map to a surface; it must have the normal map's size. On a
+/// mismatch the error names the roughness file and both sizes.
+pub fn attach_roughness(
+    surface: &mut Surface,
+    roughness: RoughnessMap,
+    roughness_path: &Path,
+) -> Result<()> {
+    let n = &surface.normals;
+    if roughness.width != n.width || roughness.height != n.height {
+        return Err(Error::bad_file(
+            roughness_path,
+            format!(
+                "the roughness map is {}x{} texels but the normal map ({}) is {}x{}; they must be the same size",
+                roughness.width, roughness.height, n.report.source, n.width, n.height
+            ),
+        ));
+    }
+    surface.roughness = Some(roughness);
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -337,5 +380,27 @@ mod tests {
         assert_eq!(b.input_files(), [PathBuf::from("no/such/dir/albedo.png")]);
         let e = b.open().unwrap_err().to_string();
         assert!(e.contains("albedo.png"), "{e}");
+        // The roughness map is an input, read after the colour map.
+        let mut r = MapSpec::builtin("tiles@8x8");
+        r.roughness = Some(PathBuf::from("no/such/dir/rough.png"));
+        assert_eq!(r.input_files(), [PathBuf::from("no/such/dir/rough.png")]);
+        let e = r.open().unwrap_err().to_string();
+        assert!(e.contains("rough.png"), "{e}");
+    }
+
+    #[test]
+    fn a_roughness_map_of_another_size_is_refused() {
+        let mut s = MapSpec::builtin("tiles@8x4").open().unwrap();
+        let p = Path::new("maps/rough.png");
+        let e = attach_roughness(&mut s, RoughnessMap::constant(4, 8, 0.5), p)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("maps/rough.png") && e.contains("4x8") && e.contains("8x4"),
+            "{e}"
+        );
+        assert!(s.roughness.is_none());
+        attach_roughness(&mut s, RoughnessMap::constant(8, 4, 0.5), p).unwrap();
+        assert_eq!(s.roughness.as_ref().unwrap().at(7, 3), 0.5);
     }
 }

@@ -129,6 +129,7 @@ fn finish(name: &str, g: &Grid, normals: Vec<Vec3>, color: Option<Vec<Vec3>>) ->
             height: g.h,
             texels,
         }),
+        roughness: None,
     }
 }
 

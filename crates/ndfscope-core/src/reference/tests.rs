@@ -108,6 +108,7 @@ fn identical_normals_have_no_ndf_error() {
     let p = Prepared::new(crate::map::Surface {
         normals: crate::map::NormalMap::from_normals(32, 32, n, "flat", "test"),
         albedo: None,
+        roughness: None,
     });
     let (s, cam) = (shading(), camera(20.0, 3.0));
     let exact = footprint_reference_exact(&p, &s, &cam, 1);
