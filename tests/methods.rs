@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use ndfscope_core::map::NormalMap;
-use ndfscope_core::methods::{METHODS, MethodSettings, all_settings};
+use ndfscope_core::methods::{Base, METHODS, MethodEntry, MethodSettings, all_settings};
 use ndfscope_core::metrics;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render;
@@ -17,6 +17,18 @@ fn settings() -> MethodSettings {
     MethodSettings::default()
 }
 
+/// The shared tests run under both base lobes: Blinn-Phong, and GGX of roughness 0.3
+/// (alpha 0.09) carried in every texel's parameters.
+const BASES: [Base; 2] = [Base::BlinnPhong, Base::Ggx { roughness: 0.3 }];
+
+/// Every method under every base lobe, with a label for messages.
+fn methods_and_bases() -> Vec<(&'static MethodEntry, Base, String)> {
+    METHODS
+        .iter()
+        .flat_map(|e| BASES.map(|b| (e, b, format!("{} ({:?})", e.id(), b.lobe()))))
+        .collect()
+}
+
 /// Directions on the sphere, equal-area (Fibonacci), for quadrature: each carries
 /// 4 pi / N sr. Its error on a lobe of exponent 64 is far below 0.1% at N = 400k.
 fn fibonacci(n: usize) -> Vec<Vec3> {
@@ -25,14 +37,15 @@ fn fibonacci(n: usize) -> Vec<Vec3> {
 
 /// A footprint of identical normals makes every method reduce to its level-0 form:
 /// a constant tilted map, evaluated at levels 0..=3 at several half vectors (relative
-/// 2e-4: f32 sums of identical values, and exp/pow of nearly equal arguments).
+/// 2e-4: f32 sums of identical values, and exp/pow of nearly equal arguments), under
+/// both base lobes.
 #[test]
 fn identical_normals_reduce_to_level_zero() {
     let n = Vec3::new(0.2, -0.3, 0.9).normalize();
     let p = prepared(NormalMap::constant(24, 16, n));
     let hs = [n, Vec3::new(0.3, -0.2, 0.93).normalize(), Vec3::Z];
-    for e in METHODS {
-        let b = p.bake((e.make)(&settings()), &|_| {});
+    for (e, base, id) in methods_and_bases() {
+        let b = p.bake(e.build_for(&settings(), base), &|_| {});
         let eval = b.method.evaluator(32.0);
         let mut p0 = vec![0.0; b.channels()];
         let mut pk = p0.clone();
@@ -44,13 +57,13 @@ fn identical_normals_reduce_to_level_zero() {
                 assert!(
                     (a - c).abs() <= 2e-4 * a.abs().max(1e-3),
                     "{} level {k} h {h}: {c} vs {a}",
-                    e.id()
+                    id
                 );
                 let (a, c) = (eval.diffuse(&p0, h), eval.diffuse(&pk, h));
                 assert!(
                     (a - c).abs() <= 2e-4 * a.abs().max(1e-3),
                     "{} diffuse level {k}: {c} vs {a}",
-                    e.id()
+                    id
                 );
             }
         }
@@ -59,17 +72,24 @@ fn identical_normals_reduce_to_level_zero() {
 
 /// Every filtered specular lobe is a density: it integrates to 1 over the sphere.
 /// Footprints of a bumpy map at level 3 (64 normals each), alpha 16 and 64, by the
-/// Fibonacci rule above. Tolerance: 1.5% either way, except above for sh, whose clamp to
-/// >= 0 adds back the ringing's negative area (MATH.md: sh integrates to 1 before the
-/// > clamp, which its own tests check; at order 7 and alpha 64 the clamp adds about 18%).
+/// Fibonacci rule above; under GGX (roughness 0.3, alpha 0.09: about 16 directions of
+/// the rule across the lobe's half width) the exponent is unused, so once. Tolerance:
+/// 1.5% either way, except above for sh, whose clamp to >= 0 adds back the ringing's
+/// negative area (MATH.md: sh integrates to 1 before the clamp, which its own tests
+/// check; at order 7 and alpha 64 the clamp adds about 18%).
 #[test]
 fn every_lobe_integrates_to_one() {
     let p = prepared(bumpy(64, 64, 3, 0.5));
     let dirs = fibonacci(400_000);
     let dw = 4.0 * std::f64::consts::PI / dirs.len() as f64;
-    for e in METHODS {
-        let b = p.bake((e.make)(&settings()), &|_| {});
-        for alpha in [16.0, 64.0] {
+    for (e, base, id) in methods_and_bases() {
+        let b = p.bake(e.build_for(&settings(), base), &|_| {});
+        let alphas: &[f32] = if base.is_ggx() {
+            &[16.0]
+        } else {
+            &[16.0, 64.0]
+        };
+        for &alpha in alphas {
             let eval = b.method.evaluator(alpha);
             let mut par = vec![0.0; b.channels()];
             for (i, j) in [(0, 0), (3, 5), (7, 7)] {
@@ -87,7 +107,7 @@ fn every_lobe_integrates_to_one() {
                 assert!(
                     s > 0.985 && s < hi,
                     "{} alpha {alpha} texel {i},{j}: integral {s}",
-                    e.id()
+                    id
                 );
             }
         }
@@ -95,7 +115,8 @@ fn every_lobe_integrates_to_one() {
 }
 
 /// Flipping the green channel and mirroring l and v in y leaves every result unchanged
-/// (texel-aligned images at levels 0..=3 equal to relative 1e-4 of the image's peak).
+/// (texel-aligned images at levels 0..=3 equal to relative 1e-4 of the image's peak),
+/// under both base lobes.
 #[test]
 fn green_flip_symmetry() {
     let a = bumpy(32, 32, 4, 0.6);
@@ -120,9 +141,19 @@ fn green_flip_symmetry() {
         view: mirror(s.view),
         ..s
     };
-    for e in METHODS {
-        let ba = pa.bake((e.make)(&settings()), &|_| {});
-        let bb = pb.bake((e.make)(&settings()), &|_| {});
+    for (e, base, id) in methods_and_bases() {
+        let (s, sm) = (
+            Shading {
+                lobe: base.lobe(),
+                ..s
+            },
+            Shading {
+                lobe: base.lobe(),
+                ..sm
+            },
+        );
+        let ba = pa.bake(e.build_for(&settings(), base), &|_| {});
+        let bb = pb.bake(e.build_for(&settings(), base), &|_| {});
         for k in 0..=3 {
             let ia = render::method_texel_aligned(&pa, &ba, &s, k);
             let ib = render::method_texel_aligned(&pb, &bb, &sm, k);
@@ -135,7 +166,7 @@ fn green_flip_symmetry() {
             assert!(
                 worst <= 1e-4 * peak,
                 "{} level {k}: {worst} (peak {peak})",
-                e.id()
+                id
             );
         }
     }

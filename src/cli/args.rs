@@ -7,7 +7,7 @@ use clap::Args;
 use glam::Vec3;
 use ndfscope_core::map::RoughnessChannel;
 use ndfscope_core::map::{self, LoadOptions, MapSpec, Surface};
-use ndfscope_core::methods::{self, Baked, MethodEntry, MethodSettings};
+use ndfscope_core::methods::{self, Baked, Base, MethodEntry, MethodSettings};
 use ndfscope_core::parse;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
@@ -45,6 +45,17 @@ fn parse_roughness_channel(s: &str) -> std::result::Result<RoughnessChannel, Str
 }
 
 impl LobeArgs {
+    /// The base lobe the methods are built for (the roughness checked).
+    pub fn base(&self) -> Result<Base> {
+        self.check()?;
+        Ok(match self.lobe {
+            Lobe::BlinnPhong => Base::BlinnPhong,
+            Lobe::Ggx => Base::Ggx {
+                roughness: self.roughness,
+            },
+        })
+    }
+
     /// Refuses a roughness outside [0, 1].
     pub fn check(&self) -> Result<()> {
         if !(self.roughness.is_finite() && (0.0..=1.0).contains(&self.roughness)) {
@@ -262,17 +273,19 @@ pub fn method_list(a: &MethodArgs) -> Result<(Vec<&'static MethodEntry>, MethodS
     Ok((methods::parse_list(&a.methods)?, a.settings.settings()?))
 }
 
-/// Bake the levels `levels` of one method, with progress on stderr: (bake, seconds).
+/// Bake the levels `levels` of one method for the base lobe `base`, with progress on
+/// stderr: (bake, seconds).
 fn bake_one(
     prepared: &Prepared,
     e: &'static MethodEntry,
     settings: &MethodSettings,
+    base: Base,
     levels: RangeInclusive<usize>,
 ) -> (Baked, f64) {
     let t = Instant::now();
     let id = e.id();
     let progress = |f: f32| eprint!("\rbaking {id:<9} {:>3.0}%", f * 100.0);
-    let b = prepared.bake_levels(e.build(settings), levels, &progress);
+    let b = prepared.bake_levels(e.build_for(settings, base), levels, &progress);
     let s = t.elapsed().as_secs_f64();
     eprintln!("\rbaked  {id:<9} in {s:.3} s");
     (b, s)
@@ -284,10 +297,11 @@ pub fn bake_all(
     prepared: &Prepared,
     list: &[&'static MethodEntry],
     settings: &MethodSettings,
+    base: Base,
     levels: RangeInclusive<usize>,
 ) -> Vec<(Baked, f64)> {
     list.iter()
-        .map(|e| bake_one(prepared, e, settings, levels.clone()))
+        .map(|e| bake_one(prepared, e, settings, base, levels.clone()))
         .collect()
 }
 
@@ -297,12 +311,13 @@ pub fn bake_and_render_each(
     prepared: &Prepared,
     list: &[&'static MethodEntry],
     settings: &MethodSettings,
+    base: Base,
     levels: RangeInclusive<usize>,
     mut render: impl FnMut(&Baked) -> Planes,
 ) -> Vec<(&'static str, Planes, f64, f64)> {
     list.iter()
         .map(|e| {
-            let (b, bake_s) = bake_one(prepared, e, settings, levels.clone());
+            let (b, bake_s) = bake_one(prepared, e, settings, base, levels.clone());
             let t = Instant::now();
             let img = render(&b);
             let total = bake_s + t.elapsed().as_secs_f64();

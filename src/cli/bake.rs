@@ -31,7 +31,7 @@ pub fn bake(a: &BakeArgs) -> Result<()> {
         bail!("--method takes one method id, got '{}'", a.method);
     };
     let settings = a.settings.settings()?;
-    a.base.check()?;
+    let base = a.base.base()?;
     refuse_overwrite(&a.out, &inputs)?;
     if a.out
         .extension()
@@ -46,7 +46,7 @@ pub fn bake(a: &BakeArgs) -> Result<()> {
     }
     let prepared = Prepared::new(surface);
     let top = prepared.level_count() - 1;
-    let bakes = bake_all(&prepared, &[*entry], &settings, 0..=top);
+    let bakes = bake_all(&prepared, &[*entry], &settings, base, 0..=top);
     let baked = &bakes[0].0;
     write_bake_exr(&a.out, baked)?;
     println!(

@@ -8,6 +8,7 @@ use super::args::{
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use anyhow::Result;
 use clap::Args;
+use ndfscope_core::methods::Base;
 use ndfscope_core::render::{self, Prepared};
 use serde_json::json;
 use std::path::PathBuf;
@@ -40,9 +41,14 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     let gt = render::ground_truth_texel_aligned(&prepared, &s, a.level);
     let gt_secs = t.elapsed().as_secs_f64();
     // Each method holds level `a.level` alone, and one method at a time.
-    let results = bake_and_render_each(&prepared, &list, &settings, a.level..=a.level, |b| {
-        render::method_texel_aligned(&prepared, b, &s, a.level)
-    });
+    let results = bake_and_render_each(
+        &prepared,
+        &list,
+        &settings,
+        Base::of(&s),
+        a.level..=a.level,
+        |b| render::method_texel_aligned(&prepared, b, &s, a.level),
+    );
     let (report, scale, exposure) = write_comparison(
         &a.out,
         "ground_truth",

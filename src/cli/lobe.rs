@@ -10,6 +10,7 @@ use clap::Args;
 use ndfscope_core::color::{density_color, side_by_side_rgb8, upscale_rgb8};
 use ndfscope_core::export::write_png_rgb8;
 use ndfscope_core::methods::Baked;
+use ndfscope_core::methods::Base;
 use ndfscope_core::parse;
 use ndfscope_core::render::Prepared;
 use serde_json::json;
@@ -59,7 +60,7 @@ pub fn lobe(a: &LobeArgs) -> Result<()> {
     let prepared = Prepared::new(surface);
     prepared.check_level(a.level)?;
     out_dir(&a.out, &inputs)?;
-    let bakes = bake_all(&prepared, &list, &settings, a.level..=a.level);
+    let bakes = bake_all(&prepared, &list, &settings, Base::of(&s), a.level..=a.level);
     let refs: Vec<&Baked> = bakes.iter().map(|b| &b.0).collect();
     let grid = ndfscope_core::inspect::HemiGrid::new(a.grid);
     let ins =

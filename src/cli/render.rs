@@ -12,6 +12,7 @@ use anyhow::bail;
 use clap::Args;
 use glam::Vec2;
 use ndfscope_core::aniso::ANISO_LEVELS;
+use ndfscope_core::methods::Base;
 use ndfscope_core::noisy::debiased_rel_rmse;
 use ndfscope_core::parse;
 use ndfscope_core::reference;
@@ -146,7 +147,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     // one method at a time.
     let levels = prepared.perspective_levels(&cam);
     let mut render_secs = Vec::new();
-    let results = bake_and_render_each(&prepared, &list, &settings, levels, |b| {
+    let results = bake_and_render_each(&prepared, &list, &settings, Base::of(&s), levels, |b| {
         let t = Instant::now();
         let img = render::method_perspective(&prepared, b, &s, &cam);
         render_secs.push(t.elapsed().as_secs_f64());

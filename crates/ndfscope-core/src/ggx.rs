@@ -103,6 +103,61 @@ pub fn lambdas(alpha: f32, order: usize) -> Vec<f64> {
     out
 }
 
+/// Intervals of [`LambdaTable`] over perceptual roughness [0, 1].
+pub const TABLE_STEPS: usize = 2048;
+
+/// lambda_0..=lambda_order of the GGX lobe tabulated over perceptual roughness r in
+/// [0, 1] ([`TABLE_STEPS`] intervals, alpha = max(r^2, 0.002) at each node, linear
+/// interpolation between nodes): what a bake reads for every texel of a roughness map.
+/// The node at the clamp's corner (r = sqrt 0.002) is not a node, so the interval across
+/// it interpolates a kink; measured against [`lambdas`] the worst error is below 2e-5
+/// up to band 12 (tested).
+#[derive(Clone, Debug)]
+pub struct LambdaTable {
+    order: usize,
+    /// (order + 1) values per node.
+    values: Vec<f32>,
+}
+
+impl LambdaTable {
+    pub fn new(order: usize) -> Self {
+        let mut values = Vec::with_capacity((TABLE_STEPS + 1) * (order + 1));
+        for i in 0..=TABLE_STEPS {
+            let r = i as f32 / TABLE_STEPS as f32;
+            values.extend(
+                lambdas(alpha_from_roughness(r), order)
+                    .iter()
+                    .map(|&v| v as f32),
+            );
+        }
+        LambdaTable { order, values }
+    }
+
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    /// lambda_0..=lambda_order at perceptual roughness `r` (clamped to [0, 1]) into `out`.
+    #[inline]
+    pub fn at(&self, r: f32, out: &mut [f32]) {
+        let n = self.order + 1;
+        let t = if r.is_finite() {
+            r.clamp(0.0, 1.0)
+        } else {
+            1.0
+        } * TABLE_STEPS as f32;
+        let i = (t.floor() as usize).min(TABLE_STEPS - 1);
+        let f = t - i as f32;
+        let (a, b) = (
+            &self.values[i * n..(i + 1) * n],
+            &self.values[(i + 1) * n..(i + 2) * n],
+        );
+        for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+            *o = x + f * (y - x);
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,6 +190,22 @@ mod tests {
         assert!(l.iter().all(|v| (1.0 - v).abs() < 2e-3), "{l:?}");
         let l = lambdas(0.3, 12);
         assert!(l.windows(2).all(|w| w[1] < w[0]), "{l:?}");
+    }
+
+    #[test]
+    fn the_table_follows_the_quadrature() {
+        let t = LambdaTable::new(12);
+        let mut got = [0.0f32; 13];
+        let mut worst = 0.0f64;
+        for i in 0..=400 {
+            let r = i as f32 / 400.0 + 0.000_37 * (i % 7) as f32;
+            t.at(r, &mut got);
+            let want = lambdas(alpha_from_roughness(r.min(1.0)), 12);
+            for (g, w) in got.iter().zip(&want) {
+                worst = worst.max((*g as f64 - w).abs());
+            }
+        }
+        assert!(worst < 2e-5, "worst table error {worst:.2e}");
     }
 
     #[test]

@@ -1,11 +1,14 @@
 //! The ground truth (MATH.md, "Ground truth"): exact in the texel-aligned view (R_k of
 //! the shaded level-0 texels), and supersampling in the perspective view (N stratified
 //! jittered samples per pixel, each shading the level-0 texel it lands on, box-filtered).
+//! Under GGX each texel is shaded with its own alpha = max(r^2, 0.002) (MATH.md, "GGX
+//! base lobe and roughness maps"), r from the roughness map or the shading's constant.
 
 use crate::brdf::{blinn_phong, half_vector, lambert};
 use crate::planes::Planes;
 use crate::pyramid;
 use crate::render::Prepared;
+use crate::scene::Lobe;
 use crate::scene::{Perspective, Shading};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -16,13 +19,34 @@ pub fn shade_normal(n: Vec3, albedo: Vec3, l: Vec3, h: Vec3, s: &Shading) -> Vec
     albedo * (s.kd * lambert(n.dot(l))) + Vec3::splat(s.ks * blinn_phong(n.dot(h), s.alpha))
 }
 
+/// Radiance of one normal of perceptual roughness `r` (read under GGX only) with one
+/// albedo: [`shade_normal`] under Blinn-Phong, the GGX lobe of alpha = max(r^2, 0.002)
+/// under GGX.
+#[inline]
+pub fn shade_rough_normal(n: Vec3, r: f32, albedo: Vec3, l: Vec3, h: Vec3, s: &Shading) -> Vec3 {
+    match s.lobe {
+        Lobe::BlinnPhong => shade_normal(n, albedo, l, h, s),
+        Lobe::Ggx => {
+            let a = crate::ggx::alpha_from_roughness(r);
+            albedo * (s.kd * lambert(n.dot(l))) + Vec3::splat(s.ks * crate::ggx::lobe(n.dot(h), a))
+        }
+    }
+}
+
+/// Radiance of level-0 texel (x, y) of `p`: its normal, its albedo and its roughness.
+#[inline]
+pub fn shade_texel(p: &Prepared, x: usize, y: usize, l: Vec3, h: Vec3, s: &Shading) -> Vec3 {
+    let r = p.roughness_at(x, y, s.roughness);
+    shade_rough_normal(p.map.at(x, y), r, p.albedo_at(0, x, y), l, h, s)
+}
+
 /// Ground truth of the texel-aligned view at level k: R_k of the shaded level-0 texels.
 /// The first reduction step shades on the fly, so level 0 is never stored.
 pub fn ground_truth_texel_aligned(p: &Prepared, s: &Shading, k: usize) -> Planes {
     let (l, h) = (s.l(), s.h());
     let map = &p.map;
     let fetch = |x: usize, y: usize, out: &mut [f32]| {
-        let c = shade_normal(map.at(x, y), p.albedo_at(0, x, y), l, h, s);
+        let c = shade_texel(p, x, y, l, h, s);
         out.copy_from_slice(&c.to_array());
     };
     if k == 0 {
@@ -105,7 +129,7 @@ pub(crate) fn supersample_pixel(
         let x = (hit.texel.x.floor() as i64).rem_euclid(mw as i64) as usize;
         let y = (hit.texel.y.floor() as i64).rem_euclid(mh as i64) as usize;
         let h = half_vector(l, hit.to_eye);
-        acc += shade_normal(p.map.at(x, y), p.albedo_at(0, x, y), l, h, s);
+        acc += shade_texel(p, x, y, l, h, s);
     }
     (acc / n as f32, missed)
 }

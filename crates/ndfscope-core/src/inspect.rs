@@ -204,11 +204,25 @@ pub fn inspect(
         }
     }
     let (l, hv) = (shading.l(), shading.h());
+    // Each texel's own base lobe (under GGX, its own roughness).
+    let alphas: Vec<f32> = fp
+        .texels(k, i, j)
+        .map(|(x, y, _)| {
+            crate::ggx::alpha_from_roughness(prepared.roughness_at(x, y, shading.roughness))
+        })
+        .collect();
     let gt_at = |hd: Vec3| -> f32 {
-        normals
-            .iter()
-            .map(|&(n, wt)| wt * blinn_phong(n.dot(hd), shading.alpha))
-            .sum()
+        match shading.lobe {
+            crate::scene::Lobe::BlinnPhong => normals
+                .iter()
+                .map(|&(n, wt)| wt * blinn_phong(n.dot(hd), shading.alpha))
+                .sum(),
+            crate::scene::Lobe::Ggx => normals
+                .iter()
+                .zip(&alphas)
+                .map(|(&(n, wt), &a)| wt * crate::ggx::lobe(n.dot(hd), a))
+                .sum(),
+        }
     };
     let ground_truth_lobe = dirs.iter().map(|d| d.map_or(f32::NAN, gt_at)).collect();
     let blur = grid.blur();

@@ -1,8 +1,9 @@
-//! A surface made ready for rendering: the map, its colour pyramid and its footprints,
-//! and the bakes of methods over it (whole pyramids or only the levels a view reads).
+//! A surface made ready for rendering: the map, its colour pyramid, its roughness map
+//! and its footprints, and the bakes of methods over it (whole pyramids or only the
+//! levels a view reads).
 
-use crate::map::{NormalMap, Surface};
-use crate::methods::{Baked, Method};
+use crate::map::{NormalMap, RoughnessMap, Surface};
+use crate::methods::{Baked, Base, Method, Roughness};
 use crate::planes::Planes;
 use crate::pyramid::{self, Footprints};
 use crate::render::pixel_kernel;
@@ -16,6 +17,8 @@ pub struct Prepared {
     pub map: Arc<NormalMap>,
     /// Albedo pyramid, level 0 included (R_k of the colour map); None = albedo 1.
     pub albedo: Option<Vec<Planes>>,
+    /// Level-0 perceptual roughness of the GGX lobe; None = the shading's constant.
+    pub roughness: Option<Arc<RoughnessMap>>,
     pub footprints: Footprints,
 }
 
@@ -35,6 +38,7 @@ impl Prepared {
         Prepared {
             map,
             albedo,
+            roughness: surface.roughness.map(Arc::new),
             footprints,
         }
     }
@@ -53,6 +57,20 @@ impl Prepared {
         match &self.albedo {
             Some(p) => Vec3::from_slice(p[k].texel(x, y)),
             None => Vec3::ONE,
+        }
+    }
+
+    /// The roughness a GGX texel reads: the roughness map, else the constant `r`.
+    pub fn roughness_source(&self, r: f32) -> Roughness {
+        Roughness::of(self.roughness.as_ref(), r)
+    }
+
+    /// Perceptual roughness of level-0 texel (x, y): the map's, else the constant `r`.
+    #[inline]
+    pub fn roughness_at(&self, x: usize, y: usize, r: f32) -> f32 {
+        match &self.roughness {
+            Some(m) => m.at(x, y),
+            None => r,
         }
     }
 
@@ -80,7 +98,18 @@ impl Prepared {
         levels: std::ops::RangeInclusive<usize>,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Baked {
-        Baked::with_levels(method, self.map.clone(), &self.footprints, levels, progress)
+        let roughness = match method.base() {
+            Base::Ggx { roughness } => self.roughness_source(roughness),
+            Base::BlinnPhong => Roughness::default(),
+        };
+        Baked::with_roughness(
+            method,
+            self.map.clone(),
+            roughness,
+            &self.footprints,
+            levels,
+            progress,
+        )
     }
 
     /// The levels [`method_perspective`] reads for this camera, from the lowest one any

@@ -20,7 +20,7 @@
 use crate::brdf::half_vector;
 use crate::noisy::Noisy;
 use crate::planes::Planes;
-use crate::render::{Prepared, Rng, pixel_hash, shade_normal, supersample_pixel};
+use crate::render::{Prepared, Rng, pixel_hash, shade_texel, supersample_pixel};
 use crate::scene::{Perspective, Shading};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -100,9 +100,7 @@ pub fn pixel_reference(
 fn tap_exact(p: &Prepared, s: &Shading, l: Vec3, h: Vec3, &(k, x, y, w): &Tap) -> Vec3 {
     p.footprints
         .texels(k, x, y)
-        .map(|(x0, y0, w0)| {
-            shade_normal(p.map.at(x0, y0), p.albedo_at(0, x0, y0), l, h, s) * (w * w0)
-        })
+        .map(|(x0, y0, w0)| shade_texel(p, x0, y0, l, h, s) * (w * w0))
         .sum()
 }
 
@@ -230,7 +228,7 @@ pub fn footprint_reference(
                                 sampled[pick(sampled.iter().map(|t| t.3), total, rng.next_f32())];
                             let x0 = pick_axis(&fp.x[k], x, rng.next_f32());
                             let y0 = pick_axis(&fp.y[k], y, rng.next_f32());
-                            acc += shade_normal(p.map.at(x0, y0), p.albedo_at(0, x0, y0), l, h, s);
+                            acc += shade_texel(p, x0, y0, l, h, s);
                         }
                         acc *= total / half as f32;
                     }

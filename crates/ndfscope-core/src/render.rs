@@ -23,7 +23,8 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 pub use crate::ground_truth::{
-    Rng, ground_truth_texel_aligned, shade_normal, stratified_samples, supersampled_perspective,
+    Rng, ground_truth_texel_aligned, shade_normal, shade_rough_normal, shade_texel,
+    stratified_samples, supersampled_perspective,
 };
 pub(crate) use crate::ground_truth::{pixel_hash, supersample_pixel};
 pub use crate::prepared::Prepared;

@@ -38,8 +38,16 @@
 //! a non-trivial integral per evaluation. Covariance eigenvalues below 1e-6 are f32
 //! rounding of M2 - M1 M1^T and count as 0.
 //!
+//! Under GGX: stores M1, M2 and alpha^2 (10 numbers), all averaged. GGX has no finite
+//! slope variance; the stand-in is the Gaussian of the same peak (a GGX lobe of alpha
+//! peaks at 1/(pi alpha^2), a vMF of concentration 1/v at 1/(2 pi v)), so the added
+//! variance is v = R_k alpha^2 / 2 in place of 1/alpha. The lobe stays a Gaussian: its
+//! tails are far lighter than GGX's, which is this method's error at level 0: measured
+//! 4.1e-2 of the peak (RMSE / max) against the ground truth at roughness 0.3.
+//!
 //! Source: M. Olano and M. North, "Normal distribution mapping", UNC TR 97-041, 1997.
 
+use super::Base;
 use super::{
     Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel,
     VGroove,
@@ -99,8 +107,56 @@ impl Method for Gaussian {
             n.y * n.z,
         ]);
     }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        match base {
+            Base::BlinnPhong => self,
+            Base::Ggx { roughness } => Arc::new(GaussianGgx { roughness }),
+        }
+    }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
-        Box::new(GaussianEval { alpha })
+        Box::new(GaussianEval { alpha, ggx: false })
+    }
+}
+
+/// The Gaussian method under GGX: M1, M2 and alpha^2, all averaged.
+pub struct GaussianGgx {
+    roughness: f32,
+}
+
+impl Method for GaussianGgx {
+    fn info(&self) -> &'static MethodInfo {
+        &INFO
+    }
+    fn channels(&self) -> usize {
+        10
+    }
+    fn base(&self) -> Base {
+        Base::Ggx {
+            roughness: self.roughness,
+        }
+    }
+    fn bake_key(&self) -> super::BakeKey {
+        super::base::ggx_key(INFO.id, Vec::new(), self.roughness)
+    }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        match base {
+            Base::BlinnPhong => Arc::new(Gaussian),
+            Base::Ggx { roughness } => Arc::new(GaussianGgx { roughness }),
+        }
+    }
+    fn encode(&self, n: Vec3, out: &mut [f32]) {
+        self.encode_texel(n, self.roughness, out)
+    }
+    fn encode_texel(&self, n: Vec3, r: f32, out: &mut [f32]) {
+        Gaussian.encode(n, &mut out[..9]);
+        let a = crate::ggx::alpha_from_roughness(r);
+        out[9] = a * a;
+    }
+    fn evaluator(&self, _alpha: f32) -> Box<dyn Evaluator> {
+        Box::new(GaussianEval {
+            alpha: 0.0,
+            ggx: true,
+        })
     }
 }
 
@@ -199,11 +255,19 @@ impl Lobe {
 
 struct GaussianEval {
     alpha: f32,
+    /// Built for GGX: the base lobe's variance is half the stored alpha^2.
+    ggx: bool,
 }
 
 impl GaussianEval {
-    fn extra(&self) -> f64 {
-        1.0 / self.alpha as f64
+    /// The base lobe's variance: 1/alpha (Blinn-Phong), or, built for GGX, half the
+    /// stored mean alpha^2.
+    fn extra(&self, p: &[f32]) -> f64 {
+        if self.ggx {
+            0.5 * p.get(9).copied().unwrap_or(1.0) as f64
+        } else {
+            1.0 / self.alpha as f64
+        }
     }
 }
 
@@ -248,13 +312,13 @@ impl Evaluator for GaussianEval {
     fn prepare<'a>(&'a self, p: &'a [f32]) -> Box<dyn Texel + 'a> {
         Box::new(GaussianTexel {
             p,
-            extra: self.extra(),
+            extra: self.extra(p),
             spec: Cell::new(None),
             ndf: Cell::new(None),
         })
     }
     fn stats(&self, p: &[f32]) -> Vec<Stat> {
-        let lobe = Lobe::new(p, self.extra());
+        let lobe = Lobe::new(p, self.extra(p));
         let m = lobe.m;
         let len = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
         let mut cov = lobe.cov;

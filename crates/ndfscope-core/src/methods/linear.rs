@@ -9,13 +9,21 @@
 //! shades like a flat mirror: highlights stay too sharp and too bright, and they
 //! shimmer as the camera moves. Exact at level 0 only.
 //!
+//! Under GGX: stores n and the perceptual roughness r (4 numbers), both averaged by the
+//! MIP reduction, as an engine's normal MIP and roughness MIP are (a plain MIP of the
+//! roughness texture, not of alpha); specular GGX of alpha_A = max(r_A^2, 0.002) at n_A,
+//! diffuse as above. Level 0 is the ground truth itself: measured error (RMSE / max) 3e-6
+//! of the peak at roughness 0.3 and on a two-roughness map.
+//!
 //! Source: standard MIP mapping of normal maps; see Bruneton & Neyret 2012.
 
+use super::Base;
 use super::{
     Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel, VGroove,
     blurred_delta,
 };
 use crate::brdf::{blinn_phong, lambert};
+use crate::ggx;
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -48,11 +56,94 @@ impl Method for Linear {
     fn channels(&self) -> usize {
         3
     }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        match base {
+            Base::BlinnPhong => self,
+            Base::Ggx { roughness } => Arc::new(LinearGgx { roughness }),
+        }
+    }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
         out.copy_from_slice(&n.to_array());
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
         Box::new(LinearEval { alpha })
+    }
+}
+
+/// Linear MIP under GGX: n and the perceptual roughness r, both averaged.
+pub struct LinearGgx {
+    /// The constant where the surface has no roughness map.
+    roughness: f32,
+}
+
+impl Method for LinearGgx {
+    fn info(&self) -> &'static MethodInfo {
+        &INFO
+    }
+    fn channels(&self) -> usize {
+        4
+    }
+    fn base(&self) -> Base {
+        Base::Ggx {
+            roughness: self.roughness,
+        }
+    }
+    fn bake_key(&self) -> super::BakeKey {
+        super::base::ggx_key(INFO.id, Vec::new(), self.roughness)
+    }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        match base {
+            Base::BlinnPhong => Arc::new(Linear),
+            Base::Ggx { roughness } => Arc::new(LinearGgx { roughness }),
+        }
+    }
+    fn encode(&self, n: Vec3, out: &mut [f32]) {
+        self.encode_texel(n, self.roughness, out)
+    }
+    fn encode_texel(&self, n: Vec3, r: f32, out: &mut [f32]) {
+        out.copy_from_slice(&[n.x, n.y, n.z, r]);
+    }
+    fn evaluator(&self, _alpha: f32) -> Box<dyn Evaluator> {
+        Box::new(LinearGgxEval)
+    }
+}
+
+struct LinearGgxEval;
+
+/// A texel: its renormalised mean normal, under the GGX lobe of `alpha`.
+pub(super) struct GgxTexel {
+    pub n: Vec3,
+    pub alpha: f32,
+}
+
+impl Texel for GgxTexel {
+    fn specular(&self, h: Vec3) -> f32 {
+        ggx::lobe(self.n.dot(h), self.alpha)
+    }
+    fn diffuse(&self, l: Vec3) -> f32 {
+        lambert(self.n.dot(l))
+    }
+    fn ndf(&self, n: Vec3, blur: f32) -> f32 {
+        blurred_delta(self.n, n, blur)
+    }
+}
+
+impl Evaluator for LinearGgxEval {
+    fn prepare<'a>(&'a self, p: &'a [f32]) -> Box<dyn Texel + 'a> {
+        Box::new(GgxTexel {
+            n: mean_normal(p),
+            alpha: ggx::alpha_from_roughness(p[3]),
+        })
+    }
+    fn stats(&self, p: &[f32]) -> Vec<Stat> {
+        vec![
+            Stat::new(
+                "n_A (renormalised mean)",
+                mean_normal(p).to_array().to_vec(),
+            ),
+            Stat::new("r_A (mean roughness)", vec![p[3]]),
+            Stat::new("GGX alpha", vec![ggx::alpha_from_roughness(p[3])]),
+        ]
     }
 }
 

@@ -3,7 +3,9 @@
 //!
 //! A method is one file in this folder with one `ENTRY`, and one line in [`METHODS`].
 //! The UI, the command line, the exports and the tests iterate over [`METHODS`]: no
-//! method is named anywhere else.
+//! method is named anywhere else. Each method is built for a base lobe ([`base`]):
+//! Blinn-Phong ([`MethodEntry::build`]) or GGX with each texel's roughness in its
+//! parameters ([`MethodEntry::build_for`]).
 
 use crate::map::NormalMap;
 use crate::planes::Planes;
@@ -12,6 +14,7 @@ use glam::Vec3;
 use std::ops::RangeInclusive;
 use std::sync::Arc;
 
+pub mod base;
 pub mod gaussian;
 pub mod lean;
 pub mod linear;
@@ -20,6 +23,8 @@ pub mod probe;
 pub mod sh;
 pub mod toksvig;
 pub mod vmf;
+
+pub use base::{Base, Roughness, Source};
 
 /// Every method, in the order the UI and reports show them.
 pub static METHODS: &[MethodEntry] = &[
@@ -237,9 +242,14 @@ impl MethodEntry {
         self.info.id
     }
 
-    /// The method configured by `s`.
+    /// The method configured by `s`, for the Blinn-Phong lobe.
     pub fn build(&self, s: &MethodSettings) -> Arc<dyn Method> {
         (self.make)(s)
+    }
+
+    /// The method configured by `s`, for the base lobe `base`.
+    pub fn build_for(&self, s: &MethodSettings, base: Base) -> Arc<dyn Method> {
+        (self.make)(s).with_base(base)
     }
 }
 
@@ -291,9 +301,19 @@ impl Stat {
 }
 
 /// A configured method: how to encode one normal, how to build its pyramid, and an
-/// evaluator for a given Blinn-Phong exponent.
+/// evaluator for a given Blinn-Phong exponent (or, built for GGX, for the roughness its
+/// parameters carry).
 pub trait Method: Send + Sync {
     fn info(&self) -> &'static MethodInfo;
+
+    /// The base lobe this method is built for (Blinn-Phong unless made by
+    /// [`Method::with_base`]).
+    fn base(&self) -> Base {
+        Base::BlinnPhong
+    }
+
+    /// This method, built for the base lobe `base` (itself when it already is).
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method>;
 
     /// Parameters per texel.
     fn channels(&self) -> usize;
@@ -313,7 +333,15 @@ pub trait Method: Send + Sync {
     }
 
     /// Level-0 parameters of one unit normal, written into `out` (`channels()` long).
+    /// Built for GGX, the roughness is the base's constant.
     fn encode(&self, n: Vec3, out: &mut [f32]);
+
+    /// Level-0 parameters of a texel of unit normal `n` and perceptual roughness `r`
+    /// (read under GGX only; the default ignores it).
+    fn encode_texel(&self, n: Vec3, r: f32, out: &mut [f32]) {
+        let _ = r;
+        self.encode(n, out)
+    }
 
     /// True when the parameters filter linearly: the pyramid is R_k of the encoding,
     /// and between texels the parameters are interpolated before evaluation. False
@@ -328,7 +356,7 @@ pub trait Method: Send + Sync {
     /// ([`pyramid::build_range`]); a non-linear method overrides it.
     fn bake_levels(
         &self,
-        map: &NormalMap,
+        src: &Source,
         footprints: &Footprints,
         levels: RangeInclusive<usize>,
         progress: &(dyn Fn(f32) + Sync),
@@ -337,12 +365,16 @@ pub trait Method: Send + Sync {
             footprints,
             self.channels(),
             levels,
-            |x, y, out| self.encode(map.at(x, y), out),
+            |x, y, out| {
+                let (n, r) = src.at(x, y);
+                self.encode_texel(n, r, out)
+            },
             progress,
         )
     }
 
-    /// The evaluator for Blinn-Phong exponent `alpha` (per-alpha tables are made here).
+    /// The evaluator for Blinn-Phong exponent `alpha` (per-alpha tables are made here);
+    /// built for GGX, `alpha` is unused (the roughness is in the parameters).
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator>;
 }
 
@@ -392,6 +424,8 @@ pub struct Baked {
     pub levels: Vec<Planes>,
     /// The lowest stored level: 1 for a whole pyramid.
     pub first: usize,
+    /// Each level-0 texel's perceptual roughness, read by a method built for GGX.
+    pub roughness: Roughness,
 }
 
 impl Baked {
@@ -414,9 +448,30 @@ impl Baked {
         levels: RangeInclusive<usize>,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Self {
+        let roughness = match method.base() {
+            Base::Ggx { roughness } => Roughness::Constant(roughness),
+            Base::BlinnPhong => Roughness::default(),
+        };
+        Self::with_roughness(method, map, roughness, footprints, levels, progress)
+    }
+
+    /// [`Baked::with_levels`] with each level-0 texel's roughness read from `roughness`
+    /// (a method built for GGX reads it).
+    pub fn with_roughness(
+        method: Arc<dyn Method>,
+        map: Arc<NormalMap>,
+        roughness: Roughness,
+        footprints: &Footprints,
+        levels: RangeInclusive<usize>,
+        progress: &(dyn Fn(f32) + Sync),
+    ) -> Self {
         let (lo, hi) = pyramid::clamp_range(map.width, map.height, levels);
+        let src = Source {
+            map: &map,
+            roughness: &roughness,
+        };
         let stored = if lo <= hi {
-            method.bake_levels(&map, footprints, lo..=hi, progress)
+            method.bake_levels(&src, footprints, lo..=hi, progress)
         } else {
             progress(1.0);
             Vec::new()
@@ -434,6 +489,7 @@ impl Baked {
             map,
             levels: stored,
             first: lo.min(hi + 1),
+            roughness,
         }
     }
 
@@ -480,7 +536,8 @@ impl Baked {
     #[inline]
     pub fn params(&self, k: usize, x: usize, y: usize, out: &mut [f32]) {
         if k == 0 {
-            self.method.encode(self.map.at(x, y), out)
+            self.method
+                .encode_texel(self.map.at(x, y), self.roughness.at(x, y), out)
         } else {
             out.copy_from_slice(self.stored(k).texel(x, y))
         }
@@ -494,7 +551,10 @@ impl Baked {
                 self.map.width,
                 self.map.height,
                 c,
-                |x, y, out| self.method.encode(self.map.at(x, y), out),
+                |x, y, out| {
+                    self.method
+                        .encode_texel(self.map.at(x, y), self.roughness.at(x, y), out)
+                },
             ))
         } else {
             std::borrow::Cow::Borrowed(self.stored(k))

@@ -7,12 +7,16 @@
 //! s(n_A, h) with exponent g alpha, diffuse max(0, n_A.l)/pi. At the default g = 1 it
 //! is linear MIP, so every shared test holds it to linear's expectations.
 //!
+//! Under GGX: stores n, g and the perceptual roughness r (5 numbers); linear MIP's GGX
+//! lobe with alpha divided by g (a gain sharpens, as on the exponent).
+//!
 //! It exists to prove that the list of methods is the only place a method is named:
 //! registered by one line in `METHODS`, it must appear in the command line's method
 //! list, get its generated `--probe-gain` flag and app slider, and render on the CPU
 //! and on the GPU alike (tests/registry.rs).
 
-use super::linear::{LinearTexel, mean_normal};
+use super::Base;
+use super::linear::{GgxTexel, LinearTexel, mean_normal};
 use super::{
     Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting, Stat, Texel,
     VGroove,
@@ -41,6 +45,7 @@ pub const ENTRY: MethodEntry = MethodEntry {
     make: |s: &MethodSettings| {
         Arc::new(Probe {
             gain: s.get(&PROBE_GAIN) as f32,
+            ggx: None,
         })
     },
 };
@@ -57,6 +62,8 @@ pub static PROBE_GAIN: Setting = Setting {
 
 pub struct Probe {
     gain: f32,
+    /// Some(constant roughness): built for GGX.
+    ggx: Option<f32>,
 }
 
 impl Method for Probe {
@@ -64,28 +71,62 @@ impl Method for Probe {
         &INFO
     }
     fn channels(&self) -> usize {
-        4
+        if self.ggx.is_some() { 5 } else { 4 }
+    }
+    fn base(&self) -> Base {
+        match self.ggx {
+            Some(roughness) => Base::Ggx { roughness },
+            None => Base::BlinnPhong,
+        }
+    }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        Arc::new(Probe {
+            gain: self.gain,
+            ggx: match base {
+                Base::Ggx { roughness } => Some(roughness),
+                Base::BlinnPhong => None,
+            },
+        })
     }
     fn bake_key(&self) -> super::BakeKey {
-        super::BakeKey {
-            id: INFO.id,
-            values: vec![self.gain as usize],
+        match self.ggx {
+            Some(r) => super::base::ggx_key(INFO.id, vec![self.gain as usize], r),
+            None => super::BakeKey {
+                id: INFO.id,
+                values: vec![self.gain as usize],
+            },
         }
     }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
-        out.copy_from_slice(&[n.x, n.y, n.z, self.gain]);
+        self.encode_texel(n, self.ggx.unwrap_or(0.0), out)
+    }
+    fn encode_texel(&self, n: Vec3, r: f32, out: &mut [f32]) {
+        out[..4].copy_from_slice(&[n.x, n.y, n.z, self.gain]);
+        if self.ggx.is_some() {
+            out[4] = r;
+        }
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
-        Box::new(ProbeEval { alpha })
+        Box::new(ProbeEval {
+            alpha,
+            ggx: self.ggx.is_some(),
+        })
     }
 }
 
 struct ProbeEval {
     alpha: f32,
+    ggx: bool,
 }
 
 impl Evaluator for ProbeEval {
     fn prepare<'a>(&'a self, p: &'a [f32]) -> Box<dyn Texel + 'a> {
+        if self.ggx {
+            return Box::new(GgxTexel {
+                n: mean_normal(p),
+                alpha: crate::ggx::alpha_from_roughness(p[4]) / p[3].max(1.0),
+            });
+        }
         // Linear MIP's texel, with the exponent times the stored gain.
         Box::new(LinearTexel {
             n: mean_normal(p),

@@ -31,12 +31,21 @@
 //! 2.8% off in L2 at L = 7, 1.1% at L = 12. And it is the most expensive method here:
 //! 64 floats per texel at L = 7, 169 at L = 12.
 //!
+//! Under GGX ([`ggx`]): stores q_lm = lambda_l(alpha_x) Y_lm(n_x), the Funk-Hecke
+//! factors of each texel's own GGX lobe folded into its coefficients (so R_k stays
+//! exact with a varying roughness), then the unweighted bands 0..2 for the diffuse term
+//! and the mean roughness: (L+1)^2 + 10 numbers. f_A(h) = max(0, sum q_lm Y_lm(h)).
+//! Measured at level 0 against the ground truth at roughness 0.3 (alpha 0.09, a sharp
+//! lobe for SH), RMSE / max: 1.1e-1 at L = 7.
+//!
 //! Source: C. Han, B. Sun, R. Ramamoorthi and E. Grinspun, "Frequency domain normal map
 //! filtering", SIGGRAPH 2007.
 
+pub mod ggx;
+
 use super::{
-    BakeKey, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting, Stat,
-    Texel, VGroove,
+    BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting,
+    Stat, Texel, VGroove,
 };
 use crate::brdf::{diffuse_lambdas, specular_lambdas};
 use crate::sh::{self, MAX_COEFFS, coeff_count};
@@ -103,6 +112,12 @@ impl Method for Sh {
         BakeKey {
             id: INFO.id,
             values: vec![self.order],
+        }
+    }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        match base {
+            Base::BlinnPhong => self,
+            Base::Ggx { roughness } => Arc::new(ggx::ShGgx::new(self.order, roughness)),
         }
     }
     fn encode(&self, n: Vec3, out: &mut [f32]) {

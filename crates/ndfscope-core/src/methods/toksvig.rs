@@ -12,13 +12,24 @@
 //! anisotropic footprints (scratches, grooves) and multi-modal ones (a V-groove) come out
 //! as one blurry round lobe. Cheap and robust.
 //!
+//! Under GGX: stores n and alpha^2 (4 numbers), both averaged. GGX has no finite slope
+//! variance, so the stand-in is the Gaussian of the same peak: a GGX lobe of alpha peaks
+//! at 1/(pi alpha^2), a Gaussian (vMF) lobe of per-axis variance v at 1/(2 pi v), so
+//! alpha^2 stands for 2v and variances add as alpha'^2 = R_k alpha^2 + 2 (1 - r)/r
+//! (Toksvig's NDF variance (1 - r)/r), clamped to [0.002^2, 1]; specular GGX of alpha'
+//! at n_A, diffuse as above. At level 0 r = 1 and alpha' is the texel's alpha: measured
+//! error against the ground truth 3e-6 of the peak (RMSE / max) at roughness 0.3 (r = |n| in f32 is
+//! 1 - 6e-8, which adds 1.2e-7 to alpha^2).
+//!
 //! Source: M. Toksvig, "Mipmapping normal maps", JGT 2005.
 
+use super::Base;
 use super::{
     Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel, VGroove,
     blurred_delta,
 };
 use crate::brdf::blinn_phong;
+use crate::ggx;
 use glam::Vec3;
 use std::f32::consts::PI;
 use std::sync::Arc;
@@ -52,11 +63,115 @@ impl Method for Toksvig {
     fn channels(&self) -> usize {
         3
     }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        match base {
+            Base::BlinnPhong => self,
+            Base::Ggx { roughness } => Arc::new(ToksvigGgx { roughness }),
+        }
+    }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
         out.copy_from_slice(&n.to_array());
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
         Box::new(ToksvigEval { alpha })
+    }
+}
+
+/// Toksvig under GGX: n and alpha^2, both averaged.
+pub struct ToksvigGgx {
+    roughness: f32,
+}
+
+impl Method for ToksvigGgx {
+    fn info(&self) -> &'static MethodInfo {
+        &INFO
+    }
+    fn channels(&self) -> usize {
+        4
+    }
+    fn base(&self) -> Base {
+        Base::Ggx {
+            roughness: self.roughness,
+        }
+    }
+    fn bake_key(&self) -> super::BakeKey {
+        super::base::ggx_key(INFO.id, Vec::new(), self.roughness)
+    }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        match base {
+            Base::BlinnPhong => Arc::new(Toksvig),
+            Base::Ggx { roughness } => Arc::new(ToksvigGgx { roughness }),
+        }
+    }
+    fn encode(&self, n: Vec3, out: &mut [f32]) {
+        self.encode_texel(n, self.roughness, out)
+    }
+    fn encode_texel(&self, n: Vec3, r: f32, out: &mut [f32]) {
+        let a = ggx::alpha_from_roughness(r);
+        out.copy_from_slice(&[n.x, n.y, n.z, a * a]);
+    }
+    fn evaluator(&self, _alpha: f32) -> Box<dyn Evaluator> {
+        Box::new(ToksvigGgxEval)
+    }
+}
+
+/// Toksvig's alpha' under GGX: sqrt(alpha2 + 2 (1 - r)/r), clamped to [0.002, 1]
+/// (r <= 0 gives 1).
+pub fn toksvig_ggx_alpha(alpha2: f32, r: f32) -> f32 {
+    let r = r.clamp(0.0, 1.0);
+    let a2 = if r > 0.0 {
+        alpha2.max(0.0) + 2.0 * (1.0 - r) / r
+    } else {
+        1.0
+    };
+    a2.sqrt().clamp(ggx::ALPHA_MIN, 1.0)
+}
+
+struct ToksvigGgxEval;
+
+/// A texel under GGX: its mean normal M, the direction of M, alpha' and the variance of
+/// its NDF.
+struct ToksvigGgxTexel {
+    t: ToksvigTexel,
+}
+
+impl Texel for ToksvigGgxTexel {
+    fn specular(&self, h: Vec3) -> f32 {
+        ggx::lobe(self.t.mu.dot(h), self.t.alpha)
+    }
+    fn diffuse(&self, l: Vec3) -> f32 {
+        self.t.diffuse(l)
+    }
+    fn ndf(&self, n: Vec3, blur: f32) -> f32 {
+        self.t.ndf(n, blur)
+    }
+}
+
+impl Evaluator for ToksvigGgxEval {
+    fn prepare<'a>(&'a self, p: &'a [f32]) -> Box<dyn Texel + 'a> {
+        let m = Vec3::new(p[0], p[1], p[2]);
+        let r = m.length().min(1.0);
+        Box::new(ToksvigGgxTexel {
+            t: ToksvigTexel {
+                m,
+                mu: m.normalize_or(Vec3::Z),
+                alpha: toksvig_ggx_alpha(p[3], r),
+                var: if r > 0.0 {
+                    (1.0 - r) / r
+                } else {
+                    f32::INFINITY
+                },
+            },
+        })
+    }
+    fn stats(&self, p: &[f32]) -> Vec<Stat> {
+        let m = Vec3::new(p[0], p[1], p[2]);
+        let r = m.length().min(1.0);
+        vec![
+            Stat::new("r (mean length)", vec![r]),
+            Stat::new("mean alpha^2", vec![p[3]]),
+            Stat::new("GGX alpha'", vec![toksvig_ggx_alpha(p[3], r)]),
+        ]
     }
 }
 

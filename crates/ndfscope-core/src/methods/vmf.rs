@@ -51,16 +51,27 @@
 //! (off near the horizon of a broad lobe); the fit costs far more to bake than a MIP chain,
 //! and the parameters cannot be filtered by texture hardware.
 //!
+//! Under GGX: stores the K lobes and then the footprint's mean alpha^2 (R_k alpha^2,
+//! one number: 5K + 1), and lobe j is the GGX lobe of alpha_j'^2 = mean alpha^2 +
+//! 2 / kappa_j (clamped to [0.002^2, 1]) at mu_j: a vMF of concentration kappa has
+//! per-axis variance about 1/kappa, and the Gaussian of per-axis variance v peaks as the
+//! GGX of alpha^2 = 2v (the stand-in for GGX's infinite slope variance). MATH.md's rule
+//! takes the mean alpha^2 of each lobe's own texels; this bake takes the footprint's
+//! (the same for a constant roughness, and where a footprint's roughness is uniform),
+//! because the E-step does not carry alpha. Level 0 adds 2/10^6 to each texel's alpha^2:
+//! measured 1.9e-5 of the peak (RMSE / max) against the ground truth at
+//! roughness 0.3.
+//!
 //! Source: C. Han, B. Sun, R. Ramamoorthi and E. Grinspun, "Frequency domain normal map
 //! filtering", SIGGRAPH 2007; A. Banerjee, I. Dhillon, J. Ghosh and S. Sra, "Clustering on
 //! the unit hypersphere using von Mises-Fisher distributions", JMLR 2005.
 
 use super::{
-    BakeKey, Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings,
+    BakeKey, Base, Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings,
     Setting, Stat, Texel, VGroove,
 };
 use crate::brdf::{blinn_phong, vmf_density};
-use crate::map::NormalMap;
+use crate::ggx;
 use crate::planes::Planes;
 use crate::pyramid::Footprints;
 use glam::Vec3;
@@ -126,6 +137,8 @@ pub struct Lobe {
 /// The vMF-mixture method with K lobes per texel.
 pub struct Vmf {
     k: usize,
+    /// Some(constant roughness): built for GGX (one more channel, the mean alpha^2).
+    ggx: Option<f32>,
 }
 
 impl Vmf {
@@ -133,6 +146,7 @@ impl Vmf {
     pub fn new(k: usize) -> Self {
         Vmf {
             k: VMF_LOBES.clamp(k),
+            ggx: None,
         }
     }
 
@@ -146,33 +160,101 @@ impl Method for Vmf {
         &INFO
     }
     fn channels(&self) -> usize {
-        LOBE_CHANNELS * self.k
+        LOBE_CHANNELS * self.k + self.ggx.is_some() as usize
+    }
+    fn base(&self) -> Base {
+        match self.ggx {
+            Some(roughness) => Base::Ggx { roughness },
+            None => Base::BlinnPhong,
+        }
+    }
+    fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
+        Arc::new(Vmf {
+            k: self.k,
+            ggx: match base {
+                Base::Ggx { roughness } => Some(roughness),
+                Base::BlinnPhong => None,
+            },
+        })
     }
     fn bake_key(&self) -> BakeKey {
-        BakeKey {
-            id: INFO.id,
-            values: vec![self.k],
+        match self.ggx {
+            Some(r) => super::base::ggx_key(INFO.id, vec![self.k], r),
+            None => BakeKey {
+                id: INFO.id,
+                values: vec![self.k],
+            },
         }
     }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
+        self.encode_texel(n, self.ggx.unwrap_or(0.0), out)
+    }
+    fn encode_texel(&self, n: Vec3, r: f32, out: &mut [f32]) {
         out.fill(0.0);
         out[..LOBE_CHANNELS].copy_from_slice(&[1.0, n.x, n.y, n.z, KAPPA_CAP]);
+        if self.ggx.is_some() {
+            let a = ggx::alpha_from_roughness(r);
+            out[LOBE_CHANNELS * self.k] = a * a;
+        }
     }
     fn linear(&self) -> bool {
         false
     }
     fn bake_levels(
         &self,
-        map: &NormalMap,
+        src: &super::Source,
         footprints: &Footprints,
         levels: std::ops::RangeInclusive<usize>,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Vec<Planes> {
-        bake_range(map, footprints, self.k, levels, progress).0
+        let lobes = bake_range(src.map, footprints, self.k, levels.clone(), progress).0;
+        if self.ggx.is_none() {
+            return lobes;
+        }
+        // The footprint's mean alpha^2, R_k as for the linear methods, appended.
+        let a2 = crate::pyramid::build_range(
+            footprints,
+            1,
+            levels,
+            |x, y, out| out[0] = src.roughness.alpha_at(x, y).powi(2),
+            &|_| {},
+        );
+        let c = LOBE_CHANNELS * self.k;
+        lobes
+            .into_iter()
+            .zip(a2)
+            .map(|(l, a)| {
+                let mut out = Planes::new(l.width, l.height, c + 1);
+                for ((o, t), v) in out
+                    .data
+                    .chunks_exact_mut(c + 1)
+                    .zip(l.data.chunks_exact(c))
+                    .zip(&a.data)
+                {
+                    o[..c].copy_from_slice(t);
+                    o[c] = *v;
+                }
+                out
+            })
+            .collect()
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
-        Box::new(VmfEval { alpha })
+        Box::new(VmfEval {
+            alpha,
+            ggx: self.ggx.is_some(),
+        })
     }
+}
+
+/// Lobe j's GGX alpha under GGX: sqrt(mean alpha^2 + 2 / kappa), clamped to [0.002, 1].
+#[inline]
+pub fn ggx_lobe_alpha(alpha2: f32, kappa: f32) -> f32 {
+    let a2 = if kappa > 0.0 {
+        alpha2.max(0.0) + 2.0 / kappa
+    } else {
+        1.0
+    };
+    a2.sqrt().clamp(ggx::ALPHA_MIN, 1.0)
 }
 
 /// The lobes stored in one texel's parameters (unused, zero-weight lobes skipped).
@@ -242,6 +324,8 @@ pub fn convolved_alpha(kappa: f32, alpha: f32) -> f32 {
 
 struct VmfEval {
     alpha: f32,
+    /// Built for GGX: each lobe is a GGX lobe, the mean alpha^2 the last parameter.
+    ggx: bool,
 }
 
 /// One lobe made ready: its weight, mean, concentration, alpha_j' and a_j A(kappa_j).
@@ -254,10 +338,12 @@ struct ReadyLobe {
     diffuse: f32,
 }
 
-/// A texel: its used lobes, in stored order.
+/// A texel: its used lobes, in stored order, and whether they are GGX lobes (their
+/// `alpha` a GGX alpha) or Blinn-Phong lobes (an exponent).
 struct VmfTexel {
     lobes: [ReadyLobe; MAX_LOBES],
     n: usize,
+    ggx: bool,
 }
 
 impl VmfTexel {
@@ -268,6 +354,13 @@ impl VmfTexel {
 
 impl Texel for VmfTexel {
     fn specular(&self, h: Vec3) -> f32 {
+        if self.ggx {
+            return self
+                .used()
+                .iter()
+                .map(|l| l.weight * ggx::lobe(l.mean.dot(h), l.alpha))
+                .sum();
+        }
         self.used()
             .iter()
             .map(|l| l.weight * blinn_phong(l.mean.dot(h), l.alpha))
@@ -296,6 +389,15 @@ impl Evaluator for VmfEval {
         let mut t = VmfTexel {
             lobes: [ReadyLobe::default(); MAX_LOBES],
             n: 0,
+            ggx: self.ggx,
+        };
+        let a2 = if self.ggx {
+            p.len()
+                .checked_sub(1)
+                .filter(|&i| i % LOBE_CHANNELS == 0)
+                .map_or(1.0, |i| p[i])
+        } else {
+            0.0
         };
         // No method makes more than MAX_LOBES lobes; longer parameters keep their first ones.
         for (slot, l) in t.lobes.iter_mut().zip(lobes(p)) {
@@ -303,7 +405,11 @@ impl Evaluator for VmfEval {
                 weight: l.weight,
                 mean: l.mean,
                 kappa: l.kappa,
-                alpha: convolved_alpha(l.kappa, self.alpha),
+                alpha: if self.ggx {
+                    ggx_lobe_alpha(a2, l.kappa)
+                } else {
+                    convolved_alpha(l.kappa, self.alpha)
+                },
                 diffuse: l.weight * mean_length(l.kappa),
             };
             t.n += 1;
@@ -323,7 +429,13 @@ impl Evaluator for VmfEval {
         v.push(Stat::new(
             "alpha' per lobe",
             lobes(p)
-                .map(|l| convolved_alpha(l.kappa, self.alpha))
+                .map(|l| {
+                    if self.ggx {
+                        ggx_lobe_alpha(p[p.len() - 1], l.kappa)
+                    } else {
+                        convolved_alpha(l.kappa, self.alpha)
+                    }
+                })
                 .collect(),
         ));
         v

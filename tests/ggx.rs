@@ -1,0 +1,308 @@
+//! The GGX base lobe and roughness maps (MATH.md, "GGX base lobe and roughness maps")
+//! through the ground truth and every method, against computations written here from
+//! MATH.md's formulas alone (f64, no library code but the map and the images).
+
+use glam::Vec3;
+use ndfscope_core::map::{NormalMap, RoughnessMap, Surface};
+use ndfscope_core::methods::{Base, METHODS, MethodSettings};
+use ndfscope_core::metrics;
+use ndfscope_core::planes::Planes;
+use ndfscope_core::render::{self, Prepared};
+use ndfscope_core::scene::{Lobe, Shading};
+
+#[path = "support/bumpy.rs"]
+mod support;
+use support::bumpy;
+
+/// MATH.md: alpha = max(r^2, 0.002), D(t) = alpha^2 / (pi ((alpha^2 - 1) t^2 + 1)^2),
+/// the lobe D(t) t for t > 0.
+fn ggx_lobe(t: f64, r: f64) -> f64 {
+    if t <= 0.0 {
+        return 0.0;
+    }
+    let a2 = (r * r).max(0.002).powi(2);
+    let q = (a2 - 1.0) * t * t + 1.0;
+    a2 / (std::f64::consts::PI * q * q) * t
+}
+
+/// kd * max(0, n.l) / pi + ks * lobe(n.h), one texel (albedo 1).
+fn shade(n: Vec3, r: f32, s: &Shading) -> f64 {
+    let n = n.as_dvec3();
+    let l = s.light.as_dvec3().normalize();
+    let v = s.view.as_dvec3().normalize();
+    let h = (l + v).normalize();
+    s.kd as f64 * n.dot(l).max(0.0) / std::f64::consts::PI
+        + s.ks as f64 * ggx_lobe(n.dot(h), r as f64)
+}
+
+/// Level k of a power-of-two map by plain 2^k x 2^k box averages (MATH.md's R_k when
+/// the size halves exactly), of the per-texel shading with each texel's own roughness.
+fn independent(
+    map: &NormalMap,
+    r: &dyn Fn(usize, usize) -> f32,
+    s: &Shading,
+    k: usize,
+) -> Vec<f64> {
+    let b = 1usize << k;
+    let (w, h) = (map.width / b, map.height / b);
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let mut acc = 0.0;
+            for yy in y * b..(y + 1) * b {
+                for xx in x * b..(x + 1) * b {
+                    acc += shade(map.at(xx, yy), r(xx, yy), s);
+                }
+            }
+            out.push(acc / (b * b) as f64);
+        }
+    }
+    out
+}
+
+/// The largest difference of an image's channels from `want` (grey: all three equal),
+/// relative to the peak of `want`.
+fn worst_of_peak(img: &Planes, want: &[f64]) -> f64 {
+    let peak = want.iter().fold(0.0f64, |m, &v| m.max(v));
+    assert!(peak > 0.0);
+    let worst = img
+        .data
+        .chunks_exact(3)
+        .zip(want)
+        .flat_map(|(t, &w)| t.iter().map(move |&c| (c as f64 - w).abs()))
+        .fold(0.0f64, f64::max);
+    worst / peak
+}
+
+fn ggx_shading(roughness: f32) -> Shading {
+    Shading {
+        lobe: Lobe::Ggx,
+        roughness,
+        kd: 0.3,
+        light: Vec3::new(-0.3, 0.2, 0.93),
+        view: Vec3::new(0.25, -0.2, 0.95),
+        ..Shading::default()
+    }
+}
+
+fn surface(map: NormalMap, roughness: Option<RoughnessMap>) -> Prepared {
+    Prepared::new(Surface {
+        normals: map,
+        albedo: None,
+        roughness,
+    })
+}
+
+/// With `--lobe ggx --roughness 0.3` the ground truth (levels 0 and 2) and linear MIP
+/// (level 0) equal the computation above to 1e-4 of the peak. f32 evaluation of a lobe
+/// whose peak is 1/(pi alpha^2) = 39: about 1e-6 of the peak is rounding, so 1e-4
+/// leaves room for rounding only; a wrong alpha (r instead of r^2, a missing clamp or
+/// cosine factor) is off by tens of percent.
+#[test]
+fn ground_truth_and_linear_equal_the_formulas_at_roughness_0_3() {
+    let map = bumpy(32, 32, 21, 0.5);
+    let s = ggx_shading(0.3);
+    let p = surface(map.clone(), None);
+    for k in [0, 2] {
+        let want = independent(&map, &|_, _| 0.3, &s, k);
+        let gt = render::ground_truth_texel_aligned(&p, &s, k);
+        let e = worst_of_peak(&gt, &want);
+        println!("ground truth level {k}: {e:.2e} of the peak");
+        assert!(e < 1e-4, "ground truth level {k}: {e:.3e} of the peak");
+    }
+    let want = independent(&map, &|_, _| 0.3, &s, 0);
+    let linear = METHODS.iter().find(|e| e.id() == "linear").unwrap();
+    let b = p.bake(
+        linear.build_for(&MethodSettings::default(), Base::of(&s)),
+        &|_| {},
+    );
+    let img = render::method_texel_aligned(&p, &b, &s, 0);
+    let e = worst_of_peak(&img, &want);
+    println!("linear level 0: {e:.2e} of the peak");
+    assert!(e < 1e-4, "linear level 0: {e:.3e} of the peak");
+}
+
+/// A roughness map of two values (columns alternating 0.2 and 0.7) through the ground
+/// truth: every texel keeps its own alpha, and level 1 averages the four shaded texels
+/// (not the lobe of an averaged roughness, which is checked to differ by far more than
+/// the tolerance: with alphas 0.04 and 0.49 the two disagree by about half the peak).
+#[test]
+fn a_two_value_roughness_map_through_the_ground_truth() {
+    let map = bumpy(32, 32, 22, 0.3);
+    let rough = |x: usize, _y: usize| if x % 2 == 0 { 0.2 } else { 0.7 };
+    let texels = (0..32 * 32).map(|i| rough(i % 32, i / 32)).collect();
+    let rm = RoughnessMap {
+        width: 32,
+        height: 32,
+        texels,
+    };
+    let s = ggx_shading(0.5);
+    let p = surface(map.clone(), Some(rm));
+    for k in [0, 1, 3] {
+        let want = independent(&map, &rough, &s, k);
+        let gt = render::ground_truth_texel_aligned(&p, &s, k);
+        let e = worst_of_peak(&gt, &want);
+        assert!(e < 1e-4, "level {k}: {e:.3e} of the peak");
+    }
+    // The lobe of the mean roughness (0.45) is another image altogether.
+    let mean = independent(&map, &|_, _| 0.45, &s, 1);
+    let gt = render::ground_truth_texel_aligned(&p, &s, 1);
+    assert!(worst_of_peak(&gt, &mean) > 0.05);
+    // The methods read the map too: linear at level 0 is the ground truth again, up to
+    // the renormalisation of n (1e-7 in n.h), which the lobe's slope at its peak,
+    // 4 / alpha^2 = 2500 at alpha 0.04, amplifies to 2.5e-4 of the peak: 5e-4 allowed.
+    let linear = METHODS.iter().find(|e| e.id() == "linear").unwrap();
+    let b = p.bake(
+        linear.build_for(&MethodSettings::default(), Base::of(&s)),
+        &|_| {},
+    );
+    let img = render::method_texel_aligned(&p, &b, &s, 0);
+    let e = worst_of_peak(&img, &independent(&map, &rough, &s, 0));
+    println!("linear on the two-value map: {e:.2e} of the peak");
+    assert!(e < 5e-4, "linear on the map: {e:.3e} of the peak");
+}
+
+/// Level-0 error of every method under GGX against the ground truth, RMSE / max(GT),
+/// at roughness 0.3 and on the two-value map. Methods whose `expect` says exact are
+/// held to 1e-4 (f32 rounding of a lobe of peak 39; toksvig adds 2 (1 - |n|)/|n|, about
+/// 1e-7, to alpha^2). The others are held to a bound above what their files' headers
+/// report as measured here, so a change of their GGX stand-in shows.
+#[test]
+fn every_method_at_level_zero_under_ggx() {
+    let map = bumpy(32, 32, 23, 0.5);
+    // Measured (this map, both roughness cases): gaussian 4.1e-2 / 3.0e-2, lean
+    // 1.8e-3 / 1.6e-3, sh (L = 7) 1.1e-1 / 7.1e-2, vmf 1.9e-5 / 1.6e-5.
+    let bound = |id: &str| match id {
+        "gaussian" => 0.06,
+        "lean" => 3e-3,
+        "sh" => 0.16,
+        "vmf" => 4e-5,
+        _ => 1e-4,
+    };
+    let two = RoughnessMap {
+        width: 32,
+        height: 32,
+        texels: (0..32 * 32)
+            .map(|i| if i % 2 == 0 { 0.25 } else { 0.6 })
+            .collect(),
+    };
+    for (name, rm) in [("roughness 0.3", None), ("two-value map", Some(two))] {
+        let p = surface(map.clone(), rm);
+        let s = ggx_shading(0.3);
+        let gt = render::ground_truth_texel_aligned(&p, &s, 0);
+        for e in METHODS {
+            let b = p.bake(
+                e.build_for(&MethodSettings::default(), Base::of(&s)),
+                &|_| {},
+            );
+            let m = metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, 0));
+            println!("{name}: {} level 0 peak_rmse {:.3e}", e.id(), m.peak_rmse);
+            let tol = if e.info.expect.exact_at_level0 {
+                1e-4
+            } else {
+                bound(e.id())
+            };
+            assert!(m.peak_rmse < tol, "{name}: {}: {m:?}", e.id());
+        }
+    }
+}
+
+/// SH stays exact in the linear sense under a varying roughness: level 0 stores
+/// q_lm = lambda_l(alpha_x) Y_lm(n_x) (checked against the quadrature of
+/// `ggx::lambdas` and `sh::eval`, to 3e-5: the table's interpolation, 2e-5, and f32),
+/// and level 2 is the 4x4 average of those (1e-5: f32 sums of 16 texels), so the
+/// level-k lobe is the footprint's average of every texel's own truncated lobe.
+#[test]
+fn sh_filters_every_texels_own_lobe() {
+    let map = bumpy(16, 16, 24, 0.4);
+    let rough = |y: usize| if y % 2 == 0 { 0.35f32 } else { 0.8 };
+    let rm = RoughnessMap {
+        width: 16,
+        height: 16,
+        texels: (0..256).map(|i| rough(i / 16)).collect(),
+    };
+    let p = surface(map.clone(), Some(rm));
+    let s = ggx_shading(0.5);
+    let sh = METHODS.iter().find(|e| e.id() == "sh").unwrap();
+    let b = p.bake(
+        sh.build_for(&MethodSettings::default(), Base::of(&s)),
+        &|_| {},
+    );
+    let order = 7;
+    let nc = (order + 1) * (order + 1);
+    let mut par = vec![0.0; b.channels()];
+    let mut y = vec![0.0f32; nc];
+    for (i, j) in [(0, 0), (2, 1)] {
+        let mut avg = vec![0.0f64; nc];
+        for yy in 4 * j..4 * j + 4 {
+            for xx in 4 * i..4 * i + 4 {
+                b.params(0, xx, yy, &mut par);
+                let lam = ndfscope_core::ggx::lambdas(
+                    ndfscope_core::ggx::alpha_from_roughness(rough(yy)),
+                    order,
+                );
+                ndfscope_core::sh::eval(order, map.at(xx, yy), &mut y);
+                for l in 0..=order {
+                    for c in l * l..(l + 1) * (l + 1) {
+                        let want = lam[l] * y[c] as f64;
+                        assert!(
+                            (par[c] as f64 - want).abs() < 3e-5,
+                            "{}: {} vs {want}",
+                            c,
+                            par[c]
+                        );
+                        avg[c] += par[c] as f64 / 16.0;
+                    }
+                }
+            }
+        }
+        b.params(2, i, j, &mut par);
+        for c in 0..nc {
+            assert!(
+                (par[c] as f64 - avg[c]).abs() < 1e-5,
+                "{c}: {} vs {}",
+                par[c],
+                avg[c]
+            );
+        }
+    }
+}
+
+/// The base lobe travels with the method: building for GGX changes the layout and the
+/// bake key, building back for Blinn-Phong restores both, and a roughness map changes a
+/// GGX bake but not a Blinn-Phong one.
+#[test]
+fn the_base_lobe_is_part_of_the_bake() {
+    let map = bumpy(16, 16, 25, 0.4);
+    let rm = RoughnessMap::constant(16, 16, 0.8);
+    let (plain, rough) = (surface(map.clone(), None), surface(map, Some(rm)));
+    let ggx = Base::Ggx { roughness: 0.3 };
+    for e in METHODS {
+        let s = MethodSettings::default();
+        let (bp, g) = (e.build(&s), e.build_for(&s, ggx));
+        assert_eq!(g.base(), ggx, "{}", e.id());
+        assert_ne!(bp.bake_key(), g.bake_key(), "{}", e.id());
+        assert!(g.channels() > bp.channels(), "{}", e.id());
+        let back = g.clone().with_base(Base::BlinnPhong);
+        assert_eq!(back.bake_key(), bp.bake_key(), "{}", e.id());
+        assert_eq!(back.channels(), bp.channels(), "{}", e.id());
+        let (a, b) = (
+            plain.bake_to(bp.clone(), 2, &|_| {}),
+            rough.bake_to(bp, 2, &|_| {}),
+        );
+        assert!(
+            a.levels == b.levels,
+            "{}: Blinn-Phong reads no roughness",
+            e.id()
+        );
+        let (a, b) = (
+            plain.bake_to(g.clone(), 2, &|_| {}),
+            rough.bake_to(g, 2, &|_| {}),
+        );
+        assert!(
+            a.levels != b.levels,
+            "{}: GGX reads the roughness map",
+            e.id()
+        );
+    }
+}
