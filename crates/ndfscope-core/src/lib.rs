@@ -22,6 +22,7 @@ pub mod cost_curve;
 pub mod engine_rules;
 pub mod export;
 pub mod ggx;
+pub mod ggx_fit;
 pub mod ground_truth;
 pub mod inspect;
 pub mod metrics;

@@ -1,0 +1,553 @@
+//! The single GGX lobe closest to a footprint's exact lobe (MATH.md, "The engines'
+//! roughness rules", `fit`): the floor of any single-lobe roughness map.
+//!
+//! A level-k texel's exact specular lobe is f(h) = sum_x w_x k_{alpha_x}(n_x . h) over the
+//! level-0 texels x of its footprint (weights of R_k, summing to 1). The fit is the lobe
+//! g(h) = k_{alpha'}(n' . h) that minimises the L2 distance over the sphere
+//!
+//!   E(n', alpha') = |f|^2 - 2 <f, g> + |g|^2,
+//!   <f, g> = sum_x w_x O(alpha_x, alpha', n_x . n'),   |g|^2 = O(alpha', alpha', 1),
+//!
+//! with O(a, b, c) the overlap integral of two GGX lobes whose axes have cosine c. |f|^2
+//! does not depend on the fit and is left out of the search. O depends on three numbers
+//! only, so it is tabulated once (on first use, about a second on two cores) and read by
+//! trilinear interpolation of ln O: in ln a, ln b, and sqrt(w), w = asinh(tan(theta / 2) / (a + b)),
+//! the angle scaled by the lobes' joint width (GGX near its peak falls off as
+//! a^2 / (a^2 + theta^2)^2, Cauchy-like, so widths add). The table's accuracy against a
+//! direct quadrature is tested (under 2% relative where O is above 1e-3 of its peak).
+//!
+//! Each table entry is a quadrature on two polar grids, one around each lobe's axis, graded
+//! by that lobe's alpha; a smooth partition of unity (each lobe's share of k_a + k_b) hands
+//! every direction to the grid that resolves it, so a sharp lobe far from the other one is
+//! integrated where it is sharp.
+//!
+//! The search: n' = normalize(n_A + u t1 + v t2) around the mean normal n_A and ln alpha'
+//! by Nelder-Mead, started from the best of a few candidates (the texel's own alphas, the
+//! rules' kind of widening by 1 / kappa and 2 / kappa). It is a local search: it finds the
+//! lobe near the mean normal, which is where every engine's map keeps its lobe. Each call
+//! evaluates E about 150 times, each a sum over the footprint.
+
+use crate::engine_rules::inv_kappa_from_length;
+use crate::ggx::ALPHA_MIN;
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+/// k_a(t) = D_a(t) t for t > 0 (MATH.md), in f64.
+fn lobe(t: f64, a: f64) -> f64 {
+    if t <= 0.0 {
+        return 0.0;
+    }
+    let a2 = a * a;
+    let q = (a2 - 1.0) * t * t + 1.0;
+    a2 / (PI * q * q) * t
+}
+
+/// Nodes and weights of n-point Gauss-Legendre on [-1, 1].
+fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let (mut x, mut w) = (vec![0.0; n], vec![0.0; n]);
+    for i in 0..n {
+        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, z);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
+            let dz = p1 / dp;
+            z -= dz;
+            if dz.abs() < 1e-15 {
+                break;
+            }
+        }
+        x[i] = z;
+        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+    (x, w)
+}
+
+/// Angles beyond pi - THETA_GAP are treated as opposite (O = 0 there to the table).
+const THETA_GAP: f64 = 1e-4;
+
+/// The polar angle of grid coordinate w around a lobe of scale s: theta = 2 atan(s sinh w).
+fn theta_of(w: f64, s: f64) -> f64 {
+    2.0 * (s * w.sinh()).atan()
+}
+
+fn w_max(s: f64) -> f64 {
+    ((0.5 * (PI - THETA_GAP)).tan() / s).asinh()
+}
+
+/// Quadrature of `f(h)` over the hemisphere around +z (f must vanish beyond it, as every
+/// integrand here carries the centred lobe, zero past its horizon) on a polar grid graded
+/// by `s`, using the symmetry f(x, y, z) = f(x, -y, z) (the other axis lies in the xz
+/// plane). Ending at the horizon keeps the lobe's kink there off the nodes' interiors.
+fn polar_grid_integral(
+    s: f64,
+    segs: usize,
+    nodes: usize,
+    phis: usize,
+    f: impl Fn(DVec3) -> f64,
+) -> f64 {
+    let (gx, gw) = gauss_legendre(nodes);
+    // theta = pi / 2 where s sinh w = 1.
+    let wm = (1.0 / s).asinh();
+    let dw = wm / segs as f64;
+    let mut total = 0.0;
+    for seg in 0..segs {
+        let mid = (seg as f64 + 0.5) * dw;
+        for (xi, wi) in gx.iter().zip(&gw) {
+            let w = mid + 0.5 * dw * xi;
+            let th = theta_of(w, s);
+            // dtheta/dw = 2 s cosh w / (1 + s^2 sinh^2 w)
+            let sw = s * w.sinh();
+            let dth = 2.0 * s * w.cosh() / (1.0 + sw * sw);
+            let (st, ct) = th.sin_cos();
+            let mut ring = 0.0;
+            // Trapezoid on [0, pi] with half-weight ends (the periodic rule, halved).
+            for j in 0..=phis {
+                let phi = PI * j as f64 / phis as f64;
+                let h = DVec3::new(st * phi.cos(), st * phi.sin(), ct);
+                let wt = if j == 0 || j == phis { 0.5 } else { 1.0 };
+                ring += wt * f(h);
+            }
+            ring *= 2.0 * PI / phis as f64;
+            total += ring * st * dth * 0.5 * dw * wi;
+        }
+    }
+    total
+}
+
+/// O(a, b, theta) = int k_a(n1 . h) k_b(n2 . h) dh, the axes theta apart, by quadrature
+/// (two grids and a partition of unity; see the module notes).
+pub fn overlap_direct(a: f64, b: f64, theta: f64) -> f64 {
+    let (segs, nodes, phis) = TABLE_GRID;
+    overlap_direct_with(a, b, theta, segs, nodes, phis)
+}
+
+fn overlap_direct_with(a: f64, b: f64, theta: f64, segs: usize, nodes: usize, phis: usize) -> f64 {
+    let (st, ct) = theta.sin_cos();
+    // Grid 1 around n1 = z; n2 = (sin theta, 0, cos theta).
+    let n2 = DVec3::new(st, 0.0, ct);
+    let part = |ka: f64, kb: f64, mine: f64| {
+        let s = ka + kb;
+        if s > 0.0 { ka * kb * mine / s } else { 0.0 }
+    };
+    let g1 = polar_grid_integral(a, segs, nodes, phis, |h| {
+        let ka = lobe(h.z, a);
+        let kb = lobe(n2.dot(h), b);
+        part(ka, kb, ka)
+    });
+    // Grid 2 around n2, written in a frame where n2 = z and n1 = (-sin theta, 0, cos theta).
+    let n1 = DVec3::new(-st, 0.0, ct);
+    let g2 = polar_grid_integral(b, segs, nodes, phis, |h| {
+        let kb = lobe(h.z, b);
+        let ka = lobe(n1.dot(h), a);
+        part(ka, kb, kb)
+    });
+    g1 + g2
+}
+
+/// The quadrature of the table's entries (segments in w, nodes per segment, angles over
+/// half a turn): within 1e-4 relative of a grid twice as fine (tested).
+const TABLE_GRID: (usize, usize, usize) = (16, 6, 32);
+
+/// Table nodes: alphas, log-spaced over [ALPHA_MIN, 1].
+const NA: usize = 32;
+/// Angle nodes per pair at w = span (k / (NW - 1))^2: ln O is even in theta, flat at 0,
+/// so the nodes crowd there.
+const NW: usize = 96;
+/// ln O below this reads as 0.
+const LN_FLOOR: f32 = -80.0;
+
+struct Table {
+    ln_a: Vec<f64>,
+    /// ln O at [ia][ib][iw] (full square, symmetric).
+    ln_o: Vec<f32>,
+}
+
+fn w_span(a: f64, b: f64) -> f64 {
+    w_max(a + b)
+}
+
+fn table() -> &'static Table {
+    static T: OnceLock<Table> = OnceLock::new();
+    T.get_or_init(|| {
+        let lo = (ALPHA_MIN as f64).ln();
+        let ln_a: Vec<f64> = (0..NA)
+            .map(|i| lo * (1.0 - i as f64 / (NA - 1) as f64))
+            .collect();
+        let pairs: Vec<(usize, usize)> =
+            (0..NA).flat_map(|i| (i..NA).map(move |j| (i, j))).collect();
+        let rows: Vec<Vec<f32>> = pairs
+            .par_iter()
+            .map(|&(i, j)| {
+                let (a, b) = (ln_a[i].exp(), ln_a[j].exp());
+                let span = w_span(a, b);
+                (0..NW)
+                    .map(|k| {
+                        let w = span * (k as f64 / (NW - 1) as f64).powi(2);
+                        let th = theta_of(w, a + b).min(PI - THETA_GAP);
+                        let o = overlap_direct(a, b, th);
+                        if o > 0.0 {
+                            (o.ln() as f32).max(LN_FLOOR)
+                        } else {
+                            LN_FLOOR
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut ln_o = vec![LN_FLOOR; NA * NA * NW];
+        for (&(i, j), row) in pairs.iter().zip(&rows) {
+            for (k, v) in row.iter().enumerate() {
+                ln_o[(i * NA + j) * NW + k] = *v;
+                ln_o[(j * NA + i) * NW + k] = *v;
+            }
+        }
+        Table { ln_a, ln_o }
+    })
+}
+
+/// Fractional index of ln alpha on the table's nodes, clamped.
+fn alpha_index(t: &Table, a: f64) -> (usize, f64) {
+    let lo = t.ln_a[0];
+    let step = t.ln_a[1] - t.ln_a[0];
+    let f = ((a.max(ALPHA_MIN as f64).min(1.0).ln() - lo) / step).clamp(0.0, (NA - 1) as f64);
+    let i = (f.floor() as usize).min(NA - 2);
+    (i, f - i as f64)
+}
+
+/// The angle between two unit vectors, accurate near 0 (atan2 of the cross and dot
+/// products in f64; acos of an f32 dot product loses small angles).
+fn angle(p: Vec3, q: Vec3) -> f64 {
+    let (p, q) = (p.as_dvec3(), q.as_dvec3());
+    p.cross(q).length().atan2(p.dot(q))
+}
+
+/// O(a, b, theta) of lobes with unit axes p and q, by the table.
+pub fn overlap(a: f32, b: f32, p: Vec3, q: Vec3) -> f64 {
+    overlap_at(a, b, angle(p, q))
+}
+
+/// O(a, b, theta) by the table (trilinear in ln a, ln b, w; ln O interpolated).
+pub fn overlap_at(a: f32, b: f32, theta: f64) -> f64 {
+    let t = table();
+    let (a, b) = (f64::from(a), f64::from(b));
+    if theta >= PI - THETA_GAP {
+        return 0.0;
+    }
+    let (ia, fa) = alpha_index(t, a);
+    let (ib, fb) = alpha_index(t, b);
+    let mut acc = 0.0f64;
+    for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
+        for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
+            let w_ab = wa * wb;
+            if w_ab == 0.0 {
+                continue;
+            }
+            let (i, j) = (ia + da, ib + db);
+            let (ai, bj) = (t.ln_a[i].exp(), t.ln_a[j].exp());
+            // The angle's coordinate on this node pair's own w grid.
+            let w = ((0.5 * theta).tan() / (ai + bj)).asinh();
+            let span = w_span(ai, bj);
+            let f = ((w / span).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
+            let k = (f.floor() as usize).min(NW - 2);
+            let fk = f - k as f64;
+            let row = &t.ln_o[(i * NA + j) * NW..][..NW];
+            let v = f64::from(row[k]) * (1.0 - fk) + f64::from(row[k + 1]) * fk;
+            acc += w_ab * v;
+        }
+    }
+    if acc <= f64::from(LN_FLOOR) + 1.0 {
+        0.0
+    } else {
+        acc.exp()
+    }
+}
+
+/// One level-0 texel of a footprint: its unit normal, its GGX alpha, its weight.
+#[derive(Clone, Copy, Debug)]
+pub struct Sample {
+    pub n: Vec3,
+    pub alpha: f32,
+    pub w: f32,
+}
+
+/// E(n', alpha') less |f|^2: |g|^2 - 2 <f, g>.
+pub fn objective(footprint: &[Sample], n: Vec3, alpha: f32) -> f64 {
+    let mut cross = 0.0;
+    for s in footprint {
+        cross += f64::from(s.w) * overlap(s.alpha, alpha, s.n, n);
+    }
+    overlap_at(alpha, alpha, 0.0) - 2.0 * cross
+}
+
+/// |f|^2 = sum_x sum_y w_x w_y O(alpha_x, alpha_y, n_x . n_y): quadratic in the footprint
+/// (for tests and reports on small footprints).
+pub fn self_norm(footprint: &[Sample]) -> f64 {
+    let mut s = 0.0;
+    for p in footprint {
+        for q in footprint {
+            s += f64::from(p.w) * f64::from(q.w) * overlap(p.alpha, q.alpha, p.n, q.n);
+        }
+    }
+    s
+}
+
+/// The fitted lobe of a footprint (weights summing to 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fit {
+    pub n: Vec3,
+    pub alpha: f32,
+}
+
+/// The single GGX lobe nearest the footprint's lobe in L2 (a local search around the
+/// mean normal; see the module notes). `extra` are more candidates to start from (e.g.
+/// the engines' rules at the mean normal): the result is never worse than any of them.
+pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
+    let mean: Vec3 = footprint.iter().map(|s| s.n * s.w).sum();
+    let total: f32 = footprint.iter().map(|s| s.w).sum();
+    let r = (mean.length() / total.max(1e-30)).min(1.0);
+    let n_a = mean.normalize_or(Vec3::Z);
+    let mean_a2: f32 = footprint
+        .iter()
+        .map(|s| s.w * s.alpha * s.alpha)
+        .sum::<f32>()
+        / total.max(1e-30);
+    let ik = inv_kappa_from_length(r).min(1e6);
+    let clamp_a = |a: f32| a.clamp(ALPHA_MIN, 1.0);
+    let mut cands: Vec<f32> = vec![
+        mean_a2.sqrt(),
+        (mean_a2 + ik).sqrt(),
+        (mean_a2 + 2.0 * ik).sqrt(),
+        (mean_a2 + 0.5 * ik).sqrt(),
+    ];
+    cands.extend_from_slice(extra);
+    let (t1, t2) = n_a.any_orthonormal_pair();
+    let dir = |u: f64, v: f64| (n_a + t1 * u as f32 + t2 * v as f32).normalize();
+    let e = |p: [f64; 3]| objective(footprint, dir(p[0], p[1]), clamp_a(p[2].exp() as f32));
+    let mut best_a = clamp_a(cands[0]);
+    let mut best_e = f64::INFINITY;
+    for &a in &cands {
+        let a = clamp_a(a);
+        let v = objective(footprint, n_a, a);
+        if v < best_e {
+            best_e = v;
+            best_a = a;
+        }
+    }
+    let start = [0.0, 0.0, f64::from(best_a).ln()];
+    let step_dir = f64::from(best_a).clamp(0.01, 0.3);
+    let p = nelder_mead(&e, start, [step_dir, step_dir, 0.3], 150);
+    let (n, a) = (dir(p[0], p[1]), clamp_a(p[2].exp() as f32));
+    if objective(footprint, n, a) <= best_e {
+        Fit { n, alpha: a }
+    } else {
+        Fit {
+            n: n_a,
+            alpha: best_a,
+        }
+    }
+}
+
+/// Nelder-Mead minimisation in 3 dimensions, `evals` evaluations at most.
+fn nelder_mead(
+    f: &impl Fn([f64; 3]) -> f64,
+    x0: [f64; 3],
+    step: [f64; 3],
+    evals: usize,
+) -> [f64; 3] {
+    let mut pts: Vec<([f64; 3], f64)> = Vec::with_capacity(4);
+    pts.push((x0, f(x0)));
+    for d in 0..3 {
+        let mut x = x0;
+        x[d] += step[d];
+        pts.push((x, f(x)));
+    }
+    let mut used = 4;
+    let lerp = |a: [f64; 3], b: [f64; 3], t: f64| {
+        [
+            a[0] + (b[0] - a[0]) * t,
+            a[1] + (b[1] - a[1]) * t,
+            a[2] + (b[2] - a[2]) * t,
+        ]
+    };
+    while used < evals {
+        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let c = {
+            let mut c = [0.0; 3];
+            for p in &pts[..3] {
+                for d in 0..3 {
+                    c[d] += p.0[d] / 3.0;
+                }
+            }
+            c
+        };
+        let worst = pts[3];
+        let xr = lerp(c, worst.0, -1.0);
+        let fr = f(xr);
+        used += 1;
+        if fr < pts[0].1 {
+            let xe = lerp(c, worst.0, -2.0);
+            let fe = f(xe);
+            used += 1;
+            pts[3] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < pts[2].1 {
+            pts[3] = (xr, fr);
+        } else {
+            let xc = lerp(c, worst.0, 0.5);
+            let fc = f(xc);
+            used += 1;
+            if fc < worst.1 {
+                pts[3] = (xc, fc);
+            } else {
+                let b = pts[0].0;
+                for p in pts.iter_mut().skip(1) {
+                    p.0 = lerp(b, p.0, 0.5);
+                    p.1 = f(p.0);
+                }
+                used += 3;
+            }
+        }
+        let spread = (pts[3].1 - pts[0].1).abs();
+        if spread <= 1e-10 * pts[0].1.abs().max(1e-30) {
+            break;
+        }
+    }
+    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
+    pts[0].0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The grid integrates one lobe to 1 (k_b = 1 everywhere is not a lobe, so integrate
+    /// k_a alone on grid 1) for every alpha: the quadrature's own accuracy.
+    #[test]
+    fn the_grid_integrates_a_lobe_to_one() {
+        for a in [0.002f64, 0.02, 0.1, 0.5, 1.0] {
+            let (segs, nodes, phis) = TABLE_GRID;
+            let i = polar_grid_integral(a, segs, nodes, phis, |h| lobe(h.z, a));
+            assert!((i - 1.0).abs() < 1e-6, "alpha {a}: {i}");
+        }
+    }
+
+    /// Known values: O(1, 1, 0) = int (t / pi)^2 over the hemisphere = 2 / (3 pi);
+    /// O is symmetric in a, b; a finer grid changes it by under 1e-4 relative.
+    #[test]
+    fn direct_overlap_known_values_and_convergence() {
+        let o = overlap_direct(1.0, 1.0, 0.0);
+        assert!((o - 2.0 / (3.0 * PI)).abs() < 1e-7, "{o}");
+        for &(a, b, th) in &[
+            (0.002, 0.3, 0.2),
+            (0.01, 0.01, 0.05),
+            (0.05, 0.5, 1.0),
+            (0.002, 0.002, 0.3),
+        ] {
+            let o1 = overlap_direct(a, b, th);
+            let o2 = overlap_direct(b, a, th);
+            let fine = overlap_direct_with(a, b, th, 48, 8, 96);
+            assert!(
+                (o1 - o2).abs() <= 1e-6 * o1.abs(),
+                "{a} {b} {th}: {o1} vs {o2}"
+            );
+            assert!(
+                (o1 - fine).abs() <= 1e-4 * fine.abs(),
+                "{a} {b} {th}: {o1} vs fine {fine}"
+            );
+        }
+        // Two sharp lobes far apart: each sees the other's tail, O ~ k_a(cos th) + k_b(cos th).
+        let (a, th) = (0.002f64, 0.5f64);
+        let o = overlap_direct(a, a, th);
+        let tails = 2.0 * lobe(th.cos(), a);
+        assert!((o / tails - 1.0).abs() < 0.02, "{o} vs {tails}");
+    }
+
+    /// The table against the direct quadrature off its nodes: within 2% where O is above
+    /// 1e-3 of its value at theta = 0 (below that the fit's sums do not feel it).
+    #[test]
+    fn the_table_matches_the_quadrature() {
+        let mut rng = crate::numerics::rng::Rng::new(7);
+        let mut worst = 0.0f64;
+        for _ in 0..60 {
+            let a = (ALPHA_MIN as f64).powf((rng.next_f32() as f64));
+            let b = (ALPHA_MIN as f64).powf((rng.next_f32() as f64));
+            let th = (a + b) * 10f64.powf(2.0 * (rng.next_f32() as f64) - 1.5);
+            let th = th.min(2.5);
+            let peak = overlap_direct(a, b, 0.0);
+            let want = overlap_direct(a, b, th);
+            if want < 1e-3 * peak {
+                continue;
+            }
+            let got = overlap_at(a as f32, b as f32, th);
+            let rel = (got / want - 1.0).abs();
+            worst = worst.max(rel);
+            assert!(rel < 0.02, "a {a} b {b} theta {th}: table {got} vs {want}");
+        }
+        assert!(worst > 0.0);
+    }
+
+    fn one(n: Vec3, alpha: f32) -> Vec<Sample> {
+        vec![Sample { n, alpha, w: 1.0 }]
+    }
+
+    /// A footprint of one texel is fitted by its own lobe.
+    #[test]
+    fn one_texel_fits_itself() {
+        for (n, a) in [
+            (Vec3::Z, 0.1f32),
+            (Vec3::new(0.3, -0.2, 0.93).normalize(), 0.02),
+            (Vec3::Z, 0.6),
+        ] {
+            let f = fit(&one(n, a), &[]);
+            assert!(f.n.dot(n) > 1.0 - 1e-5, "{n} {a}: {f:?}");
+            assert!((f.alpha / a - 1.0).abs() < 0.03, "{n} {a}: {f:?}");
+        }
+    }
+
+    fn facets(t: f32, alpha: f32) -> Vec<Sample> {
+        vec![
+            Sample {
+                n: Vec3::new(t.sin(), 0.0, t.cos()),
+                alpha,
+                w: 0.5,
+            },
+            Sample {
+                n: Vec3::new(-t.sin(), 0.0, t.cos()),
+                alpha,
+                w: 0.5,
+            },
+        ]
+    }
+
+    /// Two mirrored facets one alpha apart make one peak: by symmetry the fit's axis is
+    /// the mean normal, and it is wider than either facet. Five alphas apart the L2 fit
+    /// keeps to one facet (a single lobe between two separate peaks misses both). Either
+    /// way its L2 error is at most that of each candidate it was given, and
+    /// |f|^2 + E = |f - g|^2 >= 0 (the table's terms are consistent).
+    #[test]
+    fn two_facets() {
+        let cands = [0.05f32, 0.1, 0.2, 0.3, 0.5];
+        let fp = facets(0.05, 0.05);
+        let f = fit(&fp, &cands);
+        assert!(f.n.dot(Vec3::Z) > 1.0 - 1e-4, "{f:?}");
+        assert!(f.alpha > 0.05, "{f:?}");
+        let fp2 = facets(0.25, 0.05);
+        let f2 = fit(&fp2, &cands);
+        assert!(f2.n.dot(fp2[0].n).max(f2.n.dot(fp2[1].n)) > 0.999, "{f2:?}");
+        for (fp, f) in [(&fp, f), (&fp2, f2)] {
+            let e = objective(fp, f.n, f.alpha);
+            for c in cands {
+                assert!(e <= objective(fp, Vec3::Z, c) + 1e-9, "candidate {c}");
+            }
+            let norm = self_norm(fp);
+            assert!(norm + e >= -1e-3 * norm, "{norm} {e}");
+        }
+    }
+}
