@@ -476,8 +476,8 @@ mod tests {
         let mut rng = crate::numerics::rng::Rng::new(7);
         let mut worst = 0.0f64;
         for _ in 0..60 {
-            let a = (ALPHA_MIN as f64).powf((rng.next_f32() as f64));
-            let b = (ALPHA_MIN as f64).powf((rng.next_f32() as f64));
+            let a = (ALPHA_MIN as f64).powf(rng.next_f32() as f64);
+            let b = (ALPHA_MIN as f64).powf(rng.next_f32() as f64);
             let th = (a + b) * 10f64.powf(2.0 * (rng.next_f32() as f64) - 1.5);
             let th = th.min(2.5);
             let peak = overlap_direct(a, b, 0.0);

@@ -15,13 +15,20 @@ use std::ops::RangeInclusive;
 use std::sync::Arc;
 
 pub mod base;
+pub mod filament;
+pub mod fit;
 pub mod gaussian;
+pub mod godot;
+pub mod hdrp;
 pub mod lean;
 pub mod linear;
+pub mod neubelt;
 #[cfg(feature = "test-method")]
 pub mod probe;
+pub mod rule;
 pub mod sh;
 pub mod toksvig;
+pub mod unreal;
 pub mod vmf;
 
 pub use base::{Base, Roughness, Source};
@@ -34,6 +41,12 @@ pub static METHODS: &[MethodEntry] = &[
     lean::ENTRY,
     sh::ENTRY,
     vmf::ENTRY,
+    filament::ENTRY,
+    neubelt::ENTRY,
+    hdrp::ENTRY,
+    godot::ENTRY,
+    unreal::ENTRY,
+    fit::ENTRY,
     #[cfg(feature = "test-method")]
     probe::ENTRY,
 ];
@@ -187,6 +200,9 @@ pub enum VGroove {
     TwoPeaks,
     /// Whatever the lobe, it is symmetric (the order cannot resolve it).
     Symmetric,
+    /// One lobe, on a facet or between them (a single-lobe fit's choice): at least as
+    /// bright at a facet as between them, where the ground truth is dark.
+    OneLobe,
 }
 
 /// What a method is, for lists, labels and teaching text.
