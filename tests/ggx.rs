@@ -268,8 +268,8 @@ fn sh_filters_every_texels_own_lobe() {
     }
 }
 
-/// The base lobe travels with the method: building for GGX changes the layout and the
-/// bake key, building back for Blinn-Phong restores both, and a roughness map changes a
+/// The base lobe travels with the method: building for GGX changes the bake key and the
+/// layout (more channels, or as many for fit, whose fourth is alpha' either way), building back for Blinn-Phong restores both, and a roughness map changes a
 /// GGX bake but not a Blinn-Phong one.
 #[test]
 fn the_base_lobe_is_part_of_the_bake() {
@@ -282,7 +282,7 @@ fn the_base_lobe_is_part_of_the_bake() {
         let (bp, g) = (e.build(&s), e.build_for(&s, ggx));
         assert_eq!(g.base(), ggx, "{}", e.id());
         assert_ne!(bp.bake_key(), g.bake_key(), "{}", e.id());
-        assert!(g.channels() > bp.channels(), "{}", e.id());
+        assert!(g.channels() >= bp.channels(), "{}", e.id());
         let back = g.clone().with_base(Base::BlinnPhong);
         assert_eq!(back.bake_key(), bp.bake_key(), "{}", e.id());
         assert_eq!(back.channels(), bp.channels(), "{}", e.id());

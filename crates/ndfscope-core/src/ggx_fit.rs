@@ -22,10 +22,11 @@
 //! integrated where it is sharp.
 //!
 //! The search: n' = normalize(n_A + u t1 + v t2) around the mean normal n_A and ln alpha'
-//! by Nelder-Mead, started from the best of a few candidates (the texel's own alphas, the
+//! by cyclic golden-section searches on brackets centred on the current point (so a mirrored
+//! footprint is fitted by the mirrored lobe), started from the best of a few candidates (the texel's own alphas, the
 //! rules' kind of widening by 1 / kappa and 2 / kappa). It is a local search: it finds the
 //! lobe near the mean normal, which is where every engine's map keeps its lobe. Each call
-//! evaluates E about 150 times, each a sum over the footprint.
+//! evaluates E about 200 times, each a sum over the footprint.
 
 use crate::engine_rules::inv_kappa_from_length;
 use crate::ggx::ALPHA_MIN;
@@ -328,7 +329,7 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
         (mean_a2 + 0.5 * ik).sqrt(),
     ];
     cands.extend_from_slice(extra);
-    let (t1, t2) = n_a.any_orthonormal_pair();
+    let (t1, t2) = frame(n_a);
     let dir = |u: f64, v: f64| (n_a + t1 * u as f32 + t2 * v as f32).normalize();
     let e = |p: [f64; 3]| objective(footprint, dir(p[0], p[1]), clamp_a(p[2].exp() as f32));
     let mut best_a = clamp_a(cands[0]);
@@ -343,7 +344,7 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
     }
     let start = [0.0, 0.0, f64::from(best_a).ln()];
     let step_dir = f64::from(best_a).clamp(0.01, 0.3);
-    let p = nelder_mead(&e, start, [step_dir, step_dir, 0.3], 150);
+    let p = coordinate_search(&e, start, [step_dir, step_dir, 0.7], 4);
     let (n, a) = (dir(p[0], p[1]), clamp_a(p[2].exp() as f32));
     if objective(footprint, n, a) <= best_e {
         Fit { n, alpha: a }
@@ -355,72 +356,74 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
     }
 }
 
-/// Nelder-Mead minimisation in 3 dimensions, `evals` evaluations at most.
-fn nelder_mead(
-    f: &impl Fn([f64; 3]) -> f64,
-    x0: [f64; 3],
-    step: [f64; 3],
-    evals: usize,
-) -> [f64; 3] {
-    let mut pts: Vec<([f64; 3], f64)> = Vec::with_capacity(4);
-    pts.push((x0, f(x0)));
-    for d in 0..3 {
-        let mut x = x0;
-        x[d] += step[d];
-        pts.push((x, f(x)));
-    }
-    let mut used = 4;
-    let lerp = |a: [f64; 3], b: [f64; 3], t: f64| {
-        [
-            a[0] + (b[0] - a[0]) * t,
-            a[1] + (b[1] - a[1]) * t,
-            a[2] + (b[2] - a[2]) * t,
-        ]
-    };
-    while used < evals {
-        pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let c = {
-            let mut c = [0.0; 3];
-            for p in &pts[..3] {
-                for d in 0..3 {
-                    c[d] += p.0[d] / 3.0;
-                }
-            }
-            c
-        };
-        let worst = pts[3];
-        let xr = lerp(c, worst.0, -1.0);
-        let fr = f(xr);
-        used += 1;
-        if fr < pts[0].1 {
-            let xe = lerp(c, worst.0, -2.0);
-            let fe = f(xe);
-            used += 1;
-            pts[3] = if fe < fr { (xe, fe) } else { (xr, fr) };
-        } else if fr < pts[2].1 {
-            pts[3] = (xr, fr);
+/// The tangent frame of the search: t1 the projection of +x, t2 that of +y made
+/// orthogonal to it. A mirror of y maps the frame of n to (t1, -t2) of the mirrored n, and
+/// the coordinate search below is symmetric in each coordinate, so a green-flipped map gets
+/// the mirrored fit exactly.
+fn frame(n: Vec3) -> (Vec3, Vec3) {
+    let proj = |a: Vec3| a - n * a.dot(n);
+    let t1 = {
+        let x = proj(Vec3::X);
+        if x.length() > 1e-3 {
+            x.normalize()
         } else {
-            let xc = lerp(c, worst.0, 0.5);
-            let fc = f(xc);
-            used += 1;
-            if fc < worst.1 {
-                pts[3] = (xc, fc);
-            } else {
-                let b = pts[0].0;
-                for p in pts.iter_mut().skip(1) {
-                    p.0 = lerp(b, p.0, 0.5);
-                    p.1 = f(p.0);
-                }
-                used += 3;
-            }
+            proj(Vec3::Y).normalize()
         }
-        let spread = (pts[3].1 - pts[0].1).abs();
-        if spread <= 1e-10 * pts[0].1.abs().max(1e-30) {
-            break;
+    };
+    let y = proj(Vec3::Y);
+    let t2 = (y - t1 * y.dot(t1)).normalize_or(n.cross(t1).normalize());
+    (t1, t2)
+}
+
+/// Golden-section minimisation of `f` on [c - s, c + s] (the bracket centred on the
+/// current value, so a mirrored problem takes the mirrored steps).
+fn golden(f: &impl Fn(f64) -> f64, c: f64, s: f64, iters: usize) -> (f64, f64) {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (c - s, c + s);
+    let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..iters {
+        if f1 <= f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = f(x2);
         }
     }
-    pts.sort_by(|a, b| a.1.total_cmp(&b.1));
-    pts[0].0
+    if f1 <= f2 { (x1, f1) } else { (x2, f2) }
+}
+
+/// Cyclic coordinate search with golden sections, brackets halving each cycle; a step is
+/// kept only when it lowers `f`.
+fn coordinate_search(f: &impl Fn([f64; 3]) -> f64, x0: [f64; 3], step: [f64; 3], cycles: usize) -> [f64; 3] {
+    let mut x = x0;
+    let mut fx = f(x);
+    let mut step = step;
+    for _ in 0..cycles {
+        for d in [2, 0, 1] {
+            let along = |t: f64| {
+                let mut y = x;
+                y[d] = t;
+                f(y)
+            };
+            let (t, ft) = golden(&along, x[d], step[d], 14);
+            if ft < fx {
+                x[d] = t;
+                fx = ft;
+            }
+        }
+        for s in &mut step {
+            *s *= 0.5;
+        }
+    }
+    x
 }
 
 #[cfg(test)]
