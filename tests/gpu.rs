@@ -14,7 +14,7 @@
 
 use glam::{Vec2, Vec3};
 use ndfscope_core::map::{ColorMap, NormalMap, Surface};
-use ndfscope_core::methods::{METHODS, MethodSettings, all_settings};
+use ndfscope_core::methods::{Base, METHODS, MethodSettings, all_settings};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared, Rng};
 use ndfscope_core::scene::{Perspective, Shading};
@@ -45,6 +45,13 @@ fn context() -> Option<GpuContext> {
 
 /// A bumpy 128x128 surface: sines of several scales plus per-texel noise, and a colour map.
 fn surface() -> Prepared {
+    surface_with(false)
+}
+
+/// [`surface`], with a roughness map when `rough` (0.35 to 0.8 in stripes plus noise:
+/// GGX alphas 0.12 to 0.64, where f32 rounding of n.h, amplified by at most
+/// 4 / alpha^2 = 280, stays far below the tolerances).
+fn surface_with(rough: bool) -> Prepared {
     let (w, h) = (128usize, 128usize);
     let mut rng = Rng::new(7);
     let tau = std::f32::consts::TAU;
@@ -75,7 +82,16 @@ fn surface() -> Prepared {
             height: h,
             texels: colors,
         }),
-        roughness: None,
+        roughness: rough.then(|| {
+            let mut rng = Rng::new(11);
+            ndfscope_core::map::RoughnessMap {
+                width: w,
+                height: h,
+                texels: (0..w * h)
+                    .map(|i| 0.35 + 0.3 * ((i % w) / 16 % 2) as f32 + 0.15 * rng.next_f32())
+                    .collect(),
+            }
+        }),
     })
 }
 
@@ -316,5 +332,83 @@ fn display_matches_color_tonemap() {
             worst.0, worst.1
         );
         assert!(worst.0 <= 1 && worst.1 <= 1, "{format:?}: {worst:?}");
+    }
+}
+
+/// Under GGX with a roughness map (and without one, at the shading's constant), every
+/// method's GGX layout and the texel-aligned ground truth on the GPU against the CPU,
+/// with the tolerances above.
+#[test]
+fn ggx_matches_the_cpu_renderer() {
+    let Some(ctx) = context() else { return };
+    for (name, rough) in [("roughness map", true), ("roughness 0.45", false)] {
+        let p = surface_with(rough);
+        let s = Shading {
+            lobe: ndfscope_core::scene::Lobe::Ggx,
+            roughness: 0.45,
+            ..shading()
+        };
+        let mut r = GpuRenderer::new(&ctx.device, wgpu::TextureFormat::Rgba8Unorm);
+        r.set_surface(&ctx.device, &ctx.queue, &p);
+        let with = |d: PaneDesc| PaneDesc { shading: s, ..d };
+        for k in [0, 1, 3] {
+            let (view, w, h) = texel_view(&p, k);
+            let got = draw(
+                &ctx,
+                &mut r,
+                0,
+                &with(desc(PaneSource::GroundTruth, view, w, h)),
+            );
+            let want = render::ground_truth_texel_aligned(&p, &s, k);
+            let (max_err, _, peak) = compare(&got, &want);
+            println!(
+                "{name}: GGX ground truth level {k}: max abs error {max_err:.3e} (peak {peak:.3})"
+            );
+            assert!(
+                max_err <= 1e-4 * peak + 1e-5,
+                "{name} level {k}: {max_err} (peak {peak})"
+            );
+        }
+        for entry in METHODS {
+            let id = entry.id();
+            let baked = p.bake(
+                entry.build_for(&MethodSettings::default(), Base::of(&s)),
+                &|_| {},
+            );
+            r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+            let mut cases = Vec::new();
+            for k in [0usize, 2] {
+                let (view, w, h) = texel_view(&p, k);
+                cases.push((
+                    format!("level {k}"),
+                    with(desc(PaneSource::Method(id), view, w, h)),
+                    render::method_texel_aligned(&p, &baked, &s, k),
+                ));
+            }
+            let cam = camera();
+            cases.push((
+                "perspective".to_string(),
+                with(desc(
+                    PaneSource::Method(id),
+                    View::Perspective(cam),
+                    cam.width,
+                    cam.height,
+                )),
+                render::method_perspective(&p, &baked, &s, &cam),
+            ));
+            for (case, d, want) in cases {
+                let got = draw(&ctx, &mut r, 0, &d);
+                let (max_err, rel, peak) = compare(&got, &want);
+                println!(
+                    "{name}: GGX {id} {case}: max abs error {max_err:.3e} (peak {peak:.3}), rel RMSE {rel:.3e}"
+                );
+                assert!(peak > 0.0, "{name} {id} {case}: black reference");
+                assert!(
+                    max_err <= 1e-3 * peak + 1e-4,
+                    "{name} {id} {case}: max abs error {max_err} > 1e-3 * {peak} + 1e-4"
+                );
+                assert!(rel < 1e-3, "{name} {id} {case}: relative RMSE {rel}");
+            }
+        }
     }
 }

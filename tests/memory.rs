@@ -240,6 +240,7 @@ fn the_perspective_view_reads_only_the_levels_it_names() {
                 map: p.map.clone(),
                 levels: whole.levels[first - 1..].to_vec(),
                 first,
+                roughness: whole.roughness.clone(),
             };
             let want = render::method_perspective(&p, &whole, &s, &cam);
             assert!(

@@ -1,7 +1,9 @@
 //! The pyramids on the GPU: the surface's textures (level-0 normals, the albedo
 //! pyramid) and each method's parameter pyramid, keyed by the method's id.
 //!
-//! - Level-0 normals: one `rgba32float` 2D texture (xyz), for the ground truth.
+//! - Level-0 normals: one `rgba32float` 2D texture (xyz), for the ground truth, with the
+//!   roughness map in w (-1 without one: the ground truth then reads the shading's
+//!   constant roughness).
 //! - Albedo: one `rgba32float` 2D texture whose mip k is level k of `Prepared::albedo`
 //!   (1x1 and ignored when the surface has no colour map: albedo 1, as on the CPU).
 //! - A method's pyramid: one `rgba32float` `texture_2d_array`, mip k = pyramid level k
@@ -58,10 +60,12 @@ impl GpuPyramids {
         let map = &prepared.map;
         let (w, h) = (map.width as u32, map.height as u32);
         let normals = float_texture(device, "normals", (w, h, 1), 1, UPLOAD);
+        let rough = prepared.roughness.as_ref();
         let rgba: Vec<f32> = map
             .normals
             .iter()
-            .flat_map(|n| [n.x, n.y, n.z, 0.0])
+            .enumerate()
+            .flat_map(|(i, n)| [n.x, n.y, n.z, rough.map_or(-1.0, |r| r.texels[i])])
             .collect();
         write_level(queue, &normals, 0, 0, (w, h), &rgba);
         let (albedo, has_albedo) = match &prepared.albedo {

@@ -83,8 +83,10 @@ uniform_struct! {
         lattice_stride: u32,
         /// Anisotropic filtering: the most probes per pixel (Perspective::aniso).
         max_aniso: u32,
-        pad0: u32,
-        pad1: u32,
+        /// The base lobe: 0 Blinn-Phong, 1 GGX (scene::Lobe).
+        lobe: u32,
+        /// GGX: the constant perceptual roughness where the surface has no roughness map.
+        roughness: f32,
         pad2: u32,
     }
 }
@@ -135,6 +137,8 @@ impl PaneUniforms {
             spp,
             seed: desc.seed,
             lattice_stride: crate::renderers::ground_truth::lattice_stride(spp),
+            lobe: (sh.lobe == ndfscope_core::scene::Lobe::Ggx) as u32,
+            roughness: sh.roughness,
             ..Default::default()
         };
         match desc.view {

@@ -270,7 +270,12 @@ fn g_lobe(p: ptr<function, Params>, extra_in: f32) -> GLobe {
 }
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
-    let lobe = g_lobe(p, 1.0 / alpha());
+    // Under GGX the base lobe's variance is half the stored mean alpha^2 (channel 9).
+    var extra = 1.0 / alpha();
+    if ggx() {
+        extra = 0.5 * (*p)[2].y;
+    }
+    let lobe = g_lobe(p, extra);
     let d = normalize_or_z(h) - lobe.m;
     var q = 0.0;
     for (var i = 0u; i < 3u; i++) {

@@ -38,7 +38,28 @@ fn lean_density(b: vec2f, s: vec3f, h: vec3f) -> f32 {
     return d / (h.z * h.z * h.z);
 }
 
+/// lean::GgxSlopes: the GGX slope density of A = alpha2 I + 2 s (s the slope
+/// covariance xx, yy, xy) at direction h.
+fn lean_ggx_density(b: vec2f, s: vec3f, alpha2: f32, h: vec3f) -> f32 {
+    if h.z <= 0.0 {
+        return 0.0;
+    }
+    let a2 = max(alpha2, GGX_ALPHA_MIN * GGX_ALPHA_MIN);
+    let axx = a2 + 2.0 * s.x;
+    let ayy = a2 + 2.0 * s.y;
+    let lim = sqrt(axx * ayy) * 0.999999;
+    let axy = clamp(2.0 * s.z, -lim, lim);
+    let det = max(axx * ayy - axy * axy, a2 * a2 * 1e-6);
+    let t = vec2f(h.x / h.z, h.y / h.z) - b;
+    let q = (ayy * t.x * t.x - 2.0 * axy * t.x * t.y + axx * t.y * t.y) / det;
+    let d = 1.0 + q;
+    return 1.0 / (PI * sqrt(det)) / (d * d * h.z * h.z * h.z);
+}
+
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
+    if ggx() {
+        return lean_ggx_density((*p)[0].xy, lean_cov(p, 0.0), (*p)[1].y, h);
+    }
     return lean_density((*p)[0].xy, lean_cov(p, 1.0 / alpha()), h);
 }
 

@@ -1,5 +1,6 @@
 // Linear MIP (src/methods/linear.rs): the renormalised mean normal under Blinn-Phong
-// and Lambert.
+// and Lambert; under GGX (channel 3 the mean perceptual roughness) GGX of
+// max(r_A^2, 0.002).
 
 const MAX_LAYERS: u32 = 1u;
 
@@ -8,6 +9,9 @@ fn linear_mean_normal(p: ptr<function, Params>) -> vec3f {
 }
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
+    if ggx() {
+        return ggx_lobe(dot(linear_mean_normal(p), h), ggx_alpha_from_roughness((*p)[0].w));
+    }
     return blinn_phong(dot(linear_mean_normal(p), h), alpha());
 }
 

@@ -1,13 +1,18 @@
 // Probe (src/methods/probe.rs, a test method): linear MIP with the exponent times the
 // gain stored in channel 3.
 
-const MAX_LAYERS: u32 = 1u;
+/// 5 channels under GGX (n, gain, roughness).
+const MAX_LAYERS: u32 = 2u;
 
 fn probe_mean_normal(p: ptr<function, Params>) -> vec3f {
     return normalize_or_z((*p)[0].xyz);
 }
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
+    if ggx() {
+        let a = ggx_alpha_from_roughness((*p)[1].x) / max((*p)[0].w, 1.0);
+        return ggx_lobe(dot(probe_mean_normal(p), h), a);
+    }
     return blinn_phong(dot(probe_mean_normal(p), h), alpha() * (*p)[0].w);
 }
 

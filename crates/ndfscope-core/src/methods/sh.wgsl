@@ -2,24 +2,36 @@
 // sum_m p_lm Y_lm(h)), the Funk-Hecke factors lambda_l of the clamped cosine power by
 // brdf::cosine_power_lambdas, Y_lm by the Cartesian recurrence of sh::eval_with (its
 // constants computed here in closed form instead of tabulated). The order L follows
-// from the channel count (L + 1)^2.
+// from the channel count (L + 1)^2. Under GGX (sh/ggx.rs) the channels are
+// q_lm = lambda_l(alpha_x) Y_lm(n_x), (L + 1)^2 of them, then 9 unweighted bands 0..2
+// for the diffuse term and the mean roughness: (L + 1)^2 + 10; the specular series
+// takes the q_lm as they are (factors 1).
 
-/// 169 channels at the highest order, 12.
-const MAX_LAYERS: u32 = 43u;
+/// 169 channels at the highest order, 12 (179 under GGX).
+const MAX_LAYERS: u32 = 45u;
 const SH_MAX_ORDER: u32 = 12u;
 
+/// Channels after the (L + 1)^2 specular ones under GGX: sh::ggx::DIFFUSE_COEFFS + 1.
+const SH_GGX_EXTRA: u32 = 10u;
+
 fn sh_order() -> u32 {
-    let n = min(channels(), 169u);
+    var n = channels();
+    if ggx() {
+        n = n - min(n, SH_GGX_EXTRA);
+    }
+    n = clamp(n, 1u, 169u);
     return min(u32(round(sqrt(f32(n)))) - 1u, SH_MAX_ORDER);
 }
 
-/// sum_l lambda_l(a) sum_m p_lm Y_lm(d) for the kernel (a + 1)/(2 pi) max(0, t)^a.
-fn sh_series(p: ptr<function, Params>, d: vec3f, a: f32) -> f32 {
-    let order = sh_order();
+/// sum_l lambda_l(a) sum_m p_lm Y_lm(d) for the kernel (a + 1)/(2 pi) max(0, t)^a, over
+/// bands 0..=order of the coefficients from channel `off`; a < 0: every factor 1.
+fn sh_series(p: ptr<function, Params>, d: vec3f, a: f32, order: u32, off: u32) -> f32 {
     // brdf::cosine_power_lambdas
     var lam: array<f32, 13>;
     for (var l = 0u; l <= order; l++) {
-        if l == 0u {
+        if a < 0.0 {
+            lam[l] = 1.0;
+        } else if l == 0u {
             lam[l] = 1.0;
         } else if l == 1u {
             lam[l] = (a + 1.0) / (a + 2.0);
@@ -48,7 +60,7 @@ fn sh_series(p: ptr<function, Params>, d: vec3f, a: f32) -> f32 {
         var q1 = diag;
         var l = m;
         loop {
-            let base = l * l + l;
+            let base = off + l * l + l;
             if m == 0u {
                 sum += lam[l] * par(p, base) * q1;
             } else {
@@ -77,9 +89,16 @@ fn sh_series(p: ptr<function, Params>, d: vec3f, a: f32) -> f32 {
 }
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
-    return max(sh_series(p, h, alpha()), 0.0);
+    if ggx() {
+        return max(sh_series(p, h, -1.0, sh_order(), 0u), 0.0);
+    }
+    return max(sh_series(p, h, alpha(), sh_order(), 0u), 0.0);
 }
 
 fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
-    return max(sh_series(p, l, 1.0), 0.0);
+    if ggx() {
+        let nc = (sh_order() + 1u) * (sh_order() + 1u);
+        return max(sh_series(p, l, 1.0, 2u, nc), 0.0);
+    }
+    return max(sh_series(p, l, 1.0, sh_order(), 0u), 0.0);
 }

@@ -3,8 +3,17 @@
 // scaled by the lobe's mean length A(kappa). The parameters do not filter linearly:
 // pane.wgsl blends the evaluated taps.
 
-/// 40 channels at the most lobes, 8.
-const MAX_LAYERS: u32 = 10u;
+/// 40 channels at the most lobes, 8 (41 under GGX: the mean alpha^2 last).
+const MAX_LAYERS: u32 = 11u;
+
+/// vmf::ggx_lobe_alpha.
+fn vmf_ggx_alpha(a2: f32, kappa: f32) -> f32 {
+    var v = 1.0;
+    if kappa > 0.0 {
+        v = max(a2, 0.0) + 2.0 / kappa;
+    }
+    return clamp(sqrt(v), GGX_ALPHA_MIN, 1.0);
+}
 
 /// vmf::convolved_alpha.
 fn vmf_convolved_alpha(kappa: f32, a: f32) -> f32 {
@@ -32,12 +41,17 @@ fn vmf_mean_length(k: f32) -> f32 {
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
     var s = 0.0;
+    let a2 = par(p, channels() - 1u);
     for (var j = 0u; j < channels() / 5u; j++) {
         let w = par(p, 5u * j);
         if w > 0.0 {
             let mu = vec3f(par(p, 5u * j + 1u), par(p, 5u * j + 2u), par(p, 5u * j + 3u));
             let kappa = par(p, 5u * j + 4u);
-            s += w * blinn_phong(dot(mu, h), vmf_convolved_alpha(kappa, alpha()));
+            if ggx() {
+                s += w * ggx_lobe(dot(mu, h), vmf_ggx_alpha(a2, kappa));
+            } else {
+                s += w * blinn_phong(dot(mu, h), vmf_convolved_alpha(kappa, alpha()));
+            }
         }
     }
     return s;

@@ -1,6 +1,6 @@
 //! The ground truth's passes (common.wgsl + supersampled.wgsl, and reduce.wgsl).
 //!
-//! Texel-aligned: `gt_shade` writes the shaded level-0 texels (`render::shade_normal`),
+//! Texel-aligned: `gt_shade` writes the shaded level-0 texels (`render::shade_texel`),
 //! then one `reduce_main` pass per level applies the reduction step R (`pyramid::reduce`,
 //! with exact integer overlaps), so level k is `render::ground_truth_texel_aligned`
 //! without a CPU round trip; the levels are kept until the shading or the surface

@@ -51,11 +51,12 @@ struct PaneUniforms {
     spp: u32,
     seed: u32,
     lattice_stride: u32,
-    // Anisotropic filtering: the most probes per pixel (1 = isotropic trilinear), and
-    // padding to the struct's alignment.
+    // Anisotropic filtering: the most probes per pixel (1 = isotropic trilinear); the
+    // base lobe (0 Blinn-Phong, 1 GGX) and GGX's constant roughness where the surface has
+    // no roughness map; padding to the struct's alignment.
     max_aniso: u32,
-    pad0: u32,
-    pad1: u32,
+    lobe: u32,
+    roughness: f32,
     pad2: u32,
 }
 
@@ -74,6 +75,28 @@ fn blinn_phong(n_dot_h: f32, alpha: f32) -> f32 {
         return 0.0;
     }
     return (alpha + 1.0) / (2.0 * PI) * pow(n_dot_h, alpha);
+}
+
+/// ggx::ALPHA_MIN.
+const GGX_ALPHA_MIN: f32 = 0.002;
+
+/// ggx::alpha_from_roughness.
+fn ggx_alpha_from_roughness(r_in: f32) -> f32 {
+    var r = 1.0;
+    if r_in == r_in && abs(r_in) < BIG {
+        r = clamp(r_in, 0.0, 1.0);
+    }
+    return max(r * r, GGX_ALPHA_MIN);
+}
+
+/// ggx::lobe, D(t) t with D(t) = alpha^2 / (pi ((alpha^2 - 1) t^2 + 1)^2), 0 for t <= 0.
+fn ggx_lobe(t: f32, alpha: f32) -> f32 {
+    if t <= 0.0 {
+        return 0.0;
+    }
+    let a2 = alpha * alpha;
+    let q = (a2 - 1.0) * t * t + 1.0;
+    return a2 / (PI * q * q) * t;
 }
 
 /// brdf::lambert.

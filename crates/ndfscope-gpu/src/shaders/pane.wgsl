@@ -1,7 +1,8 @@
 // The radiance pass of a method's pane: common.wgsl + the method's file + this file.
 // The method's file defines `const MAX_LAYERS: u32`, `fn method_specular(p, h)` and
 // `fn method_diffuse(p, l)`, with `p: ptr<function, Params>` the texel's parameters
-// (channel c at p[c / 4][c % 4]); it reads `alpha()` and `channels()` from here.
+// (channel c at p[c / 4][c % 4]); it reads `alpha()`, `ggx()` and `channels()` from
+// here.
 
 @group(0) @binding(0) var<uniform> U: PaneUniforms;
 @group(0) @binding(1) var out_radiance: texture_storage_2d<rgba32float, write>;
@@ -14,6 +15,12 @@ alias Params = array<vec4f, MAX_LAYERS>;
 /// The Blinn-Phong exponent of the shading.
 fn alpha() -> f32 {
     return U.alpha;
+}
+
+/// The base lobe is GGX: the method's parameters carry the roughness (its GGX layout)
+/// and `alpha()` is unused.
+fn ggx() -> bool {
+    return U.lobe == 1u;
 }
 
 /// The number of channels of the method's parameters.

@@ -1,6 +1,7 @@
 // The ground truth: common.wgsl + this file.
 //
-// `gt_shade` shades every level-0 texel (render::shade_normal) into a map-sized image;
+// `gt_shade` shades every level-0 texel (render::shade_texel: Blinn-Phong, or GGX of the
+// texel's own roughness) into a map-sized image;
 // reduce.wgsl then applies R_k to it step by step, which is
 // render::ground_truth_texel_aligned; `gt_main` shows that level-k image in the
 // texel-aligned view (nearest, wrapping), or supersamples the perspective view as
@@ -29,8 +30,24 @@ fn shade_normal(n: vec3f, albedo: vec3f, l: vec3f, h: vec3f) -> vec3f {
     return albedo * (kd * lambert(dot(n, l))) + vec3f(ks * blinn_phong(dot(n, h), U.alpha));
 }
 
+/// render::shade_rough_normal under GGX, perceptual roughness r.
+fn shade_ggx(n: vec3f, r: f32, albedo: vec3f, l: vec3f, h: vec3f) -> vec3f {
+    let a = ggx_alpha_from_roughness(r);
+    return albedo * (U.kd * lambert(dot(n, l))) + vec3f(U.ks * ggx_lobe(dot(n, h), a));
+}
+
+/// render::shade_texel: the normals texture holds the roughness map in w (negative
+/// without a map: the shading's constant).
 fn shade_texel(xy: vec2i, l: vec3f, h: vec3f) -> vec3f {
-    return shade_normal(textureLoad(normals, xy, 0).xyz, albedo0(xy), l, h);
+    let t = textureLoad(normals, xy, 0);
+    if U.lobe == 1u {
+        var r = U.roughness;
+        if t.w >= 0.0 {
+            r = t.w;
+        }
+        return shade_ggx(t.xyz, r, albedo0(xy), l, h);
+    }
+    return shade_normal(t.xyz, albedo0(xy), l, h);
 }
 
 @compute @workgroup_size(8, 8)
