@@ -383,7 +383,16 @@ fn golden(f: &impl Fn(f64) -> f64, c: f64, s: f64, iters: usize) -> (f64, f64) {
     let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
     let (mut f1, mut f2) = (f(x1), f(x2));
     for _ in 0..iters {
-        if f1 <= f2 {
+        if f1 == f2 {
+            // A tie (a footprint symmetric about the bracket's centre): the minimum lies
+            // between the two points; keep both sides alike so that a mirror stays one.
+            a = x1;
+            b = x2;
+            x1 = b - g * (b - a);
+            x2 = a + g * (b - a);
+            f1 = f(x1);
+            f2 = f(x2);
+        } else if f1 < f2 {
             b = x2;
             x2 = x1;
             f2 = f1;
@@ -397,12 +406,24 @@ fn golden(f: &impl Fn(f64) -> f64, c: f64, s: f64, iters: usize) -> (f64, f64) {
             f2 = f(x2);
         }
     }
-    if f1 <= f2 { (x1, f1) } else { (x2, f2) }
+    if f1 == f2 {
+        let m = 0.5 * (x1 + x2);
+        (m, f(m))
+    } else if f1 < f2 {
+        (x1, f1)
+    } else {
+        (x2, f2)
+    }
 }
 
 /// Cyclic coordinate search with golden sections, brackets halving each cycle; a step is
 /// kept only when it lowers `f`.
-fn coordinate_search(f: &impl Fn([f64; 3]) -> f64, x0: [f64; 3], step: [f64; 3], cycles: usize) -> [f64; 3] {
+fn coordinate_search(
+    f: &impl Fn([f64; 3]) -> f64,
+    x0: [f64; 3],
+    step: [f64; 3],
+    cycles: usize,
+) -> [f64; 3] {
     let mut x = x0;
     let mut fx = f(x);
     let mut step = step;

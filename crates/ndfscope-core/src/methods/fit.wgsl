@@ -1,4 +1,4 @@
-// Fitted GGX lobe (src/methods/fit.rs): (n', alpha') per texel; under Blinn-Phong the base
+// Fitted GGX lobe (src/methods/fit.rs): (n', alpha') per texel, GGX of alpha' at n'; under Blinn-Phong the base
 // lobe is added in GGX terms, alpha''^2 = 2 / (power + 2) + alpha'^2 - 0.002^2, and brought
 // back as power'' = 2 / alpha''^2 - 2. The parameters do not filter linearly: pane.wgsl
 // blends the evaluated taps.
@@ -7,6 +7,9 @@ const MAX_LAYERS: u32 = 1u;
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
     let a_fit = (*p)[0].w;
+    if ggx() {
+        return ggx_lobe(dot(normalize_or_z((*p)[0].xyz), h), clamp(a_fit, GGX_ALPHA_MIN, 1.0));
+    }
     let b2 = 2.0 / (max(alpha(), 0.0) + 2.0);
     let a2 = max(b2 + max(a_fit * a_fit - 0.000004, 0.0), 0.000004);
     let power = max(2.0 / a2 - 2.0, 0.0);

@@ -1,10 +1,9 @@
 // What the engines' rules share (src/methods/rule.rs): the mean normal n_A and the rule's
 // alpha' = rule_alpha_prime(alpha, r) of the engine's own file (engine_rules.rs).
-// Blinn-Phong: the exponent through GGX, alpha = sqrt(2 / (power + 2)) and back,
-// power' = 2 / alpha'^2 - 2.
+// GGX: alpha = max(p_A^2, 0.002) of channel 3. Blinn-Phong: the exponent through GGX,
+// alpha = sqrt(2 / (power + 2)) and back, power' = 2 / alpha'^2 - 2.
 
 const MAX_LAYERS: u32 = 1u;
-const RULE_ALPHA_MIN: f32 = 0.002;
 
 /// engine_rules::inv_kappa_from_length: (1 - r^2) / (r (3 - r^2)), 0 at r >= 1.
 fn rule_inv_kappa(r_in: f32) -> f32 {
@@ -20,12 +19,18 @@ fn rule_inv_kappa(r_in: f32) -> f32 {
 
 fn rule_lobe_alpha(p: ptr<function, Params>) -> f32 {
     let r = min(length((*p)[0].xyz), 1.0);
-    let a = sqrt(2.0 / (max(alpha(), 0.0) + 2.0));
-    return clamp(rule_alpha_prime(clamp(a, 0.0, 1.0), r), RULE_ALPHA_MIN, 1.0);
+    var a = sqrt(2.0 / (max(alpha(), 0.0) + 2.0));
+    if ggx() {
+        a = ggx_alpha_from_roughness((*p)[0].w);
+    }
+    return clamp(rule_alpha_prime(clamp(a, 0.0, 1.0), r), GGX_ALPHA_MIN, 1.0);
 }
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
-    let a = max(rule_lobe_alpha(p), RULE_ALPHA_MIN);
+    let a = max(rule_lobe_alpha(p), GGX_ALPHA_MIN);
+    if ggx() {
+        return ggx_lobe(dot(normalize_or_z((*p)[0].xyz), h), a);
+    }
     let power = max(2.0 / (a * a) - 2.0, 0.0);
     return blinn_phong(dot(normalize_or_z((*p)[0].xyz), h), power);
 }
