@@ -306,3 +306,67 @@ fn the_base_lobe_is_part_of_the_bake() {
         );
     }
 }
+
+/// The command line: `--lobe ggx --roughness R` and `--roughness-map` reach the ground
+/// truth and report.json records them ("lobe", and "roughness" the constant or the
+/// map's path); a map of another size is refused naming the file.
+#[test]
+fn the_command_line_records_the_lobe_and_the_roughness() {
+    let dir = std::env::temp_dir().join(format!("ndfscope-ggx-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |extra: &[&str], out: &str| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_ndfscope"))
+            .args([
+                "compare",
+                "--map",
+                "builtin:tiles@16x16",
+                "--methods",
+                "linear",
+                "--lobe",
+                "ggx",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.join(out))
+            .output()
+            .unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    let report = |out: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(out).join("report.json")).unwrap())
+            .unwrap()
+    };
+    let (ok, err) = run(&["--roughness", "0.3"], "constant");
+    assert!(ok, "{err}");
+    let r = report("constant");
+    assert_eq!(r["shading"]["lobe"], "ggx");
+    assert_eq!(r["shading"]["roughness"].as_f64().unwrap() as f32, 0.3);
+    let rough = dir.join("rough.png");
+    image::GrayImage::from_fn(16, 16, |x, _| image::Luma([if x < 8 { 50 } else { 200 }]))
+        .save(&rough)
+        .unwrap();
+    let (ok, err) = run(&["--roughness-map", rough.to_str().unwrap()], "map");
+    assert!(ok, "{err}");
+    let r = report("map");
+    assert_eq!(r["shading"]["roughness"], rough.display().to_string());
+    // Linear MIP at level 0 is the ground truth with the map as with the constant.
+    assert!(
+        r["methods"]["linear"]["peak_rmse"].as_f64().unwrap() < 1e-4,
+        "{r}"
+    );
+    let small = dir.join("small.png");
+    image::GrayImage::from_pixel(8, 8, image::Luma([100]))
+        .save(&small)
+        .unwrap();
+    let (ok, err) = run(&["--roughness-map", small.to_str().unwrap()], "small");
+    assert!(
+        !ok && err.contains("small.png") && err.contains("8x8"),
+        "{err}"
+    );
+    let (ok, err) = run(&["--roughness", "1.5"], "bad");
+    assert!(!ok && err.contains("roughness"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -44,7 +44,7 @@ fn parse_roughness_channel(s: &str) -> std::result::Result<RoughnessChannel, Str
     RoughnessChannel::parse(s).map_err(|e| e.to_string())
 }
 
-impl LobeArgs {
+impl BaseLobeArgs {
     /// The base lobe the methods are built for (the roughness checked).
     pub fn base(&self) -> Result<Base> {
         self.check()?;
@@ -75,7 +75,7 @@ fn parse_lobe(s: &str) -> std::result::Result<Lobe, String> {
 /// The base lobe: Blinn-Phong (exponent --alpha) or GGX (roughness --roughness, or the
 /// surface's --roughness-map).
 #[derive(Args, Debug, Clone)]
-pub struct LobeArgs {
+pub struct BaseLobeArgs {
     /// The base lobe of one normal's shading.
     #[arg(long, value_name = "blinn-phong|ggx", value_parser = parse_lobe, default_value = "blinn-phong")]
     pub lobe: Lobe,
@@ -109,7 +109,7 @@ pub struct ShadingArgs {
     #[arg(long, default_value_t = 64.0, allow_hyphen_values = true)]
     pub alpha: f32,
     #[command(flatten)]
-    pub base: LobeArgs,
+    pub base: BaseLobeArgs,
     /// Direction towards the light, X,Y,Z (tangent space, z up).
     #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true, default_value = "-0.4,0.3,0.866")]
     pub light: Vec3,

@@ -1,6 +1,6 @@
 //! `ndfscope bake`: one method's whole pyramid as a multi-part OpenEXR file.
 
-use super::args::{LobeArgs, MapArgs, SettingsArgs, bake_all, load_surface};
+use super::args::{BaseLobeArgs, MapArgs, SettingsArgs, bake_all, load_surface};
 use anyhow::{Result, bail};
 use clap::Args;
 use ndfscope_core::export::{refuse_overwrite, write_bake_exr};
@@ -18,7 +18,7 @@ pub struct BakeArgs {
     #[command(flatten)]
     pub settings: SettingsArgs,
     #[command(flatten)]
-    pub base: LobeArgs,
+    pub base: BaseLobeArgs,
     /// Output OpenEXR file.
     #[arg(long)]
     pub out: PathBuf,
