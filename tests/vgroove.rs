@@ -90,8 +90,6 @@ fn vgroove_peaks() {
                 "{}: {fa} {fb}",
                 e.id()
             ),
-            // One lobe: it covers a facet at least as well as the dark middle.
-            VGroove::OneLobe => assert!(fa.max(fb) >= fm, "{}: {fa} {fb} {fm}", e.id()),
         }
     }
 }

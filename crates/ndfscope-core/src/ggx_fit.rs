@@ -21,12 +21,16 @@
 //! every direction to the grid that resolves it, so a sharp lobe far from the other one is
 //! integrated where it is sharp.
 //!
-//! The search: n' = normalize(n_A + u t1 + v t2) around the mean normal n_A and ln alpha'
-//! by cyclic golden-section searches on brackets centred on the current point (so a mirrored
-//! footprint is fitted by the mirrored lobe), started from the best of a few candidates (the texel's own alphas, the
-//! rules' kind of widening by 1 / kappa and 2 / kappa). It is a local search: it finds the
-//! lobe near the mean normal, which is where every engine's map keeps its lobe. Each call
-//! evaluates E about 200 times, each a sum over the footprint.
+//! The axis is the mean normal, n' = n_A = normalize(R_k n): every engine keeps the linear
+//! normal MIP and writes only a roughness MIP, so this is the floor of that roughness map,
+//! the number each rule is measured against. (A free axis lowers the L2 error on skewed
+//! footprints, but the objective is then multimodal, a lobe per facet, and the fitted axis
+//! jumped by 1e-2 between a map and its green-flipped copy, whose normals differ by an
+//! f32 rounding: not a stable map to bake.) alpha' is searched in ln alpha: the best of
+//! the candidates (the texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules'
+//! results the caller passes, and a log grid of 12 alphas over [0.002, 1]), then a golden
+//! section of 30 steps on one grid step either side: about 50 evaluations of E, each a
+//! sum over the footprint.
 
 use crate::engine_rules::inv_kappa_from_length;
 use crate::ggx::ALPHA_MIN;
@@ -329,9 +333,8 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
         (mean_a2 + 0.5 * ik).sqrt(),
     ];
     cands.extend_from_slice(extra);
-    let (t1, t2) = frame(n_a);
-    let dir = |u: f64, v: f64| (n_a + t1 * u as f32 + t2 * v as f32).normalize();
-    let e = |p: [f64; 3]| objective(footprint, dir(p[0], p[1]), clamp_a(p[2].exp() as f32));
+    // A log grid of alphas as well, so the search starts in the right basin.
+    cands.extend((0..12).map(|i| ALPHA_MIN.powf(1.0 - i as f32 / 11.0)));
     let mut best_a = clamp_a(cands[0]);
     let mut best_e = f64::INFINITY;
     for &a in &cands {
@@ -342,37 +345,21 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
             best_a = a;
         }
     }
-    let start = [0.0, 0.0, f64::from(best_a).ln()];
-    let step_dir = f64::from(best_a).clamp(0.01, 0.3);
-    let p = coordinate_search(&e, start, [step_dir, step_dir, 0.7], 4);
-    let (n, a) = (dir(p[0], p[1]), clamp_a(p[2].exp() as f32));
-    if objective(footprint, n, a) <= best_e {
-        Fit { n, alpha: a }
+    // ln alpha by golden section on a bracket of one grid step either side.
+    let e = |t: f64| objective(footprint, n_a, clamp_a(t.exp() as f32));
+    let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
+    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, 30);
+    if ft <= best_e {
+        Fit {
+            n: n_a,
+            alpha: clamp_a(t.exp() as f32),
+        }
     } else {
         Fit {
             n: n_a,
             alpha: best_a,
         }
     }
-}
-
-/// The tangent frame of the search: t1 the projection of +x, t2 that of +y made
-/// orthogonal to it. A mirror of y maps the frame of n to (t1, -t2) of the mirrored n, and
-/// the coordinate search below is symmetric in each coordinate, so a green-flipped map gets
-/// the mirrored fit exactly.
-fn frame(n: Vec3) -> (Vec3, Vec3) {
-    let proj = |a: Vec3| a - n * a.dot(n);
-    let t1 = {
-        let x = proj(Vec3::X);
-        if x.length() > 1e-3 {
-            x.normalize()
-        } else {
-            proj(Vec3::Y).normalize()
-        }
-    };
-    let y = proj(Vec3::Y);
-    let t2 = (y - t1 * y.dot(t1)).normalize_or(n.cross(t1).normalize());
-    (t1, t2)
 }
 
 /// Golden-section minimisation of `f` on [c - s, c + s] (the bracket centred on the
@@ -414,37 +401,6 @@ fn golden(f: &impl Fn(f64) -> f64, c: f64, s: f64, iters: usize) -> (f64, f64) {
     } else {
         (x2, f2)
     }
-}
-
-/// Cyclic coordinate search with golden sections, brackets halving each cycle; a step is
-/// kept only when it lowers `f`.
-fn coordinate_search(
-    f: &impl Fn([f64; 3]) -> f64,
-    x0: [f64; 3],
-    step: [f64; 3],
-    cycles: usize,
-) -> [f64; 3] {
-    let mut x = x0;
-    let mut fx = f(x);
-    let mut step = step;
-    for _ in 0..cycles {
-        for d in [2, 0, 1] {
-            let along = |t: f64| {
-                let mut y = x;
-                y[d] = t;
-                f(y)
-            };
-            let (t, ft) = golden(&along, x[d], step[d], 14);
-            if ft < fx {
-                x[d] = t;
-                fx = ft;
-            }
-        }
-        for s in &mut step {
-            *s *= 0.5;
-        }
-    }
-    x
 }
 
 #[cfg(test)]
@@ -550,26 +506,30 @@ mod tests {
         ]
     }
 
-    /// Two mirrored facets one alpha apart make one peak: by symmetry the fit's axis is
-    /// the mean normal, and it is wider than either facet. Five alphas apart the L2 fit
-    /// keeps to one facet (a single lobe between two separate peaks misses both). Either
-    /// way its L2 error is at most that of each candidate it was given, and
-    /// |f|^2 + E = |f - g|^2 >= 0 (the table's terms are consistent).
+    /// Two mirrored facets: the axis is the mean normal; the fitted lobe is wider than
+    /// either facet, and wider the further apart they are; its L2 error is at most that
+    /// of each candidate it was given and of a fine scan of alpha (the search's own
+    /// accuracy: within 1e-6 relative of the scan's best), and |f|^2 + E = |f - g|^2 >= 0
+    /// (the table's terms are consistent).
     #[test]
     fn two_facets() {
         let cands = [0.05f32, 0.1, 0.2, 0.3, 0.5];
         let fp = facets(0.05, 0.05);
         let f = fit(&fp, &cands);
-        assert!(f.n.dot(Vec3::Z) > 1.0 - 1e-4, "{f:?}");
+        assert!(f.n.dot(Vec3::Z) > 1.0 - 1e-6, "{f:?}");
         assert!(f.alpha > 0.05, "{f:?}");
         let fp2 = facets(0.25, 0.05);
         let f2 = fit(&fp2, &cands);
-        assert!(f2.n.dot(fp2[0].n).max(f2.n.dot(fp2[1].n)) > 0.999, "{f2:?}");
+        assert!(f2.alpha > f.alpha, "{f:?} {f2:?}");
         for (fp, f) in [(&fp, f), (&fp2, f2)] {
             let e = objective(fp, f.n, f.alpha);
             for c in cands {
                 assert!(e <= objective(fp, Vec3::Z, c) + 1e-9, "candidate {c}");
             }
+            let scan = (0..2000)
+                .map(|i| objective(fp, Vec3::Z, ALPHA_MIN.powf(1.0 - i as f32 / 1999.0)))
+                .fold(f64::INFINITY, f64::min);
+            assert!(e <= scan + 1e-6 * scan.abs(), "{e} vs scan {scan}");
             let norm = self_norm(fp);
             assert!(norm + e >= -1e-3 * norm, "{norm} {e}");
         }

@@ -1,27 +1,28 @@
 //! **Fitted GGX lobe** (ours): the floor of any single-lobe roughness map.
 //!
-//! Stores: per texel of level k the single GGX lobe (n', alpha') closest in L2 over the
-//! sphere to the footprint's exact lobe, f(h) = sum_x w_x k_{alpha_x}(n_x . h) over the
-//! level-0 texels of R_k's footprint (MATH.md, "The engines' roughness rules", `fit`;
-//! the search is `ggx_fit`). 4 numbers: n' and alpha'. Level 0 is each texel's own lobe.
+//! Stores: per texel of level k the GGX lobe closest in L2 over the sphere to the
+//! footprint's exact lobe, f(h) = sum_x w_x k_{alpha_x}(n_x . h) over the level-0 texels
+//! of R_k's footprint (MATH.md, "The engines' roughness rules", `fit`; the search is
+//! `ggx_fit`), on the axis every engine keeps, n' = n_A = normalize(R_k n): alpha' is the
+//! best any roughness map over the linear normal MIP can do. 4 numbers: n' and alpha'. Level 0 is each texel's own lobe.
 //! The parameters do not filter linearly: each level is fitted from level 0, and between
 //! texels the evaluated lobes are blended (as for vmf).
 //!
 //! Evaluates: specular GGX of alpha' at n'; diffuse max(0, n'.l)/pi.
 //!
 //! Under GGX the footprint's texels carry their own alpha (the roughness map, else the
-//! constant), and the fit starts from the best of the five engine rules' alpha' at the mean
-//! normal (and a few widenings of its own), so its L2 error is never above theirs.
+//! constant), and the search starts from the best of the five engine rules' alpha' (and
+//! candidates of its own), so its L2 error is never above theirs.
 //! Under Blinn-Phong the fit is of the distribution of normals itself (every texel a
 //! lobe of the smallest alpha, 0.002), and the evaluator adds the base lobe in GGX terms,
 //! alpha''^2 = alpha_BP^2 + alpha'^2 - 0.002^2 with alpha_BP^2 = 2 / (power + 2), brought
 //! back as power'' = 2 / alpha''^2 - 2 (as the engine rules are under Blinn-Phong); level 0
 //! is then the texel's exponent up to f32 rounding.
 //!
-//! Gets wrong: one lobe per texel, so a V-groove's two facets become one lobe on one facet
-//! (L2 prefers covering one peak to spreading between two) or one wide lobe, and grooves
-//! stay round. What it shows is how far any rule of the same kind could get. Slow to bake:
-//! about 150 evaluations of a sum over the footprint per texel.
+//! Gets wrong: one round lobe per texel at the mean normal, so a V-groove's two facets
+//! become one wide lobe between them, and grooves stay round. What it shows is how far any
+//! rule of the same kind could get. Slower to bake than the rules: about 50 evaluations of
+//! a sum over the footprint per texel.
 //!
 //! Source: ours; the L2 fit of the exact footprint lobe MATH.md defines.
 
@@ -52,7 +53,7 @@ pub static INFO: MethodInfo = MethodInfo {
     expect: Expect {
         exact_at_level0: true,
         lobe_is_density: true,
-        vgroove: VGroove::OneLobe,
+        vgroove: VGroove::OnePeakBetween,
         filters_the_ndf: true,
     },
 };

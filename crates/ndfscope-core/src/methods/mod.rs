@@ -200,9 +200,6 @@ pub enum VGroove {
     TwoPeaks,
     /// Whatever the lobe, it is symmetric (the order cannot resolve it).
     Symmetric,
-    /// One lobe, on a facet or between them (a single-lobe fit's choice): at least as
-    /// bright at a facet as between them, where the ground truth is dark.
-    OneLobe,
 }
 
 /// What a method is, for lists, labels and teaching text.
