@@ -370,3 +370,81 @@ fn the_command_line_records_the_lobe_and_the_roughness() {
     assert!(!ok && err.contains("roughness"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The engines' rules against the truth, and fit as their floor: on a bumpy map under
+/// GGX at three roughness values and levels 2..=4, fit's L2 lobe error (over the sphere,
+/// what it minimises) is at most every rule's in every texel (1e-9 relative slack for the
+/// f64 sums), and its texel-aligned rel. RMSE against the ground truth at this light and
+/// view is at most every rule's plus 0.01 (the image error is not what fit minimises; the
+/// slack is stated, and the figures are printed).
+#[test]
+fn fit_is_the_floor_of_the_rules() {
+    use ndfscope_core::engine_rules::Rule;
+    use ndfscope_core::ggx::alpha_from_roughness;
+    use ndfscope_core::ggx_fit::{Sample, objective};
+    use ndfscope_core::methods::by_id;
+    use ndfscope_core::pyramid::Footprints;
+    let map = bumpy(32, 32, 7, 0.5);
+    let fp = Footprints::new(32, 32);
+    let rules = ["filament", "neubelt", "hdrp", "godot", "unreal"];
+    for roughness in [0.1f32, 0.3, 0.6] {
+        let p = surface(map.clone(), None);
+        let s = ggx_shading(roughness);
+        let base = Base::Ggx { roughness };
+        let fit = p.bake(
+            by_id("fit")
+                .unwrap()
+                .build_for(&MethodSettings::default(), base),
+            &|_| {},
+        );
+        let a = alpha_from_roughness(roughness);
+        for k in 2..=4 {
+            let gt = render::ground_truth_texel_aligned(&p, &s, k);
+            let e_fit =
+                metrics::compare(&gt, &render::method_texel_aligned(&p, &fit, &s, k)).rel_rmse;
+            let mut line = format!("r {roughness} level {k}: fit {e_fit:.4}");
+            for id in rules {
+                let b = p.bake(
+                    by_id(id)
+                        .unwrap()
+                        .build_for(&MethodSettings::default(), base),
+                    &|_| {},
+                );
+                let e =
+                    metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, k)).rel_rmse;
+                line += &format!(" {id} {e:.4}");
+                assert!(e_fit <= e + 0.01, "{line}");
+            }
+            eprintln!("{line}");
+            // L2 per texel: fit's lobe against each rule's at the mean normal.
+            let (w, h) = ndfscope_core::pyramid::level_size(32, 32, k);
+            let mut par = [0.0f32; 4];
+            for j in 0..h {
+                for i in 0..w {
+                    let samples: Vec<Sample> = fp
+                        .texels(k, i, j)
+                        .map(|(x, y, wt)| Sample {
+                            n: map.at(x, y),
+                            alpha: a,
+                            w: wt,
+                        })
+                        .collect();
+                    let mean: Vec3 = samples.iter().map(|s| s.n * s.w).sum();
+                    fit.params(k, i, j, &mut par);
+                    let e = objective(&samples, Vec3::from_slice(&par[..3]).normalize(), par[3]);
+                    for r in Rule::ALL {
+                        let er = objective(
+                            &samples,
+                            mean.normalize(),
+                            r.alpha_prime(a, mean.length().min(1.0)),
+                        );
+                        assert!(
+                            e <= er + 1e-9 * er.abs(),
+                            "{r:?} texel {i} {j} level {k}: {e} vs {er}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
