@@ -206,6 +206,7 @@ pub struct RenderRequest {
     pub heat_scale: f32,
 }
 
+#[derive(Clone)]
 pub struct PaneImage {
     pub source: Source,
     pub radiance: Option<ColorImage>,
@@ -215,9 +216,13 @@ pub struct PaneImage {
     pub error: Option<String>,
 }
 
+#[derive(Clone)]
 pub struct Rendered {
     pub view: ViewKey,
     pub panes: Vec<PaneImage>,
+    /// Perspective view: the footprint-matched reference at the same camera (the
+    /// figures are measured by the converging reference's job, converge.rs).
+    pub base: Option<Arc<super::converge::ViewBase>>,
     pub seconds: f32,
     /// Largest value of the ground truth (the heatmaps' scale is relative to it).
     pub peak: f32,
@@ -238,6 +243,7 @@ pub struct RenderCache {
     key: Option<CacheKey>,
     /// Per pane and the identity of the bake it was rendered from (None: ground truth).
     planes: HashMap<(Source, Option<DataId>), Arc<Planes>>,
+    base: Option<Arc<super::converge::ViewBase>>,
 }
 
 fn render_one(q: &RenderRequest, src: Source) -> Result<Planes, String> {
@@ -272,7 +278,9 @@ fn bake_id(q: &RenderRequest, src: Source) -> Option<DataId> {
     }
 }
 
-/// Render every pane (the ground truth first: the metrics need it).
+/// Render every pane (the ground truth first: the metrics need it). In the perspective
+/// view the supersampled pane is the converging reference (converge.rs), not rendered
+/// here; the footprint-matched reference is made instead.
 pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) -> Option<Rendered> {
     let start = std::time::Instant::now();
     let key = CacheKey {
@@ -284,8 +292,17 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
     if cache.key.as_ref() != Some(&key) {
         cache.key = Some(key);
         cache.planes.clear();
+        cache.base = None;
     }
-    let mut order = vec![Source::GroundTruth];
+    let perspective = match q.view {
+        ViewKey::Perspective(cam) => Some(cam),
+        ViewKey::TexelAligned { .. } => None,
+    };
+    let mut order = if perspective.is_some() {
+        Vec::new()
+    } else {
+        vec![Source::GroundTruth]
+    };
     order.extend(
         q.panes
             .iter()
@@ -307,7 +324,24 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         }
         floats.insert(src, r);
     }
-    let gt = floats[&Source::GroundTruth].as_ref().ok().cloned();
+    let base = match perspective {
+        Some(cam) => {
+            if cache.base.is_none() {
+                let b = guarded("footprint-matched reference", || {
+                    super::converge::view_base(&q.prepared, &q.shading, &cam)
+                });
+                cache.base = b.ok().map(Arc::new);
+            }
+            if token.superseded() {
+                return None;
+            }
+            cache.base.clone()
+        }
+        None => None,
+    };
+    let gt = floats
+        .get(&Source::GroundTruth)
+        .and_then(|r| r.as_ref().ok().cloned());
     let peak = gt
         .as_ref()
         .map(|g| g.data.iter().fold(0.0f32, |m, &v| m.max(v)))
@@ -315,7 +349,18 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         .max(1e-12);
     let mut panes = Vec::new();
     for &src in &q.panes {
-        let r = &floats[&src];
+        let Some(r) = floats.get(&src) else {
+            // The perspective view's reference pane: drawn from the converging job.
+            panes.push(PaneImage {
+                source: src,
+                radiance: None,
+                heat: None,
+                planes: None,
+                metrics: None,
+                error: None,
+            });
+            continue;
+        };
         let mut pane = PaneImage {
             source: src,
             radiance: None,
@@ -343,6 +388,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
     Some(Rendered {
         view: q.view,
         panes,
+        base,
         seconds: start.elapsed().as_secs_f32(),
         peak,
     })

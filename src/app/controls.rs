@@ -4,8 +4,11 @@
 
 use super::Action;
 use super::compute::Loaded;
-use super::settings::{HEIGHT_STRENGTH_DEFAULT, HEIGHT_STRENGTH_RANGE, Settings, ViewMode};
+use super::settings::{
+    HEIGHT_STRENGTH_DEFAULT, HEIGHT_STRENGTH_RANGE, HeatKind, REFERENCE_CAP_MAX, Settings, ViewMode,
+};
 use egui::Slider;
+use ndfscope_core::aniso::ANISO_LEVELS;
 use ndfscope_core::map::{BUILTINS, MapSpec};
 use ndfscope_core::methods::{METHODS, all_settings};
 
@@ -253,6 +256,18 @@ fn panes_section(app: &mut Cx, ui: &mut egui::Ui) {
                 .on_hover_text("full colour at this fraction of the ground truth's peak; red = too bright, blue = too dark");
         }
     });
+    if app.settings.heatmap && app.settings.view == ViewMode::Perspective {
+        ui.horizontal(|ui| {
+            ui.label("heatmap of");
+            let k = &mut app.settings.heat_kind;
+            ui.selectable_value(k, HeatKind::Total, "total error")
+                .on_hover_text("each method against the pixel reference (supersampling)");
+            ui.selectable_value(k, HeatKind::Ndf, "NDF error")
+                .on_hover_text(
+                    "each method against the footprint-matched reference of its own kernel",
+                );
+        });
+    }
 }
 
 fn shading_section(app: &mut Cx, ui: &mut egui::Ui) {
@@ -349,14 +364,35 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
             );
             ui.add(Slider::new(&mut s.perspective_resolution, 64..=768).text("render size"))
                 .on_hover_text(
-                    "largest side of the CPU render, in pixels (the panes show it scaled)",
+                    "width of the CPU render (4:3), in pixels: every figure of the view is \
+                     computed at this size, whatever the panes' size on screen",
                 );
+            ui.horizontal(|ui| {
+                ui.label("anisotropy");
+                for n in ANISO_LEVELS {
+                    ui.selectable_value(&mut c.aniso, n, format!("{n}x"))
+                        .on_hover_text(format!(
+                            "the methods' lookups: up to {n} trilinear probes along the \
+                             footprint (1x = isotropic trilinear), on the CPU and GPU alike"
+                        ));
+                }
+            });
             ui.add(
-                Slider::new(&mut s.spp, 1..=1024)
+                Slider::new(&mut s.reference_target, 0.002..=0.1)
                     .logarithmic(true)
-                    .text("samples / pixel"),
+                    .custom_formatter(|v, _| format!("{:.1}%", v * 100.0))
+                    .text("reference target"),
             )
-            .on_hover_text("stratified jittered samples of the supersampled ground truth");
+            .on_hover_text(
+                "the reference refines while the view rests until its relative standard \
+                 error is this small",
+            );
+            ui.add(
+                Slider::new(&mut s.reference_cap, 64..=REFERENCE_CAP_MAX)
+                    .logarithmic(true)
+                    .text("reference cap (spp)"),
+            )
+            .on_hover_text("... or until it has this many samples per pixel");
         }
     }
     ui.add(Slider::new(&mut s.exposure, -12.0..=6.0).text("exposure (stops)"));

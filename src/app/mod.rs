@@ -11,11 +11,13 @@
 
 mod compute;
 mod controls;
+mod converge;
 mod exports;
 mod gpu_panes;
 mod inspector;
 mod jobs;
 mod panes;
+mod perspective;
 mod plots;
 mod settings;
 mod status;
@@ -85,6 +87,8 @@ pub struct NdfApp {
     pub status: StatusBar,
     /// The wgpu renderer of the panes, when eframe's device can run it.
     pub gpu: Option<gpu_panes::GpuPanes>,
+    /// Said with the first map's summary (the shipped map is missing).
+    start_note: Option<String>,
 }
 
 impl NdfApp {
@@ -102,8 +106,15 @@ impl NdfApp {
             method_info: Default::default(),
             status: Default::default(),
             gpu: None,
+            start_note: None,
         };
         let spec = app.settings.map.clone();
+        if let (default, Some(note)) = settings::default_map()
+            && spec == default
+        {
+            // The shipped map is missing: say that the builtin stands in for it.
+            app.start_note = Some(note);
+        }
         app.open_spec(spec);
         app
     }
@@ -175,19 +186,16 @@ impl NdfApp {
     /// Save the shown pane images side by side as PNG (`None`: ask where).
     pub fn save_png(&mut self, path: Option<PathBuf>) {
         let inputs = self.settings.map.input_files();
-        let r = exports::save_png(
-            self.work.rendered.as_ref(),
-            self.settings.heatmap,
-            &inputs,
-            path,
-        );
+        let shown = self.work.for_export(&self.settings, &self.view_key());
+        let r = exports::save_png(shown.as_ref(), self.settings.heatmap, &inputs, path);
         self.saved(r);
     }
 
     /// Save every shown pane's linear radiance as one EXR layer each.
     pub fn save_exr(&mut self, path: Option<PathBuf>) {
         let inputs = self.settings.map.input_files();
-        let r = exports::save_exr(self.work.rendered.as_ref(), &inputs, path);
+        let shown = self.work.for_export(&self.settings, &self.view_key());
+        let r = exports::save_exr(shown.as_ref(), &inputs, path);
         self.saved(r);
     }
 
@@ -254,7 +262,11 @@ impl NdfApp {
                         self.settings.center = None;
                     }
                     self.inspector.selection = None;
-                    self.status.set(map_summary(l), false);
+                    let mut summary = map_summary(l);
+                    if let Some(note) = self.start_note.take() {
+                        summary = format!("{note}; {summary}");
+                    }
+                    self.status.set(summary, false);
                 }
                 if !failed.is_empty() {
                     self.status.set(
@@ -293,13 +305,19 @@ impl NdfApp {
         }
     }
 
+    /// The view the settings ask for.
+    fn view_key(&self) -> ViewKey {
+        let s = &self.settings;
+        match s.view {
+            ViewMode::TexelAligned => ViewKey::TexelAligned { level: s.level },
+            ViewMode::Perspective => ViewKey::Perspective(s.render_camera()),
+        }
+    }
+
     /// Submit whatever the current settings need and is not computed yet.
     fn submit_jobs(&mut self) {
+        let view = self.view_key();
         let s = &self.settings;
-        let view = match s.view {
-            ViewMode::TexelAligned => ViewKey::TexelAligned { level: s.level },
-            ViewMode::Perspective => ViewKey::Perspective(self.panes.camera(s)),
-        };
         let want = Wanted {
             view,
             panes: s.pane_sources(),

@@ -10,8 +10,9 @@
 
 use super::Action;
 use super::compute::{Loaded, Rendered, Source, ViewKey};
+use super::converge::{RefKey, Shown};
 use super::inspector::Selection;
-use super::settings::{Settings, ViewMode};
+use super::settings::{HeatKind, Settings, ViewMode};
 use super::work::Work;
 use egui::{Color32, Rect, Sense, TextureHandle, TextureOptions, Vec2, pos2, vec2};
 use ndfscope_core::methods::METHODS;
@@ -55,9 +56,52 @@ impl Textures {
     }
 }
 
+/// Textures of the perspective view's latest reference state: the reference's picture
+/// and each method's heatmaps of the total and the NDF error.
+#[derive(Default)]
+pub struct ReferenceTextures {
+    pub radiance: Option<TextureHandle>,
+    heat: Vec<(Source, TextureHandle, TextureHandle)>,
+}
+
+impl ReferenceTextures {
+    fn update(&mut self, ctx: &egui::Context, s: &Shown) {
+        let opts = TextureOptions {
+            magnification: egui::TextureFilter::Nearest,
+            minification: egui::TextureFilter::Linear,
+            wrap_mode: egui::TextureWrapMode::ClampToEdge,
+            mipmap_mode: None,
+        };
+        self.radiance = Some(ctx.load_texture("reference", s.radiance.clone(), opts));
+        self.heat = s
+            .heat
+            .iter()
+            .enumerate()
+            .map(|(i, (src, total, ndf))| {
+                (
+                    *src,
+                    ctx.load_texture(format!("heat-total-{i}"), total.clone(), opts),
+                    ctx.load_texture(format!("heat-ndf-{i}"), ndf.clone(), opts),
+                )
+            })
+            .collect();
+    }
+
+    pub fn heat(&self, src: Source, kind: HeatKind) -> Option<&TextureHandle> {
+        let t = self.heat.iter().find(|t| t.0 == src)?;
+        Some(match kind {
+            HeatKind::Total => &t.1,
+            HeatKind::Ndf => &t.2,
+        })
+    }
+}
+
 /// The panes' part of the app: textures of the latest CPU render and the pane size.
 pub struct PanesView {
     textures: Textures,
+    reference: ReferenceTextures,
+    /// The reference state the reference textures show.
+    shown_generation: Option<u64>,
     /// The render generation the textures show.
     generation: Option<u64>,
     /// Pane size in points from the last frame (sizes the perspective renders).
@@ -68,6 +112,8 @@ impl Default for PanesView {
     fn default() -> Self {
         PanesView {
             textures: Textures::default(),
+            reference: ReferenceTextures::default(),
+            shown_generation: None,
             generation: None,
             pane_size: vec2(320.0, 320.0),
         }
@@ -91,31 +137,31 @@ impl PanesView {
                 self.textures.update(ui.ctx(), r);
             }
         }
+        if self.shown_generation != Some(work.shown_generation) {
+            self.shown_generation = Some(work.shown_generation);
+            if let Some(s) = &work.shown {
+                self.reference.update(ui.ctx(), s);
+            }
+        }
+        let key = work
+            .loaded
+            .as_ref()
+            .map(|l| RefKey::new(l.map_id, settings.shading, settings.render_camera()));
         let app = AppView {
             settings,
             loaded: work.loaded.as_ref(),
             rendered: work.rendered.as_ref(),
+            shown: key.and_then(|k| work.shown_for(&k)),
+            any_shown: work.shown.is_some(),
+            reference_error: work.reference_error.as_deref(),
             selection,
             gpu: gpu_drawn,
             textures: &self.textures,
+            reference: &self.reference,
         };
         if let Some(size) = show(&app, ui, out) {
             self.pane_size = size;
         }
-    }
-
-    /// The perspective camera of the settings at the panes' aspect ratio, its largest
-    /// side the render size.
-    pub fn camera(&self, settings: &Settings) -> ndfscope_core::scene::Perspective {
-        let mut cam = settings.camera;
-        let r = settings.perspective_resolution as f32;
-        // Whole multiples of 16 points, so that a small change of layout does not
-        // restart the render.
-        let s = (self.pane_size / 16.0).round().max(vec2(1.0, 1.0)) * 16.0;
-        let scale = r / s.x.max(s.y);
-        cam.width = ((s.x * scale).round() as usize).max(8);
-        cam.height = ((s.y * scale).round() as usize).max(8);
-        cam
     }
 }
 
@@ -124,9 +170,16 @@ pub struct AppView<'a> {
     pub settings: &'a Settings,
     pub loaded: Option<&'a Loaded>,
     pub rendered: Option<&'a Rendered>,
+    /// The perspective view's reference and figures, when they are of the current view.
+    pub shown: Option<&'a Shown>,
+    /// Some reference state is there (perhaps of an earlier view, shown while the new
+    /// one starts).
+    pub any_shown: bool,
+    pub reference_error: Option<&'a str>,
     pub selection: Option<Selection>,
     gpu: bool,
     textures: &'a Textures,
+    pub reference: &'a ReferenceTextures,
 }
 
 impl AppView<'_> {
@@ -138,6 +191,10 @@ impl AppView<'_> {
     /// Level-0 texel coordinates at the centre of the panes.
     pub fn center(&self) -> [f32; 2] {
         center(self.settings, self.loaded)
+    }
+
+    pub fn perspective(&self) -> bool {
+        self.settings.view == ViewMode::Perspective
     }
 }
 
@@ -256,6 +313,9 @@ fn show(app: &AppView, ui: &mut egui::Ui, out: &mut Vec<Action>) -> Option<Vec2>
 }
 
 fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &mut Vec<Action>) {
+    if app.perspective() {
+        return super::perspective::label(app, ui, rect, src, out);
+    }
     let pane = app
         .rendered
         .and_then(|r| r.panes.iter().find(|p| p.source == src));
@@ -330,6 +390,9 @@ fn metrics_note(app: &AppView) -> String {
 fn draw_pane(app: &AppView, ui: &egui::Ui, rect: Rect, src: Source, ppp: f32) {
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 0.0, Color32::from_gray(12));
+    if app.perspective() && super::perspective::draw(app, &painter, rect, src) {
+        return;
+    }
     if app.gpu_drawn() && app.loaded.is_some() {
         return gpu_pane(app, &painter, rect, src, ppp);
     }
@@ -398,18 +461,21 @@ fn pane_draw(app: &AppView, r: &Rendered, rect: Rect, ppp: f32) -> PaneDraw {
                 ),
             }
         }
-        ViewKey::Perspective(cam) => {
-            let aspect = cam.width as f32 / cam.height as f32;
-            let size = if rect.width() / rect.height() > aspect {
-                vec2(rect.height() * aspect, rect.height())
-            } else {
-                vec2(rect.width(), rect.width() / aspect)
-            };
-            PaneDraw::Fit {
-                image: Rect::from_center_size(rect.center(), size),
-            }
-        }
+        ViewKey::Perspective(cam) => PaneDraw::Fit {
+            image: fit(rect, &cam),
+        },
     }
+}
+
+/// The rectangle in which a perspective image of camera `cam` is drawn in `rect`.
+pub fn fit(rect: Rect, cam: &ndfscope_core::scene::Perspective) -> Rect {
+    let aspect = cam.width as f32 / cam.height as f32;
+    let size = if rect.width() / rect.height() > aspect {
+        vec2(rect.height() * aspect, rect.height())
+    } else {
+        vec2(rect.width(), rect.width() / aspect)
+    };
+    Rect::from_center_size(rect.center(), size)
 }
 
 /// Pan and zoom by a drag and a scroll over the panes (screen points, `ppp` pixels per
@@ -527,15 +593,8 @@ fn gpu_pane(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source, ppp
             rect,
         ),
         ViewMode::Perspective => {
-            let target = match app.rendered.as_ref() {
-                Some(r) if matches!(r.view, ViewKey::Perspective(_)) => {
-                    match pane_draw(app, r, rect, ppp) {
-                        PaneDraw::Fit { image } => image,
-                        PaneDraw::Texel { .. } => rect,
-                    }
-                }
-                _ => rect,
-            };
+            // The render camera's shape; the GPU renders it at the pane's pixels.
+            let target = fit(rect, &s.render_camera());
             (ndfscope_gpu::View::Perspective(s.camera), target)
         }
     };

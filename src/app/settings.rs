@@ -21,6 +21,46 @@ pub enum ViewMode {
     Perspective,
 }
 
+/// What the perspective view's heatmaps show: the total error (against the pixel
+/// reference) or the NDF error (against the footprint-matched reference of the kernel).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum HeatKind {
+    #[default]
+    Total,
+    Ndf,
+}
+
+/// The map the app opens on first start: a real brick normal map shipped in the
+/// package's `assets/maps/` (256x256, so the first view stays responsive on a software
+/// GPU), found relative to the package's directory.
+pub const DEFAULT_MAP_FILE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/maps/adsk_bricks_10_normal_256.exr"
+);
+
+/// The first map: [`DEFAULT_MAP_FILE`], or the default builtin when that file is missing
+/// (then with a note saying so).
+pub fn default_map() -> (MapSpec, Option<String>) {
+    map_or_builtin(DEFAULT_MAP_FILE)
+}
+
+/// The file `path` if it is there, else the default builtin with a note saying so.
+pub fn map_or_builtin(path: &str) -> (MapSpec, Option<String>) {
+    if std::path::Path::new(path).is_file() {
+        (MapSpec::new(path), None)
+    } else {
+        let spec = MapSpec::default();
+        let note = format!("{path} is missing: showing {} instead", spec.spec);
+        (spec, Some(note))
+    }
+}
+
+/// Width over height of the perspective view's render (fixed, so that its figures do
+/// not depend on the panes' size on screen).
+pub const PERSPECTIVE_ASPECT: (usize, usize) = (4, 3);
+/// The most samples per pixel the perspective view's reference may take.
+pub const REFERENCE_CAP_MAX: usize = 16384;
+
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct Settings {
@@ -40,9 +80,18 @@ pub struct Settings {
     /// map's centre.
     pub center: Option<[f32; 2]>,
     pub camera: Perspective,
-    /// Largest side of a perspective render (the panes are drawn scaled to fit).
+    /// Width of the perspective view's render (its height follows from
+    /// [`PERSPECTIVE_ASPECT`]; the panes are drawn scaled to fit). Every figure of the
+    /// view is computed at this size.
     pub perspective_resolution: usize,
+    /// Samples per pixel of the GPU's supersampled pane (texel-aligned view).
     pub spp: u32,
+    /// The perspective view's reference stops refining at this relative standard error.
+    pub reference_target: f64,
+    /// ... or at this many samples per pixel (at most [`REFERENCE_CAP_MAX`]).
+    pub reference_cap: usize,
+    /// What the perspective view's heatmaps show.
+    pub heat_kind: HeatKind,
     pub exposure: f32,
     pub heatmap: bool,
     /// Heatmap full colour at this fraction of the ground truth's peak.
@@ -54,19 +103,26 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            map: MapSpec::default(),
+            map: default_map().0,
             recent: Vec::new(),
             shading: Shading::default(),
             methods: MethodSettings::default(),
             shown: default_panes().map(|e| e.id().to_string()).collect(),
             show_ground_truth: true,
-            view: ViewMode::TexelAligned,
+            view: ViewMode::Perspective,
             level: 2,
             zoom: 1.0,
             center: None,
-            camera: Perspective::default(),
+            // A grazing view: where linear MIP goes visibly wrong.
+            camera: Perspective {
+                elevation_deg: 15.0,
+                ..Perspective::default()
+            },
             perspective_resolution: 256,
             spp: 16,
+            reference_target: 0.01,
+            reference_cap: REFERENCE_CAP_MAX,
+            heat_kind: HeatKind::Total,
             exposure: -3.0,
             heatmap: false,
             heat_scale: 0.25,
@@ -96,6 +152,12 @@ impl Settings {
             self.camera = Perspective::default();
         }
         self.perspective_resolution = self.perspective_resolution.clamp(64, 1024);
+        self.reference_target = if self.reference_target.is_finite() {
+            self.reference_target.clamp(0.001, 0.5)
+        } else {
+            0.01
+        };
+        self.reference_cap = self.reference_cap.clamp(8, REFERENCE_CAP_MAX);
         if self
             .center
             .is_some_and(|c| !(c[0].is_finite() && c[1].is_finite()))
@@ -115,6 +177,18 @@ impl Settings {
             } else {
                 HEIGHT_STRENGTH_DEFAULT
             });
+        }
+    }
+
+    /// The perspective camera the view is rendered and measured with: the settings'
+    /// camera at the fixed render size (never the panes' size on screen).
+    pub fn render_camera(&self) -> Perspective {
+        let (aw, ah) = PERSPECTIVE_ASPECT;
+        let w = self.perspective_resolution.clamp(8, 8192);
+        Perspective {
+            width: w,
+            height: (w * ah).div_ceil(aw).max(8),
+            ..self.camera
         }
     }
 

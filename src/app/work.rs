@@ -8,6 +8,7 @@ use super::compute::{
     self, BakeRequest, DataKey, ErrorCurves, InspectRequest, Inspected, Loaded, PlotRequest,
     Progress, RenderCache, RenderRequest, Rendered, Source, ViewKey,
 };
+use super::converge::{self, ConvergeRequest, Look, RefKey, Shown};
 use super::jobs::Worker;
 use super::settings::Settings;
 use ndfscope_core::map::MapSpec;
@@ -28,6 +29,17 @@ struct RenderKey {
     spp: u32,
     exposure: f32,
     heat_scale: f32,
+}
+
+/// What a request to the converging job was made for (not sent again while it runs or
+/// once it is done).
+#[derive(Clone, Debug, PartialEq)]
+struct ConvergeKey {
+    key: RefKey,
+    /// Batches of the reference it starts from.
+    batches: u32,
+    base_generation: Option<u64>,
+    look: Look,
 }
 
 /// What the error curves depend on.
@@ -82,6 +94,18 @@ pub struct Work {
     painter: Worker<RenderRequest, Rendered>,
     plotter: Worker<PlotRequest, ErrorCurves>,
     inspecting: Worker<InspectRequest, Result<Inspected, String>>,
+    converger: Worker<ConvergeRequest, Result<Shown, String>>,
+    /// The perspective view's reference and figures (the latest state received).
+    pub shown: Option<Shown>,
+    /// Counts the states received.
+    pub shown_generation: u64,
+    /// Why the reference could not be computed, if it could not.
+    pub reference_error: Option<String>,
+    converge_key: Option<ConvergeKey>,
+    /// The latest wanted reference and since when (a restart waits for the view to rest).
+    converge_wait: Option<(RefKey, Instant)>,
+    /// The perspective view's reference is wanted and not finished.
+    converging: bool,
     pub loaded: Option<Loaded>,
     /// The map being loaded (None when no load runs).
     pub loading: Option<MapSpec>,
@@ -117,6 +141,13 @@ impl Work {
             ),
             plotter: Worker::new("plot", compute::error_curves, wake(ctx)),
             inspecting: Worker::new("inspect", compute::inspect, wake(ctx)),
+            converger: Worker::new("reference", converge::converge, wake(ctx)),
+            shown: None,
+            shown_generation: 0,
+            reference_error: None,
+            converge_key: None,
+            converge_wait: None,
+            converging: false,
             loaded: None,
             loading: None,
             rendered: None,
@@ -182,12 +213,23 @@ impl Work {
         self.plotter.busy()
     }
 
+    /// The perspective view's reference is refining (or about to restart).
+    pub fn converging(&self) -> bool {
+        self.converging || self.converger.busy()
+    }
+
+    /// The perspective view's reference and figures, when they are of this view.
+    pub fn shown_for(&self, key: &RefKey) -> Option<&Shown> {
+        self.shown.as_ref().filter(|s| s.accum.key == *key)
+    }
+
     /// True while any background job runs or a wanted render has not been submitted.
     pub fn busy(&self) -> bool {
         self.loading.is_some()
             || self.painter.busy()
             || self.plotter.busy()
             || self.inspecting.busy()
+            || self.converging()
             || self.render_key.is_none()
             || self.render_wait.as_ref().map(|w| &w.0) != self.render_key.as_ref()
     }
@@ -204,6 +246,15 @@ impl Work {
         if let Some(i) = self.inspecting.poll() {
             self.inspection = Some(i);
             self.inspection_generation += 1;
+        }
+        match self.converger.poll() {
+            Some(Ok(s)) => {
+                self.shown = Some(s);
+                self.shown_generation += 1;
+                self.reference_error = None;
+            }
+            Some(Err(e)) => self.reference_error = Some(e),
+            None => {}
         }
         let r = self.baker.poll()?;
         let spec = self.loading.take();
@@ -236,6 +287,7 @@ impl Work {
 
     /// Submit whatever is wanted and not computed or running yet.
     pub fn submit(&mut self, s: &Settings, want: Wanted) {
+        self.submit_reference(s, &want.view);
         let Some(l) = &self.loaded else { return };
         let data = l.data_key();
         let key = RenderKey {
@@ -307,5 +359,129 @@ impl Work {
                 });
             }
         }
+    }
+}
+
+impl Work {
+    /// Perspective view: the next batch of the reference, or its figures measured again
+    /// (new method images, exposure or heatmap scale), or nothing when it is done or a
+    /// request runs. A restart waits until the view has rested for a moment.
+    fn submit_reference(&mut self, s: &Settings, view: &ViewKey) {
+        let (Some(l), ViewKey::Perspective(cam)) = (&self.loaded, view) else {
+            self.converging = false;
+            return;
+        };
+        let key = RefKey::new(l.map_id, s.shading, *cam);
+        let look = Look {
+            exposure: s.exposure,
+            heat_scale: s.heat_scale,
+        };
+        // The methods' images and the footprint-matched reference, if of this view.
+        let base = self
+            .rendered
+            .as_ref()
+            .filter(|r| r.view == *view)
+            .and_then(|r| {
+                let b = r.base.clone()?;
+                let images = r
+                    .panes
+                    .iter()
+                    .filter_map(|p| Some((p.source, p.planes.clone()?)))
+                    .collect();
+                Some((self.rendered_generation, b, images))
+            });
+        let current = self.shown.as_ref().filter(|sh| sh.accum.key == key);
+        let (cap, target) = (s.reference_cap, s.reference_target);
+        let add = current.is_none_or(|sh| !sh.accum.done(target, cap));
+        self.converging = add;
+        let want = ConvergeKey {
+            key,
+            batches: current.map_or(0, |sh| sh.accum.batches),
+            base_generation: base.as_ref().map(|b| b.0),
+            look,
+        };
+        if self.converge_key.as_ref() == Some(&want) {
+            return;
+        }
+        if self.reference_error.is_some()
+            && self.converge_key.as_ref().is_some_and(|k| k.key == key)
+        {
+            // It failed for this view (the status says why): not again until it changes.
+            self.converging = false;
+            return;
+        }
+        let running_same_view =
+            self.converger.busy() && self.converge_key.as_ref().is_some_and(|k| k.key == key);
+        if running_same_view {
+            // Let the running batch finish; the next one takes whatever changed.
+            return;
+        }
+        if let Some(sh) = current
+            && !add
+            && sh.base_generation == want.base_generation
+            && sh.look == look
+        {
+            return;
+        }
+        if current.is_none() {
+            let now = Instant::now();
+            let rested = match &self.converge_wait {
+                Some((k, t)) if *k == key => now.duration_since(*t).as_millis() >= 150,
+                _ => {
+                    self.converge_wait = Some((key, now));
+                    false
+                }
+            };
+            if !rested {
+                return;
+            }
+        }
+        self.converge_key = Some(want);
+        self.converger.submit(ConvergeRequest {
+            prepared: l.prepared.clone(),
+            key,
+            prev: current.map(|sh| sh.accum.clone()),
+            add,
+            cap,
+            base,
+            look,
+        });
+    }
+}
+
+impl Work {
+    /// What the panes show, for saving. In the perspective view the supersampled pane
+    /// is the converging reference (as far as it got) and the heatmaps show the error
+    /// chosen; the texel-aligned view's render as it is.
+    pub fn for_export(&self, s: &Settings, view: &ViewKey) -> Option<Rendered> {
+        let r = self.rendered.as_ref()?;
+        let (ViewKey::Perspective(cam), Some(l)) = (view, &self.loaded) else {
+            return Some(r.clone());
+        };
+        if r.view != *view {
+            return Some(r.clone());
+        }
+        let mut out = r.clone();
+        let shown = self.shown_for(&RefKey::new(l.map_id, s.shading, *cam));
+        for p in &mut out.panes {
+            match (p.source, shown) {
+                (Source::GroundTruth, Some(sh)) => {
+                    p.radiance = Some(sh.radiance.clone());
+                    p.planes = Some(Arc::new(sh.accum.image.mean.clone()));
+                }
+                (src, Some(sh)) => {
+                    p.heat = sh
+                        .heat
+                        .iter()
+                        .find(|h| h.0 == src)
+                        .map(|h| match s.heat_kind {
+                            super::settings::HeatKind::Total => h.1.clone(),
+                            super::settings::HeatKind::Ndf => h.2.clone(),
+                        });
+                }
+                (_, None) => {}
+            }
+        }
+        Some(out)
     }
 }

@@ -1,0 +1,260 @@
+//! The perspective view's panes: labels with each method's total and NDF error (both
+//! debiased, MATH.md "Perspective view: the references and the split of the error"),
+//! their tooltips, the converging reference's pane with its progress line, and the
+//! heatmaps of either error. The figures come from converge.rs, at the view's render
+//! size; what is drawn on screen never changes them.
+
+use super::Action;
+use super::compute::Source;
+use super::converge::Shown;
+use super::panes::{AppView, fit};
+use super::settings::HeatKind;
+use egui::{Color32, Rect, Sense, pos2, vec2};
+use ndfscope_core::methods::METHODS;
+
+/// A relative error as a percentage: whole percents from 10%, one decimal below.
+pub fn percent(x: f64) -> String {
+    if !x.is_finite() {
+        "∞%".into()
+    } else if x >= 0.1 {
+        format!("{:.0}%", x * 100.0)
+    } else {
+        format!("{:.1}%", x * 100.0)
+    }
+}
+
+/// The label's figures of a pane: "total 41% · NDF 8%", "reference 1024 spp ±0.9%".
+pub fn figures_text(app: &AppView, src: Source) -> String {
+    let unavailable = app
+        .rendered
+        .and_then(|r| r.panes.iter().find(|p| p.source == src))
+        .is_some_and(|p| p.error.is_some());
+    match (src, app.shown) {
+        (Source::GroundTruth, Some(s)) => format!(
+            "reference {} spp ±{}",
+            s.accum.spp(),
+            percent(s.accum.rel_std_error)
+        ),
+        (Source::GroundTruth, None) => "reference …".into(),
+        (Source::Method(_), _) if unavailable => "unavailable".into(),
+        (Source::Method(_), Some(s)) => match s.figures.as_ref().and_then(|f| f.of(src)) {
+            Some(f) => format!("total {} · NDF {}", percent(f.total), percent(f.ndf)),
+            None => "…".into(),
+        },
+        (Source::Method(_), None) => "…".into(),
+    }
+}
+
+/// The label of a perspective pane, with its tooltip; a click on a method's opens its
+/// explanation.
+pub fn label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &mut Vec<Action>) {
+    let text = format!("{} — {}", figures_text(app, src), src.name());
+    let mut child = ui.new_child(egui::UiBuilder::new().max_rect(rect));
+    let resp = child.add(
+        egui::Label::new(egui::RichText::new(text).strong())
+            .truncate()
+            .sense(Sense::click()),
+    );
+    let cam = app.settings.render_camera();
+    let size = format!("{}x{}", cam.width, cam.height);
+    let resp = match src {
+        Source::Method(i) => resp.on_hover_ui(|ui| {
+            ui.set_max_width(460.0);
+            method_tooltip(app, ui, src, &size);
+            ui.separator();
+            ui.label(METHODS[i].info.doc());
+            ui.weak("(click for the full text in a window)");
+        }),
+        Source::GroundTruth => resp.on_hover_ui(|ui| {
+            ui.set_max_width(460.0);
+            reference_tooltip(app, ui, &size);
+        }),
+    };
+    if resp.clicked()
+        && let Source::Method(i) = src
+    {
+        out.push(Action::MethodInfo(i));
+    }
+}
+
+fn reference_line(s: &Shown) -> String {
+    format!(
+        "Reference: {} samples per pixel, relative standard error {}.",
+        s.accum.spp(),
+        percent(s.accum.rel_std_error)
+    )
+}
+
+fn method_tooltip(app: &AppView, ui: &mut egui::Ui, src: Source, size: &str) {
+    let Some(s) = app.shown else {
+        ui.label("The figures come once the reference has its first samples.");
+        return;
+    };
+    let Some((fig, f)) = s.figures.as_ref().and_then(|fig| Some((fig, fig.of(src)?))) else {
+        ui.label("The figures come once this method's image is rendered.");
+        ui.label(reference_line(s));
+        return;
+    };
+    ui.label(format!(
+        "Total error {}: against the pixel reference (what supersampling converges to).",
+        percent(f.total)
+    ));
+    ui.label(format!(
+        "NDF error {}: against the footprint-matched reference of its own kernel (what a \
+         perfect NDF would give with the same MIP taps).",
+        percent(f.ndf)
+    ));
+    let kernel = if fig.aniso > 1 {
+        format!("trilinear, up to {} anisotropic probes", fig.aniso)
+    } else {
+        "trilinear".into()
+    };
+    ui.label(format!(
+        "Footprint error of the kernel ({kernel}): {}, what no NDF can remove (its \
+         reference: large taps sampled {} times a pixel, relative standard error {}, {:.1} s).",
+        percent(fig.footprint),
+        super::converge::FOOTPRINT_SPP,
+        percent(fig.footprint_rel_std_error),
+        fig.footprint_seconds
+    ));
+    ui.label(reference_line(s));
+    ui.label(format!(
+        "{} horizon pixels left out (of {}).",
+        fig.horizon_pixels,
+        s.accum.horizon.len()
+    ));
+    ui.weak(format!(
+        "Relative RMSE over the pixels off the horizon, debiased for the references' noise \
+         (MATH.md). Measured at the view's render size, {size}, on the CPU renderer, \
+         whatever the pane's size on screen{}.",
+        if app.gpu_drawn() {
+            "; the pane is drawn by the GPU renderer"
+        } else {
+            ""
+        }
+    ));
+}
+
+fn reference_tooltip(app: &AppView, ui: &mut egui::Ui, size: &str) {
+    let st = app.settings;
+    ui.label(format!(
+        "The pixel reference: the box average over each pixel of the level-0 texels under \
+         it, estimated by stratified supersampling in two independent halves (so its \
+         variance is known). It refines while the view rests, up to a relative standard \
+         error of {} or {} samples per pixel, and starts again when the view, the map or \
+         the shading changes.",
+        percent(st.reference_target),
+        st.reference_cap
+    ));
+    if let Some(s) = app.shown {
+        ui.label(reference_line(s));
+        ui.label(format!(
+            "{} batches in {:.1} s (the last {:.0} ms); {} horizon pixels left out.",
+            s.accum.batches,
+            s.accum.seconds,
+            s.accum.last_batch_seconds * 1000.0,
+            s.accum.horizon.iter().filter(|h| **h).count()
+        ));
+    }
+    ui.weak(format!(
+        "Computed on the CPU at the view's render size, {size}, and drawn scaled; the \
+         method panes' figures come from it."
+    ));
+}
+
+/// Draw what the perspective view draws itself: the reference pane, and a method's
+/// heatmap. False when the pane is a method's picture (drawn as in the other view).
+pub fn draw(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source) -> bool {
+    let st = app.settings;
+    let heat = st.heatmap && src != Source::GroundTruth;
+    if src != Source::GroundTruth && !heat {
+        return false;
+    }
+    let image = fit(rect, &st.render_camera());
+    let uv = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
+    let tex = match src {
+        Source::GroundTruth => app.any_shown.then_some(app.reference.radiance.as_ref()),
+        _ => app
+            .shown
+            .is_some()
+            .then(|| app.reference.heat(src, st.heat_kind)),
+    }
+    .flatten();
+    match tex {
+        Some(t) => {
+            // An earlier view's reference, while this one starts: dimmed.
+            let tint = if app.shown.is_some() {
+                Color32::WHITE
+            } else {
+                Color32::from_gray(110)
+            };
+            painter.image(t.id(), image, uv, tint);
+        }
+        None => {
+            let msg = match app.reference_error {
+                Some(e) if src == Source::GroundTruth => e.to_string(),
+                _ => "starting the reference…".into(),
+            };
+            painter.text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                msg,
+                egui::FontId::proportional(13.0),
+                Color32::GRAY,
+            );
+        }
+    }
+    if src == Source::GroundTruth {
+        progress_line(app, painter, image);
+    } else if heat {
+        let what = match st.heat_kind {
+            HeatKind::Total => "total error (against the pixel reference)",
+            HeatKind::Ndf => "NDF error (against the footprint-matched reference)",
+        };
+        caption(painter, image, what);
+    }
+    true
+}
+
+/// A line of text at the bottom of the picture, on a dark band.
+fn caption(painter: &egui::Painter, image: Rect, text: &str) {
+    let band = Rect::from_min_max(pos2(image.min.x, image.max.y - 18.0), image.max);
+    painter.rect_filled(band, 0.0, Color32::from_black_alpha(150));
+    painter.text(
+        band.left_center() + vec2(6.0, 0.0),
+        egui::Align2::LEFT_CENTER,
+        text,
+        egui::FontId::proportional(12.0),
+        Color32::from_gray(220),
+    );
+}
+
+/// The reference's progress: a thin bar towards its target and a line of text.
+fn progress_line(app: &AppView, painter: &egui::Painter, image: Rect) {
+    let st = app.settings;
+    let (target, cap) = (st.reference_target, st.reference_cap);
+    let Some(s) = app.shown else {
+        caption(painter, image, "reference: waiting for the view to rest");
+        return;
+    };
+    let a = &s.accum;
+    let f = a.progress(target, cap);
+    let text = if !a.done(target, cap) {
+        format!(
+            "converging: {} spp, ±{} (target {})",
+            a.spp(),
+            percent(a.rel_std_error),
+            percent(target)
+        )
+    } else if a.spp() >= cap && a.rel_std_error > target {
+        format!("at the cap: {} spp, ±{}", a.spp(), percent(a.rel_std_error))
+    } else {
+        format!("converged: {} spp, ±{}", a.spp(), percent(a.rel_std_error))
+    };
+    caption(painter, image, &text);
+    let bar = Rect::from_min_size(
+        pos2(image.min.x, image.max.y - 3.0),
+        vec2(image.width() * f, 3.0),
+    );
+    painter.rect_filled(bar, 0.0, Color32::from_rgb(0, 200, 120));
+}
