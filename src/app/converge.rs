@@ -26,9 +26,11 @@ use ndfscope_core::{color, metrics, split};
 use std::sync::Arc;
 use std::time::Instant;
 
-/// Samples (both halves) a batch may take at most: about a tenth of a second on two
-/// cores of the optimised build.
-pub const BATCH_SAMPLES: usize = 1 << 21;
+/// Samples (both halves) a batch may take at most. Measured on two shared cores with the
+/// dev profile (the project's crates at opt-level 1), 256x192 pixels of the brick map at
+/// elevation 15: 2^21 samples took 0.45 to 0.63 s, so 2^20 keeps a batch (and the wait
+/// before a changed view restarts) near a quarter of a second.
+pub const BATCH_SAMPLES: usize = 1 << 20;
 /// The reference is not called converged below this many samples per pixel (unless
 /// the cap is lower): its noise estimate must rest on a few batches.
 pub const MIN_SPP: usize = 64;
@@ -412,7 +414,7 @@ mod tests {
         assert_eq!(batch_half(0, 1000, 0, 16384), 4);
         assert_eq!(batch_half(3, 1000, 0, 16384), 32);
         let big = batch_half(20, 256 * 192, 0, 16384);
-        assert!(2 * big * 256 * 192 <= BATCH_SAMPLES && big >= 16);
+        assert!(2 * big * 256 * 192 <= BATCH_SAMPLES && big >= 8);
         assert_eq!(batch_half(20, 10, 8190, 16384), 2);
     }
 }

@@ -208,8 +208,8 @@ pub fn draw(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source) -> 
         progress_line(app, painter, image);
     } else if heat {
         let what = match st.heat_kind {
-            HeatKind::Total => "total error (against the pixel reference)",
-            HeatKind::Ndf => "NDF error (against the footprint-matched reference)",
+            HeatKind::Total => "total error",
+            HeatKind::Ndf => "NDF error",
         };
         caption(painter, image, what);
     }
