@@ -291,6 +291,31 @@ fn snapshot_of_the_start_view_with_an_inspected_texel() {
     h.snapshot("app_start_inspector");
 }
 
+/// The perspective start view (a small builtin map, a reference stopped at its cap):
+/// the labels' figures and the reference's progress line (the panes drawn from the CPU
+/// renders: the harness makes no GPU pane renderer).
+#[test]
+fn snapshot_of_the_perspective_start_view() {
+    let Some(setup) = vulkan_setup() else {
+        ndfscope_core::skip::skip("no software Vulkan adapter (lavapipe) for the snapshot");
+        return;
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1200.0, 760.0))
+        .with_max_steps(1000)
+        .wgpu_setup(setup)
+        .build_eframe(move |cc| {
+            let mut app = NdfApp::new(&cc.egui_ctx, perspective_settings());
+            app.status.show_timings = false;
+            app.inspector.open = false;
+            app
+        });
+    settle(&mut h);
+    h.remove_cursor();
+    h.step();
+    h.snapshot("app_start_perspective");
+}
+
 #[test]
 fn saves_the_panes_and_never_overwrites_the_input_map() {
     let dir = std::env::temp_dir().join(format!("ndfscope-app-save-{}", std::process::id()));
