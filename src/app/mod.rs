@@ -26,6 +26,8 @@ mod windows;
 mod work;
 
 #[cfg(test)]
+mod perspective_tests;
+#[cfg(test)]
 mod tests;
 
 use compute::ViewKey;

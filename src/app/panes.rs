@@ -12,7 +12,8 @@ use super::Action;
 use super::compute::{Loaded, Rendered, Source, ViewKey};
 use super::converge::{RefKey, Shown};
 use super::inspector::Selection;
-use super::settings::{HeatKind, Settings, ViewMode};
+use super::perspective::ReferenceTextures;
+use super::settings::{Settings, ViewMode};
 use super::work::Work;
 use egui::{Color32, Rect, Sense, TextureHandle, TextureOptions, Vec2, pos2, vec2};
 use ndfscope_core::methods::METHODS;
@@ -53,46 +54,6 @@ impl Textures {
             .iter()
             .find(|t| t.0 == src)
             .and_then(|t| if heat { t.2.as_ref() } else { t.1.as_ref() })
-    }
-}
-
-/// Textures of the perspective view's latest reference state: the reference's picture
-/// and each method's heatmaps of the total and the NDF error.
-#[derive(Default)]
-pub struct ReferenceTextures {
-    pub radiance: Option<TextureHandle>,
-    heat: Vec<(Source, TextureHandle, TextureHandle)>,
-}
-
-impl ReferenceTextures {
-    fn update(&mut self, ctx: &egui::Context, s: &Shown) {
-        let opts = TextureOptions {
-            magnification: egui::TextureFilter::Nearest,
-            minification: egui::TextureFilter::Linear,
-            wrap_mode: egui::TextureWrapMode::ClampToEdge,
-            mipmap_mode: None,
-        };
-        self.radiance = Some(ctx.load_texture("reference", s.radiance.clone(), opts));
-        self.heat = s
-            .heat
-            .iter()
-            .enumerate()
-            .map(|(i, (src, total, ndf))| {
-                (
-                    *src,
-                    ctx.load_texture(format!("heat-total-{i}"), total.clone(), opts),
-                    ctx.load_texture(format!("heat-ndf-{i}"), ndf.clone(), opts),
-                )
-            })
-            .collect();
-    }
-
-    pub fn heat(&self, src: Source, kind: HeatKind) -> Option<&TextureHandle> {
-        let t = self.heat.iter().find(|t| t.0 == src)?;
-        Some(match kind {
-            HeatKind::Total => &t.1,
-            HeatKind::Ndf => &t.2,
-        })
     }
 }
 

@@ -1,0 +1,247 @@
+//! The perspective view driven headless through egui_kittest: the labels' figures
+//! (finite, and independent of the window's size), the converging reference (grows while
+//! the view rests, restarts when it changes), the anisotropy control, the heatmap
+//! selector, the first start, and a snapshot.
+
+use super::NdfApp;
+use super::compute::{Source, ViewKey};
+use super::converge::RefKey;
+use super::settings::{HeatKind, Settings, ViewMode, default_panes};
+use super::tests::{harness, perspective_settings, settle, sized_harness, vulkan_setup};
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use std::time::{Duration, Instant};
+
+/// The text of the pane label that ends with " — NAME".
+fn label_text(h: &Harness<'_, NdfApp>, name: &str) -> String {
+    let query = format!(" — {name}");
+    let label = h.get_by_label_contains(&query);
+    let node = label.accesskit_node();
+    format!(
+        "{}{}",
+        node.label().unwrap_or_default(),
+        node.value().unwrap_or_default()
+    )
+}
+
+/// The number before the "%" that follows `word ` in `text`.
+fn percent_after(text: &str, word: &str) -> Option<f64> {
+    let rest = &text[text.find(&format!("{word} "))? + word.len() + 1..];
+    rest[..rest.find('%')?].trim().parse().ok()
+}
+
+#[test]
+fn perspective_labels_carry_total_and_ndf_figures() {
+    let mut h = harness(perspective_settings());
+    settle(&mut h);
+    let app = h.state();
+    let shown = app.work.shown.as_ref().expect("a reference");
+    assert_eq!(shown.accum.spp(), 256);
+    let figures = shown.figures.as_ref().expect("figures");
+    assert_eq!(figures.methods.len(), default_panes().count());
+    for e in default_panes() {
+        let text = label_text(&h, e.info.name);
+        let total = percent_after(&text, "total").unwrap_or_else(|| panic!("{text}"));
+        let ndf = percent_after(&text, "NDF").unwrap_or_else(|| panic!("{text}"));
+        assert!(total.is_finite() && ndf.is_finite() && total >= 0.0 && ndf >= 0.0);
+        let i = ndfscope_core::methods::METHODS
+            .iter()
+            .position(|m| m.info.id == e.info.id)
+            .unwrap();
+        let f = figures.of(Source::Method(i)).expect("the method's figures");
+        assert!(f.total.is_finite() && f.ndf.is_finite(), "{f:?}");
+        // The label shows the figures, rounded to whole percents or one decimal.
+        assert!((total - f.total * 100.0).abs() <= 0.51, "{text} {f:?}");
+        assert!((ndf - f.ndf * 100.0).abs() <= 0.51, "{text} {f:?}");
+    }
+    let gt = label_text(&h, Source::GroundTruth.name());
+    assert!(gt.starts_with("reference 256 spp ±"), "{gt}");
+    assert!(figures.footprint.is_finite() && figures.horizon_pixels > 0);
+}
+
+/// The same view in windows of two sizes: the panes differ on screen, the figures are
+/// equal to the last digit (they are computed at the view's render size).
+#[test]
+fn perspective_figures_do_not_depend_on_the_window_size() {
+    let run = |size: egui::Vec2| {
+        let mut h = sized_harness(perspective_settings(), size);
+        settle(&mut h);
+        let app = h.state();
+        let shown = app.work.shown.as_ref().expect("a reference");
+        let labels: Vec<String> = default_panes()
+            .map(|e| label_text(&h, e.info.name))
+            .collect();
+        (
+            app.panes.pane_size,
+            shown.figures.clone().expect("figures"),
+            shown.accum.rel_std_error,
+            labels,
+        )
+    };
+    let (size_a, mut fig_a, se_a, labels_a) = run(egui::vec2(1280.0, 800.0));
+    let (size_b, mut fig_b, se_b, labels_b) = run(egui::vec2(900.0, 620.0));
+    // (Only the time the footprint-matched reference took may differ.)
+    fig_a.footprint_seconds = 0.0;
+    fig_b.footprint_seconds = 0.0;
+    assert!(size_a.x > size_b.x + 50.0, "{size_a:?} {size_b:?}");
+    assert_eq!(fig_a, fig_b);
+    assert_eq!(se_a, se_b);
+    assert_eq!(labels_a, labels_b);
+}
+
+/// While the view rests the reference takes batch after batch (its spp grows and its
+/// standard error falls); a change of view starts it again from its first batch.
+#[test]
+fn the_reference_grows_while_the_view_rests_and_restarts_when_it_changes() {
+    let mut s = perspective_settings();
+    s.reference_cap = 16384;
+    let mut h = harness(s);
+    let start = Instant::now();
+    let mut seen: Vec<(usize, f64)> = Vec::new();
+    while seen.len() < 4 {
+        h.step();
+        if let Some(sh) = &h.state().work.shown
+            && seen.last().is_none_or(|l| l.0 != sh.accum.spp())
+        {
+            seen.push((sh.accum.spp(), sh.accum.rel_std_error));
+        }
+        assert!(start.elapsed() < Duration::from_secs(300), "{seen:?}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert_eq!(seen[0].0, 8, "{seen:?}");
+    for w in seen.windows(2) {
+        assert!(w[1].0 > w[0].0 && w[1].1 < w[0].1, "{seen:?}");
+    }
+    assert!(h.state().work.converging());
+    h.state_mut().settings.camera.elevation_deg = 25.0;
+    let key = {
+        let app = h.state();
+        let l = app.work.loaded.as_ref().unwrap();
+        RefKey::new(l.map_id, app.settings.shading, app.settings.render_camera())
+    };
+    let first = loop {
+        h.step();
+        if let Some(sh) = h.state().work.shown_for(&key) {
+            break (sh.accum.spp(), sh.accum.batches);
+        }
+        assert!(start.elapsed() < Duration::from_secs(300));
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    assert_eq!(first, (8, 1));
+}
+
+/// The anisotropy buttons set Perspective.aniso, which the CPU render and the figures
+/// take (the GPU panes read the same camera); the NDF figures change with the kernel.
+#[test]
+fn the_aniso_control_sets_the_cameras_anisotropy() {
+    let mut s = perspective_settings();
+    s.reference_cap = 64;
+    // Tall enough for the whole side panel to show (the buttons are near its end).
+    let mut h = sized_harness(s, egui::vec2(1280.0, 1600.0));
+    settle(&mut h);
+    let before = h
+        .state()
+        .work
+        .shown
+        .as_ref()
+        .unwrap()
+        .figures
+        .clone()
+        .unwrap();
+    let reference = h.state().work.shown.as_ref().unwrap().accum.clone();
+    assert_eq!(before.aniso, 1);
+    h.get_by_label("8x").click();
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.settings.camera.aniso, 8);
+    assert_eq!(app.settings.render_camera().aniso, 8);
+    let r = app.work.rendered.as_ref().unwrap();
+    assert!(matches!(r.view, ViewKey::Perspective(c) if c.aniso == 8));
+    let after = app.work.shown.as_ref().unwrap().figures.clone().unwrap();
+    assert_eq!(after.aniso, 8);
+    // The pixel reference did not restart (the anisotropy is not part of it).
+    assert!(std::sync::Arc::ptr_eq(
+        &reference,
+        &app.work.shown.as_ref().unwrap().accum
+    ));
+    assert_ne!(before.footprint, after.footprint);
+    assert_ne!(before.methods, after.methods);
+}
+
+/// The heatmap selector switches between the total and the NDF error's pictures.
+#[test]
+fn the_heatmap_shows_the_total_or_the_ndf_error() {
+    let mut s = perspective_settings();
+    s.reference_cap = 64;
+    s.heatmap = true;
+    let mut h = harness(s);
+    settle(&mut h);
+    h.get_by_label("NDF error").click();
+    h.step();
+    assert_eq!(h.state().settings.heat_kind, HeatKind::Ndf);
+    let app = h.state();
+    let sh = app.work.shown.as_ref().unwrap();
+    let (_, total, ndf) = &sh.heat[0];
+    assert_eq!(total.size, ndf.size);
+    assert_ne!(total.pixels, ndf.pixels);
+    // A saved heatmap is the chosen one.
+    let view = ViewKey::Perspective(app.settings.render_camera());
+    let out = app.work.for_export(&app.settings, &view).unwrap();
+    let saved = out.panes.iter().find(|p| p.source == sh.heat[0].0).unwrap();
+    assert_eq!(saved.heat.as_ref().unwrap().pixels, ndf.pixels);
+}
+
+/// The first start: the perspective view at a grazing angle on the shipped brick map,
+/// where linear MIP is far off; a missing map file falls back to a builtin, saying so.
+#[test]
+fn the_first_view_is_the_bricks_at_a_grazing_angle() {
+    let d = Settings::default();
+    assert_eq!(d.view, ViewMode::Perspective);
+    assert_eq!(d.camera.elevation_deg, 15.0);
+    assert!(
+        d.map
+            .spec
+            .ends_with("assets/maps/adsk_bricks_10_normal_256.exr")
+    );
+    let mut s = d.clone();
+    s.perspective_resolution = 96;
+    s.reference_cap = 256;
+    let mut h = harness(s);
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.work.loaded.as_ref().unwrap().spec.spec, d.map.spec);
+    let figures = app.work.shown.as_ref().unwrap().figures.clone().unwrap();
+    let linear = figures.methods[0];
+    assert_eq!(linear.source, Source::Method(0));
+    assert_eq!(ndfscope_core::methods::METHODS[0].info.id, "linear");
+    // Measured 0.8 at 256x192 and 256 spp (ndfscope render); far above any noise.
+    assert!(linear.total > 0.3, "{linear:?}");
+    let (spec, note) = super::settings::map_or_builtin("/no/such/dir/map.exr");
+    assert!(spec.is_builtin());
+    assert!(note.unwrap().contains("/no/such/dir/map.exr"));
+}
+
+/// The perspective start view (a small builtin map, a reference stopped at its cap):
+/// the labels' figures and the reference's progress line (the panes drawn from the CPU
+/// renders: the harness makes no GPU pane renderer).
+#[test]
+fn snapshot_of_the_perspective_start_view() {
+    let Some(setup) = vulkan_setup() else {
+        ndfscope_core::skip::skip("no software Vulkan adapter (lavapipe) for the snapshot");
+        return;
+    };
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1200.0, 760.0))
+        .with_max_steps(1000)
+        .wgpu_setup(setup)
+        .build_eframe(move |cc| {
+            let mut app = NdfApp::new(&cc.egui_ctx, perspective_settings());
+            app.status.show_timings = false;
+            app.inspector.open = false;
+            app
+        });
+    settle(&mut h);
+    h.remove_cursor();
+    h.step();
+    h.snapshot("app_start_perspective");
+}
