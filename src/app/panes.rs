@@ -321,9 +321,7 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
             })
         }
         Source::GroundTruth => resp.on_hover_text(format!(
-            "Ground truth: R_k of the shaded level-0 texels (texel-aligned view) or {} \
-             stratified jittered samples per pixel of level-0 texels (perspective view).\n{how}",
-            app.settings.spp
+            "Ground truth: R_k of the shaded level-0 texels, exact.\n{how}"
         )),
     };
     if resp.clicked()

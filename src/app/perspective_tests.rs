@@ -245,3 +245,40 @@ fn snapshot_of_the_perspective_start_view() {
     h.step();
     h.snapshot("app_start_perspective");
 }
+
+/// A method label's tooltip gives the footprint error of its kernel, the reference's
+/// spp and standard error, and the horizon pixels left out; the reference's label its
+/// own figures.
+#[test]
+fn the_tooltips_give_the_footprint_error_the_reference_and_the_horizon() {
+    let mut h = harness(perspective_settings());
+    settle(&mut h);
+    let (fp, horizon) = {
+        let f = h
+            .state()
+            .work
+            .shown
+            .as_ref()
+            .unwrap()
+            .figures
+            .clone()
+            .unwrap();
+        (f.footprint, f.horizon_pixels)
+    };
+    h.get_by_label_contains(" — Linear MIP").hover();
+    for _ in 0..4 {
+        h.step();
+    }
+    let fp_text = format!(
+        "Footprint error of the kernel (trilinear): {}",
+        super::perspective::percent(fp)
+    );
+    h.get_by_label_contains(&fp_text);
+    h.get_by_label_contains("Reference: 256 samples per pixel, relative standard error");
+    h.get_by_label(&format!("{horizon} horizon pixels left out (of 3072)."));
+    h.get_by_label_contains(" — Supersampled").hover();
+    for _ in 0..4 {
+        h.step();
+    }
+    h.get_by_label_contains("The pixel reference: the box average");
+}

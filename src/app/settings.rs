@@ -86,9 +86,10 @@ pub struct Settings {
     pub perspective_resolution: usize,
     /// Samples per pixel of the GPU's supersampled pane (texel-aligned view).
     pub spp: u32,
-    /// The perspective view's reference stops refining at this relative standard error.
+    /// The perspective view's reference stops refining at this relative standard error
+    /// (0.002 to 0.1, the slider's range).
     pub reference_target: f64,
-    /// ... or at this many samples per pixel (at most [`REFERENCE_CAP_MAX`]).
+    /// ... or at this many samples per pixel (64 to [`REFERENCE_CAP_MAX`]).
     pub reference_cap: usize,
     /// What the perspective view's heatmaps show.
     pub heat_kind: HeatKind,
@@ -153,11 +154,11 @@ impl Settings {
         }
         self.perspective_resolution = self.perspective_resolution.clamp(64, 1024);
         self.reference_target = if self.reference_target.is_finite() {
-            self.reference_target.clamp(0.001, 0.5)
+            self.reference_target.clamp(0.002, 0.1)
         } else {
             0.01
         };
-        self.reference_cap = self.reference_cap.clamp(8, REFERENCE_CAP_MAX);
+        self.reference_cap = self.reference_cap.clamp(64, REFERENCE_CAP_MAX);
         if self
             .center
             .is_some_and(|c| !(c[0].is_finite() && c[1].is_finite()))

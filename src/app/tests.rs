@@ -20,14 +20,14 @@ pub(super) fn small_settings() -> Settings {
 }
 
 /// A small perspective view at the default grazing angle whose reference stops at the
-/// cap (the target is below what 256 spp reach).
+/// cap (the target, the smallest the slider offers, is below what 256 spp reach).
 pub(super) fn perspective_settings() -> Settings {
     Settings {
         map: MapSpec::builtin("bumps@64x64"),
         view: ViewMode::Perspective,
         perspective_resolution: 64,
         reference_cap: 256,
-        reference_target: 0.001,
+        reference_target: 0.002,
         ..Default::default()
     }
 }
