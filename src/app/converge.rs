@@ -247,6 +247,9 @@ pub struct Look {
     pub heat_scale: f32,
 }
 
+/// The methods' CPU images at the view's camera.
+pub type MethodImages = Vec<(Source, Arc<Planes>)>;
+
 pub struct ConvergeRequest {
     pub prepared: Arc<Prepared>,
     pub key: RefKey,
@@ -256,7 +259,7 @@ pub struct ConvergeRequest {
     pub cap: usize,
     /// The methods' images and the footprint-matched reference at the same camera,
     /// with the generation of the render they came from.
-    pub base: Option<(u64, Arc<ViewBase>, Vec<(Source, Arc<Planes>)>)>,
+    pub base: Option<(u64, Arc<ViewBase>, MethodImages)>,
     pub look: Look,
 }
 

@@ -107,6 +107,10 @@ impl StatusBar {
             } else if work.rendering() {
                 ui.spinner();
                 ui.label("rendering");
+            } else if work.converging() {
+                ui.spinner();
+                ui.label("refining the reference")
+                    .on_hover_text("the perspective view's reference takes more samples while the view rests");
             }
             if let Some(s) = &self.status {
                 let color = if s.error {
