@@ -1,31 +1,50 @@
 //! The app driven headless through egui_kittest: start-up panes, a click that selects a
-//! texel, a corrupt file refused (through the drop path), a level change.
+//! texel, a corrupt file refused (through the drop path), a level change, settings; the
+//! perspective view's own tests are in perspective_tests.rs.
 
 use super::NdfApp;
 use super::compute::{Source, ViewKey};
-use super::settings::{Settings, default_panes};
+use super::settings::{HeatKind, Settings, ViewMode, default_panes};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ndfscope_core::map::MapSpec;
 use std::time::{Duration, Instant};
 
-fn small_settings() -> Settings {
+pub(super) fn small_settings() -> Settings {
     Settings {
         map: MapSpec::builtin("tiles@128x128"),
+        view: ViewMode::TexelAligned,
         level: 1,
         ..Default::default()
     }
 }
 
-fn harness(settings: Settings) -> Harness<'static, NdfApp> {
+/// A small perspective view at the default grazing angle whose reference stops at the
+/// cap (the target, the smallest the slider offers, is below what 256 spp reach).
+pub(super) fn perspective_settings() -> Settings {
+    Settings {
+        map: MapSpec::builtin("bumps@64x64"),
+        view: ViewMode::Perspective,
+        perspective_resolution: 64,
+        reference_cap: 256,
+        reference_target: 0.002,
+        ..Default::default()
+    }
+}
+
+pub(super) fn harness(settings: Settings) -> Harness<'static, NdfApp> {
+    sized_harness(settings, egui::vec2(1280.0, 800.0))
+}
+
+pub(super) fn sized_harness(settings: Settings, size: egui::Vec2) -> Harness<'static, NdfApp> {
     Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
+        .with_size(size)
         .with_max_steps(1000)
         .build_eframe(move |cc| NdfApp::new(&cc.egui_ctx, settings))
 }
 
 /// Step frames until every background job is done (and the result is drawn).
-fn settle(h: &mut Harness<'_, NdfApp>) {
+pub(super) fn settle(h: &mut Harness<'_, NdfApp>) {
     let start = Instant::now();
     loop {
         h.step();
@@ -214,6 +233,15 @@ fn settings_of_the_earlier_shape_still_load() {
     );
     assert_eq!(s.map.options, ndfscope_core::map::LoadOptions::default());
     assert_eq!((s.spp, s.level), (8, 3));
+    // Fields added since take their defaults, the camera without its anisotropy too.
+    assert_eq!(s.reference_cap, super::settings::REFERENCE_CAP_MAX);
+    assert_eq!(s.heat_kind, HeatKind::Total);
+    let cam: ndfscope_core::scene::Perspective = serde_json::from_str(
+        r#"{"width":512,"height":512,"elevation_deg":20.0,"azimuth_deg":0.0,"distance":4.0,
+        "fov_y_deg":50.0,"tile":1.0,"target":[0.0,0.0]}"#,
+    )
+    .unwrap();
+    assert_eq!(cam.aniso, 1);
     // A strength outside the slider's range is brought back into it.
     let mut s = small_settings();
     s.map.options.height_strength = Some(f32::INFINITY);
@@ -226,7 +254,7 @@ fn settings_of_the_earlier_shape_still_load() {
 
 /// A Vulkan adapter (lavapipe here), or None: the snapshot is only taken on Vulkan, where
 /// lavapipe's output is stable; GL on llvmpipe would differ.
-fn vulkan_setup() -> Option<egui_wgpu::WgpuSetup> {
+pub(super) fn vulkan_setup() -> Option<egui_wgpu::WgpuSetup> {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     setup.instance_descriptor.backends = egui_wgpu::wgpu::Backends::VULKAN;
     let mut desc = egui_wgpu::wgpu::InstanceDescriptor::new_without_display_handle();
