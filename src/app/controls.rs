@@ -27,6 +27,7 @@ impl Default for ControlPanel {
 pub struct Toggles<'a> {
     pub inspector: &'a mut bool,
     pub plot: &'a mut bool,
+    pub cost: &'a mut bool,
     pub help: &'a mut bool,
 }
 
@@ -89,6 +90,8 @@ fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Togg
         }
         ui.toggle_value(toggles.inspector, "Inspector");
         ui.toggle_value(toggles.plot, "Error plot");
+        ui.toggle_value(toggles.cost, "Cost curve")
+            .on_hover_text("supersampling's error against time, with every method (C)");
         ui.toggle_value(toggles.help, "Help");
     });
 }

@@ -4,13 +4,15 @@
 //! As in egui's demo app, each part is a struct that owns its state and draws itself
 //! with a `ui` method: the control panel (controls.rs), the panes (panes.rs), the
 //! inspector (inspector.rs), the plot (plots.rs), the status bar and its error modal
-//! (status.rs), the help and method windows (windows.rs). The background work and its
-//! results live in `Work` (work.rs), saving in exports.rs. `NdfApp` composes them: it
+//! (status.rs), the help and method windows (windows.rs), the cost-curve window
+//! (cost_curve.rs, with its own background job). The background work and its results
+//! live in `Work` (work.rs), saving in exports.rs. `NdfApp` composes them: it
 //! holds the settings, runs the frame loop, and carries out the actions that a part
 //! asks for but cannot do alone (open a map, re-bake, save, select a texel).
 
 mod compute;
 mod controls;
+mod cost_curve;
 mod exports;
 mod gpu_panes;
 mod inspector;
@@ -80,6 +82,7 @@ pub struct NdfApp {
     pub panes: panes::PanesView,
     pub inspector: Inspector,
     pub plot: plots::PlotPanel,
+    pub cost: cost_curve::CostCurveWindow,
     pub help: windows::HelpWindow,
     pub method_info: windows::MethodInfoWindow,
     pub status: StatusBar,
@@ -98,6 +101,7 @@ impl NdfApp {
             panes: Default::default(),
             inspector: Default::default(),
             plot: Default::default(),
+            cost: Default::default(),
             help: Default::default(),
             method_info: Default::default(),
             status: Default::default(),
@@ -155,7 +159,7 @@ impl NdfApp {
 
     /// True while any background job runs.
     pub fn busy(&self) -> bool {
-        self.work.busy()
+        self.work.busy() || self.cost.busy()
     }
 
     /// The texel of the selection at its level.
@@ -331,6 +335,7 @@ impl NdfApp {
         let heat = pressed(Key::H);
         let insp = pressed(Key::I);
         let plot = pressed(Key::P);
+        let cost = pressed(Key::C);
         let help = pressed(Key::F1);
         if open {
             self.open_dialog();
@@ -361,6 +366,9 @@ impl NdfApp {
         }
         if plot {
             self.plot.open = !self.plot.open;
+        }
+        if cost {
+            self.cost.open = !self.cost.open;
         }
         if help {
             self.help.open = !self.help.open;
@@ -406,6 +414,7 @@ impl NdfApp {
                     let toggles = controls::Toggles {
                         inspector: &mut self.inspector.open,
                         plot: &mut self.plot.open,
+                        cost: &mut self.cost.open,
                         help: &mut self.help.open,
                     };
                     self.controls.ui(
@@ -467,6 +476,13 @@ impl NdfApp {
         self.status.modal(&ctx);
         self.help.ui(&ctx);
         self.method_info.ui(&ctx);
+        let camera = self.panes.camera(&self.settings);
+        self.cost.ui(
+            &ctx,
+            self.work.loaded.as_ref(),
+            self.settings.shading,
+            camera,
+        );
         self.submit_jobs();
         if self.help.continuous {
             ctx.request_repaint();

@@ -12,6 +12,10 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("H", "toggle error heatmaps"),
     ("I", "show or hide the lobe inspector"),
     ("P", "show or hide the error-versus-level plot"),
+    (
+        "C",
+        "show or hide supersampling's cost curve (perspective view)",
+    ),
     ("F1", "this help"),
 ];
 

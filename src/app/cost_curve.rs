@@ -1,0 +1,513 @@
+//! The cost-curve window (MATH.md, "Supersampling's cost curve and the equivalent spp"):
+//! for the perspective view's camera, supersampling's debiased error e(N) and render
+//! time t(N) for N = 1, 2, 4, ... up to a cap, against the converged pixel reference the
+//! core computes, drawn as error against time on log-log axes, with every method as a
+//! point (its total error and its render time) and, per method, its equivalent spp and
+//! speedup. Everything is measured in a background job on the CPU renderer (the same
+//! renderer times supersampling and the methods); the window only draws the result.
+
+use super::compute::{DataKey, Loaded, Progress};
+use super::jobs::{Token, Worker, guarded};
+use egui::Color32;
+use egui_plot::{GridInput, GridMark, HoverPosition, Line, LineStyle, Plot, Points, Text};
+use ndfscope_core::cost_curve::CostPoint;
+use ndfscope_core::methods::{Baked, METHODS};
+use ndfscope_core::noisy::debiased_rel_rmse;
+use ndfscope_core::reference;
+use ndfscope_core::render::{self, Prepared};
+use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::split::{self, MethodFigures, SplitOptions};
+use std::ops::RangeInclusive;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Largest N of the curve the user can pick (the reference then has 2 N samples).
+pub const CAPS: [usize; 7] = [16, 32, 64, 128, 256, 512, 1024];
+/// Stop refining the reference once its relative standard error is this (the figures
+/// are debiased for its noise; a quieter reference only makes them less noisy).
+const CONVERGE: f64 = 0.01;
+/// Samples per pixel of the footprint-matched reference (for the NDF error).
+const FOOTPRINT_SPP: usize = 256;
+const SEED: u64 = 1;
+
+/// What a measurement depends on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CostKey {
+    pub data: DataKey,
+    pub shading: Shading,
+    pub camera: Perspective,
+    pub cap: usize,
+}
+
+pub struct CostRequest {
+    key: CostKey,
+    prepared: Arc<Prepared>,
+    /// METHODS index and bake of every method that has one.
+    bakes: Vec<(usize, Arc<Baked>)>,
+    progress: Arc<Progress>,
+}
+
+/// Everything one measurement found.
+#[derive(Clone, Debug)]
+pub struct Measured {
+    pub key: CostKey,
+    pub reference_spp: usize,
+    pub reference_rel_std_error: f64,
+    pub footprint_rel_rmse: f64,
+    pub horizon_pixels: usize,
+    pub curve: Vec<CostPoint>,
+    /// METHODS index and figures; methods whose render failed are in `failed`.
+    pub methods: Vec<(usize, MethodFigures)>,
+    pub failed: Vec<String>,
+    pub seconds: f64,
+}
+
+/// What the plot draws, in log10 units (x: seconds, y: relative RMSE). Points whose
+/// time or error is not positive cannot be drawn on log axes and are counted instead.
+#[derive(Clone, Debug, Default)]
+pub struct PlotData {
+    /// Supersampling: (N, [log10 t, log10 e]).
+    pub curve: Vec<(usize, [f64; 2])>,
+    /// Per method: METHODS index, its point, and the point of the curve at the same
+    /// error (at t(N_eq) = speedup * t_m), when it has an equivalent.
+    pub methods: Vec<(usize, [f64; 2], Option<[f64; 2]>)>,
+    pub left_out: usize,
+}
+
+fn log_point(seconds: f64, error: f64) -> Option<[f64; 2]> {
+    let p = [seconds.log10(), error.log10()];
+    (p[0].is_finite() && p[1].is_finite()).then_some(p)
+}
+
+impl Measured {
+    pub fn plot_data(&self) -> PlotData {
+        let mut d = PlotData::default();
+        for c in &self.curve {
+            match log_point(c.seconds, c.rel_rmse) {
+                Some(p) => d.curve.push((c.spp, p)),
+                None => d.left_out += 1,
+            }
+        }
+        for (i, f) in &self.methods {
+            let Some(p) = log_point(f.seconds, f.rel_rmse) else {
+                d.left_out += 1;
+                continue;
+            };
+            let same_error = f
+                .equivalent
+                .and_then(|q| log_point(q.speedup * f.seconds, f.rel_rmse));
+            d.methods.push((*i, p, same_error));
+        }
+        d
+    }
+}
+
+/// Run one measurement; None when a newer request superseded it.
+fn measure(q: CostRequest, token: &Token) -> Option<Result<Measured, String>> {
+    match guarded("cost curve", || measure_in(&q, token)) {
+        Ok(Some(m)) => Some(Ok(m)),
+        Ok(None) => None,
+        Err(e) => Some(Err(e)),
+    }
+}
+
+fn measure_in(q: &CostRequest, token: &Token) -> Option<Measured> {
+    let start = Instant::now();
+    let (p, s, cam, cap) = (&*q.prepared, &q.key.shading, &q.key.camera, q.key.cap);
+    // Work in units of one sample per pixel: the reference 2 cap, the curve about 2 cap,
+    // the footprint-matched reference and the methods about cap / 2 together.
+    let total = 4.5 * cap as f32;
+    let set = |text: &str, done: f32| q.progress.set(text, (done / total).clamp(0.0, 1.0));
+    let o = SplitOptions {
+        spp: 2 * cap,
+        converge: Some(CONVERGE),
+        footprint_spp: FOOTPRINT_SPP,
+        seed: SEED,
+        cost_curve: true,
+    };
+    set("reference", 0.0);
+    let pixel = split::converged_reference(p, s, cam, &o, &|spp, e| {
+        set(
+            &format!("reference {spp} spp, relative standard error {e:.3}"),
+            spp as f32,
+        )
+    });
+    if token.superseded() {
+        return None;
+    }
+    let mask = pixel.mask();
+    let base = 2.0 * cap as f32;
+    let calls = std::cell::Cell::new(0u32);
+    let curve = split::supersampling_curve(p, s, cam, &pixel, SEED, &|m| {
+        // The k-th call starts N = 2^k; the N before it took 2^k - 1 in all.
+        let k = calls.get();
+        calls.set(k + 1);
+        set(m, base + ((1u64 << k) - 1) as f32);
+    });
+    if token.superseded() {
+        return None;
+    }
+    set("footprint-matched reference", base + 2.0 * cap as f32);
+    let fp = reference::footprint_reference(p, s, cam, cam.aniso, FOOTPRINT_SPP, SEED ^ 0xF00D);
+    let footprint = debiased_rel_rmse(&fp, &pixel.image, Some(&mask));
+    let mut methods = Vec::new();
+    let mut failed = Vec::new();
+    for (n, (i, b)) in q.bakes.iter().enumerate() {
+        if token.superseded() {
+            return None;
+        }
+        let info = &METHODS[*i].info;
+        set(
+            &format!("rendering {}", info.name),
+            4.0 * cap as f32 + 0.5 * cap as f32 * n as f32 / q.bakes.len().max(1) as f32,
+        );
+        let t = Instant::now();
+        match guarded(info.id, || render::method_perspective(p, b, s, cam)) {
+            Ok(img) => {
+                let secs = t.elapsed().as_secs_f64();
+                let f =
+                    split::method_figures(info.id, &img, secs, &pixel.image, &fp, &mask, &curve);
+                methods.push((*i, f));
+            }
+            Err(e) => failed.push(e),
+        }
+    }
+    set("done", total);
+    Some(Measured {
+        key: q.key.clone(),
+        reference_spp: pixel.spp,
+        reference_rel_std_error: pixel.image.rel_std_error(Some(&mask)),
+        footprint_rel_rmse: footprint.rel_rmse,
+        horizon_pixels: pixel.horizon_pixels(),
+        curve,
+        methods,
+        failed,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// The window, its background job and the last measurement.
+pub struct CostCurveWindow {
+    pub open: bool,
+    /// Largest N of the curve.
+    pub cap: usize,
+    worker: Option<Worker<CostRequest, Result<Measured, String>>>,
+    progress: Arc<Progress>,
+    /// The key of the running or last submitted measurement.
+    submitted: Option<CostKey>,
+    pub result: Option<Result<Measured, String>>,
+}
+
+impl Default for CostCurveWindow {
+    fn default() -> Self {
+        CostCurveWindow {
+            open: false,
+            cap: 256,
+            worker: None,
+            progress: Arc::new(Progress::default()),
+            submitted: None,
+            result: None,
+        }
+    }
+}
+
+/// Colours of the methods' points (by METHODS index), distinct from the curve's grey.
+const PALETTE: [Color32; 8] = [
+    Color32::from_rgb(230, 85, 13),
+    Color32::from_rgb(49, 130, 189),
+    Color32::from_rgb(49, 163, 84),
+    Color32::from_rgb(156, 39, 176),
+    Color32::from_rgb(214, 39, 40),
+    Color32::from_rgb(23, 190, 207),
+    Color32::from_rgb(188, 189, 34),
+    Color32::from_rgb(140, 86, 75),
+];
+const CURVE: Color32 = Color32::from_rgb(150, 150, 150);
+
+fn method_color(i: usize) -> Color32 {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// 10^v for a label, in plain decimals where they are short.
+fn pow10(v: f64) -> String {
+    let x = 10f64.powf(v);
+    if (1e-3..1e4).contains(&x) {
+        let digits = (-v.floor()).max(0.0) as usize;
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.0e}")
+    }
+}
+
+/// Grid marks of a log10 axis: every decade, and 2 and 5 times it when few decades show.
+fn log_marks(input: GridInput) -> Vec<GridMark> {
+    let (lo, hi) = input.bounds;
+    if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
+        return Vec::new();
+    }
+    let mut marks = Vec::new();
+    let few = hi - lo < 3.0;
+    for d in (lo.floor() as i64)..=(hi.ceil() as i64) {
+        let d = d as f64;
+        marks.push(GridMark {
+            value: d,
+            step_size: 1.0,
+        });
+        if few {
+            for m in [2f64, 5.0] {
+                marks.push(GridMark {
+                    value: d + m.log10(),
+                    step_size: 0.1,
+                });
+            }
+        }
+    }
+    marks.retain(|m| m.value >= lo && m.value <= hi);
+    marks
+}
+
+fn axis_label(m: GridMark, _: &RangeInclusive<f64>) -> String {
+    pow10(m.value)
+}
+
+impl CostCurveWindow {
+    /// A measurement of `key` is running or waiting.
+    pub fn busy(&self) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.busy())
+    }
+
+    /// Start measuring `key` (a running measurement of another key is superseded).
+    fn submit(&mut self, ctx: &egui::Context, key: CostKey, l: &Loaded) {
+        let worker = self.worker.get_or_insert_with(|| {
+            let c = ctx.clone();
+            Worker::new("cost-curve", measure, move || c.request_repaint())
+        });
+        let bakes = l
+            .bakes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, b)| Some((i, b.as_ref().ok()?.clone())))
+            .collect();
+        self.progress.set("starting", 0.0);
+        self.submitted = Some(key.clone());
+        worker.submit(CostRequest {
+            key,
+            prepared: l.prepared.clone(),
+            bakes,
+            progress: self.progress.clone(),
+        });
+    }
+
+    /// The window. `camera`: the perspective view's camera at its render size.
+    pub fn ui(
+        &mut self,
+        ctx: &egui::Context,
+        loaded: Option<&Loaded>,
+        shading: Shading,
+        camera: Perspective,
+    ) {
+        if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
+            self.result = Some(r);
+        }
+        if !self.open {
+            return;
+        }
+        let key = loaded.map(|l| CostKey {
+            data: l.data_key(),
+            shading,
+            camera,
+            cap: self.cap,
+        });
+        // Measured once when the window opens; again only when asked (a measurement
+        // takes seconds of every core, so dragging the camera must not restart it).
+        if let (Some(k), Some(l)) = (&key, loaded)
+            && self.submitted.is_none()
+        {
+            self.submit(ctx, k.clone(), l);
+        }
+        let mut open = self.open;
+        let mut again = false;
+        egui::Window::new("Cost curve")
+            .open(&mut open)
+            .default_size([640.0, 560.0])
+            .show(ctx, |ui| {
+                again = self.contents(ui, key.as_ref());
+            });
+        self.open = open;
+        if again && let (Some(k), Some(l)) = (key, loaded) {
+            self.submit(ctx, k, l);
+        }
+        if self.busy() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+    }
+
+    /// The window's contents; true when the user asks for a new measurement.
+    fn contents(&mut self, ui: &mut egui::Ui, key: Option<&CostKey>) -> bool {
+        let mut again = false;
+        ui.strong("Relative RMSE (debiased) vs. render time, s");
+        ui.weak(
+            "Supersampling at N = 1, 2, 4, ... samples per pixel (the curve) and every \
+             method (a point), on the perspective view's camera, against the converged \
+             pixel reference; all timed on the CPU renderer in this job.",
+        );
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_label("largest N")
+                .selected_text(format!("{} spp", self.cap))
+                .show_ui(ui, |ui| {
+                    for c in CAPS {
+                        ui.selectable_value(&mut self.cap, c, format!("{c} spp"));
+                    }
+                });
+            again = ui
+                .add_enabled(!self.busy() && key.is_some(), egui::Button::new("Measure"))
+                .on_hover_text("measure again at the current view, shading and largest N")
+                .clicked();
+            if self.busy() {
+                let (text, f) = self.progress.get();
+                ui.spinner();
+                ui.add(egui::ProgressBar::new(f).desired_width(200.0).text(text));
+            }
+        });
+        let Some(result) = &self.result else {
+            ui.label(if key.is_some() {
+                "measuring…"
+            } else {
+                "no map loaded"
+            });
+            return again;
+        };
+        let m = match result {
+            Ok(m) => m,
+            Err(e) => {
+                ui.colored_label(ui.visuals().error_fg_color, e);
+                return again;
+            }
+        };
+        if key.is_some_and(|k| *k != m.key) && !self.busy() {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                "The view, map, shading or largest N changed since this measurement: \
+                 press Measure for the current one.",
+            );
+        }
+        let c = &m.key.camera;
+        ui.label(format!(
+            "{}x{} pixels, elevation {:.0}°, aniso {}; reference {} spp (relative standard \
+             error {:.3}), {} horizon pixels left out; footprint error {:.3}; measured in \
+             {:.1} s",
+            c.width,
+            c.height,
+            c.elevation_deg,
+            c.aniso,
+            m.reference_spp,
+            m.reference_rel_std_error,
+            m.horizon_pixels,
+            m.footprint_rel_rmse,
+            m.seconds
+        ));
+        let data = m.plot_data();
+        plot(ui, &data);
+        if data.left_out > 0 {
+            ui.weak(format!(
+                "{} points with a zero error or time cannot be drawn on log axes",
+                data.left_out
+            ));
+        }
+        method_lines(ui, m);
+        again
+    }
+}
+
+fn plot(ui: &mut egui::Ui, d: &PlotData) {
+    let fmt = |h: &HoverPosition<'_>| {
+        let p = match h {
+            HoverPosition::NearDataPoint { position, .. } => position,
+            HoverPosition::Elsewhere { position } => position,
+        };
+        Some(format!("{} s\nrel. RMSE {}", pow10(p.x), pow10(p.y)))
+    };
+    Plot::new("cost-curve")
+        .height(320.0)
+        .legend(egui_plot::Legend::default())
+        .x_axis_label("render time, s (log scale)")
+        .y_axis_label("relative RMSE, debiased (log scale)")
+        .x_grid_spacer(log_marks)
+        .y_grid_spacer(log_marks)
+        .x_axis_formatter(axis_label)
+        .y_axis_formatter(axis_label)
+        .label_formatter(fmt)
+        .allow_scroll(false)
+        .show(ui, |p| {
+            let pts: Vec<[f64; 2]> = d.curve.iter().map(|c| c.1).collect();
+            let name = "supersampling e(N)";
+            p.line(Line::new(name, pts.clone()).color(CURVE).width(2.0));
+            p.points(Points::new(name, pts).color(CURVE).radius(3.0));
+            for (n, q) in &d.curve {
+                p.text(
+                    Text::new(name, (*q).into(), format!("{n}"))
+                        .color(CURVE)
+                        .anchor(egui::Align2::LEFT_BOTTOM),
+                );
+            }
+            for (i, q, same) in &d.methods {
+                let info = &METHODS[*i].info;
+                let col = method_color(*i);
+                if let Some(s) = same {
+                    // At the method's error: where supersampling reaches it.
+                    p.line(
+                        Line::new(info.name, vec![*q, *s])
+                            .color(col.gamma_multiply(0.6))
+                            .style(LineStyle::dashed_loose()),
+                    );
+                }
+                p.points(
+                    Points::new(info.name, vec![*q])
+                        .color(col)
+                        .radius(6.0)
+                        .filled(true),
+                );
+                p.text(
+                    Text::new(info.name, (*q).into(), format!("  {}", info.id))
+                        .color(col)
+                        .anchor(egui::Align2::LEFT_CENTER),
+                );
+            }
+        });
+}
+
+/// One line per method: its errors and time, equivalent spp and speedup.
+fn method_lines(ui: &mut egui::Ui, m: &Measured) {
+    let last = m.curve.last().map(|c| c.spp).unwrap_or(0);
+    for (i, f) in &m.methods {
+        let info = &METHODS[*i].info;
+        let head = format!(
+            "{}: error {:.3} (NDF {:.3}) in {:.1} ms",
+            info.name,
+            f.rel_rmse,
+            f.rel_rmse_ndf,
+            f.seconds * 1e3
+        );
+        let tail = match f.equivalent {
+            Some(q) => format!(
+                "equivalent to {:.1} spp supersampling{}, speedup {:.1}x (timed on the CPU)",
+                q.equivalent_spp,
+                if q.extrapolated {
+                    format!(" (extrapolated beyond {last} spp)")
+                } else {
+                    String::new()
+                },
+                q.speedup
+            ),
+            None => "no equivalent spp (no positive error to place on the curve)".into(),
+        };
+        ui.colored_label(method_color(*i), format!("{head}: {tail}"));
+    }
+    for e in &m.failed {
+        ui.colored_label(ui.visuals().error_fg_color, format!("not rendered: {e}"));
+    }
+}
+
+#[cfg(test)]
+#[path = "cost_curve_tests.rs"]
+mod tests;
