@@ -1,5 +1,6 @@
-//! The command line end to end: built-in maps, every real map in ../shared/maps, and bad
-//! inputs (each refused with a non-zero exit and one line naming the file).
+//! The command line end to end: built-in maps, the real maps shipped in assets/maps and
+//! those only in ../shared/maps, and bad inputs (each refused with a non-zero exit and
+//! one line naming the file).
 
 use ndfscope_core::export::read_exr_layers;
 use ndfscope_core::methods::METHODS;
@@ -18,6 +19,15 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// A map shipped in assets/maps (always there).
+fn asset(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/maps")
+        .join(file)
+}
+
+/// A map only the team's ../shared/maps holds; None (the test recorded as skipped) when
+/// that folder is absent.
 fn shared(file: &str) -> Option<PathBuf> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/maps")
@@ -25,7 +35,9 @@ fn shared(file: &str) -> Option<PathBuf> {
     if p.exists() {
         Some(p)
     } else {
-        ndfscope_core::skip::skip(&format!("{file}: ../shared/maps is absent"));
+        ndfscope_core::skip::skip(&format!(
+            "{file} is not shipped in assets/maps and ../shared/maps is absent"
+        ));
         None
     }
 }
@@ -170,15 +182,58 @@ fn compare_writes_the_contract() {
     ]);
 }
 
+/// `compare` on a real map at level 6: every method in the report, the figures those of
+/// the files.
+fn compare_real_map(path: &Path, extra: &[&str], color: Option<&Path>) {
+    let file = path.file_name().unwrap().to_string_lossy().to_string();
+    let out = tmp(&format!("real-{file}"));
+    let mut args = vec![
+        "compare",
+        "--map",
+        path.to_str().unwrap(),
+        "--level",
+        "6",
+        "--alpha",
+        "48",
+        "--kd",
+        "0.5",
+    ];
+    args.extend_from_slice(extra);
+    if let Some(c) = color {
+        args.extend_from_slice(&["--color", c.to_str().unwrap()]);
+    }
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    ok(&args);
+    let r = report(&out);
+    assert_eq!(
+        r["methods"].as_object().unwrap().len(),
+        METHODS.len(),
+        "{file}"
+    );
+    assert_report_matches_files(&out, "ground_truth", &r);
+}
+
 #[test]
-fn compare_every_shared_map() {
+fn compare_every_shipped_map() {
+    compare_real_map(&asset("khronos_NormalTangentTest_normal.png"), &[], None);
+    compare_real_map(
+        &asset("materialx_brick_normal_2k.jpg"),
+        &["--dx"],
+        Some(&asset("materialx_brick_base_gray_2k.jpg")),
+    );
+    compare_real_map(&asset("adsk_bricks_10_normal_256.exr"), &[], None);
+    compare_real_map(
+        &asset("adsk_bricks_10_height_256.exr"),
+        &["--height", "4"],
+        None,
+    );
+}
+
+#[test]
+fn compare_every_shared_only_map() {
     let cases: &[(&str, &[&str])] = &[
-        ("khronos_NormalTangentTest_normal.png", &[]),
-        ("materialx_brick_normal_2k.jpg", &["--dx"]),
-        ("adsk_bricks_10_normal_256.exr", &[]),
         ("bevy_ScratchedGold_normal.png", &["--dx"]),
         ("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png", &[]),
-        ("adsk_bricks_10_height_256.exr", &["--height", "4"]),
         (
             "polyhaven_wood_cabinet_worn_long_disp_1k.png",
             &["--height", "8"],
@@ -186,63 +241,17 @@ fn compare_every_shared_map() {
     ];
     for (file, extra) in cases {
         let Some(path) = shared(file) else { return };
-        let out = tmp(&format!("shared-{file}"));
-        let mut args = vec![
-            "compare",
-            "--map",
-            path.to_str().unwrap(),
-            "--level",
-            "6",
-            "--alpha",
-            "48",
-            "--kd",
-            "0.5",
-        ];
-        args.extend_from_slice(extra);
-        if file.starts_with("materialx") {
-            args.extend_from_slice(&["--color"]);
-            args.push(Box::leak(
-                shared("materialx_brick_base_gray_2k.jpg")
-                    .unwrap()
-                    .into_os_string()
-                    .into_string()
-                    .unwrap()
-                    .into_boxed_str(),
-            ));
-        }
-        args.extend_from_slice(&["--out", out.to_str().unwrap()]);
-        ok(&args);
-        let r = report(&out);
-        assert_eq!(
-            r["methods"].as_object().unwrap().len(),
-            METHODS.len(),
-            "{file}"
-        );
-        assert_report_matches_files(&out, "ground_truth", &r);
+        compare_real_map(&path, extra, None);
     }
 }
 
 #[test]
 fn info_reports_conventions_and_repairs() {
-    if let Some(p) = shared("materialx_brick_normal_2k.jpg") {
-        let v: Value =
-            serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
-        assert_eq!(v["width"], 2048);
-        assert_eq!(v["convention_guess"], "directx");
-    }
-    if let Some(p) = shared("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png") {
-        let v: Value =
-            serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
-        assert_eq!(
-            (
-                v["width"].as_u64(),
-                v["height"].as_u64(),
-                v["bit_depth"].as_u64()
-            ),
-            (Some(1024), Some(512), Some(16))
-        );
-        assert_eq!(v["convention_guess"], "opengl");
-    }
+    let p = asset("materialx_brick_normal_2k.jpg");
+    let v: Value =
+        serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
+    assert_eq!(v["width"], 2048);
+    assert_eq!(v["convention_guess"], "directx");
     let text = ok(&["info", "--list"]);
     for e in METHODS {
         assert!(text.contains(e.id()));
@@ -271,6 +280,25 @@ fn info_reports_conventions_and_repairs() {
         "--out",
         d.join("o").to_str().unwrap(),
     ]);
+}
+
+/// `info` on the 16-bit, non-square map that only the shared folder has.
+#[test]
+fn info_on_a_shared_only_map() {
+    let Some(p) = shared("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png") else {
+        return;
+    };
+    let v: Value =
+        serde_json::from_str(&ok(&["info", "--map", p.to_str().unwrap(), "--json"])).unwrap();
+    assert_eq!(
+        (
+            v["width"].as_u64(),
+            v["height"].as_u64(),
+            v["bit_depth"].as_u64()
+        ),
+        (Some(1024), Some(512), Some(16))
+    );
+    assert_eq!(v["convention_guess"], "opengl");
 }
 
 #[test]

@@ -12,7 +12,8 @@ mod support;
 use support::*;
 
 // ---------------------------------------------------------------------------------
-// Real maps (shared/maps, see its SOURCES.md)
+// Real maps: the ones shipped in assets/maps (always run) and the ones only in the
+// team's shared/maps folder (see each folder's SOURCES.md)
 
 enum Kind {
     Normal(Convention),
@@ -20,24 +21,46 @@ enum Kind {
     Height,
 }
 
+use Convention::{DirectX as Dx, OpenGl as Gl};
+
+/// File, width, height, bits per channel, channels in the file, kind.
+type RealMap = (&'static str, usize, usize, u32, u32, Kind);
+
 #[test]
-fn real_maps_load_with_size_depth_and_convention() {
-    let Some(dir) = shared_maps() else { return };
-    use Convention::{DirectX as Dx, OpenGl as Gl};
-    // File, width, height, bits per channel, channels in the file, kind. (The Poly Haven
-    // displacement map is stored as 16-bit RGB with equal channels.)
+fn shipped_maps_load_with_size_depth_and_convention() {
     #[rustfmt::skip]
-    let table: &[(&str, usize, usize, u32, u32, Kind)] = &[
+    let table: &[RealMap] = &[
         ("khronos_NormalTangentTest_normal.png", 2048, 2048, 8, 3, Kind::Normal(Gl)),
         ("khronos_NormalTangentTest_basecolor.png", 2048, 2048, 8, 3, Kind::Color),
         ("materialx_brick_normal_2k.jpg", 2048, 2048, 8, 3, Kind::Normal(Dx)),
         ("materialx_brick_base_gray_2k.jpg", 2048, 2048, 8, 1, Kind::Color),
         ("adsk_bricks_10_normal_256.exr", 256, 256, 16, 3, Kind::Normal(Gl)),
         ("adsk_bricks_10_height_256.exr", 256, 256, 16, 1, Kind::Height),
+    ];
+    check_real_maps(&assets_maps(), table);
+}
+
+/// The maps of shared/maps that assets/maps does not ship: an RGBA DirectX map with
+/// sparse detail, and a 16-bit, non-square normal and height pair.
+#[test]
+fn shared_only_maps_load_with_size_depth_and_convention() {
+    let Some(dir) = shared_maps(
+        "bevy_ScratchedGold (8-bit RGBA) and the Poly Haven wood pair (16-bit, 1024x512) are \
+         only there, not in assets/maps",
+    ) else {
+        return;
+    };
+    // (The Poly Haven displacement map is stored as 16-bit RGB with equal channels.)
+    #[rustfmt::skip]
+    let table: &[RealMap] = &[
         ("bevy_ScratchedGold_normal.png", 1024, 1024, 8, 4, Kind::Normal(Dx)),
         ("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png", 1024, 512, 16, 4, Kind::Normal(Gl)),
         ("polyhaven_wood_cabinet_worn_long_disp_1k.png", 1024, 512, 16, 3, Kind::Height),
     ];
+    check_real_maps(&dir, table);
+}
+
+fn check_real_maps(dir: &std::path::Path, table: &[RealMap]) {
     for (file, w, h, bits, channels, kind) in table {
         let path = dir.join(file);
         match kind {
@@ -130,41 +153,50 @@ fn slope_agreement(a: &[Vec3], b: &[Vec3]) -> (f64, f64) {
 /// do, in x and (the y-up convention) in y: cosine similarity of each slope field above
 /// 0.5. A wrong y convention would make the y similarity negative.
 #[test]
-fn real_height_maps_agree_with_their_normal_maps() {
-    let Some(dir) = shared_maps() else { return };
-    let pairs = [
-        (
-            "adsk_bricks_10_height_256.exr",
-            "adsk_bricks_10_normal_256.exr",
-        ),
-        (
-            "polyhaven_wood_cabinet_worn_long_disp_1k.png",
-            "polyhaven_wood_cabinet_worn_long_nor_gl_1k.png",
-        ),
-    ];
-    for (hf, nf) in pairs {
-        let opts = LoadOptions {
-            height_strength: Some(8.0),
-            ..Default::default()
-        };
-        let from_height = load_normal_map(&dir.join(hf), &opts).unwrap();
-        let normal = load_normal_map(&dir.join(nf), &LoadOptions::default()).unwrap();
-        assert_eq!(
-            (from_height.width, from_height.height),
-            (normal.width, normal.height)
-        );
-        let (sx, sy) = slope_agreement(&from_height.normals, &normal.normals);
-        eprintln!("{hf} vs {nf}: slope similarity x {sx:.3}, y {sy:.3}");
-        assert!(sx > 0.5 && sy > 0.5, "{hf}: x {sx}, y {sy}");
-        // As a depth map, every slope turns round.
-        let depth = LoadOptions {
-            depth: true,
-            ..opts
-        };
-        let d = load_normal_map(&dir.join(hf), &depth).unwrap();
-        let (dx, dy) = slope_agreement(&d.normals, &normal.normals);
-        assert!(dx < -0.5 && dy < -0.5, "{hf} as depth: x {dx}, y {dy}");
-    }
+fn shipped_height_map_agrees_with_its_normal_map() {
+    check_height_pair(
+        &assets_maps(),
+        "adsk_bricks_10_height_256.exr",
+        "adsk_bricks_10_normal_256.exr",
+    );
+}
+
+/// The same for the non-square 16-bit Poly Haven pair, which only shared/maps has.
+#[test]
+fn shared_only_height_map_agrees_with_its_normal_map() {
+    let Some(dir) = shared_maps("the Poly Haven wood pair is only there, not in assets/maps")
+    else {
+        return;
+    };
+    check_height_pair(
+        &dir,
+        "polyhaven_wood_cabinet_worn_long_disp_1k.png",
+        "polyhaven_wood_cabinet_worn_long_nor_gl_1k.png",
+    );
+}
+
+fn check_height_pair(dir: &std::path::Path, hf: &str, nf: &str) {
+    let opts = LoadOptions {
+        height_strength: Some(8.0),
+        ..Default::default()
+    };
+    let from_height = load_normal_map(&dir.join(hf), &opts).unwrap();
+    let normal = load_normal_map(&dir.join(nf), &LoadOptions::default()).unwrap();
+    assert_eq!(
+        (from_height.width, from_height.height),
+        (normal.width, normal.height)
+    );
+    let (sx, sy) = slope_agreement(&from_height.normals, &normal.normals);
+    eprintln!("{hf} vs {nf}: slope similarity x {sx:.3}, y {sy:.3}");
+    assert!(sx > 0.5 && sy > 0.5, "{hf}: x {sx}, y {sy}");
+    // As a depth map, every slope turns round.
+    let depth = LoadOptions {
+        depth: true,
+        ..opts
+    };
+    let d = load_normal_map(&dir.join(hf), &depth).unwrap();
+    let (dx, dy) = slope_agreement(&d.normals, &normal.normals);
+    assert!(dx < -0.5 && dy < -0.5, "{hf} as depth: x {dx}, y {dy}");
 }
 
 // ---------------------------------------------------------------------------------

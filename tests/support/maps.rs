@@ -19,15 +19,19 @@ pub fn temp_path(name: &str) -> PathBuf {
     dir.join(format!("{k}-{name}"))
 }
 
-pub fn shared_maps() -> Option<PathBuf> {
+/// The maps shipped with the project (assets/maps, see its SOURCES.md): always there.
+pub fn assets_maps() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/maps")
+}
+
+/// The team's larger maps folder, for the maps that are not shipped in assets/maps;
+/// None (and the test is recorded as skipped, with `why`) when it is absent.
+pub fn shared_maps(why: &str) -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps");
     if dir.is_dir() {
         Some(dir)
     } else {
-        ndfscope_core::skip::skip(&format!(
-            "{} is absent; the real-map tests need the shared maps folder",
-            dir.display()
-        ));
+        ndfscope_core::skip::skip(&format!("{} is absent: {why}", dir.display()));
         None
     }
 }
