@@ -167,7 +167,8 @@ fn straight_down_the_split_matches_an_exact_footprint_reference() {
         (got - want).abs() < 0.01,
         "footprint: report {got}, exact {want}"
     );
-    // Not a trivial agreement: the footprint's shape is a large part of the error here.
+    // Not an agreement of two zeros: the footprint's shape has an error of its own here
+    // (0.060 measured).
     assert!(want > 0.05, "{want}");
     let methods = r["methods"].as_object().unwrap();
     assert_eq!(methods.len(), METHODS.len());

@@ -338,7 +338,9 @@ impl CostCurveWindow {
             self.submit(ctx, k, l);
         }
         if self.busy() {
-            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+            // Only the progress bar moves: a slow redraw leaves the cores to the
+            // measurement (a software GPU draws the panes on them too).
+            ctx.request_repaint_after(std::time::Duration::from_millis(500));
         }
     }
 
@@ -349,7 +351,8 @@ impl CostCurveWindow {
         ui.weak(
             "Supersampling at N = 1, 2, 4, ... samples per pixel (the curve) and every \
              method (a point), on the perspective view's camera, against the converged \
-             pixel reference; all timed on the CPU renderer in this job.",
+             pixel reference; all timed on the CPU renderer in this job, one render each \
+             (the bakes are not counted; the app's other work shares the cores).",
         );
         ui.horizontal(|ui| {
             egui::ComboBox::from_label("largest N")
@@ -429,7 +432,7 @@ fn plot(ui: &mut egui::Ui, d: &PlotData) {
     };
     Plot::new("cost-curve")
         .height(320.0)
-        .legend(egui_plot::Legend::default())
+        .legend(egui_plot::Legend::default().position(egui_plot::Corner::LeftBottom))
         .x_axis_label("render time, s (log scale)")
         .y_axis_label("relative RMSE, debiased (log scale)")
         .x_grid_spacer(log_marks)

@@ -11,12 +11,13 @@ use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::METHODS;
 use std::time::{Duration, Instant};
 
-/// Step frames until every background job is done (and the result is drawn).
+/// Step frames until every background job, the measurement's too, is done (and the
+/// result is drawn).
 fn settle(h: &mut Harness<'_, NdfApp>) {
     let start = Instant::now();
     loop {
         h.step();
-        if !h.state().busy() {
+        if !h.state().busy() && !h.state().cost.busy() {
             break;
         }
         assert!(

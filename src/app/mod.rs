@@ -159,7 +159,7 @@ impl NdfApp {
 
     /// True while any background job runs.
     pub fn busy(&self) -> bool {
-        self.work.busy() || self.cost.busy()
+        self.work.busy()
     }
 
     /// The texel of the selection at its level.
