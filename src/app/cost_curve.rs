@@ -447,8 +447,9 @@ fn plot(ui: &mut egui::Ui, d: &PlotData) {
             p.line(Line::new(name, pts.clone()).color(CURVE).width(2.0));
             p.points(Points::new(name, pts).color(CURVE).radius(3.0));
             for (n, q) in &d.curve {
+                // Unnamed: only the line and the methods' points are in the legend.
                 p.text(
-                    Text::new(name, (*q).into(), format!("{n}"))
+                    Text::new("", (*q).into(), format!("{n}"))
                         .color(CURVE)
                         .anchor(egui::Align2::LEFT_BOTTOM),
                 );
@@ -459,7 +460,7 @@ fn plot(ui: &mut egui::Ui, d: &PlotData) {
                 if let Some(s) = same {
                     // At the method's error: where supersampling reaches it.
                     p.line(
-                        Line::new(info.name, vec![*q, *s])
+                        Line::new("", vec![*q, *s])
                             .color(col.gamma_multiply(0.6))
                             .style(LineStyle::dashed_loose()),
                     );
@@ -471,7 +472,7 @@ fn plot(ui: &mut egui::Ui, d: &PlotData) {
                         .filled(true),
                 );
                 p.text(
-                    Text::new(info.name, (*q).into(), format!("  {}", info.id))
+                    Text::new("", (*q).into(), format!("  {}", info.id))
                         .color(col)
                         .anchor(egui::Align2::LEFT_CENTER),
                 );
