@@ -64,7 +64,7 @@ fn the_window_measures_and_plots_the_curve_and_every_method() {
     // The perspective view's own camera, as the panes render it.
     assert_eq!(m.key.camera, app.panes.camera(&app.settings));
     assert_eq!(m.key.cap, 16);
-    // The reference has 2 x 16 samples (it cannot converge to 1% sooner at 32 spp), so
+    // The reference refines up to 2 x 16 samples (it starts there: fewer than 64), so
     // the curve is N = 1, 2, 4, 8, 16.
     assert_eq!(m.reference_spp, 32);
     let spp: Vec<usize> = m.curve.iter().map(|c| c.spp).collect();
