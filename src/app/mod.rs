@@ -496,7 +496,7 @@ impl NdfApp {
         self.status.modal(&ctx);
         self.help.ui(&ctx);
         self.method_info.ui(&ctx);
-        let camera = self.panes.camera(&self.settings);
+        let camera = self.settings.render_camera();
         self.cost.ui(
             &ctx,
             self.work.loaded.as_ref(),
