@@ -5,6 +5,7 @@
 use super::jobs::{Token, guarded};
 use egui::ColorImage;
 use ndfscope_core::map::MapSpec;
+use ndfscope_core::methods::Base;
 use ndfscope_core::methods::{Baked, METHODS, MethodSettings};
 use ndfscope_core::metrics::{self, Metrics};
 use ndfscope_core::planes::Planes;
@@ -91,6 +92,9 @@ impl Loaded {
 pub struct BakeRequest {
     pub spec: MapSpec,
     pub settings: MethodSettings,
+    /// The base lobe the methods are built for (Blinn-Phong, or GGX with its constant
+    /// roughness): a GGX bake carries each texel's roughness.
+    pub base: Base,
     /// The same map already loaded (a change of method settings only re-bakes).
     pub reuse: Option<(Arc<Prepared>, ColorImage, DataId)>,
     /// Bakes of that map to keep where a method's bake key is unchanged.
@@ -125,7 +129,7 @@ pub fn bake(q: BakeRequest, token: &Token) -> Option<Result<Loaded, String>> {
         let progress = &q.progress;
         let name = m.info.name;
         progress.set(&format!("baking {name}"), i as f32 / n);
-        let method = m.build(&q.settings);
+        let method = m.build_for(&q.settings, q.base);
         let key = method.bake_key();
         if let Some((b, id)) = q.keep.iter().find(|b| b.0.method.bake_key() == key) {
             bakes.push(Ok(b.clone()));

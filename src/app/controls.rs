@@ -9,8 +9,9 @@ use super::settings::{
 };
 use egui::Slider;
 use ndfscope_core::aniso::ANISO_LEVELS;
-use ndfscope_core::map::{BUILTINS, MapSpec};
+use ndfscope_core::map::{BUILTINS, MapSpec, RoughnessChannel};
 use ndfscope_core::methods::{METHODS, all_settings};
+use ndfscope_core::scene::Lobe;
 
 /// The side panel. Its own state: the height-map strength last set, kept while the map
 /// is not read as a height map so that ticking the box again brings it back.
@@ -212,6 +213,55 @@ fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
                 reload = true;
             }
         });
+        ui.horizontal(|ui| {
+            if ui
+                .button("Roughness map…")
+                .on_hover_text(
+                    "perceptual roughness per texel for the GGX lobe (linear values, the \
+                     normal map's size)",
+                )
+                .clicked()
+            {
+                if let Some(p) = rfd::FileDialog::new()
+                    .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
+                    .pick_file()
+                {
+                    s.roughness = Some(p);
+                    reload = true;
+                } else {
+                    no_dialog = true;
+                }
+            }
+            if s.roughness.is_some() {
+                let mut ch = s.roughness_channel;
+                egui::ComboBox::from_id_salt("roughness channel")
+                    .selected_text(format!("channel {}", channel_name(ch)))
+                    .show_ui(ui, |ui| {
+                        for c in [
+                            None,
+                            Some(RoughnessChannel::R),
+                            Some(RoughnessChannel::G),
+                            Some(RoughnessChannel::B),
+                            Some(RoughnessChannel::A),
+                            Some(RoughnessChannel::Grey),
+                        ] {
+                            ui.selectable_value(&mut ch, c, channel_name(c));
+                        }
+                    });
+                if ch != s.roughness_channel {
+                    s.roughness_channel = ch;
+                    reload = true;
+                }
+                reload |= ui
+                    .checkbox(&mut s.gloss, "gloss")
+                    .on_hover_text("the map stores 1 - roughness")
+                    .changed();
+                if ui.button("no roughness map").clicked() {
+                    s.roughness = None;
+                    reload = true;
+                }
+            }
+        });
     }
     if no_dialog {
         app.out.push(Action::Status {
@@ -276,12 +326,45 @@ fn panes_section(app: &mut Cx, ui: &mut egui::Ui) {
 fn shading_section(app: &mut Cx, ui: &mut egui::Ui) {
     ui.heading("Shading");
     let s = &mut app.settings;
-    ui.add(
-        Slider::new(&mut s.shading.alpha, 1.0..=4096.0)
-            .logarithmic(true)
-            .text("exponent α"),
-    )
-    .on_hover_text("Blinn-Phong exponent of the base lobe");
+    let before = (s.shading.lobe, s.shading.roughness);
+    ui.horizontal(|ui| {
+        ui.label("base lobe");
+        for lobe in Lobe::ALL {
+            ui.selectable_value(&mut s.shading.lobe, lobe, lobe.name())
+                .on_hover_text(match lobe {
+                    Lobe::BlinnPhong => "normalised Blinn-Phong of exponent α",
+                    Lobe::Ggx => {
+                        "GGX (glTF): alpha = max(r², 0.002) of each texel's perceptual roughness r \
+                         (the roughness map, else the constant below); re-bakes"
+                    }
+                });
+        }
+    });
+    match s.shading.lobe {
+        Lobe::BlinnPhong => {
+            ui.add(
+                Slider::new(&mut s.shading.alpha, 1.0..=4096.0)
+                    .logarithmic(true)
+                    .text("exponent α"),
+            )
+            .on_hover_text("Blinn-Phong exponent of the base lobe");
+        }
+        Lobe::Ggx => {
+            let has_map = app.loaded.is_some_and(|l| l.prepared.roughness.is_some());
+            ui.add_enabled(
+                !has_map,
+                Slider::new(&mut s.shading.roughness, 0.0..=1.0).text("roughness r"),
+            )
+            .on_hover_text(if has_map {
+                "the map's roughness map sets each texel's roughness"
+            } else {
+                "constant perceptual roughness of every texel; re-bakes"
+            })
+            .on_disabled_hover_text("the map's roughness map sets each texel's roughness");
+        }
+    }
+    // The GGX bakes carry the roughness: a change of lobe or roughness re-bakes.
+    let lobe_changed = (s.shading.lobe, s.shading.roughness) != before;
     ui.add(Slider::new(&mut s.shading.ks, 0.0..=1.0).text("specular k_s"));
     ui.add(Slider::new(&mut s.shading.kd, 0.0..=1.0).text("diffuse k_d"));
     let mut rebake = false;
@@ -311,7 +394,7 @@ fn shading_section(app: &mut Cx, ui: &mut egui::Ui) {
     if s.view == ViewMode::Perspective {
         ui.weak("(the perspective view uses the camera's view directions)");
     }
-    if rebake {
+    if rebake || lobe_changed {
         s.methods = m;
         app.out.push(Action::Rebake);
     }
@@ -399,4 +482,17 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
         }
     }
     ui.add(Slider::new(&mut s.exposure, -12.0..=6.0).text("exposure (stops)"));
+}
+
+/// A roughness channel's name for the map panel (None: the loader's default, G of
+/// RGB(A) or the grey channel).
+fn channel_name(c: Option<RoughnessChannel>) -> &'static str {
+    match c {
+        None => "default",
+        Some(RoughnessChannel::R) => "r",
+        Some(RoughnessChannel::G) => "g",
+        Some(RoughnessChannel::B) => "b",
+        Some(RoughnessChannel::A) => "a",
+        Some(RoughnessChannel::Grey) => "grey",
+    }
 }

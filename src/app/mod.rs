@@ -36,6 +36,7 @@ use compute::ViewKey;
 use egui::{Key, KeyboardShortcut, Modifiers};
 use inspector::{Inspector, Selection};
 use ndfscope_core::map::MapSpec;
+use ndfscope_core::methods::Base;
 use settings::{Settings, ViewMode};
 use status::StatusBar;
 use std::path::{Path, PathBuf};
@@ -144,7 +145,11 @@ impl NdfApp {
     /// Start loading a map (file or builtin); the current map stays until it is ready,
     /// and stays for good if the new one is refused.
     pub fn open_spec(&mut self, spec: MapSpec) {
-        self.work.open(spec, &self.settings.methods);
+        self.work.open(
+            spec,
+            &self.settings.methods,
+            Base::of(&self.settings.shading),
+        );
     }
 
     /// A file chosen in the open dialog, dropped on the window or picked from the
@@ -233,7 +238,9 @@ impl NdfApp {
             Action::OpenPath(p) => self.open_path(&p),
             Action::OpenDialog => self.open_dialog(),
             Action::Reload => self.reload(),
-            Action::Rebake => self.work.rebake(&self.settings.methods),
+            Action::Rebake => self
+                .work
+                .rebake(&self.settings.methods, Base::of(&self.settings.shading)),
             Action::SavePng => self.save_png(None),
             Action::SaveExr => self.save_exr(None),
             Action::Status { text, error } => self.status.set(text, error),

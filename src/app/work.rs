@@ -12,6 +12,7 @@ use super::converge::{self, ConvergeRequest, Look, RefKey, Shown};
 use super::jobs::Worker;
 use super::settings::Settings;
 use ndfscope_core::map::MapSpec;
+use ndfscope_core::methods::Base;
 use ndfscope_core::methods::MethodSettings;
 use ndfscope_core::scene::Shading;
 use std::sync::Arc;
@@ -164,29 +165,31 @@ impl Work {
 
     /// Start loading a map; the current map stays until it is ready, and stays for good
     /// if the new one is refused.
-    pub fn open(&mut self, spec: MapSpec, methods: &MethodSettings) {
+    pub fn open(&mut self, spec: MapSpec, methods: &MethodSettings, base: Base) {
         self.loading = Some(spec.clone());
         self.baker.submit(BakeRequest {
             spec,
             settings: methods.clone(),
+            base,
             reuse: None,
             keep: Vec::new(),
             progress: self.progress.clone(),
         });
     }
 
-    /// Re-bake the loaded map after a change of method settings.
-    pub fn rebake(&mut self, methods: &MethodSettings) {
+    /// Re-bake the loaded map after a change of method settings or of the base lobe.
+    pub fn rebake(&mut self, methods: &MethodSettings, base: Base) {
         let Some(l) = &self.loaded else { return };
         if let Some(spec) = self.loading.clone() {
             // A load runs: it will bake with the new settings.
-            self.open(spec, methods);
+            self.open(spec, methods, base);
             return;
         }
         self.loading = Some(l.spec.clone());
         self.baker.submit(BakeRequest {
             spec: l.spec.clone(),
             settings: methods.clone(),
+            base,
             reuse: Some((l.prepared.clone(), l.thumb.clone(), l.map_id)),
             keep: l.kept_bakes(),
             progress: self.progress.clone(),
