@@ -62,7 +62,7 @@ fn the_window_measures_and_plots_the_curve_and_every_method() {
         Err(e) => panic!("the measurement failed: {e}"),
     };
     // The perspective view's own camera, as the panes render it.
-    assert_eq!(m.key.camera, app.panes.camera(&app.settings));
+    assert_eq!(m.key.camera, app.settings.render_camera());
     assert_eq!(m.key.cap, 16);
     // The reference refines up to 2 x 16 samples (it starts there: fewer than 64), so
     // the curve is N = 1, 2, 4, 8, 16.
