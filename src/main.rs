@@ -14,6 +14,7 @@ fn main() -> ExitCode {
         Some(cli::Command::Render(a)) => cli::render_cmd(a),
         Some(cli::Command::Lobe(a)) => cli::lobe(a),
         Some(cli::Command::Bake(a)) => cli::bake(a),
+        Some(cli::Command::Export(a)) => cli::export(a),
         Some(cli::Command::Info(a)) => cli::info(a),
         None => {
             return match app::run(args.map.clone()) {

@@ -1,9 +1,10 @@
 //! The headless command line: one file per command (compare, render, lobe, bake,
-//! info), the flags they share in [`args`], and the output files in [`output`].
+//! export, info), the flags they share in [`args`], and the output files in [`output`].
 
 pub mod args;
 mod bake;
 mod compare;
+mod export;
 mod info;
 mod lobe;
 pub mod output;
@@ -13,6 +14,7 @@ use clap::{Parser, Subcommand};
 
 pub use bake::{BakeArgs, bake};
 pub use compare::{CompareArgs, compare};
+pub use export::{ExportArgs, export};
 pub use info::{InfoArgs, info};
 pub use lobe::{LobeArgs, lobe};
 pub use render::{RenderArgs, render_cmd};
@@ -44,6 +46,8 @@ pub enum Command {
     Lobe(LobeArgs),
     /// Bake one method's whole pyramid to a multi-part OpenEXR file.
     Bake(BakeArgs),
+    /// Write the mip chains an engine loads: normals and the rule's roughness, DDS, KTX2 or PNG.
+    Export(ExportArgs),
     /// Describe a map: size, depth, encoding, convention guess, repairs.
     Info(InfoArgs),
 }

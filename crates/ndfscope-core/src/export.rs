@@ -128,16 +128,185 @@ pub fn write_exr_layers(
 }
 
 /// A method's whole pyramid, every level and channel, as a multi-part OpenEXR file:
-/// one part per level, named `level00`, `level01`, ..., with the method's channel names.
+/// one part per level, named `level00`, `level01`, ..., with the method's channel names,
+/// 32-bit floats, ZIP ([`BakeLayout::FULL`]).
 pub fn write_bake_exr(path: &Path, baked: &Baked) -> Result<()> {
+    write_bake_exr_with(path, baked, &BakeLayout::FULL).map(|_| ())
+}
+
+/// The lossless compressions a bake can be written with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExrCompression {
+    /// Stored as is, one scan line a block.
+    None,
+    /// Run-length, one scan line a block.
+    Rle,
+    /// zlib over 16 scan lines (OpenEXR's ZIP).
+    Zip,
+    /// Wavelet and Huffman over 32 scan lines (OpenEXR's PIZ).
+    Piz,
+}
+
+impl ExrCompression {
+    pub const ALL: [ExrCompression; 4] = [
+        ExrCompression::None,
+        ExrCompression::Rle,
+        ExrCompression::Zip,
+        ExrCompression::Piz,
+    ];
+
+    pub fn id(self) -> &'static str {
+        match self {
+            ExrCompression::None => "none",
+            ExrCompression::Rle => "rle",
+            ExrCompression::Zip => "zip",
+            ExrCompression::Piz => "piz",
+        }
+    }
+
+    /// The compression of an id (`none`, `rle`, `zip`, `piz`).
+    pub fn from_id(id: &str) -> Option<ExrCompression> {
+        Self::ALL.into_iter().find(|c| c.id() == id)
+    }
+
+    fn exr(self) -> exr::compression::Compression {
+        use exr::compression::Compression as C;
+        match self {
+            ExrCompression::None => C::Uncompressed,
+            ExrCompression::Rle => C::RLE,
+            ExrCompression::Zip => C::ZIP16,
+            ExrCompression::Piz => C::PIZ,
+        }
+    }
+}
+
+/// Which levels of a bake go to the file, and how.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BakeLayout {
+    /// The lowest level written; the file holds `from_level..level_count()`.
+    pub from_level: usize,
+    /// 16-bit float channels (else 32-bit).
+    pub half: bool,
+    pub compression: ExrCompression,
+}
+
+impl BakeLayout {
+    /// Every level, level 0 included, 32-bit floats, ZIP: what `bake` wrote at first.
+    pub const FULL: BakeLayout = BakeLayout {
+        from_level: 0,
+        half: false,
+        compression: ExrCompression::Zip,
+    };
+}
+
+/// A bake's levels `layout.from_level..baked.level_count()` (each one a level the bake
+/// holds) as a multi-part OpenEXR file, one part per level named `levelKK` after its
+/// level k, the method's channel names, 16- or 32-bit floats. The parts are streamed:
+/// each block of scan lines is made from the bake when the compressor asks for it and
+/// compressed on every core, so the file never exists in memory as a whole (level 0 is
+/// encoded a row at a time). Returns the levels written.
+pub fn write_bake_exr_with(path: &Path, baked: &Baked, layout: &BakeLayout) -> Result<Vec<usize>> {
+    use exr::block::writer::ChunksWriter;
+    use exr::meta::attribute::{ChannelDescription, SampleType};
+    use exr::meta::header::Header;
+    use exr::prelude::*;
+    let top = baked.level_count();
+    if layout.from_level >= top {
+        return Err(crate::Error::invalid(format!(
+            "level {} does not exist: the bake has levels 0..={}",
+            layout.from_level,
+            top - 1
+        )));
+    }
+    let levels: Vec<usize> = (layout.from_level..top).collect();
+    if let Some(&k) = levels.iter().find(|&&k| !baked.holds(k)) {
+        return Err(crate::Error::invalid(format!(
+            "level {k} is not in this bake (levels {}..{} are)",
+            baked.first,
+            baked.level_count()
+        )));
+    }
     let names = baked.method.channel_names();
-    let levels: Vec<_> = (0..baked.level_count()).map(|k| baked.level(k)).collect();
-    let layers: Vec<(Option<String>, &Planes, &[String])> = levels
+    // OpenEXR lists a part's channels sorted by name; `order[i]` is the method's channel
+    // stored i-th.
+    let mut order: Vec<usize> = (0..names.len()).collect();
+    order.sort_by(|&a, &b| names[a].as_bytes().cmp(names[b].as_bytes()));
+    let sample = if layout.half {
+        SampleType::F16
+    } else {
+        SampleType::F32
+    };
+    let (w0, h0) = baked.size(levels[0]);
+    let shared = ImageAttributes::new(IntegerBounds::from_dimensions((w0, h0)));
+    let headers: exr::meta::Headers = levels
         .iter()
-        .enumerate()
-        .map(|(k, p)| (Some(format!("level{k:02}")), p.as_ref(), &names[..]))
+        .map(|&k| {
+            let chans = order
+                .iter()
+                .map(|&c| ChannelDescription::named(names[c].as_str(), sample))
+                .collect();
+            Header::new(
+                Text::from(format!("level{k:02}").as_str()),
+                baked.size(k),
+                chans,
+            )
+            .with_encoding(
+                layout.compression.exr(),
+                exr::meta::BlockDescription::ScanLines,
+                LineOrder::Increasing,
+            )
+            .with_shared_attributes(shared.clone())
+        })
         .collect();
-    write_exr_layers(path, &layers)
+    let channels = names.len();
+    let bytes = if layout.half { 2 } else { 4 };
+    // One block: for each scan line, for each channel in file order, the line's values.
+    let block = |index: exr::block::BlockIndex| -> Vec<u8> {
+        let k = levels[index.layer];
+        let (w, _) = baked.size(k);
+        let (x0, y0) = (index.pixel_position.x(), index.pixel_position.y());
+        let (bw, bh) = (index.pixel_size.x(), index.pixel_size.y());
+        let mut out = Vec::with_capacity(bw * bh * channels * bytes);
+        let mut row0 = Vec::new();
+        let stored = (k > 0).then(|| baked.level(k));
+        for y in y0..y0 + bh {
+            let row: &[f32] = match &stored {
+                Some(p) => &p.data[(y * w + x0) * channels..(y * w + x0 + bw) * channels],
+                None => {
+                    row0.resize(bw * channels, 0.0);
+                    for (i, t) in row0.chunks_exact_mut(channels).enumerate() {
+                        baked.params(0, x0 + i, y, t);
+                    }
+                    &row0
+                }
+            };
+            for &c in &order {
+                let values = row.iter().skip(c).step_by(channels);
+                if layout.half {
+                    for v in values {
+                        out.extend_from_slice(&f16::from_f32(*v).to_ne_bytes());
+                    }
+                } else {
+                    for v in values {
+                        out.extend_from_slice(&v.to_ne_bytes());
+                    }
+                }
+            }
+        }
+        out
+    };
+    let err =
+        |e: exr::error::Error| crate::Error::bad_file(path, format!("cannot write OpenEXR: {e}"));
+    write_atomic(path, |f| {
+        exr::block::write(std::io::BufWriter::new(f), headers, true, |meta, writer| {
+            let blocks = meta.collect_ordered_block_data(block);
+            writer
+                .on_progress(|_| ())
+                .compress_all_blocks_parallel(&meta, blocks)
+        })
+        .map_err(err)
+    })?;
+    Ok(levels)
 }
 
 /// Read every layer of an OpenEXR file as (layer name, planes with channels in file

@@ -19,6 +19,8 @@ pub mod texture;
 pub use error::{Error, Result};
 pub mod color;
 pub mod cost_curve;
+pub mod engine_chain;
+pub mod engine_export;
 pub mod engine_rules;
 pub mod export;
 pub mod ggx;

@@ -1,0 +1,130 @@
+//! `ndfscope export`: the mip chains an engine loads, normals and roughness, from a
+//! normal map and a roughness (a map or a constant) by one engine's rule.
+
+use super::args::{MapArgs, load_surface};
+use anyhow::{Result, anyhow, bail};
+use clap::Args;
+use ndfscope_core::engine_chain::{ChainRule, RoughnessInput};
+use ndfscope_core::engine_export::{Container, EngineExport, load_roughness, write_engine_export};
+use std::path::PathBuf;
+
+const FILES: &str = "Files, named from --out (its extension dropped when it is the \
+container's): --out out --format ktx2 writes out_normal.ktx2 and out_roughness.ktx2 \
+(out_orm.ktx2 with --orm); dds likewise; png writes one file per level, out_normal_<k>.png \
+and out_roughness_<k>.png, k = 0 (full size) down to the 1x1 level. Every chain runs from \
+level 0 down to 1x1, level k max(1, W >> k) x max(1, H >> k). Normals: n_A = normalize(R_k n) \
+as (n + 1) / 2, RGB (DDS: RGBA, A = 1; --bc: BC5 of x and y), in the input's convention \
+(--dx: DirectX, -y). Roughness: perceptual, the rule's r'_A of the roughness's own R_k and \
+r = |R_k n|; one channel (--bc: BC4) or, with --orm, glTF's ORM (R occlusion 1, G roughness, \
+B metallic 0; DDS adds A = 1). Rules: none (the roughness only filtered by R_k), filament, \
+neubelt, hdrp, godot, unreal (MATH.md, \"The engines' roughness rules\").";
+
+#[derive(Args, Debug)]
+#[command(after_help = FILES)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub map: MapArgs,
+    /// Constant perceptual roughness in [0, 1], where no roughness map is given.
+    #[arg(
+        long,
+        value_name = "R",
+        default_value_t = 0.5,
+        allow_hyphen_values = true,
+        conflicts_with = "roughness_map"
+    )]
+    pub roughness: f32,
+    /// Roughness map (perceptual roughness; same size as the normal map).
+    #[arg(long, value_name = "PATH")]
+    pub roughness_map: Option<PathBuf>,
+    /// The roughness map's channel.
+    #[arg(long, default_value = "grey", value_parser = ["r", "g", "b", "a", "grey"],
+          requires = "roughness_map")]
+    pub roughness_channel: String,
+    /// The roughness map holds gloss (1 - roughness).
+    #[arg(long, requires = "roughness_map")]
+    pub gloss: bool,
+    /// The roughness rule: none, filament, neubelt, hdrp, godot, unreal.
+    #[arg(long)]
+    pub rule: String,
+    /// Container: one DDS or KTX2 file per chain, or one PNG per level.
+    #[arg(long, value_parser = ["dds", "ktx2", "png"])]
+    pub format: String,
+    /// Bits per channel of uncompressed data.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(8..=16))]
+    pub bits: u32,
+    /// Block compression: BC5 normals, BC4 roughness (dds and ktx2, 8-bit).
+    #[arg(long)]
+    pub bc: bool,
+    /// Roughness in the green channel of an occlusion-roughness-metallic texture.
+    #[arg(long)]
+    pub orm: bool,
+    /// Base of the output names (see below).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn export(a: &ExportArgs) -> Result<()> {
+    let rule = ChainRule::from_id(&a.rule)
+        .ok_or_else(|| anyhow!("--rule {}: one of {}", a.rule, ChainRule::ids().join(", ")))?;
+    let container =
+        Container::from_id(&a.format).ok_or_else(|| anyhow!("--format {}", a.format))?;
+    let export = EngineExport {
+        rule,
+        container,
+        bits: a.bits,
+        bc: a.bc,
+        orm: a.orm,
+        flip_y: a.map.format.dx,
+    };
+    export.check()?;
+    if !a.roughness.is_finite() || !(0.0..=1.0).contains(&a.roughness) {
+        bail!(
+            "--roughness {}: a perceptual roughness in [0, 1]",
+            a.roughness
+        );
+    }
+    let (surface, mut inputs) = load_surface(&a.map)?;
+    let texels;
+    let roughness = match &a.roughness_map {
+        None => RoughnessInput::Constant(a.roughness),
+        Some(path) => {
+            inputs.push(path.clone());
+            let (w, h, t) = load_roughness(path, &a.roughness_channel, a.gloss)?;
+            texels = t;
+            RoughnessInput::Map {
+                width: w,
+                height: h,
+                texels: &texels,
+            }
+        }
+    };
+    let progress = |f: f32| eprint!("\rexporting {:>3.0}%", f * 100.0);
+    let files = write_engine_export(
+        &surface.normals,
+        roughness,
+        &export,
+        &a.out,
+        &inputs,
+        &progress,
+    )?;
+    eprintln!();
+    println!(
+        "wrote {} file(s), {} levels from {}x{} ({} rule): {}",
+        files.len(),
+        ndfscope_core::pyramid::level_count(surface.normals.width, surface.normals.height),
+        surface.normals.width,
+        surface.normals.height,
+        rule.id(),
+        summary(&files)
+    );
+    Ok(())
+}
+
+fn summary(files: &[PathBuf]) -> String {
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    if names.len() <= 2 {
+        names.join(", ")
+    } else {
+        format!("{} ... {}", names[0], names[names.len() - 1])
+    }
+}
