@@ -426,6 +426,8 @@ fn bake_writes_every_level_and_channel() {
             e.id(),
             "--sh-order",
             "3",
+            "--from-level",
+            "0",
             "--out",
             f.to_str().unwrap(),
         ]);

@@ -106,8 +106,10 @@ pub fn export(a: &ExportArgs) -> Result<()> {
         &a.out,
         &inputs,
         &progress,
-    )?;
+    );
+    // The progress line ends before the result or the error line.
     eprintln!();
+    let files = files?;
     println!(
         "wrote {} file(s), {} levels from {}x{} ({} rule): {}",
         files.len(),

@@ -1,0 +1,648 @@
+//! `bake` files (levels, 16-bit floats, compressions) and `export`, the engine pair of mip
+//! chains: values against the rules of engine_rules.rs on R_k of the map, files read back
+//! with the `ktx2` and `ddsfile` crates, PNG levels, BC4/BC5 bounds, refused outputs.
+
+use ndfscope_core::engine_rules as er;
+use ndfscope_core::export::read_exr_layers;
+use ndfscope_core::pyramid::{Footprints, level_count, level_size};
+use ndfscope_core::texture::bc;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ndfscope"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ndfscope-export-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "ndfscope {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Run, expecting failure with one error line naming `needle`.
+fn fails(args: &[&str], needle: &str) {
+    let out = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "ndfscope {args:?} should fail");
+    let lines: Vec<_> = err
+        .lines()
+        .filter(|l| l.starts_with("ndfscope: error"))
+        .collect();
+    assert_eq!(lines.len(), 1, "one error line expected: {err}");
+    assert!(
+        lines[0].contains(needle),
+        "'{}' should name '{needle}'",
+        lines[0]
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+// ---------------------------------------------------------------------------------
+// bake
+
+const MAP: &str = "builtin:bumps@40x24";
+
+/// The library's bake of `method` (SH order 3) over MAP, every level.
+fn library_bake(method: &str) -> ndfscope_core::methods::Baked {
+    let settings =
+        ndfscope_core::methods::MethodSettings::with(&ndfscope_core::methods::sh::SH_ORDER, 3);
+    let e = ndfscope_core::methods::by_id(method).unwrap();
+    let surface = ndfscope_core::map::open(MAP, &Default::default()).unwrap();
+    ndfscope_core::render::Prepared::new(surface).bake(e.build(&settings), &|_| {})
+}
+
+/// Layers of a bake file against the library's bake: names level<k> for the levels
+/// `from..`, sizes, channel names, and each value equal to `round(v)`.
+fn check_bake_file(path: &Path, method: &str, from: usize, round: impl Fn(f32) -> f32) {
+    let baked = library_bake(method);
+    let names = baked.method.channel_names();
+    let layers = read_exr_layers(path).unwrap();
+    let levels: Vec<usize> = (from..level_count(40, 24)).collect();
+    assert_eq!(layers.len(), levels.len(), "{method} from {from}");
+    for ((name, planes, chans), &k) in layers.iter().zip(&levels) {
+        assert_eq!(name, &format!("level{k:02}"));
+        assert_eq!((planes.width, planes.height), level_size(40, 24, k));
+        assert_eq!(chans.len(), names.len());
+        let lvl = baked.level(k);
+        for (ci, cname) in chans.iter().enumerate() {
+            let src = names.iter().position(|n| n == cname).unwrap();
+            for t in 0..planes.len_texels() {
+                let want = round(lvl.data[t * lvl.channels + src]);
+                let got = planes.data[t * chans.len() + ci];
+                assert_eq!(got, want, "{method} level {k} {cname} texel {t}");
+            }
+        }
+    }
+}
+
+/// By default the file leaves out level 0; --from-level picks the first level; every
+/// compression reads back exactly in 32-bit floats.
+#[test]
+fn bake_levels_and_compressions() {
+    let d = tmp("bake-levels");
+    for (from, compression) in [
+        (None, "piz"),
+        (Some("0"), "none"),
+        (Some("3"), "rle"),
+        (Some("1"), "zip"),
+    ] {
+        let f = d.join(format!("sh-{compression}.exr"));
+        let mut args = vec!["bake", "--map", MAP, "--method", "sh", "--sh-order", "3"];
+        args.extend(["--compression", compression, "--out", s(&f)]);
+        if let Some(k) = from {
+            args.extend(["--from-level", k]);
+        }
+        let out = ok(&args);
+        let first: usize = from.map_or(1, |k| k.parse().unwrap());
+        assert!(out.contains(&format!("levels {first}..=5")), "{out}");
+        check_bake_file(&f, "sh", first, |v| v);
+    }
+    // Level 5 is the 1x1 level and the last one; 6 does not exist.
+    let f = d.join("top.exr");
+    ok(&[
+        "bake",
+        "--map",
+        MAP,
+        "--method",
+        "linear",
+        "--from-level",
+        "5",
+        "--out",
+        s(&f),
+    ]);
+    check_bake_file(&f, "linear", 5, |v| v);
+    fails(
+        &[
+            "bake",
+            "--map",
+            MAP,
+            "--method",
+            "linear",
+            "--from-level",
+            "6",
+            "--out",
+            s(&f),
+        ],
+        "--from-level 6",
+    );
+    // A value outside the list is clap's refusal, as for every command's listed flags.
+    let out = bin()
+        .args([
+            "bake",
+            "--map",
+            MAP,
+            "--method",
+            "linear",
+            "--compression",
+            "lzw",
+            "--out",
+            s(&f),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("'lzw'"));
+}
+
+/// --half: 16-bit float channels (so said the file's header), each value the bake's
+/// rounded to the nearest f16 (the conversion is exact rounding, so equality holds;
+/// in f16's normal range, |v| >= 2^-14, that is within 2^-11 relative, checked too).
+#[test]
+fn bake_half_round_trips_to_f16_rounding() {
+    use exr::prelude::f16;
+    let d = tmp("bake-half");
+    for method in ["sh", "vmf", "toksvig"] {
+        for from in ["0", "2"] {
+            let f = d.join(format!("{method}-{from}.exr"));
+            ok(&[
+                "bake",
+                "--map",
+                MAP,
+                "--method",
+                method,
+                "--sh-order",
+                "3",
+                "--half",
+                "--from-level",
+                from,
+                "--out",
+                s(&f),
+            ]);
+            check_bake_file(&f, method, from.parse().unwrap(), |v| {
+                let h = f16::from_f32(v).to_f32();
+                // f16's smallest normal value is 2^-14.
+                if h.abs() >= 2f32.powi(-14) && h.is_finite() {
+                    assert!((h - v).abs() <= v.abs() * 2f32.powi(-11), "{v} -> {h}");
+                }
+                h
+            });
+            let meta = exr::meta::MetaData::read_from_file(&f, true).unwrap();
+            for h in &meta.headers {
+                for c in &h.channels.list {
+                    assert_eq!(c.sample_type, exr::meta::attribute::SampleType::F16);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn bake_never_overwrites_its_input() {
+    let d = tmp("bake-input");
+    let input = d.join("in.exr");
+    ndfscope_core::export::write_exr_rgb(&input, &ndfscope_core::planes::Planes::new(4, 4, 3))
+        .unwrap();
+    let before = std::fs::read(&input).unwrap();
+    fails(
+        &[
+            "bake",
+            "--map",
+            s(&input),
+            "--method",
+            "linear",
+            "--half",
+            "--out",
+            s(&input),
+        ],
+        "in.exr",
+    );
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+}
+
+// ---------------------------------------------------------------------------------
+// export
+
+/// Each rule's formula as engine_rules.rs states it, on perceptual p (alpha = p^2) and r.
+fn rule_formula(rule: &str, p: f32, r: f32) -> f32 {
+    match rule {
+        "none" => p,
+        "filament" => er::filament_perceptual(p, r),
+        "neubelt" => er::neubelt(p * p, r).sqrt(),
+        "hdrp" => er::hdrp(p * p, r, er::HDRP_THRESHOLD).sqrt(),
+        "godot" => er::godot_perceptual(p, r),
+        "unreal" => er::unreal(p * p, r, er::UNREAL_COMPOSITE_POWER).sqrt(),
+        _ => unreachable!(),
+    }
+}
+
+const RULES: [&str; 6] = ["none", "filament", "neubelt", "hdrp", "godot", "unreal"];
+
+/// A 16-bit grey roughness PNG of `w` x `h`: a ramp with a checker, 0.05..0.95.
+fn roughness_png(path: &Path, w: u32, h: u32) -> Vec<f32> {
+    let img = image::ImageBuffer::from_fn(w, h, |x, y| {
+        let v =
+            0.05 + 0.9 * (x as f32 / w as f32) * if (x / 3 + y / 2) % 2 == 0 { 1.0 } else { 0.5 };
+        image::Luma([(v * 65535.0).round() as u16])
+    });
+    img.save(path).unwrap();
+    img.pixels().map(|p| p.0[0] as f32 / 65535.0).collect()
+}
+
+/// The level-0 unit normals of MAP.
+fn normals() -> ndfscope_core::map::NormalMap {
+    ndfscope_core::map::open(MAP, &Default::default())
+        .unwrap()
+        .normals
+}
+
+/// (R_k n, R_k p) of texel (i, j) at level k, summed over its footprint of level 0 in f64
+/// (not by the pyramid's steps, which the export uses).
+fn reduce(
+    fp: &Footprints,
+    map: &ndfscope_core::map::NormalMap,
+    rough: &dyn Fn(usize, usize) -> f32,
+    k: usize,
+    i: usize,
+    j: usize,
+) -> ([f64; 3], f64) {
+    let (mut m, mut p) = ([0f64; 3], 0f64);
+    for (x, y, w) in fp.texels(k, i, j) {
+        let n = map.at(x, y);
+        for c in 0..3 {
+            m[c] += f64::from(w) * f64::from(n[c]);
+        }
+        p += f64::from(w) * f64::from(rough(x, y));
+    }
+    (m, p)
+}
+
+fn u16s(b: &[u8]) -> Vec<u16> {
+    b.chunks_exact(2)
+        .map(|c| u16::from_le_bytes([c[0], c[1]]))
+        .collect()
+}
+
+/// For every rule, with a constant roughness and with a roughness map: KTX2 16-bit files
+/// (read with the `ktx2` crate: format, size, every level down to 1x1) whose level-k
+/// roughness is the rule's formula on (R_k p, |R_k n|) and whose normals are
+/// normalize(R_k n), each to half a 16-bit step plus 2e-5: the export reduces in f32
+/// by steps, the test in f64 over the footprint, and the rules amplify the difference in
+/// r (~1e-6) by at most |dp'/dr|, under 10 on this map (p >= 0.05).
+#[test]
+fn every_rule_stores_its_formula_on_r_k() {
+    let d = tmp("rules");
+    let map = normals();
+    let fp = Footprints::new(40, 24);
+    let ramp = roughness_png(&d.join("rough.png"), 40, 24);
+    let n_levels = level_count(40, 24);
+    let tol16 = 0.5 / 65535.0 + 2e-5;
+    let mut worst = 0f64;
+    for rule in RULES {
+        for with_map in [false, true] {
+            let base = d.join(format!("{rule}-{with_map}"));
+            let mut args = vec![
+                "export",
+                "--map",
+                MAP,
+                "--rule",
+                rule,
+                "--format",
+                "ktx2",
+                "--bits",
+                "16",
+                "--out",
+                s(&base),
+            ];
+            let rpath = d.join("rough.png");
+            if with_map {
+                args.extend(["--roughness-map", s(&rpath)]);
+            } else {
+                args.extend(["--roughness", "0.3"]);
+            }
+            ok(&args);
+            let rough: Box<dyn Fn(usize, usize) -> f32> = if with_map {
+                Box::new(|x, y| ramp[y * 40 + x])
+            } else {
+                Box::new(|_, _| 0.3)
+            };
+            let nbytes = std::fs::read(format!("{}_normal.ktx2", s(&base))).unwrap();
+            let rbytes = std::fs::read(format!("{}_roughness.ktx2", s(&base))).unwrap();
+            let nr = ktx2::Reader::new(&nbytes[..]).unwrap();
+            let rr = ktx2::Reader::new(&rbytes[..]).unwrap();
+            assert_eq!(nr.header().format, Some(ktx2::Format::R16G16B16_UNORM));
+            assert_eq!(rr.header().format, Some(ktx2::Format::R16_UNORM));
+            for r in [&nr, &rr] {
+                assert_eq!((r.header().pixel_width, r.header().pixel_height), (40, 24));
+                assert_eq!(r.header().level_count as usize, n_levels);
+            }
+            for (k, (nl, rl)) in nr.levels().zip(rr.levels()).enumerate() {
+                let (w, h) = level_size(40, 24, k);
+                let (nv, rv) = (u16s(nl.data), u16s(rl.data));
+                assert_eq!((nv.len(), rv.len()), (w * h * 3, w * h), "{rule} level {k}");
+                for j in 0..h {
+                    for i in 0..w {
+                        let t = j * w + i;
+                        let (m, p) = reduce(&fp, &map, &rough, k, i, j);
+                        let len = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+                        let want = rule_formula(rule, p as f32, len as f32) as f64;
+                        let got = rv[t] as f64 / 65535.0;
+                        worst = worst.max((got - want).abs());
+                        assert!(
+                            (got - want).abs() <= tol16,
+                            "{rule} map {with_map} level {k} ({i},{j}): {got} vs {want}"
+                        );
+                        for c in 0..3 {
+                            let want = (m[c] / len + 1.0) / 2.0;
+                            let got = nv[3 * t + c] as f64 / 65535.0;
+                            assert!((got - want).abs() <= tol16, "{rule} normal {k} {c}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // The perceptual-space formulas agree with the rules' alpha form above the floor.
+    for rule in er::Rule::ALL {
+        for &(p, r) in &[(0.3f32, 0.9f32), (0.5, 0.7), (0.1, 0.99)] {
+            let a = rule.alpha_prime(p * p, r).sqrt();
+            assert!((a - rule_formula(rule.id(), p, r)).abs() < 1e-5, "{rule:?}");
+        }
+    }
+    eprintln!("worst 16-bit roughness difference: {worst:e}");
+}
+
+/// 8-bit: half an 8-bit step plus the same 2e-5; DDS read with `ddsfile`; ORM packing.
+#[test]
+fn dds_8_bit_and_orm() {
+    let d = tmp("dds");
+    let map = normals();
+    let fp = Footprints::new(40, 24);
+    for orm in [false, true] {
+        let base = d.join(format!("out-{orm}.dds"));
+        let mut args = vec![
+            "export",
+            "--map",
+            MAP,
+            "--rule",
+            "filament",
+            "--format",
+            "dds",
+            "--out",
+            s(&base),
+        ];
+        if orm {
+            args.push("--orm");
+        }
+        ok(&args);
+        let stem = d.join(format!("out-{orm}"));
+        let rname = if orm { "orm" } else { "roughness" };
+        let n = ddsfile::Dds::read(&std::fs::read(format!("{}_normal.dds", s(&stem))).unwrap()[..])
+            .unwrap();
+        let r =
+            ddsfile::Dds::read(&std::fs::read(format!("{}_{rname}.dds", s(&stem))).unwrap()[..])
+                .unwrap();
+        assert_eq!(
+            n.get_dxgi_format(),
+            Some(ddsfile::DxgiFormat::R8G8B8A8_UNorm)
+        );
+        let rf = if orm {
+            ddsfile::DxgiFormat::R8G8B8A8_UNorm
+        } else {
+            ddsfile::DxgiFormat::R8_UNorm
+        };
+        assert_eq!(r.get_dxgi_format(), Some(rf));
+        for f in [&n, &r] {
+            assert_eq!((f.get_width(), f.get_height()), (40, 24));
+            assert_eq!(f.get_num_mipmap_levels() as usize, level_count(40, 24));
+        }
+        let c = if orm { 4 } else { 1 };
+        let data = r.get_data(0).unwrap();
+        let mut off = 0;
+        for k in 0..level_count(40, 24) {
+            let (w, h) = level_size(40, 24, k);
+            for j in 0..h {
+                for i in 0..w {
+                    let (m, _) = reduce(&fp, &map, &|_, _| 0.5, k, i, j);
+                    let len = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+                    let want = rule_formula("filament", 0.5, len as f32) as f64;
+                    let t = &data[off + (j * w + i) * c..][..c];
+                    let g = if orm { t[1] } else { t[0] };
+                    assert!((g as f64 / 255.0 - want).abs() <= 0.5 / 255.0 + 2e-5);
+                    if orm {
+                        assert_eq!((t[0], t[2], t[3]), (255, 0, 255));
+                    }
+                }
+            }
+            off += w * h * c;
+        }
+        assert_eq!(off, data.len());
+    }
+}
+
+/// BC5 normals and BC4 roughness (DDS and KTX2) decode to within the block bound of the
+/// 8-bit chains: per channel and block, (max - min) / 14 + 0.5 of the palette step and
+/// the decoder's rounding (texture/bc.rs).
+#[test]
+fn block_compressed_chains_decode_within_the_bound() {
+    let d = tmp("bc");
+    let rpath = d.join("rough.png");
+    roughness_png(&rpath, 40, 24);
+    let common = [
+        "--map",
+        MAP,
+        "--rule",
+        "godot",
+        "--roughness-map",
+        s(&rpath),
+    ];
+    let plain = d.join("plain");
+    let packed = d.join("packed");
+    ok(&[
+        &["export"],
+        &common[..],
+        &["--format", "ktx2", "--out", s(&plain)],
+    ]
+    .concat());
+    ok(&[
+        &["export"],
+        &common[..],
+        &["--format", "ktx2", "--bc", "--out", s(&packed)],
+    ]
+    .concat());
+    ok(&[
+        &["export"],
+        &common[..],
+        &["--format", "dds", "--bc", "--out", s(&packed)],
+    ]
+    .concat());
+    for (part, plain_c, bc_c, fmt) in [
+        ("normal", 3, 2, ktx2::Format::BC5_UNORM_BLOCK),
+        ("roughness", 1, 1, ktx2::Format::BC4_UNORM_BLOCK),
+    ] {
+        let pb = std::fs::read(format!("{}_{part}.ktx2", s(&plain))).unwrap();
+        let bb = std::fs::read(format!("{}_{part}.ktx2", s(&packed))).unwrap();
+        let db = std::fs::read(format!("{}_{part}.dds", s(&packed))).unwrap();
+        let p = ktx2::Reader::new(&pb[..]).unwrap();
+        let b = ktx2::Reader::new(&bb[..]).unwrap();
+        assert_eq!(b.header().format, Some(fmt));
+        let dds = ddsfile::Dds::read(&db[..]).unwrap();
+        let dfmt = if bc_c == 2 {
+            ddsfile::DxgiFormat::BC5_UNorm
+        } else {
+            ddsfile::DxgiFormat::BC4_UNorm
+        };
+        assert_eq!(dds.get_dxgi_format(), Some(dfmt));
+        let dds_all = dds.get_data(0).unwrap();
+        let mut dds_off = 0;
+        let mut worst = 0f32;
+        for (k, (pl, bl)) in p.levels().zip(b.levels()).enumerate() {
+            let (w, h) = level_size(40, 24, k);
+            assert_eq!(
+                &dds_all[dds_off..dds_off + bl.data.len()],
+                bl.data,
+                "DDS = KTX2 blocks"
+            );
+            dds_off += bl.data.len();
+            let dec = bc::decode(bl.data, w, h, bc_c);
+            for by in 0..h.div_ceil(4) {
+                for bx in 0..w.div_ceil(4) {
+                    for c in 0..bc_c {
+                        let texels: Vec<(usize, usize)> = (0..16)
+                            .map(|i| (bx * 4 + i % 4, by * 4 + i / 4))
+                            .filter(|&(x, y)| x < w && y < h)
+                            .collect();
+                        let vals: Vec<u8> = texels
+                            .iter()
+                            .map(|&(x, y)| pl.data[(y * w + x) * plain_c + c])
+                            .collect();
+                        let span = (vals.iter().max().unwrap() - vals.iter().min().unwrap()) as f32;
+                        for (&(x, y), &v) in texels.iter().zip(&vals) {
+                            let e = (dec[(y * w + x) * bc_c + c] as f32 - v as f32).abs();
+                            worst = worst.max(e);
+                            assert!(e <= span / 14.0 + 0.5, "{part} level {k} ({x},{y}): {e}");
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(dds_off, dds_all.len());
+        eprintln!("{part}: worst BC error {worst} of 255");
+    }
+}
+
+/// PNG: one file per level of each chain, of the level's size; 16-bit grey roughness.
+#[test]
+fn png_levels_have_their_sizes() {
+    let d = tmp("png");
+    let base = d.join("brick.png");
+    ok(&[
+        "export",
+        "--map",
+        MAP,
+        "--rule",
+        "hdrp",
+        "--format",
+        "png",
+        "--bits",
+        "16",
+        "--out",
+        s(&base),
+    ]);
+    for k in 0..level_count(40, 24) {
+        let n = image::open(d.join(format!("brick_normal_{k}.png"))).unwrap();
+        let r = image::open(d.join(format!("brick_roughness_{k}.png"))).unwrap();
+        let size = level_size(40, 24, k);
+        assert_eq!((n.width() as usize, n.height() as usize), size);
+        assert_eq!((r.width() as usize, r.height() as usize), size);
+        assert_eq!(n.color(), image::ColorType::Rgb16);
+        assert_eq!(r.color(), image::ColorType::L16);
+    }
+    assert!(
+        !d.join(format!("brick_normal_{}.png", level_count(40, 24)))
+            .exists()
+    );
+}
+
+/// An output that is an input is refused and the input left as it was; so are options
+/// that do not go together, and bad values, each with one error line.
+#[test]
+fn export_refuses_inputs_and_bad_choices() {
+    let d = tmp("refuse");
+    let input = d.join("m_normal_0.png");
+    image::RgbImage::from_pixel(8, 8, image::Rgb([128, 128, 255]))
+        .save(&input)
+        .unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let base = d.join("m");
+    let e = |extra: &[&str], needle: &str| {
+        let mut a = vec![
+            "export",
+            "--map",
+            s(&input),
+            "--rule",
+            "none",
+            "--out",
+            s(&base),
+        ];
+        a.extend_from_slice(extra);
+        fails(&a, needle);
+    };
+    e(&["--format", "png"], "m_normal_0.png");
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+    let rough = d.join("r.png");
+    image::GrayImage::from_pixel(8, 8, image::Luma([100]))
+        .save(&rough)
+        .unwrap();
+    fails(
+        &[
+            "export",
+            "--map",
+            s(&input),
+            "--roughness-map",
+            s(&rough),
+            "--rule",
+            "none",
+            "--format",
+            "ktx2",
+            "--out",
+            s(&rough),
+        ],
+        "r.png",
+    );
+    e(&["--format", "png", "--bc"], "--bc");
+    e(&["--format", "dds", "--bc", "--bits", "16"], "--bc");
+    e(&["--format", "ktx2", "--bc", "--orm"], "--orm");
+    e(&["--format", "ktx2", "--bits", "12"], "--bits 12");
+    e(
+        &["--format", "ktx2", "--roughness", "1.5"],
+        "--roughness 1.5",
+    );
+    fails(
+        &[
+            "export",
+            "--map",
+            s(&input),
+            "--rule",
+            "toksvig",
+            "--format",
+            "ktx2",
+            "--out",
+            s(&base),
+        ],
+        "toksvig",
+    );
+    let small = d.join("small.png");
+    image::GrayImage::from_pixel(4, 8, image::Luma([100]))
+        .save(&small)
+        .unwrap();
+    e(
+        &["--format", "ktx2", "--roughness-map", s(&small)],
+        "same size",
+    );
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+}
