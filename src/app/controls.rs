@@ -87,6 +87,13 @@ fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Togg
         {
             app.out.push(Action::SaveExr);
         }
+        if ui
+            .button("Export for engine...")
+            .on_hover_text("mip chains of normals and roughness, DDS, KTX2 or PNG")
+            .clicked()
+        {
+            app.out.push(Action::ExportEngine);
+        }
         ui.toggle_value(toggles.inspector, "Inspector");
         ui.toggle_value(toggles.plot, "Error plot");
         ui.toggle_value(toggles.help, "Help");

@@ -11,6 +11,7 @@
 
 mod compute;
 mod controls;
+mod export_dialog;
 mod exports;
 mod gpu_panes;
 mod inspector;
@@ -54,6 +55,8 @@ pub enum Action {
     Rebake,
     SavePng,
     SaveExr,
+    /// Open the "Export for engine" window.
+    ExportEngine,
     Status {
         text: String,
         error: bool,
@@ -83,6 +86,7 @@ pub struct NdfApp {
     pub help: windows::HelpWindow,
     pub method_info: windows::MethodInfoWindow,
     pub status: StatusBar,
+    pub export_dialog: export_dialog::ExportDialog,
     /// The wgpu renderer of the panes, when eframe's device can run it.
     pub gpu: Option<gpu_panes::GpuPanes>,
 }
@@ -101,6 +105,7 @@ impl NdfApp {
             help: Default::default(),
             method_info: Default::default(),
             status: Default::default(),
+            export_dialog: Default::default(),
             gpu: None,
         };
         let spec = app.settings.map.clone();
@@ -222,6 +227,7 @@ impl NdfApp {
             Action::Rebake => self.work.rebake(&self.settings.methods),
             Action::SavePng => self.save_png(None),
             Action::SaveExr => self.save_exr(None),
+            Action::ExportEngine => self.export_dialog.open = true,
             Action::Status { text, error } => self.status.set(text, error),
             Action::Select { pos, level } => self.select(pos, level),
             Action::MethodInfo(i) => self.method_info.method = Some(i),
@@ -467,6 +473,14 @@ impl NdfApp {
         self.status.modal(&ctx);
         self.help.ui(&ctx);
         self.method_info.ui(&ctx);
+        let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
+        let (inputs, dx) = (
+            self.settings.map.input_files(),
+            self.settings.map.options.directx,
+        );
+        if let Some(a) = self.export_dialog.ui(&ctx, map, inputs, dx) {
+            self.apply(a);
+        }
         self.submit_jobs();
         if self.help.continuous {
             ctx.request_repaint();

@@ -202,9 +202,9 @@ impl BakeLayout {
 /// A bake's levels `layout.from_level..baked.level_count()` (each one a level the bake
 /// holds) as a multi-part OpenEXR file, one part per level named `levelKK` after its
 /// level k, the method's channel names, 16- or 32-bit floats. The parts are streamed:
-/// each block of scan lines is made from the bake when the compressor asks for it and
-/// compressed on every core, so the file never exists in memory as a whole (level 0 is
-/// encoded a row at a time). Returns the levels written.
+/// blocks of scan lines are made from the bake a batch at a time and compressed on every
+/// core, so the file never exists in memory as a whole (level 0 is encoded a row at a
+/// time). Returns the levels written.
 pub fn write_bake_exr_with(path: &Path, baked: &Baked, layout: &BakeLayout) -> Result<Vec<usize>> {
     use exr::block::writer::ChunksWriter;
     use exr::meta::attribute::{ChannelDescription, SampleType};
@@ -299,7 +299,27 @@ pub fn write_bake_exr_with(path: &Path, baked: &Baked, layout: &BakeLayout) -> R
         |e: exr::error::Error| crate::Error::bad_file(path, format!("cannot write OpenEXR: {e}"));
     write_atomic(path, |f| {
         exr::block::write(std::io::BufWriter::new(f), headers, true, |meta, writer| {
-            let blocks = meta.collect_ordered_block_data(block);
+            // Blocks are made a batch at a time on every core (the shuffle into channel
+            // rows and the f16 rounding cost as much as the compression), then handed to
+            // the compressor in file order; a batch holds at most BATCH blocks.
+            use rayon::prelude::*;
+            const BATCH: usize = 64;
+            let indices: Vec<_> =
+                exr::block::enumerate_ordered_header_block_indices(&meta.headers).collect();
+            let blocks = indices.chunks(BATCH).flat_map(|batch| {
+                batch
+                    .par_iter()
+                    .map(|&(i, index)| {
+                        (
+                            i,
+                            exr::block::UncompressedBlock {
+                                index,
+                                data: block(index),
+                            },
+                        )
+                    })
+                    .collect::<Vec<_>>()
+            });
             writer
                 .on_progress(|_| ())
                 .compress_all_blocks_parallel(&meta, blocks)

@@ -1,0 +1,312 @@
+//! "Export for engine": the window that writes the loaded map's engine pair of mip chains
+//! (normals and the rule's roughness, `ndfscope_core::engine_export`), with the choices
+//! of `ndfscope export`. The export runs on its own background worker with a progress
+//! bar; the app's map, bakes and settings are left as they are, and the outcome goes to
+//! the status bar (an error opens its modal).
+
+use super::Action;
+use super::jobs::{Token, Worker, guarded};
+use ndfscope_core::engine_chain::{ChainRule, RoughnessInput};
+use ndfscope_core::engine_export::{Container, EngineExport, load_roughness, write_engine_export};
+use ndfscope_core::map::NormalMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// One export to run.
+struct Job {
+    map: Arc<NormalMap>,
+    roughness: Option<(PathBuf, String, bool)>,
+    constant: f32,
+    export: EngineExport,
+    base: PathBuf,
+    inputs: Vec<PathBuf>,
+}
+
+type Outcome = Result<Vec<PathBuf>, String>;
+
+const CHANNELS: [&str; 5] = ["grey", "r", "g", "b", "a"];
+
+pub struct ExportDialog {
+    pub open: bool,
+    pub rule: ChainRule,
+    pub container: Container,
+    pub bits16: bool,
+    pub bc: bool,
+    pub orm: bool,
+    pub roughness: f32,
+    pub roughness_map: Option<PathBuf>,
+    pub channel: &'static str,
+    pub gloss: bool,
+    /// Base of the output names (`<base>_normal.<ext>`, ...).
+    pub out: Option<PathBuf>,
+    worker: Option<Worker<Job, Outcome>>,
+    /// Fraction done of the running export, as f32 bits.
+    progress: Arc<AtomicU32>,
+}
+
+impl Default for ExportDialog {
+    fn default() -> Self {
+        ExportDialog {
+            open: false,
+            rule: ChainRule::None,
+            container: Container::Ktx2,
+            bits16: false,
+            bc: false,
+            orm: false,
+            roughness: 0.5,
+            roughness_map: None,
+            channel: "grey",
+            gloss: false,
+            out: None,
+            worker: None,
+            progress: Arc::new(AtomicU32::new(0)),
+        }
+    }
+}
+
+fn run(job: Job, progress: &AtomicU32, _token: &Token) -> Option<Outcome> {
+    let set = |f: f32| progress.store(f.to_bits(), Ordering::Relaxed);
+    let r = guarded("export", || -> Outcome {
+        let texels;
+        let roughness = match &job.roughness {
+            None => RoughnessInput::Constant(job.constant),
+            Some((path, channel, gloss)) => {
+                let (w, h, t) = load_roughness(path, channel, *gloss).map_err(|e| e.to_string())?;
+                texels = t;
+                RoughnessInput::Map {
+                    width: w,
+                    height: h,
+                    texels: &texels,
+                }
+            }
+        };
+        write_engine_export(
+            &job.map,
+            roughness,
+            &job.export,
+            &job.base,
+            &job.inputs,
+            &set,
+        )
+        .map_err(|e| e.to_string())
+    });
+    Some(r.and_then(|r| r).map_err(|e| format!("export failed: {e}")))
+}
+
+impl ExportDialog {
+    /// The choices as an export (flip_y from the map's convention).
+    pub fn export(&self, flip_y: bool) -> EngineExport {
+        EngineExport {
+            rule: self.rule,
+            container: self.container,
+            bits: if self.bits16 { 16 } else { 8 },
+            bc: self.bc,
+            orm: self.orm,
+            flip_y,
+        }
+    }
+
+    pub fn busy(&self) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.busy())
+    }
+
+    /// Start the export of `map` to `self.out` on the background worker.
+    pub fn start(
+        &mut self,
+        ctx: &egui::Context,
+        map: Arc<NormalMap>,
+        inputs: Vec<PathBuf>,
+        flip_y: bool,
+    ) -> Result<(), String> {
+        let export = self.export(flip_y);
+        export.check().map_err(|e| e.to_string())?;
+        let base = self.out.clone().ok_or("choose where to write first")?;
+        let mut inputs = inputs;
+        inputs.extend(self.roughness_map.clone());
+        let job = Job {
+            map,
+            roughness: self
+                .roughness_map
+                .clone()
+                .map(|p| (p, self.channel.to_string(), self.gloss)),
+            constant: self.roughness,
+            export,
+            base,
+            inputs,
+        };
+        self.progress.store(0f32.to_bits(), Ordering::Relaxed);
+        let worker = self.worker.get_or_insert_with(|| {
+            let progress = self.progress.clone();
+            let c = ctx.clone();
+            Worker::new(
+                "export",
+                move |job, token| run(job, &progress, token),
+                move || c.request_repaint(),
+            )
+        });
+        worker.submit(job);
+        Ok(())
+    }
+
+    /// The outcome of the export, once it is there, as a status line.
+    pub fn poll(&mut self) -> Option<Action> {
+        let r = self.worker.as_mut()?.poll()?;
+        Some(match r {
+            Ok(files) => Action::Status {
+                text: format!(
+                    "exported {} file(s): {}",
+                    files.len(),
+                    files
+                        .first()
+                        .map(|f| f.display().to_string())
+                        .unwrap_or_default()
+                ),
+                error: false,
+            },
+            Err(e) => Action::Status {
+                text: e,
+                error: true,
+            },
+        })
+    }
+
+    /// The window; `map` is the loaded map (None while none is).
+    pub fn ui(
+        &mut self,
+        ctx: &egui::Context,
+        map: Option<Arc<NormalMap>>,
+        inputs: Vec<PathBuf>,
+        flip_y: bool,
+    ) -> Option<Action> {
+        let mut action = self.poll();
+        if !self.open {
+            return action;
+        }
+        let mut open = self.open;
+        egui::Window::new("Export for engine")
+            .open(&mut open)
+            .resizable(false)
+            .show(ctx, |ui| {
+                egui::Grid::new("export-grid")
+                    .num_columns(2)
+                    .show(ui, |ui| {
+                        ui.label("Rule");
+                        egui::ComboBox::from_id_salt("export-rule")
+                            .selected_text(self.rule.id())
+                            .show_ui(ui, |ui| {
+                                for id in ChainRule::ids() {
+                                    let r = ChainRule::from_id(id).expect("listed");
+                                    ui.selectable_value(&mut self.rule, r, id);
+                                }
+                            });
+                        ui.end_row();
+                        ui.label("Format");
+                        ui.horizontal(|ui| {
+                            for c in Container::ALL {
+                                ui.radio_value(&mut self.container, c, c.id());
+                            }
+                        });
+                        ui.end_row();
+                        ui.label("Channels");
+                        ui.horizontal(|ui| {
+                            ui.checkbox(&mut self.bits16, "16-bit");
+                            ui.checkbox(&mut self.bc, "BC4/BC5")
+                                .on_hover_text("DDS and KTX2, 8-bit");
+                            ui.checkbox(&mut self.orm, "ORM")
+                                .on_hover_text("roughness in the green channel of glTF's ORM");
+                        });
+                        ui.end_row();
+                        ui.label("Roughness");
+                        ui.horizontal(|ui| {
+                            if self.roughness_map.is_none() {
+                                ui.add(egui::Slider::new(&mut self.roughness, 0.0..=1.0));
+                            }
+                            if ui.button("Map...").clicked()
+                                && let Some(p) = rfd::FileDialog::new()
+                                    .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
+                                    .pick_file()
+                            {
+                                self.roughness_map = Some(p);
+                            }
+                            if self.roughness_map.is_some() && ui.button("Constant").clicked() {
+                                self.roughness_map = None;
+                            }
+                        });
+                        ui.end_row();
+                        if let Some(p) = &self.roughness_map {
+                            ui.label("");
+                            ui.vertical(|ui| {
+                                ui.label(p.display().to_string());
+                                ui.horizontal(|ui| {
+                                    egui::ComboBox::from_id_salt("export-channel")
+                                        .selected_text(self.channel)
+                                        .show_ui(ui, |ui| {
+                                            for c in CHANNELS {
+                                                ui.selectable_value(&mut self.channel, c, c);
+                                            }
+                                        });
+                                    ui.checkbox(&mut self.gloss, "gloss (1 - r)");
+                                });
+                            });
+                            ui.end_row();
+                        }
+                        ui.label("Output");
+                        ui.horizontal(|ui| {
+                            let shown = self
+                                .out
+                                .as_ref()
+                                .map(|p| p.display().to_string())
+                                .unwrap_or_else(|| "(not chosen)".into());
+                            ui.label(shown);
+                            if ui.button("Choose...").clicked()
+                                && let Some(p) = rfd::FileDialog::new()
+                                    .set_file_name(format!("export.{}", self.container.id()))
+                                    .save_file()
+                            {
+                                self.out = Some(p);
+                            }
+                        });
+                        ui.end_row();
+                    });
+                if let Some(base) = &self.out {
+                    let n = map
+                        .as_ref()
+                        .map(|m| ndfscope_core::pyramid::level_count(m.width, m.height))
+                        .unwrap_or(1);
+                    let files = self.export(flip_y).outputs(base, n);
+                    ui.weak(format!(
+                        "writes {}{}",
+                        files[0].display(),
+                        if files.len() > 1 {
+                            format!(" and {} more", files.len() - 1)
+                        } else {
+                            String::new()
+                        }
+                    ));
+                }
+                if let Err(e) = self.export(flip_y).check() {
+                    ui.colored_label(ui.visuals().warn_fg_color, e.to_string());
+                }
+                ui.horizontal(|ui| {
+                    let busy = self.busy();
+                    let can = map.is_some() && !busy;
+                    if ui.add_enabled(can, egui::Button::new("Export")).clicked()
+                        && let Some(m) = map.clone()
+                        && let Err(e) = self.start(ctx, m, inputs.clone(), flip_y)
+                    {
+                        action = Some(Action::Status {
+                            text: e,
+                            error: true,
+                        });
+                    }
+                    if busy {
+                        let f = f32::from_bits(self.progress.load(Ordering::Relaxed));
+                        ui.add(egui::ProgressBar::new(f).show_percentage());
+                    }
+                });
+            });
+        self.open = open;
+        action
+    }
+}
