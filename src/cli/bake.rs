@@ -34,9 +34,10 @@ pub struct BakeArgs {
     /// 16-bit float channels (half the size; values rounded to f16) instead of 32-bit.
     #[arg(long)]
     pub half: bool,
-    /// Lossless compression of the parts (piz is the fastest to write of those that
-    /// shrink a bake; see the README's measurements).
-    #[arg(long, default_value = "piz", value_parser = ["none", "rle", "zip", "piz"])]
+    /// Lossless compression of the parts. A bake's floats barely compress (ZIP saves
+    /// 13% of an SH bake for six times the CPU time), so none is the default; zip
+    /// suits smoother bakes (vmf: 43% smaller).
+    #[arg(long, default_value = "none", value_parser = ["none", "rle", "zip", "piz"])]
     pub compression: String,
 }
 
