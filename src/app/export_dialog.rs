@@ -310,3 +310,59 @@ impl ExportDialog {
         action
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::{Duration, Instant};
+
+    /// Wait for the worker's outcome (a minute at most).
+    fn outcome(d: &mut ExportDialog) -> (String, bool) {
+        let t = Instant::now();
+        loop {
+            if let Some(Action::Status { text, error }) = d.poll() {
+                return (text, error);
+            }
+            assert!(t.elapsed() < Duration::from_secs(60), "no outcome");
+            std::thread::sleep(Duration::from_millis(10));
+        }
+    }
+
+    /// The export runs on the worker and reports its files; a conflict of choices is
+    /// refused before it starts; an output that is an input comes back as an error.
+    #[test]
+    fn exports_in_the_background_and_reports() {
+        let ctx = egui::Context::default();
+        let map = ndfscope_core::map::open("builtin:bumps@16x8", &Default::default()).unwrap();
+        let map = Arc::new(map.normals);
+        let dir = std::env::temp_dir().join(format!("ndfscope-dialog-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut d = ExportDialog {
+            out: Some(dir.join("t")),
+            rule: ChainRule::from_id("godot").unwrap(),
+            ..Default::default()
+        };
+        d.start(&ctx, map.clone(), vec![], false).unwrap();
+        let (text, error) = outcome(&mut d);
+        assert!(!error && text.contains("exported 2 file(s)"), "{text}");
+        let bytes = std::fs::read(dir.join("t_roughness.ktx2")).unwrap();
+        let r = ktx2::Reader::new(&bytes[..]).unwrap();
+        assert_eq!(r.header().level_count, 5);
+        d.bc = true;
+        d.container = Container::Png;
+        assert!(
+            d.start(&ctx, map.clone(), vec![], false)
+                .unwrap_err()
+                .contains("--bc")
+        );
+        d.bc = false;
+        d.container = Container::Ktx2;
+        let input = dir.join("t_normal.ktx2");
+        let before = std::fs::read(&input).unwrap();
+        d.start(&ctx, map, vec![input.clone()], false).unwrap();
+        let (text, error) = outcome(&mut d);
+        assert!(error && text.contains("refusing"), "{text}");
+        assert_eq!(std::fs::read(&input).unwrap(), before);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

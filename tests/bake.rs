@@ -1,0 +1,219 @@
+//! `bake` files: the levels written (level 0 left out by default, --from-level), 16-bit
+//! floats to f16 rounding, every compression read back exactly, inputs never overwritten.
+
+use ndfscope_core::export::read_exr_layers;
+use ndfscope_core::pyramid::{level_count, level_size};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ndfscope"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ndfscope-bake-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = bin().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "ndfscope {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Run, expecting failure with one error line naming `needle`.
+fn fails(args: &[&str], needle: &str) {
+    let out = bin().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "ndfscope {args:?} should fail");
+    let lines: Vec<_> = err
+        .lines()
+        .filter(|l| l.starts_with("ndfscope: error"))
+        .collect();
+    assert_eq!(lines.len(), 1, "one error line expected: {err}");
+    assert!(
+        lines[0].contains(needle),
+        "'{}' should name '{needle}'",
+        lines[0]
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+const MAP: &str = "builtin:bumps@40x24";
+
+/// The library's bake of `method` (SH order 3) over MAP, every level.
+fn library_bake(method: &str) -> ndfscope_core::methods::Baked {
+    let settings =
+        ndfscope_core::methods::MethodSettings::with(&ndfscope_core::methods::sh::SH_ORDER, 3);
+    let e = ndfscope_core::methods::by_id(method).unwrap();
+    let surface = ndfscope_core::map::open(MAP, &Default::default()).unwrap();
+    ndfscope_core::render::Prepared::new(surface).bake(e.build(&settings), &|_| {})
+}
+
+/// Layers of a bake file against the library's bake: names level<k> for the levels
+/// `from..`, sizes, channel names, and each value equal to `round(v)`.
+fn check_bake_file(path: &Path, method: &str, from: usize, round: impl Fn(f32) -> f32) {
+    let baked = library_bake(method);
+    let names = baked.method.channel_names();
+    let layers = read_exr_layers(path).unwrap();
+    let levels: Vec<usize> = (from..level_count(40, 24)).collect();
+    assert_eq!(layers.len(), levels.len(), "{method} from {from}");
+    for ((name, planes, chans), &k) in layers.iter().zip(&levels) {
+        assert_eq!(name, &format!("level{k:02}"));
+        assert_eq!((planes.width, planes.height), level_size(40, 24, k));
+        assert_eq!(chans.len(), names.len());
+        let lvl = baked.level(k);
+        for (ci, cname) in chans.iter().enumerate() {
+            let src = names.iter().position(|n| n == cname).unwrap();
+            for t in 0..planes.len_texels() {
+                let want = round(lvl.data[t * lvl.channels + src]);
+                let got = planes.data[t * chans.len() + ci];
+                assert_eq!(got, want, "{method} level {k} {cname} texel {t}");
+            }
+        }
+    }
+}
+
+/// By default the file leaves out level 0; --from-level picks the first level; every
+/// compression reads back exactly in 32-bit floats.
+#[test]
+fn bake_levels_and_compressions() {
+    let d = tmp("bake-levels");
+    for (from, compression) in [
+        (None, "piz"),
+        (Some("0"), "none"),
+        (Some("3"), "rle"),
+        (Some("1"), "zip"),
+    ] {
+        let f = d.join(format!("sh-{compression}.exr"));
+        let mut args = vec!["bake", "--map", MAP, "--method", "sh", "--sh-order", "3"];
+        args.extend(["--compression", compression, "--out", s(&f)]);
+        if let Some(k) = from {
+            args.extend(["--from-level", k]);
+        }
+        let out = ok(&args);
+        let first: usize = from.map_or(1, |k| k.parse().unwrap());
+        assert!(out.contains(&format!("levels {first}..=5")), "{out}");
+        check_bake_file(&f, "sh", first, |v| v);
+    }
+    // Level 5 is the 1x1 level and the last one; 6 does not exist.
+    let f = d.join("top.exr");
+    ok(&[
+        "bake",
+        "--map",
+        MAP,
+        "--method",
+        "linear",
+        "--from-level",
+        "5",
+        "--out",
+        s(&f),
+    ]);
+    check_bake_file(&f, "linear", 5, |v| v);
+    fails(
+        &[
+            "bake",
+            "--map",
+            MAP,
+            "--method",
+            "linear",
+            "--from-level",
+            "6",
+            "--out",
+            s(&f),
+        ],
+        "--from-level 6",
+    );
+    // A value outside the list is clap's refusal, as for every command's listed flags.
+    let out = bin()
+        .args([
+            "bake",
+            "--map",
+            MAP,
+            "--method",
+            "linear",
+            "--compression",
+            "lzw",
+            "--out",
+            s(&f),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("'lzw'"));
+}
+
+/// --half: 16-bit float channels (so said the file's header), each value the bake's
+/// rounded to the nearest f16 (the conversion is exact rounding, so equality holds;
+/// in f16's normal range, |v| >= 2^-14, that is within 2^-11 relative, checked too).
+#[test]
+fn bake_half_round_trips_to_f16_rounding() {
+    use exr::prelude::f16;
+    let d = tmp("bake-half");
+    for method in ["sh", "vmf", "toksvig"] {
+        for from in ["0", "2"] {
+            let f = d.join(format!("{method}-{from}.exr"));
+            ok(&[
+                "bake",
+                "--map",
+                MAP,
+                "--method",
+                method,
+                "--sh-order",
+                "3",
+                "--half",
+                "--from-level",
+                from,
+                "--out",
+                s(&f),
+            ]);
+            check_bake_file(&f, method, from.parse().unwrap(), |v| {
+                let h = f16::from_f32(v).to_f32();
+                // f16's smallest normal value is 2^-14.
+                if h.abs() >= 2f32.powi(-14) && h.is_finite() {
+                    assert!((h - v).abs() <= v.abs() * 2f32.powi(-11), "{v} -> {h}");
+                }
+                h
+            });
+            let meta = exr::meta::MetaData::read_from_file(&f, true).unwrap();
+            for h in &meta.headers {
+                for c in &h.channels.list {
+                    assert_eq!(c.sample_type, exr::meta::attribute::SampleType::F16);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn bake_never_overwrites_its_input() {
+    let d = tmp("bake-input");
+    let input = d.join("in.exr");
+    ndfscope_core::export::write_exr_rgb(&input, &ndfscope_core::planes::Planes::new(4, 4, 3))
+        .unwrap();
+    let before = std::fs::read(&input).unwrap();
+    fails(
+        &[
+            "bake",
+            "--map",
+            s(&input),
+            "--method",
+            "linear",
+            "--half",
+            "--out",
+            s(&input),
+        ],
+        "in.exr",
+    );
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+}
