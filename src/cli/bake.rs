@@ -1,6 +1,6 @@
 //! `ndfscope bake`: one method's pyramid as a multi-part OpenEXR file.
 
-use super::args::{MapArgs, SettingsArgs, bake_all, load_surface};
+use super::args::{LobeArgs, MapArgs, SettingsArgs, bake_all, load_surface};
 use anyhow::{Result, bail};
 use clap::Args;
 use ndfscope_core::export::{BakeLayout, ExrCompression, refuse_overwrite, write_bake_exr_with};
@@ -25,6 +25,8 @@ pub struct BakeArgs {
     pub method: String,
     #[command(flatten)]
     pub settings: SettingsArgs,
+    #[command(flatten)]
+    pub base: LobeArgs,
     /// Output OpenEXR file.
     #[arg(long)]
     pub out: PathBuf,
@@ -48,6 +50,7 @@ pub fn bake(a: &BakeArgs) -> Result<()> {
         bail!("--method takes one method id, got '{}'", a.method);
     };
     let settings = a.settings.settings()?;
+    a.base.check()?;
     refuse_overwrite(&a.out, &inputs)?;
     if a.out
         .extension()

@@ -24,6 +24,7 @@ pub mod engine_export;
 pub mod engine_rules;
 pub mod export;
 pub mod ggx;
+pub mod ggx_fit;
 pub mod ground_truth;
 pub mod inspect;
 pub mod metrics;
