@@ -7,8 +7,8 @@
 use super::Action;
 use super::jobs::{Token, Worker, guarded};
 use ndfscope_core::engine_chain::{ChainRule, RoughnessInput};
-use ndfscope_core::engine_export::{Container, EngineExport, load_roughness, write_engine_export};
-use ndfscope_core::map::NormalMap;
+use ndfscope_core::engine_export::{Container, EngineExport, write_engine_export};
+use ndfscope_core::map::{NormalMap, RoughnessChannel, load_roughness_map};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 /// One export to run.
 struct Job {
     map: Arc<NormalMap>,
-    roughness: Option<(PathBuf, String, bool)>,
+    roughness: Option<(PathBuf, Option<RoughnessChannel>, bool)>,
     constant: f32,
     export: EngineExport,
     base: PathBuf,
@@ -24,8 +24,6 @@ struct Job {
 }
 
 type Outcome = Result<Vec<PathBuf>, String>;
-
-const CHANNELS: [&str; 5] = ["grey", "r", "g", "b", "a"];
 
 pub struct ExportDialog {
     pub open: bool,
@@ -36,7 +34,8 @@ pub struct ExportDialog {
     pub orm: bool,
     pub roughness: f32,
     pub roughness_map: Option<PathBuf>,
-    pub channel: &'static str,
+    /// None: the loader's default (G of RGB(A), grey of a grey image).
+    pub channel: Option<RoughnessChannel>,
     pub gloss: bool,
     /// Base of the output names (`<base>_normal.<ext>`, ...).
     pub out: Option<PathBuf>,
@@ -56,7 +55,7 @@ impl Default for ExportDialog {
             orm: false,
             roughness: 0.5,
             roughness_map: None,
-            channel: "grey",
+            channel: None,
             gloss: false,
             out: None,
             worker: None,
@@ -72,12 +71,11 @@ fn run(job: Job, progress: &AtomicU32, _token: &Token) -> Option<Outcome> {
         let roughness = match &job.roughness {
             None => RoughnessInput::Constant(job.constant),
             Some((path, channel, gloss)) => {
-                let (w, h, t) = load_roughness(path, channel, *gloss).map_err(|e| e.to_string())?;
-                texels = t;
+                texels = load_roughness_map(path, *channel, *gloss).map_err(|e| e.to_string())?;
                 RoughnessInput::Map {
-                    width: w,
-                    height: h,
-                    texels: &texels,
+                    width: texels.width,
+                    height: texels.height,
+                    texels: &texels.texels,
                 }
             }
         };
@@ -129,7 +127,7 @@ impl ExportDialog {
             roughness: self
                 .roughness_map
                 .clone()
-                .map(|p| (p, self.channel.to_string(), self.gloss)),
+                .map(|p| (p, self.channel, self.gloss)),
             constant: self.roughness,
             export,
             base,
@@ -240,10 +238,16 @@ impl ExportDialog {
                                 ui.label(p.display().to_string());
                                 ui.horizontal(|ui| {
                                     egui::ComboBox::from_id_salt("export-channel")
-                                        .selected_text(self.channel)
+                                        .selected_text(self.channel.map_or("default", |c| c.name()))
                                         .show_ui(ui, |ui| {
-                                            for c in CHANNELS {
-                                                ui.selectable_value(&mut self.channel, c, c);
+                                            ui.selectable_value(&mut self.channel, None, "default")
+                                                .on_hover_text("G of RGB(A), grey of a grey image");
+                                            for c in RoughnessChannel::ALL {
+                                                ui.selectable_value(
+                                                    &mut self.channel,
+                                                    Some(c),
+                                                    c.name(),
+                                                );
                                             }
                                         });
                                     ui.checkbox(&mut self.gloss, "gloss (1 - r)");

@@ -5,7 +5,7 @@ use super::args::{MapArgs, load_surface};
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
 use ndfscope_core::engine_chain::{ChainRule, RoughnessInput};
-use ndfscope_core::engine_export::{Container, EngineExport, load_roughness, write_engine_export};
+use ndfscope_core::engine_export::{Container, EngineExport, write_engine_export};
 use std::path::PathBuf;
 
 const FILES: &str = "Files, named from --out (its extension dropped when it is the \
@@ -24,7 +24,7 @@ neubelt, hdrp, godot, unreal (MATH.md, \"The engines' roughness rules\").";
 pub struct ExportArgs {
     #[command(flatten)]
     pub map: MapArgs,
-    /// Constant perceptual roughness in [0, 1], where no roughness map is given.
+    /// Constant perceptual roughness in [0, 1], where no --roughness-map is given.
     #[arg(
         long,
         value_name = "R",
@@ -33,16 +33,6 @@ pub struct ExportArgs {
         conflicts_with = "roughness_map"
     )]
     pub roughness: f32,
-    /// Roughness map (perceptual roughness; same size as the normal map).
-    #[arg(long, value_name = "PATH")]
-    pub roughness_map: Option<PathBuf>,
-    /// The roughness map's channel.
-    #[arg(long, default_value = "grey", value_parser = ["r", "g", "b", "a", "grey"],
-          requires = "roughness_map")]
-    pub roughness_channel: String,
-    /// The roughness map holds gloss (1 - roughness).
-    #[arg(long, requires = "roughness_map")]
-    pub gloss: bool,
     /// The roughness rule: none, filament, neubelt, hdrp, godot, unreal.
     #[arg(long)]
     pub rule: String,
@@ -83,20 +73,16 @@ pub fn export(a: &ExportArgs) -> Result<()> {
             a.roughness
         );
     }
-    let (surface, mut inputs) = load_surface(&a.map)?;
-    let texels;
-    let roughness = match &a.roughness_map {
+    // The roughness map (--roughness-map, --roughness-channel, --gloss) is read with the
+    // normal map and is one of its inputs.
+    let (surface, inputs) = load_surface(&a.map)?;
+    let roughness = match &surface.roughness {
         None => RoughnessInput::Constant(a.roughness),
-        Some(path) => {
-            inputs.push(path.clone());
-            let (w, h, t) = load_roughness(path, &a.roughness_channel, a.gloss)?;
-            texels = t;
-            RoughnessInput::Map {
-                width: w,
-                height: h,
-                texels: &texels,
-            }
-        }
+        Some(m) => RoughnessInput::Map {
+            width: m.width,
+            height: m.height,
+            texels: &m.texels,
+        },
     };
     let progress = |f: f32| eprint!("\rexporting {:>3.0}%", f * 100.0);
     let files = write_engine_export(

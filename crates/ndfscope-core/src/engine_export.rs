@@ -228,38 +228,3 @@ fn write_png_level(path: &Path, format: Format, level: &crate::texture::Level) -
             .map_err(|e| Error::bad_file(path, format!("cannot encode PNG: {e}")))
     })
 }
-
-/// A roughness map as perceptual roughness in [0, 1], row-major: one channel of an image
-/// (`r`, `g`, `b`, `a`, or `grey`: the Rec. 709 luma of R, G, B, the value itself for a
-/// grey image), values as stored (roughness maps are data, not sRGB colour), 1 - v for a
-/// gloss map. Returns (width, height, texels).
-pub fn load_roughness(path: &Path, channel: &str, gloss: bool) -> Result<(usize, usize, Vec<f32>)> {
-    let img = image::open(path)
-        .map_err(|e| Error::bad_file(path, format!("cannot read the roughness map: {e}")))?;
-    let (w, h) = (img.width() as usize, img.height() as usize);
-    let c = match channel {
-        "r" => Some(0),
-        "g" => Some(1),
-        "b" => Some(2),
-        "a" => Some(3),
-        "grey" => None,
-        other => {
-            return Err(Error::invalid(format!(
-                "roughness channel {other}: r, g, b, a or grey"
-            )));
-        }
-    };
-    let texels = img
-        .to_rgba32f()
-        .pixels()
-        .map(|p| {
-            let v = match c {
-                Some(i) => p.0[i],
-                None => 0.2126 * p.0[0] + 0.7152 * p.0[1] + 0.0722 * p.0[2],
-            };
-            let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
-            if gloss { 1.0 - v } else { v }
-        })
-        .collect();
-    Ok((w, h, texels))
-}
