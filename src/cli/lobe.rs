@@ -16,6 +16,7 @@ use serde_json::json;
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
+#[group(id = "LobeCommandArgs")]
 pub struct LobeArgs {
     #[command(flatten)]
     pub map: MapArgs,
