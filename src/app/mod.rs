@@ -14,6 +14,7 @@ mod compute;
 mod controls;
 mod converge;
 mod cost_curve;
+mod export_dialog;
 mod exports;
 mod gpu_panes;
 mod inspector;
@@ -61,6 +62,8 @@ pub enum Action {
     Rebake,
     SavePng,
     SaveExr,
+    /// Open the "Export for engine" window.
+    ExportEngine,
     Status {
         text: String,
         error: bool,
@@ -91,6 +94,7 @@ pub struct NdfApp {
     pub help: windows::HelpWindow,
     pub method_info: windows::MethodInfoWindow,
     pub status: StatusBar,
+    pub export_dialog: export_dialog::ExportDialog,
     /// The wgpu renderer of the panes, when eframe's device can run it.
     pub gpu: Option<gpu_panes::GpuPanes>,
     /// Said with the first map's summary (the shipped map is missing).
@@ -112,6 +116,7 @@ impl NdfApp {
             help: Default::default(),
             method_info: Default::default(),
             status: Default::default(),
+            export_dialog: Default::default(),
             gpu: None,
             start_note: None,
         };
@@ -243,6 +248,7 @@ impl NdfApp {
                 .rebake(&self.settings.methods, Base::of(&self.settings.shading)),
             Action::SavePng => self.save_png(None),
             Action::SaveExr => self.save_exr(None),
+            Action::ExportEngine => self.export_dialog.open = true,
             Action::Status { text, error } => self.status.set(text, error),
             Action::Select { pos, level } => self.select(pos, level),
             Action::MethodInfo(i) => self.method_info.method = Some(i),
@@ -510,6 +516,14 @@ impl NdfApp {
             self.settings.shading,
             camera,
         );
+        let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
+        let (inputs, dx) = (
+            self.settings.map.input_files(),
+            self.settings.map.options.directx,
+        );
+        if let Some(a) = self.export_dialog.ui(&ctx, map, inputs, dx) {
+            self.apply(a);
+        }
         self.submit_jobs();
         if self.help.continuous {
             ctx.request_repaint();
