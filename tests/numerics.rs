@@ -6,6 +6,8 @@
 //! `tests/data/evaluators.txt` was written by `evaluators_match_the_recorded_values` with
 //! `NDFSCOPE_RECORD=1` on the version in which every evaluation redid the texel's work.
 //! It holds each texel's parameters, so a change of a bake does not change this test.
+//! The engines' rules and fit came later: their blocks were recorded from their first
+//! version (the earlier blocks were rewritten unchanged, bit for bit).
 
 use glam::Vec3;
 use ndfscope_core::map::{self, procedural::BUILTINS};
