@@ -77,7 +77,13 @@ pub fn bake(a: &BakeArgs) -> Result<()> {
     }
     // Level 0 is never stored (the bake encodes it a row at a time as it is written), so
     // only the levels from max(1, K) up are baked.
-    let bakes = bake_all(&prepared, &[*entry], &settings, base, a.from_level.max(1)..=top);
+    let bakes = bake_all(
+        &prepared,
+        &[*entry],
+        &settings,
+        base,
+        a.from_level.max(1)..=top,
+    );
     let baked = &bakes[0].0;
     let layout = BakeLayout {
         from_level: a.from_level,

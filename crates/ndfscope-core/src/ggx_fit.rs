@@ -29,7 +29,7 @@
 //! f32 rounding: not a stable map to bake.) alpha' is searched in ln alpha: the best of
 //! the candidates (the texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules'
 //! results the caller passes, and a log grid of 12 alphas over [0.002, 1]), then a golden
-//! section of 30 steps on one grid step either side: about 50 evaluations of E, each a
+//! section of 20 steps on one grid step either side (ln alpha to 4e-5): about 40 evaluations of E, each a
 //! sum over the footprint.
 
 use crate::engine_rules::inv_kappa_from_length;
@@ -171,6 +171,10 @@ const LN_FLOOR: f32 = -80.0;
 
 struct Table {
     ln_a: Vec<f64>,
+    /// The node alphas, exp(ln_a).
+    a: Vec<f64>,
+    /// 1 / w_span of each node pair [ia][ib].
+    inv_span: Vec<f64>,
     /// ln O at [ia][ib][iw] (full square, symmetric).
     ln_o: Vec<f32>,
 }
@@ -214,7 +218,16 @@ fn table() -> &'static Table {
                 ln_o[(j * NA + i) * NW + k] = *v;
             }
         }
-        Table { ln_a, ln_o }
+        let a: Vec<f64> = ln_a.iter().map(|l| l.exp()).collect();
+        let inv_span = (0..NA * NA)
+            .map(|ij| 1.0 / w_span(a[ij / NA], a[ij % NA]))
+            .collect();
+        Table {
+            ln_a,
+            a,
+            inv_span,
+            ln_o,
+        }
     })
 }
 
@@ -241,11 +254,15 @@ pub fn overlap(a: f32, b: f32, p: Vec3, q: Vec3) -> f64 {
 
 /// O(a, b, theta) by the table (trilinear in ln a, ln b, w; ln O interpolated).
 pub fn overlap_at(a: f32, b: f32, theta: f64) -> f64 {
-    let t = table();
-    let (a, b) = (f64::from(a), f64::from(b));
     if theta >= PI - THETA_GAP {
         return 0.0;
     }
+    overlap_tan(f64::from(a), f64::from(b), (0.5 * theta).tan())
+}
+
+/// O by the table from tan(theta / 2) (theta below pi - THETA_GAP).
+fn overlap_tan(a: f64, b: f64, tan_half: f64) -> f64 {
+    let t = table();
     let (ia, fa) = alpha_index(t, a);
     let (ib, fb) = alpha_index(t, b);
     let mut acc = 0.0f64;
@@ -256,11 +273,10 @@ pub fn overlap_at(a: f32, b: f32, theta: f64) -> f64 {
                 continue;
             }
             let (i, j) = (ia + da, ib + db);
-            let (ai, bj) = (t.ln_a[i].exp(), t.ln_a[j].exp());
             // The angle's coordinate on this node pair's own w grid.
-            let w = ((0.5 * theta).tan() / (ai + bj)).asinh();
-            let span = w_span(ai, bj);
-            let f = ((w / span).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
+            let w = (tan_half / (t.a[i] + t.a[j])).asinh();
+            let f =
+                ((w * t.inv_span[i * NA + j]).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
             let k = (f.floor() as usize).min(NW - 2);
             let fk = f - k as f64;
             let row = &t.ln_o[(i * NA + j) * NW..][..NW];
@@ -290,6 +306,26 @@ pub fn objective(footprint: &[Sample], n: Vec3, alpha: f32) -> f64 {
         cross += f64::from(s.w) * overlap(s.alpha, alpha, s.n, n);
     }
     overlap_at(alpha, alpha, 0.0) - 2.0 * cross
+}
+
+/// Texels per chunk of a parallel sum over a large footprint.
+const CHUNK: usize = 4096;
+
+/// [`objective`] on a fixed axis from (alpha_x, tan(theta_x / 2), w_x) per texel.
+fn objective_terms(terms: &[(f64, f64, f64)], alpha: f32) -> f64 {
+    let b = f64::from(alpha);
+    let part = |c: &[(f64, f64, f64)]| -> f64 {
+        c.iter().map(|&(a, th, w)| w * overlap_tan(a, b, th)).sum()
+    };
+    // Large footprints (the top levels) in fixed chunks on every core, summed in order:
+    // the result does not depend on the number of threads.
+    let cross: f64 = if terms.len() > 2 * CHUNK {
+        let parts: Vec<f64> = terms.par_chunks(CHUNK).map(part).collect();
+        parts.iter().sum()
+    } else {
+        part(terms)
+    };
+    overlap_tan(b, b, 0.0) - 2.0 * cross
 }
 
 /// |f|^2 = sum_x sum_y w_x w_y O(alpha_x, alpha_y, n_x . n_y): quadratic in the footprint
@@ -333,22 +369,30 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
         (mean_a2 + 0.5 * ik).sqrt(),
     ];
     cands.extend_from_slice(extra);
+    // The axis is fixed: each texel's angle to it once, as tan(theta / 2).
+    let terms: Vec<(f64, f64, f64)> = footprint
+        .iter()
+        .filter_map(|s| {
+            let th = angle(s.n, n_a);
+            (th < PI - THETA_GAP).then(|| (f64::from(s.alpha), (0.5 * th).tan(), f64::from(s.w)))
+        })
+        .collect();
     // A log grid of alphas as well, so the search starts in the right basin.
     cands.extend((0..12).map(|i| ALPHA_MIN.powf(1.0 - i as f32 / 11.0)));
     let mut best_a = clamp_a(cands[0]);
     let mut best_e = f64::INFINITY;
     for &a in &cands {
         let a = clamp_a(a);
-        let v = objective(footprint, n_a, a);
+        let v = objective_terms(&terms, a);
         if v < best_e {
             best_e = v;
             best_a = a;
         }
     }
     // ln alpha by golden section on a bracket of one grid step either side.
-    let e = |t: f64| objective(footprint, n_a, clamp_a(t.exp() as f32));
+    let e = |t: f64| objective_terms(&terms, clamp_a(t.exp() as f32));
     let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
-    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, 30);
+    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, 20);
     if ft <= best_e {
         Fit {
             n: n_a,

@@ -21,7 +21,7 @@
 //!
 //! Gets wrong: one round lobe per texel at the mean normal, so a V-groove's two facets
 //! become one wide lobe between them, and grooves stay round. What it shows is how far any
-//! rule of the same kind could get. Slower to bake than the rules: about 50 evaluations of
+//! rule of the same kind could get. Slower to bake than the rules: about 40 evaluations of
 //! a sum over the footprint per texel.
 //!
 //! Source: ours; the L2 fit of the exact footprint lobe MATH.md defines.
