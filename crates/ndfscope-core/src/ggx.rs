@@ -45,40 +45,13 @@ fn lobe_f64(t: f64, alpha: f64) -> f64 {
     a2 / (PI * q * q) * t
 }
 
-/// Nodes and weights of 16-point Gauss-Legendre on [-1, 1] (by Newton's method on P_16).
-fn gauss_legendre_16() -> ([f64; 16], [f64; 16]) {
-    let n = 16;
-    let (mut x, mut w) = ([0.0; 16], [0.0; 16]);
-    for i in 0..n {
-        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 0.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
-            let dz = p1 / dp;
-            z -= dz;
-            if dz.abs() < 1e-15 {
-                break;
-            }
-        }
-        x[i] = z;
-        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-    }
-    (x, w)
-}
-
 /// lambda_0..=lambda_order of the GGX lobe of `alpha`. The lobe's width in u = 1 - t is
 /// about alpha^2, so [0, 1] in u is cut into intervals growing geometrically from
 /// alpha^2 / 64 (and [0, alpha^2 / 64] itself), each integrated by 16-point
 /// Gauss-Legendre: lambda_0 comes out 1 to 1e-9 from alpha 0.002 to 1 (tested).
 pub fn lambdas(alpha: f32, order: usize) -> Vec<f64> {
     let alpha = (alpha as f64).clamp(ALPHA_MIN as f64, 1.0);
-    let (x, w) = gauss_legendre_16();
+    let (x, w) = crate::quadrature::gauss_legendre(16);
     let mut cuts = vec![0.0f64];
     let mut u = (alpha * alpha / 64.0).min(0.5);
     while u < 1.0 {

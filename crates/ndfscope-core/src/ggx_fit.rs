@@ -34,6 +34,7 @@
 
 use crate::engine_rules::inv_kappa_from_length;
 use crate::ggx::ALPHA_MIN;
+use crate::quadrature::gauss_legendre;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -47,32 +48,6 @@ fn lobe(t: f64, a: f64) -> f64 {
     let a2 = a * a;
     let q = (a2 - 1.0) * t * t + 1.0;
     a2 / (PI * q * q) * t
-}
-
-/// Nodes and weights of n-point Gauss-Legendre on [-1, 1].
-fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let (mut x, mut w) = (vec![0.0; n], vec![0.0; n]);
-    for i in 0..n {
-        let mut z = (PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        let mut dp = 1.0;
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, z);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
-            let dz = p1 / dp;
-            z -= dz;
-            if dz.abs() < 1e-15 {
-                break;
-            }
-        }
-        x[i] = z;
-        w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
-    }
-    (x, w)
 }
 
 /// Angles beyond pi - THETA_GAP are treated as opposite (O = 0 there to the table).

@@ -20,24 +20,16 @@
 //! p^2, which widens a smooth material far more than a rough one would need. Like every single-lobe map it cannot show two facets or an
 //! anisotropic footprint; `fit` is the floor such a map can reach.
 
-use super::rule::RuleMethod;
-use super::{Expect, MethodEntry, MethodInfo, MethodSettings, VGroove};
+use super::rule::{self, RuleMethod};
+use super::{MethodEntry, MethodInfo, MethodSettings};
 use crate::engine_rules::Rule;
 
-pub static INFO: MethodInfo = MethodInfo {
-    id: "filament",
-    name: "Filament roughness-prefilter (engine rule)",
-    source: include_str!("filament.rs"),
-    wgsl: concat!(include_str!("rule.wgsl"), include_str!("filament.wgsl")),
-    settings: &[],
-    default_pane: false,
-    expect: Expect {
-        exact_at_level0: true,
-        lobe_is_density: true,
-        vgroove: VGroove::OnePeakBetween,
-        filters_the_ndf: true,
-    },
-};
+pub static INFO: MethodInfo = rule::info(
+    "filament",
+    "Filament roughness-prefilter (engine rule)",
+    include_str!("filament.rs"),
+    concat!(include_str!("rule.wgsl"), include_str!("filament.wgsl")),
+);
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: &INFO,

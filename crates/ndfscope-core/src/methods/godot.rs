@@ -19,24 +19,16 @@
 //! Gets wrong: the cap 0.16 on p^2 (alpha + 0.16 at most) keeps rough footprints too sharp. Like every single-lobe map it cannot show two facets or an
 //! anisotropic footprint; `fit` is the floor such a map can reach.
 
-use super::rule::RuleMethod;
-use super::{Expect, MethodEntry, MethodInfo, MethodSettings, VGroove};
+use super::rule::{self, RuleMethod};
+use super::{MethodEntry, MethodInfo, MethodSettings};
 use crate::engine_rules::Rule;
 
-pub static INFO: MethodInfo = MethodInfo {
-    id: "godot",
-    name: "Godot generate_mipmap_roughness (engine rule)",
-    source: include_str!("godot.rs"),
-    wgsl: concat!(include_str!("rule.wgsl"), include_str!("godot.wgsl")),
-    settings: &[],
-    default_pane: false,
-    expect: Expect {
-        exact_at_level0: true,
-        lobe_is_density: true,
-        vgroove: VGroove::OnePeakBetween,
-        filters_the_ndf: true,
-    },
-};
+pub static INFO: MethodInfo = rule::info(
+    "godot",
+    "Godot generate_mipmap_roughness (engine rule)",
+    include_str!("godot.rs"),
+    concat!(include_str!("rule.wgsl"), include_str!("godot.wgsl")),
+);
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: &INFO,

@@ -22,24 +22,16 @@
 //! at most alpha' = 0.2 added in quadrature, so distant bumpy maps stay too sharp. Like every single-lobe map it cannot show two facets or an
 //! anisotropic footprint; `fit` is the floor such a map can reach.
 
-use super::rule::RuleMethod;
-use super::{Expect, MethodEntry, MethodInfo, MethodSettings, VGroove};
+use super::rule::{self, RuleMethod};
+use super::{MethodEntry, MethodInfo, MethodSettings};
 use crate::engine_rules::Rule;
 
-pub static INFO: MethodInfo = MethodInfo {
-    id: "hdrp",
-    name: "Unity HDRP normal map filtering (engine rule)",
-    source: include_str!("hdrp.rs"),
-    wgsl: concat!(include_str!("rule.wgsl"), include_str!("hdrp.wgsl")),
-    settings: &[],
-    default_pane: false,
-    expect: Expect {
-        exact_at_level0: true,
-        lobe_is_density: true,
-        vgroove: VGroove::OnePeakBetween,
-        filters_the_ndf: true,
-    },
-};
+pub static INFO: MethodInfo = rule::info(
+    "hdrp",
+    "Unity HDRP normal map filtering (engine rule)",
+    include_str!("hdrp.rs"),
+    concat!(include_str!("rule.wgsl"), include_str!("hdrp.wgsl")),
+);
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: &INFO,

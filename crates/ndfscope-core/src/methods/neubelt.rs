@@ -19,24 +19,16 @@
 //! Gets wrong: half of Karis's 2 / kappa, so rough footprints stay a little too sharp. Like every single-lobe map it cannot show two facets or an
 //! anisotropic footprint; `fit` is the floor such a map can reach.
 
-use super::rule::RuleMethod;
-use super::{Expect, MethodEntry, MethodInfo, MethodSettings, VGroove};
+use super::rule::{self, RuleMethod};
+use super::{MethodEntry, MethodInfo, MethodSettings};
 use crate::engine_rules::Rule;
 
-pub static INFO: MethodInfo = MethodInfo {
-    id: "neubelt",
-    name: "Neubelt & Pettineo / EA TextureSets (engine rule)",
-    source: include_str!("neubelt.rs"),
-    wgsl: concat!(include_str!("rule.wgsl"), include_str!("neubelt.wgsl")),
-    settings: &[],
-    default_pane: false,
-    expect: Expect {
-        exact_at_level0: true,
-        lobe_is_density: true,
-        vgroove: VGroove::OnePeakBetween,
-        filters_the_ndf: true,
-    },
-};
+pub static INFO: MethodInfo = rule::info(
+    "neubelt",
+    "Neubelt & Pettineo / EA TextureSets (engine rule)",
+    include_str!("neubelt.rs"),
+    concat!(include_str!("rule.wgsl"), include_str!("neubelt.wgsl")),
+);
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: &INFO,

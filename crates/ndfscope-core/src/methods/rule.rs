@@ -21,11 +21,35 @@
 
 use super::base::ggx_key;
 use super::linear::{GgxTexel, LinearTexel, mean_normal};
-use super::{BakeKey, Base, Evaluator, Method, MethodInfo, Stat, Texel};
+use super::{BakeKey, Base, Evaluator, Expect, Method, MethodInfo, Stat, Texel, VGroove};
 use crate::engine_rules::{Rule, inv_kappa_from_length};
 use crate::ggx;
 use glam::Vec3;
 use std::sync::Arc;
+
+/// The declaration every engine rule shares: no settings, off at start, exact at level 0,
+/// a density, one peak between a V-groove's facets, and it filters the NDF.
+pub const fn info(
+    id: &'static str,
+    name: &'static str,
+    source: &'static str,
+    wgsl: &'static str,
+) -> MethodInfo {
+    MethodInfo {
+        id,
+        name,
+        source,
+        wgsl,
+        settings: &[],
+        default_pane: false,
+        expect: Expect {
+            exact_at_level0: true,
+            lobe_is_density: true,
+            vgroove: VGroove::OnePeakBetween,
+            filters_the_ndf: true,
+        },
+    }
+}
 
 /// GGX alpha of a Blinn-Phong exponent: sqrt(2 / (power + 2)).
 pub fn ggx_of_power(power: f32) -> f32 {

@@ -23,24 +23,16 @@
 //! widens close to Karis's rule for small spreads. Like every single-lobe map it cannot show two facets or an
 //! anisotropic footprint; `fit` is the floor such a map can reach.
 
-use super::rule::RuleMethod;
-use super::{Expect, MethodEntry, MethodInfo, MethodSettings, VGroove};
+use super::rule::{self, RuleMethod};
+use super::{MethodEntry, MethodInfo, MethodSettings};
 use crate::engine_rules::Rule;
 
-pub static INFO: MethodInfo = MethodInfo {
-    id: "unreal",
-    name: "Unreal composite roughness (engine rule)",
-    source: include_str!("unreal.rs"),
-    wgsl: concat!(include_str!("rule.wgsl"), include_str!("unreal.wgsl")),
-    settings: &[],
-    default_pane: false,
-    expect: Expect {
-        exact_at_level0: true,
-        lobe_is_density: true,
-        vgroove: VGroove::OnePeakBetween,
-        filters_the_ndf: true,
-    },
-};
+pub static INFO: MethodInfo = rule::info(
+    "unreal",
+    "Unreal composite roughness (engine rule)",
+    include_str!("unreal.rs"),
+    concat!(include_str!("rule.wgsl"), include_str!("unreal.wgsl")),
+);
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: &INFO,
