@@ -26,12 +26,11 @@
 //!
 //! Source: ours; the L2 fit of the exact footprint lobe MATH.md defines.
 
-use super::base::ggx_key;
 use super::linear::{GgxTexel, LinearTexel};
 use super::rule::{ggx_of_power, power_of_ggx};
 use super::{
-    BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Source,
-    Stat, Texel, VGroove,
+    Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Source, Stat, Texel,
+    VGroove,
 };
 use crate::engine_rules::Rule;
 use crate::ggx::{self, ALPHA_MIN};
@@ -121,16 +120,10 @@ impl Method for Fit {
     fn channels(&self) -> usize {
         4
     }
-    fn base(&self) -> Base {
-        self.base
-    }
-    fn bake_key(&self) -> BakeKey {
+    fn ggx_roughness(&self) -> Option<f32> {
         match self.base {
-            Base::BlinnPhong => BakeKey {
-                id: INFO.id,
-                values: Vec::new(),
-            },
-            Base::Ggx { roughness } => ggx_key(INFO.id, Vec::new(), roughness),
+            Base::Ggx { roughness } => Some(roughness),
+            Base::BlinnPhong => None,
         }
     }
     fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {

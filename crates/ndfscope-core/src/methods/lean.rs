@@ -101,13 +101,8 @@ impl Method for LeanGgx {
     fn channels(&self) -> usize {
         6
     }
-    fn base(&self) -> Base {
-        Base::Ggx {
-            roughness: self.roughness,
-        }
-    }
-    fn bake_key(&self) -> super::BakeKey {
-        super::base::ggx_key(INFO.id, Vec::new(), self.roughness)
+    fn ggx_roughness(&self) -> Option<f32> {
+        Some(self.roughness)
     }
     fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
         match base {

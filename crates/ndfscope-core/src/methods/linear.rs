@@ -83,13 +83,8 @@ impl Method for LinearGgx {
     fn channels(&self) -> usize {
         4
     }
-    fn base(&self) -> Base {
-        Base::Ggx {
-            roughness: self.roughness,
-        }
-    }
-    fn bake_key(&self) -> super::BakeKey {
-        super::base::ggx_key(INFO.id, Vec::new(), self.roughness)
+    fn ggx_roughness(&self) -> Option<f32> {
+        Some(self.roughness)
     }
     fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
         match base {

@@ -322,7 +322,17 @@ pub trait Method: Send + Sync {
     /// The base lobe this method is built for (Blinn-Phong unless made by
     /// [`Method::with_base`]).
     fn base(&self) -> Base {
-        Base::BlinnPhong
+        match self.ggx_roughness() {
+            Some(roughness) => Base::Ggx { roughness },
+            None => Base::BlinnPhong,
+        }
+    }
+
+    /// Built for GGX, the constant roughness of its base (None under Blinn-Phong). A
+    /// method whose bake reads no setting says only this, and [`Method::base`] and
+    /// [`Method::bake_key`] follow from it.
+    fn ggx_roughness(&self) -> Option<f32> {
+        None
     }
 
     /// This method, built for the base lobe `base` (itself when it already is).
@@ -334,9 +344,12 @@ pub trait Method: Send + Sync {
     /// What the bake depends on besides the map: the id and the values of the settings
     /// this method reads, in the order of `MethodInfo::settings`.
     fn bake_key(&self) -> BakeKey {
-        BakeKey {
-            id: self.info().id,
-            values: Vec::new(),
+        match self.ggx_roughness() {
+            Some(r) => base::ggx_key(self.info().id, Vec::new(), r),
+            None => BakeKey {
+                id: self.info().id,
+                values: Vec::new(),
+            },
         }
     }
 

@@ -19,9 +19,8 @@
 //! Between texels the parameters are interpolated and the rule applied to the result
 //! (an engine interpolates its stored roughness instead; at texel centres the two agree).
 
-use super::base::ggx_key;
 use super::linear::{GgxTexel, LinearTexel, mean_normal};
-use super::{BakeKey, Base, Evaluator, Expect, Method, MethodInfo, Stat, Texel, VGroove};
+use super::{Base, Evaluator, Expect, Method, MethodInfo, Stat, Texel, VGroove};
 use crate::engine_rules::{Rule, inv_kappa_from_length};
 use crate::ggx;
 use glam::Vec3;
@@ -86,16 +85,10 @@ impl Method for RuleMethod {
     fn channels(&self) -> usize {
         if self.base.is_ggx() { 4 } else { 3 }
     }
-    fn base(&self) -> Base {
-        self.base
-    }
-    fn bake_key(&self) -> BakeKey {
+    fn ggx_roughness(&self) -> Option<f32> {
         match self.base {
-            Base::BlinnPhong => BakeKey {
-                id: self.info.id,
-                values: Vec::new(),
-            },
-            Base::Ggx { roughness } => ggx_key(self.info.id, Vec::new(), roughness),
+            Base::Ggx { roughness } => Some(roughness),
+            Base::BlinnPhong => None,
         }
     }
     fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
