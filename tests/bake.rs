@@ -4,49 +4,13 @@
 use ndfscope_core::export::read_exr_layers;
 use ndfscope_core::pyramid::{level_count, level_size};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_ndfscope"))
-}
+#[path = "support/run.rs"]
+mod run;
+use run::{bin, fails, ok, s};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ndfscope-bake-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = bin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "ndfscope {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-/// Run, expecting failure with one error line naming `needle`.
-fn fails(args: &[&str], needle: &str) {
-    let out = bin().args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success(), "ndfscope {args:?} should fail");
-    let lines: Vec<_> = err
-        .lines()
-        .filter(|l| l.starts_with("ndfscope: error"))
-        .collect();
-    assert_eq!(lines.len(), 1, "one error line expected: {err}");
-    assert!(
-        lines[0].contains(needle),
-        "'{}' should name '{needle}'",
-        lines[0]
-    );
-    assert!(!err.contains("panicked"), "{err}");
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    run::tmp("bake", name)
 }
 
 const MAP: &str = "builtin:bumps@40x24";
