@@ -371,80 +371,95 @@ fn the_command_line_records_the_lobe_and_the_roughness() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The engines' rules against the truth, and fit as their floor: on a bumpy map under
-/// GGX at three roughness values and levels 2..=4, fit's L2 lobe error (over the sphere,
-/// what it minimises) is at most every rule's in every texel (1e-9 relative slack for the
-/// f64 sums), and its texel-aligned rel. RMSE against the ground truth at this light and
-/// view is at most every rule's plus 0.01 (the image error is not what fit minimises; the
-/// slack is stated, and the figures are printed).
-#[test]
-fn fit_is_the_floor_of_the_rules() {
-    use ndfscope_core::engine_rules::Rule;
-    use ndfscope_core::ggx::alpha_from_roughness;
-    use ndfscope_core::ggx_fit::{Sample, objective};
+/// The single-lobe methods at the mean normal (the engines' rules, and linear and
+/// toksvig, which are of the same kind) that fit is the floor of.
+const SINGLE_LOBE: [&str; 7] = [
+    "linear", "toksvig", "filament", "neubelt", "hdrp", "godot", "unreal",
+];
+
+/// Fit against every single-lobe method on `map` under GGX of `roughness` at each of
+/// `levels`, in the figure fit minimises: the lobe error (`lobe_error`, what `compare`
+/// reports as lobe_l2: the L2 distance over every half vector of a method's specular lobe
+/// to the exact footprint lobe). In every texel fit's |f - g|^2 is at most each method's,
+/// with a slack of 1e-6 of the texel's |f|^2 (the methods' mean normals and roughness come
+/// from f32 sums in other orders than fit's), and so its rel_l2 is at most each one's.
+/// Returns, per level, fit's texel-aligned image error and the smallest of the rules'.
+fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Vec<(f64, f64)> {
+    use ndfscope_core::lobe_error::{LobeTruth, MAX_TEXELS};
     use ndfscope_core::methods::by_id;
-    use ndfscope_core::pyramid::Footprints;
-    let map = bumpy(32, 32, 7, 0.5);
-    let fp = Footprints::new(32, 32);
-    let rules = ["filament", "neubelt", "hdrp", "godot", "unreal"];
-    for roughness in [0.1f32, 0.3, 0.6] {
-        let p = surface(map.clone(), None);
-        let s = ggx_shading(roughness);
-        let base = Base::Ggx { roughness };
-        let fit = p.bake(
-            by_id("fit")
+    let p = surface(map.clone(), None);
+    let s = ggx_shading(roughness);
+    let base = Base::Ggx { roughness };
+    let bake = |id: &str| {
+        p.bake(
+            by_id(id)
                 .unwrap()
                 .build_for(&MethodSettings::default(), base),
             &|_| {},
-        );
-        let a = alpha_from_roughness(roughness);
-        for k in 2..=4 {
-            let gt = render::ground_truth_texel_aligned(&p, &s, k);
-            let e_fit =
-                metrics::compare(&gt, &render::method_texel_aligned(&p, &fit, &s, k)).rel_rmse;
-            let mut line = format!("r {roughness} level {k}: fit {e_fit:.4}");
-            for id in rules {
-                let b = p.bake(
-                    by_id(id)
-                        .unwrap()
-                        .build_for(&MethodSettings::default(), base),
-                    &|_| {},
+        )
+    };
+    let fit = bake("fit");
+    let others: Vec<_> = SINGLE_LOBE.iter().map(|id| (*id, bake(id))).collect();
+    let mut out = Vec::new();
+    for &k in levels {
+        let truth = LobeTruth::new(&p, &s, k, MAX_TEXELS).unwrap();
+        let (w, h) = p.level_size(k);
+        assert_eq!(truth.texels.len(), w * h, "every texel of level {k}");
+        let norms = truth.norms();
+        let e_fit = truth.texel_errors(&fit, &s).unwrap();
+        let l2_fit = truth.error(&fit, &s, w * h).unwrap().rel_l2;
+        let gt = render::ground_truth_texel_aligned(&p, &s, k);
+        let img = |b| metrics::compare(&gt, &render::method_texel_aligned(&p, b, &s, k)).rel_rmse;
+        let img_fit = img(&fit);
+        let mut line =
+            format!("r {roughness} level {k}: lobe_l2 / image: fit {l2_fit:.4} / {img_fit:.4}");
+        let mut best_rule = f64::INFINITY;
+        for (id, b) in &others {
+            let e = truth.texel_errors(b, &s).unwrap();
+            let l2 = truth.error(b, &s, w * h).unwrap().rel_l2;
+            let im = img(b);
+            if !["linear", "toksvig"].contains(id) {
+                best_rule = best_rule.min(im);
+            }
+            line += &format!(", {id} {l2:.4} / {im:.4}");
+            for (t, ((ef, er), n)) in e_fit.iter().zip(&e).zip(norms).enumerate() {
+                let slack = 1e-6 * n;
+                assert!(
+                    ef <= &(er + slack),
+                    "{id} texel {t} level {k} r {roughness}: {ef} vs {er}"
                 );
-                let e =
-                    metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, k)).rel_rmse;
-                line += &format!(" {id} {e:.4}");
-                assert!(e_fit <= e + 0.01, "{line}");
             }
-            eprintln!("{line}");
-            // L2 per texel: fit's lobe against each rule's at the mean normal.
-            let (w, h) = ndfscope_core::pyramid::level_size(32, 32, k);
-            let mut par = [0.0f32; 4];
-            for j in 0..h {
-                for i in 0..w {
-                    let samples: Vec<Sample> = fp
-                        .texels(k, i, j)
-                        .map(|(x, y, wt)| Sample {
-                            n: map.at(x, y),
-                            alpha: a,
-                            w: wt,
-                        })
-                        .collect();
-                    let mean: Vec3 = samples.iter().map(|s| s.n * s.w).sum();
-                    fit.params(k, i, j, &mut par);
-                    let e = objective(&samples, Vec3::from_slice(&par[..3]).normalize(), par[3]);
-                    for r in Rule::ALL {
-                        let er = objective(
-                            &samples,
-                            mean.normalize(),
-                            r.alpha_prime(a, mean.length().min(1.0)),
-                        );
-                        assert!(
-                            e <= er + 1e-9 * er.abs(),
-                            "{r:?} texel {i} {j} level {k}: {e} vs {er}"
-                        );
-                    }
-                }
-            }
+            assert!(l2_fit <= l2 + 1e-6, "{line}");
         }
+        eprintln!("{line}");
+        out.push((img_fit, best_rule));
+    }
+    out
+}
+
+/// Fit is the floor of the rules on a bumpy map at three roughness values, levels 2..=4;
+/// and there its texel-aligned image error at this light and view is at most the best
+/// rule's plus 0.01 (the image error at one light is not what fit minimises, and no
+/// single-lobe map is the floor of it: the slack is stated, and the figures printed).
+#[test]
+fn fit_is_the_floor_of_the_rules() {
+    let map = bumpy(32, 32, 7, 0.5);
+    for roughness in [0.1f32, 0.3, 0.6] {
+        for (img_fit, best_rule) in fit_floors_the_rules(&map, roughness, &[2, 3, 4]) {
+            assert!(img_fit <= best_rule + 0.01, "{img_fit} vs {best_rule}");
+        }
+    }
+}
+
+/// The same on the shipped adsk bricks map (256x256) in the README's cases: roughness
+/// 0.2, 0.4 and 0.7 at levels 2 and 4.
+#[test]
+fn fit_is_the_floor_of_the_rules_on_a_real_map() {
+    use ndfscope_core::map::{LoadOptions, load_normal_map};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/maps/adsk_bricks_10_normal_256.exr");
+    let map = load_normal_map(&path, &LoadOptions::default()).unwrap();
+    for roughness in [0.2f32, 0.4, 0.7] {
+        fit_floors_the_rules(&map, roughness, &[2, 4]);
     }
 }

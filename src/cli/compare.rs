@@ -8,6 +8,7 @@ use super::args::{
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use anyhow::Result;
 use clap::Args;
+use ndfscope_core::lobe_error::{LobeTruth, MAX_TEXELS};
 use ndfscope_core::methods::Base;
 use ndfscope_core::render::{self, Prepared};
 use serde_json::json;
@@ -40,6 +41,10 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     let t = Instant::now();
     let gt = render::ground_truth_texel_aligned(&prepared, &s, a.level);
     let gt_secs = t.elapsed().as_secs_f64();
+    // Under GGX, the exact lobes of the level once: each method's lobe error reads them.
+    let truth = LobeTruth::new(&prepared, &s, a.level, MAX_TEXELS);
+    let (w, h) = prepared.level_size(a.level);
+    let mut lobe_errors = Vec::new();
     // Each method holds level `a.level` alone, and one method at a time.
     let results = bake_and_render_each(
         &prepared,
@@ -47,9 +52,12 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         &settings,
         Base::of(&s),
         a.level..=a.level,
-        |b| render::method_texel_aligned(&prepared, b, &s, a.level),
+        |b| {
+            lobe_errors.push(truth.as_ref().and_then(|t| t.error(b, &s, w * h)));
+            render::method_texel_aligned(&prepared, b, &s, a.level)
+        },
     );
-    let (report, scale, exposure) = write_comparison(
+    let (mut report, scale, exposure) = write_comparison(
         &a.out,
         "ground_truth",
         &gt,
@@ -57,7 +65,11 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         a.shading.exposure,
         &inputs,
     )?;
-    let (w, h) = prepared.level_size(a.level);
+    for ((id, ..), e) in results.iter().zip(&lobe_errors) {
+        if let Some(m) = report.get_mut(*id).and_then(|m| m.as_object_mut()) {
+            m.insert("lobe_l2".into(), serde_json::to_value(e)?);
+        }
+    }
     let order: Vec<_> = std::iter::once("ground_truth")
         .chain(results.iter().map(|r| r.0))
         .collect();
@@ -66,6 +78,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         &json!({
             "methods": report,
             "view": "texel-aligned",
+            "lobe_l2_measures": "per method, sqrt(sum |f - g|^2 / sum |f|^2) over every half vector: the distance of its specular lobe g to the exact footprint lobe f, on lobe_l2.texels of the level's lobe_l2.of texels; GGX mixtures only (null otherwise and under Blinn-Phong)",
             "level": a.level,
             "size": [w, h],
             "shading": shading_json(&s, &a.map),

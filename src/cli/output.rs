@@ -130,14 +130,27 @@ pub fn map_json(p: &Prepared) -> Value {
 }
 
 pub fn print_table(report: &serde_json::Map<String, Value>) {
+    // The lobe error (compare under GGX) where any method has one.
+    let lobe = report.values().any(|m| m["lobe_l2"].is_object());
     println!(
-        "{:<10} {:>12} {:>10} {:>10} {:>10} {:>9}",
-        "method", "rmse", "rel_rmse", "peak_rmse", "mean_ratio", "seconds"
+        "{:<10} {:>12} {:>10} {:>10} {:>10} {:>9}{}",
+        "method",
+        "rmse",
+        "rel_rmse",
+        "peak_rmse",
+        "mean_ratio",
+        "seconds",
+        if lobe { "    lobe_l2" } else { "" }
     );
     for (id, m) in report {
         let g = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
+        let l = match m["lobe_l2"]["rel_l2"].as_f64() {
+            Some(v) => format!(" {v:>10.4}"),
+            None if lobe => format!(" {:>10}", "-"),
+            None => String::new(),
+        };
         println!(
-            "{:<10} {:>12.5} {:>10.4} {:>10.4} {:>10.4} {:>9.3}",
+            "{:<10} {:>12.5} {:>10.4} {:>10.4} {:>10.4} {:>9.3}{l}",
             id,
             g("rmse"),
             g("rel_rmse"),

@@ -52,6 +52,8 @@ fn lobe(t: f64, a: f64) -> f64 {
 
 /// Angles beyond pi - THETA_GAP are treated as opposite (O = 0 there to the table).
 const THETA_GAP: f64 = 1e-4;
+/// tan((pi - THETA_GAP) / 2).
+const TAN_HALF_GAP: f64 = 1.0 / (0.5 * THETA_GAP);
 
 /// The polar angle of grid coordinate w around a lobe of scale s: theta = 2 atan(s sinh w).
 fn theta_of(w: f64, s: f64) -> f64 {
@@ -158,6 +160,12 @@ fn w_span(a: f64, b: f64) -> f64 {
     w_max(a + b)
 }
 
+/// Build the overlap table now, on every core (its first use inside a parallel loop would
+/// build it on one thread while the others wait).
+pub fn warm_up() {
+    table();
+}
+
 fn table() -> &'static Table {
     static T: OnceLock<Table> = OnceLock::new();
     T.get_or_init(|| {
@@ -238,8 +246,14 @@ pub fn overlap_at(a: f32, b: f32, theta: f64) -> f64 {
 /// O by the table from tan(theta / 2) (theta below pi - THETA_GAP).
 fn overlap_tan(a: f64, b: f64, tan_half: f64) -> f64 {
     let t = table();
-    let (ia, fa) = alpha_index(t, a);
-    let (ib, fb) = alpha_index(t, b);
+    overlap_idx(t, alpha_index(t, a), alpha_index(t, b), tan_half)
+}
+
+/// O by the table from the alphas' table coordinates and tan(theta / 2).
+fn overlap_idx(t: &Table, (ia, fa): (usize, f64), (ib, fb): (usize, f64), tan_half: f64) -> f64 {
+    if tan_half >= TAN_HALF_GAP {
+        return 0.0;
+    }
     let mut acc = 0.0f64;
     for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
         for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
@@ -304,15 +318,33 @@ fn objective_terms(terms: &[(f64, f64, f64)], alpha: f32) -> f64 {
 }
 
 /// |f|^2 = sum_x sum_y w_x w_y O(alpha_x, alpha_y, n_x . n_y): quadratic in the footprint
-/// (for tests and reports on small footprints).
+/// (each pair once; the table's alpha coordinates of each texel once).
 pub fn self_norm(footprint: &[Sample]) -> f64 {
-    let mut s = 0.0;
-    for p in footprint {
-        for q in footprint {
-            s += f64::from(p.w) * f64::from(q.w) * overlap(p.alpha, q.alpha, p.n, q.n);
+    let t = table();
+    let idx: Vec<(usize, f64)> = footprint
+        .iter()
+        .map(|s| alpha_index(t, f64::from(s.alpha)))
+        .collect();
+    let n: Vec<DVec3> = footprint.iter().map(|s| s.n.as_dvec3()).collect();
+    let mut total = 0.0;
+    for (i, p) in footprint.iter().enumerate() {
+        let wp = f64::from(p.w);
+        let mut row = 0.0;
+        for (q, (nq, iq)) in footprint[i + 1..]
+            .iter()
+            .zip(n[i + 1..].iter().zip(&idx[i + 1..]))
+        {
+            // tan(theta / 2) = |p x q| / (1 + p . q); opposite axes do not overlap.
+            let c = 1.0 + n[i].dot(*nq);
+            if c <= 1e-12 {
+                continue;
+            }
+            let th = n[i].cross(*nq).length() / c;
+            row += f64::from(q.w) * overlap_idx(t, idx[i], *iq, th);
         }
+        total += wp * (2.0 * row + wp * overlap_idx(t, idx[i], idx[i], 0.0));
     }
-    s
+    total
 }
 
 /// The fitted lobe of a footprint (weights summing to 1).

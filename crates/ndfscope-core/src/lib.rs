@@ -27,6 +27,7 @@ pub mod ggx;
 pub mod ggx_fit;
 pub mod ground_truth;
 pub mod inspect;
+pub mod lobe_error;
 pub mod metrics;
 pub mod noisy;
 pub mod parse;

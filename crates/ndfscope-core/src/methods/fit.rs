@@ -153,6 +153,7 @@ impl Method for Fit {
         let (lo, hi) = clamp_range(w0, h0, levels);
         let rows_total: usize = (lo..=hi).map(|k| level_size(w0, h0, k).1).sum();
         let done = AtomicUsize::new(0);
+        ggx_fit::warm_up();
         let out = (lo..=hi)
             .map(|k| {
                 let (w, h) = level_size(w0, h0, k);

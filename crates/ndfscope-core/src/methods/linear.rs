@@ -19,8 +19,8 @@
 
 use super::Base;
 use super::{
-    Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel, VGroove,
-    blurred_delta,
+    Evaluator, Expect, GgxLobe, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel,
+    VGroove, blurred_delta,
 };
 use crate::brdf::{blinn_phong, lambert};
 use crate::ggx;
@@ -120,6 +120,13 @@ impl Texel for GgxTexel {
     }
     fn ndf(&self, n: Vec3, blur: f32) -> f32 {
         blurred_delta(self.n, n, blur)
+    }
+    fn ggx_lobes(&self) -> Option<Vec<GgxLobe>> {
+        Some(vec![GgxLobe {
+            axis: self.n,
+            alpha: self.alpha,
+            w: 1.0,
+        }])
     }
 }
 

@@ -439,6 +439,20 @@ pub trait Texel {
     /// so that a delta shows as a spot of that size on a finite grid. Work that depends
     /// on `blur` is kept for the next call with the same `blur`.
     fn ndf(&self, n: Vec3, blur: f32) -> f32;
+    /// The specular lobe as a mixture of GGX lobes (axis, alpha, weight), where it is one
+    /// (a GGX base lobe at one or more axes): its L2 distance to the exact footprint lobe
+    /// is then computed exactly ([`crate::lobe_error`]). None for other lobes.
+    fn ggx_lobes(&self) -> Option<Vec<GgxLobe>> {
+        None
+    }
+}
+
+/// One GGX lobe of weight `w`: w k_alpha(axis . h).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GgxLobe {
+    pub axis: Vec3,
+    pub alpha: f32,
+    pub w: f32,
 }
 
 /// A baked pyramid of one method over one map, or the part of it a view reads: level 0

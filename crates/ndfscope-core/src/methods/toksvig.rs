@@ -140,6 +140,13 @@ impl Texel for ToksvigGgxTexel {
     fn ndf(&self, n: Vec3, blur: f32) -> f32 {
         self.t.ndf(n, blur)
     }
+    fn ggx_lobes(&self) -> Option<Vec<super::GgxLobe>> {
+        Some(vec![super::GgxLobe {
+            axis: self.t.mu,
+            alpha: self.t.alpha,
+            w: 1.0,
+        }])
+    }
 }
 
 impl Evaluator for ToksvigGgxEval {

@@ -382,6 +382,18 @@ impl Texel for VmfTexel {
             })
             .sum()
     }
+    fn ggx_lobes(&self) -> Option<Vec<super::GgxLobe>> {
+        self.ggx.then(|| {
+            self.used()
+                .iter()
+                .map(|l| super::GgxLobe {
+                    axis: l.mean,
+                    alpha: l.alpha,
+                    w: l.weight,
+                })
+                .collect()
+        })
+    }
 }
 
 impl Evaluator for VmfEval {
