@@ -382,7 +382,8 @@ const SINGLE_LOBE: [&str; 7] = [
 /// reports as lobe_l2: the L2 distance over every half vector of a method's specular lobe
 /// to the exact footprint lobe). In every texel fit's |f - g|^2 is at most each method's,
 /// with a slack of 1e-6 of the texel's |f|^2 (the methods' mean normals and roughness come
-/// from f32 sums in other orders than fit's), and so its rel_l2 is at most each one's.
+/// from f32 sums in other orders than fit's), and so its rel_l2 is at most each one's;
+/// fit with a free axis (`--fit-axis 1`) is at most fit on the mean normal, texel by texel.
 /// Returns, per level, fit's texel-aligned image error and the smallest of the rules'.
 fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Vec<(f64, f64)> {
     use ndfscope_core::lobe_error::{LobeTruth, MAX_TEXELS};
@@ -390,29 +391,41 @@ fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Ve
     let p = surface(map.clone(), None);
     let s = ggx_shading(roughness);
     let base = Base::Ggx { roughness };
-    let bake = |id: &str| {
-        p.bake(
-            by_id(id)
-                .unwrap()
-                .build_for(&MethodSettings::default(), base),
-            &|_| {},
-        )
-    };
-    let fit = bake("fit");
-    let others: Vec<_> = SINGLE_LOBE.iter().map(|id| (*id, bake(id))).collect();
     let mut out = Vec::new();
     for &k in levels {
+        // Each method holds level k alone (fit bakes each level from level 0).
+        let bake_with = |id: &str, settings: &MethodSettings| {
+            p.bake_levels(by_id(id).unwrap().build_for(settings, base), k..=k, &|_| {})
+        };
+        let bake = |id: &str| bake_with(id, &MethodSettings::default());
+        let fit = bake("fit");
+        let free = bake_with(
+            "fit",
+            &MethodSettings::with(&ndfscope_core::methods::fit::FIT_AXIS, 1),
+        );
+        let others: Vec<_> = SINGLE_LOBE.iter().map(|id| (*id, bake(id))).collect();
         let truth = LobeTruth::new(&p, &s, k, MAX_TEXELS).unwrap();
         let (w, h) = p.level_size(k);
         assert_eq!(truth.texels.len(), w * h, "every texel of level {k}");
         let norms = truth.norms();
         let e_fit = truth.texel_errors(&fit, &s).unwrap();
         let l2_fit = truth.error(&fit, &s, w * h).unwrap().rel_l2;
+        // The free axis is at most the mean normal's in every texel (same slack).
+        let e_free = truth.texel_errors(&free, &s).unwrap();
+        for (t, ((a, b), n)) in e_free.iter().zip(&e_fit).zip(truth.norms()).enumerate() {
+            assert!(
+                *a <= b + 1e-6 * n,
+                "free axis, texel {t} level {k}: {a} vs {b}"
+            );
+        }
+        let l2_free = truth.error(&free, &s, w * h).unwrap().rel_l2;
         let gt = render::ground_truth_texel_aligned(&p, &s, k);
         let img = |b| metrics::compare(&gt, &render::method_texel_aligned(&p, b, &s, k)).rel_rmse;
         let img_fit = img(&fit);
-        let mut line =
-            format!("r {roughness} level {k}: lobe_l2 / image: fit {l2_fit:.4} / {img_fit:.4}");
+        let mut line = format!(
+            "r {roughness} level {k}: lobe_l2 / image: fit {l2_fit:.4} / {img_fit:.4}, free axis {l2_free:.4} / {:.4}",
+            img(&free)
+        );
         let mut best_rule = f64::INFINITY;
         for (id, b) in &others {
             let e = truth.texel_errors(b, &s).unwrap();

@@ -376,14 +376,20 @@ fn shading_section(app: &mut Cx, ui: &mut egui::Ui) {
     ui.add(Slider::new(&mut s.shading.kd, 0.0..=1.0).text("diffuse k_d"));
     let mut rebake = false;
     let mut m = s.methods.clone();
-    // One slider per setting the methods declare.
+    // One slider per setting the methods declare (a checkbox for a 0/1 setting).
     for d in all_settings() {
         let mut v = m.get(d);
-        if ui
-            .add(Slider::new(&mut v, d.min..=d.max).text(d.label))
-            .on_hover_text(format!("{}; re-bakes", d.help))
-            .changed()
-        {
+        let changed = if (d.min, d.max) == (0, 1) {
+            let mut on = v == 1;
+            let r = ui.checkbox(&mut on, d.label);
+            v = usize::from(on);
+            r
+        } else {
+            ui.add(Slider::new(&mut v, d.min..=d.max).text(d.label))
+        }
+        .on_hover_text(format!("{}; re-bakes", d.help))
+        .changed();
+        if changed {
             m.set(d, v);
             rebake = true;
         }

@@ -21,12 +21,13 @@
 //! every direction to the grid that resolves it, so a sharp lobe far from the other one is
 //! integrated where it is sharp.
 //!
-//! The axis is the mean normal, n' = n_A = normalize(R_k n): every engine keeps the linear
-//! normal MIP and writes only a roughness MIP, so this is the floor of that roughness map,
-//! the number each rule is measured against. (A free axis lowers the L2 error on skewed
-//! footprints, but the objective is then multimodal, a lobe per facet, and the fitted axis
-//! jumped by 1e-2 between a map and its green-flipped copy, whose normals differ by an
-//! f32 rounding: not a stable map to bake.) alpha' is searched in ln alpha: the best of
+//! By default the axis is the mean normal, n' = n_A = normalize(R_k n): every engine keeps
+//! the linear normal MIP and writes only a roughness MIP, so this is the floor of that
+//! roughness map, the number each rule is measured against. [`refine_axis`] frees the
+//! axis too (MATH.md's (n', alpha'), the floor of any single GGX lobe): it lowers the L2
+//! error on skewed footprints, but the objective is then multimodal (a lobe per facet),
+//! and the fitted axis can jump between a map and its green-flipped copy, whose normals
+//! differ by an f32 rounding: a choice the user makes (`fit_axis`). alpha' is searched in ln alpha: the best of
 //! the candidates (the texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules'
 //! results the caller passes, and a log grid of 12 alphas over [0.002, 1]), then a golden
 //! section of 20 steps on one grid step either side (ln alpha to 4e-5): about 40 evaluations of E, each a
@@ -413,6 +414,130 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
     }
 }
 
+/// A footprint made ready for objectives on any axis: f64 normals, each texel's table
+/// coordinates of its alpha, tan(theta / 2) from the cross and dot products.
+struct Free {
+    n: Vec<DVec3>,
+    idx: Vec<(usize, f64)>,
+    w: Vec<f64>,
+}
+
+impl Free {
+    fn new(footprint: &[Sample]) -> Self {
+        let t = table();
+        Free {
+            n: footprint.iter().map(|s| s.n.as_dvec3()).collect(),
+            idx: footprint
+                .iter()
+                .map(|s| alpha_index(t, f64::from(s.alpha)))
+                .collect(),
+            w: footprint.iter().map(|s| f64::from(s.w)).collect(),
+        }
+    }
+
+    /// [`objective`] (to rounding).
+    fn objective(&self, axis: Vec3, alpha: f32) -> f64 {
+        let t = table();
+        let ia = alpha_index(t, f64::from(alpha));
+        let m = axis.as_dvec3();
+        let part = |r: std::ops::Range<usize>| -> f64 {
+            r.map(|i| {
+                let c = 1.0 + self.n[i].dot(m);
+                if c <= 1e-12 {
+                    return 0.0;
+                }
+                self.w[i] * overlap_idx(t, self.idx[i], ia, self.n[i].cross(m).length() / c)
+            })
+            .sum()
+        };
+        let len = self.n.len();
+        // Large footprints in fixed chunks on every core, summed in order (as
+        // `objective_terms`).
+        let cross: f64 = if len > 2 * CHUNK {
+            let parts: Vec<f64> = (0..len.div_ceil(CHUNK))
+                .into_par_iter()
+                .map(|c| part(c * CHUNK..((c + 1) * CHUNK).min(len)))
+                .collect();
+            parts.iter().sum()
+        } else {
+            part(0..len)
+        };
+        overlap_idx(t, ia, ia, 0.0) - 2.0 * cross
+    }
+}
+
+/// Rounds of [`refine_axis`], and golden-section steps per coordinate and round.
+const AXIS_ROUNDS: usize = 3;
+const AXIS_STEPS: usize = 10;
+
+/// The free-axis fit: from `start` (the fit on a fixed axis), coordinate golden sections
+/// of the axis in its tangent plane (two coordinates) and of ln alpha, the brackets halved
+/// each round. A step is kept only where it lowers E, so the result is never worse than
+/// `start`. The first bracket of the axis is the footprint's angular spread about the
+/// start (at least alpha'): a local search, which finds the basin the mean normal lies
+/// in (where the facets are far apart and sharp the best lobe may sit on one of them: a
+/// minimum this search may or may not reach; either way it is at most `start`'s error).
+/// About 3 x 3 x 12 evaluations of E.
+pub fn refine_axis(footprint: &[Sample], start: Fit) -> Fit {
+    let n0 = start.n;
+    // A tangent frame of n0: x made orthogonal (y if n0 is near x), then n0 x t1; a
+    // mirror in y maps the frame of n0 to that of its mirror with t2's sign flipped,
+    // and the brackets are centred, so a mirrored footprint takes mirrored steps.
+    let seed = if n0.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let t1 = (seed - n0 * n0.dot(seed)).normalize();
+    let t2 = n0.cross(t1);
+    let axis = |u: f64, v: f64| (n0 + t1 * u as f32 + t2 * v as f32).normalize();
+    let clamp_a = |t: f64| (t.exp() as f32).clamp(ALPHA_MIN, 1.0);
+    let fp = Free::new(footprint);
+    let objective = |_: &[Sample], n: Vec3, a: f32| fp.objective(n, a);
+    let total: f32 = footprint.iter().map(|s| s.w).sum::<f32>().max(1e-30);
+    let spread = (footprint
+        .iter()
+        .map(|s| f64::from(s.w) * angle(s.n, n0).powi(2))
+        .sum::<f64>()
+        / f64::from(total))
+    .sqrt();
+    let (mut u, mut v, mut la) = (0.0f64, 0.0f64, f64::from(start.alpha).ln());
+    let mut best = objective(footprint, n0, start.alpha);
+    let mut s_axis = spread.max(f64::from(start.alpha)).min(0.5);
+    let mut s_alpha = 0.5f64;
+    for _ in 0..AXIS_ROUNDS {
+        let (x, fx) = golden(
+            &|x| objective(footprint, axis(x, v), clamp_a(la)),
+            u,
+            s_axis,
+            AXIS_STEPS,
+        );
+        if fx < best {
+            (u, best) = (x, fx);
+        }
+        let (x, fx) = golden(
+            &|x| objective(footprint, axis(u, x), clamp_a(la)),
+            v,
+            s_axis,
+            AXIS_STEPS,
+        );
+        if fx < best {
+            (v, best) = (x, fx);
+        }
+        let (x, fx) = golden(
+            &|x| objective(footprint, axis(u, v), clamp_a(x)),
+            la,
+            s_alpha,
+            AXIS_STEPS,
+        );
+        if fx < best {
+            (la, best) = (x, fx);
+        }
+        s_axis *= 0.5;
+        s_alpha *= 0.5;
+    }
+    Fit {
+        n: axis(u, v),
+        alpha: clamp_a(la),
+    }
+}
+
 /// Golden-section minimisation of `f` on [c - s, c + s] (the bracket centred on the
 /// current value, so a mirrored problem takes the mirrored steps).
 fn golden(f: &impl Fn(f64) -> f64, c: f64, s: f64, iters: usize) -> (f64, f64) {
@@ -583,6 +708,45 @@ mod tests {
             assert!(e <= scan + 1e-6 * scan.abs(), "{e} vs scan {scan}");
             let norm = self_norm(fp);
             assert!(norm + e >= -1e-3 * norm, "{norm} {e}");
+        }
+    }
+    /// The free axis: never worse than the fit on the mean normal (it starts there and
+    /// keeps only improving steps); on a skewed footprint (three texels together, one
+    /// 0.4 rad away) it is strictly better and its axis leans towards the three; two
+    /// mirrored facets keep it on the mean normal (within 1e-3 rad) and it is as good.
+    #[test]
+    fn the_free_axis() {
+        let tilt = |t: f32| Vec3::new(t.sin(), 0.0, t.cos());
+        let skewed: Vec<Sample> = [0.0f32, 0.02, -0.02, 0.4]
+            .iter()
+            .map(|&t| Sample {
+                n: tilt(t),
+                alpha: 0.05,
+                w: 0.25,
+            })
+            .collect();
+        let at_mean = fit(&skewed, &[]);
+        let free = refine_axis(&skewed, at_mean);
+        let (e0, e1) = (
+            objective(&skewed, at_mean.n, at_mean.alpha),
+            objective(&skewed, free.n, free.alpha),
+        );
+        let norm = self_norm(&skewed);
+        // The search's own objective is the one above, to rounding (amplified near
+        // theta = 0 by the table's sqrt(w) coordinate: 1e-6 of |f|^2).
+        let ready = Free::new(&skewed);
+        for (n, a) in [(at_mean.n, at_mean.alpha), (free.n, 0.3), (tilt(1.0), 0.01)] {
+            let d = ready.objective(n, a) - objective(&skewed, n, a);
+            assert!(d.abs() <= 1e-6 * norm, "{n} {a}: {d}");
+        }
+        assert!(e1 < e0 - 1e-3 * norm, "{e0} {e1} (|f|^2 {norm})");
+        assert!(free.n.x < at_mean.n.x, "{free:?} vs {at_mean:?}");
+        for t in [0.05f32, 0.25] {
+            let fp = facets(t, 0.05);
+            let f0 = fit(&fp, &[]);
+            let f1 = refine_axis(&fp, f0);
+            assert!(angle(f1.n, Vec3::Z) < 1e-3, "{t}: {f1:?}");
+            assert!(objective(&fp, f1.n, f1.alpha) <= objective(&fp, f0.n, f0.alpha));
         }
     }
 }

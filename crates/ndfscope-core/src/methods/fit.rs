@@ -3,8 +3,12 @@
 //! Stores: per texel of level k the GGX lobe closest in L2 over the sphere to the
 //! footprint's exact lobe, f(h) = sum_x w_x k_{alpha_x}(n_x . h) over the level-0 texels
 //! of R_k's footprint (MATH.md, "The engines' roughness rules", `fit`; the search is
-//! `ggx_fit`), on the axis every engine keeps, n' = n_A = normalize(R_k n): alpha' is the
-//! best any roughness map over the linear normal MIP can do. 4 numbers: n' and alpha'. Level 0 is each texel's own lobe.
+//! `ggx_fit`), by default on the axis every engine keeps, n' = n_A = normalize(R_k n):
+//! alpha' is then the best any roughness map over the linear normal MIP can do. With
+//! `--fit-axis 1` the axis is fitted too (MATH.md's (n', alpha'), `ggx_fit::refine_axis`):
+//! the best any single GGX lobe can do, a normal map and a roughness map both made for
+//! the level; about 3.5 times slower to bake. 4 numbers: n' and alpha'. Level 0 is each
+//! texel's own lobe.
 //! The parameters do not filter linearly: each level is fitted from level 0, and between
 //! texels the evaluated lobes are blended (as for vmf).
 //!
@@ -12,7 +16,8 @@
 //!
 //! Under GGX the footprint's texels carry their own alpha (the roughness map, else the
 //! constant), and the search starts from the best of the five engine rules' alpha' (and
-//! candidates of its own), so its L2 error is never above theirs.
+//! candidates of its own), so its L2 error is never above theirs; the free axis starts
+//! from that fit and keeps only steps that lower the error.
 //! Under Blinn-Phong the fit is of the distribution of normals itself (every texel a
 //! lobe of the smallest alpha, 0.002), and the evaluator adds the base lobe in GGX terms,
 //! alpha''^2 = alpha_BP^2 + alpha'^2 - 0.002^2 with alpha_BP^2 = 2 / (power + 2), brought
@@ -29,8 +34,8 @@
 use super::linear::{GgxTexel, LinearTexel};
 use super::rule::{ggx_of_power, power_of_ggx};
 use super::{
-    Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Source, Stat, Texel,
-    VGroove,
+    BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting,
+    Source, Stat, Texel, VGroove,
 };
 use crate::engine_rules::Rule;
 use crate::ggx::{self, ALPHA_MIN};
@@ -47,7 +52,7 @@ pub static INFO: MethodInfo = MethodInfo {
     name: "Fitted GGX lobe (the single-lobe floor)",
     source: include_str!("fit.rs"),
     wgsl: include_str!("fit.wgsl"),
-    settings: &[],
+    settings: &[&FIT_AXIS],
     default_pane: false,
     expect: Expect {
         exact_at_level0: true,
@@ -59,15 +64,27 @@ pub static INFO: MethodInfo = MethodInfo {
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: &INFO,
-    make: |_s: &MethodSettings| {
+    make: |s: &MethodSettings| {
         Arc::new(Fit {
             base: Base::BlinnPhong,
+            free_axis: s.get(&FIT_AXIS) == 1,
         })
     },
 };
 
+/// The fit's axis: 0 the mean normal (the floor of a roughness map), 1 fitted too.
+pub static FIT_AXIS: Setting = Setting {
+    key: "fit_axis",
+    label: "fit: free axis",
+    help: "fit's axis: 0 the mean normal (the floor of a roughness map over the normal MIP), 1 fitted too (the floor of any single GGX lobe)",
+    min: 0,
+    max: 1,
+    default: 0,
+};
+
 pub struct Fit {
     base: Base,
+    free_axis: bool,
 }
 
 impl Fit {
@@ -108,7 +125,10 @@ impl Fit {
             Base::Ggx { .. } => ggx::alpha_from_roughness(p / total.max(1e-30)),
         };
         let cands: Vec<f32> = Rule::ALL.iter().map(|r| r.alpha_prime(a, len)).collect();
-        let f = ggx_fit::fit(&samples, &cands);
+        let mut f = ggx_fit::fit(&samples, &cands);
+        if self.free_axis {
+            f = ggx_fit::refine_axis(&samples, f);
+        }
         [f.n.x, f.n.y, f.n.z, f.alpha]
     }
 }
@@ -127,7 +147,20 @@ impl Method for Fit {
         }
     }
     fn with_base(self: Arc<Self>, base: Base) -> Arc<dyn Method> {
-        Arc::new(Fit { base })
+        Arc::new(Fit {
+            base,
+            free_axis: self.free_axis,
+        })
+    }
+    fn bake_key(&self) -> BakeKey {
+        let values = vec![usize::from(self.free_axis)];
+        match self.base {
+            Base::Ggx { roughness } => super::base::ggx_key(INFO.id, values, roughness),
+            Base::BlinnPhong => BakeKey {
+                id: INFO.id,
+                values,
+            },
+        }
     }
     fn encode(&self, n: Vec3, out: &mut [f32]) {
         let r = match self.base {
