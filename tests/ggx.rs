@@ -371,6 +371,49 @@ fn the_command_line_records_the_lobe_and_the_roughness() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `compare` reports each method's lobe error (lobe_l2) under GGX: on every texel of a
+/// small level, linear's above fit's and both positive (the level is bumpy), none for sh
+/// (not a GGX mixture); under Blinn-Phong none at all, and the report says why.
+#[test]
+fn compare_reports_the_lobe_error() {
+    let dir = std::env::temp_dir().join(format!("ndfscope-lobe-l2-{}", std::process::id()));
+    let run = |extra: &[&str], out: &str| -> serde_json::Value {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_ndfscope"))
+            .args([
+                "compare",
+                "--map",
+                "builtin:bumps@32x32",
+                "--level",
+                "2",
+                "--methods",
+                "linear,fit,sh",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.join(out))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_str(&std::fs::read_to_string(dir.join(out).join("report.json")).unwrap())
+            .unwrap()
+    };
+    let r = run(&["--lobe", "ggx", "--roughness", "0.3"], "ggx");
+    let l2 = |id: &str| r["methods"][id]["lobe_l2"]["rel_l2"].as_f64();
+    let (lin, fit) = (l2("linear").unwrap(), l2("fit").unwrap());
+    assert!(fit > 0.0 && lin > fit, "{r}");
+    assert_eq!(r["methods"]["fit"]["lobe_l2"]["texels"], 64);
+    assert_eq!(r["methods"]["fit"]["lobe_l2"]["of"], 64);
+    assert!(r["methods"]["sh"]["lobe_l2"].is_null(), "{r}");
+    assert!(r["lobe_l2_missing"].is_null(), "{r}");
+    let r = run(&[], "blinn-phong");
+    assert!(r["methods"]["linear"]["lobe_l2"].is_null(), "{r}");
+    assert!(
+        r["lobe_l2_missing"].as_str().unwrap().contains("GGX"),
+        "{r}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The single-lobe methods at the mean normal (the engines' rules, and linear and
 /// toksvig, which are of the same kind) that fit is the floor of.
 const SINGLE_LOBE: [&str; 7] = [
@@ -384,8 +427,9 @@ const SINGLE_LOBE: [&str; 7] = [
 /// with a slack of 1e-6 of the texel's |f|^2 (the methods' mean normals and roughness come
 /// from f32 sums in other orders than fit's), and so its rel_l2 is at most each one's;
 /// fit with a free axis (`--fit-axis 1`) is at most fit on the mean normal, texel by texel.
-/// Returns, per level, fit's texel-aligned image error and the smallest of the rules'.
-fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Vec<(f64, f64)> {
+/// Returns, per level, the texel-aligned image errors of fit on the mean normal and with
+/// a free axis, and the smallest of the rules'.
+fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Vec<(f64, f64, f64)> {
     use ndfscope_core::lobe_error::{LobeTruth, MAX_TEXELS};
     use ndfscope_core::methods::by_id;
     let p = surface(map.clone(), None);
@@ -398,11 +442,9 @@ fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Ve
             p.bake_levels(by_id(id).unwrap().build_for(settings, base), k..=k, &|_| {})
         };
         let bake = |id: &str| bake_with(id, &MethodSettings::default());
-        let fit = bake("fit");
-        let free = bake_with(
-            "fit",
-            &MethodSettings::with(&ndfscope_core::methods::fit::FIT_AXIS, 1),
-        );
+        let axis = |v| MethodSettings::with(&ndfscope_core::methods::fit::FIT_AXIS, v);
+        let fit = bake_with("fit", &axis(0));
+        let free = bake_with("fit", &axis(1));
         let others: Vec<_> = SINGLE_LOBE.iter().map(|id| (*id, bake(id))).collect();
         let truth = LobeTruth::new(&p, &s, k, MAX_TEXELS).unwrap();
         let (w, h) = p.level_size(k);
@@ -445,27 +487,31 @@ fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Ve
             assert!(l2_fit <= l2 + 1e-6, "{line}");
         }
         eprintln!("{line}");
-        out.push((img_fit, best_rule));
+        out.push((img_fit, img(&free), best_rule));
     }
     out
 }
 
-/// Fit is the floor of the rules on a bumpy map at three roughness values, levels 2..=4;
-/// and there its texel-aligned image error at this light and view is at most the best
-/// rule's plus 0.01 (the image error at one light is not what fit minimises, and no
-/// single-lobe map is the floor of it: the slack is stated, and the figures printed).
+/// Fit is the floor of the rules on a bumpy map at three roughness values, levels 2..=4,
+/// in the lobe error (texel by texel, above). The texel-aligned image error at this light
+/// and view is not what fit minimises, and no single-lobe map is the floor of it at one
+/// light; still, fit with its free axis (the default) is below the best rule's in every
+/// case tested here and on the real map below (measured, not guaranteed: the figures are
+/// printed), and fit on the mean normal within 0.01 of it on this map.
 #[test]
 fn fit_is_the_floor_of_the_rules() {
     let map = bumpy(32, 32, 7, 0.5);
     for roughness in [0.1f32, 0.3, 0.6] {
-        for (img_fit, best_rule) in fit_floors_the_rules(&map, roughness, &[2, 3, 4]) {
-            assert!(img_fit <= best_rule + 0.01, "{img_fit} vs {best_rule}");
+        for (img_fit, img_free, best) in fit_floors_the_rules(&map, roughness, &[2, 3, 4]) {
+            assert!(img_fit <= best + 0.01, "mean normal {img_fit} vs {best}");
+            assert!(img_free <= best, "free axis {img_free} vs {best}");
         }
     }
 }
 
 /// The same on the shipped adsk bricks map (256x256) in the README's cases: roughness
-/// 0.2, 0.4 and 0.7 at levels 2 and 4.
+/// 0.2, 0.4 and 0.7 at levels 2 and 4 (the image error of fit on the mean normal is
+/// above the best rule's in three of them, and not asserted).
 #[test]
 fn fit_is_the_floor_of_the_rules_on_a_real_map() {
     use ndfscope_core::map::{LoadOptions, load_normal_map};
@@ -473,6 +519,8 @@ fn fit_is_the_floor_of_the_rules_on_a_real_map() {
         .join("assets/maps/adsk_bricks_10_normal_256.exr");
     let map = load_normal_map(&path, &LoadOptions::default()).unwrap();
     for roughness in [0.2f32, 0.4, 0.7] {
-        fit_floors_the_rules(&map, roughness, &[2, 4]);
+        for (_, img_free, best) in fit_floors_the_rules(&map, roughness, &[2, 4]) {
+            assert!(img_free <= best, "free axis {img_free} vs {best}");
+        }
     }
 }

@@ -53,7 +53,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         Base::of(&s),
         a.level..=a.level,
         |b| {
-            lobe_errors.push(truth.as_ref().and_then(|t| t.error(b, &s, w * h)));
+            lobe_errors.push(truth.as_ref().ok().and_then(|t| t.error(b, &s, w * h)));
             render::method_texel_aligned(&prepared, b, &s, a.level)
         },
     );
@@ -78,6 +78,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         &json!({
             "methods": report,
             "view": "texel-aligned",
+            "lobe_l2_missing": truth.as_ref().err().map(|e| e.to_string()),
             "lobe_l2_measures": "per method, sqrt(sum |f - g|^2 / sum |f|^2) over every half vector: the distance of its specular lobe g to the exact footprint lobe f, on lobe_l2.texels of the level's lobe_l2.of texels; GGX mixtures only (null otherwise and under Blinn-Phong)",
             "level": a.level,
             "size": [w, h],

@@ -477,8 +477,72 @@ const AXIS_STEPS: usize = 10;
 /// start (at least alpha'): a local search, which finds the basin the mean normal lies
 /// in (where the facets are far apart and sharp the best lobe may sit on one of them: a
 /// minimum this search may or may not reach; either way it is at most `start`'s error).
-/// About 3 x 3 x 12 evaluations of E.
+/// About 3 x 3 x 12 evaluations of E, on at most about `AXIS_SEARCH` of the footprint's
+/// texels (then 12 on the whole footprint).
 pub fn refine_axis(footprint: &[Sample], start: Fit) -> Fit {
+    let sub = search_subset(footprint);
+    let found = search_axis(&sub, start);
+    if sub.len() == footprint.len() {
+        return found;
+    }
+    // Searched on a subset: alpha' polished on the whole footprint at the axis found, and
+    // kept only where the whole footprint's error is below the start's.
+    let full = Free::new(footprint);
+    let clamp_a = |t: f64| (t.exp() as f32).clamp(ALPHA_MIN, 1.0);
+    let e_start = full.objective(start.n, start.alpha);
+    let (la, e) = golden(
+        &|x| full.objective(found.n, clamp_a(x)),
+        f64::from(found.alpha).ln(),
+        0.25,
+        AXIS_STEPS,
+    );
+    if e < e_start {
+        Fit {
+            n: found.n,
+            alpha: clamp_a(la),
+        }
+    } else {
+        start
+    }
+}
+
+/// Footprint texels the free axis searches on: a larger footprint is searched on an even
+/// subset of about this many (then checked and polished on the whole).
+const AXIS_SEARCH: usize = 64;
+
+/// The footprint, or above `AXIS_SEARCH` texels every s-th of them chosen by a hash of
+/// the index (no stripes along a footprint's rows; the same texels for a mirrored map),
+/// weights scaled to the same sum.
+fn search_subset(footprint: &[Sample]) -> std::borrow::Cow<'_, [Sample]> {
+    if footprint.len() <= AXIS_SEARCH {
+        return std::borrow::Cow::Borrowed(footprint);
+    }
+    let s = footprint.len().div_ceil(AXIS_SEARCH) as u64;
+    let mix = |i: u64| {
+        let mut z = i.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    let mut sub: Vec<Sample> = footprint
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| mix(*i as u64) % s == 0)
+        .map(|(_, x)| *x)
+        .collect();
+    if sub.is_empty() {
+        return std::borrow::Cow::Borrowed(footprint);
+    }
+    let total: f32 = footprint.iter().map(|x| x.w).sum();
+    let part: f32 = sub.iter().map(|x| x.w).sum::<f32>().max(1e-30);
+    for x in &mut sub {
+        x.w *= total / part;
+    }
+    std::borrow::Cow::Owned(sub)
+}
+
+/// The search of [`refine_axis`] on one footprint.
+fn search_axis(footprint: &[Sample], start: Fit) -> Fit {
     let n0 = start.n;
     // A tangent frame of n0: x made orthogonal (y if n0 is near x), then n0 x t1; a
     // mirror in y maps the frame of n0 to that of its mirror with t2's sign flipped,
@@ -741,6 +805,27 @@ mod tests {
         }
         assert!(e1 < e0 - 1e-3 * norm, "{e0} {e1} (|f|^2 {norm})");
         assert!(free.n.x < at_mean.n.x, "{free:?} vs {at_mean:?}");
+        // A footprint of 1024 texels (the skewed one, jittered) goes through the search on
+        // a subset: still never worse than the start on the whole, and better.
+        let mut rng = crate::numerics::rng::Rng::new(3);
+        let big: Vec<Sample> = (0..1024)
+            .map(|i| {
+                let t = [0.0f32, 0.02, -0.02, 0.4][i % 4] + 0.01 * (rng.next_f32() - 0.5);
+                Sample {
+                    n: tilt(t),
+                    alpha: 0.05,
+                    w: 1.0 / 1024.0,
+                }
+            })
+            .collect();
+        assert!(search_subset(&big).len() < 128);
+        let start = fit(&big, &[]);
+        let f = refine_axis(&big, start);
+        let (e0, e1) = (
+            objective(&big, start.n, start.alpha),
+            objective(&big, f.n, f.alpha),
+        );
+        assert!(e1 < e0 - 1e-3 * norm, "{e0} {e1}");
         for t in [0.05f32, 0.25] {
             let fp = facets(t, 0.05);
             let f0 = fit(&fp, &[]);

@@ -41,7 +41,29 @@ pub const MAX_TEXELS: usize = 4096;
 /// footprints are large the figure is computed on fewer texels, down to `MIN_TEXELS`.
 pub const PAIR_BUDGET: usize = 20_000_000;
 /// The fewest texels the figure is computed on (all of them when the level has fewer).
-pub const MIN_TEXELS: usize = 64;
+pub const MIN_TEXELS: usize = 16;
+
+/// Why a level has no lobe error.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NoFigure {
+    /// The shading's lobe is Blinn-Phong.
+    NotGgx,
+    /// Even `MIN_TEXELS` texels' footprints would cost over 4 x `PAIR_BUDGET` pairs.
+    FootprintTooLarge { footprint: usize },
+}
+
+impl std::fmt::Display for NoFigure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NoFigure::NotGgx => write!(f, "the lobe error is defined under GGX"),
+            NoFigure::FootprintTooLarge { footprint } => write!(
+                f,
+                "footprints of {footprint} texels: |f|^2 would cost over {} pairs",
+                4 * PAIR_BUDGET
+            ),
+        }
+    }
+}
 
 /// The exact side of the lobe error at one level: the texels it is computed on, their
 /// footprints and |f|^2 of each.
@@ -76,15 +98,19 @@ fn spread(n: usize, max: usize) -> Vec<usize> {
 
 impl LobeTruth {
     /// The exact lobes of level k's texels (a regular subgrid of at most `max_texels`), or
-    /// None unless the shading's lobe is GGX.
-    pub fn new(p: &Prepared, s: &Shading, k: usize, max_texels: usize) -> Option<Self> {
+    /// why there is none: the shading's lobe is not GGX, or the footprints are too large
+    /// to pair up.
+    pub fn new(p: &Prepared, s: &Shading, k: usize, max_texels: usize) -> Result<Self, NoFigure> {
         if s.lobe != Lobe::Ggx {
-            return None;
+            return Err(NoFigure::NotGgx);
         }
         let (w, h) = p.level_size(k);
         let n = p.footprints.texels(k, 0, 0).count().max(1);
-        let max_texels =
-            (PAIR_BUDGET / (n * (n + 1) / 2)).clamp(MIN_TEXELS, MIN_TEXELS.max(max_texels));
+        let pairs = n * (n + 1) / 2;
+        if pairs.saturating_mul(MIN_TEXELS.min(w * h)) > 4 * PAIR_BUDGET {
+            return Err(NoFigure::FootprintTooLarge { footprint: n });
+        }
+        let max_texels = (PAIR_BUDGET / pairs).clamp(MIN_TEXELS, MIN_TEXELS.max(max_texels));
         let side = (max_texels as f64).sqrt().floor() as usize;
         let (xs, ys) = if w * h <= max_texels {
             (spread(w, w), spread(h, h))
@@ -115,7 +141,7 @@ impl LobeTruth {
             })
             .collect();
         let norms = footprints.par_iter().map(|f| self_norm(f)).collect();
-        Some(LobeTruth {
+        Ok(LobeTruth {
             level: k,
             texels,
             footprints,

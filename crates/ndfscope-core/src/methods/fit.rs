@@ -3,12 +3,14 @@
 //! Stores: per texel of level k the GGX lobe closest in L2 over the sphere to the
 //! footprint's exact lobe, f(h) = sum_x w_x k_{alpha_x}(n_x . h) over the level-0 texels
 //! of R_k's footprint (MATH.md, "The engines' roughness rules", `fit`; the search is
-//! `ggx_fit`), by default on the axis every engine keeps, n' = n_A = normalize(R_k n):
-//! alpha' is then the best any roughness map over the linear normal MIP can do. With
-//! `--fit-axis 1` the axis is fitted too (MATH.md's (n', alpha'), `ggx_fit::refine_axis`):
-//! the best any single GGX lobe can do, a normal map and a roughness map both made for
-//! the level; about 3.5 times slower to bake. 4 numbers: n' and alpha'. Level 0 is each
-//! texel's own lobe.
+//! `ggx_fit`): the lobe (n', alpha') of MATH.md, axis and width both fitted
+//! (`ggx_fit::refine_axis`), the best any single GGX lobe can do: a normal map and a
+//! roughness map both made for the level. With `--fit-axis 0` the axis is the one every
+//! engine keeps, n' = n_A = normalize(R_k n), and alpha' alone is fitted: the best any
+//! roughness map over the linear normal MIP can do, the floor of the engines' rules in
+//! their own terms (faster to bake: a third of the time on small footprints, about
+//! three quarters on large ones). 4 numbers: n' and alpha'. Level 0
+//! is each texel's own lobe.
 //! The parameters do not filter linearly: each level is fitted from level 0, and between
 //! texels the evaluated lobes are blended (as for vmf).
 //!
@@ -24,10 +26,11 @@
 //! back as power'' = 2 / alpha''^2 - 2 (as the engine rules are under Blinn-Phong); level 0
 //! is then the texel's exponent up to f32 rounding.
 //!
-//! Gets wrong: one round lobe per texel at the mean normal, so a V-groove's two facets
-//! become one wide lobe between them, and grooves stay round. What it shows is how far any
-//! rule of the same kind could get. Slower to bake than the rules: about 40 evaluations of
-//! a sum over the footprint per texel.
+//! Gets wrong: one round lobe per texel, so a V-groove's two facets become one wide lobe
+//! between them (a symmetric groove keeps the axis on the mean normal), and grooves stay
+//! round. What it shows is how far any single-lobe map could get. Slower to bake than the
+//! rules: about 40 evaluations of a sum over the footprint per texel on the mean normal,
+//! then about 110 more on at most 64 of its texels and 12 on all of them for the axis.
 //!
 //! Source: ours; the L2 fit of the exact footprint lobe MATH.md defines.
 
@@ -72,14 +75,14 @@ pub const ENTRY: MethodEntry = MethodEntry {
     },
 };
 
-/// The fit's axis: 0 the mean normal (the floor of a roughness map), 1 fitted too.
+/// The fit's axis: 1 fitted (default), 0 the mean normal (the floor of a roughness map).
 pub static FIT_AXIS: Setting = Setting {
     key: "fit_axis",
     label: "fit: free axis",
-    help: "fit's axis: 0 the mean normal (the floor of a roughness map over the normal MIP), 1 fitted too (the floor of any single GGX lobe)",
+    help: "fit's axis: 1 fitted (the floor of any single GGX lobe), 0 the mean normal (the floor of a roughness map over the linear normal MIP)",
     min: 0,
     max: 1,
-    default: 0,
+    default: 1,
 };
 
 pub struct Fit {
