@@ -553,7 +553,6 @@ fn search_axis(footprint: &[Sample], start: Fit) -> Fit {
     let axis = |u: f64, v: f64| (n0 + t1 * u as f32 + t2 * v as f32).normalize();
     let clamp_a = |t: f64| (t.exp() as f32).clamp(ALPHA_MIN, 1.0);
     let fp = Free::new(footprint);
-    let objective = |_: &[Sample], n: Vec3, a: f32| fp.objective(n, a);
     let total: f32 = footprint.iter().map(|s| s.w).sum::<f32>().max(1e-30);
     let spread = (footprint
         .iter()
@@ -561,44 +560,29 @@ fn search_axis(footprint: &[Sample], start: Fit) -> Fit {
         .sum::<f64>()
         / f64::from(total))
     .sqrt();
-    let (mut u, mut v, mut la) = (0.0f64, 0.0f64, f64::from(start.alpha).ln());
-    let mut best = objective(footprint, n0, start.alpha);
-    let mut s_axis = spread.max(f64::from(start.alpha)).min(0.5);
-    let mut s_alpha = 0.5f64;
+    // Coordinates (u, v, ln alpha), one golden section each per round.
+    let e = |x: &[f64; 3]| fp.objective(axis(x[0], x[1]), clamp_a(x[2]));
+    let mut x = [0.0, 0.0, f64::from(start.alpha).ln()];
+    let mut best = e(&x);
+    let s_axis = spread.max(f64::from(start.alpha)).min(0.5);
+    let mut steps = [s_axis, s_axis, 0.5];
     for _ in 0..AXIS_ROUNDS {
-        let (x, fx) = golden(
-            &|x| objective(footprint, axis(x, v), clamp_a(la)),
-            u,
-            s_axis,
-            AXIS_STEPS,
-        );
-        if fx < best {
-            (u, best) = (x, fx);
+        for c in 0..3 {
+            let along = |t: f64| {
+                let mut y = x;
+                y[c] = t;
+                e(&y)
+            };
+            let (t, ft) = golden(&along, x[c], steps[c], AXIS_STEPS);
+            if ft < best {
+                (x[c], best) = (t, ft);
+            }
         }
-        let (x, fx) = golden(
-            &|x| objective(footprint, axis(u, x), clamp_a(la)),
-            v,
-            s_axis,
-            AXIS_STEPS,
-        );
-        if fx < best {
-            (v, best) = (x, fx);
-        }
-        let (x, fx) = golden(
-            &|x| objective(footprint, axis(u, v), clamp_a(x)),
-            la,
-            s_alpha,
-            AXIS_STEPS,
-        );
-        if fx < best {
-            (la, best) = (x, fx);
-        }
-        s_axis *= 0.5;
-        s_alpha *= 0.5;
+        steps = steps.map(|s| 0.5 * s);
     }
     Fit {
-        n: axis(u, v),
-        alpha: clamp_a(la),
+        n: axis(x[0], x[1]),
+        alpha: clamp_a(x[2]),
     }
 }
 
