@@ -495,7 +495,7 @@ fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Ve
 /// Fit is the floor of the rules on a bumpy map at three roughness values, levels 2..=4,
 /// in the lobe error (texel by texel, above). The texel-aligned image error at this light
 /// and view is not what fit minimises, and no single-lobe map is the floor of it at one
-/// light; still, fit with its free axis (the default) is below the best rule's in every
+/// light; still, fit with its free axis (`--fit-axis 1`) is below the best rule's in every
 /// case tested here and on the real map below (measured, not guaranteed: the figures are
 /// printed), and fit on the mean normal within 0.01 of it on this map.
 #[test]

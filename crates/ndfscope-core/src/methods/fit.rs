@@ -3,14 +3,15 @@
 //! Stores: per texel of level k the GGX lobe closest in L2 over the sphere to the
 //! footprint's exact lobe, f(h) = sum_x w_x k_{alpha_x}(n_x . h) over the level-0 texels
 //! of R_k's footprint (MATH.md, "The engines' roughness rules", `fit`; the search is
-//! `ggx_fit`): the lobe (n', alpha') of MATH.md, axis and width both fitted
-//! (`ggx_fit::refine_axis`), the best any single GGX lobe can do: a normal map and a
-//! roughness map both made for the level. With `--fit-axis 0` the axis is the one every
-//! engine keeps, n' = n_A = normalize(R_k n), and alpha' alone is fitted: the best any
-//! roughness map over the linear normal MIP can do, the floor of the engines' rules in
-//! their own terms (faster to bake: a third of the time on small footprints, about
-//! three quarters on large ones). 4 numbers: n' and alpha'. Level 0
-//! is each texel's own lobe.
+//! `ggx_fit`). By default on the axis every engine keeps, n' = n_A = normalize(R_k n),
+//! with alpha' alone fitted: the best any roughness map over the linear normal MIP can
+//! do, the floor of the engines' rules in their own terms. With `--fit-axis 1` the axis is
+//! fitted too, MATH.md's (n', alpha') (`ggx_fit::refine_axis`): the best any single GGX
+//! lobe can do, a normal map and a roughness map both made for the level; from 1.3 to 3
+//! times the bake's time. Not the default: where a footprint's facets are far apart and
+//! sharp the best single lobe sits on one of them, so a symmetric V-groove renders one
+//! facet bright and the other dark (the lower L2 error, and a picture no engine would
+//! want). 4 numbers: n' and alpha'. Level 0 is each texel's own lobe.
 //! The parameters do not filter linearly: each level is fitted from level 0, and between
 //! texels the evaluated lobes are blended (as for vmf).
 //!
@@ -27,8 +28,7 @@
 //! is then the texel's exponent up to f32 rounding.
 //!
 //! Gets wrong: one round lobe per texel, so a V-groove's two facets become one wide lobe
-//! between them (a symmetric groove keeps the axis on the mean normal), and grooves stay
-//! round. What it shows is how far any single-lobe map could get. Slower to bake than the
+//! between them (with the free axis, one lobe on one facet), and grooves stay round. What it shows is how far any single-lobe map could get. Slower to bake than the
 //! rules: about 40 evaluations of a sum over the footprint per texel on the mean normal,
 //! then about 110 more on at most 64 of its texels and 12 on all of them for the axis.
 //!
@@ -75,14 +75,14 @@ pub const ENTRY: MethodEntry = MethodEntry {
     },
 };
 
-/// The fit's axis: 1 fitted (default), 0 the mean normal (the floor of a roughness map).
+/// The fit's axis: 0 the mean normal (default; the floor of a roughness map), 1 fitted.
 pub static FIT_AXIS: Setting = Setting {
     key: "fit_axis",
     label: "fit: free axis",
-    help: "fit's axis: 1 fitted (the floor of any single GGX lobe), 0 the mean normal (the floor of a roughness map over the linear normal MIP)",
+    help: "fit's axis: 0 the mean normal (the floor of a roughness map over the linear normal MIP), 1 fitted too (the floor of any single GGX lobe)",
     min: 0,
     max: 1,
-    default: 1,
+    default: 0,
 };
 
 pub struct Fit {
