@@ -80,6 +80,83 @@ fn u16s(b: &[u8]) -> Vec<u16> {
         .collect()
 }
 
+/// `--rule fit`, with a constant roughness and with a roughness map: the KTX2 roughness
+/// chain holds p at level 0 and, at every level above, sqrt(alpha') of the `fit` method
+/// on the mean normal baked here through the library with the same roughness, to half a
+/// 16-bit step plus 1e-6 (the same computation; the file rounds it to 16 bits), and the
+/// normals are those of every other rule (the linear normal MIP, checked above).
+#[test]
+fn the_fit_rule_stores_the_fitted_roughness() {
+    use ndfscope_core::map::{RoughnessMap, Surface};
+    use ndfscope_core::methods::{Base, MethodSettings, by_id, fit::FIT_AXIS};
+    use ndfscope_core::render::Prepared;
+    let d = tmp("fit");
+    let ramp = roughness_png(&d.join("rough.png"), 40, 24);
+    let tol16 = 0.5 / 65535.0 + 1e-6;
+    for with_map in [false, true] {
+        let base = d.join(format!("fit-{with_map}"));
+        let rpath = d.join("rough.png");
+        let mut args = vec![
+            "export",
+            "--map",
+            MAP,
+            "--rule",
+            "fit",
+            "--format",
+            "ktx2",
+            "--bits",
+            "16",
+            "--out",
+            s(&base),
+        ];
+        if with_map {
+            args.extend(["--roughness-map", s(&rpath)]);
+        } else {
+            args.extend(["--roughness", "0.3"]);
+        }
+        ok(&args);
+        let p = Prepared::new(Surface {
+            normals: normals(),
+            albedo: None,
+            roughness: with_map.then(|| RoughnessMap {
+                width: 40,
+                height: 24,
+                texels: ramp.clone(),
+            }),
+        });
+        let fit = p.bake(
+            by_id("fit").unwrap().build_for(
+                &MethodSettings::with(&FIT_AXIS, 0),
+                Base::Ggx { roughness: 0.3 },
+            ),
+            &|_| {},
+        );
+        let rbytes = std::fs::read(format!("{}_roughness.ktx2", s(&base))).unwrap();
+        let rr = ktx2::Reader::new(&rbytes[..]).unwrap();
+        assert_eq!(rr.header().level_count as usize, level_count(40, 24));
+        let mut par = [0f32; 4];
+        for (k, rl) in rr.levels().enumerate() {
+            let (w, h) = level_size(40, 24, k);
+            let rv = u16s(rl.data);
+            for j in 0..h {
+                for i in 0..w {
+                    let got = rv[j * w + i] as f64 / 65535.0;
+                    let want = if k == 0 {
+                        if with_map { ramp[j * 40 + i] } else { 0.3 }
+                    } else {
+                        fit.params(k, i, j, &mut par);
+                        par[3].sqrt()
+                    } as f64;
+                    assert!(
+                        (got - want).abs() <= tol16,
+                        "map {with_map} level {k} ({i},{j}): {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// For every rule, with a constant roughness and with a roughness map: KTX2 16-bit files
 /// (read with the `ktx2` crate: format, size, every level down to 1x1) whose level-k
 /// roughness is the rule's formula on (R_k p, |R_k n|) and whose normals are

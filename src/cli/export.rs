@@ -17,7 +17,9 @@ as (n + 1) / 2, RGB (DDS: RGBA, A = 1; --bc: BC5 of x and y), in the input's con
 (--dx: DirectX, -y). Roughness: perceptual, the rule's r'_A of the roughness's own R_k and \
 r = |R_k n|; one channel (--bc: BC4) or, with --orm, glTF's ORM (R occlusion 1, G roughness, \
 B metallic 0; DDS adds A = 1). Rules: none (the roughness only filtered by R_k), filament, \
-neubelt, hdrp, godot, unreal (MATH.md, \"The engines' roughness rules\").";
+neubelt, hdrp, godot, unreal (MATH.md, \"The engines' roughness rules\"), and fit (per \
+texel the GGX alpha' at n_A closest in L2 to the footprint's exact lobe, sqrt stored: the \
+floor of every roughness map over this normal chain; a bake of every level).";
 
 #[derive(Args, Debug)]
 #[command(after_help = FILES)]
@@ -33,7 +35,7 @@ pub struct ExportArgs {
         conflicts_with = "roughness_map"
     )]
     pub roughness: f32,
-    /// The roughness rule: none, filament, neubelt, hdrp, godot, unreal.
+    /// The roughness rule: none, filament, neubelt, hdrp, godot, unreal, fit.
     #[arg(long)]
     pub rule: String,
     /// Container: one DDS or KTX2 file per chain, or one PNG per level.

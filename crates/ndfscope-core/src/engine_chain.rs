@@ -12,34 +12,44 @@
 //!   alpha = p^2), without the shading's floor [`crate::engine_rules::ALPHA_MIN`]: a map
 //!   stores what its rule computes, the shader floors it.
 //! - `none` stores R_k p unchanged: the plain mip chain, the baseline every rule widens.
+//! - `fit` is no formula of (p, r): it stores sqrt(alpha') of the `fit` method on the mean
+//!   normal (`--fit-axis 0`), per texel the GGX alpha' at n_A closest in L2 to the
+//!   footprint's exact lobe, each texel of level 0 with its own roughness: the floor of
+//!   every roughness map over the linear normal MIP, ready for the engine. alpha' is at
+//!   least the shading's floor 0.002 (p' >= 0.045); level 0 stores p as the rules do. It
+//!   takes a bake of every level (progress is reported).
 //! - Where R_k n is zero (opposite normals cancelling) n_A is +z, r = 0.
 
 use crate::engine_rules::{self, Rule};
-use crate::map::NormalMap;
+use crate::map::{NormalMap, RoughnessMap};
+use crate::methods::{self, Baked, Base, MethodSettings, Roughness};
 use crate::planes::Planes;
 use crate::pyramid;
 use crate::texture::{Format, MipChain};
 
-/// The rule of a chain: an engine's, or `None`, the roughness only filtered by R_k.
+/// The rule of a chain: an engine's, `None` (the roughness only filtered by R_k), or
+/// `Fit` (the `fit` method's alpha' on the mean normal; see the module notes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ChainRule {
     None,
     Engine(Rule),
+    Fit,
 }
 
 impl ChainRule {
-    /// `none` and the ids of [`engine_rules::RULES`].
+    /// `none`, the ids of [`engine_rules::RULES`], and `fit`.
     pub fn ids() -> Vec<&'static str> {
         std::iter::once("none")
             .chain(engine_rules::RULES.iter().map(|r| r.id))
+            .chain(std::iter::once("fit"))
             .collect()
     }
 
     pub fn from_id(id: &str) -> Option<ChainRule> {
-        if id == "none" {
-            Some(ChainRule::None)
-        } else {
-            Rule::from_id(id).map(ChainRule::Engine)
+        match id {
+            "none" => Some(ChainRule::None),
+            "fit" => Some(ChainRule::Fit),
+            _ => Rule::from_id(id).map(ChainRule::Engine),
         }
     }
 
@@ -47,15 +57,17 @@ impl ChainRule {
         match self {
             ChainRule::None => "none",
             ChainRule::Engine(r) => r.id(),
+            ChainRule::Fit => "fit",
         }
     }
 
     /// The stored perceptual roughness p' of a texel whose filtered roughness is `p` and
-    /// whose mean normal has length `r`, in [0, 1] (see the module notes).
+    /// whose mean normal has length `r`, in [0, 1] (see the module notes). `Fit` is no
+    /// such formula: this is p, its level 0; [`engine_levels`] fits the levels above.
     pub fn roughness(self, p: f32, r: f32) -> f32 {
         let p = if p.is_nan() { 0.0 } else { p.clamp(0.0, 1.0) };
         match self {
-            ChainRule::None => p,
+            ChainRule::None | ChainRule::Fit => p,
             ChainRule::Engine(rule) => match rule {
                 Rule::Filament => engine_rules::filament_perceptual(p, r),
                 Rule::Godot => engine_rules::godot_perceptual(p, r),
@@ -91,11 +103,13 @@ pub struct EngineLevel {
     pub roughness: Vec<f32>,
 }
 
-/// Every level of the pair, level 0 first, down to 1x1.
+/// Every level of the pair, level 0 first, down to 1x1. `progress(f)` gets the fraction
+/// done (only `fit` takes long).
 pub fn engine_levels(
     map: &NormalMap,
     roughness: RoughnessInput<'_>,
     rule: ChainRule,
+    progress: &(dyn Fn(f32) + Sync),
 ) -> crate::Result<Vec<EngineLevel>> {
     let (w, h) = (map.width, map.height);
     let rough_at: Box<dyn Fn(usize) -> f32 + Sync> = match roughness {
@@ -126,7 +140,7 @@ pub fn engine_levels(
         out[..3].copy_from_slice(&n.to_array());
         out[3] = rough_at(y * w + x);
     });
-    let levels = pyramid::pyramid(level0)
+    let mut levels: Vec<EngineLevel> = pyramid::pyramid(level0)
         .into_iter()
         .map(|p| {
             let n = p.len_texels();
@@ -153,7 +167,59 @@ pub fn engine_levels(
             level
         })
         .collect();
+    if rule == ChainRule::Fit && levels.len() > 1 {
+        let fitted = fit_levels(map, roughness, levels.len() - 1, progress);
+        for (k, level) in levels.iter_mut().enumerate().skip(1) {
+            let mut par = [0.0f32; 4];
+            for j in 0..level.height {
+                for i in 0..level.width {
+                    fitted.params(k, i, j, &mut par);
+                    level.roughness[j * level.width + i] = par[3].clamp(0.0, 1.0).sqrt();
+                }
+            }
+        }
+    }
+    progress(1.0);
     Ok(levels)
+}
+
+/// The `fit` method on the mean normal, under GGX with this roughness, baked at levels
+/// 1..=top.
+fn fit_levels(
+    map: &NormalMap,
+    roughness: RoughnessInput<'_>,
+    top: usize,
+    progress: &(dyn Fn(f32) + Sync),
+) -> Baked {
+    let (constant, rough) = match roughness {
+        RoughnessInput::Constant(p) => (p, Roughness::Constant(p)),
+        RoughnessInput::Map {
+            width,
+            height,
+            texels,
+        } => (
+            crate::scene::DEFAULT_ROUGHNESS,
+            Roughness::Map(std::sync::Arc::new(RoughnessMap {
+                width,
+                height,
+                texels: texels.to_vec(),
+            })),
+        ),
+    };
+    let method = methods::by_id("fit").expect("fit is a method").build_for(
+        &MethodSettings::with(&methods::fit::FIT_AXIS, 0),
+        Base::Ggx {
+            roughness: constant,
+        },
+    );
+    Baked::with_roughness(
+        method,
+        std::sync::Arc::new(map.clone()),
+        rough,
+        &crate::pyramid::Footprints::new(map.width, map.height),
+        1..=top,
+        progress,
+    )
 }
 
 /// How the normals are stored.
@@ -275,7 +341,7 @@ mod tests {
         });
         for id in ChainRule::ids() {
             let rule = ChainRule::from_id(id).unwrap();
-            let levels = engine_levels(&m, RoughnessInput::Constant(0.3), rule).unwrap();
+            let levels = engine_levels(&m, RoughnessInput::Constant(0.3), rule, &|_| {}).unwrap();
             assert_eq!(levels.len(), 2);
             for &p in &levels[0].roughness {
                 assert!((p - 0.3).abs() < 1e-6, "{id}: {p}");
@@ -284,7 +350,12 @@ mod tests {
             assert!((l1.lengths[0] - t.cos()).abs() < 1e-6);
             let n = l1.normals[0];
             assert!(n[0].abs() < 1e-6 && (n[2] - 1.0).abs() < 1e-6, "{n:?}");
-            let want = rule.roughness(0.3, t.cos());
+            // fit: no formula; its alpha' widens the two facets' lobe.
+            let want = if rule == ChainRule::Fit {
+                l1.roughness[0]
+            } else {
+                rule.roughness(0.3, t.cos())
+            };
             assert_eq!(l1.roughness[0], want);
             if rule != ChainRule::None {
                 assert!(want > 0.3 + 1e-3, "{id} widens: {want}");
@@ -301,7 +372,7 @@ mod tests {
             height: 2,
             texels: &texels,
         };
-        let levels = engine_levels(&m, input, ChainRule::None).unwrap();
+        let levels = engine_levels(&m, input, ChainRule::None, &|_| {}).unwrap();
         // Level 1 (2x1): the 2x2 boxes of (0, .1, .4, .5) and (.2, .3, .6, .7).
         assert!((levels[1].roughness[0] - 0.25).abs() < 1e-6);
         assert!((levels[1].roughness[1] - 0.45).abs() < 1e-6);
@@ -311,16 +382,27 @@ mod tests {
             height: 2,
             texels: &texels[..4],
         };
-        let e = engine_levels(&m, bad, ChainRule::None).unwrap_err();
+        let e = engine_levels(&m, bad, ChainRule::None, &|_| {}).unwrap_err();
         assert!(e.to_string().contains("same size"), "{e}");
-        assert!(engine_levels(&m, RoughnessInput::Constant(1.5), ChainRule::None).is_err());
-        assert!(engine_levels(&m, RoughnessInput::Constant(f32::NAN), ChainRule::None).is_err());
+        assert!(
+            engine_levels(&m, RoughnessInput::Constant(1.5), ChainRule::None, &|_| {}).is_err()
+        );
+        assert!(
+            engine_levels(
+                &m,
+                RoughnessInput::Constant(f32::NAN),
+                ChainRule::None,
+                &|_| {}
+            )
+            .is_err()
+        );
     }
 
     #[test]
     fn chains_pack_the_channels() {
         let m = map(4, 4, |x, y| Vec3::new(x as f32 - 1.5, y as f32 - 1.5, 3.0));
-        let levels = engine_levels(&m, RoughnessInput::Constant(0.5), ChainRule::None).unwrap();
+        let levels =
+            engine_levels(&m, RoughnessInput::Constant(0.5), ChainRule::None, &|_| {}).unwrap();
         let orm = roughness_chain(&levels, RoughnessLayout::Orm, 8, false);
         assert_eq!(orm.format, Format::Rgb8);
         assert_eq!(&orm.levels[0].data[..3], &[255, 128, 0]);

@@ -164,7 +164,7 @@ pub fn write_engine_export(
         refuse_overwrite(o, inputs)?;
     }
     progress(0.0);
-    let levels = engine_levels(map, roughness, export.rule)?;
+    let levels = engine_levels(map, roughness, export.rule, &|f| progress(0.4 * f))?;
     progress(0.4);
     let (normals, rough) = export.chains(&levels);
     progress(0.7);
