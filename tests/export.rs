@@ -406,9 +406,11 @@ fn block_compressed_chains_decode_within_the_bound() {
 }
 
 /// PNG: one file per level of each chain, of the level's size; 16-bit grey roughness.
+/// The folder of --out is created when it is missing.
 #[test]
 fn png_levels_have_their_sizes() {
-    let d = tmp("png");
+    let d = tmp("png").join("made/here");
+    assert!(!d.exists());
     let base = d.join("brick.png");
     ok(&[
         "export",

@@ -78,6 +78,10 @@ pub fn export(a: &ExportArgs) -> Result<()> {
     // The roughness map (--roughness-map, --roughness-channel, --gloss) is read with the
     // normal map and is one of its inputs.
     let (surface, inputs) = load_surface(&a.map)?;
+    // The folder of --out is created if missing, before any work.
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        super::output::out_dir(dir, &inputs)?;
+    }
     let roughness = match &surface.roughness {
         None => RoughnessInput::Constant(a.roughness),
         Some(m) => RoughnessInput::Map {
