@@ -301,11 +301,18 @@ pub fn objective(footprint: &[Sample], n: Vec3, alpha: f32) -> f64 {
 /// Texels per chunk of a parallel sum over a large footprint.
 const CHUNK: usize = 4096;
 
-/// [`objective`] on a fixed axis from (alpha_x, tan(theta_x / 2), w_x) per texel.
-fn objective_terms(terms: &[(f64, f64, f64)], alpha: f32) -> f64 {
-    let b = f64::from(alpha);
-    let part = |c: &[(f64, f64, f64)]| -> f64 {
-        c.iter().map(|&(a, th, w)| w * overlap_tan(a, b, th)).sum()
+/// One texel's term of [`objective_terms`]: the table coordinates of its alpha, tan(theta /
+/// 2) to the axis, its weight.
+type Term = ((usize, f64), f64, f64);
+
+/// [`objective`] on a fixed axis from the texels' terms.
+fn objective_terms(terms: &[Term], alpha: f32) -> f64 {
+    let t = table();
+    let ib = alpha_index(t, f64::from(alpha));
+    let part = |c: &[Term]| -> f64 {
+        c.iter()
+            .map(|&(ia, th, w)| w * overlap_idx(t, ia, ib, th))
+            .sum()
     };
     // Large footprints (the top levels) in fixed chunks on every core, summed in order:
     // the result does not depend on the number of threads.
@@ -315,7 +322,7 @@ fn objective_terms(terms: &[(f64, f64, f64)], alpha: f32) -> f64 {
     } else {
         part(terms)
     };
-    overlap_tan(b, b, 0.0) - 2.0 * cross
+    overlap_idx(t, ib, ib, 0.0) - 2.0 * cross
 }
 
 /// |f|^2 = sum_x sum_y w_x w_y O(alpha_x, alpha_y, n_x . n_y): quadratic in the footprint
@@ -378,11 +385,18 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
     ];
     cands.extend_from_slice(extra);
     // The axis is fixed: each texel's angle to it once, as tan(theta / 2).
-    let terms: Vec<(f64, f64, f64)> = footprint
+    let t = table();
+    let terms: Vec<Term> = footprint
         .iter()
         .filter_map(|s| {
             let th = angle(s.n, n_a);
-            (th < PI - THETA_GAP).then(|| (f64::from(s.alpha), (0.5 * th).tan(), f64::from(s.w)))
+            (th < PI - THETA_GAP).then(|| {
+                (
+                    alpha_index(t, f64::from(s.alpha)),
+                    (0.5 * th).tan(),
+                    f64::from(s.w),
+                )
+            })
         })
         .collect();
     // A log grid of alphas as well, so the search starts in the right basin.
