@@ -1,0 +1,191 @@
+//! Tests of the overlap table, the fit on the mean normal and the free axis.
+
+use super::*;
+
+/// The grid integrates one lobe to 1 (k_b = 1 everywhere is not a lobe, so integrate
+/// k_a alone on grid 1) for every alpha: the quadrature's own accuracy.
+#[test]
+fn the_grid_integrates_a_lobe_to_one() {
+    for a in [0.002f64, 0.02, 0.1, 0.5, 1.0] {
+        let (segs, nodes, phis) = TABLE_GRID;
+        let i = polar_grid_integral(a, segs, nodes, phis, |h| lobe(h.z, a));
+        assert!((i - 1.0).abs() < 1e-6, "alpha {a}: {i}");
+    }
+}
+
+/// Known values: O(1, 1, 0) = int (t / pi)^2 over the hemisphere = 2 / (3 pi);
+/// O is symmetric in a, b; a finer grid changes it by under 1e-4 relative.
+#[test]
+fn direct_overlap_known_values_and_convergence() {
+    let o = overlap_direct(1.0, 1.0, 0.0);
+    assert!((o - 2.0 / (3.0 * PI)).abs() < 1e-7, "{o}");
+    for &(a, b, th) in &[
+        (0.002, 0.3, 0.2),
+        (0.01, 0.01, 0.05),
+        (0.05, 0.5, 1.0),
+        (0.002, 0.002, 0.3),
+    ] {
+        let o1 = overlap_direct(a, b, th);
+        let o2 = overlap_direct(b, a, th);
+        let fine = overlap_direct_with(a, b, th, 48, 8, 96);
+        assert!(
+            (o1 - o2).abs() <= 1e-6 * o1.abs(),
+            "{a} {b} {th}: {o1} vs {o2}"
+        );
+        assert!(
+            (o1 - fine).abs() <= 1e-4 * fine.abs(),
+            "{a} {b} {th}: {o1} vs fine {fine}"
+        );
+    }
+    // Two sharp lobes far apart: each sees the other's tail, O ~ k_a(cos th) + k_b(cos th).
+    let (a, th) = (0.002f64, 0.5f64);
+    let o = overlap_direct(a, a, th);
+    let tails = 2.0 * lobe(th.cos(), a);
+    assert!((o / tails - 1.0).abs() < 0.02, "{o} vs {tails}");
+}
+
+/// The table against the direct quadrature off its nodes: within 2% where O is above
+/// 1e-3 of its value at theta = 0 (below that the fit's sums do not feel it).
+#[test]
+fn the_table_matches_the_quadrature() {
+    let mut rng = crate::numerics::rng::Rng::new(7);
+    let mut worst = 0.0f64;
+    for _ in 0..60 {
+        let a = (ALPHA_MIN as f64).powf(rng.next_f32() as f64);
+        let b = (ALPHA_MIN as f64).powf(rng.next_f32() as f64);
+        let th = (a + b) * 10f64.powf(2.0 * (rng.next_f32() as f64) - 1.5);
+        let th = th.min(2.5);
+        let peak = overlap_direct(a, b, 0.0);
+        let want = overlap_direct(a, b, th);
+        if want < 1e-3 * peak {
+            continue;
+        }
+        let got = overlap_at(a as f32, b as f32, th);
+        let rel = (got / want - 1.0).abs();
+        worst = worst.max(rel);
+        assert!(rel < 0.02, "a {a} b {b} theta {th}: table {got} vs {want}");
+    }
+    assert!(worst > 0.0);
+}
+
+fn one(n: Vec3, alpha: f32) -> Vec<Sample> {
+    vec![Sample { n, alpha, w: 1.0 }]
+}
+
+/// A footprint of one texel is fitted by its own lobe.
+#[test]
+fn one_texel_fits_itself() {
+    for (n, a) in [
+        (Vec3::Z, 0.1f32),
+        (Vec3::new(0.3, -0.2, 0.93).normalize(), 0.02),
+        (Vec3::Z, 0.6),
+    ] {
+        let f = fit(&one(n, a), &[]);
+        assert!(f.n.dot(n) > 1.0 - 1e-5, "{n} {a}: {f:?}");
+        assert!((f.alpha / a - 1.0).abs() < 0.03, "{n} {a}: {f:?}");
+    }
+}
+
+fn facets(t: f32, alpha: f32) -> Vec<Sample> {
+    vec![
+        Sample {
+            n: Vec3::new(t.sin(), 0.0, t.cos()),
+            alpha,
+            w: 0.5,
+        },
+        Sample {
+            n: Vec3::new(-t.sin(), 0.0, t.cos()),
+            alpha,
+            w: 0.5,
+        },
+    ]
+}
+
+/// Two mirrored facets: the axis is the mean normal; the fitted lobe is wider than
+/// either facet, and wider the further apart they are; its L2 error is at most that
+/// of each candidate it was given and of a fine scan of alpha (the search's own
+/// accuracy: within 1e-6 relative of the scan's best), and |f|^2 + E = |f - g|^2 >= 0
+/// (the table's terms are consistent).
+#[test]
+fn two_facets() {
+    let cands = [0.05f32, 0.1, 0.2, 0.3, 0.5];
+    let fp = facets(0.05, 0.05);
+    let f = fit(&fp, &cands);
+    assert!(f.n.dot(Vec3::Z) > 1.0 - 1e-6, "{f:?}");
+    assert!(f.alpha > 0.05, "{f:?}");
+    let fp2 = facets(0.25, 0.05);
+    let f2 = fit(&fp2, &cands);
+    assert!(f2.alpha > f.alpha, "{f:?} {f2:?}");
+    for (fp, f) in [(&fp, f), (&fp2, f2)] {
+        let e = objective(fp, f.n, f.alpha);
+        for c in cands {
+            assert!(e <= objective(fp, Vec3::Z, c) + 1e-9, "candidate {c}");
+        }
+        let scan = (0..2000)
+            .map(|i| objective(fp, Vec3::Z, ALPHA_MIN.powf(1.0 - i as f32 / 1999.0)))
+            .fold(f64::INFINITY, f64::min);
+        assert!(e <= scan + 1e-6 * scan.abs(), "{e} vs scan {scan}");
+        let norm = self_norm(fp);
+        assert!(norm + e >= -1e-3 * norm, "{norm} {e}");
+    }
+}
+/// The free axis: never worse than the fit on the mean normal (it starts there and
+/// keeps only improving steps); on a skewed footprint (three texels together, one
+/// 0.4 rad away) it is strictly better and its axis leans towards the three; two
+/// mirrored facets keep it on the mean normal (within 1e-3 rad) and it is as good.
+#[test]
+fn the_free_axis() {
+    let tilt = |t: f32| Vec3::new(t.sin(), 0.0, t.cos());
+    let skewed: Vec<Sample> = [0.0f32, 0.02, -0.02, 0.4]
+        .iter()
+        .map(|&t| Sample {
+            n: tilt(t),
+            alpha: 0.05,
+            w: 0.25,
+        })
+        .collect();
+    let at_mean = fit(&skewed, &[]);
+    let free = refine_axis(&skewed, at_mean);
+    let (e0, e1) = (
+        objective(&skewed, at_mean.n, at_mean.alpha),
+        objective(&skewed, free.n, free.alpha),
+    );
+    let norm = self_norm(&skewed);
+    // The search's own objective is the one above, to rounding (amplified near
+    // theta = 0 by the table's sqrt(w) coordinate: 1e-6 of |f|^2).
+    let ready = Free::new(&skewed);
+    for (n, a) in [(at_mean.n, at_mean.alpha), (free.n, 0.3), (tilt(1.0), 0.01)] {
+        let d = ready.objective(n, a) - objective(&skewed, n, a);
+        assert!(d.abs() <= 1e-6 * norm, "{n} {a}: {d}");
+    }
+    assert!(e1 < e0 - 1e-3 * norm, "{e0} {e1} (|f|^2 {norm})");
+    assert!(free.n.x < at_mean.n.x, "{free:?} vs {at_mean:?}");
+    // A footprint of 1024 texels (the skewed one, jittered) goes through the search on
+    // a subset: still never worse than the start on the whole, and better.
+    let mut rng = crate::numerics::rng::Rng::new(3);
+    let big: Vec<Sample> = (0..1024)
+        .map(|i| {
+            let t = [0.0f32, 0.02, -0.02, 0.4][i % 4] + 0.01 * (rng.next_f32() - 0.5);
+            Sample {
+                n: tilt(t),
+                alpha: 0.05,
+                w: 1.0 / 1024.0,
+            }
+        })
+        .collect();
+    assert!(search_subset(&big).len() < 128);
+    let start = fit(&big, &[]);
+    let f = refine_axis(&big, start);
+    let (e0, e1) = (
+        objective(&big, start.n, start.alpha),
+        objective(&big, f.n, f.alpha),
+    );
+    assert!(e1 < e0 - 1e-3 * norm, "{e0} {e1}");
+    for t in [0.05f32, 0.25] {
+        let fp = facets(t, 0.05);
+        let f0 = fit(&fp, &[]);
+        let f1 = refine_axis(&fp, f0);
+        assert!(angle(f1.n, Vec3::Z) < 1e-3, "{t}: {f1:?}");
+        assert!(objective(&fp, f1.n, f1.alpha) <= objective(&fp, f0.n, f0.alpha));
+    }
+}
