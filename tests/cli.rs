@@ -6,17 +6,13 @@ use ndfscope_core::export::read_exr_layers;
 use ndfscope_core::methods::METHODS;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_ndfscope"))
-}
+#[path = "support/run.rs"]
+mod run;
+use run::{bin, fails, ok};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ndfscope-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    run::tmp("cli", name)
 }
 
 /// A map shipped in assets/maps (always there).
@@ -40,36 +36,6 @@ fn shared(file: &str) -> Option<PathBuf> {
         ));
         None
     }
-}
-
-/// Run, expecting success; returns stdout.
-fn ok(args: &[&str]) -> String {
-    let out = bin().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "ndfscope {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
-
-/// Run, expecting failure with one line of error naming `needle`.
-fn fails(args: &[&str], needle: &str) -> String {
-    let out = bin().args(args).output().unwrap();
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(!out.status.success(), "ndfscope {args:?} should fail");
-    let lines: Vec<_> = err
-        .lines()
-        .filter(|l| l.starts_with("ndfscope: error"))
-        .collect();
-    assert_eq!(lines.len(), 1, "one error line expected: {err}");
-    assert!(
-        lines[0].contains(needle),
-        "'{}' should name '{needle}'",
-        lines[0]
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    err
 }
 
 fn report(dir: &Path) -> Value {

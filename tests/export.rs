@@ -80,6 +80,30 @@ fn u16s(b: &[u8]) -> Vec<u16> {
         .collect()
 }
 
+/// `export --rule RULE --format ktx2 --bits 16 --out BASE` with the roughness map `map`
+/// (None: the constant 0.3); returns the roughness file's bytes.
+fn export_ktx2_16(rule: &str, base: &Path, map: Option<&Path>) -> Vec<u8> {
+    let mut args = vec![
+        "export",
+        "--map",
+        MAP,
+        "--rule",
+        rule,
+        "--format",
+        "ktx2",
+        "--bits",
+        "16",
+        "--out",
+        s(base),
+    ];
+    match map {
+        Some(m) => args.extend(["--roughness-map", s(m)]),
+        None => args.extend(["--roughness", "0.3"]),
+    }
+    ok(&args);
+    std::fs::read(format!("{}_roughness.ktx2", s(base))).unwrap()
+}
+
 /// `--rule fit`, with a constant roughness and with a roughness map: the KTX2 roughness
 /// chain holds p at level 0 and, at every level above, sqrt(alpha') of the `fit` method
 /// on the mean normal baked here through the library with the same roughness, to half a
@@ -96,25 +120,7 @@ fn the_fit_rule_stores_the_fitted_roughness() {
     for with_map in [false, true] {
         let base = d.join(format!("fit-{with_map}"));
         let rpath = d.join("rough.png");
-        let mut args = vec![
-            "export",
-            "--map",
-            MAP,
-            "--rule",
-            "fit",
-            "--format",
-            "ktx2",
-            "--bits",
-            "16",
-            "--out",
-            s(&base),
-        ];
-        if with_map {
-            args.extend(["--roughness-map", s(&rpath)]);
-        } else {
-            args.extend(["--roughness", "0.3"]);
-        }
-        ok(&args);
+        let rbytes = export_ktx2_16("fit", &base, with_map.then_some(rpath.as_path()));
         let p = Prepared::new(Surface {
             normals: normals(),
             albedo: None,
@@ -131,7 +137,6 @@ fn the_fit_rule_stores_the_fitted_roughness() {
             ),
             &|_| {},
         );
-        let rbytes = std::fs::read(format!("{}_roughness.ktx2", s(&base))).unwrap();
         let rr = ktx2::Reader::new(&rbytes[..]).unwrap();
         assert_eq!(rr.header().level_count as usize, level_count(40, 24));
         let mut par = [0f32; 4];
@@ -175,33 +180,14 @@ fn every_rule_stores_its_formula_on_r_k() {
     for rule in RULES {
         for with_map in [false, true] {
             let base = d.join(format!("{rule}-{with_map}"));
-            let mut args = vec![
-                "export",
-                "--map",
-                MAP,
-                "--rule",
-                rule,
-                "--format",
-                "ktx2",
-                "--bits",
-                "16",
-                "--out",
-                s(&base),
-            ];
             let rpath = d.join("rough.png");
-            if with_map {
-                args.extend(["--roughness-map", s(&rpath)]);
-            } else {
-                args.extend(["--roughness", "0.3"]);
-            }
-            ok(&args);
+            let rbytes = export_ktx2_16(rule, &base, with_map.then_some(rpath.as_path()));
             let rough: Box<dyn Fn(usize, usize) -> f32> = if with_map {
                 Box::new(|x, y| ramp[y * 40 + x])
             } else {
                 Box::new(|_, _| 0.3)
             };
             let nbytes = std::fs::read(format!("{}_normal.ktx2", s(&base))).unwrap();
-            let rbytes = std::fs::read(format!("{}_roughness.ktx2", s(&base))).unwrap();
             let nr = ktx2::Reader::new(&nbytes[..]).unwrap();
             let rr = ktx2::Reader::new(&rbytes[..]).unwrap();
             assert_eq!(nr.header().format, Some(ktx2::Format::R16G16B16_UNORM));

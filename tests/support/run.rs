@@ -26,8 +26,8 @@ pub fn ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-/// Run, expecting failure with one error line naming `needle`.
-pub fn fails(args: &[&str], needle: &str) {
+/// Run, expecting failure with one error line naming `needle`; returns stderr.
+pub fn fails(args: &[&str], needle: &str) -> String {
     let out = bin().args(args).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(!out.status.success(), "ndfscope {args:?} should fail");
@@ -42,6 +42,7 @@ pub fn fails(args: &[&str], needle: &str) {
         lines[0]
     );
     assert!(!err.contains("panicked"), "{err}");
+    err
 }
 
 pub fn s(p: &Path) -> &str {

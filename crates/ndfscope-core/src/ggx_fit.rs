@@ -309,48 +309,51 @@ type Term = ((usize, f64), f64, f64);
 fn objective_terms(terms: &[Term], alpha: f32) -> f64 {
     let t = table();
     let ib = alpha_index(t, f64::from(alpha));
-    let part = |c: &[Term]| -> f64 {
-        c.iter()
+    let cross = chunked_sum(terms.len(), |r| {
+        terms[r]
+            .iter()
             .map(|&(ia, th, w)| w * overlap_idx(t, ia, ib, th))
             .sum()
-    };
-    // Large footprints (the top levels) in fixed chunks on every core, summed in order:
-    // the result does not depend on the number of threads.
-    let cross: f64 = if terms.len() > 2 * CHUNK {
-        let parts: Vec<f64> = terms.par_chunks(CHUNK).map(part).collect();
+    });
+    overlap_idx(t, ib, ib, 0.0) - 2.0 * cross
+}
+
+/// The sum of `part` over 0..len: large footprints (the top levels) in fixed chunks on
+/// every core, summed in order, so that the result does not depend on the number of
+/// threads.
+fn chunked_sum(len: usize, part: impl Fn(std::ops::Range<usize>) -> f64 + Sync) -> f64 {
+    if len > 2 * CHUNK {
+        let parts: Vec<f64> = (0..len.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| part(c * CHUNK..((c + 1) * CHUNK).min(len)))
+            .collect();
         parts.iter().sum()
     } else {
-        part(terms)
-    };
-    overlap_idx(t, ib, ib, 0.0) - 2.0 * cross
+        part(0..len)
+    }
+}
+
+/// tan(theta / 2) of two unit vectors, |p x q| / (1 + p . q); None for opposite ones
+/// (which do not overlap).
+fn tan_half(p: DVec3, q: DVec3) -> Option<f64> {
+    let c = 1.0 + p.dot(q);
+    (c > 1e-12).then(|| p.cross(q).length() / c)
 }
 
 /// |f|^2 = sum_x sum_y w_x w_y O(alpha_x, alpha_y, n_x . n_y): quadratic in the footprint
 /// (each pair once; the table's alpha coordinates of each texel once).
 pub fn self_norm(footprint: &[Sample]) -> f64 {
     let t = table();
-    let idx: Vec<(usize, f64)> = footprint
-        .iter()
-        .map(|s| alpha_index(t, f64::from(s.alpha)))
-        .collect();
-    let n: Vec<DVec3> = footprint.iter().map(|s| s.n.as_dvec3()).collect();
+    let f = Free::new(footprint);
     let mut total = 0.0;
-    for (i, p) in footprint.iter().enumerate() {
-        let wp = f64::from(p.w);
+    for i in 0..f.n.len() {
         let mut row = 0.0;
-        for (q, (nq, iq)) in footprint[i + 1..]
-            .iter()
-            .zip(n[i + 1..].iter().zip(&idx[i + 1..]))
-        {
-            // tan(theta / 2) = |p x q| / (1 + p . q); opposite axes do not overlap.
-            let c = 1.0 + n[i].dot(*nq);
-            if c <= 1e-12 {
-                continue;
+        for j in i + 1..f.n.len() {
+            if let Some(th) = tan_half(f.n[i], f.n[j]) {
+                row += f.w[j] * overlap_idx(t, f.idx[i], f.idx[j], th);
             }
-            let th = n[i].cross(*nq).length() / c;
-            row += f64::from(q.w) * overlap_idx(t, idx[i], *iq, th);
         }
-        total += wp * (2.0 * row + wp * overlap_idx(t, idx[i], idx[i], 0.0));
+        total += f.w[i] * (2.0 * row + f.w[i] * overlap_idx(t, f.idx[i], f.idx[i], 0.0));
     }
     total
 }
@@ -454,28 +457,12 @@ impl Free {
         let t = table();
         let ia = alpha_index(t, f64::from(alpha));
         let m = axis.as_dvec3();
-        let part = |r: std::ops::Range<usize>| -> f64 {
-            r.map(|i| {
-                let c = 1.0 + self.n[i].dot(m);
-                if c <= 1e-12 {
-                    return 0.0;
-                }
-                self.w[i] * overlap_idx(t, self.idx[i], ia, self.n[i].cross(m).length() / c)
+        let cross = chunked_sum(self.n.len(), |r| {
+            r.filter_map(|i| {
+                tan_half(self.n[i], m).map(|th| self.w[i] * overlap_idx(t, self.idx[i], ia, th))
             })
             .sum()
-        };
-        let len = self.n.len();
-        // Large footprints in fixed chunks on every core, summed in order (as
-        // `objective_terms`).
-        let cross: f64 = if len > 2 * CHUNK {
-            let parts: Vec<f64> = (0..len.div_ceil(CHUNK))
-                .into_par_iter()
-                .map(|c| part(c * CHUNK..((c + 1) * CHUNK).min(len)))
-                .collect();
-            parts.iter().sum()
-        } else {
-            part(0..len)
-        };
+        });
         overlap_idx(t, ia, ia, 0.0) - 2.0 * cross
     }
 }
