@@ -188,7 +188,7 @@ mod run;
 /// (the heights' source, the lit fraction, the independence floor, every visibility
 /// method's storage and errors), visibility_truth.exr equal to the library's V_k, a
 /// file per method; horizon-table, the near-exact one, closer to the truth than the
-/// mean horizon; and the refusals.
+/// mean horizon; the shadow map's own figures; and the refusals.
 #[test]
 fn compare_reports_the_shadows() {
     let d = run::tmp("shadows", "compare");
@@ -236,6 +236,21 @@ fn compare_reports_the_shadows() {
     let table = methods["horizon-table"]["rel_rmse"].as_f64().unwrap();
     let mean = methods["horizon-linear"]["rel_rmse"].as_f64().unwrap();
     assert!(table < mean && table < 0.1, "table {table}, linear {mean}");
+    // The shadow map's own level-0 error is reported and small (2.5% of the texels off
+    // V_x here, on shadow edges); shadow-pcf, which filters the test's result, is near
+    // the truth (0.045) and far closer than shadow-linear, which filters its input
+    // (0.25); the filtered methods report their bumpy-receiver part, shadow-pcf none.
+    let smap = &sh["shadow_map"];
+    let off = smap["level0_mismatch"].as_f64().unwrap();
+    assert!(off > 0.0 && off < 0.05, "{off}");
+    let pcf = methods["shadow-pcf"]["rel_rmse"].as_f64().unwrap();
+    let slin = methods["shadow-linear"]["rel_rmse"].as_f64().unwrap();
+    assert!(pcf < 0.1 && pcf < slin, "pcf {pcf}, shadow-linear {slin}");
+    assert!(methods["shadow-pcf"].get("bumpy_receiver").is_none());
+    for id in ["shadow-linear", "vsm", "esm", "msm"] {
+        let b = methods[id]["bumpy_receiver"].as_f64().unwrap();
+        assert!(b > 0.0 && b.is_finite(), "{id}: {b}");
+    }
     // The truth file is the library's V_3.
     let layers = ndfscope_core::export::read_exr_layers(&d.join("visibility_truth.exr")).unwrap();
     let (w, h, raw) = map::load_height_values(&map).unwrap();

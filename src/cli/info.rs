@@ -44,7 +44,7 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         }
         println!("visibility methods (compare --shadows):");
         for m in ndfscope_core::shadows::vis::VIS_METHODS {
-            println!("  {:<16} {}", m.id, m.name);
+            println!("  {:<16} {:<12} {}", m.id, m.kind_label(), m.name);
         }
         return Ok(());
     }

@@ -10,6 +10,7 @@ use ndfscope_core::render::Prepared;
 use ndfscope_core::scene::Shading;
 use ndfscope_core::shadows::Heights;
 use ndfscope_core::shadows::figures::shadow_figures;
+use ndfscope_core::shadows::vis::ShadowMapSettings;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
@@ -36,7 +37,8 @@ pub fn compare_shadows(
     let methods = a.methods()?;
     let spec = map.spec();
     let heights = Heights::of_map(&spec.spec, &spec.options, &p.map)?;
-    let f = shadow_figures(p, &heights, s, k, unshadowed, &hs, &methods)?;
+    let ss = ShadowMapSettings::default();
+    let f = shadow_figures(p, &heights, s, k, unshadowed, &hs, &ss, &methods)?;
     write_grey(out, "visibility_truth.exr", &f.truth, inputs)?;
     let mut per = serde_json::Map::new();
     println!(
@@ -50,9 +52,16 @@ pub fn compare_shadows(
             String::new()
         }
     );
+    if let Some(m) = &f.shadow_map {
+        println!(
+            "shadow map: level-0 test against the truth: rel RMSE {:.3}, {:.2}% of the texels off",
+            m.level0_rel_rmse,
+            100.0 * m.level0_mismatch
+        );
+    }
     println!(
-        "{:<16} {:>7} {:>10} {:>10}",
-        "visibility", "floats", "rel_rmse", "shaded"
+        "{:<16} {:>7} {:>10} {:>10} {:>8}",
+        "visibility", "floats", "rel_rmse", "shaded", "bumpy"
     );
     for m in &f.methods {
         write_grey(
@@ -61,19 +70,23 @@ pub fn compare_shadows(
             &m.visibility,
             inputs,
         )?;
+        let bumpy = m
+            .bumpy_receiver
+            .map_or("-".to_string(), |b| format!("{b:.4}"));
         println!(
-            "{:<16} {:>7} {:>10.4} {:>10.4}",
-            m.id, m.floats, m.rel_rmse, m.shaded_rel_rmse
+            "{:<16} {:>7} {:>10.4} {:>10.4} {:>8}",
+            m.id, m.floats, m.rel_rmse, m.shaded_rel_rmse, bumpy
         );
-        per.insert(
-            m.id.to_string(),
-            json!({
-                "floats": m.floats,
-                "rel_rmse": m.rel_rmse,
-                "shaded_rel_rmse": m.shaded_rel_rmse,
-                "seconds": m.seconds,
-            }),
-        );
+        let mut e = json!({
+            "floats": m.floats,
+            "rel_rmse": m.rel_rmse,
+            "shaded_rel_rmse": m.shaded_rel_rmse,
+            "seconds": m.seconds,
+        });
+        if let Some(b) = m.bumpy_receiver {
+            e["bumpy_receiver"] = json!(b);
+        }
+        per.insert(m.id.to_string(), e);
     }
     Ok(json!({
         "light": s.l().to_array(),
@@ -85,8 +98,16 @@ pub fn compare_shadows(
         },
         "horizon": {"azimuths": hs.azimuths, "thresholds": hs.thresholds, "radius": hs.radius},
         "horizon_seconds": f.horizon_seconds,
+        "shadow_map": f.shadow_map.as_ref().map(|m| json!({
+            "level0_rel_rmse": m.level0_rel_rmse,
+            "level0_mismatch": m.level0_mismatch,
+            "seconds": m.seconds,
+            "esm_c": ss.esm_c,
+            "vsm_bleeding": ss.vsm_bleeding,
+            "rasteriser": "the height field as a mesh of two triangles a texel, projected along the light onto z = 0 and rasterised at the shadow texels' centres on the map's grid; each keeps the largest normalised height. Depth z = 1 - that; receivers tested at z_r minus a slope-scaled bias, through four bilinear taps",
+        })),
         "independence_floor": f.independence_floor,
-        "measures": "rel_rmse: of the method's lit fraction against the true one (visibility_truth.exr), per texel of the level; shaded_rel_rmse: of its lit fraction times the unshadowed ground truth against the shadowed ground truth; independence_floor: the true lit fraction times the unshadowed ground truth against the shadowed ground truth, the error of filtering visibility apart from shading even when both are exact. Masking towards the viewer and parallax are not modelled",
+        "measures": "rel_rmse: of the method's lit fraction against the true one (visibility_truth.exr), per texel of the level; shaded_rel_rmse: of its lit fraction times the unshadowed ground truth against the shadowed ground truth; independence_floor: the true lit fraction times the unshadowed ground truth against the shadowed ground truth, the error of filtering visibility apart from shading even when both are exact; bumpy_receiver (filtered shadow-map methods): rel RMSE of the method's lit fraction, tested at the footprint's mean depth, against the same filtered map tested at each texel's own depth; floats of a shadow-map method: per shadow-map texel plus 2 per surface texel (the receiver's height and bias). Masking towards the viewer and parallax are not modelled",
         "methods": per,
     }))
 }

@@ -3,13 +3,18 @@
 //! visibility method (a) its visibility error, rel RMSE of V^_k against V_k, and (b) its
 //! shaded error, V^_k R_k[shade_x] against GT_k; and once (c) the independence floor,
 //! V_k R_k[shade_x] against GT_k: the error of filtering visibility and shading apart
-//! even when each is exact.
+//! even when each is exact. The shadow-map methods also report the part a bumpy
+//! receiver makes (their filtered map tested at each texel's own depth against at the
+//! footprint's mean depth), and the shadow map's own level-0 error against V_x.
 
 use std::time::Instant;
 
 use super::heights::Heights;
 use super::horizon::visibility;
-use super::vis::{HorizonSettings, TexelInput, VisMethod, evaluate, horizon_map};
+use super::shadow_map::{ShadowMap, evaluate_level};
+use super::vis::{
+    HorizonSettings, ShadowMapSettings, TexelInput, VisKind, VisMethod, evaluate, horizon_map,
+};
 use crate::Result;
 use crate::error::Error;
 #[cfg(doc)]
@@ -31,7 +36,22 @@ pub struct VisFigures {
     pub rel_rmse: f64,
     /// (b) rel RMSE of V^_k R_k[shade_x] against GT_k.
     pub shaded_rel_rmse: f64,
-    /// Its encoding, reduction and evaluation (the shared horizon map apart).
+    /// Its encoding, reduction and evaluation (the shared horizon map or shadow map
+    /// apart).
+    pub seconds: f64,
+    /// A filtered shadow-map method's bumpy-receiver part: rel RMSE of V^_k (tested at
+    /// the footprint's mean depth) against the same filtered map tested at each
+    /// level-0 texel's own position and depth, then reduced.
+    pub bumpy_receiver: Option<f64>,
+}
+
+/// The shadow map's own figures, when a shadow-map method is asked for.
+pub struct ShadowMapFigures {
+    /// Rel RMSE of the level-0 test (shadow-pcf at level 0) against V_x.
+    pub level0_rel_rmse: f64,
+    /// The fraction of level-0 texels whose test is off V_x by more than 1/2.
+    pub level0_mismatch: f64,
+    /// Rasterising it.
     pub seconds: f64,
 }
 
@@ -45,8 +65,11 @@ pub struct ShadowFigures {
     pub shaded_truth: Planes,
     /// (c) rel RMSE of V_k R_k[shade_x] against GT_k.
     pub independence_floor: f64,
-    /// The K horizon angles of every texel, once for every method.
+    /// The K horizon angles of every texel, once for every horizon-map method (0 when
+    /// none is asked for).
     pub horizon_seconds: f64,
+    /// None when no shadow-map method is asked for.
+    pub shadow_map: Option<ShadowMapFigures>,
     pub methods: Vec<VisFigures>,
 }
 
@@ -69,6 +92,7 @@ pub fn shadow_figures(
     k: usize,
     unshadowed: &Planes,
     hs: &HorizonSettings,
+    ss: &ShadowMapSettings,
     methods: &[&'static VisMethod],
 ) -> Result<ShadowFigures> {
     let (w, h) = (p.map.width, p.map.height);
@@ -94,29 +118,64 @@ pub fn shadow_figures(
     let independence_floor = metrics::compare(&shaded_truth, &times(&truth, unshadowed)).rel_rmse;
     let lit_fraction =
         truth.data.iter().map(|&v| v as f64).sum::<f64>() / truth.data.len().max(1) as f64;
-    let t = Instant::now();
-    let horizon = horizon_map(heights, hs);
-    let horizon_seconds = t.elapsed().as_secs_f64();
     let normals = &p.map.normals;
+    let t = Instant::now();
+    let horizon = methods
+        .iter()
+        .any(|m| m.horizon().is_some())
+        .then(|| horizon_map(heights, hs));
+    let horizon_seconds = t.elapsed().as_secs_f64();
+    let mut shadow_map = None;
+    let mut map_figures = None;
+    if methods.iter().any(|m| m.shadow_map().is_some()) {
+        let t = Instant::now();
+        let sm = ShadowMap::new(heights, l)?;
+        let seconds = t.elapsed().as_secs_f64();
+        let test = sm.test_plane(heights, &heights.normals());
+        let mismatch = test
+            .data
+            .iter()
+            .zip(&v0.data)
+            .filter(|(a, b)| (*a - *b).abs() > 0.5)
+            .count();
+        map_figures = Some(ShadowMapFigures {
+            level0_rel_rmse: metrics::compare(&v0, &test).rel_rmse,
+            level0_mismatch: mismatch as f64 / v0.data.len().max(1) as f64,
+            seconds,
+        });
+        shadow_map = Some(sm);
+    }
+    // The receivers' normals for the bias: the heights' own.
+    let height_normals = shadow_map.as_ref().map(|_| heights.normals());
     let mut out = Vec::with_capacity(methods.len());
     for m in methods {
         let t = Instant::now();
-        let floats = (m.floats)(hs);
-        let stored = pyramid::level_of((w, h), k, floats, |x, y, o| {
-            let i = y * w + x;
-            let input = TexelInput {
-                theta: &horizon.data[i * hs.azimuths..(i + 1) * hs.azimuths],
-                normal: normals[i],
-            };
-            (m.encode)(hs, &input, o)
-        });
-        let v = evaluate(m, hs, &stored, l);
+        let floats = m.floats(hs);
+        let (v, own) = match (&m.kind, &horizon, &shadow_map, &height_normals) {
+            (VisKind::Horizon(hm), Some(horizon), _, _) => {
+                let stored = pyramid::level_of((w, h), k, floats, |x, y, o| {
+                    let i = y * w + x;
+                    let input = TexelInput {
+                        theta: &horizon.data[i * hs.azimuths..(i + 1) * hs.azimuths],
+                        normal: normals[i],
+                    };
+                    (hm.encode)(hs, &input, o)
+                });
+                (evaluate(hm, hs, &stored, l), None)
+            }
+            (VisKind::ShadowMap(sm_m), _, Some(sm), Some(hn)) => {
+                let lv = evaluate_level(sm_m, ss, sm, heights, hn, k);
+                (lv.visibility, lv.own_depth)
+            }
+            _ => unreachable!("the horizon map and shadow map are made for their methods"),
+        };
         let seconds = t.elapsed().as_secs_f64();
         out.push(VisFigures {
             id: m.id,
             floats,
             rel_rmse: metrics::compare(&truth, &v).rel_rmse,
             shaded_rel_rmse: metrics::compare(&shaded_truth, &times(&v, unshadowed)).rel_rmse,
+            bumpy_receiver: own.map(|o| metrics::compare(&o, &v).rel_rmse),
             visibility: v,
             seconds,
         });
@@ -127,6 +186,7 @@ pub fn shadow_figures(
         shaded_truth,
         independence_floor,
         horizon_seconds,
+        shadow_map: map_figures,
         methods: out,
     })
 }

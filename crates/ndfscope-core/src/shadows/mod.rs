@@ -9,6 +9,7 @@ pub mod figures;
 pub mod heights;
 pub mod horizon;
 pub mod moments;
+pub mod shadow_map;
 pub mod vis;
 
 pub use heights::{HeightSource, Heights};

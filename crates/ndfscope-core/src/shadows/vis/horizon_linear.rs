@@ -3,7 +3,7 @@
 //! in azimuth: a hard test against the mean horizon. At level 0 its only error is the
 //! azimuth interpolation; above, a footprint half in shadow is all lit or all dark.
 
-use super::{HorizonSettings, VisMethod, around};
+use super::{HorizonMethod, HorizonSettings, VisKind, VisMethod, around};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "horizon-linear",
@@ -12,9 +12,12 @@ pub static METHOD: VisMethod = VisMethod {
 colour. The mean of the angles is not the angle of any texel: the light is tested against \
 the mean horizon, so a footprint is either lit or dark, never in part. Exact at level 0 \
 where the light is at one of the K azimuths.",
-    floats: |s| s.azimuths,
-    encode: |_, t, out| out.copy_from_slice(t.theta),
-    eval,
+    wgsl: include_str!("horizon_linear.wgsl"),
+    kind: VisKind::Horizon(HorizonMethod {
+        floats: |s| s.azimuths,
+        encode: |_, t, out| out.copy_from_slice(t.theta),
+        eval,
+    }),
 };
 
 fn eval(s: &HorizonSettings, t: &[f32], e: f32, a: f32) -> f32 {

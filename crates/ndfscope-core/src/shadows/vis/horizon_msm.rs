@@ -5,7 +5,7 @@
 //! same side as horizon-vsm and much closer to it. The moments are biased as the paper
 //! does ([`MOMENT_BIAS`](crate::shadows::moments::MOMENT_BIAS)).
 
-use super::{HorizonSettings, VisMethod, between_azimuths};
+use super::{HorizonMethod, HorizonSettings, VisKind, VisMethod, between_azimuths};
 use crate::shadows::moments::{hamburger_4msm, moments_of_one_minus};
 
 pub static METHOD: VisMethod = VisMethod {
@@ -14,17 +14,20 @@ pub static METHOD: VisMethod = VisMethod {
     teaching: "Stores four moments of sin(horizon) for each azimuth and reconstructs the \
 sharpest bound they allow on the lit fraction. A footprint of two horizons comes back \
 almost exactly; a wider spread still over-lights, but far less than the variance map.",
-    floats: |s| 4 * s.azimuths,
-    encode: |_, t, out| {
-        for (i, th) in t.theta.iter().enumerate() {
-            let u = th.sin();
-            out[4 * i] = u;
-            out[4 * i + 1] = u * u;
-            out[4 * i + 2] = u * u * u;
-            out[4 * i + 3] = u * u * u * u;
-        }
-    },
-    eval,
+    wgsl: include_str!("horizon_msm.wgsl"),
+    kind: VisKind::Horizon(HorizonMethod {
+        floats: |s| 4 * s.azimuths,
+        encode: |_, t, out| {
+            for (i, th) in t.theta.iter().enumerate() {
+                let u = th.sin();
+                out[4 * i] = u;
+                out[4 * i + 1] = u * u;
+                out[4 * i + 2] = u * u * u;
+                out[4 * i + 3] = u * u * u * u;
+            }
+        },
+        eval,
+    }),
 };
 
 fn at_azimuth(t: &[f32], i: usize, u: f32) -> f32 {

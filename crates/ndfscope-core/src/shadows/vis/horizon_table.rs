@@ -4,7 +4,7 @@
 //! between thresholds (clamped at both ends), then in azimuth. K E floats: exact up to
 //! interpolation, and large.
 
-use super::{HorizonSettings, TexelInput, VisMethod, between_azimuths};
+use super::{HorizonMethod, HorizonSettings, TexelInput, VisKind, VisMethod, between_azimuths};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "horizon-table",
@@ -13,9 +13,12 @@ pub static METHOD: VisMethod = VisMethod {
 MIPped. A reduced entry is exactly the fraction of the footprint lit from there, so the \
 only error is the interpolation between the tabulated lights; the price is K x E floats a \
 texel (128 by default).",
-    floats: |s| s.azimuths * s.thresholds,
-    encode,
-    eval,
+    wgsl: include_str!("horizon_table.wgsl"),
+    kind: VisKind::Horizon(HorizonMethod {
+        floats: |s| s.azimuths * s.thresholds,
+        encode,
+        eval,
+    }),
 };
 
 /// The threshold u_j.

@@ -4,7 +4,7 @@
 //! Chebyshev bound, an upper bound on the lit fraction (over-lighting is its "light
 //! bleeding").
 
-use super::{HorizonSettings, VisMethod, between_azimuths};
+use super::{HorizonMethod, HorizonSettings, VisKind, VisMethod, between_azimuths};
 
 /// The floor of the variance: a level-0 texel has none, and 1e-6 (a spread of 0.001 in
 /// sin Theta) keeps V^ a hard step there while a light just under the horizon stays
@@ -17,15 +17,18 @@ pub static METHOD: VisMethod = VisMethod {
     teaching: "Stores the mean and mean square of sin(horizon) for each azimuth. Chebyshev's \
 inequality turns them into a bound on the lit fraction, never below it: a footprint with \
 a few high occluders over a low mean looks lit wherever the light is above the mean.",
-    floats: |s| 2 * s.azimuths,
-    encode: |_, t, out| {
-        for (i, th) in t.theta.iter().enumerate() {
-            let u = th.sin();
-            out[2 * i] = u;
-            out[2 * i + 1] = u * u;
-        }
-    },
-    eval,
+    wgsl: include_str!("horizon_vsm.wgsl"),
+    kind: VisKind::Horizon(HorizonMethod {
+        floats: |s| 2 * s.azimuths,
+        encode: |_, t, out| {
+            for (i, th) in t.theta.iter().enumerate() {
+                let u = th.sin();
+                out[2 * i] = u;
+                out[2 * i + 1] = u * u;
+            }
+        },
+        eval,
+    }),
 };
 
 fn at_azimuth(t: &[f32], i: usize, u: f32) -> f32 {

@@ -1,18 +1,29 @@
-//! The visibility methods: what a texel stores so that one lookup at level k gives its
-//! lit fraction under any directional light (MATH.md, "Shadows"), a family beside the
-//! NDF methods. A method is one file declaring its storage (in floats), how a level-0
-//! texel fills it from its horizon angles, and how a stored texel (reduced by R_k like
-//! every linear quantity) gives back V^; and one line in [`VIS_METHODS`].
+//! The visibility methods: what is stored so that one lookup at level k gives a
+//! texel's lit fraction under a directional light (MATH.md, "Shadows"), a family beside
+//! the NDF methods. A method is one file declaring its storage (in floats), how the
+//! stored values are made, how a stored (reduced) value gives back V^, its WGSL and its
+//! teaching text; and one line in [`VIS_METHODS`]. There are two kinds:
 //!
-//! The horizon-map methods read K azimuths phi_i = 2 pi i / K from +x towards +y
-//! (default 16); a light between two azimuths interpolates linearly between the two
-//! azimuths' visibilities (horizon-linear, alone, interpolates the angle).
+//! - Horizon-map methods ([`HorizonMethod`]): per texel, from its horizon angles and
+//!   normal, for every light at once. They read K azimuths phi_i = 2 pi i / K from +x
+//!   towards +y (default 16); a light between two azimuths interpolates linearly
+//!   between the two azimuths' visibilities (horizon-linear, alone, interpolates the
+//!   angle).
+//! - Shadow-map methods ([`ShadowMapMethod`]): per shadow-map texel, from the occluder
+//!   depth z of the shadow map of the surface under one light
+//!   ([`ShadowMap`](crate::shadows::shadow_map::ShadowMap)), and tested against a
+//!   receiver depth.
 
+mod esm;
 mod horizon_linear;
 mod horizon_msm;
 mod horizon_table;
 mod horizon_vsm;
+mod msm;
+mod shadow_linear;
+mod shadow_pcf;
 mod smith;
+mod vsm;
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -42,12 +53,51 @@ impl Default for HorizonSettings {
     }
 }
 
+/// The settings of the shadow maps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowMapSettings {
+    /// c of esm, E[exp(c z)]: 80 keeps e^80 (5.5e34) inside a float.
+    pub esm_c: f32,
+    /// vsm's light-bleeding reduction a, V^ -> clamp((V^ - a) / (1 - a), 0, 1); 0 is
+    /// none (the default: the plain bound).
+    pub vsm_bleeding: f32,
+}
+
+impl Default for ShadowMapSettings {
+    fn default() -> Self {
+        ShadowMapSettings {
+            esm_c: 80.0,
+            vsm_bleeding: 0.0,
+        }
+    }
+}
+
 /// One visibility method.
 pub struct VisMethod {
     pub id: &'static str,
     pub name: &'static str,
     /// What it gets right and wrong, for the user.
     pub teaching: &'static str,
+    /// Its evaluation in WGSL: `fn vis_eval(e: f32, a: f32) -> f32` for a horizon-map
+    /// method, `fn vis_eval(z: f32) -> f32` for a shadow-map method, reading the stored
+    /// values through `vis_load(i: u32) -> f32` and the settings through `vis_azimuths()`,
+    /// `vis_thresholds()`, `vis_esm_c()`, `vis_vsm_bleeding()`, which the caller defines.
+    pub wgsl: &'static str,
+    pub kind: VisKind,
+}
+
+/// The WGSL every method's own may call ([`VisMethod::wgsl`]): the azimuth
+/// interpolation and the Hamburger four-moment reconstruction.
+pub const VIS_COMMON_WGSL: &str = include_str!("common.wgsl");
+
+/// The two kinds of visibility method.
+pub enum VisKind {
+    Horizon(HorizonMethod),
+    ShadowMap(ShadowMapMethod),
+}
+
+/// A horizon-map method: per texel, for every light.
+pub struct HorizonMethod {
     /// Floats a texel stores.
     pub floats: fn(&HorizonSettings) -> usize,
     /// A level-0 texel's stored values from what is known of it.
@@ -55,6 +105,71 @@ pub struct VisMethod {
     /// V^ of a stored (reduced) texel under the light of elevation `e` at the
     /// fractional azimuth index `a` in [0, K).
     pub eval: fn(&HorizonSettings, &[f32], f32, f32) -> f32,
+}
+
+/// A shadow-map method: per shadow-map texel, for one light.
+pub struct ShadowMapMethod {
+    /// Floats a shadow-map texel stores.
+    pub floats: usize,
+    /// How a level-k texel reads the shadow map.
+    pub lookup: Lookup,
+    /// Whether the receiver is moved towards the light by its depth bias before the
+    /// test (esm's exponential is its own bias: a receiver at its own depth is lit).
+    pub biased: bool,
+    /// A shadow-map texel's stored values from its occluder depth z.
+    pub encode: fn(&ShadowMapSettings, f32, &mut [f32]),
+    /// V^ of stored (reduced, bilinearly read) values against the receiver depth.
+    pub eval: fn(&ShadowMapSettings, &[f32], f32) -> f32,
+}
+
+/// How a shadow-map method reads the map for a level-k texel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lookup {
+    /// Every texel of the footprint is tested at level 0 with its own depth and the
+    /// results averaged (shadow-pcf): the filtered answer, at the footprint's cost.
+    Footprint,
+    /// One bilinear read of level k of the stored values at the footprint's mean
+    /// light-space coordinate, tested against its mean receiver depth.
+    Filtered,
+}
+
+/// Floats a surface texel stores for the receiver of a shadow-map method: its height
+/// and its depth bias, reduced by R_k (the texel's position is known to any renderer).
+pub const RECEIVER_FLOATS: usize = 2;
+
+impl VisMethod {
+    /// Floats a texel stores: a horizon-map method's own, or a shadow-map method's
+    /// per shadow-map texel plus the receiver's [`RECEIVER_FLOATS`].
+    pub fn floats(&self, s: &HorizonSettings) -> usize {
+        match &self.kind {
+            VisKind::Horizon(h) => (h.floats)(s),
+            VisKind::ShadowMap(m) => m.floats + RECEIVER_FLOATS,
+        }
+    }
+
+    /// The horizon-map method, if it is one.
+    pub fn horizon(&self) -> Option<&HorizonMethod> {
+        match &self.kind {
+            VisKind::Horizon(h) => Some(h),
+            VisKind::ShadowMap(_) => None,
+        }
+    }
+
+    /// The shadow-map method, if it is one.
+    pub fn shadow_map(&self) -> Option<&ShadowMapMethod> {
+        match &self.kind {
+            VisKind::Horizon(_) => None,
+            VisKind::ShadowMap(m) => Some(m),
+        }
+    }
+
+    /// "horizon map" or "shadow map".
+    pub fn kind_label(&self) -> &'static str {
+        match &self.kind {
+            VisKind::Horizon(_) => "horizon map",
+            VisKind::ShadowMap(_) => "shadow map",
+        }
+    }
 }
 
 /// What a level-0 texel's encoding reads: its horizon angles theta[i] (radians, one per
@@ -71,6 +186,11 @@ pub static VIS_METHODS: &[&VisMethod] = &[
     &horizon_vsm::METHOD,
     &horizon_msm::METHOD,
     &smith::METHOD,
+    &shadow_pcf::METHOD,
+    &shadow_linear::METHOD,
+    &vsm::METHOD,
+    &esm::METHOD,
+    &msm::METHOD,
 ];
 
 /// The method of id `id`.
@@ -122,7 +242,7 @@ pub fn between_azimuths(s: &HorizonSettings, a: f32, at: impl Fn(usize) -> f32) 
 /// A method's level-0 plane: every texel's stored values from the horizon map and the
 /// normals (row-major, of the horizon map's size).
 pub fn encode_level0(
-    m: &VisMethod,
+    m: &HorizonMethod,
     s: &HorizonSettings,
     horizon: &Planes,
     normals: &[Vec3],
@@ -143,7 +263,7 @@ pub fn encode_level0(
 }
 
 /// V^ of every texel of a stored level under `light`: one channel.
-pub fn evaluate(m: &VisMethod, s: &HorizonSettings, level: &Planes, light: Vec3) -> Planes {
+pub fn evaluate(m: &HorizonMethod, s: &HorizonSettings, level: &Planes, light: Vec3) -> Planes {
     let (e, a) = light_index(s, light);
     let mut v = Planes::new(level.width, level.height, 1);
     v.data

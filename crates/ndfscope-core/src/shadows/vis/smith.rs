@@ -8,7 +8,7 @@
 //! shadowing), and V^ = 0 if mu <= m. At level 0 (sigma = 0) it is [n . l > 0]: Smith
 //! sees no occluder further than the facet itself.
 
-use super::{HorizonSettings, TexelInput, VisMethod};
+use super::{HorizonMethod, HorizonSettings, TexelInput, VisKind, VisMethod};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "smith",
@@ -17,9 +17,12 @@ pub static METHOD: VisMethod = VisMethod {
 Smith's statistical shadowing of a random surface with those slopes. It needs no horizon \
 map, and it knows nothing of the actual neighbours: a tall wall a few texels away casts no \
 shadow at level 0, where it is just the test n . l > 0.",
-    floats: |_| 5,
-    encode,
-    eval,
+    wgsl: include_str!("smith.wgsl"),
+    kind: VisKind::Horizon(HorizonMethod {
+        floats: |_| 5,
+        encode,
+        eval,
+    }),
 };
 
 fn encode(_: &HorizonSettings, t: &TexelInput, out: &mut [f32]) {

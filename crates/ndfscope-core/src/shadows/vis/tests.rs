@@ -23,8 +23,13 @@ fn light_at(s: &HorizonSettings, i: usize, e: f32) -> Vec3 {
     Vec3::new(phi.cos() * e.cos(), phi.sin() * e.cos(), e.sin())
 }
 
+/// The horizon-map method of a horizon-map entry of the list.
+fn hm(m: &VisMethod) -> &HorizonMethod {
+    m.horizon().expect("a horizon-map method")
+}
+
 fn pyramid_of(m: &VisMethod, s: &HorizonSettings, h: &Heights, horizon: &Planes) -> Vec<Planes> {
-    crate::pyramid::pyramid(encode_level0(m, s, horizon, &h.normals()))
+    crate::pyramid::pyramid(encode_level0(hm(m), s, horizon, &h.normals()))
 }
 
 fn mean_abs(a: &[f32], b: &[f32]) -> f64 {
@@ -55,7 +60,12 @@ fn at_level_zero_on_an_azimuth_the_horizon_methods_give_the_truth() {
             "azimuth {i} threshold {j}: lit {lit}"
         );
         for m in [&horizon_linear::METHOD, &horizon_table::METHOD] {
-            let v = evaluate(m, &s, &encode_level0(m, &s, &horizon, &h.normals()), l);
+            let v = evaluate(
+                hm(m),
+                &s,
+                &encode_level0(hm(m), &s, &horizon, &h.normals()),
+                l,
+            );
             let d = mean_abs(&v.data, &truth.data);
             assert!(d <= 0.01, "{} azimuth {i} threshold {j}: {d}", m.id);
         }
@@ -95,10 +105,10 @@ fn above_level_zero_the_methods_follow_their_definitions() {
                 if (u.asin() as f64) > mean { 1.0 } else { 0.0 }
             })
             .collect();
-        let got = evaluate(&horizon_linear::METHOD, &s, &lin[k], l);
+        let got = evaluate(hm(&horizon_linear::METHOD), &s, &lin[k], l);
         let d = mean_abs(&got.data, &want);
         assert!(d <= 0.01, "horizon-linear level {k}: {d}");
-        let got = evaluate(&horizon_table::METHOD, &s, &table[k], l);
+        let got = evaluate(hm(&horizon_table::METHOD), &s, &table[k], l);
         let d = mean_abs(&got.data, &truth[k].data);
         assert!(d <= 0.01, "horizon-table level {k}: {d}");
     }
@@ -118,7 +128,7 @@ fn horizon_vsm_bounds_the_lit_fraction_from_above() {
         let l = light_at(&s, i, e);
         let truth = lit_fraction_pyramid(&h, l, s.radius);
         for k in 0..=4 {
-            let got = evaluate(&horizon_vsm::METHOD, &s, &vsm[k], l);
+            let got = evaluate(hm(&horizon_vsm::METHOD), &s, &vsm[k], l);
             for (g, t) in got.data.iter().zip(&truth[k].data) {
                 assert!(g + 1e-3 >= *t, "azimuth {i} level {k}: {g} < {t}");
                 if k > 0 {
@@ -142,7 +152,7 @@ fn horizon_msm_is_exact_on_two_valued_footprints_and_tighter_than_vsm() {
     let u_l = e.sin();
     for (ua, ub, n_low) in [(0.1f32, 0.6f32, 1usize), (0.05, 0.7, 3), (0.2, 0.9, 2)] {
         // Four texels, n_low of them at the low horizon (lit), the rest at the high one.
-        let mut level0 = Planes::new(2, 2, (m.floats)(&s));
+        let mut level0 = Planes::new(2, 2, m.floats(&s));
         for t in 0..4 {
             let u = if t < n_low { ua } else { ub };
             let theta = vec![u.asin(); s.azimuths];
@@ -150,11 +160,11 @@ fn horizon_msm_is_exact_on_two_valued_footprints_and_tighter_than_vsm() {
                 theta: &theta,
                 normal: Vec3::Z,
             };
-            (m.encode)(&s, &input, level0.texel_mut(t % 2, t / 2));
+            (hm(m).encode)(&s, &input, level0.texel_mut(t % 2, t / 2));
         }
         let level1 = crate::pyramid::reduce(&level0);
         let l = light_at(&s, 4, e);
-        let got = evaluate(m, &s, &level1, l).data[0];
+        let got = evaluate(hm(m), &s, &level1, l).data[0];
         let want = n_low as f32 / 4.0;
         assert!(ua < u_l && u_l < ub);
         assert!(
@@ -169,8 +179,8 @@ fn horizon_msm_is_exact_on_two_valued_footprints_and_tighter_than_vsm() {
     let l = light_at(&s, 5, 0.4);
     let truth = lit_fraction_pyramid(&h, l, s.radius);
     for k in 1..=4 {
-        let a = evaluate(m, &s, &msm[k], l);
-        let b = evaluate(&horizon_vsm::METHOD, &s, &vsm[k], l);
+        let a = evaluate(hm(m), &s, &msm[k], l);
+        let b = evaluate(hm(&horizon_vsm::METHOD), &s, &vsm[k], l);
         for (g, t) in a.data.iter().zip(&truth[k].data) {
             assert!(g + 2e-3 >= *t, "level {k}: {g} < {t}");
         }
@@ -192,10 +202,10 @@ fn smith_at_level_zero_is_the_facing_test() {
     let h = field();
     let normals = h.normals();
     let horizon = horizon_map(&h, &s);
-    let level0 = encode_level0(m, &s, &horizon, &normals);
+    let level0 = encode_level0(hm(m), &s, &horizon, &normals);
     for (i, e) in [(2usize, 0.3f32), (7, 0.1), (13, 0.6)] {
         let l = light_at(&s, i, e);
-        let v = evaluate(m, &s, &level0, l);
+        let v = evaluate(hm(m), &s, &level0, l);
         let mut lit = 0;
         for (got, n) in v.data.iter().zip(&normals) {
             let want = if n.dot(l) > 0.0 { 1.0 } else { 0.0 };
@@ -209,13 +219,13 @@ fn smith_at_level_zero_is_the_facing_test() {
         assert!(lit > 0 && lit < normals.len(), "azimuth {i}: {lit} lit");
         let pyr = crate::pyramid::pyramid(level0.clone());
         for level in &pyr[1..] {
-            for x in &evaluate(m, &s, level, l).data {
+            for x in &evaluate(hm(m), &s, level, l).data {
                 assert!((0.0..=1.0).contains(x), "{x}");
             }
         }
     }
     let flat = [0.0f32; 5];
-    assert_eq!((m.eval)(&s, &flat, 0.2, 3.0), 1.0);
+    assert_eq!((hm(m).eval)(&s, &flat, 0.2, 3.0), 1.0);
     for (x, want) in [
         (0.0, 1.0),
         (1.0, 0.157_299_207),
@@ -234,7 +244,7 @@ fn smith_at_level_zero_is_the_facing_test() {
 #[test]
 fn the_list_declares_storage_and_ids() {
     let s = HorizonSettings::default();
-    let floats: Vec<(&str, usize)> = VIS_METHODS.iter().map(|m| (m.id, (m.floats)(&s))).collect();
+    let floats: Vec<(&str, usize)> = VIS_METHODS.iter().map(|m| (m.id, m.floats(&s))).collect();
     assert_eq!(
         floats,
         [
@@ -242,7 +252,12 @@ fn the_list_declares_storage_and_ids() {
             ("horizon-table", 128),
             ("horizon-vsm", 32),
             ("horizon-msm", 64),
-            ("smith", 5)
+            ("smith", 5),
+            ("shadow-pcf", 3),
+            ("shadow-linear", 3),
+            ("vsm", 4),
+            ("esm", 3),
+            ("msm", 6),
         ]
     );
     for m in VIS_METHODS {
