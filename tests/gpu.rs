@@ -412,3 +412,107 @@ fn ggx_matches_the_cpu_renderer() {
         }
     }
 }
+
+/// Every visibility method's WGSL against its CPU evaluation, on stored texels the CPU
+/// made from a bumpy height field (levels 0 and 2 of each method's own storage) and a
+/// light or receiver depth of its own per texel. Tolerance: 2e-4 absolute. The WGSL
+/// evaluates the same f32 formulas (smith's CPU evaluation is in f64 from the f32
+/// moments; its V^ stays within 1e-5 of that in f32), so only `sin`, `exp`, `tan` and
+/// contractions differ in the last bits; but a hard test (a mean horizon, a depth
+/// against a stored one) may flip where its two sides are within those bits: at most
+/// 0.2% of the texels may differ by more (seen on lavapipe: none, and at most 3.6e-5).
+#[test]
+fn visibility_methods_match_the_cpu() {
+    use ndfscope_core::pyramid;
+    use ndfscope_core::shadows::Heights;
+    use ndfscope_core::shadows::vis::{
+        HorizonSettings, ShadowMapSettings, TexelInput, VIS_METHODS, VisKind, horizon_map,
+    };
+    let Some(ctx) = context() else { return };
+    let (w, h) = (64usize, 64usize);
+    let tau = std::f32::consts::TAU;
+    let mut rng = Rng::new(11);
+    let raw: Vec<f32> = (0..w * h)
+        .map(|i| {
+            let (x, r) = ((i % w) as f32 / w as f32, (i / w) as f32 / h as f32);
+            ((tau * 3.0 * x).sin() * (tau * 2.0 * r).cos()).max(0.0)
+                + 0.3 * (tau * (5.0 * x + 4.0 * r)).sin()
+        })
+        .collect();
+    let heights = Heights::from_height_map(w, h, &raw, 6.0, false);
+    let normals = heights.normals();
+    let hs = HorizonSettings::default();
+    let ss = ShadowMapSettings::default();
+    let horizon = horizon_map(&heights, &hs);
+    // Occluder depths for the shadow-map methods' storage: the field's normalised
+    // heights, as a shadow map of a vertical light holds them.
+    let (lo, hi) = heights
+        .h
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    for m in VIS_METHODS {
+        for k in [0usize, 2] {
+            let (stored, args, cpu): (Planes, Vec<[f32; 2]>, Vec<f32>) = match &m.kind {
+                VisKind::Horizon(hm) => {
+                    let n = (hm.floats)(&hs);
+                    let level = pyramid::level_of((w, h), k, n, |x, y, o| {
+                        let i = y * w + x;
+                        let input = TexelInput {
+                            theta: &horizon.data[i * hs.azimuths..(i + 1) * hs.azimuths],
+                            normal: normals[i],
+                        };
+                        (hm.encode)(&hs, &input, o)
+                    });
+                    let args: Vec<[f32; 2]> = (0..level.len_texels())
+                        .map(|_| {
+                            let e = 0.03 + 1.3 * rng.next_f32();
+                            [e, hs.azimuths as f32 * rng.next_f32()]
+                        })
+                        .collect();
+                    let cpu = args
+                        .iter()
+                        .enumerate()
+                        .map(|(i, a)| (hm.eval)(&hs, &level.data[i * n..(i + 1) * n], a[0], a[1]))
+                        .collect();
+                    (level, args, cpu)
+                }
+                VisKind::ShadowMap(sm) => {
+                    let n = sm.floats;
+                    let level = pyramid::level_of((w, h), k, n, |x, y, o| {
+                        (sm.encode)(&ss, 1.0 - (heights.h[y * w + x] - lo) / (hi - lo), o)
+                    });
+                    let args: Vec<[f32; 2]> = (0..level.len_texels())
+                        .map(|_| [1.05 * rng.next_f32(), 0.0])
+                        .collect();
+                    let cpu = args
+                        .iter()
+                        .enumerate()
+                        .map(|(i, a)| (sm.eval)(&ss, &level.data[i * n..(i + 1) * n], a[0]))
+                        .collect();
+                    (level, args, cpu)
+                }
+            };
+            let gpu = ndfscope_gpu::evaluate_vis(&ctx, m, &hs, &ss, &stored.data, &args);
+            let diffs: Vec<f32> = gpu.iter().zip(&cpu).map(|(g, c)| (g - c).abs()).collect();
+            let far = diffs.iter().filter(|d| **d > 2e-4).count();
+            let near_max = diffs
+                .iter()
+                .copied()
+                .filter(|d| *d <= 2e-4)
+                .fold(0.0f32, f32::max);
+            let (lit, n) = (cpu.iter().filter(|v| **v > 0.5).count(), cpu.len());
+            println!(
+                "{} level {k}: {far} of {n} beyond 2e-4, max within {near_max:.2e}, {lit} lit",
+                m.id
+            );
+            // Lights and depths that both light and shadow, so that a constant fails.
+            assert!(lit > 0 && lit < n, "{} level {k}: {lit} of {n} lit", m.id);
+            assert!(gpu.iter().all(|v| v.is_finite()), "{}", m.id);
+            assert!(
+                far as f64 <= 0.002 * n as f64,
+                "{} level {k}: {far} of {n} texels differ by more than 2e-4",
+                m.id
+            );
+        }
+    }
+}

@@ -18,7 +18,8 @@
 //! - `shaders`: the WGSL of every pass, composed from `shaders/` and the methods' files;
 //! - `pipelines`, `textures`: helpers for pipelines, bind groups, textures, uploads and
 //!   read-backs;
-//! - `renderer`: the [`GpuRenderer`] facade.
+//! - `renderer`: the [`GpuRenderer`] facade;
+//! - `vis`: the visibility methods' WGSL evaluated over a batch ([`evaluate_vis`]).
 //!
 //! # Passes
 //! The shaders are composed at pipeline creation: `common.wgsl` (the pane uniform block,
@@ -64,8 +65,10 @@ mod renderers;
 mod shaders;
 mod textures;
 mod uniforms;
+mod vis;
 
 pub use context::{GpuContext, GpuError, required_features, required_limits};
 pub use desc::{Display, PaneDesc, PaneSource, View};
 pub use renderer::GpuRenderer;
 pub use shaders::{COMMON_WGSL, method_shader_source};
+pub use vis::{evaluate_vis, vis_shader_source};

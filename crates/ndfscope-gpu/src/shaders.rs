@@ -58,6 +58,9 @@ mod tests {
         for e in METHODS {
             sources.push((e.id().to_string(), method_shader_source(e.info)));
         }
+        for m in ndfscope_core::shadows::vis::VIS_METHODS {
+            sources.push((m.id.to_string(), crate::vis::vis_shader_source(m)));
+        }
         for (name, src) in sources {
             let module = naga::front::wgsl::parse_str(&src)
                 .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&src)));

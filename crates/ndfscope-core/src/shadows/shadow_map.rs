@@ -312,11 +312,7 @@ pub fn evaluate_level(
         let (sc, sr) = sm.position(c as f32, r as f32, heights.h[i]);
         let mut t = [0.0f32; 8];
         read(sc, sr, &mut t[..n]);
-        o[0] = (m.eval)(
-            ss,
-            &t[..n],
-            sm.tested_depth(heights.h[i], bias(normals[i])),
-        );
+        o[0] = (m.eval)(ss, &t[..n], sm.tested_depth(heights.h[i], bias(normals[i])));
     });
     LevelVisibility {
         visibility,

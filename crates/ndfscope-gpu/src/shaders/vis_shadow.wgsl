@@ -1,0 +1,12 @@
+// A shadow-map method's entry: args[i].x = the receiver's tested depth; the stored
+// texel is the map read at the receiver's light-space coordinate.
+
+@compute @workgroup_size(64)
+fn vis_main(@builtin(global_invocation_id) id: vec3u) {
+    let i = id.x;
+    if i >= vu.count {
+        return;
+    }
+    vis_base = i * vu.floats;
+    result[i] = vis_eval(args[i].x);
+}
