@@ -160,9 +160,23 @@ fn heights_of_the_shipped_maps_and_their_residual() {
         &surface.normals,
     )
     .unwrap();
-    assert_eq!(hs.strength, None);
+    // Integrated, its residual is 0.24 (0.24 independently).
+    let integrated = Heights::integrate(&surface.normals);
+    assert_eq!(integrated.strength, None);
     assert!(
-        (hs.residual - 0.24).abs() < 0.03,
+        (integrated.residual - 0.24).abs() < 0.03,
+        "residual {}",
+        integrated.residual
+    );
+    // But it has a height map beside it, which the shadows use: its strength fitted to
+    // the normals' slopes is 3.1 texels, and it leaves more of them unexplained (0.45)
+    // than the least-squares integral: the normal map carries detail the height map
+    // does not.
+    assert_eq!(hs.companion, Some(asset("adsk_bricks_10_height_256.exr")));
+    let s = hs.strength.unwrap();
+    assert!((s - 3.09).abs() < 0.05, "strength {s}");
+    assert!(
+        (hs.residual - 0.448).abs() < 0.03,
         "residual {}",
         hs.residual
     );

@@ -57,7 +57,12 @@ pub fn info(a: &InfoArgs) -> Result<()> {
     let levels = ndfscope_core::pyramid::level_count(m.width, m.height);
     // The heights the shadows use: the height map's own, or integrated from the normals
     // with the part of their slopes no height gives back.
+    let companion = ndfscope_core::map::builtin_part(spec)
+        .is_none()
+        .then(|| ndfscope_core::shadows::heights::companion_height_map(std::path::Path::new(spec)))
+        .flatten();
     let too_large = opts.height_strength.is_none()
+        && companion.is_none()
         && m.width * m.height > ndfscope_core::shadows::heights::MAX_REPORTED_INTEGRATION;
     let heights = if too_large {
         None
@@ -69,6 +74,7 @@ pub fn info(a: &InfoArgs) -> Result<()> {
             "source": h.source.label(),
             "strength": h.strength,
             "residual": h.residual,
+            "file": h.companion.as_ref().map(|f| f.display().to_string()),
         }),
         None => json!({
             "source": "integrated from the normals",
@@ -123,17 +129,12 @@ pub fn info(a: &InfoArgs) -> Result<()> {
     if surface.albedo.is_some() {
         println!("colour map   yes (built in)");
     }
-    match heights.as_ref().map(|h| (h.strength, h.residual)) {
+    match &heights {
         None => println!(
             "heights      integrated from the normals when shadows need them (the residual is \
              not computed here for a map of more than 16777216 texels)"
         ),
-        Some((Some(s), _)) => println!("heights      the height map's, strength {s} texels"),
-        Some((None, residual)) => println!(
-            "heights      integrated from the normals: residual {:.3} (the part of the slopes, \
-             relative, that no height gives back; 0 for the normals of a height map)",
-            residual
-        ),
+        Some(h) => println!("heights      {}", h.describe()),
     }
     Ok(())
 }

@@ -42,15 +42,10 @@ pub fn compare_shadows(
     write_grey(out, "visibility_truth.exr", &f.truth, inputs)?;
     let mut per = serde_json::Map::new();
     println!(
-        "shadows: lit fraction {:.3}, independence floor {:.3} (heights: {}{})",
+        "shadows: lit fraction {:.3}, independence floor {:.3} (heights: {})",
         f.lit_fraction,
         f.independence_floor,
-        heights.source.label(),
-        if heights.strength.is_none() {
-            format!(", residual {:.3}", heights.residual)
-        } else {
-            String::new()
-        }
+        heights.describe()
     );
     if let Some(m) = &f.shadow_map {
         println!(
@@ -95,6 +90,7 @@ pub fn compare_shadows(
             "source": heights.source.label(),
             "strength": heights.strength,
             "residual": heights.residual,
+            "file": heights.companion.as_ref().map(|f| f.display().to_string()),
         },
         "horizon": {"azimuths": hs.azimuths, "thresholds": hs.thresholds, "radius": hs.radius},
         "horizon_seconds": f.horizon_seconds,

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::fft::{Complex, fft_2d};
 use crate::Result;
 use crate::map::{LoadOptions, NormalMap, load_height_values};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Where the heights came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -42,6 +42,9 @@ pub struct Heights {
     /// map, central differences that wrap): 0 when the normals are the gradient of a
     /// height, larger the more of them is curl, which no height can give back.
     pub residual: f64,
+    /// The height map beside a normal map that these heights were read from (its
+    /// strength fitted to the normals' slopes), if they were.
+    pub companion: Option<PathBuf>,
 }
 
 /// The largest map whose heights [`Heights::integrate`] is asked for where they are only
@@ -83,6 +86,7 @@ impl Heights {
             source: HeightSource::HeightMap,
             strength: Some(strength),
             residual: 0.0,
+            companion: None,
         }
     }
 
@@ -134,19 +138,55 @@ impl Heights {
             source: HeightSource::Integrated,
             strength: None,
             residual,
+            companion: None,
         }
     }
 
     /// The heights of a map as it was opened: a height map's own (`spec` read again
-    /// with `opts`, whose strength and depth flag it was converted with), else
-    /// integrated from the normals (a normal map, or a builtin).
+    /// with `opts`, whose strength and depth flag it was converted with); else, for a
+    /// normal map file with a height map beside it ([`companion_height_map`], of the
+    /// same size), that height map with its strength fitted to the normals' slopes
+    /// ([`fitted_strength`]; a negative fit reads it as a depth map), and its residual
+    /// against the normals; else integrated from the normals (a builtin, or a normal
+    /// map alone).
     pub fn of_map(spec: &str, opts: &LoadOptions, normals: &NormalMap) -> Result<Heights> {
-        match opts.height_strength {
-            Some(strength) if crate::map::builtin_part(spec).is_none() => {
-                let (w, h, raw) = load_height_values(Path::new(spec))?;
-                Ok(Heights::from_height_map(w, h, &raw, strength, opts.depth))
+        if crate::map::builtin_part(spec).is_some() {
+            return Ok(Heights::integrate(normals));
+        }
+        if let Some(strength) = opts.height_strength {
+            let (w, h, raw) = load_height_values(Path::new(spec))?;
+            return Ok(Heights::from_height_map(w, h, &raw, strength, opts.depth));
+        }
+        if let Some(file) = companion_height_map(Path::new(spec))
+            && let Ok((w, h, raw)) = load_height_values(&file)
+            && (w, h) == (normals.width, normals.height)
+        {
+            let s = fitted_strength(w, h, &raw, &normals.normals);
+            if s.is_finite() && s.abs() > 1e-3 {
+                let mut hs = Heights::from_height_map(w, h, &raw, s.abs(), s < 0.0);
+                hs.residual = residual(w, h, &hs.h, &normals.normals);
+                hs.companion = Some(file);
+                return Ok(hs);
             }
-            _ => Ok(Heights::integrate(normals)),
+        }
+        Ok(Heights::integrate(normals))
+    }
+
+    /// Where these heights came from, in a sentence for the user.
+    pub fn describe(&self) -> String {
+        match (&self.companion, self.strength) {
+            (Some(f), Some(st)) => format!(
+                "the height map beside it, {}, strength {st:.2} texels fitted to the normals' \
+                 slopes: residual {:.3} (the part of the slopes, relative, the heights do not give)",
+                f.display(),
+                self.residual
+            ),
+            (None, Some(st)) => format!("the height map's, strength {st} texels"),
+            _ => format!(
+                "integrated from the normals: residual {:.3} (the part of the slopes, relative, \
+                 that no height gives back; 0 for the normals of a height map)",
+                self.residual
+            ),
         }
     }
 
@@ -187,6 +227,43 @@ impl Heights {
     }
 }
 
+/// The height map beside a normal map file: its file name with the last "normal"
+/// (any case) replaced by "height", in the same folder, with the same extension or
+/// another the loaders read (exr, png, tga, jpg, jpeg); the first that exists.
+/// `bricks_normal_256.exr` finds `bricks_height_256.exr`.
+pub fn companion_height_map(path: &Path) -> Option<PathBuf> {
+    let name = path.file_name()?.to_str()?;
+    let at = name.to_ascii_lowercase().rfind("normal")?;
+    let stem_end = name.rfind('.').unwrap_or(name.len());
+    if at + 6 > stem_end {
+        return None;
+    }
+    let stem = format!("{}height{}", &name[..at], &name[at + 6..stem_end]);
+    let own = &name[stem_end..];
+    let dir = path.parent().unwrap_or(Path::new(""));
+    std::iter::once(own.to_string())
+        .chain([".exr", ".png", ".tga", ".jpg", ".jpeg"].map(String::from))
+        .map(|ext| dir.join(format!("{stem}{ext}")))
+        .find(|p| p.is_file() && p != path)
+}
+
+/// The strength s for which s grad(t) (t = the height map `raw` scaled to [0, 1], its
+/// central differences, wrapping, y up) is closest to the normals' slopes (p, q) in
+/// least squares: s = sum(grad t . (p, q)) / sum |grad t|^2; 0 for a flat map. A
+/// negative s means the map is a depth map.
+pub fn fitted_strength(width: usize, height: usize, raw: &[f32], normals: &[Vec3]) -> f32 {
+    let t = crate::map::scaled_heights(raw, 1.0, false);
+    let (num, den) = (0..width * height)
+        .into_par_iter()
+        .map(|i| {
+            let (gx, gy) = gradient(width, height, &t, i % width, i / width);
+            let (p, q) = slopes(normals[i]);
+            ((gx * p + gy * q) as f64, (gx * gx + gy * gy) as f64)
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
+    if den > 0.0 { (num / den) as f32 } else { 0.0 }
+}
+
 /// The central differences of `h` at (c, r), wrapping, y up (towards row 0).
 #[inline]
 fn gradient(width: usize, height: usize, h: &[f32], c: usize, r: usize) -> (f32, f32) {
@@ -223,6 +300,38 @@ pub fn residual(width: usize, height: usize, h: &[f32], normals: &[Vec3]) -> f64
 mod tests {
     use super::*;
     use crate::map::height_to_normals;
+
+    /// A normal map finds the height map beside it by name (its own extension first),
+    /// and nothing else; the strength fitted to the normals of a height map of strength
+    /// 5 is 5 (to 1e-4: the normals are its exact gradient), and -5 for its depth map.
+    #[test]
+    fn a_companion_height_map_is_found_and_its_strength_fitted() {
+        let d = std::env::temp_dir().join(format!("ndfscope-companion-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        for f in [
+            "bricks_Normal_2k.png",
+            "bricks_height_2k.png",
+            "bricks_height_2k.exr",
+            "stone_normal.exr",
+        ] {
+            std::fs::write(d.join(f), b"x").unwrap();
+        }
+        assert_eq!(
+            companion_height_map(&d.join("bricks_Normal_2k.png")),
+            Some(d.join("bricks_height_2k.png"))
+        );
+        assert_eq!(companion_height_map(&d.join("stone_normal.exr")), None);
+        assert_eq!(companion_height_map(&d.join("plain.png")), None);
+        std::fs::remove_dir_all(&d).unwrap();
+        let (w, h) = (32usize, 24usize);
+        let raw = field(w, h);
+        let hs = Heights::from_height_map(w, h, &raw, 5.0, false);
+        let s = fitted_strength(w, h, &raw, &hs.normals());
+        assert!((s - 5.0).abs() < 1e-4, "{s}");
+        let depth = Heights::from_height_map(w, h, &raw, 5.0, true);
+        let s = fitted_strength(w, h, &raw, &depth.normals());
+        assert!((s + 5.0).abs() < 1e-4, "{s}");
+    }
 
     /// A smooth periodic height field in texel units.
     fn field(w: usize, h: usize) -> Vec<f32> {
