@@ -38,7 +38,7 @@ pub fn compare_shadows(
     let spec = map.spec();
     let heights = Heights::of_map(&spec.spec, &spec.options, &p.map)?;
     let ss = ShadowMapSettings::default();
-    let f = shadow_figures(p, &heights, s, k, unshadowed, &hs, &ss, &methods)?;
+    let f = shadow_figures(p, &heights, s, k, unshadowed, &hs, &ss, &methods, None)?;
     write_grey(out, "visibility_truth.exr", &f.truth, inputs)?;
     let mut per = serde_json::Map::new();
     println!(

@@ -83,8 +83,9 @@ fn times(v: &Planes, rgb: &Planes) -> Planes {
 }
 
 /// The figures of `methods` at level `k` of `p` under the shading's light, with the
-/// heights `heights` (of the map's size) and `unshadowed`, the ground truth R_k[shade_x]
-/// of that level ([`ground_truth_texel_aligned`](crate::ground_truth::ground_truth_texel_aligned), which the caller has made already).
+/// heights `heights` (of the map's size), their horizon map when it is made already
+/// (`horizon`, of `hs`; made here when a horizon-map method needs it and it is None),
+/// and `unshadowed`, the ground truth R_k[shade_x] of that level ([`ground_truth_texel_aligned`](crate::ground_truth::ground_truth_texel_aligned), which the caller has made already).
 pub fn shadow_figures(
     p: &Prepared,
     heights: &Heights,
@@ -94,6 +95,7 @@ pub fn shadow_figures(
     hs: &HorizonSettings,
     ss: &ShadowMapSettings,
     methods: &[&'static VisMethod],
+    horizon: Option<&Planes>,
 ) -> Result<ShadowFigures> {
     let (w, h) = (p.map.width, p.map.height);
     if (heights.width, heights.height) != (w, h) {
@@ -120,10 +122,15 @@ pub fn shadow_figures(
         truth.data.iter().map(|&v| v as f64).sum::<f64>() / truth.data.len().max(1) as f64;
     let normals = &p.map.normals;
     let t = Instant::now();
-    let horizon = methods
-        .iter()
-        .any(|m| m.horizon().is_some())
-        .then(|| horizon_map(heights, hs));
+    let made;
+    let horizon = match horizon {
+        Some(h) => Some(h),
+        None if methods.iter().any(|m| m.horizon().is_some()) => {
+            made = horizon_map(heights, hs);
+            Some(&made)
+        }
+        None => None,
+    };
     let horizon_seconds = t.elapsed().as_secs_f64();
     let mut shadow_map = None;
     let mut map_figures = None;

@@ -72,6 +72,7 @@ mod tests {
             source: HeightSource::HeightMap,
             strength: Some(1.0),
             residual: 0.0,
+            companion: None,
         }
     }
 

@@ -8,6 +8,7 @@ pub mod fft;
 pub mod figures;
 pub mod heights;
 pub mod horizon;
+pub mod inspect;
 pub mod moments;
 pub mod shadow_map;
 pub mod vis;
