@@ -258,6 +258,9 @@ pub struct RenderRequest {
     /// Perspective view: make the footprint-matched reference too (once the first
     /// pictures are drawn).
     pub base: bool,
+    /// Texel-aligned view at the shadows' level: each method's radiance times its
+    /// visibility, the reference the shadowed ground truth.
+    pub shadows: Option<Arc<super::shadows::PaneShadows>>,
 }
 
 #[derive(Clone)]
@@ -280,6 +283,8 @@ pub struct Rendered {
     pub seconds: f32,
     /// Largest value of the ground truth (the heatmaps' scale is relative to it).
     pub peak: f32,
+    /// The shadows the panes show, if they show them.
+    pub shadows: Option<Arc<super::shadows::PaneShadows>>,
 }
 
 /// What a cached float image depends on besides its pane's bake (not the exposure).
@@ -289,6 +294,7 @@ struct CacheKey {
     shading: Shading,
     view: ViewKey,
     spp: u32,
+    shadows: Option<DataId>,
 }
 
 /// Cached float images: radiance depends on the content key, not on exposure.
@@ -300,7 +306,32 @@ pub struct RenderCache {
     base: Option<Arc<super::converge::ViewBase>>,
 }
 
+/// [`render_one_unshadowed`], with the shadows where the request has them for its
+/// level: the shadowed ground truth, or a method's radiance times its visibility.
 fn render_one(q: &RenderRequest, src: Source) -> Result<Planes, String> {
+    let shadows = match (&q.shadows, q.view) {
+        (Some(s), ViewKey::TexelAligned { level }) if s.level == level => Some(s),
+        _ => None,
+    };
+    match (shadows, src) {
+        (Some(s), Source::GroundTruth) => Ok((*s.truth).clone()),
+        (Some(s), Source::Method(i)) => {
+            let mut img = render_one_unshadowed(q, src)?;
+            let v = &s.vis[i];
+            if (v.width, v.height) != (img.width, img.height) {
+                return Err("the visibility is of another level".into());
+            }
+            let c = img.channels;
+            for (px, &vis) in img.data.chunks_mut(c).zip(&v.data) {
+                px.iter_mut().for_each(|x| *x *= vis);
+            }
+            Ok(img)
+        }
+        (None, _) => render_one_unshadowed(q, src),
+    }
+}
+
+fn render_one_unshadowed(q: &RenderRequest, src: Source) -> Result<Planes, String> {
     let p = &q.prepared;
     match (src, q.view) {
         (Source::GroundTruth, ViewKey::TexelAligned { level }) => {
@@ -345,6 +376,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         shading: q.shading,
         view: q.view,
         spp: q.spp,
+        shadows: q.shadows.as_ref().map(|s| s.id),
     };
     if cache.key.as_ref() != Some(&key) {
         cache.key = Some(key);
@@ -451,6 +483,10 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         base,
         seconds: start.elapsed().as_secs_f32(),
         peak,
+        shadows: match (&q.shadows, q.view) {
+            (Some(s), ViewKey::TexelAligned { level }) if s.level == level => Some(s.clone()),
+            _ => None,
+        },
     })
 }
 

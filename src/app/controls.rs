@@ -32,6 +32,7 @@ pub struct Toggles<'a> {
     pub inspector: &'a mut bool,
     pub plot: &'a mut bool,
     pub cost: &'a mut bool,
+    pub shadows: &'a mut bool,
     pub help: &'a mut bool,
 }
 
@@ -103,6 +104,10 @@ fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Togg
         ui.toggle_value(toggles.plot, "Error plot");
         ui.toggle_value(toggles.cost, "Cost curve")
             .on_hover_text("supersampling's error against time, with every method (C)");
+        ui.toggle_value(toggles.shadows, "Shadows").on_hover_text(
+            "the surface shadowing itself: the true lit fraction and every horizon-map and \
+             shadow-map method, the shadows on the panes, the light's elevation (L)",
+        );
         ui.toggle_value(toggles.help, "Help");
     });
 }

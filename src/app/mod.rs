@@ -23,6 +23,8 @@ mod panes;
 mod perspective;
 mod plots;
 mod settings;
+mod shadows;
+mod shadows_view;
 mod status;
 mod widgets;
 mod windows;
@@ -30,6 +32,8 @@ mod work;
 
 #[cfg(test)]
 mod perspective_tests;
+#[cfg(test)]
+mod shadows_tests;
 #[cfg(test)]
 mod tests;
 
@@ -91,6 +95,7 @@ pub struct NdfApp {
     pub inspector: Inspector,
     pub plot: plots::PlotPanel,
     pub cost: cost_curve::CostCurveWindow,
+    pub shadows: shadows::ShadowsState,
     pub help: windows::HelpWindow,
     pub method_info: windows::MethodInfoWindow,
     pub status: StatusBar,
@@ -117,6 +122,7 @@ impl NdfApp {
             inspector: Default::default(),
             plot: Default::default(),
             cost: Default::default(),
+            shadows: Default::default(),
             help: Default::default(),
             method_info: Default::default(),
             status: Default::default(),
@@ -150,7 +156,24 @@ impl NdfApp {
 
     /// Panes are drawn by the GPU renderer (else from the CPU renders).
     pub fn gpu_drawn(&self) -> bool {
-        self.gpu.as_ref().is_some_and(|g| g.ready) && self.settings.gpu_panes
+        self.gpu.as_ref().is_some_and(|g| g.ready)
+            && self.settings.gpu_panes
+            && !self.shadows_on_panes()
+    }
+
+    /// The texel-aligned panes show shadows (they are drawn on the CPU then).
+    pub fn shadows_on_panes(&self) -> bool {
+        self.shadows.on && self.settings.view == ViewMode::TexelAligned
+    }
+
+    /// What the shadows' figures are for now: the map, the shading and the level.
+    fn shadow_figure_key(&self) -> Option<shadows::FigureKey> {
+        let l = self.work.loaded.as_ref()?;
+        Some(shadows::FigureKey {
+            map: l.map_id,
+            shading: self.settings.shading,
+            level: self.settings.level.min(self.work.level_count() - 1),
+        })
     }
 
     /// Start loading a map (file or builtin); the current map stays until it is ready,
@@ -188,7 +211,10 @@ impl NdfApp {
 
     /// True while any background job runs.
     pub fn busy(&self) -> bool {
-        self.work.busy() || self.cost.busy() || self.panes.pending.click.is_some()
+        self.work.busy()
+            || self.cost.busy()
+            || self.shadows.busy()
+            || self.panes.pending.click.is_some()
     }
 
     /// The methods the inspector shows (METHODS indices): those with a pane, or every
@@ -341,7 +367,9 @@ impl NdfApp {
     }
 
     /// Submit whatever the current settings need and is not computed yet.
-    fn submit_jobs(&mut self) {
+    fn submit_jobs(&mut self, ctx: &egui::Context) {
+        // Shadows that came this frame are on the panes this frame.
+        self.shadows.poll();
         let view = self.view_key();
         let s = &self.settings;
         let want = Wanted {
@@ -358,8 +386,20 @@ impl NdfApp {
             }),
             all: self.cost.open,
             pictures: self.panes.complete,
+            shadows: self
+                .shadow_figure_key()
+                .filter(|_| self.shadows_on_panes())
+                .and_then(|k| self.shadows.pane_shadows(&k)),
         };
         self.work.submit(&self.settings, want);
+        let key = self.shadow_figure_key().map(|figures| shadows::ShadowKey {
+            texel: self
+                .inspector
+                .selection
+                .map(|sel| (sel.level, self.selected_texel(sel))),
+            figures,
+        });
+        self.shadows.request(ctx, key, self.work.loaded.as_ref());
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
@@ -381,6 +421,7 @@ impl NdfApp {
         let insp = pressed(Key::I);
         let plot = pressed(Key::P);
         let cost = pressed(Key::C);
+        let shadow = pressed(Key::L);
         let help = pressed(Key::F1);
         if open {
             self.open_dialog();
@@ -414,6 +455,9 @@ impl NdfApp {
         }
         if cost {
             self.cost.open = !self.cost.open;
+        }
+        if shadow {
+            self.shadows.open = !self.shadows.open;
         }
         if help {
             self.help.open = !self.help.open;
@@ -460,6 +504,7 @@ impl NdfApp {
                         inspector: &mut self.inspector.open,
                         plot: &mut self.plot.open,
                         cost: &mut self.cost.open,
+                        shadows: &mut self.shadows.open,
                         help: &mut self.help.open,
                     };
                     self.controls.ui(
@@ -544,6 +589,24 @@ impl NdfApp {
             self.settings.shading,
             camera,
         );
+        let fk = self.shadow_figure_key();
+        let shown: Vec<usize> = self
+            .settings
+            .pane_sources()
+            .iter()
+            .filter_map(|p| p.method())
+            .collect();
+        let ask = self.shadows.ui(
+            &ctx,
+            &mut self.settings.shading,
+            fk.as_ref(),
+            &shown,
+            self.settings.view == ViewMode::TexelAligned,
+            self.status.show_timings,
+        );
+        if ask.level_view {
+            self.settings.view = ViewMode::TexelAligned;
+        }
         let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
         let (inputs, dx) = (
             self.settings.map.input_files(),
@@ -552,7 +615,7 @@ impl NdfApp {
         if let Some(a) = self.export_dialog.ui(&ctx, map, inputs, dx) {
             self.apply(a);
         }
-        self.submit_jobs();
+        self.submit_jobs(&ctx);
         if self.help.continuous {
             ctx.request_repaint();
         } else if self.busy() {

@@ -489,6 +489,9 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
             resp.on_hover_ui(|ui| {
                 ui.set_max_width(440.0);
                 ui.strong(format!("{} — {fig}", src.name()));
+                if let Some(s) = app.rendered.and_then(|r| r.shadows.as_ref()) {
+                    ui.label(format!("shadowed by {}", s.vis_ids[i]));
+                }
                 if let Some(m) = m {
                     ui.label(format!(
                         "RMSE {:.4}, RMSE / peak {:.2}%, mean ratio {:.3}",
@@ -527,7 +530,17 @@ fn metrics_note(app: &AppView) -> String {
             cam.width, cam.height
         ),
         Some(ViewKey::TexelAligned { level }) => {
-            format!("Errors over every texel of level {level}, against the exact ground truth.")
+            let base = format!(
+                "Errors over every texel of level {level}, against the exact ground truth."
+            );
+            match app.rendered.and_then(|r| r.shadows.as_ref()) {
+                Some(_) => format!(
+                    "{base} With shadows: each method's shading times its visibility method's \
+                     lit fraction, against the shadowed ground truth R_k[V_x shade_x] (the \
+                     Shadows window has the figures of the visibility alone)."
+                ),
+                None => base,
+            }
         }
         None => String::new(),
     }

@@ -314,7 +314,7 @@ fn settings_of_the_earlier_shape_still_load() {
 
 /// A harness on the GPU (`setup`, for snapshots) or without, timings hidden so that
 /// pictures repeat.
-fn picture_harness(
+pub(super) fn picture_harness(
     settings: Settings,
     size: egui::Vec2,
     setup: Option<egui_wgpu::WgpuSetup>,

@@ -30,6 +30,8 @@ struct RenderKey {
     exposure: f32,
     heat_scale: f32,
     base: bool,
+    /// The shadows the panes show (their figures' identity).
+    shadows: Option<DataId>,
 }
 
 /// What a request to the converging job was made for (not sent again while it runs or
@@ -91,6 +93,8 @@ pub struct Wanted {
     /// Every pane has its first picture: the work that only feeds the figures (the
     /// perspective view's footprint-matched reference) may start.
     pub pictures: bool,
+    /// The texel-aligned panes show these shadows.
+    pub shadows: Option<Arc<super::shadows::PaneShadows>>,
 }
 
 impl Wanted {
@@ -425,6 +429,7 @@ impl Work {
             exposure: s.exposure,
             heat_scale: s.heat_scale,
             base: want.pictures,
+            shadows: want.shadows.as_ref().map(|p| p.id),
         };
         // With GPU panes the CPU render only feeds the labels' errors: wait until the
         // settings rest for a moment, so that it does not take the cores from the
@@ -455,6 +460,7 @@ impl Work {
                 exposure: s.exposure,
                 heat_scale: s.heat_scale,
                 base: want.pictures,
+                shadows: want.shadows,
             });
         }
         // The plot has a curve for every method: it waits for every bake.

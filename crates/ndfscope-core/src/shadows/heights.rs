@@ -174,11 +174,16 @@ impl Heights {
 
     /// Where these heights came from, in a sentence for the user.
     pub fn describe(&self) -> String {
+        self.describe_with(|p| p.display().to_string())
+    }
+
+    /// [`describe`](Self::describe), with a companion file's path written by `show`.
+    pub fn describe_with(&self, show: impl Fn(&Path) -> String) -> String {
         match (&self.companion, self.strength) {
             (Some(f), Some(st)) => format!(
                 "the height map beside it, {}, strength {st:.2} texels fitted to the normals' \
                  slopes: residual {:.3} (the part of the slopes, relative, the heights do not give)",
-                f.display(),
+                show(f),
                 self.residual
             ),
             (None, Some(st)) => format!("the height map's, strength {st} texels"),

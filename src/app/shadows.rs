@@ -1,0 +1,340 @@
+//! Shadows in the app (MATH.md, "Shadows"): the Shadows window's state and its
+//! background job. The job reads the map's heights (its height map, the one beside it,
+//! or integrated from the normals), makes their horizon map once per map, and for the
+//! current light and level measures every visibility method against the true lit
+//! fraction (`shadows::figures`), and inspects the selected texel
+//! (`shadows::inspect`). The window (shadows_view.rs) draws the result; with shadows
+//! on, the texel-aligned panes show each method's shading times its visibility and the
+//! reference the shadowed ground truth ([`PaneShadows`]).
+
+use super::compute::{DataId, Loaded, Progress};
+use super::jobs::{Token, Worker, guarded};
+use egui::ColorImage;
+use ndfscope_core::map::MapSpec;
+use ndfscope_core::methods::METHODS;
+use ndfscope_core::planes::Planes;
+use ndfscope_core::render::Prepared;
+use ndfscope_core::render::ground_truth_texel_aligned;
+use ndfscope_core::scene::Shading;
+use ndfscope_core::shadows::Heights;
+use ndfscope_core::shadows::figures::{ShadowFigures, shadow_figures};
+use ndfscope_core::shadows::inspect::{TexelShadows, texel_shadows};
+use ndfscope_core::shadows::vis::{HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// What the figures depend on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FigureKey {
+    pub map: DataId,
+    pub shading: Shading,
+    pub level: usize,
+}
+
+/// What one request asks for: the figures, and the texel inspected (level, texel).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowKey {
+    pub figures: FigureKey,
+    pub texel: Option<(usize, [usize; 2])>,
+}
+
+pub struct ShadowRequest {
+    key: ShadowKey,
+    spec: MapSpec,
+    prepared: Arc<Prepared>,
+    progress: Arc<Progress>,
+}
+
+/// The heights and horizon map of one map (light-independent: made once per map).
+struct MapShadows {
+    map: DataId,
+    heights: Arc<Heights>,
+    horizon: Arc<Planes>,
+}
+
+/// One measurement.
+pub struct ShadowOutcome {
+    pub key: ShadowKey,
+    /// Fresh for every set of figures (the panes' render cache is keyed by it).
+    pub id: DataId,
+    /// Where the heights came from, in a sentence.
+    pub heights: String,
+    pub figures: Arc<ShadowFigures>,
+    /// V_k and each method's V^_k as grey pictures (index 0: the truth; then the
+    /// methods in `figures.methods` order).
+    pub images: Vec<ColorImage>,
+    pub texel: Option<Result<TexelShadows, String>>,
+    pub seconds: f64,
+}
+
+/// A one-channel plane in [0, 1] as a grey picture.
+fn grey(v: &Planes) -> ColorImage {
+    let px: Vec<u8> = v
+        .data
+        .iter()
+        .map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect();
+    ColorImage::from_gray([v.width, v.height], &px)
+}
+
+/// The job's state: the last map's heights and horizon map, and the last figures.
+#[derive(Default)]
+struct JobCache {
+    map: Option<MapShadows>,
+    figures: Option<(FigureKey, DataId, Arc<ShadowFigures>, Vec<ColorImage>)>,
+}
+
+fn run(
+    q: ShadowRequest,
+    cache: &mut JobCache,
+    token: &Token,
+) -> Option<Result<ShadowOutcome, String>> {
+    let start = Instant::now();
+    let p = &*q.prepared;
+    let fk = &q.key.figures;
+    let hs = HorizonSettings::default();
+    if cache.map.as_ref().map(|m| m.map) != Some(fk.map) {
+        cache.figures = None;
+        q.progress.set("reading the heights", 0.0);
+        let heights = match guarded("heights", || {
+            Heights::of_map(&q.spec.spec, &q.spec.options, &p.map)
+        }) {
+            Ok(Ok(h)) => Arc::new(h),
+            Ok(Err(e)) => return Some(Err(e.to_string())),
+            Err(e) => return Some(Err(e)),
+        };
+        if token.superseded() {
+            return None;
+        }
+        q.progress
+            .set("the horizon map (16 azimuths, radius 32)", 0.2);
+        let horizon = match guarded("horizon map", || horizon_map(&heights, &hs)) {
+            Ok(h) => Arc::new(h),
+            Err(e) => return Some(Err(e)),
+        };
+        cache.map = Some(MapShadows {
+            map: fk.map,
+            heights,
+            horizon,
+        });
+    }
+    let ms = cache.map.as_ref().expect("made above");
+    if token.superseded() {
+        return None;
+    }
+    if cache.figures.as_ref().map(|f| &f.0) != Some(fk) {
+        q.progress
+            .set("the figures of every visibility method", 0.6);
+        let made = guarded("shadows", || {
+            let unshadowed = ground_truth_texel_aligned(p, &fk.shading, fk.level);
+            shadow_figures(
+                p,
+                &ms.heights,
+                &fk.shading,
+                fk.level,
+                &unshadowed,
+                &hs,
+                &ShadowMapSettings::default(),
+                VIS_METHODS,
+                Some(&ms.horizon),
+            )
+        });
+        let f = match made {
+            Ok(Ok(f)) => Arc::new(f),
+            Ok(Err(e)) => return Some(Err(e.to_string())),
+            Err(e) => return Some(Err(e)),
+        };
+        let mut images = vec![grey(&f.truth)];
+        images.extend(f.methods.iter().map(|m| grey(&m.visibility)));
+        cache.figures = Some((fk.clone(), DataId::fresh(), f, images));
+    }
+    let (_, id, figures, images) = cache.figures.as_ref().expect("made above");
+    let texel = q.key.texel.map(|(k, [i, j])| {
+        guarded("texel shadows", || {
+            texel_shadows(
+                p,
+                &ms.heights,
+                &ms.horizon,
+                &hs,
+                fk.shading.l(),
+                k,
+                i,
+                j,
+                VIS_METHODS,
+            )
+        })
+        .and_then(|r| r.map_err(|e| e.to_string()))
+    });
+    q.progress.set("done", 1.0);
+    Some(Ok(ShadowOutcome {
+        key: q.key.clone(),
+        id: *id,
+        heights: ms
+            .heights
+            .describe_with(|f| super::settings::shown_path(&f.display().to_string())),
+        figures: figures.clone(),
+        images: images.clone(),
+        texel,
+        seconds: start.elapsed().as_secs_f64(),
+    }))
+}
+
+/// What the texel-aligned panes multiply by, for one level and light.
+pub struct PaneShadows {
+    pub id: DataId,
+    pub level: usize,
+    /// GT_k, the shadowed ground truth (RGB).
+    pub truth: Arc<Planes>,
+    /// Per METHODS index: the visibility V^_k its pane multiplies by.
+    pub vis: Vec<Arc<Planes>>,
+    /// Per METHODS index: the visibility method's id.
+    pub vis_ids: Vec<&'static str>,
+}
+
+/// The Shadows window's state and job.
+pub struct ShadowsState {
+    pub open: bool,
+    /// The texel-aligned panes show the shadows.
+    pub on: bool,
+    /// The visibility method of every pane (VIS_METHODS id) ...
+    pub method: &'static str,
+    /// ... but these panes' own (METHODS id -> VIS_METHODS id).
+    pub per_pane: BTreeMap<String, &'static str>,
+    worker: Option<Worker<ShadowRequest, Result<ShadowOutcome, String>>>,
+    progress: Arc<Progress>,
+    submitted: Option<ShadowKey>,
+    pub result: Option<Result<ShadowOutcome, String>>,
+    /// The panes' multipliers for the last figures (remade when they or the choice of
+    /// methods change).
+    panes: Option<(DataId, Vec<&'static str>, Arc<PaneShadows>)>,
+    /// The grey pictures' textures, for the figures of this id.
+    pub textures: Option<(DataId, Vec<egui::TextureHandle>)>,
+}
+
+impl Default for ShadowsState {
+    fn default() -> Self {
+        ShadowsState {
+            open: false,
+            on: false,
+            method: "horizon-table",
+            per_pane: BTreeMap::new(),
+            worker: None,
+            progress: Arc::new(Progress::default()),
+            submitted: None,
+            result: None,
+            panes: None,
+            textures: None,
+        }
+    }
+}
+
+impl ShadowsState {
+    /// Something needs the figures: the window, or the panes' shadows.
+    pub fn wanted(&self) -> bool {
+        self.open || self.on
+    }
+
+    pub fn busy(&self) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.busy())
+    }
+
+    pub fn progress(&self) -> (String, f32) {
+        self.progress.get()
+    }
+
+    /// The visibility method of the pane of METHODS index `i`.
+    pub fn method_of(&self, i: usize) -> &'static str {
+        self.per_pane
+            .get(METHODS[i].id())
+            .copied()
+            .unwrap_or(self.method)
+    }
+
+    /// Take a result that came.
+    pub fn poll(&mut self) {
+        if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
+            self.result = Some(r);
+        }
+    }
+
+    /// Ask for `key` when it is not what was asked last (and something wants it).
+    pub fn request(
+        &mut self,
+        ctx: &egui::Context,
+        key: Option<ShadowKey>,
+        loaded: Option<&Loaded>,
+    ) {
+        let (Some(key), Some(l)) = (key, loaded) else {
+            return;
+        };
+        if !self.wanted() || self.submitted.as_ref() == Some(&key) {
+            return;
+        }
+        let worker = self.worker.get_or_insert_with(|| {
+            let c = ctx.clone();
+            let mut cache = JobCache::default();
+            Worker::new(
+                "shadows",
+                move |q, t| run(q, &mut cache, t),
+                move || c.request_repaint(),
+            )
+        });
+        self.progress.set("starting", 0.0);
+        self.submitted = Some(key.clone());
+        worker.submit(ShadowRequest {
+            key,
+            spec: l.spec.clone(),
+            prepared: l.prepared.clone(),
+            progress: self.progress.clone(),
+        });
+    }
+
+    /// The result for these figures, if it is there.
+    pub fn outcome_for(&self, fk: &FigureKey) -> Option<&ShadowOutcome> {
+        match &self.result {
+            Some(Ok(o)) if o.key.figures == *fk => Some(o),
+            _ => None,
+        }
+    }
+
+    /// What the texel-aligned panes multiply by at `fk`, when shadows are on and the
+    /// figures are there.
+    pub fn pane_shadows(&mut self, fk: &FigureKey) -> Option<Arc<PaneShadows>> {
+        if !self.on {
+            return None;
+        }
+        let ids: Vec<&'static str> = (0..METHODS.len()).map(|i| self.method_of(i)).collect();
+        let o = self.outcome_for(fk)?;
+        if let Some((id, chosen, p)) = &self.panes
+            && *id == o.id
+            && *chosen == ids
+        {
+            return Some(p.clone());
+        }
+        let f = &o.figures;
+        let plane = |id: &str| {
+            let i = f.methods.iter().position(|m| m.id == id).unwrap_or(0);
+            Arc::new(f.methods[i].visibility.clone())
+        };
+        let mut by_id: BTreeMap<&str, Arc<Planes>> = BTreeMap::new();
+        let vis = ids
+            .iter()
+            .map(|id| by_id.entry(id).or_insert_with(|| plane(id)).clone())
+            .collect();
+        let p = Arc::new(PaneShadows {
+            id: o.id,
+            level: fk.level,
+            truth: Arc::new(f.shaded_truth.clone()),
+            vis,
+            vis_ids: ids.clone(),
+        });
+        self.panes = Some((o.id, ids, p.clone()));
+        Some(p)
+    }
+
+    /// Every visibility method id the user can pick.
+    pub fn choices() -> impl Iterator<Item = &'static str> {
+        VIS_METHODS.iter().map(|m| m.id)
+    }
+}

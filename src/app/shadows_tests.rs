@@ -1,0 +1,174 @@
+//! The Shadows window and the shadows on the panes, driven headless.
+
+use super::compute::Source;
+use super::settings::{Settings, ViewMode};
+use super::tests::{harness, picture_harness, settle, small_settings, vulkan_setup};
+use egui_kittest::kittest::Queryable;
+use ndfscope_core::map::MapSpec;
+use ndfscope_core::methods::METHODS;
+use ndfscope_core::render;
+use ndfscope_core::shadows::vis::VIS_METHODS;
+
+/// The builtin tiles at level 1 under a light 20 degrees high, with diffuse shading so
+/// that the shadows show.
+fn shadow_settings() -> Settings {
+    let mut s = Settings {
+        map: MapSpec::builtin("tiles@128x128"),
+        ..small_settings()
+    };
+    let e = 20f32.to_radians();
+    s.shading.light = glam::Vec3::new(e.cos() * 0.8, e.cos() * 0.6, e.sin());
+    s.shading.kd = 0.6;
+    s
+}
+
+/// With shadows on, the window lists every visibility method with its errors, the
+/// reference pane is the shadowed ground truth and a method's pane its radiance times
+/// its visibility method's lit fraction (horizon-table for every pane, vsm for the
+/// linear pane), drawn on the CPU; a click inspects the texel's horizon.
+#[test]
+fn shadows_on_the_panes_multiply_each_shading_by_its_visibility() {
+    let mut h = harness(shadow_settings());
+    settle(&mut h);
+    {
+        let app = h.state_mut();
+        app.shadows.open = true;
+        app.shadows.on = true;
+        app.shadows.per_pane.insert("linear".into(), "vsm");
+    }
+    settle(&mut h);
+    assert!(!h.state().gpu_drawn(), "shadows are drawn on the CPU");
+    let app = h.state();
+    let o = match &app.shadows.result {
+        Some(Ok(o)) => o,
+        Some(Err(e)) => panic!("{e}"),
+        None => panic!("no shadows measured"),
+    };
+    assert_eq!(o.figures.methods.len(), VIS_METHODS.len());
+    let lit = o.figures.lit_fraction;
+    assert!(
+        lit > 0.3 && lit < 0.99,
+        "lit {lit}: the light must shadow part of the tiles"
+    );
+    assert!(o.heights.starts_with("integrated"), "{}", o.heights);
+    for m in VIS_METHODS {
+        assert!(
+            h.query_all_by_label(m.id).count() >= 1,
+            "{} is not shown",
+            m.id
+        );
+    }
+    assert!(h.query_all_by_label_contains("independence floor").count() >= 1);
+    let r = app.work.rendered.as_ref().expect("rendered");
+    let shadows = r.shadows.as_ref().expect("the panes show the shadows");
+    let planes = |src: Source| {
+        r.panes
+            .iter()
+            .find(|p| p.source == src)
+            .and_then(|p| p.planes.clone())
+            .expect("a picture")
+    };
+    assert_eq!(
+        planes(Source::GroundTruth).data,
+        o.figures.shaded_truth.data
+    );
+    let l = app.work.loaded.as_ref().unwrap();
+    for (i, want_vis) in [(0usize, "vsm"), (2, "horizon-table")] {
+        let src = Source::Method(i);
+        assert!(
+            app.settings.pane_sources().contains(&src),
+            "{}",
+            METHODS[i].id()
+        );
+        assert_eq!(shadows.vis_ids[i], want_vis);
+        let plain = render::method_texel_aligned(
+            &l.prepared,
+            l.baked(i).unwrap(),
+            &app.settings.shading,
+            1,
+        );
+        let vis = &o
+            .figures
+            .methods
+            .iter()
+            .find(|m| m.id == want_vis)
+            .unwrap()
+            .visibility;
+        let got = planes(src);
+        for (t, (g, p)) in got.data.chunks(3).zip(plain.data.chunks(3)).enumerate() {
+            for c in 0..3 {
+                assert!((g[c] - p[c] * vis.data[t]).abs() <= 1e-6 * p[c].abs().max(1.0));
+            }
+        }
+    }
+    // A texel selected (as a click on a pane selects it) has its horizon inspected.
+    h.state_mut().select([64.0, 64.0], 1);
+    settle(&mut h);
+    let o = match &h.state().shadows.result {
+        Some(Ok(o)) => o,
+        _ => panic!("no shadows"),
+    };
+    let t = o
+        .texel
+        .as_ref()
+        .expect("a texel")
+        .as_ref()
+        .expect("inspected");
+    assert_eq!(t.level, 1);
+    assert_eq!(t.angles.len(), 4);
+    h.get_by_label_contains("Horizon angles of the footprint");
+    h.get_by_label_contains("The footprint's horizon towards every azimuth");
+    // Off again: the panes show their plain shading.
+    h.state_mut().shadows.on = false;
+    settle(&mut h);
+    assert!(h.state().work.rendered.as_ref().unwrap().shadows.is_none());
+}
+
+/// The perspective view says the panes show shadows in the level view only, and its
+/// button switches to it.
+#[test]
+fn the_perspective_view_points_to_the_level_view() {
+    let mut s = shadow_settings();
+    s.view = ViewMode::Perspective;
+    s.perspective_resolution = 64;
+    let mut h = harness(s);
+    {
+        let app = h.state_mut();
+        app.shadows.open = true;
+        app.shadows.on = true;
+    }
+    settle(&mut h);
+    h.get_by_label_contains("in the level view only");
+    h.get_by_label("Show the level view").click();
+    settle(&mut h);
+    assert_eq!(h.state().settings.view, ViewMode::TexelAligned);
+}
+
+#[test]
+fn snapshot_of_the_shadows_window() {
+    let Some(setup) = vulkan_setup() else {
+        ndfscope_core::skip::skip("no software Vulkan adapter (lavapipe) for the snapshot");
+        return;
+    };
+    // The shipped bricks (their height map beside them) at level 2.
+    let mut s = shadow_settings();
+    s.map = Settings::default().map;
+    s.level = 2;
+    let mut h = picture_harness(s, egui::vec2(1400.0, 1000.0), Some(setup));
+    settle(&mut h);
+    {
+        let app = h.state_mut();
+        app.shadows.open = true;
+        app.shadows.on = true;
+    }
+    settle(&mut h);
+    h.get_by_label(&format!("pane: {}", Source::Method(0).name()))
+        .click();
+    settle(&mut h);
+    // The window in front of the inspector's panel: close the panel, keep the texel.
+    h.state_mut().inspector.open = false;
+    settle(&mut h);
+    h.remove_cursor();
+    h.step();
+    h.snapshot("app_shadows");
+}
