@@ -246,6 +246,7 @@ fn compare_reports_the_shadows() {
         );
         assert!(e["floats"].as_u64().unwrap() > 0);
         assert!(d.join(format!("visibility_{}.exr", m.id)).is_file());
+        assert!(d.join(format!("visibility_{}.png", m.id)).is_file());
     }
     let table = methods["horizon-table"]["rel_rmse"].as_f64().unwrap();
     let mean = methods["horizon-linear"]["rel_rmse"].as_f64().unwrap();

@@ -65,6 +65,7 @@ pub struct ShadowOutcome {
     /// methods in `figures.methods` order).
     pub images: Vec<ColorImage>,
     pub texel: Option<Result<TexelShadows, String>>,
+    /// The figures' measurement (the truth, the ground truth and every method).
     pub seconds: f64,
 }
 
@@ -82,7 +83,8 @@ fn grey(v: &Planes) -> ColorImage {
 #[derive(Default)]
 struct JobCache {
     map: Option<MapShadows>,
-    figures: Option<(FigureKey, DataId, Arc<ShadowFigures>, Vec<ColorImage>)>,
+    /// The figures, their identity, pictures and the seconds they took.
+    figures: Option<(FigureKey, DataId, Arc<ShadowFigures>, Vec<ColorImage>, f64)>,
 }
 
 fn run(
@@ -90,7 +92,6 @@ fn run(
     cache: &mut JobCache,
     token: &Token,
 ) -> Option<Result<ShadowOutcome, String>> {
-    let start = Instant::now();
     let p = &*q.prepared;
     let fk = &q.key.figures;
     let hs = HorizonSettings::default();
@@ -124,6 +125,7 @@ fn run(
         return None;
     }
     if cache.figures.as_ref().map(|f| &f.0) != Some(fk) {
+        let t = Instant::now();
         q.progress
             .set("the figures of every visibility method", 0.6);
         let made = guarded("shadows", || {
@@ -147,9 +149,10 @@ fn run(
         };
         let mut images = vec![grey(&f.truth)];
         images.extend(f.methods.iter().map(|m| grey(&m.visibility)));
-        cache.figures = Some((fk.clone(), DataId::fresh(), f, images));
+        let took = t.elapsed().as_secs_f64();
+        cache.figures = Some((fk.clone(), DataId::fresh(), f, images, took));
     }
-    let (_, id, figures, images) = cache.figures.as_ref().expect("made above");
+    let (_, id, figures, images, took) = cache.figures.as_ref().expect("made above");
     let texel = q.key.texel.map(|(k, [i, j])| {
         guarded("texel shadows", || {
             texel_shadows(
@@ -176,7 +179,7 @@ fn run(
         figures: figures.clone(),
         images: images.clone(),
         texel,
-        seconds: start.elapsed().as_secs_f64(),
+        seconds: *took,
     }))
 }
 

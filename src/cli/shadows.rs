@@ -4,7 +4,7 @@
 use super::args::{MapArgs, ShadowArgs};
 use super::output::out_file;
 use anyhow::Result;
-use ndfscope_core::export::write_exr_layers;
+use ndfscope_core::export::{write_exr_layers, write_png_rgb8};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::scene::Shading;
@@ -14,15 +14,25 @@ use ndfscope_core::shadows::vis::ShadowMapSettings;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
-/// A one-channel plane as OpenEXR (channel Y), never over an input.
+/// A one-channel plane in [0, 1] as OpenEXR (channel Y, `NAME.exr`) and as an 8-bit
+/// grey PNG to look at (`NAME.png`, white: lit), never over an input.
 fn write_grey(dir: &Path, name: &str, v: &Planes, inputs: &[PathBuf]) -> Result<()> {
     let names = ["Y".to_string()];
-    write_exr_layers(&out_file(dir, name, inputs)?, &[(None, v, &names[..])])?;
+    let exr = format!("{name}.exr");
+    write_exr_layers(&out_file(dir, &exr, inputs)?, &[(None, v, &names[..])])?;
+    let rgb: Vec<u8> = v
+        .data
+        .iter()
+        .flat_map(|x| [(x.clamp(0.0, 1.0) * 255.0).round() as u8; 3])
+        .collect();
+    let png = format!("{name}.png");
+    write_png_rgb8(&out_file(dir, &png, inputs)?, v.width, v.height, &rgb)?;
     Ok(())
 }
 
-/// The shadows at level `k` (`unshadowed`: the level's ground truth): writes OUT/visibility_truth.exr and
-/// OUT/visibility_<id>.exr, prints a table and returns report.json's "shadows" block.
+/// The shadows at level `k` (`unshadowed`: the level's ground truth): writes
+/// OUT/visibility_truth.exr and OUT/visibility_<id>.exr (with a PNG of each), prints a
+/// table and returns report.json's "shadows" block.
 pub fn compare_shadows(
     map: &MapArgs,
     a: &ShadowArgs,
@@ -39,7 +49,7 @@ pub fn compare_shadows(
     let heights = Heights::of_map(&spec.spec, &spec.options, &p.map)?;
     let ss = ShadowMapSettings::default();
     let f = shadow_figures(p, &heights, s, k, unshadowed, &hs, &ss, &methods, None)?;
-    write_grey(out, "visibility_truth.exr", &f.truth, inputs)?;
+    write_grey(out, "visibility_truth", &f.truth, inputs)?;
     let mut per = serde_json::Map::new();
     println!(
         "shadows: lit fraction {:.3}, independence floor {:.3} (heights: {})",
@@ -61,7 +71,7 @@ pub fn compare_shadows(
     for m in &f.methods {
         write_grey(
             out,
-            &format!("visibility_{}.exr", m.id),
+            &format!("visibility_{}", m.id),
             &m.visibility,
             inputs,
         )?;
