@@ -211,21 +211,11 @@ impl Default for CostCurveWindow {
     }
 }
 
-/// Colours of the methods' points (by METHODS index), distinct from the curve's grey.
-const PALETTE: [Color32; 8] = [
-    Color32::from_rgb(230, 85, 13),
-    Color32::from_rgb(49, 130, 189),
-    Color32::from_rgb(49, 163, 84),
-    Color32::from_rgb(156, 39, 176),
-    Color32::from_rgb(214, 39, 40),
-    Color32::from_rgb(23, 190, 207),
-    Color32::from_rgb(188, 189, 34),
-    Color32::from_rgb(140, 86, 75),
-];
 const CURVE: Color32 = Color32::from_rgb(150, 150, 150);
 
+/// The colour of a method's point (by METHODS index).
 fn method_color(i: usize) -> Color32 {
-    PALETTE[i % PALETTE.len()]
+    super::widgets::series_color(i)
 }
 
 /// 10^v for a label, in plain decimals where they are short.

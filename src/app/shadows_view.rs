@@ -31,23 +31,10 @@ error happens to lean the other way.";
 const NOT_MODELLED: &str = "Masking towards the viewer and parallax are not modelled: \
 the surface shadows itself from the light only.";
 
-/// Colours of the methods' curves, by VIS_METHODS index.
-const PALETTE: [Color32; 10] = [
-    Color32::from_rgb(230, 85, 13),
-    Color32::from_rgb(49, 130, 189),
-    Color32::from_rgb(49, 163, 84),
-    Color32::from_rgb(156, 39, 176),
-    Color32::from_rgb(214, 39, 40),
-    Color32::from_rgb(23, 190, 207),
-    Color32::from_rgb(188, 189, 34),
-    Color32::from_rgb(140, 86, 75),
-    Color32::from_rgb(227, 119, 194),
-    Color32::from_rgb(127, 127, 127),
-];
-
+/// The colour of a method's curve (by VIS_METHODS index).
 fn color_of(id: &str) -> Color32 {
     let i = VIS_METHODS.iter().position(|m| m.id == id).unwrap_or(0);
-    PALETTE[i % PALETTE.len()]
+    super::widgets::series_color(i)
 }
 
 /// The light at elevation `e` degrees, keeping its azimuth.

@@ -183,3 +183,22 @@ pub fn lobe_3d(ui: &mut egui::Ui, view: &mut LobeView, values: &[f32], n: usize,
         ui.visuals().weak_text_color(),
     );
 }
+
+/// Colours for series told apart by index (plots' methods), distinct from grey.
+pub const SERIES: [egui::Color32; 10] = [
+    egui::Color32::from_rgb(230, 85, 13),
+    egui::Color32::from_rgb(49, 130, 189),
+    egui::Color32::from_rgb(49, 163, 84),
+    egui::Color32::from_rgb(156, 39, 176),
+    egui::Color32::from_rgb(214, 39, 40),
+    egui::Color32::from_rgb(23, 190, 207),
+    egui::Color32::from_rgb(188, 189, 34),
+    egui::Color32::from_rgb(140, 86, 75),
+    egui::Color32::from_rgb(227, 119, 194),
+    egui::Color32::from_rgb(127, 127, 127),
+];
+
+/// The colour of series `i`.
+pub fn series_color(i: usize) -> egui::Color32 {
+    SERIES[i % SERIES.len()]
+}

@@ -69,12 +69,7 @@ pub fn compare_shadows(
         "visibility", "floats", "rel_rmse", "shaded", "bumpy"
     );
     for m in &f.methods {
-        write_grey(
-            out,
-            &format!("visibility_{}", m.id),
-            &m.visibility,
-            inputs,
-        )?;
+        write_grey(out, &format!("visibility_{}", m.id), &m.visibility, inputs)?;
         let bumpy = m
             .bumpy_receiver
             .map_or("-".to_string(), |b| format!("{b:.4}"));

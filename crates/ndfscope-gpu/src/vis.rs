@@ -1,8 +1,8 @@
 //! The visibility methods' WGSL on the GPU: a method's `vis_eval` (its file beside its
 //! Rust file, `VisMethod::wgsl`) run over a batch of stored texels and arguments in one
 //! compute pass, composed as `shaders/vis_bindings.wgsl` + the core's
-//! `VIS_COMMON_WGSL` + the method's WGSL + the entry of its kind
-//! (`shaders/vis_horizon.wgsl`, `shaders/vis_shadow.wgsl`). tests/gpu.rs holds it to the
+//! `VIS_COMMON_WGSL` + the method's WGSL + `vis_call` for its kind + the entry
+//! (`shaders/vis_entry.wgsl`). tests/gpu.rs holds it to the
 //! CPU's `eval` on every method.
 
 use ndfscope_core::shadows::vis::{
@@ -13,8 +13,7 @@ use crate::context::GpuContext;
 use crate::pipelines::{bind_group, layouts};
 
 const BINDINGS_WGSL: &str = include_str!("shaders/vis_bindings.wgsl");
-const HORIZON_ENTRY_WGSL: &str = include_str!("shaders/vis_horizon.wgsl");
-const SHADOW_ENTRY_WGSL: &str = include_str!("shaders/vis_shadow.wgsl");
+const ENTRY_WGSL: &str = include_str!("shaders/vis_entry.wgsl");
 
 /// The uniform block of `vis_bindings.wgsl`, field for field.
 #[repr(C)]
@@ -31,11 +30,14 @@ struct VisUniform {
 
 /// The composed WGSL of method `m`'s evaluation pass (entry `vis_main`).
 pub fn vis_shader_source(m: &VisMethod) -> String {
-    let entry = match m.kind {
-        VisKind::Horizon(_) => HORIZON_ENTRY_WGSL,
-        VisKind::ShadowMap(_) => SHADOW_ENTRY_WGSL,
+    let call = match m.kind {
+        VisKind::Horizon(_) => "fn vis_call(a: vec2f) -> f32 { return vis_eval(a.x, a.y); }",
+        VisKind::ShadowMap(_) => "fn vis_call(a: vec2f) -> f32 { return vis_eval(a.x); }",
     };
-    format!("{BINDINGS_WGSL}\n{VIS_COMMON_WGSL}\n{}\n{entry}", m.wgsl)
+    format!(
+        "{BINDINGS_WGSL}\n{VIS_COMMON_WGSL}\n{}\n{call}\n{ENTRY_WGSL}",
+        m.wgsl
+    )
 }
 
 /// A storage buffer holding `data` (at least 4 bytes: wgpu refuses empty bindings).

@@ -3,18 +3,9 @@
 use super::*;
 use crate::shadows::horizon::lit_fraction_pyramid;
 
-/// A bumpy periodic field, 64x64, heights up to about 6 texels.
+/// The shadows' shared test field.
 fn field() -> Heights {
-    let (w, h) = (64usize, 64usize);
-    let tau = std::f32::consts::TAU;
-    let raw: Vec<f32> = (0..w * h)
-        .map(|i| {
-            let (x, r) = ((i % w) as f32, (i / w) as f32);
-            ((tau * 3.0 * x / w as f32).sin() * (tau * 2.0 * r / h as f32).cos()).max(0.0)
-                + 0.3 * (tau * (5.0 * x / w as f32 + 4.0 * r / h as f32)).sin()
-        })
-        .collect();
-    Heights::from_height_map(w, h, &raw, 6.0, false)
+    crate::shadows::test_field()
 }
 
 /// The light at azimuth index `i` and elevation `e`.
