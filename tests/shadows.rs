@@ -313,3 +313,89 @@ fn info_reports_the_heights() {
         "{text}"
     );
 }
+
+/// `render --shadows` (the perspective view) on the shipped brick height map: the
+/// shadows block (the lit fraction, the independence floor and every visibility method's
+/// debiased errors, the references' noise), the truth and a file per method; the
+/// references and panes are shadowed (the supersampled image is darker than without
+/// shadows, by about the lit fraction or more); shadow-pcf and horizon-table nearer the
+/// truth than shadow-linear; and a bad --pane-visibility refused.
+#[test]
+fn render_reports_the_shadows_in_the_perspective_view() {
+    let map = asset("adsk_bricks_10_height_256.exr");
+    let base = [
+        "render",
+        "--map",
+        map.to_str().unwrap(),
+        "--height",
+        "8",
+        "--light",
+        "0.95,0.237,0.2",
+        "--kd",
+        "0.5",
+        "--size",
+        "96x64",
+        "--elevation",
+        "30",
+        "--spp",
+        "32",
+        "--footprint-spp",
+        "16",
+        "--methods",
+        "linear",
+    ];
+    let plain_dir = run::tmp("shadows", "render-plain");
+    let mut plain = base.to_vec();
+    plain.extend(["--out", run::s(&plain_dir)]);
+    run::ok(&plain);
+    let d = run::tmp("shadows", "render");
+    let mut args = base.to_vec();
+    args.extend(["--shadows", "--out", run::s(&d)]);
+    let out = run::ok(&args);
+    assert!(out.contains("independence floor"), "{out}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    let sh = &report["shadows"];
+    assert_eq!(sh["panes_visibility"], "horizon-table");
+    let lit = sh["lit_fraction"].as_f64().unwrap();
+    assert!(lit > 0.5 && lit < 0.98, "{lit}");
+    let floor = sh["independence_floor"].as_f64().unwrap();
+    assert!(floor > 0.0 && floor.is_finite(), "{floor}");
+    assert!(
+        sh["references"]["lit_fraction_rel_std_error"]
+            .as_f64()
+            .unwrap()
+            < 0.2
+    );
+    let methods = sh["methods"].as_object().unwrap();
+    for m in ndfscope_core::shadows::vis::VIS_METHODS {
+        let e = &methods[m.id];
+        assert!(e["rel_rmse"].as_f64().unwrap().is_finite(), "{}", m.id);
+        assert!(
+            e["shaded_rel_rmse"].as_f64().unwrap().is_finite(),
+            "{}",
+            m.id
+        );
+        assert!(d.join(format!("visibility_{}.exr", m.id)).is_file());
+    }
+    assert!(d.join("visibility_truth.png").is_file());
+    let e = |id: &str| methods[id]["rel_rmse"].as_f64().unwrap();
+    assert!(
+        e("shadow-pcf") < e("shadow-linear"),
+        "{} {}",
+        e("shadow-pcf"),
+        e("shadow-linear")
+    );
+    assert!(e("horizon-table") < e("horizon-linear"));
+    // The shadowed reference is darker than the plain one.
+    let mean = |dir: &std::path::Path| -> f64 {
+        let l = ndfscope_core::export::read_exr_layers(&dir.join("supersampled.exr")).unwrap();
+        let v = &l[0].1.data;
+        v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64
+    };
+    let (a, b) = (mean(&d), mean(&plain_dir));
+    assert!(a < 0.98 * b && a > 0.0, "shadowed {a}, plain {b}");
+    let mut bad = args.clone();
+    bad.extend(["--pane-visibility", "nope"]);
+    run::fails(&bad, "nope");
+}

@@ -3,8 +3,8 @@
 //! debiased for the references' noise, and supersampling's cost curve.
 
 use super::args::{
-    MapArgs, MethodArgs, ShadingArgs, bake_and_render_each, load_surface, method_list, shading,
-    shading_json,
+    MapArgs, MethodArgs, ShadingArgs, ShadowArgs, bake_and_render_each, load_surface, method_list,
+    shading, shading_json,
 };
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use anyhow::Result;
@@ -68,6 +68,17 @@ pub struct RenderArgs {
     /// Seed of the jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    #[command(flatten)]
+    pub shadows: ShadowArgs,
+    /// With --shadows: the visibility method the methods' panes are shadowed with (their
+    /// figures and the split then measure shadowed shading against the shadowed truth).
+    #[arg(
+        long,
+        value_name = "ID",
+        default_value = "horizon-table",
+        requires = "shadows"
+    )]
+    pub pane_visibility: String,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -110,7 +121,18 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         aniso: a.aniso,
     };
     cam.validate()?;
-    let prepared = Prepared::new(surface);
+    let (prepared, shadows) = if a.shadows.shadows {
+        let (p, ps) = super::shadows::perspective_setup(
+            &a.map,
+            &a.shadows,
+            &a.pane_visibility,
+            Prepared::new(surface),
+            &s,
+        )?;
+        (p, Some(ps))
+    } else {
+        (Prepared::new(surface), None)
+    };
     out_dir(&a.out, &inputs)?;
     let o = SplitOptions {
         spp: a.spp,
@@ -179,9 +201,13 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             m["equivalent_extrapolated"] = json!(q.extrapolated);
         }
     }
-    write_json(
-        &a.out.join("report.json"),
-        &json!({
+    let shadows_json = match &shadows {
+        Some(ps) => Some(super::shadows::render_shadows(
+            ps, &s, &cam, &pixel, a.seed, &a.out, &inputs,
+        )?),
+        None => None,
+    };
+    let mut report_json = json!({
             "methods": report,
             "view": "perspective",
             "camera": cam,
@@ -199,8 +225,11 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             "exposure": exposure,
             "side_by_side_order": order,
             "map": map_json(&prepared),
-        }),
-    )?;
+    });
+    if let Some(sh) = shadows_json {
+        report_json["shadows"] = sh;
+    }
+    write_json(&a.out.join("report.json"), &report_json)?;
     println!(
         "reference {} spp (relative standard error {ref_se:.4}); footprint error {:.4}; {} horizon pixels left out",
         pixel.spp,

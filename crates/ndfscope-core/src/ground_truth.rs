@@ -33,11 +33,18 @@ pub fn shade_rough_normal(n: Vec3, r: f32, albedo: Vec3, l: Vec3, h: Vec3, s: &S
     }
 }
 
-/// Radiance of level-0 texel (x, y) of `p`: its normal, its albedo and its roughness.
+/// Radiance of level-0 texel (x, y) of `p`: its normal, its albedo and its roughness;
+/// times its true visibility V_x when the surface is shadowed (or V_x alone, as grey,
+/// for a visibility-only surface).
 #[inline]
 pub fn shade_texel(p: &Prepared, x: usize, y: usize, l: Vec3, h: Vec3, s: &Shading) -> Vec3 {
+    let v = match &p.shadowing {
+        Some(sh) if sh.visibility_only => return Vec3::splat(sh.at(p.map.width, x, y)),
+        Some(sh) => sh.at(p.map.width, x, y),
+        None => 1.0,
+    };
     let r = p.roughness_at(x, y, s.roughness);
-    shade_rough_normal(p.map.at(x, y), r, p.albedo_at(0, x, y), l, h, s)
+    shade_rough_normal(p.map.at(x, y), r, p.albedo_at(0, x, y), l, h, s) * v
 }
 
 /// Ground truth of the texel-aligned view at level k: R_k of the shaded level-0 texels.

@@ -8,6 +8,7 @@ use crate::planes::Planes;
 use crate::pyramid::{self, Footprints};
 use crate::render::pixel_kernel;
 use crate::scene::Perspective;
+use crate::shadows::perspective::Shadowing;
 use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -20,6 +21,10 @@ pub struct Prepared {
     /// Level-0 perceptual roughness of the GGX lobe; None = the shading's constant.
     pub roughness: Option<Arc<RoughnessMap>>,
     pub footprints: Footprints,
+    /// Shadows under the light: every reference shades a level-0 texel with its true
+    /// visibility, every method's render multiplies by its visibility method's
+    /// ([`crate::shadows::perspective`]). None: no shadows.
+    pub shadowing: Option<Arc<Shadowing>>,
 }
 
 impl Prepared {
@@ -40,6 +45,31 @@ impl Prepared {
             albedo,
             roughness: surface.roughness.map(Arc::new),
             footprints,
+            shadowing: None,
+        }
+    }
+
+    /// This surface with shadows (see [`Prepared::shadowing`]).
+    ///
+    /// Panics if the truth is not of the map's size (a caller's mistake).
+    pub fn with_shadowing(mut self, s: Shadowing) -> Self {
+        assert_eq!(
+            s.truth.len(),
+            self.map.width * self.map.height,
+            "V_x of the map's size"
+        );
+        self.shadowing = Some(Arc::new(s));
+        self
+    }
+
+    /// The surface, unshadowed, sharing the map and its pyramids' storage where it can.
+    pub fn without_shadowing(&self) -> Prepared {
+        Prepared {
+            map: self.map.clone(),
+            albedo: self.albedo.clone(),
+            roughness: self.roughness.clone(),
+            footprints: self.footprints.clone(),
+            shadowing: None,
         }
     }
 

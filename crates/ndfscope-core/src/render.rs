@@ -29,7 +29,8 @@ pub use crate::ground_truth::{
 pub(crate) use crate::ground_truth::{pixel_hash, supersample_pixel};
 pub use crate::prepared::Prepared;
 
-/// One method in the texel-aligned view at level k.
+/// One method in the texel-aligned view at level k (times its visibility method's V^_k
+/// on a shadowed surface).
 pub fn method_texel_aligned(p: &Prepared, baked: &Baked, s: &Shading, k: usize) -> Planes {
     let eval = baked.method.evaluator(s.alpha);
     let (l, h) = (s.l(), s.h());
@@ -43,7 +44,10 @@ pub fn method_texel_aligned(p: &Prepared, baked: &Baked, s: &Shading, k: usize) 
             let mut par = vec![0.0f32; c];
             for x in 0..w {
                 baked.params(k, x, y, &mut par);
-                let v = radiance(eval.as_ref(), &par, p.albedo_at(k, x, y), l, h, s);
+                let mut v = radiance(eval.as_ref(), &par, p.albedo_at(k, x, y), l, h, s);
+                if let Some(sh) = &p.shadowing {
+                    v *= sh.at_level(k, x, y);
+                }
                 row[x * 3..x * 3 + 3].copy_from_slice(&v.to_array());
             }
         });
@@ -185,7 +189,8 @@ pub fn pixel_kernel(
     })
 }
 
-/// One method in the perspective view.
+/// One method in the perspective view (times its visibility method's V^ at the same
+/// taps on a shadowed surface).
 pub fn method_perspective(p: &Prepared, baked: &Baked, s: &Shading, cam: &Perspective) -> Planes {
     let eval = baked.method.evaluator(s.alpha);
     let l = s.l();
@@ -236,6 +241,10 @@ pub fn method_perspective(p: &Prepared, baked: &Baked, s: &Shading, cam: &Perspe
                         v += radiance(eval.as_ref(), &par, albedo, l, h, s) * w;
                     }
                     v
+                };
+                let v = match &p.shadowing {
+                    Some(sh) => v * sh.at_taps(taps),
+                    None => v,
                 };
                 row[px * 3..px * 3 + 3].copy_from_slice(&v.to_array());
             }

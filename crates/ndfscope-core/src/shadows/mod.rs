@@ -10,6 +10,7 @@ pub mod heights;
 pub mod horizon;
 pub mod inspect;
 pub mod moments;
+pub mod perspective;
 pub mod shadow_map;
 pub mod vis;
 
