@@ -161,9 +161,9 @@ impl NdfApp {
             && !self.shadows_on_panes()
     }
 
-    /// The texel-aligned panes show shadows (they are drawn on the CPU then).
+    /// The panes show shadows (they are drawn on the CPU then).
     pub fn shadows_on_panes(&self) -> bool {
-        self.shadows.on && self.settings.view == ViewMode::TexelAligned
+        self.shadows.on
     }
 
     /// What the shadows' figures are for now: the map, the shading and the level.
@@ -392,7 +392,10 @@ impl NdfApp {
                 .and_then(|k| self.shadows.pane_shadows(&k)),
         };
         self.work.submit(&self.settings, want);
+        let perspective = (self.shadows.on && self.settings.view == ViewMode::Perspective)
+            .then_some(self.shadows.method);
         let key = self.shadow_figure_key().map(|figures| shadows::ShadowKey {
+            perspective,
             texel: self
                 .inspector
                 .selection
@@ -596,7 +599,7 @@ impl NdfApp {
             .iter()
             .filter_map(|p| p.method())
             .collect();
-        let ask = self.shadows.ui(
+        self.shadows.ui(
             &ctx,
             &mut self.settings.shading,
             fk.as_ref(),
@@ -604,9 +607,6 @@ impl NdfApp {
             self.settings.view == ViewMode::TexelAligned,
             self.status.show_timings,
         );
-        if ask.level_view {
-            self.settings.view = ViewMode::TexelAligned;
-        }
         let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
         let (inputs, dx) = (
             self.settings.map.input_files(),

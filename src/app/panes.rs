@@ -119,9 +119,8 @@ impl PanesView {
             }
         }
         let key = work
-            .loaded
-            .as_ref()
-            .map(|l| RefKey::new(l.map_id, settings.shading, settings.render_camera()));
+            .surface_id()
+            .map(|id| RefKey::new(id, settings.shading, settings.render_camera()));
         let app = AppView {
             settings,
             loaded: work.loaded.as_ref(),

@@ -106,8 +106,11 @@ fn the_reference_grows_while_the_view_rests_and_restarts_when_it_changes() {
     h.state_mut().settings.camera.elevation_deg = 25.0;
     let key = {
         let app = h.state();
-        let l = app.work.loaded.as_ref().unwrap();
-        RefKey::new(l.map_id, app.settings.shading, app.settings.render_camera())
+        RefKey::new(
+            app.work.surface_id().unwrap(),
+            app.settings.shading,
+            app.settings.render_camera(),
+        )
     };
     let first = loop {
         h.step();

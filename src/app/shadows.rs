@@ -5,7 +5,8 @@
 //! fraction (`shadows::figures`), and inspects the selected texel
 //! (`shadows::inspect`). The window (shadows_view.rs) draws the result; with shadows
 //! on, the texel-aligned panes show each method's shading times its visibility and the
-//! reference the shadowed ground truth ([`PaneShadows`]).
+//! reference the shadowed ground truth, and the perspective view renders the shadowed
+//! surface ([`PaneShadows`]).
 
 use super::compute::{DataId, Loaded, Progress};
 use super::jobs::{Token, Worker, guarded};
@@ -18,8 +19,12 @@ use ndfscope_core::render::ground_truth_texel_aligned;
 use ndfscope_core::scene::Shading;
 use ndfscope_core::shadows::Heights;
 use ndfscope_core::shadows::figures::{ShadowFigures, shadow_figures};
+use ndfscope_core::shadows::horizon::visibility;
 use ndfscope_core::shadows::inspect::{TexelShadows, texel_shadows};
-use ndfscope_core::shadows::vis::{HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map};
+use ndfscope_core::shadows::perspective::{Shadowing, visibility_pyramid};
+use ndfscope_core::shadows::vis::{
+    HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map, vis_by_id,
+};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::Instant;
@@ -32,11 +37,13 @@ pub struct FigureKey {
     pub level: usize,
 }
 
-/// What one request asks for: the figures, and the texel inspected (level, texel).
+/// What one request asks for: the figures, the texel inspected (level, texel), and the
+/// shadowed surface of the perspective view with this visibility method on its panes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShadowKey {
     pub figures: FigureKey,
     pub texel: Option<(usize, [usize; 2])>,
+    pub perspective: Option<&'static str>,
 }
 
 pub struct ShadowRequest {
@@ -67,6 +74,9 @@ pub struct ShadowOutcome {
     pub texel: Option<Result<TexelShadows, String>>,
     /// The figures' measurement (the truth, the ground truth and every method).
     pub seconds: f64,
+    /// The perspective view's shadowed surface (V_x on its references' texels, the
+    /// visibility method's V^ on its panes) and its identity, when asked for.
+    pub perspective: Option<(DataId, Arc<Prepared>)>,
 }
 
 /// A one-channel plane in [0, 1] as a grey picture.
@@ -85,6 +95,8 @@ struct JobCache {
     map: Option<MapShadows>,
     /// The figures, their identity, pictures and the seconds they took.
     figures: Option<(FigureKey, DataId, Arc<ShadowFigures>, Vec<ColorImage>, f64)>,
+    /// The perspective view's shadowed surface: for (map, shading, method).
+    shadowed: Option<((DataId, Shading, &'static str), DataId, Arc<Prepared>)>,
 }
 
 fn run(
@@ -169,6 +181,25 @@ fn run(
         })
         .and_then(|r| r.map_err(|e| e.to_string()))
     });
+    let perspective = match q.key.perspective {
+        Some(id) => {
+            let want = (fk.map, fk.shading, id);
+            if cache.shadowed.as_ref().map(|c| &c.0) != Some(&want) {
+                q.progress
+                    .set("the perspective view's shadowed surface", 0.9);
+                let made = guarded("shadowed surface", || {
+                    shadowed_surface(p, ms, &hs, &fk.shading, id)
+                });
+                match made {
+                    Ok(Ok(sp)) => cache.shadowed = Some((want, DataId::fresh(), Arc::new(sp))),
+                    Ok(Err(e)) => return Some(Err(e.to_string())),
+                    Err(e) => return Some(Err(e)),
+                }
+            }
+            cache.shadowed.as_ref().map(|(_, i, sp)| (*i, sp.clone()))
+        }
+        None => None,
+    };
     q.progress.set("done", 1.0);
     Some(Ok(ShadowOutcome {
         key: q.key.clone(),
@@ -180,11 +211,42 @@ fn run(
         images: images.clone(),
         texel,
         seconds: *took,
+        perspective,
     }))
 }
 
-/// What the texel-aligned panes multiply by, for one level and light.
+/// The surface `p` shadowed under the shading's light: V_x on every reference's texel,
+/// visibility method `id`'s V^ pyramid on the methods' renders.
+fn shadowed_surface(
+    p: &Prepared,
+    ms: &MapShadows,
+    hs: &HorizonSettings,
+    s: &Shading,
+    id: &'static str,
+) -> ndfscope_core::Result<Prepared> {
+    let m = vis_by_id(id).expect("a listed method");
+    let l = s.l();
+    let pyr = visibility_pyramid(
+        m,
+        hs,
+        &ShadowMapSettings::default(),
+        &ms.heights,
+        &p.map.normals,
+        Some(&ms.horizon),
+        l,
+    )?;
+    let truth = visibility(&ms.heights, l, hs.radius).data;
+    Ok(p.without_shadowing().with_shadowing(Shadowing {
+        truth,
+        panes: Some((id, pyr)),
+        visibility_only: false,
+    }))
+}
+
+/// What the panes show shadows with: the texel-aligned panes multiply by these, for one
+/// level and light; the perspective view renders the shadowed surface.
 pub struct PaneShadows {
+    /// Fresh for every set (the render cache is keyed by it).
     pub id: DataId,
     pub level: usize,
     /// GT_k, the shadowed ground truth (RGB).
@@ -193,6 +255,8 @@ pub struct PaneShadows {
     pub vis: Vec<Arc<Planes>>,
     /// Per METHODS index: the visibility method's id.
     pub vis_ids: Vec<&'static str>,
+    /// The perspective view's shadowed surface (every pane with the every-pane method).
+    pub perspective: Option<(DataId, Arc<Prepared>)>,
 }
 
 /// The Shadows window's state and job.
@@ -309,9 +373,11 @@ impl ShadowsState {
         }
         let ids: Vec<&'static str> = (0..METHODS.len()).map(|i| self.method_of(i)).collect();
         let o = self.outcome_for(fk)?;
+        let surface = o.perspective.as_ref().map(|(i, _)| *i);
         if let Some((id, chosen, p)) = &self.panes
             && *id == o.id
             && *chosen == ids
+            && p.perspective.as_ref().map(|(i, _)| *i) == surface
         {
             return Some(p.clone());
         }
@@ -326,11 +392,12 @@ impl ShadowsState {
             .map(|id| by_id.entry(id).or_insert_with(|| plane(id)).clone())
             .collect();
         let p = Arc::new(PaneShadows {
-            id: o.id,
+            id: DataId::fresh(),
             level: fk.level,
             truth: Arc::new(f.shaded_truth.clone()),
             vis,
             vis_ids: ids.clone(),
+            perspective: o.perspective.clone(),
         });
         self.panes = Some((o.id, ids, p.clone()));
         Some(p)

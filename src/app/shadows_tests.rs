@@ -124,13 +124,15 @@ fn shadows_on_the_panes_multiply_each_shading_by_its_visibility() {
     assert!(h.state().work.rendered.as_ref().unwrap().shadows.is_none());
 }
 
-/// The perspective view says the panes show shadows in the level view only, and its
-/// button switches to it.
+/// In the perspective view with shadows on, the panes render the shadowed surface: a
+/// method's pane is its plain render times the every-pane visibility method at its taps
+/// (never brighter, darker somewhere), and the reference is keyed by that surface.
 #[test]
-fn the_perspective_view_points_to_the_level_view() {
+fn the_perspective_view_renders_the_shadowed_surface() {
     let mut s = shadow_settings();
     s.view = ViewMode::Perspective;
     s.perspective_resolution = 64;
+    s.reference_cap = 64;
     let mut h = harness(s);
     {
         let app = h.state_mut();
@@ -138,10 +140,35 @@ fn the_perspective_view_points_to_the_level_view() {
         app.shadows.on = true;
     }
     settle(&mut h);
-    h.get_by_label_contains("in the level view only");
-    h.get_by_label("Show the level view").click();
-    settle(&mut h);
-    assert_eq!(h.state().settings.view, ViewMode::TexelAligned);
+    h.get_by_label_contains("Perspective view: the reference shades");
+    let app = h.state();
+    let l = app.work.loaded.as_ref().unwrap();
+    assert_ne!(
+        app.work.surface_id(),
+        Some(l.map_id),
+        "the shadowed surface"
+    );
+    let r = app.work.rendered.as_ref().expect("rendered");
+    let src = Source::Method(0);
+    let got = r
+        .panes
+        .iter()
+        .find(|p| p.source == src)
+        .and_then(|p| p.planes.clone())
+        .expect("a picture");
+    let cam = app.settings.render_camera();
+    let plain = render::method_perspective(
+        &l.prepared,
+        l.baked(0).unwrap(),
+        &app.settings.shading,
+        &cam,
+    );
+    let mut darker = 0;
+    for (g, p) in got.data.iter().zip(&plain.data) {
+        assert!(*g <= p * (1.0 + 1e-5) + 1e-7, "{g} > {p}");
+        darker += (*g < 0.9 * p) as usize;
+    }
+    assert!(darker > 0, "no pixel is shadowed");
 }
 
 #[test]

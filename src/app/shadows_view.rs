@@ -14,13 +14,6 @@ use ndfscope_core::scene::Shading;
 use ndfscope_core::shadows::inspect::TexelShadows;
 use ndfscope_core::shadows::vis::{VIS_METHODS, vis_by_id};
 
-/// What the window asks the app to do.
-#[derive(Default)]
-pub struct ShadowsAsk {
-    /// Switch the panes to the level (texel-aligned) view.
-    pub level_view: bool,
-}
-
 const INDEPENDENCE: &str = "The independence floor: the exact lit fraction times the exact \
 unshadowed shading, against the shadowed ground truth. It is the error of filtering \
 visibility apart from shading even when each is exact: the texels in shadow are the ones \
@@ -55,10 +48,9 @@ impl ShadowsState {
         panes: &[usize],
         level_view: bool,
         timings: bool,
-    ) -> ShadowsAsk {
-        let mut ask = ShadowsAsk::default();
+    ) {
         if !self.open {
-            return ask;
+            return;
         }
         let mut open = self.open;
         egui::Window::new("Shadows")
@@ -71,12 +63,11 @@ impl ShadowsState {
             ))
             .vscroll(true)
             .show(ctx, |ui| {
-                self.controls(ui, shading, panes, level_view, &mut ask);
+                self.controls(ui, shading, panes, level_view);
                 ui.separator();
                 self.contents(ui, fk, timings);
             });
         self.open = open;
-        ask
     }
 
     fn controls(
@@ -85,14 +76,13 @@ impl ShadowsState {
         shading: &mut Shading,
         panes: &[usize],
         level_view: bool,
-        ask: &mut ShadowsAsk,
     ) {
         ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut self.on, "Shadows on the panes")
                 .on_hover_text(
                     "Each method's pane shows its shading times its visibility method's lit \
-                     fraction; the reference shows the shadowed ground truth (texel-aligned \
-                     view, drawn on the CPU)",
+                     fraction; the reference shows the shadowed ground truth (the panes are \
+                     drawn on the CPU then)",
                 );
             egui::ComboBox::from_label("visibility (every pane)")
                 .selected_text(self.method)
@@ -117,15 +107,11 @@ impl ShadowsState {
             shading.light = with_elevation(l, e);
         }
         if self.on && !level_view {
-            ui.horizontal(|ui| {
-                ui.colored_label(
-                    ui.visuals().warn_fg_color,
-                    "The panes show shadows in the level view only.",
-                );
-                if ui.button("Show the level view").clicked() {
-                    ask.level_view = true;
-                }
-            });
+            ui.label(
+                "Perspective view: the reference shades each sample's texel with its true \
+                 visibility, and every pane is its shading times the every-pane visibility \
+                 method at its taps (the per-pane choice is the level view's).",
+            );
         }
         if self.on && !panes.is_empty() {
             egui::CollapsingHeader::new("Visibility method per pane").show(ui, |ui| {

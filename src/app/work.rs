@@ -15,6 +15,7 @@ use super::settings::Settings;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::MethodSettings;
 use ndfscope_core::methods::{BakeKey, Base, METHODS};
+use ndfscope_core::render::Prepared;
 use ndfscope_core::scene::Shading;
 use std::sync::Arc;
 use std::time::Instant;
@@ -162,6 +163,8 @@ pub struct Work {
     render_wait: Option<(RenderKey, Instant)>,
     plot_key: Option<PlotKey>,
     inspect_key: Option<InspectKey>,
+    /// The shadowed surface the perspective view renders, while shadows are on.
+    shadowed: Option<(DataId, Arc<Prepared>)>,
 }
 
 impl Work {
@@ -205,6 +208,7 @@ impl Work {
             render_wait: None,
             plot_key: None,
             inspect_key: None,
+            shadowed: None,
         }
     }
 
@@ -406,6 +410,7 @@ impl Work {
 
     /// Submit whatever is wanted and not computed or running yet.
     pub fn submit(&mut self, s: &Settings, want: Wanted) {
+        self.shadowed = want.shadows.as_ref().and_then(|p| p.perspective.clone());
         self.submit_reference(s, &want.view);
         self.submit_bakes(&want.bakes());
         let Some(l) = &self.loaded else { return };
@@ -449,8 +454,13 @@ impl Work {
             let bakes = (0..METHODS.len())
                 .map(|i| l.bakes[i].clone().filter(|_| pane_methods.contains(&i)))
                 .collect();
+            // The perspective view renders the shadowed surface while shadows are on.
+            let prepared = match (&want.view, &self.shadowed) {
+                (ViewKey::Perspective(_), Some((_, p))) => p.clone(),
+                _ => l.prepared.clone(),
+            };
             self.painter.submit(RenderRequest {
-                prepared: l.prepared.clone(),
+                prepared,
                 bakes,
                 data: pane_data,
                 panes: want.panes,
@@ -504,6 +514,21 @@ impl Work {
         }
     }
 
+    /// The surface the perspective view renders and its identity: the shadowed one while
+    /// shadows are on, else the loaded map's.
+    pub fn surface(&self) -> Option<(DataId, Arc<Prepared>)> {
+        match (&self.shadowed, &self.loaded) {
+            (Some(s), Some(_)) => Some(s.clone()),
+            (None, Some(l)) => Some((l.map_id, l.prepared.clone())),
+            _ => None,
+        }
+    }
+
+    /// [`Work::surface`]'s identity (what the perspective view's reference is keyed by).
+    pub fn surface_id(&self) -> Option<DataId> {
+        self.surface().map(|s| s.0)
+    }
+
     /// The plot waits for bakes (or computes).
     pub fn plot_pending(&self) -> bool {
         self.plotter.busy()
@@ -519,11 +544,12 @@ impl Work {
     /// (new method images, exposure or heatmap scale), or nothing when it is done or a
     /// request runs. A restart waits until the view has rested for a moment.
     fn submit_reference(&mut self, s: &Settings, view: &ViewKey) {
-        let (Some(l), ViewKey::Perspective(cam)) = (&self.loaded, view) else {
+        let (Some(_), ViewKey::Perspective(cam)) = (&self.loaded, view) else {
             self.converging = false;
             return;
         };
-        let key = RefKey::new(l.map_id, s.shading, *cam);
+        let (surface, prepared) = self.surface().expect("a map is loaded");
+        let key = RefKey::new(surface, s.shading, *cam);
         let look = Look {
             exposure: s.exposure,
             heat_scale: s.heat_scale,
@@ -590,7 +616,7 @@ impl Work {
         }
         self.converge_key = Some(want);
         self.converger.submit(ConvergeRequest {
-            prepared: l.prepared.clone(),
+            prepared,
             key,
             prev: current.map(|sh| sh.accum.clone()),
             add,
@@ -607,14 +633,14 @@ impl Work {
     /// chosen; the texel-aligned view's render as it is.
     pub fn for_export(&self, s: &Settings, view: &ViewKey) -> Option<Rendered> {
         let r = self.rendered.as_ref()?;
-        let (ViewKey::Perspective(cam), Some(l)) = (view, &self.loaded) else {
+        let (ViewKey::Perspective(cam), Some(_)) = (view, &self.loaded) else {
             return Some(r.clone());
         };
         if r.view != *view {
             return Some(r.clone());
         }
         let mut out = r.clone();
-        let shown = self.shown_for(&RefKey::new(l.map_id, s.shading, *cam));
+        let shown = self.shown_for(&RefKey::new(self.surface_id()?, s.shading, *cam));
         for p in &mut out.panes {
             match (p.source, shown) {
                 (Source::GroundTruth, Some(sh)) => {
