@@ -198,6 +198,26 @@ fn heights_of_the_shipped_maps_and_their_residual() {
 #[path = "support/run.rs"]
 mod run;
 
+/// report.json's shadows block names every visibility method with finite errors and
+/// storage, and OUT has each one's EXR and PNG; its methods.
+fn every_method_reported<'a>(
+    sh: &'a serde_json::Value,
+    d: &std::path::Path,
+) -> &'a serde_json::Map<String, serde_json::Value> {
+    let methods = sh["methods"].as_object().unwrap();
+    for m in ndfscope_core::shadows::vis::VIS_METHODS {
+        let e = &methods[m.id];
+        for f in ["rel_rmse", "shaded_rel_rmse"] {
+            assert!(e[f].as_f64().unwrap().is_finite(), "{} {f}", m.id);
+        }
+        assert!(e["floats"].as_u64().unwrap() > 0);
+        for ext in ["exr", "png"] {
+            assert!(d.join(format!("visibility_{}.{ext}", m.id)).is_file());
+        }
+    }
+    methods
+}
+
 /// `compare --shadows` on the shipped brick height map: report.json's shadows block
 /// (the heights' source, the lit fraction, the independence floor, every visibility
 /// method's storage and errors), visibility_truth.exr equal to the library's V_k, a
@@ -235,19 +255,7 @@ fn compare_reports_the_shadows() {
     assert!(lit > 0.5 && lit < 1.0, "{lit}");
     let floor = sh["independence_floor"].as_f64().unwrap();
     assert!(floor > 0.0 && floor.is_finite(), "{floor}");
-    let methods = sh["methods"].as_object().unwrap();
-    for m in ndfscope_core::shadows::vis::VIS_METHODS {
-        let e = &methods[m.id];
-        assert!(e["rel_rmse"].as_f64().unwrap().is_finite(), "{}", m.id);
-        assert!(
-            e["shaded_rel_rmse"].as_f64().unwrap().is_finite(),
-            "{}",
-            m.id
-        );
-        assert!(e["floats"].as_u64().unwrap() > 0);
-        assert!(d.join(format!("visibility_{}.exr", m.id)).is_file());
-        assert!(d.join(format!("visibility_{}.png", m.id)).is_file());
-    }
+    let methods = every_method_reported(sh, &d);
     let table = methods["horizon-table"]["rel_rmse"].as_f64().unwrap();
     let mean = methods["horizon-linear"]["rel_rmse"].as_f64().unwrap();
     assert!(table < mean && table < 0.1, "table {table}, linear {mean}");
@@ -367,17 +375,7 @@ fn render_reports_the_shadows_in_the_perspective_view() {
             .unwrap()
             < 0.2
     );
-    let methods = sh["methods"].as_object().unwrap();
-    for m in ndfscope_core::shadows::vis::VIS_METHODS {
-        let e = &methods[m.id];
-        assert!(e["rel_rmse"].as_f64().unwrap().is_finite(), "{}", m.id);
-        assert!(
-            e["shaded_rel_rmse"].as_f64().unwrap().is_finite(),
-            "{}",
-            m.id
-        );
-        assert!(d.join(format!("visibility_{}.exr", m.id)).is_file());
-    }
+    let methods = every_method_reported(sh, &d);
     assert!(d.join("visibility_truth.png").is_file());
     let e = |id: &str| methods[id]["rel_rmse"].as_f64().unwrap();
     assert!(

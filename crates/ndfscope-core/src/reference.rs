@@ -114,31 +114,11 @@ pub fn footprint_reference_exact(
     max_aniso: u32,
 ) -> Planes {
     let l = s.l();
-    let (mw, mh) = (p.map.width, p.map.height);
-    let levels = p.level_count();
-    let mut out = Planes::new(cam.width, cam.height, 3);
-    out.data
-        .par_chunks_mut(cam.width * 3)
-        .enumerate()
-        .for_each(|(py, row)| {
-            for px in 0..cam.width {
-                let Some(kern) = pixel_kernel(
-                    cam,
-                    px as f32 + 0.5,
-                    py as f32 + 0.5,
-                    mw,
-                    mh,
-                    levels,
-                    max_aniso,
-                ) else {
-                    continue;
-                };
-                let h = half_vector(l, kern.to_eye);
-                let v: Vec3 = kern.taps.iter().map(|t| tap_exact(p, s, l, h, t)).sum();
-                row[px * 3..px * 3 + 3].copy_from_slice(&v.to_array());
-            }
-        });
-    out
+    let size = (p.map.width, p.map.height);
+    crate::render::per_kernel(cam, size, p.level_count(), max_aniso, |kern| {
+        let h = half_vector(l, kern.to_eye);
+        kern.taps.iter().map(|t| tap_exact(p, s, l, h, t)).sum()
+    })
 }
 
 /// Index drawn from weights `w` (summing to `total`) by a uniform `u` in [0, 1).

@@ -189,6 +189,31 @@ pub fn pixel_kernel(
     })
 }
 
+/// An RGB image of `cam` whose pixel is `f` of its kernel (anisotropy up to
+/// `max_aniso`, over a map of `map_w` x `map_h` with `levels` levels); black above the
+/// horizon.
+pub fn per_kernel(
+    cam: &Perspective,
+    (map_w, map_h): (usize, usize),
+    levels: usize,
+    max_aniso: u32,
+    f: impl Fn(&Kernel) -> Vec3 + Sync,
+) -> Planes {
+    let mut out = Planes::new(cam.width, cam.height, 3);
+    out.data
+        .par_chunks_mut(cam.width * 3)
+        .enumerate()
+        .for_each(|(py, row)| {
+            for px in 0..cam.width {
+                let (x, y) = (px as f32 + 0.5, py as f32 + 0.5);
+                if let Some(k) = pixel_kernel(cam, x, y, map_w, map_h, levels, max_aniso) {
+                    row[px * 3..px * 3 + 3].copy_from_slice(&f(&k).to_array());
+                }
+            }
+        });
+    out
+}
+
 /// One method in the perspective view (times its visibility method's V^ at the same
 /// taps on a shadowed surface).
 pub fn method_perspective(p: &Prepared, baked: &Baked, s: &Shading, cam: &Perspective) -> Planes {

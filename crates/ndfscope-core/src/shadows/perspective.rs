@@ -22,9 +22,8 @@ use super::vis::{HorizonSettings, ShadowMapSettings, TexelInput, VisKind, VisMet
 use crate::Result;
 use crate::planes::Planes;
 use crate::pyramid;
-use crate::render::{Prepared, Tap, pixel_kernel};
+use crate::render::{Prepared, Tap};
 use crate::scene::Perspective;
-use rayon::prelude::*;
 
 /// What a shadowed render reads.
 #[derive(Clone, Debug)]
@@ -134,28 +133,15 @@ pub fn visibility_pyramid(
 /// each pixel's kernel (the methods' taps, anisotropy `cam.aniso`), as grey RGB; 0
 /// above the horizon.
 pub fn visibility_perspective(p: &Prepared, levels: &[Planes], cam: &Perspective) -> Planes {
-    let (mw, mh) = (p.map.width, p.map.height);
-    let n = levels.len();
-    let mut out = Planes::new(cam.width, cam.height, 3);
-    out.data
-        .par_chunks_mut(cam.width * 3)
-        .enumerate()
-        .for_each(|(py, row)| {
-            for px in 0..cam.width {
-                let Some(k) =
-                    pixel_kernel(cam, px as f32 + 0.5, py as f32 + 0.5, mw, mh, n, cam.aniso)
-                else {
-                    continue;
-                };
-                let v: f32 = k
-                    .taps
-                    .iter()
-                    .map(|&(l, x, y, w)| w * levels[l].texel(x, y)[0])
-                    .sum();
-                row[px * 3..px * 3 + 3].copy_from_slice(&[v; 3]);
-            }
-        });
-    out
+    let size = (p.map.width, p.map.height);
+    crate::render::per_kernel(cam, size, levels.len(), cam.aniso, |k| {
+        Vec3::splat(
+            k.taps
+                .iter()
+                .map(|&(l, x, y, w)| w * levels[l].texel(x, y)[0])
+                .sum(),
+        )
+    })
 }
 
 #[cfg(test)]
