@@ -5,7 +5,7 @@
 //! own depth, without the bias: a receiver at the depth the map stores for it gets
 //! exp(0) = 1, lit, and a bias b would multiply every answer by exp(c b).
 
-use super::{Lookup, ShadowMapMethod, VisKind, VisMethod};
+use super::{Lookup, ShadowMapMethod, VisExpect, VisKind, VisMethod};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "esm",
@@ -15,6 +15,11 @@ exp(-c z_r) times its mean: right where the receiver is well behind every occlud
 light close behind one (the exponential is not a step), and c (80) is as large as a \
 float allows.",
     wgsl: include_str!("esm.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: false,
+        upper_bound: false,
+        near_at_level3: false,
+    },
     kind: VisKind::ShadowMap(ShadowMapMethod {
         floats: 1,
         biased: false,

@@ -3,7 +3,7 @@
 //! in azimuth: a hard test against the mean horizon. At level 0 its only error is the
 //! azimuth interpolation; above, a footprint half in shadow is all lit or all dark.
 
-use super::{HorizonMethod, HorizonSettings, VisKind, VisMethod, around};
+use super::{HorizonMethod, HorizonSettings, VisExpect, VisKind, VisMethod, around};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "horizon-linear",
@@ -13,6 +13,11 @@ colour. The mean of the angles is not the angle of any texel: the light is teste
 the mean horizon, so a footprint is either lit or dark, never in part. Exact at level 0 \
 where the light is at one of the K azimuths.",
     wgsl: include_str!("horizon_linear.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: true,
+        upper_bound: false,
+        near_at_level3: false,
+    },
     kind: VisKind::Horizon(HorizonMethod {
         floats: |s| s.azimuths,
         encode: |_, t, out| out.copy_from_slice(t.theta),

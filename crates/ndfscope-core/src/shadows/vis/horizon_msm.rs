@@ -5,7 +5,7 @@
 //! same side as horizon-vsm and much closer to it. The moments are biased as the paper
 //! does ([`MOMENT_BIAS`](crate::shadows::moments::MOMENT_BIAS)).
 
-use super::{HorizonMethod, HorizonSettings, VisKind, VisMethod, between_azimuths};
+use super::{HorizonMethod, HorizonSettings, VisExpect, VisKind, VisMethod, between_azimuths};
 use crate::shadows::moments::{hamburger_4msm, moments_of_one_minus};
 
 pub static METHOD: VisMethod = VisMethod {
@@ -15,6 +15,11 @@ pub static METHOD: VisMethod = VisMethod {
 sharpest bound they allow on the lit fraction. A footprint of two horizons comes back \
 almost exactly; a wider spread still over-lights, but far less than the variance map.",
     wgsl: include_str!("horizon_msm.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: true,
+        upper_bound: true,
+        near_at_level3: false,
+    },
     kind: VisKind::Horizon(HorizonMethod {
         floats: |s| 4 * s.azimuths,
         encode: |_, t, out| {

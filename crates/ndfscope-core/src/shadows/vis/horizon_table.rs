@@ -4,7 +4,9 @@
 //! between thresholds (clamped at both ends), then in azimuth. K E floats: exact up to
 //! interpolation, and large.
 
-use super::{HorizonMethod, HorizonSettings, TexelInput, VisKind, VisMethod, between_azimuths};
+use super::{
+    HorizonMethod, HorizonSettings, TexelInput, VisExpect, VisKind, VisMethod, between_azimuths,
+};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "horizon-table",
@@ -14,6 +16,11 @@ MIPped. A reduced entry is exactly the fraction of the footprint lit from there,
 only error is the interpolation between the tabulated lights; the price is K x E floats a \
 texel (128 by default).",
     wgsl: include_str!("horizon_table.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: true,
+        upper_bound: false,
+        near_at_level3: true,
+    },
     kind: VisKind::Horizon(HorizonMethod {
         floats: |s| s.azimuths * s.thresholds,
         encode,

@@ -4,7 +4,7 @@
 //! Chebyshev bound, an upper bound on the lit fraction (over-lighting is its "light
 //! bleeding").
 
-use super::{HorizonMethod, HorizonSettings, VisKind, VisMethod, between_azimuths};
+use super::{HorizonMethod, HorizonSettings, VisExpect, VisKind, VisMethod, between_azimuths};
 
 /// The floor of the variance: a level-0 texel has none, and 1e-6 (a spread of 0.001 in
 /// sin Theta) keeps V^ a hard step there while a light just under the horizon stays
@@ -18,6 +18,11 @@ pub static METHOD: VisMethod = VisMethod {
 inequality turns them into a bound on the lit fraction, never below it: a footprint with \
 a few high occluders over a low mean looks lit wherever the light is above the mean.",
     wgsl: include_str!("horizon_vsm.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: true,
+        upper_bound: true,
+        near_at_level3: false,
+    },
     kind: VisKind::Horizon(HorizonMethod {
         floats: |s| 2 * s.azimuths,
         encode: |_, t, out| {

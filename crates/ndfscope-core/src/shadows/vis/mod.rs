@@ -84,6 +84,24 @@ pub struct VisMethod {
     /// `vis_thresholds()`, `vis_esm_c()`, `vis_vsm_bleeding()`, which the caller defines.
     pub wgsl: &'static str,
     pub kind: VisKind,
+    /// What the shared tests hold it to.
+    pub expect: VisExpect,
+}
+
+/// What the shared tests (`vis/expect_tests.rs`) hold a visibility method to, both
+/// ways: a property declared is checked, and one not declared is checked to fail
+/// somewhere (the tests read this instead of matching ids).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VisExpect {
+    /// At level 0, under a light at one of the K azimuths and thresholds, it gives the
+    /// truth V_x (mean absolute difference at most 0.01).
+    pub exact_at_level0: bool,
+    /// It never falls below the true lit fraction (1e-3 for the f32 sums) at levels 0
+    /// to 4 under those lights: an upper bound, like the one-tailed bounds.
+    pub upper_bound: bool,
+    /// It filters its answer, not its input: at level 3 within 0.05 of the true lit
+    /// fraction on average under those lights.
+    pub near_at_level3: bool,
 }
 
 /// The WGSL every method's own may call ([`VisMethod::wgsl`]): the azimuth
@@ -273,5 +291,7 @@ pub fn evaluate(m: &HorizonMethod, s: &HorizonSettings, level: &Planes, light: V
     v
 }
 
+#[cfg(test)]
+mod expect_tests;
 #[cfg(test)]
 mod tests;

@@ -3,7 +3,7 @@
 //! ([`MOMENT_BIAS`](crate::shadows::moments::MOMENT_BIAS)): V^ = 1 - G, G the sharp
 //! lower bound of the part of the footprint in front of the receiver.
 
-use super::{Lookup, ShadowMapMethod, VisKind, VisMethod};
+use super::{Lookup, ShadowMapMethod, VisExpect, VisKind, VisMethod};
 use crate::shadows::moments::hamburger_4msm;
 
 pub static METHOD: VisMethod = VisMethod {
@@ -14,6 +14,11 @@ allow: two occluder depths under one footprint come back almost exactly, where v
 bleeds. Still a bound (never darker than the truth) and still tested at the receiver's \
 mean depth.",
     wgsl: include_str!("msm.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: false,
+        upper_bound: false,
+        near_at_level3: false,
+    },
     kind: VisKind::ShadowMap(ShadowMapMethod {
         floats: 4,
         biased: true,

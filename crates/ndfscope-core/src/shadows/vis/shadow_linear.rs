@@ -2,7 +2,7 @@
 //! read bilinearly at the footprint's mean light-space coordinate and tested once
 //! against its mean receiver depth: [z_bar <= z_k].
 
-use super::{Lookup, ShadowMapMethod, ShadowMapSettings, VisKind, VisMethod};
+use super::{Lookup, ShadowMapMethod, ShadowMapSettings, VisExpect, VisKind, VisMethod};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "shadow-linear",
@@ -12,6 +12,11 @@ depth against the mean occluder depth. As with the mean horizon, a footprint is 
 dark, never in part, and the mean of an occluder's depth and the floor's is the depth of \
 nothing: where the two mix, the test says \"dark\" or \"lit\" by which one wins the mean.",
     wgsl: include_str!("shadow_linear.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: false,
+        upper_bound: false,
+        near_at_level3: false,
+    },
     kind: VisKind::ShadowMap(ShadowMapMethod {
         floats: 1,
         biased: true,

@@ -5,7 +5,7 @@
 //! error, at the footprint's cost (4^k tests at level k).
 
 use super::shadow_linear::depth_test;
-use super::{Lookup, ShadowMapMethod, VisKind, VisMethod};
+use super::{Lookup, ShadowMapMethod, VisExpect, VisKind, VisMethod};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "shadow-pcf",
@@ -15,6 +15,11 @@ map and averages the answers: filtering the result of the test, not its input, w
 right. Its only error is the shadow map's own (its resolution and its bias); its price is \
 one test per texel of the footprint, which is supersampling by another name.",
     wgsl: include_str!("shadow_pcf.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: false,
+        upper_bound: false,
+        near_at_level3: true,
+    },
     kind: VisKind::ShadowMap(ShadowMapMethod {
         floats: 1,
         biased: true,

@@ -8,7 +8,7 @@
 //! shadowing), and V^ = 0 if mu <= m. At level 0 (sigma = 0) it is [n . l > 0]: Smith
 //! sees no occluder further than the facet itself.
 
-use super::{HorizonMethod, HorizonSettings, TexelInput, VisKind, VisMethod};
+use super::{HorizonMethod, HorizonSettings, TexelInput, VisExpect, VisKind, VisMethod};
 
 pub static METHOD: VisMethod = VisMethod {
     id: "smith",
@@ -18,6 +18,11 @@ Smith's statistical shadowing of a random surface with those slopes. It needs no
 map, and it knows nothing of the actual neighbours: a tall wall a few texels away casts no \
 shadow at level 0, where it is just the test n . l > 0.",
     wgsl: include_str!("smith.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: false,
+        upper_bound: false,
+        near_at_level3: false,
+    },
     kind: VisKind::Horizon(HorizonMethod {
         floats: |_| 5,
         encode,

@@ -4,7 +4,7 @@
 //! on the lit fraction of a planar receiver); then the optional light-bleeding
 //! reduction clamp((V^ - a) / (1 - a), 0, 1) with a = `vsm_bleeding` (0: none).
 
-use super::{Lookup, ShadowMapMethod, ShadowMapSettings, VisKind, VisMethod};
+use super::{Lookup, ShadowMapMethod, ShadowMapSettings, VisExpect, VisKind, VisMethod};
 
 /// The variance floor: 1e-6, a spread of 0.001 in depth (a thousandth of the map's
 /// height range), keeps a level-0 texel's step hard and finite.
@@ -18,6 +18,11 @@ with Chebyshev's inequality: smooth, filterable, and never darker than the truth
 occluders of different depths overlap, the bound is loose and light bleeds through; a \
 bumpy receiver is tested at its mean depth only.",
     wgsl: include_str!("vsm.wgsl"),
+    expect: VisExpect {
+        exact_at_level0: false,
+        upper_bound: false,
+        near_at_level3: false,
+    },
     kind: VisKind::ShadowMap(ShadowMapMethod {
         floats: 2,
         biased: true,
