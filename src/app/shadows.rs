@@ -19,9 +19,8 @@ use ndfscope_core::render::ground_truth_texel_aligned;
 use ndfscope_core::scene::Shading;
 use ndfscope_core::shadows::Heights;
 use ndfscope_core::shadows::figures::{ShadowFigures, shadow_figures};
-use ndfscope_core::shadows::horizon::visibility;
 use ndfscope_core::shadows::inspect::{TexelShadows, texel_shadows};
-use ndfscope_core::shadows::perspective::{Shadowing, visibility_pyramid};
+use ndfscope_core::shadows::perspective::Shadowing;
 use ndfscope_core::shadows::vis::{
     HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map, vis_by_id,
 };
@@ -81,12 +80,7 @@ pub struct ShadowOutcome {
 
 /// A one-channel plane in [0, 1] as a grey picture.
 fn grey(v: &Planes) -> ColorImage {
-    let px: Vec<u8> = v
-        .data
-        .iter()
-        .map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
-        .collect();
-    ColorImage::from_gray([v.width, v.height], &px)
+    ColorImage::from_gray([v.width, v.height], &ndfscope_core::color::grey8(&v.data))
 }
 
 /// The job's state: the last map's heights and horizon map, and the last figures.
@@ -225,22 +219,16 @@ fn shadowed_surface(
     id: &'static str,
 ) -> ndfscope_core::Result<Prepared> {
     let m = vis_by_id(id).expect("a listed method");
-    let l = s.l();
-    let pyr = visibility_pyramid(
+    let sh = Shadowing::with_panes(
         m,
         hs,
         &ShadowMapSettings::default(),
         &ms.heights,
         &p.map.normals,
         Some(&ms.horizon),
-        l,
+        s.l(),
     )?;
-    let truth = visibility(&ms.heights, l, hs.radius).data;
-    Ok(p.without_shadowing().with_shadowing(Shadowing {
-        truth,
-        panes: Some((id, pyr)),
-        visibility_only: false,
-    }))
+    Ok(p.without_shadowing().with_shadowing(sh))
 }
 
 /// What the panes show shadows with: the texel-aligned panes multiply by these, for one

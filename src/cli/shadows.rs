@@ -14,7 +14,6 @@ use ndfscope_core::scene::Perspective;
 use ndfscope_core::scene::Shading;
 use ndfscope_core::shadows::Heights;
 use ndfscope_core::shadows::figures::shadow_figures;
-use ndfscope_core::shadows::horizon::visibility;
 use ndfscope_core::shadows::perspective::{Shadowing, visibility_perspective, visibility_pyramid};
 use ndfscope_core::shadows::vis::{
     HorizonSettings, ShadowMapSettings, VIS_METHODS, VisMethod, horizon_map, vis_by_id,
@@ -29,10 +28,9 @@ fn write_grey(dir: &Path, name: &str, v: &Planes, inputs: &[PathBuf]) -> Result<
     let names = ["Y".to_string()];
     let exr = format!("{name}.exr");
     write_exr_layers(&out_file(dir, &exr, inputs)?, &[(None, v, &names[..])])?;
-    let rgb: Vec<u8> = v
-        .data
-        .iter()
-        .flat_map(|x| [(x.clamp(0.0, 1.0) * 255.0).round() as u8; 3])
+    let rgb: Vec<u8> = ndfscope_core::color::grey8(&v.data)
+        .into_iter()
+        .flat_map(|g| [g; 3])
         .collect();
     let png = format!("{name}.png");
     write_png_rgb8(&out_file(dir, &png, inputs)?, v.width, v.height, &rgb)?;
@@ -164,8 +162,7 @@ pub fn perspective_setup(
     let heights = Heights::of_map(&spec.spec, &spec.options, &plain.map)?;
     let horizon = (methods.iter().chain([&pane]).any(|m| m.horizon().is_some()))
         .then(|| horizon_map(&heights, &hs));
-    let truth = visibility(&heights, l, hs.radius).data;
-    let pyr = visibility_pyramid(
+    let sh = Shadowing::with_panes(
         pane,
         &hs,
         &ss,
@@ -174,11 +171,8 @@ pub fn perspective_setup(
         horizon.as_ref(),
         l,
     )?;
-    let shadowed = plain.without_shadowing().with_shadowing(Shadowing {
-        truth: truth.clone(),
-        panes: Some((pane.id, pyr)),
-        visibility_only: false,
-    });
+    let truth = sh.truth.clone();
+    let shadowed = plain.without_shadowing().with_shadowing(sh);
     Ok((
         shadowed,
         PerspectiveShadows {
@@ -244,11 +238,10 @@ pub fn render_shadows(
     let mask = shadowed_ref.mask();
     let t = Instant::now();
     let unshadowed = pixel_reference(&ps.plain, s, cam, spp, seed ^ 0x5AD0_0001);
-    let only = ps.plain.without_shadowing().with_shadowing(Shadowing {
-        truth: ps.truth.clone(),
-        panes: None,
-        visibility_only: true,
-    });
+    let only = ps
+        .plain
+        .without_shadowing()
+        .with_shadowing(Shadowing::visibility_only(ps.truth.clone()));
     let lit = pixel_reference(&only, s, cam, spp, seed ^ 0x717E_0002);
     let reference_seconds = t.elapsed().as_secs_f64();
     let floor = debiased_rel_rmse(

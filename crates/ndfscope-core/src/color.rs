@@ -26,6 +26,13 @@ pub fn srgb_decode(x: f32) -> f32 {
     }
 }
 
+/// A one-channel image in [0, 1] (a lit fraction) as 8-bit grey: clamped, rounded.
+pub fn grey8(v: &[f32]) -> Vec<u8> {
+    v.iter()
+        .map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+        .collect()
+}
+
 /// One radiance value to an 8-bit display value.
 #[inline]
 pub fn tonemap(v: f32, exposure: f32) -> u8 {

@@ -1,7 +1,8 @@
 //! The uniform blocks, as Rust structs that mirror their WGSL structs field for field
 //! (same names, same order, same types, no implicit padding on either side): the pane
-//! block of the radiance passes (common.wgsl's `PaneUniforms`) and the display block
-//! (display.wgsl's `DisplayUniforms`). The tests below parse the WGSL and compare names,
+//! block of the radiance passes (common.wgsl's `PaneUniforms`), the display block
+//! (display.wgsl's `DisplayUniforms`) and the visibility passes' block
+//! (vis_bindings.wgsl's `VisUniform`). The tests below parse the WGSL and compare names,
 //! order, offsets, types and size. Flags are `u32` (WGSL has no host-shareable bool).
 
 use crate::desc::{Display, PaneDesc, View};
@@ -176,6 +177,26 @@ impl PaneUniforms {
             }
         }
         u
+    }
+}
+
+uniform_struct! {
+    /// A visibility pass's settings (src/vis.rs).
+    pub(crate) struct VisUniform {
+        /// Floats a stored texel holds.
+        floats: u32,
+        /// K, the horizon maps' azimuths.
+        azimuths: u32,
+        /// E, horizon-table's thresholds.
+        thresholds: u32,
+        /// Texels in the batch.
+        count: u32,
+        /// esm's c.
+        esm_c: f32,
+        /// vsm's light-bleeding reduction.
+        vsm_bleeding: f32,
+        pad0: u32,
+        pad1: u32,
     }
 }
 

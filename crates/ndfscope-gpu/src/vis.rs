@@ -3,7 +3,8 @@
 //! compute pass, composed as `shaders/vis_bindings.wgsl` + the core's
 //! `VIS_COMMON_WGSL` + the method's WGSL + `vis_call` for its kind + the entry
 //! (`shaders/vis_entry.wgsl`). tests/gpu.rs holds it to the
-//! CPU's `eval` on every method.
+//! CPU's `eval` on every method; the uniform block is `uniforms::VisUniform`, tested
+//! against the WGSL with the others.
 
 use ndfscope_core::shadows::vis::{
     HorizonSettings, ShadowMapSettings, VIS_COMMON_WGSL, VisKind, VisMethod,
@@ -11,22 +12,10 @@ use ndfscope_core::shadows::vis::{
 
 use crate::context::GpuContext;
 use crate::pipelines::{bind_group, layouts};
+use crate::uniforms::VisUniform;
 
 const BINDINGS_WGSL: &str = include_str!("shaders/vis_bindings.wgsl");
 const ENTRY_WGSL: &str = include_str!("shaders/vis_entry.wgsl");
-
-/// The uniform block of `vis_bindings.wgsl`, field for field.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct VisUniform {
-    floats: u32,
-    azimuths: u32,
-    thresholds: u32,
-    count: u32,
-    esm_c: f32,
-    vsm_bleeding: f32,
-    pad: [u32; 2],
-}
 
 /// The composed WGSL of method `m`'s evaluation pass (entry `vis_main`).
 pub fn vis_shader_source(m: &VisMethod) -> String {
@@ -118,7 +107,7 @@ pub fn evaluate_vis(
         count: args.len() as u32,
         esm_c: ss.esm_c,
         vsm_bleeding: ss.vsm_bleeding,
-        pad: [0; 2],
+        ..Default::default()
     };
     let ubuf = crate::pipelines::uniform_buffer::<VisUniform>(device, "vis uniform");
     ctx.queue.write_buffer(&ubuf, 0, bytemuck::bytes_of(&u));

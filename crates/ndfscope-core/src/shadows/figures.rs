@@ -13,7 +13,8 @@ use super::heights::Heights;
 use super::horizon::visibility;
 use super::shadow_map::{ShadowMap, evaluate_level};
 use super::vis::{
-    HorizonSettings, ShadowMapSettings, TexelInput, VisKind, VisMethod, evaluate, horizon_map,
+    HorizonSettings, ShadowMapSettings, VisKind, VisMethod, evaluate, horizon_fetch,
+    horizon_or_make,
 };
 use crate::Result;
 use crate::error::Error;
@@ -110,11 +111,11 @@ pub fn shadow_figures(
             "shadows need a light above the surface (l.z > 0)".to_string(),
         ));
     }
-    let (lh, hh) = (s.l(), s.h());
+    let hh = s.h();
     let v0 = visibility(heights, l, hs.radius);
     let truth = pyramid::level_of((w, h), k, 1, |x, y, o| o[0] = v0.data[y * w + x]);
     let shaded_truth = pyramid::level_of((w, h), k, 3, |x, y, o| {
-        let c = shade_texel(p, x, y, lh, hh, s) * v0.data[y * w + x];
+        let c = shade_texel(p, x, y, l, hh, s) * v0.data[y * w + x];
         o.copy_from_slice(&c.to_array());
     });
     let independence_floor = metrics::compare(&shaded_truth, &times(&truth, unshadowed)).rel_rmse;
@@ -122,23 +123,23 @@ pub fn shadow_figures(
         truth.data.iter().map(|&v| v as f64).sum::<f64>() / truth.data.len().max(1) as f64;
     let normals = &p.map.normals;
     let t = Instant::now();
-    let made;
-    let horizon = match horizon {
-        Some(h) => Some(h),
-        None if methods.iter().any(|m| m.horizon().is_some()) => {
-            made = horizon_map(heights, hs);
-            Some(&made)
-        }
-        None => None,
-    };
+    let horizon = methods
+        .iter()
+        .any(|m| m.horizon().is_some())
+        .then(|| horizon_or_make(horizon, heights, hs));
     let horizon_seconds = t.elapsed().as_secs_f64();
     let mut shadow_map = None;
     let mut map_figures = None;
-    if methods.iter().any(|m| m.shadow_map().is_some()) {
+    // The receivers' normals for the shadow map's bias: the heights' own.
+    let height_normals = methods
+        .iter()
+        .any(|m| m.shadow_map().is_some())
+        .then(|| heights.normals());
+    if let Some(hn) = &height_normals {
         let t = Instant::now();
         let sm = ShadowMap::new(heights, l)?;
         let seconds = t.elapsed().as_secs_f64();
-        let test = sm.test_plane(heights, &heights.normals());
+        let test = sm.test_plane(heights, hn);
         let mismatch = test
             .data
             .iter()
@@ -152,22 +153,14 @@ pub fn shadow_figures(
         });
         shadow_map = Some(sm);
     }
-    // The receivers' normals for the bias: the heights' own.
-    let height_normals = shadow_map.as_ref().map(|_| heights.normals());
     let mut out = Vec::with_capacity(methods.len());
     for m in methods {
         let t = Instant::now();
         let floats = m.floats(hs);
         let (v, own) = match (&m.kind, &horizon, &shadow_map, &height_normals) {
             (VisKind::Horizon(hm), Some(horizon), _, _) => {
-                let stored = pyramid::level_of((w, h), k, floats, |x, y, o| {
-                    let i = y * w + x;
-                    let input = TexelInput {
-                        theta: &horizon.data[i * hs.azimuths..(i + 1) * hs.azimuths],
-                        normal: normals[i],
-                    };
-                    (hm.encode)(hs, &input, o)
-                });
+                let fetch = horizon_fetch(hm, hs, horizon, normals);
+                let stored = pyramid::level_of((w, h), k, floats, fetch);
                 (evaluate(hm, hs, &stored, l), None)
             }
             (VisKind::ShadowMap(sm_m), _, Some(sm), Some(hn)) => {

@@ -9,7 +9,7 @@ use glam::Vec3;
 
 use super::heights::Heights;
 use super::horizon::{horizon_angle, light_angles};
-use super::vis::{HorizonSettings, TexelInput, VisMethod};
+use super::vis::{HorizonSettings, VisMethod};
 use crate::Result;
 use crate::planes::Planes;
 use crate::render::Prepared;
@@ -102,13 +102,9 @@ pub fn texel_shadows(
         let n = (hm.floats)(hs);
         let mut stored = vec![0.0f32; n];
         let mut one = vec![0.0f32; n];
+        let fetch = super::vis::horizon_fetch(hm, hs, horizon, &p.map.normals);
         for &(x, y, wt) in &texels {
-            let t = y * mw + x;
-            let input = TexelInput {
-                theta: &horizon.data[t * kk..(t + 1) * kk],
-                normal: p.map.normals[t],
-            };
-            (hm.encode)(hs, &input, &mut one);
+            fetch(x, y, &mut one);
             stored.iter_mut().zip(&one).for_each(|(s, v)| *s += wt * v);
         }
         let v = elevations

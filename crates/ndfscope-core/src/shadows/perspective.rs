@@ -18,7 +18,10 @@ use glam::Vec3;
 
 use super::heights::Heights;
 use super::shadow_map::{ShadowMap, evaluate_level};
-use super::vis::{HorizonSettings, ShadowMapSettings, TexelInput, VisKind, VisMethod, evaluate};
+use super::vis::{
+    HorizonSettings, ShadowMapSettings, VisKind, VisMethod, evaluate, horizon_fetch,
+    horizon_or_make,
+};
 use crate::Result;
 use crate::planes::Planes;
 use crate::pyramid;
@@ -38,6 +41,36 @@ pub struct Shadowing {
 }
 
 impl Shadowing {
+    /// The shadows of `heights` (with the map's `normals`) under `light`: the truth
+    /// V_x, and visibility method `pane`'s V^ pyramid on the methods' renders (the
+    /// horizon map of `hs` given, or made when it needs one).
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_panes(
+        pane: &'static VisMethod,
+        hs: &HorizonSettings,
+        ss: &ShadowMapSettings,
+        heights: &Heights,
+        normals: &[Vec3],
+        horizon: Option<&Planes>,
+        light: Vec3,
+    ) -> Result<Shadowing> {
+        let pyr = visibility_pyramid(pane, hs, ss, heights, normals, horizon, light)?;
+        Ok(Shadowing {
+            truth: super::horizon::visibility(heights, light, hs.radius).data,
+            panes: Some((pane.id, pyr)),
+            visibility_only: false,
+        })
+    }
+
+    /// The references show the truth V_x alone; the methods are not shadowed.
+    pub fn visibility_only(truth: Vec<f32>) -> Shadowing {
+        Shadowing {
+            truth,
+            panes: None,
+            visibility_only: true,
+        }
+    }
+
     /// V_x of level-0 texel (x, y).
     #[inline]
     pub fn at(&self, width: usize, x: usize, y: usize) -> f32 {
@@ -83,28 +116,14 @@ pub fn visibility_pyramid(
     let n_levels = pyramid::level_count(w, h);
     match &m.kind {
         VisKind::Horizon(hm) => {
-            let made;
-            let horizon = match horizon {
-                Some(p) => p,
-                None => {
-                    made = super::vis::horizon_map(heights, hs);
-                    &made
-                }
-            };
+            let horizon = horizon_or_make(horizon, heights, hs);
             let floats = (hm.floats)(hs);
-            let fetch = |x: usize, y: usize, o: &mut [f32]| {
-                let i = y * w + x;
-                let input = TexelInput {
-                    theta: &horizon.data[i * hs.azimuths..(i + 1) * hs.azimuths],
-                    normal: normals[i],
-                };
-                (hm.encode)(hs, &input, o)
-            };
+            let fetch = horizon_fetch(hm, hs, &horizon, normals);
             // Level 0 evaluated texel by texel, never stored whole; then each level
             // reduced from the one before and evaluated.
             let (l0e, a) = super::vis::light_index(hs, light);
+            let mut t = vec![0.0f32; floats];
             let mut out = vec![Planes::from_fn(w, h, 1, |x, y, o| {
-                let mut t = vec![0.0f32; floats];
                 fetch(x, y, &mut t);
                 o[0] = (hm.eval)(hs, &t, l0e, a);
             })];
@@ -214,13 +233,11 @@ mod tests {
         let hs = HorizonSettings::default();
         let ss = ShadowMapSettings::default();
         let m = vis_by_id("horizon-table").unwrap();
-        let pyr = visibility_pyramid(m, &hs, &ss, &h, &plain.map.normals, None, s.l()).unwrap();
+        let sh = Shadowing::with_panes(m, &hs, &ss, &h, &plain.map.normals, None, s.l()).unwrap();
+        let pyr = sh.panes.clone().unwrap().1;
         let truth = visibility(&h, s.l(), hs.radius).data;
-        let shadowed = surface(&h).with_shadowing(Shadowing {
-            truth: truth.clone(),
-            panes: Some((m.id, pyr.clone())),
-            visibility_only: false,
-        });
+        assert_eq!(sh.truth, truth);
+        let shadowed = surface(&h).with_shadowing(sh);
         let k = 2;
         let gt = ground_truth_texel_aligned(&plain, &s, k);
         let f = shadow_figures(&plain, &h, &s, k, &gt, &hs, &ss, &[m], None).unwrap();
@@ -253,11 +270,7 @@ mod tests {
                 "{y} vs {x} x {v}"
             );
         }
-        let only = surface(&h).with_shadowing(Shadowing {
-            truth,
-            panes: None,
-            visibility_only: true,
-        });
+        let only = surface(&h).with_shadowing(Shadowing::visibility_only(truth));
         let r = crate::reference::pixel_reference(&only, &s, &cam, 16, 3);
         let mask = r.mask();
         let vals: Vec<f32> = r

@@ -2,7 +2,7 @@
 //! uniform address space: the same fields in the same order, at the same offsets, of the
 //! same types, and the same total size (so `bytes_of` fills the block exactly).
 
-use super::{DisplayUniforms, PaneUniforms};
+use super::{DisplayUniforms, PaneUniforms, VisUniform};
 use crate::shaders;
 use wgpu::naga;
 
@@ -91,6 +91,16 @@ fn display_uniforms_mirror_display_wgsl() {
         DisplayUniforms::FIELDS,
         std::mem::size_of::<DisplayUniforms>(),
         &shaders::display_source(),
+    );
+}
+
+#[test]
+fn vis_uniforms_mirror_vis_bindings_wgsl() {
+    assert_mirrors(
+        "VisUniform",
+        VisUniform::FIELDS,
+        std::mem::size_of::<VisUniform>(),
+        &crate::vis::vis_shader_source(ndfscope_core::shadows::vis::VIS_METHODS[0]),
     );
 }
 

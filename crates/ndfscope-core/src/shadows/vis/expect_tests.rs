@@ -64,29 +64,43 @@ impl Field {
     }
 }
 
+/// The worst mean |V^ - V| at level `k` over the tabulated lights.
+fn worst_at(f: &Field, m: &VisMethod, k: usize) -> f32 {
+    f.tabulated()
+        .iter()
+        .map(|&l| {
+            let (got, truth) = f.levels(m, l);
+            mean_abs(&got[k].data, &truth[k].data)
+        })
+        .fold(0.0f32, f32::max)
+}
+
+/// A property `what` of `m` declared (`declared`) holds (`holds`); one not declared
+/// fails (`fails`); `value` is the figure that says.
+fn both_ways(m: &VisMethod, declared: bool, holds: bool, fails: bool, what: &str, value: f32) {
+    println!("{}: {what} {value:.4}", m.id);
+    if declared {
+        assert!(holds, "{} declared {what}: {value}", m.id);
+    } else {
+        assert!(fails, "{} not declared {what}: {value}", m.id);
+    }
+}
+
 /// `exact_at_level0`: at level 0, lights at the K azimuths and E thresholds.
 #[test]
 fn exact_at_level_zero_as_declared() {
     let f = Field::new();
     for m in VIS_METHODS {
-        let worst = f
-            .tabulated()
-            .iter()
-            .map(|&l| {
-                let (got, truth) = f.levels(m, l);
-                mean_abs(&got[0].data, &truth[0].data)
-            })
-            .fold(0.0f32, f32::max);
-        println!("{}: level 0, worst mean |V^ - V| {worst:.4}", m.id);
-        if m.expect.exact_at_level0 {
-            assert!(worst <= 0.01, "{} declared exact at level 0: {worst}", m.id);
-        } else {
-            assert!(
-                worst > 0.01,
-                "{} not declared exact at level 0: {worst}",
-                m.id
-            );
-        }
+        let worst = worst_at(&f, m, 0);
+        let what = "exact at level 0 (worst mean |V^ - V|)";
+        both_ways(
+            m,
+            m.expect.exact_at_level0,
+            worst <= 0.01,
+            worst > 0.01,
+            what,
+            worst,
+        );
     }
 }
 
@@ -105,20 +119,15 @@ fn an_upper_bound_as_declared() {
                 }
             }
         }
-        println!("{}: lowest V^ - V {lowest:.4}", m.id);
-        if m.expect.upper_bound {
-            assert!(
-                lowest >= -1e-3,
-                "{} declared an upper bound: {lowest}",
-                m.id
-            );
-        } else {
-            assert!(
-                lowest < -0.01,
-                "{} not declared an upper bound: {lowest}",
-                m.id
-            );
-        }
+        let what = "an upper bound (lowest V^ - V)";
+        both_ways(
+            m,
+            m.expect.upper_bound,
+            lowest >= -1e-3,
+            lowest < -0.01,
+            what,
+            lowest,
+        );
     }
 }
 
@@ -128,23 +137,15 @@ fn an_upper_bound_as_declared() {
 fn near_the_truth_at_level_three_as_declared() {
     let f = Field::new();
     for m in VIS_METHODS {
-        let worst = f
-            .tabulated()
-            .iter()
-            .map(|&l| {
-                let (got, truth) = f.levels(m, l);
-                mean_abs(&got[3].data, &truth[3].data)
-            })
-            .fold(0.0f32, f32::max);
-        println!("{}: level 3, worst mean |V^ - V| {worst:.4}", m.id);
-        if m.expect.near_at_level3 {
-            assert!(worst <= 0.05, "{} declared near at level 3: {worst}", m.id);
-        } else {
-            assert!(
-                worst > 0.05,
-                "{} not declared near at level 3: {worst}",
-                m.id
-            );
-        }
+        let worst = worst_at(&f, m, 3);
+        let what = "near at level 3 (worst mean |V^ - V|)";
+        both_ways(
+            m,
+            m.expect.near_at_level3,
+            worst <= 0.05,
+            worst > 0.05,
+            what,
+            worst,
+        );
     }
 }

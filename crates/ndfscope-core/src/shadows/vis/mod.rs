@@ -229,6 +229,36 @@ pub fn horizon_map(h: &Heights, s: &HorizonSettings) -> Planes {
     p
 }
 
+/// The horizon map of `s` given, or made from `h` when None.
+pub fn horizon_or_make<'a>(
+    given: Option<&'a Planes>,
+    h: &Heights,
+    s: &HorizonSettings,
+) -> std::borrow::Cow<'a, Planes> {
+    match given {
+        Some(p) => std::borrow::Cow::Borrowed(p),
+        None => std::borrow::Cow::Owned(horizon_map(h, s)),
+    }
+}
+
+/// How horizon-map method `m` stores level-0 texel (x, y): its encoding of the texel's
+/// horizon angles (`horizon`, of `s`) and normal (`normals`, row-major), in the shape
+/// [`pyramid::level_of`](crate::pyramid::level_of) and its kin fetch a texel.
+pub fn horizon_fetch<'a>(
+    m: &'a HorizonMethod,
+    s: &'a HorizonSettings,
+    horizon: &'a Planes,
+    normals: &'a [Vec3],
+) -> impl Fn(usize, usize, &mut [f32]) + Sync + 'a {
+    move |x, y, o| {
+        let input = TexelInput {
+            theta: horizon.texel(x, y),
+            normal: normals[y * horizon.width + x],
+        };
+        (m.encode)(s, &input, o)
+    }
+}
+
 /// The azimuth phi_i of index `i`.
 pub fn azimuth(s: &HorizonSettings, i: usize) -> f32 {
     std::f32::consts::TAU * i as f32 / s.azimuths as f32
