@@ -197,10 +197,11 @@ fn every_method_at_level_zero_under_ggx() {
             );
             let m = metrics::compare(&gt, &render::method_texel_aligned(&p, &b, &s, 0));
             println!("{name}: {} level 0 peak_rmse {:.3e}", e.id(), m.peak_rmse);
+            // A method that carries colour has its base's specular term.
             let tol = if e.info.expect.exact_at_level0 {
                 1e-4
             } else {
-                bound(e.id())
+                bound(e.info.color.map_or(e.id(), |c| c.base))
             };
             assert!(m.peak_rmse < tol, "{name}: {}: {m:?}", e.id());
         }

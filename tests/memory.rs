@@ -241,6 +241,7 @@ fn the_perspective_view_reads_only_the_levels_it_names() {
                 levels: whole.levels[first - 1..].to_vec(),
                 first,
                 roughness: whole.roughness.clone(),
+                albedo: whole.albedo.clone(),
             };
             let want = render::method_perspective(&p, &whole, &s, &cam);
             assert!(

@@ -497,9 +497,12 @@ pub struct PlotRequest {
     pub shading: Shading,
 }
 
-/// Per method (index into METHODS): relative RMSE per level, texel-aligned view.
+/// Per method (index into METHODS): relative RMSE per level, texel-aligned view; and,
+/// on a surface with colour, the independent floor's (R_k albedo times the exact
+/// uncoloured shading).
 pub struct ErrorCurves {
     pub curves: Vec<(usize, Vec<[f64; 2]>)>,
+    pub floor: Option<Vec<[f64; 2]>>,
 }
 
 pub fn error_curves(q: PlotRequest, token: &Token) -> Option<ErrorCurves> {
@@ -511,11 +514,16 @@ pub fn error_curves(q: PlotRequest, token: &Token) -> Option<ErrorCurves> {
         .filter(|(_, b)| b.is_ok())
         .map(|(i, _)| (i, Vec::new()))
         .collect();
+    let mut floor = q.prepared.albedo.as_ref().map(|_| Vec::new());
     for k in 0..levels {
         if token.superseded() {
             return None;
         }
         let gt = render::ground_truth_texel_aligned(&q.prepared, &q.shading, k);
+        if let Some(f) = &mut floor {
+            let img = ndfscope_core::correlation::independent_floor(&q.prepared, &q.shading, k);
+            f.push([k as f64, metrics::compare(&gt, &img).rel_rmse]);
+        }
         for (i, pts) in curves.iter_mut() {
             let Ok(b) = &q.bakes[*i] else { continue };
             if token.superseded() {
@@ -531,7 +539,7 @@ pub fn error_curves(q: PlotRequest, token: &Token) -> Option<ErrorCurves> {
             }
         }
     }
-    Some(ErrorCurves { curves })
+    Some(ErrorCurves { curves, floor })
 }
 
 pub struct InspectRequest {

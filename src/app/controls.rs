@@ -33,6 +33,7 @@ pub struct Toggles<'a> {
     pub plot: &'a mut bool,
     pub cost: &'a mut bool,
     pub shadows: &'a mut bool,
+    pub colour: &'a mut bool,
     pub help: &'a mut bool,
 }
 
@@ -107,6 +108,10 @@ fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Togg
         ui.toggle_value(toggles.shadows, "Shadows").on_hover_text(
             "the surface shadowing itself: the true lit fraction and every horizon-map and \
              shadow-map method, the shadows on the panes, the light's elevation (L)",
+        );
+        ui.toggle_value(toggles.colour, "Colour").on_hover_text(
+            "colour that follows the normals: the ground truth, the albedo filtered on its \
+             own, the methods that carry colour, the colour-shading covariance",
         );
         ui.toggle_value(toggles.help, "Help");
     });

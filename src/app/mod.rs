@@ -10,6 +10,7 @@
 //! holds the settings, runs the frame loop, and carries out the actions that a part
 //! asks for but cannot do alone (open a map, re-bake, save, select a texel).
 
+mod colour;
 mod compute;
 mod controls;
 mod converge;
@@ -30,6 +31,8 @@ mod widgets;
 mod windows;
 mod work;
 
+#[cfg(test)]
+mod colour_tests;
 #[cfg(test)]
 mod perspective_tests;
 #[cfg(test)]
@@ -96,6 +99,7 @@ pub struct NdfApp {
     pub plot: plots::PlotPanel,
     pub cost: cost_curve::CostCurveWindow,
     pub shadows: shadows::ShadowsState,
+    pub colour: colour::ColourState,
     pub help: windows::HelpWindow,
     pub method_info: windows::MethodInfoWindow,
     pub status: StatusBar,
@@ -123,6 +127,7 @@ impl NdfApp {
             plot: Default::default(),
             cost: Default::default(),
             shadows: Default::default(),
+            colour: Default::default(),
             help: Default::default(),
             method_info: Default::default(),
             status: Default::default(),
@@ -214,6 +219,7 @@ impl NdfApp {
         self.work.busy()
             || self.cost.busy()
             || self.shadows.busy()
+            || self.colour.busy()
             || self.panes.pending.click.is_some()
     }
 
@@ -403,6 +409,12 @@ impl NdfApp {
             figures,
         });
         self.shadows.request(ctx, key, self.work.loaded.as_ref());
+        self.colour.poll();
+        if let Some(l) = self.work.loaded.as_ref() {
+            let s = &self.settings;
+            let key = self.colour.key(l, &s.shading, s.level, &s.methods);
+            self.colour.request(ctx, key, l);
+        }
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
@@ -508,6 +520,7 @@ impl NdfApp {
                         plot: &mut self.plot.open,
                         cost: &mut self.cost.open,
                         shadows: &mut self.shadows.open,
+                        colour: &mut self.colour.open,
                         help: &mut self.help.open,
                     };
                     self.controls.ui(
@@ -607,6 +620,15 @@ impl NdfApp {
             self.settings.view == ViewMode::TexelAligned,
             self.status.show_timings,
         );
+        let levels = self.work.level_count();
+        if let Some(spec) = self.colour.ui(
+            &ctx,
+            self.work.loaded.as_ref(),
+            levels,
+            self.status.show_timings,
+        ) {
+            self.apply(Action::Open(spec));
+        }
         let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
         let (inputs, dx) = (
             self.settings.map.input_files(),

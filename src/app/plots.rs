@@ -1,6 +1,7 @@
 //! The error-versus-MIP-level plot: relative RMSE of every method against the exact
 //! ground truth in the texel-aligned view, at the current shading, per level
-//! (computed in the background with the CPU renderer).
+//! (computed in the background with the CPU renderer); on a map with colour, the
+//! independent floor's curve beside them (dashed).
 
 use super::compute::ErrorCurves;
 use ndfscope_core::methods::METHODS;
@@ -41,6 +42,15 @@ impl PlotPanel {
                     p.line(egui_plot::Line::new(METHODS[*i].info.name, pts.clone()).width(2.0));
                     p.points(
                         egui_plot::Points::new(METHODS[*i].info.name, pts.clone()).radius(3.0),
+                    );
+                }
+                if let Some(f) = &c.floor {
+                    // The least error of any method that filters the albedo on its own.
+                    let name = "independent floor (R_k albedo × exact shading)";
+                    p.line(
+                        egui_plot::Line::new(name, f.clone())
+                            .width(2.0)
+                            .style(egui_plot::LineStyle::dashed_loose()),
                     );
                 }
                 p.vline(egui_plot::VLine::new("current level", level as f64));

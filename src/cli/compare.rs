@@ -77,6 +77,8 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             m.insert("lobe_l2".into(), serde_json::to_value(e)?);
         }
     }
+    let color =
+        super::colour::compare_color(&prepared, &s, a.level, &gt, &a.out, exposure, &inputs)?;
     let shadows = if a.shadows.shadows {
         Some(super::shadows::compare_shadows(
             &a.map, &a.shadows, &prepared, &s, a.level, &gt, &a.out, &inputs,
@@ -104,6 +106,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             "side_by_side_order": order,
             "map": map_json(&prepared),
             "shadows": shadows,
+            "color": color,
         }),
     )?;
     print_table(&report);

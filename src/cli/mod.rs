@@ -3,6 +3,7 @@
 
 pub mod args;
 mod bake;
+mod colour;
 mod compare;
 mod export;
 mod info;

@@ -18,7 +18,8 @@
 //!    ready), `ground_truth`, `render` (the CPU reference renderer), `aniso`,
 //!    `reference`, `noisy`, `split`, `cost_curve` (the perspective view's references,
 //!    the debiased figures and the cost curve), `metrics`, `inspect` (one texel under
-//!    the microscope), `color` (tone mapping, heatmaps).
+//!    the microscope), `correlation` (colour that follows the normals: the independent
+//!    floor and the colour-shading covariance), `color` (tone mapping, heatmaps).
 //! 4. **Out**: `export` (bake files, images), `texture` (DDS, KTX2, BC4),
 //!    `engine_rules`, `engine_chain`, `engine_export` (the engines' roughness rules and
 //!    the mip chains they load).
@@ -44,6 +45,7 @@ pub mod shadows;
 // 3. Render and measure.
 pub mod aniso;
 pub mod color;
+pub mod correlation;
 pub mod cost_curve;
 pub mod ground_truth;
 pub mod inspect;

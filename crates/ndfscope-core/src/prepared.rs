@@ -17,7 +17,7 @@ use std::sync::Arc;
 pub struct Prepared {
     pub map: Arc<NormalMap>,
     /// Albedo pyramid, level 0 included (R_k of the colour map); None = albedo 1.
-    pub albedo: Option<Vec<Planes>>,
+    pub albedo: Option<Arc<Vec<Planes>>>,
     /// Level-0 perceptual roughness of the GGX lobe; None = the shading's constant.
     pub roughness: Option<Arc<RoughnessMap>>,
     pub footprints: Footprints,
@@ -32,12 +32,12 @@ impl Prepared {
         let map = Arc::new(surface.normals);
         let albedo = surface.albedo.map(|c| {
             let flat: Vec<f32> = c.texels.iter().flat_map(|t| t.to_array()).collect();
-            pyramid::pyramid(Planes {
+            Arc::new(pyramid::pyramid(Planes {
                 width: c.width,
                 height: c.height,
                 channels: 3,
                 data: flat,
-            })
+            }))
         });
         let footprints = Footprints::new(map.width, map.height);
         Prepared {
@@ -73,6 +73,17 @@ impl Prepared {
         }
     }
 
+    /// The surface without its colour (albedo 1), sharing the rest.
+    pub fn uncoloured(&self) -> Prepared {
+        Prepared {
+            map: self.map.clone(),
+            albedo: None,
+            roughness: self.roughness.clone(),
+            footprints: self.footprints.clone(),
+            shadowing: self.shadowing.clone(),
+        }
+    }
+
     pub fn level_count(&self) -> usize {
         pyramid::level_count(self.map.width, self.map.height)
     }
@@ -84,10 +95,7 @@ impl Prepared {
     /// Filtered albedo of texel (x, y) at level k (1 without a colour map).
     #[inline]
     pub fn albedo_at(&self, k: usize, x: usize, y: usize) -> Vec3 {
-        match &self.albedo {
-            Some(p) => Vec3::from_slice(p[k].texel(x, y)),
-            None => Vec3::ONE,
-        }
+        crate::methods::base::albedo_of(self.albedo.as_ref().map(|p| &p[k]), x, y)
     }
 
     /// The roughness a GGX texel reads: the roughness map, else the constant `r`.
@@ -132,10 +140,11 @@ impl Prepared {
             Base::Ggx { roughness } => self.roughness_source(roughness),
             Base::BlinnPhong => Roughness::default(),
         };
-        Baked::with_roughness(
+        Baked::of_surface(
             method,
             self.map.clone(),
             roughness,
+            self.albedo.clone(),
             &self.footprints,
             levels,
             progress,

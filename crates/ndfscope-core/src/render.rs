@@ -68,7 +68,7 @@ pub fn radiance(
     let t = e.prepare(par);
     let mut v = Vec3::ZERO;
     if s.kd != 0.0 {
-        v += albedo * (s.kd * t.diffuse(l));
+        v += s.kd * t.diffuse_albedo(l, albedo);
     }
     if s.ks != 0.0 {
         v += Vec3::splat(s.ks * t.specular(h));

@@ -31,6 +31,8 @@ pub(crate) struct MethodPyramid {
     pub texture: wgpu::TextureView,
     pub levels: usize,
     pub channels: usize,
+    /// Of `channels`, the colour ones (`Method::color_channels`).
+    pub color_channels: usize,
     /// Whether the parameters filter linearly (`Method::linear`).
     pub linear: bool,
 }
@@ -133,6 +135,7 @@ impl GpuPyramids {
                 texture: view,
                 levels,
                 channels,
+                color_channels: baked.method.color_channels(),
                 linear: baked.method.linear(),
             },
         );

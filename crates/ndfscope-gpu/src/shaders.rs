@@ -14,10 +14,23 @@ const DISPLAY_WGSL: &str = include_str!("shaders/display.wgsl");
 const BLIT_WGSL: &str = include_str!("shaders/blit.wgsl");
 
 /// The WGSL of a method's radiance pass: common + the method's own WGSL (declared in
-/// its `MethodInfo`) + the pane entry.
+/// its `MethodInfo`) + the pane entry. A method that does not carry colour gets the
+/// diffuse term with the albedo filtered on its own ([`DIFFUSE_ALBEDO_WGSL`]).
 pub fn method_shader_source(info: &MethodInfo) -> String {
-    format!("{COMMON_WGSL}\n{}\n{PANE_WGSL}", info.wgsl)
+    let albedo = if info.wgsl.contains("fn method_diffuse_albedo(") {
+        ""
+    } else {
+        DIFFUSE_ALBEDO_WGSL
+    };
+    format!("{COMMON_WGSL}\n{}\n{albedo}\n{PANE_WGSL}", info.wgsl)
 }
+
+/// `Texel::diffuse_albedo`'s default: the albedo (R_k albedo) times D_A(l).
+const DIFFUSE_ALBEDO_WGSL: &str = "
+fn method_diffuse_albedo(p: ptr<function, Params>, l: vec3f, albedo: vec3f) -> vec3f {
+    return albedo * method_diffuse(p, l);
+}
+";
 
 /// The ground truth's passes (`gt_shade`, `gt_main`).
 pub(crate) fn ground_truth_source() -> String {

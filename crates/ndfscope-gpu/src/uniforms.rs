@@ -88,7 +88,10 @@ uniform_struct! {
         lobe: u32,
         /// GGX: the constant perceptual roughness where the surface has no roughness map.
         roughness: f32,
-        pad2: u32,
+        /// Of `channels`, the last ones that carry colour (a method that carries colour
+        /// with the normals, `Method::color_channels`); the method's WGSL reads its
+        /// base's layout from the others.
+        color_channels: u32,
     }
 }
 
@@ -112,6 +115,8 @@ uniform_struct! {
 pub(crate) struct SourceShape {
     pub levels: usize,
     pub channels: usize,
+    /// Of `channels`, the colour ones (`Method::color_channels`).
+    pub color_channels: usize,
     pub linear: bool,
 }
 
@@ -132,6 +137,7 @@ impl PaneUniforms {
             map_size: [s.map_w, s.map_h],
             levels: src.levels as u32,
             channels: src.channels as u32,
+            color_channels: src.color_channels as u32,
             layers: src.channels.div_ceil(4) as u32,
             linear_params: src.linear as u32,
             has_albedo: s.has_albedo as u32,

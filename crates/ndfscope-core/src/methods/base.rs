@@ -12,6 +12,7 @@
 
 use crate::ggx::alpha_from_roughness;
 use crate::map::{NormalMap, RoughnessMap};
+use crate::planes::Planes;
 use crate::scene::{Lobe, Shading};
 use glam::Vec3;
 use std::sync::Arc;
@@ -89,11 +90,14 @@ impl Roughness {
     }
 }
 
-/// What a bake reads of the surface at level 0: the normals and their roughness.
+/// What a bake reads of the surface at level 0: the normals, their roughness and their
+/// albedo (read by the methods that carry colour with the normals).
 #[derive(Clone, Copy)]
 pub struct Source<'a> {
     pub map: &'a NormalMap,
     pub roughness: &'a Roughness,
+    /// Level-0 albedo (3 channels, the map's size); None = albedo 1.
+    pub albedo: Option<&'a Planes>,
 }
 
 impl Source<'_> {
@@ -101,6 +105,21 @@ impl Source<'_> {
     #[inline]
     pub fn at(&self, x: usize, y: usize) -> (Vec3, f32) {
         (self.map.at(x, y), self.roughness.at(x, y))
+    }
+
+    /// Albedo of level-0 texel (x, y) (1 without a colour map).
+    #[inline]
+    pub fn albedo(&self, x: usize, y: usize) -> Vec3 {
+        albedo_of(self.albedo, x, y)
+    }
+}
+
+/// Albedo of texel (x, y) of a 3-channel level, 1 where there is none.
+#[inline]
+pub fn albedo_of(level: Option<&Planes>, x: usize, y: usize) -> Vec3 {
+    match level {
+        Some(p) => Vec3::from_slice(p.texel(x, y)),
+        None => Vec3::ONE,
     }
 }
 

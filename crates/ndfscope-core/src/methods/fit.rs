@@ -57,6 +57,7 @@ pub static INFO: MethodInfo = MethodInfo {
     wgsl: include_str!("fit.wgsl"),
     settings: &[&FIT_AXIS],
     default_pane: false,
+    color: None,
     expect: Expect {
         exact_at_level0: true,
         lobe_is_density: true,

@@ -65,6 +65,7 @@ pub static INFO: MethodInfo = MethodInfo {
     wgsl: include_str!("gaussian.wgsl"),
     settings: &[],
     default_pane: true,
+    color: None,
     expect: Expect {
         exact_at_level0: false,
         lobe_is_density: true,

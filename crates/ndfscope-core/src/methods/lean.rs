@@ -43,9 +43,10 @@ pub static INFO: MethodInfo = MethodInfo {
     id: "lean",
     name: "LEAN (Gaussian of slopes)",
     source: include_str!("lean.rs"),
-    wgsl: include_str!("lean.wgsl"),
+    wgsl: concat!("const MAX_LAYERS: u32 = 2u;\n", include_str!("lean.wgsl")),
     settings: &[],
     default_pane: false,
+    color: None,
     expect: Expect {
         exact_at_level0: false,
         lobe_is_density: true,

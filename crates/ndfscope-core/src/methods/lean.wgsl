@@ -1,7 +1,7 @@
 // LEAN (src/methods/lean.rs): a 2D Gaussian of slopes, Sigma = M - B B^T + I / alpha,
-// as a density per solid angle of half vectors.
+// as a density per solid angle of half vectors. MAX_LAYERS is declared before this file
+// by lean.rs and lean_color.rs.
 
-const MAX_LAYERS: u32 = 2u;
 /// lean::MIN_DET and its square root.
 const LEAN_MIN_DET: f32 = 1e-14;
 const LEAN_MIN_DET_SQRT: f32 = 1e-7;

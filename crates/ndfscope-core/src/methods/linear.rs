@@ -34,6 +34,7 @@ pub static INFO: MethodInfo = MethodInfo {
     wgsl: include_str!("linear.wgsl"),
     settings: &[],
     default_pane: true,
+    color: None,
     expect: Expect {
         exact_at_level0: true,
         lobe_is_density: true,

@@ -15,21 +15,25 @@ use std::ops::RangeInclusive;
 use std::sync::Arc;
 
 pub mod base;
+pub mod colored;
 pub mod filament;
 pub mod fit;
 pub mod gaussian;
 pub mod godot;
 pub mod hdrp;
 pub mod lean;
+pub mod lean_color;
 pub mod linear;
 pub mod neubelt;
 #[cfg(feature = "test-method")]
 pub mod probe;
 pub mod rule;
 pub mod sh;
+pub mod sh_color;
 pub mod toksvig;
 pub mod unreal;
 pub mod vmf;
+pub mod vmf_color;
 
 pub use base::{Base, Roughness, Source};
 
@@ -47,6 +51,9 @@ pub static METHODS: &[MethodEntry] = &[
     godot::ENTRY,
     unreal::ENTRY,
     fit::ENTRY,
+    vmf_color::ENTRY,
+    sh_color::ENTRY,
+    lean_color::ENTRY,
     #[cfg(feature = "test-method")]
     probe::ENTRY,
 ];
@@ -218,8 +225,28 @@ pub struct MethodInfo {
     pub settings: &'static [&'static Setting],
     /// Whether the app shows its pane when it starts.
     pub default_pane: bool,
+    /// Some: it carries the albedo with the normals (MATH.md, "Colour that follows the
+    /// normals"); None: the albedo is filtered on its own (R_k albedo).
+    pub color: Option<ColorInfo>,
     /// What the tests hold it to.
     pub expect: Expect,
+}
+
+/// What a method that carries colour with the normals declares.
+#[derive(Clone, Copy, Debug)]
+pub struct ColorInfo {
+    /// The id of the method it extends, which filters the albedo on its own: the same
+    /// specular term, so the two differ by the colour alone.
+    pub base: &'static str,
+    /// Floats its colour adds per texel (at its default settings).
+    pub floats: usize,
+    /// Equal to the coupled ground truth's diffuse term at level 0 (up to f32 rounding
+    /// and the vMF cap).
+    pub exact_at_level0: bool,
+    /// Closer to the coupled ground truth than its base at every level above 0 where
+    /// colour follows the relief (the builtin tiles' dark grout on the grooves' walls);
+    /// false: it may do no better than its base there.
+    pub below_base: bool,
 }
 
 impl MethodInfo {
@@ -341,6 +368,12 @@ pub trait Method: Send + Sync {
     /// Parameters per texel.
     fn channels(&self) -> usize;
 
+    /// Of [`Method::channels`], the last ones that carry colour (0 unless the method
+    /// carries colour with the normals: [`MethodInfo::color`]).
+    fn color_channels(&self) -> usize {
+        0
+    }
+
     /// What the bake depends on besides the map: the id and the values of the settings
     /// this method reads, in the order of `MethodInfo::settings`.
     fn bake_key(&self) -> BakeKey {
@@ -369,6 +402,13 @@ pub trait Method: Send + Sync {
         self.encode(n, out)
     }
 
+    /// Level-0 parameters of a texel of normal `n`, roughness `r` and albedo `albedo`
+    /// (read by a method that carries colour; the default ignores it).
+    fn encode_surface(&self, n: Vec3, r: f32, albedo: Vec3, out: &mut [f32]) {
+        let _ = albedo;
+        self.encode_texel(n, r, out)
+    }
+
     /// True when the parameters filter linearly: the pyramid is R_k of the encoding,
     /// and between texels the parameters are interpolated before evaluation. False
     /// (vmf) means blend evaluated lobes instead.
@@ -393,7 +433,7 @@ pub trait Method: Send + Sync {
             levels,
             |x, y, out| {
                 let (n, r) = src.at(x, y);
-                self.encode_texel(n, r, out)
+                self.encode_surface(n, r, src.albedo(x, y), out)
             },
             progress,
         )
@@ -434,6 +474,12 @@ pub trait Texel {
     fn specular(&self, h: Vec3) -> f32;
     /// The filtered diffuse term D_A(l).
     fn diffuse(&self, l: Vec3) -> f32;
+    /// The diffuse term with its colour: `albedo` (R_k albedo, filtered on its own)
+    /// times D_A(l), unless the method carries colour with the normals, which then
+    /// ignores `albedo` for its own.
+    fn diffuse_albedo(&self, l: Vec3, albedo: Vec3) -> Vec3 {
+        albedo * self.diffuse(l)
+    }
     /// The method's model of the distribution of normals at direction `n`, a density
     /// per steradian, widened by an extra variance `blur` (squared radians; 0 = as is)
     /// so that a delta shows as a spot of that size on a finite grid. Work that depends
@@ -466,6 +512,8 @@ pub struct Baked {
     pub first: usize,
     /// Each level-0 texel's perceptual roughness, read by a method built for GGX.
     pub roughness: Roughness,
+    /// The surface's albedo pyramid (level 0 is read by a method that carries colour).
+    pub albedo: Option<Arc<Vec<Planes>>>,
 }
 
 impl Baked {
@@ -505,10 +553,25 @@ impl Baked {
         levels: RangeInclusive<usize>,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Self {
+        Self::of_surface(method, map, roughness, None, footprints, levels, progress)
+    }
+
+    /// [`Baked::with_roughness`] with the surface's albedo pyramid (None = albedo 1),
+    /// whose level 0 a method that carries colour reads.
+    pub fn of_surface(
+        method: Arc<dyn Method>,
+        map: Arc<NormalMap>,
+        roughness: Roughness,
+        albedo: Option<Arc<Vec<Planes>>>,
+        footprints: &Footprints,
+        levels: RangeInclusive<usize>,
+        progress: &(dyn Fn(f32) + Sync),
+    ) -> Self {
         let (lo, hi) = pyramid::clamp_range(map.width, map.height, levels);
         let src = Source {
             map: &map,
             roughness: &roughness,
+            albedo: albedo.as_ref().map(|a| &a[0]),
         };
         let stored = if lo <= hi {
             method.bake_levels(&src, footprints, lo..=hi, progress)
@@ -530,6 +593,7 @@ impl Baked {
             levels: stored,
             first: lo.min(hi + 1),
             roughness,
+            albedo,
         }
     }
 
@@ -576,8 +640,7 @@ impl Baked {
     #[inline]
     pub fn params(&self, k: usize, x: usize, y: usize, out: &mut [f32]) {
         if k == 0 {
-            self.method
-                .encode_texel(self.map.at(x, y), self.roughness.at(x, y), out)
+            self.encode0(x, y, out)
         } else {
             out.copy_from_slice(self.stored(k).texel(x, y))
         }
@@ -591,14 +654,19 @@ impl Baked {
                 self.map.width,
                 self.map.height,
                 c,
-                |x, y, out| {
-                    self.method
-                        .encode_texel(self.map.at(x, y), self.roughness.at(x, y), out)
-                },
+                |x, y, out| self.encode0(x, y, out),
             ))
         } else {
             std::borrow::Cow::Borrowed(self.stored(k))
         }
+    }
+
+    /// Level-0 parameters of texel (x, y): its normal, roughness and albedo, encoded.
+    #[inline]
+    fn encode0(&self, x: usize, y: usize, out: &mut [f32]) {
+        let albedo = base::albedo_of(self.albedo.as_ref().map(|a| &a[0]), x, y);
+        self.method
+            .encode_surface(self.map.at(x, y), self.roughness.at(x, y), albedo, out)
     }
 
     /// Bytes held by the stored levels.

@@ -31,6 +31,7 @@ pub static INFO: MethodInfo = MethodInfo {
     wgsl: include_str!("probe.wgsl"),
     settings: &[&PROBE_GAIN],
     default_pane: false,
+    color: None,
     expect: Expect {
         // At its default gain of 1 it is linear MIP, exact at level 0.
         exact_at_level0: true,

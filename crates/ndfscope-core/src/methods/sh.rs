@@ -57,9 +57,10 @@ pub static INFO: MethodInfo = MethodInfo {
     id: "sh",
     name: "Spherical harmonics (Han et al. 2007)",
     source: include_str!("sh.rs"),
-    wgsl: include_str!("sh.wgsl"),
+    wgsl: concat!("const MAX_LAYERS: u32 = 45u;\n", include_str!("sh.wgsl")),
     settings: &[&SH_ORDER],
     default_pane: true,
+    color: None,
     expect: Expect {
         exact_at_level0: false,
         lobe_is_density: false,

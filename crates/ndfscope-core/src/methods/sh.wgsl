@@ -7,8 +7,8 @@
 // for the diffuse term and the mean roughness: (L + 1)^2 + 10; the specular series
 // takes the q_lm as they are (factors 1).
 
-/// 169 channels at the highest order, 12 (179 under GGX).
-const MAX_LAYERS: u32 = 45u;
+// MAX_LAYERS (declared before this file by sh.rs and sh_color.rs): 169 channels at the
+// highest order, 12 (179 under GGX).
 const SH_MAX_ORDER: u32 = 12u;
 
 /// Channels after the (L + 1)^2 specular ones under GGX: sh::ggx::DIFFUSE_COEFFS + 1.

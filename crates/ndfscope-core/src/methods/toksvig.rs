@@ -41,6 +41,7 @@ pub static INFO: MethodInfo = MethodInfo {
     wgsl: include_str!("toksvig.wgsl"),
     settings: &[],
     default_pane: false,
+    color: None,
     expect: Expect {
         exact_at_level0: true,
         lobe_is_density: true,

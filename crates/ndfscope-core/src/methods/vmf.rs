@@ -89,9 +89,10 @@ pub static INFO: MethodInfo = MethodInfo {
     id: "vmf",
     name: "vMF mixture (Han et al., EM fit)",
     source: include_str!("vmf.rs"),
-    wgsl: include_str!("vmf.wgsl"),
+    wgsl: concat!("const MAX_LAYERS: u32 = 11u;\n", include_str!("vmf.wgsl")),
     settings: &[&VMF_LOBES],
     default_pane: false,
+    color: None,
     expect: Expect {
         exact_at_level0: false,
         lobe_is_density: true,

@@ -3,8 +3,8 @@
 // scaled by the lobe's mean length A(kappa). The parameters do not filter linearly:
 // pane.wgsl blends the evaluated taps.
 
-/// 40 channels at the most lobes, 8 (41 under GGX: the mean alpha^2 last).
-const MAX_LAYERS: u32 = 11u;
+// MAX_LAYERS (declared before this file by vmf.rs and vmf_color.rs): 40 channels at the
+// most lobes, 8 (41 under GGX: the mean alpha^2 last).
 
 /// vmf::ggx_lobe_alpha.
 fn vmf_ggx_alpha(a2: f32, kappa: f32) -> f32 {

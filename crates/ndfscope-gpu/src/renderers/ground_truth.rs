@@ -109,6 +109,7 @@ impl GroundTruthRenderer {
         SourceShape {
             levels: s.levels,
             channels: 3,
+            color_channels: 0,
             linear: true,
         }
     }

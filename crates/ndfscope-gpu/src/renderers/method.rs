@@ -70,6 +70,7 @@ impl MethodRenderer {
         let shape = SourceShape {
             levels: pyramid.levels,
             channels: pyramid.channels,
+            color_channels: pyramid.color_channels,
             linear: pyramid.linear,
         };
         let u = PaneUniforms::new(desc, surface, shape);

@@ -53,11 +53,12 @@ struct PaneUniforms {
     lattice_stride: u32,
     // Anisotropic filtering: the most probes per pixel (1 = isotropic trilinear); the
     // base lobe (0 Blinn-Phong, 1 GGX) and GGX's constant roughness where the surface has
-    // no roughness map; padding to the struct's alignment.
+    // no roughness map.
     max_aniso: u32,
     lobe: u32,
     roughness: f32,
-    pad2: u32,
+    // Of `channels`, the last ones that carry colour.
+    color_channels: u32,
 }
 
 /// glam's `normalize_or(Vec3::Z)`.

@@ -23,9 +23,10 @@ fn ggx() -> bool {
     return U.lobe == 1u;
 }
 
-/// The number of channels of the method's parameters.
+/// The number of channels of the method's parameters, but for those that carry colour
+/// (what the base method's layout is read from; the colour follows).
 fn channels() -> u32 {
-    return U.channels;
+    return U.channels - U.color_channels;
 }
 
 /// Channel c of the parameters.
@@ -63,7 +64,7 @@ fn radiance(p: ptr<function, Params>, albedo: vec3f, l: vec3f, h: vec3f) -> vec3
     let kd = U.kd;
     let ks = U.ks;
     if kd != 0.0 {
-        v += albedo * (kd * method_diffuse(p, l));
+        v += kd * method_diffuse_albedo(p, l, albedo);
     }
     if ks != 0.0 {
         v += vec3f(ks * method_specular(p, h));

@@ -1,0 +1,190 @@
+//! Colour that follows the normals (MATH.md): the methods that carry the albedo with the
+//! normals, held to what each declares (`MethodInfo::color`), against the coupled ground
+//! truth and against filtering the albedo on its own.
+
+use ndfscope_core::correlation::independent_floor;
+use ndfscope_core::map::{ColorMap, Surface, procedural};
+use ndfscope_core::methods::{Base, METHODS, MethodEntry, MethodSettings, by_id};
+use ndfscope_core::metrics;
+use ndfscope_core::planes::Planes;
+use ndfscope_core::pyramid;
+use ndfscope_core::render::{self, Prepared};
+use ndfscope_core::scene::Shading;
+use std::f32::consts::PI;
+
+fn carriers() -> Vec<&'static MethodEntry> {
+    METHODS.iter().filter(|m| m.info.color.is_some()).collect()
+}
+
+/// The builtin tiles: grout dark where the normals tilt (colour and normals correlate).
+fn tiles(n: usize) -> Prepared {
+    Prepared::new(procedural::builtin("tiles", n, n).unwrap())
+}
+
+/// The diffuse term alone, where the colour acts, under a light from the side.
+fn diffuse() -> Shading {
+    Shading {
+        kd: 1.0,
+        ks: 0.0,
+        ..Shading::default()
+    }
+}
+
+fn image(p: &Prepared, m: &MethodEntry, s: &Shading, k: usize) -> Planes {
+    let b = p.bake_levels(
+        m.build_for(&MethodSettings::default(), Base::of(s)),
+        k..=k,
+        &|_| {},
+    );
+    render::method_texel_aligned(p, &b, s, k)
+}
+
+fn peak(p: &Planes) -> f32 {
+    p.data.iter().fold(0.0f32, |m, v| m.max(v.abs()))
+}
+
+#[test]
+fn carriers_declare_their_base_and_storage() {
+    assert!(
+        carriers().len() >= 3,
+        "vmf-colour, sh-colour and lean-colour"
+    );
+    let s = MethodSettings::default();
+    for m in carriers() {
+        let c = m.info.color.unwrap();
+        let base = by_id(c.base).unwrap_or_else(|| panic!("{}: no base {}", m.id(), c.base));
+        assert!(
+            base.info.color.is_none(),
+            "{}: its base carries colour",
+            m.id()
+        );
+        for b in [Base::BlinnPhong, Base::Ggx { roughness: 0.3 }] {
+            let (mc, mb) = (m.build_for(&s, b), base.build_for(&s, b));
+            assert_eq!(mc.channels() - mb.channels(), c.floats, "{} {b:?}", m.id());
+            assert_eq!(mc.color_channels(), c.floats, "{} {b:?}", m.id());
+            assert_eq!(mc.channel_names().len(), mc.channels(), "{}", m.id());
+        }
+        assert_eq!(base.build(&s).color_channels(), 0);
+    }
+}
+
+/// What a carrier declares of level 0 holds both ways: exact where it says so, not
+/// exact where it says it is not.
+#[test]
+fn carriers_at_level0_are_as_declared() {
+    let p = tiles(64);
+    let s = diffuse();
+    let gt = render::ground_truth_texel_aligned(&p, &s, 0);
+    for m in carriers() {
+        let e = metrics::max_abs_error(&gt, &image(&p, m, &s, 0)) / peak(&gt);
+        if m.info.color.unwrap().exact_at_level0 {
+            // f32 rounding of a few products, and vmf's A(10^6) = 1 - 10^-6.
+            assert!(e < 1e-5, "{}: {e} of the peak at level 0", m.id());
+        } else {
+            // sh-colour's band-2 cosine is 6% high where the light is straight on.
+            assert!(e > 1e-3, "{}: declared inexact, {e} of the peak", m.id());
+        }
+    }
+}
+
+/// sh-colour's diffuse term is exactly linear: at every level it equals R_k of each
+/// texel's albedo times the band-2 clamped cosine (its only error is that truncation).
+#[test]
+fn sh_colour_is_the_band2_coupled_truth_at_every_level() {
+    let m = carriers()
+        .into_iter()
+        .find(|m| !m.info.color.unwrap().exact_at_level0)
+        .expect("a carrier whose error is a truncation");
+    let p = tiles(64);
+    let s = diffuse();
+    let l = s.l();
+    // sum_l lambda_l (2l + 1) / (4 pi) P_l(t), lambda = 1, 2/3, 1/4.
+    let band2 = |t: f32| (1.0 + 2.0 * t + 1.25 * (1.5 * t * t - 0.5)) / (4.0 * PI);
+    for k in 0..p.level_count() {
+        let truth = pyramid::level_of((64, 64), k, 3, |x, y, out| {
+            let v = p.albedo_at(0, x, y) * band2(p.map.at(x, y).dot(l));
+            out.copy_from_slice(&v.to_array());
+        });
+        let e = metrics::max_abs_error(&truth, &image(&p, m, &s, k)) / peak(&truth);
+        // f32: the SH basis and 27 products summed, then the reduction's sums.
+        assert!(e < 2e-5, "{} level {k}: {e} of the peak", m.id());
+    }
+}
+
+/// A carrier's diffuse term is linear in the albedo: a uniform albedo a gives a times
+/// its image at albedo 1 (no colour is invented).
+#[test]
+fn a_uniform_colour_scales_a_carrier() {
+    let s = diffuse();
+    let plain = procedural::builtin("bumps", 64, 64).unwrap();
+    let mut grey: Surface = procedural::builtin("bumps", 64, 64).unwrap();
+    grey.albedo = Some(ColorMap {
+        width: 64,
+        height: 64,
+        texels: vec![glam::Vec3::new(0.5, 0.25, 0.125); 64 * 64],
+    });
+    let (plain, grey) = (Prepared::new(plain), Prepared::new(grey));
+    for m in carriers() {
+        for k in [0, 2, 5] {
+            let (a, b) = (image(&plain, m, &s, k), image(&grey, m, &s, k));
+            let scaled = Planes {
+                data: a
+                    .data
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| v * [0.5, 0.25, 0.125][i % 3])
+                    .collect(),
+                ..a.clone()
+            };
+            let e = metrics::max_abs_error(&scaled, &b) / peak(&scaled).max(1e-6);
+            // vmf's responsibilities are recomputed, in f64; the rest is f32 rounding.
+            assert!(e < 1e-5, "{} level {k}: {e}", m.id());
+        }
+    }
+}
+
+/// On a map whose colour follows the relief, a carrier that declares it is closer to
+/// the coupled ground truth than its base (the same specular term, the albedo filtered
+/// on its own) at every level above 0, under the diffuse term alone and with a specular
+/// term; one that does not declare it is at least never worse than its base by more
+/// than 1%.
+#[test]
+fn carriers_beat_independent_filtering_where_colour_follows_the_relief() {
+    let p = tiles(128);
+    let full = Shading {
+        kd: 1.0,
+        ks: 0.5,
+        alpha: 32.0,
+        ..Shading::default()
+    };
+    for (s, k) in [diffuse(), full]
+        .into_iter()
+        .flat_map(|s| (1..p.level_count()).map(move |k| (s, k)))
+    {
+        let gt = render::ground_truth_texel_aligned(&p, &s, k);
+        let floor = metrics::compare(&gt, &independent_floor(&p, &s, k)).rel_rmse;
+        for m in carriers() {
+            let base = by_id(m.info.color.unwrap().base).unwrap();
+            let ec = metrics::compare(&gt, &image(&p, m, &s, k)).rel_rmse;
+            let eb = metrics::compare(&gt, &image(&p, base, &s, k)).rel_rmse;
+            eprintln!(
+                "ks {} level {k} {}: {ec:.5} (base {eb:.5}, floor {floor:.5})",
+                s.ks,
+                m.id()
+            );
+            if m.info.color.unwrap().below_base {
+                assert!(
+                    ec < eb,
+                    "{} level {k}: {ec} against its base's {eb}",
+                    m.id()
+                );
+            } else {
+                assert!(
+                    ec < eb * 1.01,
+                    "{} level {k}: {ec} against its base's {eb}",
+                    m.id()
+                );
+            }
+        }
+    }
+}
