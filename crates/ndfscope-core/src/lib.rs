@@ -15,7 +15,8 @@
 //!    `quadrature`; `shadows` (heights, the horizon and the true visibility, the
 //!    shadow map, the visibility methods, their figures).
 //! 3. **Render and measure**: `scene` (shading, camera), `prepared` (a surface made
-//!    ready), `ground_truth`, `render` (the CPU reference renderer), `aniso`,
+//!    ready), `ground_truth`, `render` (the CPU reference renderer), `env` (light from
+//!    an environment: its truth by quadrature and the methods' prefiltered reads), `aniso`,
 //!    `reference`, `noisy`, `split`, `cost_curve` (the perspective view's references,
 //!    the debiased figures and the cost curve), `metrics`, `inspect` (one texel under
 //!    the microscope), `color` (tone mapping, heatmaps).
@@ -45,6 +46,7 @@ pub mod shadows;
 pub mod aniso;
 pub mod color;
 pub mod cost_curve;
+pub mod env;
 pub mod ground_truth;
 pub mod inspect;
 pub mod metrics;

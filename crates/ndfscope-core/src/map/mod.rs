@@ -21,7 +21,7 @@ pub mod convention;
 pub mod height;
 pub mod load;
 pub mod procedural;
-mod raster;
+pub(crate) mod raster;
 pub mod roughness;
 
 pub(crate) use convention::guess_convention_of;

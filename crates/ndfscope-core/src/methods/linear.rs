@@ -175,6 +175,13 @@ impl Texel for LinearTexel {
     fn ndf(&self, n: Vec3, blur: f32) -> f32 {
         blurred_delta(self.n, n, blur)
     }
+    fn phong_lobes(&self) -> Option<Vec<super::PhongLobe>> {
+        Some(vec![super::PhongLobe {
+            axis: self.n,
+            exponent: self.alpha,
+            w: 1.0,
+        }])
+    }
 }
 
 impl Evaluator for LinearEval {

@@ -445,6 +445,60 @@ pub trait Texel {
     fn ggx_lobes(&self) -> Option<Vec<GgxLobe>> {
         None
     }
+
+    // Light from an environment (MATH.md, "Light from an environment"; [`crate::env`]).
+
+    /// The specular lobe as a mixture of Blinn-Phong lobes, where it is one: the
+    /// environment then reads it from the prefiltered environment. None for other lobes.
+    fn phong_lobes(&self) -> Option<Vec<PhongLobe>> {
+        None
+    }
+    /// The diffuse term under the clipped environment, before albedo and k_d:
+    /// sum_j E'_j dOmega_j D_A(omega_j), the quadrature of the method's own D_A (exact
+    /// for its model; an engine reads an irradiance map instead).
+    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+        env.over_l(|l| self.diffuse(l))
+    }
+    /// The specular term under the clipped environment for the viewer `v`, before k_s:
+    /// the declared Blinn-Phong or GGX lobes warped to the reflection direction and
+    /// read from the prefiltered environment ([`crate::env::Lighting::phong`],
+    /// [`crate::env::Lighting::ggx`]); else the quadrature of the method's own f_A
+    /// over the clipped texels, sum_j E'_j dOmega_j f_A(normalize(omega_j + v)).
+    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+        if let Some(l) = self.phong_lobes() {
+            env.phong(v, &l)
+        } else if let Some(l) = self.ggx_lobes() {
+            env.ggx(v, &l)
+        } else {
+            env.over_h(v, |h| self.specular(h))
+        }
+    }
+    /// Radiance under the environment: k_d albedo env_diffuse + k_s env_specular.
+    fn env_radiance(
+        &self,
+        env: &crate::env::Lighting,
+        v: Vec3,
+        albedo: Vec3,
+        kd: f32,
+        ks: f32,
+    ) -> Vec3 {
+        let mut out = Vec3::ZERO;
+        if kd != 0.0 {
+            out += albedo * kd * self.env_diffuse(env);
+        }
+        if ks != 0.0 {
+            out += ks * self.env_specular(env, v);
+        }
+        out
+    }
+}
+
+/// One Blinn-Phong lobe of weight `w`: w (a + 1)/(2 pi) max(0, axis . h)^a, a = `exponent`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhongLobe {
+    pub axis: Vec3,
+    pub exponent: f32,
+    pub w: f32,
 }
 
 /// One GGX lobe of weight `w`: w k_alpha(axis . h).

@@ -174,6 +174,12 @@ impl ShEval {
         s
     }
 
+    /// sum_i w_i p_i c_i over the coefficients used: a texel's series against an
+    /// environment's coefficients (see the header, "Under an environment").
+    pub fn env_series(&self, w: &[f32; MAX_COEFFS], p: &[f32], c: &[Vec3]) -> Vec3 {
+        (0..self.n(p)).map(|i| c[i] * (w[i] * p[i])).sum()
+    }
+
     /// The specular series before the clamp (it integrates to 1 over the sphere).
     pub fn specular_unclamped(&self, p: &[f32], h: Vec3) -> f32 {
         self.series(&self.spec, p, h)
@@ -226,6 +232,12 @@ impl Texel for ShTexel<'_> {
             }
         };
         self.e.series(&g, self.p, n).max(0.0)
+    }
+    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+        self.e.env_series(&self.e.diff, self.p, env.sh())
+    }
+    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+        self.e.env_series(&self.e.spec, self.p, &env.half_sh(v))
     }
 }
 

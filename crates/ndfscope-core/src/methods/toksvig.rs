@@ -212,6 +212,13 @@ impl Texel for ToksvigTexel {
         }
         blinn_phong(self.mu.dot(n), 1.0 / var)
     }
+    fn phong_lobes(&self) -> Option<Vec<super::PhongLobe>> {
+        Some(vec![super::PhongLobe {
+            axis: self.mu,
+            exponent: self.alpha,
+            w: 1.0,
+        }])
+    }
 }
 
 impl Evaluator for ToksvigEval {

@@ -382,6 +382,18 @@ impl Texel for VmfTexel {
             })
             .sum()
     }
+    fn phong_lobes(&self) -> Option<Vec<super::PhongLobe>> {
+        (!self.ggx).then(|| {
+            self.used()
+                .iter()
+                .map(|l| super::PhongLobe {
+                    axis: l.mean,
+                    exponent: l.alpha,
+                    w: l.weight,
+                })
+                .collect()
+        })
+    }
     fn ggx_lobes(&self) -> Option<Vec<super::GgxLobe>> {
         self.ggx.then(|| {
             self.used()

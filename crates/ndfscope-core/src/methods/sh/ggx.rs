@@ -175,6 +175,19 @@ impl Texel for ShGgxTexel<'_> {
             .sum::<f32>()
             .max(0.0)
     }
+    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+        let nc = coeff_count(self.e.order);
+        let Some(d) = self.p.get(nc..nc + DIFFUSE_COEFFS) else {
+            return Vec3::ZERO;
+        };
+        let e = env.sh();
+        (0..DIFFUSE_COEFFS).map(|i| e[i] * (self.e.diff[i] * d[i])).sum()
+    }
+    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+        let nc = coeff_count(self.e.order).min(self.p.len());
+        let g = env.half_sh(v);
+        (0..nc).map(|i| g[i] * self.p[i]).sum()
+    }
 }
 
 impl Evaluator for ShGgxEval {

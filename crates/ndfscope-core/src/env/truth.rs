@@ -1,0 +1,117 @@
+//! The texel-aligned view under an environment: the quadrature ground truth and every
+//! method's image.
+
+use super::lighting::Lighting;
+use crate::brdf::half_vector;
+use crate::ground_truth::shade_texel;
+use crate::methods::Baked;
+use crate::planes::Planes;
+use crate::prepared::Prepared;
+use crate::pyramid;
+use crate::scene::Shading;
+use glam::Vec3;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Radiance of level-0 texel (x, y) under the environment:
+/// sum_j E'_j dOmega_j shade_texel(l = omega_j, h = normalize(omega_j + v)), over the
+/// precomputed (direction, half vector, power) of the clipped texels.
+#[inline]
+fn shade_env_texel(
+    p: &Prepared,
+    x: usize,
+    y: usize,
+    dirs: &[(Vec3, Vec3, Vec3)],
+    s: &Shading,
+) -> Vec3 {
+    let mut acc = Vec3::ZERO;
+    for &(l, h, e) in dirs {
+        acc += e * shade_texel(p, x, y, l, h, s);
+    }
+    acc
+}
+
+/// The ground truth of the texel-aligned view at level k under the environment, for
+/// the one distant viewer `s.v()`: GT_k(v) = sum_j E'_j dOmega_j GT_k(v, omega_j) over
+/// the clipped texels, each GT_k(v, l) the directional truth
+/// ([`crate::ground_truth::shade_texel`]: albedo, roughness and shadowing as there),
+/// reduced by R_k. Its cost is (map texels) x (clipped environment texels): the
+/// lesson of this truth. `progress` goes from 0 to 1 with the level-0 texels shaded.
+pub fn ground_truth_env_texel_aligned(
+    p: &Prepared,
+    s: &Shading,
+    env: &Lighting,
+    k: usize,
+    progress: &(dyn Fn(f32) + Sync),
+) -> Planes {
+    let v = s.v();
+    let dirs: Vec<(Vec3, Vec3, Vec3)> = env
+        .texels()
+        .iter()
+        .map(|t| (t.dir, half_vector(t.dir, v), t.power))
+        .collect();
+    let (w, h) = (p.map.width, p.map.height);
+    let total = (w * h).max(1);
+    let done = AtomicUsize::new(0);
+    let step = w.max(1);
+    let tick = || {
+        let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+        if d % step == 0 {
+            progress(d as f32 / total as f32);
+        }
+    };
+    let out = if k == 0 {
+        let mut out = Planes::new(w, h, 3);
+        out.data.par_chunks_mut(w * 3).enumerate().for_each(|(y, row)| {
+            for x in 0..w {
+                let c = shade_env_texel(p, x, y, &dirs, s);
+                row[x * 3..x * 3 + 3].copy_from_slice(&c.to_array());
+                tick();
+            }
+        });
+        out
+    } else {
+        pyramid::level_of((w, h), k, 3, |x, y, out| {
+            out.copy_from_slice(&shade_env_texel(p, x, y, &dirs, s).to_array());
+            tick();
+        })
+    };
+    progress(1.0);
+    out
+}
+
+/// One method in the texel-aligned view at level k under the environment: each texel's
+/// [`crate::methods::Texel::env_radiance`] for the viewer `s.v()` with the filtered
+/// albedo `p.albedo_at(k, x, y)`, times its visibility method's V^_k on a shadowed
+/// surface (as [`crate::render::method_texel_aligned`]).
+pub fn method_env_texel_aligned(
+    p: &Prepared,
+    baked: &Baked,
+    s: &Shading,
+    env: &Lighting,
+    k: usize,
+) -> Planes {
+    let eval = baked.method.evaluator(s.alpha);
+    let v = s.v();
+    // The half-vector projection of this view, made once before the texels ask for it.
+    let _ = env.half_sh(v);
+    let (w, hh) = p.level_size(k);
+    let c = baked.channels();
+    let mut out = Planes::new(w, hh, 3);
+    out.data
+        .par_chunks_mut(w * 3)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let mut par = vec![0.0f32; c];
+            for x in 0..w {
+                baked.params(k, x, y, &mut par);
+                let t = eval.prepare(&par);
+                let mut val = t.env_radiance(env, v, p.albedo_at(k, x, y), s.kd, s.ks);
+                if let Some(sh) = &p.shadowing {
+                    val *= sh.at_level(k, x, y);
+                }
+                row[x * 3..x * 3 + 3].copy_from_slice(&val.to_array());
+            }
+        });
+    out
+}
