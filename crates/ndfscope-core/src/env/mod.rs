@@ -50,11 +50,11 @@
 //! is lost). The tests measure each error against the quadrature of the same lobe.
 //!
 //! **The prefilter ladder** ([`Ladder`]): E'_kappa(r) = int vMF_kappa(r . l) E'(l) dl for
-//! kappa = 0 (the mean over the sphere), 1, 2, 4, ... up to the last power of two whose
-//! lobe, 1 / sqrt(kappa) radians wide, still covers a texel of the environment (at most
-//! 2^14); each level is made at a resolution of a quarter of its lobe's width (never finer
-//! than the environment) from E' resampled to it, by the normalised sum over the texels in
-//! reach. Sharper lobes read E' itself. The lookup is bilinear within a level, linear in
+//! kappa = 0 (the mean over the sphere), 1, 2, 4, ..., 2^14; each level is made at a
+//! resolution of a quarter of its lobe's width 1 / sqrt(kappa) (never finer than the
+//! environment) from E' resampled to it, by the normalised sum over the texels in reach
+//! (at least the nearest ones: a lobe narrower than a texel reads E' at the texels'
+//! resolution, softly). Sharper lobes than 2^14 read E' itself. The lookup is bilinear within a level, linear in
 //! log2 kappa between levels, linear in kappa between 0 and 1, and linear in 1 / kappa
 //! from the top level to E' itself (kappa = infinity). Composing two vMF lobes adds their
 //! variances: kappa' = k1 k2 / (k1 + k2) (vmf's own alpha' rule is this).
@@ -95,6 +95,11 @@ mod lighting;
 mod load;
 mod prefilter;
 mod truth;
+
+#[cfg(test)]
+mod tests;
+#[cfg(test)]
+mod tests_methods;
 
 
 pub use image::{

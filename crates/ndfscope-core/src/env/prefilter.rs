@@ -21,10 +21,8 @@ pub struct Level {
     pub image: Environment,
 }
 
-/// The ladder: kappa = 0 (the mean of E' over the sphere, one texel), then 1, 2, 4, ...
-/// up to the last power of two whose lobe is at least a texel of the environment wide
-/// (1 / sqrt(kappa) >= 2 pi / W, and at most 2^14); above it, E' itself, looked up
-/// bilinearly, stands for the sharpest lobes.
+/// The ladder: kappa = 0 (the mean of E' over the sphere, one texel), then 1, 2, 4, ...,
+/// 2^14; above it, E' itself, looked up bilinearly, stands for the sharpest lobes.
 #[derive(Clone, Debug)]
 pub struct Ladder {
     /// levels[0] has kappa 0, levels[i] kappa 2^(i-1).
@@ -51,11 +49,7 @@ impl Ladder {
     /// The ladder of the clipped environment `clipped` (E', zero below the horizon).
     pub fn new(clipped: &Environment, progress: &(dyn Fn(f32) + Sync)) -> Ladder {
         let (w, h) = (clipped.width, clipped.height);
-        let texel = 2.0 * PI / w as f64;
-        let mut top = 0u32;
-        while top < KAPPA_TOP_LOG2 && 1.0 / ((1u64 << (top + 1)) as f64).sqrt() >= texel {
-            top += 1;
-        }
+        let top = KAPPA_TOP_LOG2;
         let p = clipped.power();
         let mean = Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) / (4.0 * PI as f32);
         let mut levels = vec![Level {
@@ -119,12 +113,21 @@ impl Ladder {
 /// the centres of `src`'s own texels: for each output direction d the sum over source
 /// texels of exp(kappa (d . l - 1)) dOmega E(l), divided by the same sum without E (so
 /// that a constant environment comes out exactly constant), over the source texels where
-/// the weight is above 1e-6 of the peak (rows by theta, then the azimuths in reach).
+/// the weight is above 1e-6 of the peak, and at least those within 1.5 texels (rows by
+/// theta, then the azimuths in reach). A lobe narrower than a texel so becomes a soft
+/// nearest-texel lookup: E' at the texels' own resolution.
 pub fn convolve(src: &Environment, kappa: f32) -> Environment {
     let (w, h) = (src.width, src.height);
     let k = kappa as f64;
-    // cos of the cut-off angle; below -1 every texel is in reach.
-    let cos_c = 1.0 - CUTOFF / k;
+    // The reach: where the weight falls below 1e-6 of the peak, and never less than 1.5
+    // texels (so that a lobe narrower than a texel still reads its nearest texels).
+    let floor = 1.5 * (2.0 * PI / w as f64).max(PI / h as f64);
+    let cut = if 1.0 - CUTOFF / k <= -1.0 {
+        PI
+    } else {
+        (1.0 - CUTOFF / k).acos().max(floor).min(PI)
+    };
+    let cos_c = if cut >= PI { -2.0 } else { cut.cos() };
     let dirs: Vec<[f64; 3]> = (0..h)
         .flat_map(|j| (0..w).map(move |i| (i, j)))
         .map(|(i, j)| {
@@ -134,7 +137,6 @@ pub fn convolve(src: &Environment, kappa: f32) -> Environment {
         .collect();
     let theta: Vec<f64> = (0..h).map(|j| PI * (j as f64 + 0.5) / h as f64).collect();
     let dw: Vec<f64> = (0..h).map(|j| texel_solid_angle(w, h, j)).collect();
-    let cut = if cos_c <= -1.0 { PI } else { cos_c.acos() };
     let mut out = vec![Vec3::ZERO; w * h];
     out.par_chunks_mut(w).enumerate().for_each(|(jd, row)| {
         let td = theta[jd];

@@ -181,12 +181,15 @@ impl Texel for ShGgxTexel<'_> {
             return Vec3::ZERO;
         };
         let e = env.sh();
-        (0..DIFFUSE_COEFFS).map(|i| e[i] * (self.e.diff[i] * d[i])).sum()
+        (0..DIFFUSE_COEFFS)
+            .map(|i| e[i] * (self.e.diff[i] * d[i]))
+            .sum::<Vec3>()
+            .max(Vec3::ZERO)
     }
     fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
         let nc = coeff_count(self.e.order).min(self.p.len());
         let g = env.half_sh(v);
-        (0..nc).map(|i| g[i] * self.p[i]).sum()
+        (0..nc).map(|i| g[i] * self.p[i]).sum::<Vec3>().max(Vec3::ZERO)
     }
 }
 
