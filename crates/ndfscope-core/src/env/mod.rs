@@ -33,7 +33,9 @@
 //! lesson: map texels x environment texels shadings (a 256x256 map under a 64x32
 //! environment is 65,536 x 1,024 = 67 million, under 128x64 four times that), and it
 //! grows with the environment's resolution, which a sharp lobe needs: the reason engines
-//! prefilter.
+//! prefilter. Measured on 2 cores (the shipped 256x256 brick map, the built-in sky): 1.6 s
+//! under 64x32 and 5.8 s under 128x64 with Blinn-Phong, 0.7 s and 3.5 s with GGX; making
+//! the [`Lighting`] (mostly the ladder) 0.25 s and 0.8 s.
 //!
 //! **The warp.** The specular term is k_s int E'(l) f_A(h(l)) dl, and dl = 4 (h . v) dh.
 //! A lobe about mu over half vectors becomes, over light directions, a lobe about the
@@ -47,7 +49,10 @@
 //! lobe past h . v = 0 that no light reaches. A Blinn-Phong lobe of exponent a stands as
 //! the vMF of kappa = a (the same curvature at the peak; the peaks differ by (a + 1) / a),
 //! a GGX lobe of alpha as the vMF of kappa = 2 / alpha^2 (the same peak; GGX's long tail
-//! is lost). The tests measure each error against the quadrature of the same lobe.
+//! is lost). The tests measure each error against the quadrature of the same lobe: on the
+//! smooth sun-less sky at 128x64, views 0 to 60 degrees, 9% at Blinn-Phong 8, 2 to 4% at
+//! 32, at most 1% from 128 up; GGX 1.4 to 12% for alpha 0.1 to 0.6 (the worst at alpha 0.6
+//! and 60 degrees, where the tail and the anisotropy both count).
 //!
 //! **The prefilter ladder** ([`Ladder`]): E'_kappa(r) = int vMF_kappa(r . l) E'(l) dl for
 //! kappa = 0 (the mean over the sphere), 1, 2, 4, ..., 2^14; each level is made at a

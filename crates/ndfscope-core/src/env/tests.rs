@@ -262,9 +262,11 @@ fn the_warp_against_quadrature_of_the_same_lobe() {
             let e = ((w - q) / q).abs().max_element();
             println!("view {view_deg} alpha {a}: quadrature {q}, warp {w}, rel {e:.4}");
             worst = worst.max(e);
-            // The sky is smooth: the warp's round lobe, its mass and Blinn-Phong-as-vMF
-            // are within 3% here (measured at most 1.2%).
-            assert!(e < 0.30, "view {view_deg} alpha {a}: {e}");
+            // Measured: 9% at alpha 8 (a broad lobe: the Jacobian varies over it and
+            // Blinn-Phong's hemisphere is not a vMF), 2-4% at 32, at most 1.1% from 128 up.
+            // Bounds with a margin of about a third over what was measured.
+            let bound = if a <= 8.0 { 0.12 } else if a <= 32.0 { 0.06 } else { 0.015 };
+            assert!(e < bound, "view {view_deg} alpha {a}: {e}");
         }
         for alpha in [0.1f32, 0.3, 0.6] {
             let q = lit.over_h(v, |h| crate::ggx::lobe(axis.dot(h), alpha));
@@ -278,9 +280,9 @@ fn the_warp_against_quadrature_of_the_same_lobe() {
             );
             let e = ((w - q) / q).abs().max_element();
             println!("view {view_deg} GGX alpha {alpha}: quadrature {q}, warp {w}, rel {e:.4}");
-            // GGX as a vMF of the same peak loses the tail; on a smooth sky what the tail
-            // would have caught the round lobe mostly catches: within 10% (measured 5%).
-            assert!(e < 0.30, "view {view_deg} GGX alpha {alpha}: {e}");
+            // GGX as a vMF of the same peak loses the tail: measured 1.4% to 7.6%, and
+            // 11.5% at alpha 0.6 seen at 60 degrees (tail and anisotropy together); 15%.
+            assert!(e < 0.15, "view {view_deg} GGX alpha {alpha}: {e}");
         }
     }
     println!("worst Blinn-Phong warp error {worst}");
@@ -301,4 +303,15 @@ fn ggx_mean_cosine() {
         assert!((c - s).abs() < 1e-4, "alpha {alpha}: {c} vs {s}");
     }
     assert!((ggx_mean_cos(1.0) - 2.0 / 3.0).abs() < 1e-6);
+}
+
+#[test]
+fn the_shipped_environment_loads() {
+    // assets/env/rooitou_park.exr: 256x128, clean, a sun brighter than the sky by far.
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/env/rooitou_park.exr");
+    let env = Environment::from_spec(p).unwrap();
+    assert_eq!((env.width, env.height, env.repaired), (256, 128, 0));
+    let max = env.texels.iter().map(|t| t.max_element()).fold(0.0, f32::max);
+    let pw = env.power();
+    assert!(max > 100.0 * (pw[1] / (4.0 * PI)) as f32, "max {max}, power {pw:?}");
 }
