@@ -28,8 +28,11 @@ pub struct Lighting {
     sh: Vec<Vec3>,
     ladder: Ladder,
     /// g_lm(v) per view asked for (a few; the texel-aligned view has one).
-    half: RwLock<Vec<([u32; 3], Arc<[Vec3]>)>>,
+    half: RwLock<Vec<HalfEntry>>,
 }
+
+/// One view's half-vector projection, keyed by the bits of v.
+type HalfEntry = ([u32; 3], Arc<[Vec3]>);
 
 /// The views whose half-vector projection is kept.
 const HALF_CACHE: usize = 16;

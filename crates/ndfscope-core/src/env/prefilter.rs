@@ -84,7 +84,7 @@ impl Ladder {
     /// (reached at kappa = infinity).
     pub fn lookup(&self, d: Vec3, kappa: f32) -> Vec3 {
         let n = self.levels.len();
-        if !(kappa > 0.0) || n == 1 {
+        if kappa.is_nan() || kappa <= 0.0 || n == 1 {
             return self.levels[0].image.texels[0];
         }
         let top = self.top_kappa();

@@ -56,7 +56,7 @@ pub fn ground_truth_env_texel_aligned(
     let step = w.max(1);
     let tick = || {
         let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-        if d % step == 0 {
+        if d.is_multiple_of(step) {
             progress(d as f32 / total as f32);
         }
     };
