@@ -8,6 +8,7 @@ use super::args::{
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use anyhow::Result;
 use clap::Args;
+use ndfscope_core::env::{ground_truth_env_texel_aligned, method_env_texel_aligned};
 use ndfscope_core::lobe_error::{LobeTruth, MAX_TEXELS};
 use ndfscope_core::methods::Base;
 use ndfscope_core::render::{self, Prepared};
@@ -28,6 +29,8 @@ pub struct CompareArgs {
     pub methods: MethodArgs,
     #[command(flatten)]
     pub shadows: ShadowArgs,
+    #[command(flatten)]
+    pub env: super::environment::EnvArgs,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -42,11 +45,18 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         a.shadows.settings()?;
         a.shadows.methods()?;
     }
+    if a.shadows.shadows && a.env.env.is_some() {
+        anyhow::bail!("--shadows and --env: shadows are cast by one light direction (--light)");
+    }
     let prepared = Prepared::new(surface);
     prepared.check_level(a.level)?;
+    let env = a.env.setup()?;
     out_dir(&a.out, &inputs)?;
     let t = Instant::now();
-    let gt = render::ground_truth_texel_aligned(&prepared, &s, a.level);
+    let gt = match &env {
+        Some(e) => ground_truth_env_texel_aligned(&prepared, &s, &e.lighting, a.level, &|_| {}),
+        None => render::ground_truth_texel_aligned(&prepared, &s, a.level),
+    };
     let gt_secs = t.elapsed().as_secs_f64();
     // Under GGX, the exact lobes of the level once: each method's lobe error reads them.
     let truth = LobeTruth::new(&prepared, &s, a.level, MAX_TEXELS);
@@ -59,9 +69,15 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         &settings,
         Base::of(&s),
         a.level..=a.level,
-        |b| {
-            lobe_errors.push(truth.as_ref().ok().and_then(|t| t.error(b, &s, w * h)));
-            render::method_texel_aligned(&prepared, b, &s, a.level)
+        |b| match &env {
+            Some(e) => {
+                lobe_errors.push(None);
+                method_env_texel_aligned(&prepared, b, &s, &e.lighting, a.level)
+            }
+            None => {
+                lobe_errors.push(truth.as_ref().ok().and_then(|t| t.error(b, &s, w * h)));
+                render::method_texel_aligned(&prepared, b, &s, a.level)
+            }
         },
     );
     let (mut report, scale, exposure) = write_comparison(
@@ -77,8 +93,13 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             m.insert("lobe_l2".into(), serde_json::to_value(e)?);
         }
     }
-    let color =
-        super::colour::compare_color(&prepared, &s, a.level, &gt, &a.out, exposure, &inputs)?;
+    // The independent floor is made under the directional light only.
+    let color = match env {
+        None => {
+            super::colour::compare_color(&prepared, &s, a.level, &gt, &a.out, exposure, &inputs)?
+        }
+        Some(_) => None,
+    };
     let shadows = if a.shadows.shadows {
         Some(super::shadows::compare_shadows(
             &a.map, &a.shadows, &prepared, &s, a.level, &gt, &a.out, &inputs,
@@ -107,6 +128,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             "map": map_json(&prepared),
             "shadows": shadows,
             "color": color,
+            "environment": env.as_ref().map(|e| e.json(gt_secs)),
         }),
     )?;
     print_table(&report);

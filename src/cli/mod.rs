@@ -5,6 +5,7 @@ pub mod args;
 mod bake;
 mod colour;
 mod compare;
+mod environment;
 mod export;
 mod info;
 mod lobe;

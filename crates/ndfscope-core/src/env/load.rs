@@ -92,23 +92,22 @@ impl Environment {
     /// [`Environment::repaired`] and said in [`Environment::source`].
     pub fn load(path: &Path) -> Result<Environment> {
         let bytes = read_bytes(path)?;
-        let (w, h, texels, format) = if bytes.starts_with(b"#?RADIANCE")
-            || bytes.starts_with(b"#?RGBE")
-        {
-            let (w, h, t) = read_hdr(path, &bytes)?;
-            (w, h, t, "Radiance HDR")
-        } else if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
-            let (w, h, t) = read_exr(path, &bytes)?;
-            (w, h, t, "OpenEXR")
-        } else if bytes.is_empty() {
-            return Err(Error::bad_file(path, "the file is empty"));
-        } else {
-            return Err(Error::bad_file(
-                path,
-                "not an HDR environment: the content is neither OpenEXR nor Radiance .hdr \
+        let (w, h, texels, format) =
+            if bytes.starts_with(b"#?RADIANCE") || bytes.starts_with(b"#?RGBE") {
+                let (w, h, t) = read_hdr(path, &bytes)?;
+                (w, h, t, "Radiance HDR")
+            } else if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
+                let (w, h, t) = read_exr(path, &bytes)?;
+                (w, h, t, "OpenEXR")
+            } else if bytes.is_empty() {
+                return Err(Error::bad_file(path, "the file is empty"));
+            } else {
+                return Err(Error::bad_file(
+                    path,
+                    "not an HDR environment: the content is neither OpenEXR nor Radiance .hdr \
                  (an environment is linear radiance; 8-bit images are not accepted)",
-            ));
-        };
+                ));
+            };
         let aspect = w as f64 / h as f64;
         if !(ASPECT_RANGE.0..=ASPECT_RANGE.1).contains(&aspect) {
             return Err(Error::bad_file(
@@ -140,7 +139,9 @@ fn add_sun(texels: &mut [Vec3], w: usize, h: usize) {
     let cos_r = SUN_RADIUS_DEG.to_radians().cos();
     // A texel is tested when its centre is within the disc's radius plus its diagonal.
     let texel_diag = (2.0 * std::f64::consts::PI / w as f64).hypot(std::f64::consts::PI / h as f64);
-    let reach = (SUN_RADIUS_DEG.to_radians() + texel_diag).min(std::f64::consts::PI).cos();
+    let reach = (SUN_RADIUS_DEG.to_radians() + texel_diag)
+        .min(std::f64::consts::PI)
+        .cos();
     let mut frac = vec![0.0f64; w * h];
     let mut power = 0.0f64;
     for j in 0..h {
@@ -211,7 +212,10 @@ fn read_hdr(path: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<Vec3>)> {
 fn read_exr(path: &Path, bytes: &[u8]) -> Result<(usize, usize, Vec<Vec3>)> {
     let r = read_raster(path, bytes)?;
     let Samples::F32(v) = &r.samples else {
-        return Err(Error::bad_file(path, "the OpenEXR image holds no float data"));
+        return Err(Error::bad_file(
+            path,
+            "the OpenEXR image holds no float data",
+        ));
     };
     let s = r.stride;
     let texels = v

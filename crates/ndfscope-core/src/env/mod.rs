@@ -106,15 +106,14 @@ mod tests;
 #[cfg(test)]
 mod tests_methods;
 
-
 pub use image::{
     Environment, MAX_ENV_SIDE, direction_uv, row_above_horizon, row_edge_cos, texel_direction,
     texel_solid_angle, uv_direction,
 };
 pub use lighting::{EnvTexel, Lighting, ggx_kappa, ggx_mean_cos, phong_mean_cos};
 pub use load::{
-    BUILTIN_SKY, BUILTIN_SKY_NOSUN, SKY_GROUND, SKY_HORIZON, SKY_SIZE, SKY_ZENITH,
-    SUN_RADIUS_DEG, sun_direction,
+    BUILTIN_SKY, BUILTIN_SKY_NOSUN, SKY_GROUND, SKY_HORIZON, SKY_SIZE, SKY_ZENITH, SUN_RADIUS_DEG,
+    sun_direction,
 };
 pub use prefilter::{KAPPA_TOP_LOG2, Ladder, Level, convolve, level_size};
 pub use truth::{ground_truth_env_texel_aligned, method_env_texel_aligned};

@@ -89,7 +89,10 @@ fn resizing_keeps_power_and_rotation_moves_azimuth() {
         let r = sky.resized(w, h).unwrap();
         let p = r.power();
         for c in 0..3 {
-            assert!((p[c] / p0[c] - 1.0).abs() < 1e-5, "{w}x{h}: {p:?} vs {p0:?}");
+            assert!(
+                (p[c] / p0[c] - 1.0).abs() < 1e-5,
+                "{w}x{h}: {p:?} vs {p0:?}"
+            );
         }
     }
     // Growing interpolates: a constant stays exactly constant.
@@ -102,7 +105,11 @@ fn resizing_keeps_power_and_rotation_moves_azimuth() {
     t[15 * 64 + 32] = Vec3::ONE; // u = 32.5 / 64, just past +x
     let env = Environment::new(64, 32, t, "dot").unwrap();
     let r = env.rotated(90.0);
-    assert_eq!(r.at(16, 15), Vec3::ONE, "16 columns = 90 degrees to the left");
+    assert_eq!(
+        r.at(16, 15),
+        Vec3::ONE,
+        "16 columns = 90 degrees to the left"
+    );
     assert_eq!(r.texels.iter().filter(|t| **t != Vec3::ZERO).count(), 1);
     // Half a texel: shared between two neighbours, power kept.
     let r = env.rotated(360.0 / 128.0);
@@ -128,7 +135,12 @@ fn the_builtin_sky() {
     assert!(Environment::from_spec("builtin:nope").is_err());
 }
 
-fn write_rgb_exr(path: &std::path::Path, w: usize, h: usize, f: impl Fn(usize, usize) -> Vec3 + Sync) {
+fn write_rgb_exr(
+    path: &std::path::Path,
+    w: usize,
+    h: usize,
+    f: impl Fn(usize, usize) -> Vec3 + Sync,
+) {
     exr::prelude::write_rgb_file(path, w, h, |x, y| {
         let v = f(x, y);
         (v.x, v.y, v.z)
@@ -265,7 +277,13 @@ fn the_warp_against_quadrature_of_the_same_lobe() {
             // Measured: 9% at alpha 8 (a broad lobe: the Jacobian varies over it and
             // Blinn-Phong's hemisphere is not a vMF), 2-4% at 32, at most 1.1% from 128 up.
             // Bounds with a margin of about a third over what was measured.
-            let bound = if a <= 8.0 { 0.12 } else if a <= 32.0 { 0.06 } else { 0.015 };
+            let bound = if a <= 8.0 {
+                0.12
+            } else if a <= 32.0 {
+                0.06
+            } else {
+                0.015
+            };
             assert!(e < bound, "view {view_deg} alpha {a}: {e}");
         }
         for alpha in [0.1f32, 0.3, 0.6] {
@@ -308,10 +326,20 @@ fn ggx_mean_cosine() {
 #[test]
 fn the_shipped_environment_loads() {
     // assets/env/rooitou_park.exr: 256x128, clean, a sun brighter than the sky by far.
-    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/env/rooitou_park.exr");
+    let p = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/env/rooitou_park.exr"
+    );
     let env = Environment::from_spec(p).unwrap();
     assert_eq!((env.width, env.height, env.repaired), (256, 128, 0));
-    let max = env.texels.iter().map(|t| t.max_element()).fold(0.0, f32::max);
+    let max = env
+        .texels
+        .iter()
+        .map(|t| t.max_element())
+        .fold(0.0, f32::max);
     let pw = env.power();
-    assert!(max > 100.0 * (pw[1] / (4.0 * PI)) as f32, "max {max}, power {pw:?}");
+    assert!(
+        max > 100.0 * (pw[1] / (4.0 * PI)) as f32,
+        "max {max}, power {pw:?}"
+    );
 }

@@ -101,7 +101,9 @@ fn the_truth_converges_on_a_smooth_sky() {
 fn band_limited_cosine(order: usize, t: f64) -> f64 {
     let lam = crate::brdf::diffuse_lambdas(order);
     (0..=order)
-        .map(|l| lam[l] * (2 * l + 1) as f64 / (4.0 * std::f64::consts::PI) * crate::sh::legendre(l, t))
+        .map(|l| {
+            lam[l] * (2 * l + 1) as f64 / (4.0 * std::f64::consts::PI) * crate::sh::legendre(l, t)
+        })
         .sum()
 }
 
@@ -142,7 +144,10 @@ fn sh_diffuse_is_the_truth_up_to_the_cosine_truncation() {
         for (n, ((a, b), c)) in sh.data.iter().zip(&kl.data).zip(&truth.data).enumerate() {
             assert!((a - b).abs() <= tol, "level {k}: {a} vs {b}");
             let bound = kmax as f32 * total[n % 3] + tol;
-            assert!((a - c).abs() <= bound, "level {k}: {a} vs truth {c} (bound {bound})");
+            assert!(
+                (a - c).abs() <= bound,
+                "level {k}: {a} vs truth {c} (bound {bound})"
+            );
         }
         println!(
             "level {k}: sh diffuse rel RMSE against the truth {:.4} (kernel error bound {kmax:.4})",
@@ -203,7 +208,12 @@ fn every_method_under_the_environment() {
             println!("{lobe} {id:8} {e:.3?}");
             if *filters {
                 for k in [3, 4] {
-                    assert!(e[k] < linear[k], "{lobe} {id} level {k}: {} vs linear {}", e[k], linear[k]);
+                    assert!(
+                        e[k] < linear[k],
+                        "{lobe} {id} level {k}: {} vs linear {}",
+                        e[k],
+                        linear[k]
+                    );
                 }
             }
         }
@@ -249,4 +259,3 @@ fn measure() {
         }
     }
 }
-

@@ -62,13 +62,16 @@ pub fn ground_truth_env_texel_aligned(
     };
     let out = if k == 0 {
         let mut out = Planes::new(w, h, 3);
-        out.data.par_chunks_mut(w * 3).enumerate().for_each(|(y, row)| {
-            for x in 0..w {
-                let c = shade_env_texel(p, x, y, &dirs, s);
-                row[x * 3..x * 3 + 3].copy_from_slice(&c.to_array());
-                tick();
-            }
-        });
+        out.data
+            .par_chunks_mut(w * 3)
+            .enumerate()
+            .for_each(|(y, row)| {
+                for x in 0..w {
+                    let c = shade_env_texel(p, x, y, &dirs, s);
+                    row[x * 3..x * 3 + 3].copy_from_slice(&c.to_array());
+                    tick();
+                }
+            });
         out
     } else {
         pyramid::level_of((w, h), k, 3, |x, y, out| {

@@ -9,7 +9,9 @@
 //! encoding, the base's and the colour's side by side); a part fitted per level (vmf's
 //! per-lobe colours) is made from the base's levels ([`ColorPart::fit_level`]).
 
-use super::{BakeKey, Base, Evaluator, GgxLobe, Method, MethodInfo, Source, Stat, Texel};
+use super::{
+    BakeKey, Base, Evaluator, GgxLobe, Method, MethodInfo, PhongLobe, Source, Stat, Texel,
+};
 use crate::planes::Planes;
 use crate::pyramid::Footprints;
 use glam::Vec3;
@@ -29,6 +31,15 @@ pub trait ColorPart: Clone + Send + Sync + 'static {
     fn diffuse(&self, base: &[f32], color: &[f32], l: Vec3) -> Vec3;
     /// Numbers that describe the colour parameters, for the inspector.
     fn stats(&self, color: &[f32]) -> Vec<Stat>;
+    /// The coloured diffuse term under the clipped environment: the quadrature of
+    /// [`ColorPart::diffuse`] over its texels, sum_j E'_j dOmega_j D_A(omega_j) per
+    /// channel, unless the part has a closed form (sh-colour's SH product).
+    fn env_diffuse(&self, base: &[f32], color: &[f32], env: &crate::env::Lighting) -> Vec3 {
+        env.texels()
+            .iter()
+            .map(|t| t.power * self.diffuse(base, color, t.dir))
+            .sum()
+    }
     /// A part fitted per level: the colour parameters of level `k` of the surface
     /// `src`, given that level of the base (`base`). None: the part filters linearly
     /// (it is R_k of [`ColorPart::encode`]).
@@ -207,6 +218,18 @@ impl<P: ColorPart> Texel for ColoredTexel<'_, P> {
     }
     fn ggx_lobes(&self) -> Option<Vec<GgxLobe>> {
         self.texel.ggx_lobes()
+    }
+    fn phong_lobes(&self) -> Option<Vec<PhongLobe>> {
+        self.texel.phong_lobes()
+    }
+    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+        self.texel.env_diffuse(env)
+    }
+    fn env_diffuse_albedo(&self, env: &crate::env::Lighting, _albedo: Vec3) -> Vec3 {
+        self.part.env_diffuse(self.base, self.color, env)
+    }
+    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+        self.texel.env_specular(env, v)
     }
 }
 

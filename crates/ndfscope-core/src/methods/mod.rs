@@ -519,7 +519,13 @@ pub trait Texel {
             env.over_h(v, |h| self.specular(h))
         }
     }
-    /// Radiance under the environment: k_d albedo env_diffuse + k_s env_specular.
+    /// The diffuse term with its colour under the environment: `albedo` (R_k albedo)
+    /// times [`Texel::env_diffuse`], unless the method carries colour with the normals
+    /// (as [`Texel::diffuse_albedo`]).
+    fn env_diffuse_albedo(&self, env: &crate::env::Lighting, albedo: Vec3) -> Vec3 {
+        albedo * self.env_diffuse(env)
+    }
+    /// Radiance under the environment: k_d env_diffuse_albedo + k_s env_specular.
     fn env_radiance(
         &self,
         env: &crate::env::Lighting,
@@ -530,7 +536,7 @@ pub trait Texel {
     ) -> Vec3 {
         let mut out = Vec3::ZERO;
         if kd != 0.0 {
-            out += albedo * kd * self.env_diffuse(env);
+            out += kd * self.env_diffuse_albedo(env, albedo);
         }
         if ks != 0.0 {
             out += ks * self.env_specular(env, v);

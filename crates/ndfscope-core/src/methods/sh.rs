@@ -235,7 +235,9 @@ impl Texel for ShTexel<'_> {
         self.e.series(&g, self.p, n).max(0.0)
     }
     fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
-        self.e.env_series(&self.e.diff, self.p, env.sh()).max(Vec3::ZERO)
+        self.e
+            .env_series(&self.e.diff, self.p, env.sh())
+            .max(Vec3::ZERO)
     }
     fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
         self.e

@@ -122,6 +122,18 @@ impl ColorPart for ColorBands {
         }
         d
     }
+    /// Under an environment, one SH product per channel (Ramamoorthi & Hanrahan 2001's
+    /// irradiance): sum_lm lambda_l e_lm g_lm with e_lm the clipped environment's SH,
+    /// exact for bands 0..2 of the colour-weighted distribution.
+    fn env_diffuse(&self, _base: &[f32], color: &[f32], env: &crate::env::Lighting) -> Vec3 {
+        let e = env.sh();
+        let lam = lambdas();
+        let mut d = Vec3::ZERO;
+        for (c, g) in color.chunks_exact(COLOR_COEFFS).enumerate() {
+            d[c] = (0..COLOR_COEFFS).map(|i| g[i] * lam[i] * e[i][c]).sum();
+        }
+        d
+    }
     fn stats(&self, color: &[f32]) -> Vec<Stat> {
         // Band energies of the colour-weighted distribution, per channel.
         let mut e = vec![0.0f32; 3 * (COLOR_ORDER + 1)];

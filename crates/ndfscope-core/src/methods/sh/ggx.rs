@@ -189,7 +189,10 @@ impl Texel for ShGgxTexel<'_> {
     fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
         let nc = coeff_count(self.e.order).min(self.p.len());
         let g = env.half_sh(v);
-        (0..nc).map(|i| g[i] * self.p[i]).sum::<Vec3>().max(Vec3::ZERO)
+        (0..nc)
+            .map(|i| g[i] * self.p[i])
+            .sum::<Vec3>()
+            .max(Vec3::ZERO)
     }
 }
 

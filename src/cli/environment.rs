@@ -1,0 +1,76 @@
+//! `--env`: light from an environment instead of `--light` (MATH.md, "Light from an
+//! environment"). The flags, and `compare`'s use of them: the quadrature ground truth
+//! and every method's environment path in the texel-aligned view.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use ndfscope_core::env::{Environment, Lighting};
+use serde_json::{Value, json};
+use std::time::Instant;
+
+/// The environment that lights the surface, when there is one.
+#[derive(Args, Debug, Clone)]
+pub struct EnvArgs {
+    /// Light from an environment instead of --light: an equirectangular OpenEXR or
+    /// Radiance .hdr file (row 0 the zenith), or builtin:sky (a sun and a sky
+    /// gradient). The ground truth is the quadrature over its texels.
+    #[arg(long, value_name = "PATH|builtin:sky")]
+    pub env: Option<String>,
+    /// Turn the environment about the surface's normal by DEG degrees.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, requires = "env")]
+    pub env_rotate: f64,
+    /// The environment's resolution for the truth and the methods (its cost grows with
+    /// W x H: the reason engines prefilter).
+    #[arg(long, value_name = "WxH", default_value = "64x32", requires = "env",
+          value_parser = ndfscope_core::parse::size)]
+    pub env_size: (usize, usize),
+}
+
+/// The environment made ready, and what report.json says of it.
+pub struct EnvSetup {
+    pub lighting: Lighting,
+    pub source: String,
+    pub size: (usize, usize),
+    pub seconds: f64,
+}
+
+impl EnvArgs {
+    /// The environment, read, turned, resampled and prefiltered (None without --env).
+    pub fn setup(&self) -> Result<Option<EnvSetup>> {
+        let Some(spec) = &self.env else {
+            return Ok(None);
+        };
+        let t = Instant::now();
+        let env = Environment::from_spec(spec).with_context(|| format!("--env {spec}"))?;
+        let (w, h) = self.env_size;
+        let env = env
+            .rotated(self.env_rotate)
+            .resized(w, h)
+            .with_context(|| format!("--env-size {w}x{h}"))?;
+        let source = if self.env_rotate != 0.0 {
+            format!("{}, turned {} degrees", env.source, self.env_rotate)
+        } else {
+            env.source.clone()
+        };
+        let lighting = Lighting::new(&env, &|_| {});
+        Ok(Some(EnvSetup {
+            lighting,
+            source,
+            size: (w, h),
+            seconds: t.elapsed().as_secs_f64(),
+        }))
+    }
+}
+
+impl EnvSetup {
+    /// report.json's "environment" block.
+    pub fn json(&self, truth_seconds: f64) -> Value {
+        json!({
+            "source": self.source,
+            "size": [self.size.0, self.size.1],
+            "truth_seconds": truth_seconds,
+            "prefilter_seconds": self.seconds,
+            "measures": "the light is the environment (clipped to the upper hemisphere), not --light; the ground truth is the quadrature over its texels of each texel's exact shading (R_k of it); each method reads it its own way: Blinn-Phong or GGX lobes warped to the reflection direction and read from the environment prefiltered per concentration (vmf, toksvig, linear, the engines' rules, fit), sh by SH inner products, gaussian and lean by quadrature of their own lobe",
+        })
+    }
+}
