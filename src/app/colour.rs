@@ -8,12 +8,12 @@
 
 use super::compute::{DataId, Loaded, Progress};
 use super::jobs::{Token, Worker, guarded};
+use super::pictures::{Picture, Textures, auto_exposure};
 use egui::{ColorImage, RichText};
-use ndfscope_core::color::{error_heatmap, tonemap_rgb};
+use ndfscope_core::color::error_heatmap;
 use ndfscope_core::correlation::{covariance, covariance_grey, independent_floor};
 use ndfscope_core::methods::{Base, METHODS, MethodEntry, MethodSettings, by_id};
 use ndfscope_core::metrics;
-use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::scene::Shading;
 use std::sync::Arc;
@@ -52,19 +52,11 @@ pub struct ColourRequest {
     progress: Arc<Progress>,
 }
 
-/// One picture of the slide.
-pub struct Picture {
-    pub label: String,
-    pub tip: String,
-    pub image: ColorImage,
-}
-
 /// One row of the table: relative RMSE against the coupled truth per level.
 pub struct Row {
     pub label: String,
     pub errors: Vec<f64>,
 }
-
 pub struct ColourOutcome {
     pub key: ColourKey,
     pub id: DataId,
@@ -97,14 +89,6 @@ pub fn slide_shading(s: &Shading, full: bool) -> Shading {
             ks: 0.0,
             ..*s
         }
-    }
-}
-
-fn picture(img: &Planes, exposure: f32, label: &str, tip: String) -> Picture {
-    Picture {
-        label: label.to_string(),
-        tip,
-        image: ColorImage::from_rgb([img.width, img.height], &tonemap_rgb(&img.data, exposure)),
     }
 }
 
@@ -146,19 +130,18 @@ fn run(q: ColourRequest, token: &Token) -> Option<Result<ColourOutcome, String>>
         rows[0].errors.push(metrics::compare(&gt, &floor).rel_rmse);
         let exposure = auto_exposure(&gt);
         if level == k {
-            pictures.push(picture(
+            pictures.push(Picture::radiance(
                 &gt,
                 exposure,
                 "ground truth",
                 "the coupled ground truth \
-                R_k[kd albedo d(n, l) + ks s(n, h)]: each texel's colour with its normal"
-                    .into(),
+                R_k[kd albedo d(n, l) + ks s(n, h)]: each texel's colour with its normal",
             ));
-            pictures.push(picture(
+            pictures.push(Picture::radiance(
                 &floor,
                 exposure,
                 "independent floor",
-                LIMITATION.into(),
+                LIMITATION,
             ));
         }
         for ((m, b), row) in methods.iter().zip(&bakes).zip(&mut rows[1..]) {
@@ -183,7 +166,7 @@ fn run(q: ColourRequest, token: &Token) -> Option<Result<ColourOutcome, String>>
                         m.info.name
                     ),
                 };
-                pictures.push(picture(
+                pictures.push(Picture::radiance(
                     &img,
                     exposure,
                     &format!("{} · {e:.4}", m.id()),
@@ -226,16 +209,6 @@ fn run(q: ColourRequest, token: &Token) -> Option<Result<ColourOutcome, String>>
     }))
 }
 
-/// The exposure (stops) that maps the mean of `img` to 0.25 before tone mapping.
-fn auto_exposure(img: &Planes) -> f32 {
-    let mean = img.data.iter().map(|&v| v as f64).sum::<f64>() / img.data.len().max(1) as f64;
-    if mean > 0.0 {
-        (0.25 / mean).log2() as f32
-    } else {
-        0.0
-    }
-}
-
 /// The window's state and its background job.
 #[derive(Default)]
 pub struct ColourState {
@@ -248,7 +221,7 @@ pub struct ColourState {
     submitted: Option<ColourKey>,
     pub result: Option<Result<ColourOutcome, String>>,
     progress: Arc<Progress>,
-    textures: Option<(DataId, Vec<egui::TextureHandle>)>,
+    textures: Textures,
 }
 
 impl ColourState {
@@ -376,28 +349,7 @@ impl ColourState {
     }
 }
 
-fn outcome(
-    ui: &mut egui::Ui,
-    textures: &mut Option<(DataId, Vec<egui::TextureHandle>)>,
-    o: &ColourOutcome,
-    timings: bool,
-) {
-    if textures.as_ref().is_none_or(|(id, _)| *id != o.id) {
-        let tex = o
-            .pictures
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                ui.ctx().load_texture(
-                    format!("colour-{i}"),
-                    p.image.clone(),
-                    egui::TextureOptions::NEAREST,
-                )
-            })
-            .collect();
-        *textures = Some((o.id, tex));
-    }
-    let Some((_, tex)) = &*textures else { return };
+fn outcome(ui: &mut egui::Ui, textures: &mut Textures, o: &ColourOutcome, timings: bool) {
     ui.strong(format!(
         "Level {}: {} (rel. RMSE against the ground truth under each method's name)",
         o.key.level,
@@ -408,18 +360,7 @@ fn outcome(
         }
     ));
     // One row: the truth, the floor, every method and the covariance.
-    let n = o.pictures.len().max(1) as f32;
-    let side = ((ui.available_width() - 8.0 * n) / n).clamp(48.0, 150.0);
-    ui.horizontal_wrapped(|ui| {
-        for (p, t) in o.pictures.iter().zip(tex) {
-            ui.vertical(|ui| {
-                ui.set_width(side);
-                ui.add(egui::Image::new(t).fit_to_exact_size(egui::vec2(side, side)))
-                    .on_hover_text(&p.tip);
-                ui.label(RichText::new(&p.label).small());
-            });
-        }
-    });
+    textures.row(ui, "colour", o.id, &o.pictures, o.pictures.len(), 1.0);
     ui.weak(format!(
         "covariance: full colour at {:.4}",
         o.covariance_max

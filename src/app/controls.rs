@@ -34,6 +34,7 @@ pub struct Toggles<'a> {
     pub cost: &'a mut bool,
     pub shadows: &'a mut bool,
     pub colour: &'a mut bool,
+    pub env: &'a mut bool,
     pub help: &'a mut bool,
 }
 
@@ -112,6 +113,10 @@ fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Togg
         ui.toggle_value(toggles.colour, "Colour").on_hover_text(
             "colour that follows the normals: the ground truth, the albedo filtered on its \
              own, the methods that carry colour, the colour-shading covariance",
+        );
+        ui.toggle_value(toggles.env, "Environment").on_hover_text(
+            "light from an environment (a sky, a park, your own HDR): its quadrature ground \
+             truth and every method's one-lookup answer",
         );
         ui.toggle_value(toggles.help, "Help");
     });

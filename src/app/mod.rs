@@ -15,6 +15,7 @@ mod compute;
 mod controls;
 mod converge;
 mod cost_curve;
+mod environment;
 mod export_dialog;
 mod exports;
 mod gpu_panes;
@@ -22,6 +23,7 @@ mod inspector;
 mod jobs;
 mod panes;
 mod perspective;
+mod pictures;
 mod plots;
 mod settings;
 mod shadows;
@@ -33,6 +35,8 @@ mod work;
 
 #[cfg(test)]
 mod colour_tests;
+#[cfg(test)]
+mod environment_tests;
 #[cfg(test)]
 mod perspective_tests;
 #[cfg(test)]
@@ -100,6 +104,7 @@ pub struct NdfApp {
     pub cost: cost_curve::CostCurveWindow,
     pub shadows: shadows::ShadowsState,
     pub colour: colour::ColourState,
+    pub env: environment::EnvState,
     pub help: windows::HelpWindow,
     pub method_info: windows::MethodInfoWindow,
     pub status: StatusBar,
@@ -128,6 +133,7 @@ impl NdfApp {
             cost: Default::default(),
             shadows: Default::default(),
             colour: Default::default(),
+            env: Default::default(),
             help: Default::default(),
             method_info: Default::default(),
             status: Default::default(),
@@ -220,6 +226,7 @@ impl NdfApp {
             || self.cost.busy()
             || self.shadows.busy()
             || self.colour.busy()
+            || self.env.busy()
             || self.panes.pending.click.is_some()
     }
 
@@ -414,6 +421,8 @@ impl NdfApp {
             let s = &self.settings;
             let key = self.colour.key(l, &s.shading, s.level, &s.methods);
             self.colour.request(ctx, key, l);
+            self.env.poll();
+            self.env.request(ctx, l, &s.shading, s.level, &s.methods);
         }
     }
 
@@ -521,6 +530,7 @@ impl NdfApp {
                         cost: &mut self.cost.open,
                         shadows: &mut self.shadows.open,
                         colour: &mut self.colour.open,
+                        env: &mut self.env.open,
                         help: &mut self.help.open,
                     };
                     self.controls.ui(
@@ -629,6 +639,7 @@ impl NdfApp {
         ) {
             self.apply(Action::Open(spec));
         }
+        self.env.ui(&ctx, self.status.show_timings);
         let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
         let (inputs, dx) = (
             self.settings.map.input_files(),

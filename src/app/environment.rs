@@ -1,0 +1,365 @@
+//! The Environment window: light from an environment instead of one direction (MATH.md,
+//! "Light from an environment"). Open an environment (the builtin sky, the shipped park,
+//! or an equirectangular OpenEXR / Radiance .hdr file), turn it, pick the resolution the
+//! truth integrates at; the window shows it as a strip, the quadrature ground truth at
+//! the panes' level, every method's environment path beside it and a table of their
+//! errors. Computed in the background on the CPU renderer; a file that cannot be read
+//! is named with the reason, and the last environment stays.
+
+use super::compute::{DataId, Loaded, Progress};
+use super::jobs::{Token, Worker, guarded};
+use super::pictures::{Picture, Textures, auto_exposure};
+use egui::RichText;
+use ndfscope_core::env::{
+    Environment, Lighting, ground_truth_env_texel_aligned, method_env_texel_aligned,
+};
+use ndfscope_core::methods::{Base, METHODS, MethodSettings};
+use ndfscope_core::metrics;
+use ndfscope_core::render::Prepared;
+use ndfscope_core::scene::Shading;
+use std::sync::Arc;
+
+/// The shipped environment (Poly Haven's Rooitou Park, CC0; assets/env/SOURCES.md).
+pub const PARK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/rooitou_park.exr");
+
+/// The resolutions offered for the truth's quadrature.
+const SIZES: [(usize, usize); 4] = [(32, 16), (64, 32), (128, 64), (256, 128)];
+
+const TEACHING: &str = "The light is the environment above the surface's horizon, not one \
+direction. The ground truth sums each texel's exact shading over every texel of the \
+environment (its cost is map texels times environment texels: the reason engines \
+prefilter). The methods read it their own way, in one lookup or a few: a method whose lobe \
+is one or more Blinn-Phong or GGX lobes (linear, toksvig, vmf, the engines' rules, fit) \
+moves each lobe to the reflection direction and reads the environment prefiltered at its \
+concentration: right for round lobes seen from above, wrong for a lobe stretched at grazing \
+views (the warp is exact only for a delta) and for lobes near the horizon, where the clip \
+cuts them. sh multiplies its coefficients with the environment's (Han et al. 2007): exact \
+for what it stores, limited by the order as under one light. gaussian and lean have no \
+one-lookup form: their own lobe is summed over the environment. The diffuse term of every \
+method is its own D_A summed over the environment (sh and sh-colour: one SH product).";
+
+/// What the figures depend on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvKey {
+    pub map: DataId,
+    pub shading: Shading,
+    pub level: usize,
+    pub settings: MethodSettings,
+    pub env: EnvChoice,
+}
+
+/// Which environment, turned how, at which resolution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvChoice {
+    /// A file path or `builtin:sky`.
+    pub spec: String,
+    pub rotate: f32,
+    pub size: (usize, usize),
+}
+
+impl Default for EnvChoice {
+    fn default() -> Self {
+        EnvChoice {
+            spec: "builtin:sky".into(),
+            rotate: 0.0,
+            size: (64, 32),
+        }
+    }
+}
+
+pub struct EnvRequest {
+    key: EnvKey,
+    prepared: Arc<Prepared>,
+    progress: Arc<Progress>,
+}
+
+pub struct EnvOutcome {
+    pub key: EnvKey,
+    pub id: DataId,
+    /// Where the light came from, in words.
+    pub source: String,
+    /// The environment as it lights the surface (turned and resampled).
+    pub strip: Picture,
+    /// The truth, then every method (METHODS order).
+    pub pictures: Vec<Picture>,
+    /// Per method (METHODS order): relative RMSE against the truth.
+    pub errors: Vec<(&'static str, f64)>,
+    pub truth_seconds: f64,
+}
+
+/// The job's state: the last environment made ready.
+#[derive(Default)]
+struct JobCache {
+    lit: Option<(EnvChoice, Arc<Lighting>, Picture)>,
+}
+
+fn run(q: EnvRequest, cache: &mut JobCache, token: &Token) -> Option<Result<EnvOutcome, String>> {
+    let p = &*q.prepared;
+    let key = &q.key;
+    if cache.lit.as_ref().map(|c| &c.0) != Some(&key.env) {
+        q.progress.set("reading the environment", 0.0);
+        let made = guarded("environment", || {
+            let env = Environment::from_spec(&key.env.spec)?;
+            let env = env
+                .rotated(key.env.rotate as f64)
+                .resized(key.env.size.0, key.env.size.1)?;
+            Ok::<_, ndfscope_core::Error>(env)
+        });
+        let env = match made {
+            Ok(Ok(e)) => e,
+            Ok(Err(e)) => return Some(Err(e.to_string())),
+            Err(e) => return Some(Err(e)),
+        };
+        let planes = env.to_planes();
+        let strip = Picture::radiance(
+            &planes,
+            auto_exposure(&planes),
+            &env.source,
+            "the environment as it lights the surface: row 0 the zenith, the middle row \
+             the horizon (the lower half is below the surface and clipped)",
+        );
+        q.progress.set("prefiltering the environment", 0.05);
+        let lit = match guarded("prefilter", || Lighting::new(&env, &|_| {})) {
+            Ok(l) => Arc::new(l),
+            Err(e) => return Some(Err(e)),
+        };
+        cache.lit = Some((key.env.clone(), lit, strip));
+    }
+    let (_, lit, strip) = cache.lit.as_ref().expect("made above");
+    let k = key.level.min(p.level_count() - 1);
+    q.progress.set("the quadrature ground truth", 0.1);
+    let t = std::time::Instant::now();
+    let gt = match guarded("truth", || {
+        ground_truth_env_texel_aligned(p, &key.shading, lit, k, &|_| {})
+    }) {
+        Ok(g) => g,
+        Err(e) => return Some(Err(e)),
+    };
+    let truth_seconds = t.elapsed().as_secs_f64();
+    let exposure = auto_exposure(&gt);
+    let mut pictures = vec![Picture::radiance(
+        &gt,
+        exposure,
+        "ground truth",
+        "the quadrature over the environment's texels of each texel's exact shading, R_k",
+    )];
+    let mut errors = Vec::new();
+    for (i, m) in METHODS.iter().enumerate() {
+        if token.superseded() {
+            return None;
+        }
+        q.progress.set(
+            &format!("{} under the environment", m.id()),
+            0.2 + 0.8 * i as f32 / METHODS.len() as f32,
+        );
+        let made = guarded(m.id(), || {
+            let b = p.bake_levels(
+                m.build_for(&key.settings, Base::of(&key.shading)),
+                k..=k,
+                &|_| {},
+            );
+            method_env_texel_aligned(p, &b, &key.shading, lit, k)
+        });
+        match made {
+            Ok(img) => {
+                let e = metrics::compare(&gt, &img).rel_rmse;
+                pictures.push(Picture::radiance(
+                    &img,
+                    exposure,
+                    &format!("{} · {e:.3}", m.id()),
+                    m.info.name,
+                ));
+                errors.push((m.id(), e));
+            }
+            Err(e) => return Some(Err(e)),
+        }
+    }
+    q.progress.set("done", 1.0);
+    Some(Ok(EnvOutcome {
+        key: q.key.clone(),
+        id: DataId::fresh(),
+        source: lit.source.clone(),
+        strip: Picture {
+            label: strip.label.clone(),
+            tip: strip.tip.clone(),
+            image: strip.image.clone(),
+        },
+        pictures,
+        errors,
+        truth_seconds,
+    }))
+}
+
+/// The window's state and its background job.
+#[derive(Default)]
+pub struct EnvState {
+    pub open: bool,
+    pub choice: EnvChoice,
+    /// The path typed in the window.
+    typed: String,
+    worker: Option<Worker<EnvRequest, Result<EnvOutcome, String>>>,
+    submitted: Option<EnvKey>,
+    /// The last environment that could be made, and the last error (a file that could
+    /// not be read: the last good one stays).
+    pub result: Option<EnvOutcome>,
+    pub error: Option<String>,
+    progress: Arc<Progress>,
+    textures: Textures,
+    strip: Textures,
+}
+
+impl EnvState {
+    pub fn busy(&self) -> bool {
+        self.worker.as_ref().is_some_and(|w| w.busy())
+    }
+
+    pub fn poll(&mut self) {
+        match self.worker.as_mut().and_then(|w| w.poll()) {
+            Some(Ok(o)) => {
+                self.result = Some(o);
+                self.error = None;
+            }
+            Some(Err(e)) => {
+                // Back to the environment shown, so that the same bad file is not read
+                // again and again.
+                self.error = Some(e);
+                if let Some(o) = &self.result {
+                    self.choice = o.key.env.clone();
+                    self.submitted = Some(o.key.clone());
+                }
+            }
+            None => {}
+        }
+    }
+
+    /// Ask for the figures of the loaded map at the app's shading and level while the
+    /// window is open.
+    pub fn request(
+        &mut self,
+        ctx: &egui::Context,
+        l: &Loaded,
+        shading: &Shading,
+        level: usize,
+        settings: &MethodSettings,
+    ) {
+        let key = EnvKey {
+            map: l.map_id,
+            shading: *shading,
+            level: level.min(l.prepared.level_count() - 1),
+            settings: settings.clone(),
+            env: self.choice.clone(),
+        };
+        if !self.open || self.submitted.as_ref() == Some(&key) {
+            return;
+        }
+        let worker = self.worker.get_or_insert_with(|| {
+            let c = ctx.clone();
+            let mut cache = JobCache::default();
+            Worker::new(
+                "environment",
+                move |q, t| run(q, &mut cache, t),
+                move || c.request_repaint(),
+            )
+        });
+        self.progress.set("starting", 0.0);
+        self.submitted = Some(key.clone());
+        worker.submit(EnvRequest {
+            key,
+            prepared: l.prepared.clone(),
+            progress: self.progress.clone(),
+        });
+    }
+
+    /// The window. `timings`: show how long the truth took (off in snapshots).
+    pub fn ui(&mut self, ctx: &egui::Context, timings: bool) {
+        if !self.open {
+            return;
+        }
+        let mut open = self.open;
+        egui::Window::new("Environment light")
+            .open(&mut open)
+            .default_size([760.0, (ctx.content_rect().height() - 80.0).max(400.0)])
+            .max_width(780.0)
+            .default_pos(egui::pos2(300.0, 60.0))
+            .vscroll(true)
+            .show(ctx, |ui| self.contents(ui, timings));
+        self.open = open;
+    }
+
+    fn contents(&mut self, ui: &mut egui::Ui, timings: bool) {
+        ui.label(RichText::new(TEACHING).small());
+        ui.horizontal(|ui| {
+            if ui.button("builtin sky").clicked() {
+                self.choice.spec = "builtin:sky".into();
+            }
+            if ui.button("park (assets/env)").clicked() {
+                self.choice.spec = PARK.into();
+            }
+            if ui.button("Open…").clicked()
+                && let Some(p) = rfd::FileDialog::new()
+                    .add_filter("environments", &["exr", "hdr"])
+                    .pick_file()
+            {
+                self.choice.spec = p.display().to_string();
+            }
+            let edit = ui.add(
+                egui::TextEdit::singleline(&mut self.typed)
+                    .hint_text("or a path, Enter")
+                    .desired_width(200.0),
+            );
+            if edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+                self.choice.spec = self.typed.trim().to_string();
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.add(egui::Slider::new(&mut self.choice.rotate, -180.0..=180.0).text("turned (°)"));
+            egui::ComboBox::from_label("resolution of the truth")
+                .selected_text(format!("{}x{}", self.choice.size.0, self.choice.size.1))
+                .show_ui(ui, |ui| {
+                    for s in SIZES {
+                        ui.selectable_value(&mut self.choice.size, s, format!("{}x{}", s.0, s.1));
+                    }
+                });
+            if self.busy() {
+                ui.spinner();
+                let (t, f) = self.progress.get();
+                ui.weak(format!("{t} ({:.0}%)", f * 100.0));
+            }
+        });
+        if let Some(e) = &self.error {
+            ui.colored_label(egui::Color32::RED, e);
+        }
+        let Some(o) = &self.result else {
+            ui.label("computing…");
+            return;
+        };
+        ui.label(format!("{}; level {}", o.source, o.key.level));
+        self.strip.row(
+            ui,
+            "environment-strip",
+            o.id,
+            std::slice::from_ref(&o.strip),
+            1,
+            2.0,
+        );
+        ui.strong("The ground truth and every method under it (rel. RMSE against the truth)");
+        self.textures
+            .row(ui, "environment", o.id, &o.pictures, 6, 1.0);
+        ui.collapsing("The methods from the closest to the truth", |ui| {
+            let mut by = o.errors.clone();
+            by.sort_by(|a, b| a.1.total_cmp(&b.1));
+            egui::Grid::new("environment-errors")
+                .striped(true)
+                .show(ui, |ui| {
+                    for (id, e) in by {
+                        ui.label(id);
+                        ui.label(RichText::new(format!("{e:.4}")).monospace());
+                        ui.end_row();
+                    }
+                });
+        });
+        if timings {
+            ui.weak(format!("the truth took {:.2} s", o.truth_seconds));
+        }
+    }
+}
