@@ -555,3 +555,122 @@ fn a_map_argument_opens_the_app() {
     assert!(!err.contains("unexpected argument"), "{err}");
     ok(&["info", "--list"]);
 }
+
+/// A map with colour: report.json's colour block (the independent floor, the library's
+/// exactly) and the covariance heatmap; none without colour. `--env`: the environment
+/// block and the quadrature truth of that environment, turned and resampled as asked;
+/// a bad environment and shadows under an environment are refused.
+#[test]
+fn compare_colour_and_environment() {
+    use ndfscope_core::env::{Environment, Lighting, ground_truth_env_texel_aligned};
+    use ndfscope_core::render::Prepared;
+    let out = tmp("colour");
+    let o = out.to_str().unwrap();
+    ok(&[
+        "compare",
+        "--map",
+        "builtin:tiles@64x64",
+        "--kd",
+        "1",
+        "--level",
+        "2",
+        "--out",
+        o,
+    ]);
+    let r = report(&out);
+    let c = &r["color"];
+    assert!(
+        c["independent_floor"]["rel_rmse"].as_f64().unwrap() > 1e-3,
+        "{c}"
+    );
+    let carriers = c["carriers"].as_array().unwrap();
+    assert_eq!(
+        carriers.len(),
+        METHODS.iter().filter(|m| m.info.color.is_some()).count()
+    );
+    assert!(out.join("color_covariance.png").exists());
+    let floor = read_radiance(&out.join("independent_floor.exr"));
+    let surface = ndfscope_core::map::open("builtin:tiles@64x64", &Default::default()).unwrap();
+    let p = Prepared::new(surface);
+    let s = ndfscope_core::scene::Shading {
+        kd: 1.0,
+        ..Default::default()
+    };
+    let want = ndfscope_core::correlation::independent_floor(&p, &s, 2);
+    assert_eq!(floor.data, want.data);
+    ok(&["compare", "--map", "builtin:bumps@16x16", "--out", o]);
+    assert!(report(&out)["color"].is_null());
+
+    let env_out = tmp("environment");
+    let e = env_out.to_str().unwrap();
+    ok(&[
+        "compare",
+        "--map",
+        "builtin:tiles@32x32",
+        "--env",
+        "builtin:sky",
+        "--env-rotate",
+        "30",
+        "--env-size",
+        "16x8",
+        "--kd",
+        "0.5",
+        "--level",
+        "1",
+        "--out",
+        e,
+    ]);
+    let r = report(&env_out);
+    let env = &r["environment"];
+    assert_eq!(env["size"], serde_json::json!([16, 8]));
+    assert!(
+        env["source"].as_str().unwrap().contains("builtin:sky"),
+        "{env}"
+    );
+    assert!(env["truth_seconds"].is_number());
+    for m in METHODS {
+        assert!(r["methods"][m.id()]["rel_rmse"].is_number(), "{}", m.id());
+    }
+    let sky = Environment::from_spec("builtin:sky")
+        .unwrap()
+        .rotated(30.0)
+        .resized(16, 8)
+        .unwrap();
+    let surface = ndfscope_core::map::open("builtin:tiles@32x32", &Default::default()).unwrap();
+    let p = Prepared::new(surface);
+    let s = ndfscope_core::scene::Shading {
+        kd: 0.5,
+        ..Default::default()
+    };
+    let want = ground_truth_env_texel_aligned(&p, &s, &Lighting::new(&sky, &|_| {}), 1, &|_| {});
+    assert_eq!(
+        read_radiance(&env_out.join("ground_truth.exr")).data,
+        want.data
+    );
+    let missing = env_out.join("no_such_sky.exr");
+    fails(
+        &[
+            "compare",
+            "--map",
+            "builtin:tiles@32x32",
+            "--env",
+            missing.to_str().unwrap(),
+            "--out",
+            e,
+        ],
+        "no_such_sky.exr",
+    );
+    fails(
+        &[
+            "compare",
+            "--map",
+            "builtin:tiles@32x32",
+            "--env",
+            "builtin:sky",
+            "--shadows",
+            "--out",
+            e,
+        ],
+        "--env",
+    );
+}

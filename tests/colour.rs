@@ -188,3 +188,47 @@ fn carriers_beat_independent_filtering_where_colour_follows_the_relief() {
         }
     }
 }
+
+/// Under an environment of one bright texel, a carrier's coloured diffuse term is its
+/// directional one towards that texel times the texel's power (E dOmega): the
+/// environment path carries the colour as the directional one does (sh-colour's SH
+/// product included).
+#[test]
+fn carriers_under_one_bright_texel_are_their_directional_selves() {
+    use ndfscope_core::env::{Environment, Lighting, method_env_texel_aligned, texel_direction};
+    let (w, h, i, j) = (32, 16, 5, 4);
+    let mut texels = vec![glam::Vec3::ZERO; w * h];
+    texels[j * w + i] = glam::Vec3::splat(100.0);
+    let env = Environment::new(w, h, texels, "one texel").unwrap();
+    let lit = Lighting::new(&env, &|_| {});
+    let power = lit
+        .texels()
+        .iter()
+        .map(|t| t.power)
+        .fold(glam::Vec3::ZERO, |a, b| a + b);
+    let dir = texel_direction(w, h, i, j);
+    let p = tiles(32);
+    let s = Shading {
+        light: dir,
+        ..diffuse()
+    };
+    for m in carriers() {
+        for k in [0, 2] {
+            let b = p.bake_levels(m.build(&MethodSettings::default()), k..=k, &|_| {});
+            let under = method_env_texel_aligned(&p, &b, &s, &lit, k);
+            let one = render::method_texel_aligned(&p, &b, &s, k);
+            let want = Planes {
+                data: one
+                    .data
+                    .iter()
+                    .enumerate()
+                    .map(|(n, v)| v * power[n % 3])
+                    .collect(),
+                ..one.clone()
+            };
+            let e = metrics::max_abs_error(&want, &under) / peak(&want);
+            // f32: the power and the sums over the texels in another order.
+            assert!(e < 1e-5, "{} level {k}: {e} of the peak", m.id());
+        }
+    }
+}
