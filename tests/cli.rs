@@ -628,6 +628,7 @@ fn compare_colour_and_environment() {
         "{env}"
     );
     assert!(env["truth_seconds"].is_number());
+    assert_eq!(read_radiance(&env_out.join("environment.exr")).width, 16);
     for m in METHODS {
         assert!(r["methods"][m.id()]["rel_rmse"].is_number(), "{}", m.id());
     }

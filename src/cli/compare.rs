@@ -52,6 +52,9 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     prepared.check_level(a.level)?;
     let env = a.env.setup()?;
     out_dir(&a.out, &inputs)?;
+    if let Some(e) = &env {
+        e.write(&a.out, &inputs)?;
+    }
     let t = Instant::now();
     let gt = match &env {
         Some(e) => ground_truth_env_texel_aligned(&prepared, &s, &e.lighting, a.level, &|_| {}),

@@ -28,6 +28,8 @@ pub struct EnvArgs {
 
 /// The environment made ready, and what report.json says of it.
 pub struct EnvSetup {
+    /// The environment as it lights the surface (turned and resampled).
+    pub env: Environment,
     pub lighting: Lighting,
     pub source: String,
     pub size: (usize, usize),
@@ -54,6 +56,7 @@ impl EnvArgs {
         };
         let lighting = Lighting::new(&env, &|_| {});
         Ok(Some(EnvSetup {
+            env,
             lighting,
             source,
             size: (w, h),
@@ -63,6 +66,14 @@ impl EnvArgs {
 }
 
 impl EnvSetup {
+    /// `environment.{exr,png}` in `dir`: the environment as it lights the surface,
+    /// equirectangular, row 0 the zenith.
+    pub fn write(&self, dir: &std::path::Path, inputs: &[std::path::PathBuf]) -> Result<()> {
+        let img = self.env.to_planes();
+        let exposure = super::output::auto_exposure(&img);
+        super::output::write_radiance(dir, "environment", &img, exposure, inputs)
+    }
+
     /// report.json's "environment" block.
     pub fn json(&self, truth_seconds: f64) -> Value {
         json!({
