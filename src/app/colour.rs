@@ -300,7 +300,7 @@ impl ColourState {
                     ui.label(
                         "This map has no colour map: open one with its colour (the \
                               Map section's colour map), or the shipped brick map with its \
-                              grey base colour, whose mortar is dark in the grooves.",
+                              grey base colour, whose mortar is lighter than its bricks.",
                     );
                     if ui
                         .button("Open the brick map with its grey base colour")
@@ -308,6 +308,8 @@ impl ColourState {
                     {
                         let mut spec = ndfscope_core::map::MapSpec::new(BRICK_NORMAL);
                         spec.color = Some(BRICK_COLOR.into());
+                        // A DirectX (-Y) map, as its source says.
+                        spec.options.directx = true;
                         want = Some(spec);
                     }
                     return;

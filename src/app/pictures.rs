@@ -4,6 +4,7 @@
 
 use super::compute::DataId;
 use egui::{ColorImage, RichText};
+pub use ndfscope_core::color::auto_exposure;
 use ndfscope_core::color::tonemap_rgb;
 use ndfscope_core::planes::Planes;
 
@@ -22,16 +23,6 @@ impl Picture {
             tip: tip.into(),
             image: ColorImage::from_rgb([img.width, img.height], &tonemap_rgb(&img.data, exposure)),
         }
-    }
-}
-
-/// The exposure (stops) that maps the mean of `img` to 0.25 before tone mapping.
-pub fn auto_exposure(img: &Planes) -> f32 {
-    let mean = img.data.iter().map(|&v| v as f64).sum::<f64>() / img.data.len().max(1) as f64;
-    if mean > 0.0 {
-        (0.25 / mean).log2() as f32
-    } else {
-        0.0
     }
 }
 

@@ -2,6 +2,7 @@
 //! radiance images (EXR + tone-mapped PNG), comparisons with error heatmaps, tables.
 
 use anyhow::{Context, Result, bail};
+pub use ndfscope_core::color::auto_exposure;
 use ndfscope_core::color::{error_heatmap, side_by_side_rgb8, tonemap_rgb};
 use ndfscope_core::export::{refuse_overwrite, write_exr_rgb, write_png_rgb8};
 use ndfscope_core::metrics::{self, Metrics};
@@ -100,16 +101,6 @@ pub fn write_comparison(
         &sbs,
     )?;
     Ok((report, scale, exposure))
-}
-
-/// The exposure (stops) that maps the mean of `img` to 0.25 before tone mapping.
-pub fn auto_exposure(img: &Planes) -> f32 {
-    let mean = img.data.iter().map(|&v| v as f64).sum::<f64>() / img.data.len().max(1) as f64;
-    if mean > 0.0 {
-        (0.25 / mean).log2() as f32
-    } else {
-        0.0
-    }
 }
 
 pub fn write_json(path: &Path, v: &Value) -> Result<()> {

@@ -33,6 +33,17 @@ pub fn grey8(v: &[f32]) -> Vec<u8> {
         .collect()
 }
 
+/// The exposure (stops) that maps the mean of `img` to 0.25 before tone mapping (0 for
+/// a black image).
+pub fn auto_exposure(img: &crate::planes::Planes) -> f32 {
+    let mean = img.data.iter().map(|&v| v as f64).sum::<f64>() / img.data.len().max(1) as f64;
+    if mean > 0.0 {
+        (0.25 / mean).log2() as f32
+    } else {
+        0.0
+    }
+}
+
 /// One radiance value to an 8-bit display value.
 #[inline]
 pub fn tonemap(v: f32, exposure: f32) -> u8 {

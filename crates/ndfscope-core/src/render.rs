@@ -15,7 +15,7 @@
 //! axis.
 
 use crate::brdf::half_vector;
-use crate::methods::{Baked, Evaluator};
+use crate::methods::{Baked, Evaluator, Texel};
 use crate::planes::Planes;
 use crate::pyramid;
 use crate::scene::{Perspective, Shading};
@@ -32,8 +32,22 @@ pub use crate::prepared::Prepared;
 /// One method in the texel-aligned view at level k (times its visibility method's V^_k
 /// on a shadowed surface).
 pub fn method_texel_aligned(p: &Prepared, baked: &Baked, s: &Shading, k: usize) -> Planes {
-    let eval = baked.method.evaluator(s.alpha);
     let (l, h) = (s.l(), s.h());
+    per_texel(p, baked, s, k, |t, albedo| {
+        texel_radiance(t, albedo, l, h, s)
+    })
+}
+
+/// An image of level k of `baked` whose texel is `f` of its parameters made ready and
+/// its filtered albedo, times its visibility method's V^_k on a shadowed surface.
+pub fn per_texel(
+    p: &Prepared,
+    baked: &Baked,
+    s: &Shading,
+    k: usize,
+    f: impl Fn(&dyn Texel, Vec3) -> Vec3 + Sync,
+) -> Planes {
+    let eval = baked.method.evaluator(s.alpha);
     let (w, hh) = p.level_size(k);
     let c = baked.channels();
     let mut out = Planes::new(w, hh, 3);
@@ -44,7 +58,7 @@ pub fn method_texel_aligned(p: &Prepared, baked: &Baked, s: &Shading, k: usize) 
             let mut par = vec![0.0f32; c];
             for x in 0..w {
                 baked.params(k, x, y, &mut par);
-                let mut v = radiance(eval.as_ref(), &par, p.albedo_at(k, x, y), l, h, s);
+                let mut v = f(eval.prepare(&par).as_ref(), p.albedo_at(k, x, y));
                 if let Some(sh) = &p.shadowing {
                     v *= sh.at_level(k, x, y);
                 }
@@ -65,7 +79,12 @@ pub fn radiance(
     s: &Shading,
 ) -> Vec3 {
     // One preparation of the texel serves both terms.
-    let t = e.prepare(par);
+    texel_radiance(e.prepare(par).as_ref(), albedo, l, h, s)
+}
+
+/// [`radiance`] of a texel made ready.
+#[inline]
+pub fn texel_radiance(t: &dyn Texel, albedo: Vec3, l: Vec3, h: Vec3, s: &Shading) -> Vec3 {
     let mut v = Vec3::ZERO;
     if s.kd != 0.0 {
         v += s.kd * t.diffuse_albedo(l, albedo);

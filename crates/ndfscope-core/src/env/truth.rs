@@ -94,27 +94,10 @@ pub fn method_env_texel_aligned(
     env: &Lighting,
     k: usize,
 ) -> Planes {
-    let eval = baked.method.evaluator(s.alpha);
     let v = s.v();
     // The half-vector projection of this view, made once before the texels ask for it.
     let _ = env.half_sh(v);
-    let (w, hh) = p.level_size(k);
-    let c = baked.channels();
-    let mut out = Planes::new(w, hh, 3);
-    out.data
-        .par_chunks_mut(w * 3)
-        .enumerate()
-        .for_each(|(y, row)| {
-            let mut par = vec![0.0f32; c];
-            for x in 0..w {
-                baked.params(k, x, y, &mut par);
-                let t = eval.prepare(&par);
-                let mut val = t.env_radiance(env, v, p.albedo_at(k, x, y), s.kd, s.ks);
-                if let Some(sh) = &p.shadowing {
-                    val *= sh.at_level(k, x, y);
-                }
-                row[x * 3..x * 3 + 3].copy_from_slice(&val.to_array());
-            }
-        });
-    out
+    crate::render::per_texel(p, baked, s, k, |t, albedo| {
+        t.env_radiance(env, v, albedo, s.kd, s.ks)
+    })
 }

@@ -127,16 +127,7 @@ impl<P: ColorPart> Method for Colored<P> {
         progress: &(dyn Fn(f32) + Sync),
     ) -> Vec<Planes> {
         if self.base.linear() {
-            return crate::pyramid::build_range(
-                footprints,
-                self.channels(),
-                levels,
-                |x, y, out| {
-                    let (n, r) = src.at(x, y);
-                    self.encode_surface(n, r, src.albedo(x, y), out)
-                },
-                progress,
-            );
+            return super::bake_encoded(self, src, footprints, levels, progress);
         }
         let first = *levels.start();
         let base = self.base.bake_levels(src, footprints, levels, progress);

@@ -47,12 +47,15 @@ pub static INFO: MethodInfo = MethodInfo {
     settings: &[],
     default_pane: false,
     color: None,
-    expect: Expect {
-        exact_at_level0: false,
-        lobe_is_density: true,
-        vgroove: VGroove::ElongatedAcross,
-        filters_the_ndf: true,
-    },
+    expect: EXPECT,
+};
+
+/// What the shared tests hold lean to (its colour carrier shares it).
+pub const EXPECT: Expect = Expect {
+    exact_at_level0: false,
+    lobe_is_density: true,
+    vgroove: VGroove::ElongatedAcross,
+    filters_the_ndf: true,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

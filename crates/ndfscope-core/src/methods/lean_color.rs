@@ -29,7 +29,7 @@
 
 use super::colored::{ColorPart, Colored};
 use super::lean::{Lean, MIN_NZ};
-use super::{ColorInfo, Expect, MethodEntry, MethodInfo, MethodSettings, Stat, VGroove};
+use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Stat};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::Arc;
@@ -51,12 +51,7 @@ pub static INFO: MethodInfo = MethodInfo {
         exact_at_level0: true,
         below_base: false,
     }),
-    expect: Expect {
-        exact_at_level0: false,
-        lobe_is_density: true,
-        vgroove: VGroove::ElongatedAcross,
-        filters_the_ndf: true,
-    },
+    expect: super::lean::EXPECT,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -427,21 +427,33 @@ pub trait Method: Send + Sync {
         levels: RangeInclusive<usize>,
         progress: &(dyn Fn(f32) + Sync),
     ) -> Vec<Planes> {
-        pyramid::build_range(
-            footprints,
-            self.channels(),
-            levels,
-            |x, y, out| {
-                let (n, r) = src.at(x, y);
-                self.encode_surface(n, r, src.albedo(x, y), out)
-            },
-            progress,
-        )
+        bake_encoded(self, src, footprints, levels, progress)
     }
 
     /// The evaluator for Blinn-Phong exponent `alpha` (per-alpha tables are made here);
     /// built for GGX, `alpha` is unused (the roughness is in the parameters).
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator>;
+}
+
+/// R_k of `m`'s level-0 encoding of `src` (each texel's normal, roughness and albedo),
+/// levels `levels`: the bake of a method whose parameters filter linearly.
+pub fn bake_encoded<M: Method + ?Sized>(
+    m: &M,
+    src: &Source,
+    footprints: &Footprints,
+    levels: RangeInclusive<usize>,
+    progress: &(dyn Fn(f32) + Sync),
+) -> Vec<Planes> {
+    pyramid::build_range(
+        footprints,
+        m.channels(),
+        levels,
+        |x, y, out| {
+            let (n, r) = src.at(x, y);
+            m.encode_surface(n, r, src.albedo(x, y), out)
+        },
+        progress,
+    )
 }
 
 /// Evaluation for one Blinn-Phong exponent. A texel's (possibly interpolated)

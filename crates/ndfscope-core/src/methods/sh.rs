@@ -61,12 +61,15 @@ pub static INFO: MethodInfo = MethodInfo {
     settings: &[&SH_ORDER],
     default_pane: true,
     color: None,
-    expect: Expect {
-        exact_at_level0: false,
-        lobe_is_density: false,
-        vgroove: VGroove::Symmetric,
-        filters_the_ndf: true,
-    },
+    expect: EXPECT,
+};
+
+/// What the shared tests hold sh to (its colour carrier shares it).
+pub const EXPECT: Expect = Expect {
+    exact_at_level0: false,
+    lobe_is_density: false,
+    vgroove: VGroove::Symmetric,
+    filters_the_ndf: true,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

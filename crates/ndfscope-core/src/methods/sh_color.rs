@@ -31,7 +31,7 @@
 
 use super::colored::{ColorPart, Colored};
 use super::sh::{SH_ORDER, Sh};
-use super::{ColorInfo, Expect, MethodEntry, MethodInfo, MethodSettings, Stat, VGroove};
+use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Stat};
 use crate::brdf::diffuse_lambdas;
 use crate::sh;
 use glam::Vec3;
@@ -59,12 +59,7 @@ pub static INFO: MethodInfo = MethodInfo {
         exact_at_level0: false,
         below_base: true,
     }),
-    expect: Expect {
-        exact_at_level0: false,
-        lobe_is_density: false,
-        vgroove: VGroove::Symmetric,
-        filters_the_ndf: true,
-    },
+    expect: super::sh::EXPECT,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

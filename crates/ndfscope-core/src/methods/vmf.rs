@@ -93,12 +93,15 @@ pub static INFO: MethodInfo = MethodInfo {
     settings: &[&VMF_LOBES],
     default_pane: false,
     color: None,
-    expect: Expect {
-        exact_at_level0: false,
-        lobe_is_density: true,
-        vgroove: VGroove::TwoPeaks,
-        filters_the_ndf: true,
-    },
+    expect: EXPECT,
+};
+
+/// What the shared tests hold vmf to (its colour carrier shares it).
+pub const EXPECT: Expect = Expect {
+    exact_at_level0: false,
+    lobe_is_density: true,
+    vgroove: VGroove::TwoPeaks,
+    filters_the_ndf: true,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -32,7 +32,7 @@
 
 use super::colored::{ColorPart, Colored, rgb_names};
 use super::vmf::{LOBE_CHANNELS, VMF_LOBES, Vmf, log_norm, mean_length};
-use super::{ColorInfo, Expect, MethodEntry, MethodInfo, MethodSettings, Source, Stat, VGroove};
+use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Source, Stat};
 use crate::planes::Planes;
 use crate::pyramid::{Footprints, level_size};
 use glam::{DVec3, Vec3};
@@ -57,12 +57,7 @@ pub static INFO: MethodInfo = MethodInfo {
         exact_at_level0: true,
         below_base: true,
     }),
-    expect: Expect {
-        exact_at_level0: false,
-        lobe_is_density: true,
-        vgroove: VGroove::TwoPeaks,
-        filters_the_ndf: true,
-    },
+    expect: super::vmf::EXPECT,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {
