@@ -674,4 +674,27 @@ fn compare_colour_and_environment() {
         ],
         "--env",
     );
+    // The perspective view under the environment: its reference, figures and block.
+    let rd = tmp("render-environment");
+    ok(&[
+        "render",
+        "--map",
+        "builtin:bumps@32x32",
+        "--env",
+        "builtin:sky",
+        "--env-size",
+        "8x4",
+        "--size",
+        "24x16",
+        "--spp",
+        "4",
+        "--footprint-spp",
+        "4",
+        "--out",
+        rd.to_str().unwrap(),
+    ]);
+    let r = report(&rd);
+    assert_eq!(r["environment"]["size"], serde_json::json!([8, 4]));
+    assert_eq!(r["methods"].as_object().unwrap().len(), METHODS.len());
+    assert!(rd.join("environment.png").exists() && rd.join("supersampled.exr").exists());
 }

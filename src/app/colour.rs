@@ -29,12 +29,12 @@ pub const BRICK_COLOR: &str = concat!(
 );
 
 const LIMITATION: &str = "Every method filters the albedo on its own (R_k albedo) and the \
-shading on its own, then multiplies them. Where colour follows the relief (dark mortar on \
-the walls of the grooves) the mean of the product is not the product of the means: the \
-difference is the footprint's covariance of colour and shading, and no method that filters \
-colour separately can remove it, however exact its shading (the independent floor). The \
-methods that carry colour with the normals keep it per lobe (vmf-colour), per direction \
-in bands 0..2 (sh-colour) or per slope (lean-colour).";
+shading on its own, then multiplies them. Where colour follows the relief (a mortar darker \
+or lighter than the bricks, on the walls of the joints) the mean of the product is not the \
+product of the means: the difference is the footprint's covariance of colour and shading, \
+and no method that filters colour separately can remove it, however exact its shading (the \
+independent floor). The methods that carry colour with the normals keep it per lobe \
+(vmf-colour), per direction in bands 0..2 (sh-colour) or per slope (lean-colour).";
 
 /// What the figures depend on.
 #[derive(Clone, Debug, PartialEq)]

@@ -30,7 +30,7 @@ pub struct EnvArgs {
 pub struct EnvSetup {
     /// The environment as it lights the surface (turned and resampled).
     pub env: Environment,
-    pub lighting: Lighting,
+    pub lighting: std::sync::Arc<Lighting>,
     pub source: String,
     pub size: (usize, usize),
     pub seconds: f64,
@@ -54,7 +54,7 @@ impl EnvArgs {
         } else {
             env.source.clone()
         };
-        let lighting = Lighting::new(&env, &|_| {});
+        let lighting = std::sync::Arc::new(Lighting::new(&env, &|_| {}));
         Ok(Some(EnvSetup {
             env,
             lighting,

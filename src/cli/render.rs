@@ -79,6 +79,8 @@ pub struct RenderArgs {
         requires = "shadows"
     )]
     pub pane_visibility: String,
+    #[command(flatten)]
+    pub env: super::environment::EnvArgs,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -121,6 +123,10 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         aniso: a.aniso,
     };
     cam.validate()?;
+    if a.shadows.shadows && a.env.env.is_some() {
+        bail!("--shadows and --env: shadows are cast by one light direction (--light)");
+    }
+    let env = a.env.setup()?;
     let (prepared, shadows) = if a.shadows.shadows {
         let (p, ps) = super::shadows::perspective_setup(
             &a.map,
@@ -131,9 +137,17 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         )?;
         (p, Some(ps))
     } else {
-        (Prepared::new(surface), None)
+        let p = Prepared::new(surface);
+        match &env {
+            // Every reference and method reads the environment from the surface.
+            Some(e) => (p.lit_by(e.lighting.clone()), None),
+            None => (p, None),
+        }
     };
     out_dir(&a.out, &inputs)?;
+    if let Some(e) = &env {
+        e.write(&a.out, &inputs)?;
+    }
     let o = SplitOptions {
         spp: a.spp,
         converge: a.converge,
@@ -228,6 +242,10 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     });
     if let Some(sh) = shadows_json {
         report_json["shadows"] = sh;
+    }
+    if let Some(e) = &env {
+        // The reference's time is the truth's under this environment.
+        report_json["environment"] = e.json(ref_secs);
     }
     write_json(&a.out.join("report.json"), &report_json)?;
     println!(

@@ -35,7 +35,9 @@ pub fn shade_rough_normal(n: Vec3, r: f32, albedo: Vec3, l: Vec3, h: Vec3, s: &S
 
 /// Radiance of level-0 texel (x, y) of `p`: its normal, its albedo and its roughness;
 /// times its true visibility V_x when the surface is shadowed (or V_x alone, as grey,
-/// for a visibility-only surface).
+/// for a visibility-only surface). Lit by an environment ([`Prepared::environment`]),
+/// the sum over its clipped texels of E_j dOmega_j times the same shading towards
+/// omega_j, for the viewer v = 2 (h . l) h - l that `l` and `h` stand for.
 #[inline]
 pub fn shade_texel(p: &Prepared, x: usize, y: usize, l: Vec3, h: Vec3, s: &Shading) -> Vec3 {
     let v = match &p.shadowing {
@@ -44,7 +46,19 @@ pub fn shade_texel(p: &Prepared, x: usize, y: usize, l: Vec3, h: Vec3, s: &Shadi
         None => 1.0,
     };
     let r = p.roughness_at(x, y, s.roughness);
-    shade_rough_normal(p.map.at(x, y), r, p.albedo_at(0, x, y), l, h, s) * v
+    let (n, albedo) = (p.map.at(x, y), p.albedo_at(0, x, y));
+    match &p.environment {
+        None => shade_rough_normal(n, r, albedo, l, h, s) * v,
+        Some(env) => {
+            let eye = (2.0 * h.dot(l) * h - l).normalize();
+            let mut acc = Vec3::ZERO;
+            for t in env.texels() {
+                let hj = half_vector(t.dir, eye);
+                acc += t.power * shade_rough_normal(n, r, albedo, t.dir, hj, s);
+            }
+            acc * v
+        }
+    }
 }
 
 /// Ground truth of the texel-aligned view at level k: R_k of the shaded level-0 texels.

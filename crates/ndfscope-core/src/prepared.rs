@@ -25,6 +25,10 @@ pub struct Prepared {
     /// visibility, every method's render multiplies by its visibility method's
     /// ([`crate::shadows::perspective`]). None: no shadows.
     pub shadowing: Option<Arc<Shadowing>>,
+    /// Light from an environment instead of the shading's direction: every reference
+    /// sums each level-0 texel's shading over its texels, every method's render reads
+    /// it its own way ([`crate::methods::Texel::env_radiance`]). None: one direction.
+    pub environment: Option<Arc<crate::env::Lighting>>,
 }
 
 impl Prepared {
@@ -46,6 +50,16 @@ impl Prepared {
             roughness: surface.roughness.map(Arc::new),
             footprints,
             shadowing: None,
+            environment: None,
+        }
+    }
+
+    /// This surface lit by the environment `env` (see [`Prepared::environment`]),
+    /// sharing the map and its pyramids' storage.
+    pub fn lit_by(&self, env: Arc<crate::env::Lighting>) -> Prepared {
+        Prepared {
+            environment: Some(env),
+            ..self.without_shadowing()
         }
     }
 
@@ -70,6 +84,7 @@ impl Prepared {
             roughness: self.roughness.clone(),
             footprints: self.footprints.clone(),
             shadowing: None,
+            environment: self.environment.clone(),
         }
     }
 
@@ -81,6 +96,7 @@ impl Prepared {
             roughness: self.roughness.clone(),
             footprints: self.footprints.clone(),
             shadowing: self.shadowing.clone(),
+            environment: self.environment.clone(),
         }
     }
 

@@ -32,10 +32,28 @@ pub use crate::prepared::Prepared;
 /// One method in the texel-aligned view at level k (times its visibility method's V^_k
 /// on a shadowed surface).
 pub fn method_texel_aligned(p: &Prepared, baked: &Baked, s: &Shading, k: usize) -> Planes {
-    let (l, h) = (s.l(), s.h());
+    let (l, h, v) = (s.l(), s.h(), s.v());
     per_texel(p, baked, s, k, |t, albedo| {
-        texel_radiance(t, albedo, l, h, s)
+        lit_radiance(p, t, albedo, l, h, v, s)
     })
+}
+
+/// [`texel_radiance`] towards the light `l` and half vector `h`, or, on a surface lit by
+/// an environment, [`Texel::env_radiance`] for the viewer `v`.
+#[inline]
+fn lit_radiance(
+    p: &Prepared,
+    t: &dyn Texel,
+    albedo: Vec3,
+    l: Vec3,
+    h: Vec3,
+    v: Vec3,
+    s: &Shading,
+) -> Vec3 {
+    match &p.environment {
+        Some(env) => t.env_radiance(env, v, albedo, s.kd, s.ks),
+        None => texel_radiance(t, albedo, l, h, s),
+    }
 }
 
 /// An image of level k of `baked` whose texel is `f` of its parameters made ready and
@@ -275,14 +293,16 @@ pub fn method_perspective(p: &Prepared, baked: &Baked, s: &Shading, cam: &Perspe
                             *a += w * q;
                         }
                     }
-                    radiance(eval.as_ref(), &acc, albedo, l, h, s)
+                    let t = eval.prepare(&acc);
+                    lit_radiance(p, t.as_ref(), albedo, l, h, kern.to_eye, s)
                 } else {
                     // Parameters that do not filter linearly: blend evaluated lobes
                     // (shading is linear in the NDF); the albedo is filtered on its own.
                     let mut v = Vec3::ZERO;
                     for &(k, x, y, w) in taps {
                         baked.params(k, x, y, &mut par);
-                        v += radiance(eval.as_ref(), &par, albedo, l, h, s) * w;
+                        let t = eval.prepare(&par);
+                        v += lit_radiance(p, t.as_ref(), albedo, l, h, kern.to_eye, s) * w;
                     }
                     v
                 };
