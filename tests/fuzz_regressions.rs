@@ -88,3 +88,34 @@ fn exr_header_with_many_large_channels_is_refused_before_allocating() {
     let small = exr_1x1(32);
     assert!(load_color_map_from_bytes(p, &small).is_ok());
 }
+
+/// Environments (the `env` fuzz target's loader): a Radiance header claiming
+/// 100000 x 50000 texels is refused before anything of that size is allocated, a file
+/// cut short and one of the wrong shape are refused, each naming the file; a small one
+/// loads.
+#[test]
+fn environments_that_claim_too_much_or_too_little_are_refused() {
+    use ndfscope_core::env::Environment;
+    let header =
+        |w: usize, h: usize| format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n");
+    refused(
+        Environment::from_bytes(Path::new("huge.hdr"), header(100_000, 50_000).as_bytes()),
+        "huge.hdr",
+    );
+    let mut flat = header(16, 8).into_bytes();
+    for _ in 0..16 * 8 {
+        flat.extend_from_slice(&[100, 100, 60, 128]);
+    }
+    let env = Environment::from_bytes(Path::new("flat.hdr"), &flat).unwrap();
+    assert_eq!((env.width, env.height), (16, 8));
+    refused(
+        Environment::from_bytes(Path::new("cut.hdr"), &flat[..flat.len() / 2]),
+        "cut.hdr",
+    );
+    let mut square = header(8, 8).into_bytes();
+    square.extend(std::iter::repeat_n([100u8, 100, 60, 128], 64).flatten());
+    refused(
+        Environment::from_bytes(Path::new("square.hdr"), &square),
+        "square.hdr",
+    );
+}

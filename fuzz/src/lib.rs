@@ -82,3 +82,28 @@ pub fn run_loaders(name: &str, data: &[u8]) {
         check_colors(&c);
     }
 }
+
+/// The environment loader (OpenEXR and Radiance .hdr, found by content) on bytes in
+/// memory, and its promises about an environment it accepts: the size agrees with the
+/// texels, about 2:1, every radiance finite and non-negative; turned and resampled it
+/// keeps them.
+pub fn run_env(data: &[u8]) {
+    use ndfscope_core::env::Environment;
+    let Ok(e) = Environment::from_bytes(Path::new("fuzz.env"), data) else {
+        return;
+    };
+    let check = |e: &Environment| {
+        assert!(e.width >= 1 && e.height >= 1, "empty environment accepted");
+        assert_eq!(e.texels.len(), e.width * e.height, "texel count");
+        for t in &e.texels {
+            assert!(t.is_finite() && t.min_element() >= 0.0, "bad radiance {t}");
+        }
+    };
+    check(&e);
+    let aspect = e.width as f64 / e.height as f64;
+    assert!((1.5..=2.5).contains(&aspect), "{}x{} accepted", e.width, e.height);
+    check(&e.rotated(37.0));
+    if let Ok(small) = e.resized(8, 4) {
+        check(&small);
+    }
+}

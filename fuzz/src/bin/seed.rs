@@ -165,6 +165,8 @@ fn write_exr_variants(
             if image.write().to_buffered(Cursor::new(&mut v)).is_ok() {
                 let t = if half { "half" } else { "float" };
                 seeds.put_image("exr", &format!("{stem}_{t}_{ename}.exr"), &v);
+                // The environment loader reads OpenEXR too (and refuses what is not 2:1).
+                seeds.put("env", &format!("{stem}_{t}_{ename}.exr"), &v);
             }
         }
     }
@@ -231,6 +233,24 @@ fn png_header_only(w: u32, h: u32, depth: u8, colour: u8) -> Vec<u8> {
 }
 
 fn crafted(seeds: &mut Seeds) {
+    // Radiance .hdr environments: a flat 16x8 one, one whose header claims a huge size,
+    // one cut short, one with run-length scanlines.
+    let header = |w: usize, h: usize| format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n");
+    let mut flat = header(16, 8).into_bytes();
+    for i in 0..16 * 8 {
+        flat.extend_from_slice(&[(i % 200) as u8 + 20, 100, 60, 128]);
+    }
+    seeds.put("env", "flat.hdr", &flat);
+    seeds.put("env", "cut.hdr", &flat[..flat.len() / 2]);
+    seeds.put("env", "huge.hdr", header(100_000, 50_000).as_bytes());
+    let mut rle = header(16, 8).into_bytes();
+    for _ in 0..8 {
+        rle.extend_from_slice(&[2, 2, 0, 16]);
+        for _ in 0..4 {
+            rle.extend_from_slice(&[128 + 16, 90]);
+        }
+    }
+    seeds.put("env", "rle.hdr", &rle);
     // A 1x1 16-bit PNG, a grey 8-bit PNG, a truncated PNG, huge headers.
     let one16 = DynamicImage::ImageRgb16(image::ImageBuffer::from_pixel(
         1,

@@ -91,13 +91,17 @@ impl Environment {
     /// is read as grey; NaN, infinite and negative values become 0, counted in
     /// [`Environment::repaired`] and said in [`Environment::source`].
     pub fn load(path: &Path) -> Result<Environment> {
-        let bytes = read_bytes(path)?;
+        Self::from_bytes(path, &read_bytes(path)?)
+    }
+
+    /// [`Environment::load`] of a file's bytes already read (`path` names it in errors).
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Environment> {
         let (w, h, texels, format) =
             if bytes.starts_with(b"#?RADIANCE") || bytes.starts_with(b"#?RGBE") {
-                let (w, h, t) = read_hdr(path, &bytes)?;
+                let (w, h, t) = read_hdr(path, bytes)?;
                 (w, h, t, "Radiance HDR")
             } else if bytes.starts_with(&[0x76, 0x2f, 0x31, 0x01]) {
-                let (w, h, t) = read_exr(path, &bytes)?;
+                let (w, h, t) = read_exr(path, bytes)?;
                 (w, h, t, "OpenEXR")
             } else if bytes.is_empty() {
                 return Err(Error::bad_file(path, "the file is empty"));

@@ -90,10 +90,10 @@
 //!   Parseval's inner product of the texel's lobe and the environment, R&H's
 //!   frequency-space rendering (their B = sum rho_l L_lm, here in the half-vector
 //!   parametrisation in which the method's lobe is zonal, so no reflection warp). Exact
-//!   for the truncated lobe at band L; it differs from the method's directional
-//!   evaluation only by the missing clamp at 0 (the ringing's negative lobes count). Its
-//!   cost is one projection per view: one for the texel-aligned view; a perspective view
-//!   would tabulate g_lm over view directions.
+//!   for the truncated lobe at band L, then clamped at 0 (the directional evaluation
+//!   clamps each direction instead, so the ringing's negative lobes count here until the
+//!   sum is negative). Its cost is one projection per view: one for the texel-aligned
+//!   view, one per pixel in the perspective view (the last 16 are kept).
 
 mod image;
 mod lighting;

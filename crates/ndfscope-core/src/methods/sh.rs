@@ -38,6 +38,15 @@
 //! Measured at level 0 against the ground truth at roughness 0.3 (alpha 0.09, a sharp
 //! lobe for SH), RMSE / max: 1.1e-1 at L = 7.
 //!
+//! Under an environment (Han et al.'s own use, with Ramamoorthi & Hanrahan's frequency-
+//! space rendering): the diffuse term is one SH product, sum_lm lambda_l e_lm p_lm with
+//! e_lm the SH of the clipped environment E' (exact for the bands kept); the specular
+//! term is sum_lm lambda_l(alpha) p_lm g_lm(v) with g_lm(v) = int E'(l)
+//! Y_lm(normalize(l + v)) dl, the environment projected in the half-vector terms in which
+//! the lobe is zonal (Parseval's inner product, no reflection warp), clamped at 0 at the
+//! end. Exact for the truncated lobe; its error is the order, as under one light. It
+//! costs one projection g_lm per view direction.
+//!
 //! Source: C. Han, B. Sun, R. Ramamoorthi and E. Grinspun, "Frequency domain normal map
 //! filtering", SIGGRAPH 2007.
 
