@@ -21,6 +21,7 @@ pub fn options_for(data: &[u8]) -> LoadOptions {
         },
         height_strength: None,
         depth: false,
+        ..Default::default()
     }
 }
 
