@@ -179,11 +179,7 @@ fn run(q: EnvRequest, cache: &mut JobCache, token: &Token) -> Option<Result<EnvO
         key: q.key.clone(),
         id: DataId::fresh(),
         source: lit.source.clone(),
-        strip: Picture {
-            label: strip.label.clone(),
-            tip: strip.tip.clone(),
-            image: strip.image.clone(),
-        },
+        strip: strip.clone(),
         pictures,
         errors,
         truth_seconds,

@@ -9,6 +9,7 @@ use ndfscope_core::color::tonemap_rgb;
 use ndfscope_core::planes::Planes;
 
 /// One picture with its label and what it shows.
+#[derive(Clone)]
 pub struct Picture {
     pub label: String,
     pub tip: String,
