@@ -45,20 +45,35 @@ pub fn shade_texel(p: &Prepared, x: usize, y: usize, l: Vec3, h: Vec3, s: &Shadi
         Some(sh) => sh.at(p.map.width, x, y),
         None => 1.0,
     };
-    let r = p.roughness_at(x, y, s.roughness);
-    let (n, albedo) = (p.map.at(x, y), p.albedo_at(0, x, y));
     match &p.environment {
-        None => shade_rough_normal(n, r, albedo, l, h, s) * v,
+        None => shade_lit(p, x, y, [(l, h, Vec3::ONE)], s) * v,
         Some(env) => {
             let eye = (2.0 * h.dot(l) * h - l).normalize();
-            let mut acc = Vec3::ZERO;
-            for t in env.texels() {
-                let hj = half_vector(t.dir, eye);
-                acc += t.power * shade_rough_normal(n, r, albedo, t.dir, hj, s);
-            }
-            acc * v
+            let dirs = env
+                .texels()
+                .iter()
+                .map(|t| (t.dir, half_vector(t.dir, eye), t.power));
+            shade_lit(p, x, y, dirs, s) * v
         }
     }
+}
+
+/// The unshadowed radiance of level-0 texel (x, y) summed over lights (direction l,
+/// half vector h, power): its normal, albedo and roughness read once.
+#[inline]
+pub(crate) fn shade_lit(
+    p: &Prepared,
+    x: usize,
+    y: usize,
+    lights: impl IntoIterator<Item = (Vec3, Vec3, Vec3)>,
+    s: &Shading,
+) -> Vec3 {
+    let r = p.roughness_at(x, y, s.roughness);
+    let (n, albedo) = (p.map.at(x, y), p.albedo_at(0, x, y));
+    lights
+        .into_iter()
+        .map(|(l, h, e)| e * shade_rough_normal(n, r, albedo, l, h, s))
+        .sum()
 }
 
 /// Ground truth of the texel-aligned view at level k: R_k of the shaded level-0 texels.

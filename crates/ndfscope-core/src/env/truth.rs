@@ -3,7 +3,7 @@
 
 use super::lighting::Lighting;
 use crate::brdf::half_vector;
-use crate::ground_truth::shade_texel;
+use crate::ground_truth::shade_lit;
 use crate::methods::Baked;
 use crate::planes::Planes;
 use crate::prepared::Prepared;
@@ -14,8 +14,9 @@ use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Radiance of level-0 texel (x, y) under the environment:
-/// sum_j E'_j dOmega_j shade_texel(l = omega_j, h = normalize(omega_j + v)), over the
-/// precomputed (direction, half vector, power) of the clipped texels.
+/// sum_j E'_j dOmega_j times its shading towards omega_j, h = normalize(omega_j + v),
+/// over the precomputed (direction, half vector, power) of the clipped texels, times
+/// its true visibility on a shadowed surface (as [`crate::ground_truth::shade_texel`]).
 #[inline]
 fn shade_env_texel(
     p: &Prepared,
@@ -24,11 +25,15 @@ fn shade_env_texel(
     dirs: &[(Vec3, Vec3, Vec3)],
     s: &Shading,
 ) -> Vec3 {
-    let mut acc = Vec3::ZERO;
-    for &(l, h, e) in dirs {
-        acc += e * shade_texel(p, x, y, l, h, s);
-    }
-    acc
+    let v = match &p.shadowing {
+        Some(sh) if sh.visibility_only => {
+            let power: Vec3 = dirs.iter().map(|d| d.2).sum();
+            return power * sh.at(p.map.width, x, y);
+        }
+        Some(sh) => sh.at(p.map.width, x, y),
+        None => 1.0,
+    };
+    shade_lit(p, x, y, dirs.iter().copied(), s) * v
 }
 
 /// The ground truth of the texel-aligned view at level k under the environment, for
