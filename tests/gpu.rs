@@ -17,7 +17,7 @@ use ndfscope_core::map::{ColorMap, NormalMap, Surface};
 use ndfscope_core::methods::{Base, METHODS, MethodSettings, all_settings};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared, Rng};
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::scene::{Lookup, Perspective, PixelFilter, Shading};
 use ndfscope_gpu::{Display, GpuContext, GpuRenderer, PaneDesc, PaneSource, View};
 
 /// A Vulkan device, or None (skip) with NDFSCOPE_SKIP_GPU=1; fails otherwise.
@@ -194,11 +194,16 @@ fn methods_match_the_cpu_renderer() {
                 want,
             ));
         }
-        // Isotropic trilinear, and anisotropic filtering of up to 16 probes.
-        for aniso in [1, 16] {
-            let cam = Perspective { aniso, ..camera() };
+        // Isotropic trilinear, anisotropic filtering of up to 16 probes, and EWA lookups
+        // (eccentricity up to 16).
+        for (aniso, lookup) in [(1, Lookup::Probes), (16, Lookup::Probes), (16, Lookup::Ewa)] {
+            let cam = Perspective {
+                aniso,
+                lookup,
+                ..camera()
+            };
             cases.push((
-                format!("perspective aniso {aniso}"),
+                format!("perspective {} aniso {aniso}", lookup.name()),
                 desc(
                     PaneSource::Method(id),
                     View::Perspective(cam),
@@ -251,25 +256,39 @@ fn ground_truth_matches_the_cpu() {
             "level {k}: {max_err} (peak {peak})"
         );
     }
-    // Supersampled perspective, statistically.
-    let cam = camera();
-    let d = desc(
-        PaneSource::GroundTruth,
-        View::Perspective(cam),
-        cam.width,
-        cam.height,
-    );
-    let got = draw(&ctx, &mut r, 1, &d);
-    let reference = render::supersampled_perspective(&p, &s, &cam, 1024, 99);
-    let cpu256 = render::supersampled_perspective(&p, &s, &cam, 256, 5);
-    let (_, gpu_rel, _) = compare(&got, &reference);
-    let (_, cpu_rel, _) = compare(&cpu256, &reference);
-    println!("supersampled 256 spp vs CPU 1024 spp: GPU rel RMSE {gpu_rel:.4}, CPU {cpu_rel:.4}");
-    assert!(gpu_rel < 0.05, "GPU supersampling rel RMSE {gpu_rel}");
-    assert!(
-        gpu_rel <= 1.5 * cpu_rel + 1e-3,
-        "GPU {gpu_rel} vs CPU {cpu_rel}"
-    );
+    // Supersampled perspective, statistically, with either pixel filter; the two filters
+    // give references apart by more than the noise (so the filter reaches the GPU).
+    let mut refs = Vec::new();
+    for pixel_filter in PixelFilter::ALL {
+        let cam = Perspective {
+            pixel_filter,
+            ..camera()
+        };
+        let d = desc(
+            PaneSource::GroundTruth,
+            View::Perspective(cam),
+            cam.width,
+            cam.height,
+        );
+        let got = draw(&ctx, &mut r, 1, &d);
+        let reference = render::supersampled_perspective(&p, &s, &cam, 1024, 99);
+        let cpu256 = render::supersampled_perspective(&p, &s, &cam, 256, 5);
+        let (_, gpu_rel, _) = compare(&got, &reference);
+        let (_, cpu_rel, _) = compare(&cpu256, &reference);
+        let f = pixel_filter.name();
+        println!(
+            "supersampled ({f}) 256 spp vs CPU 1024 spp: GPU rel RMSE {gpu_rel:.4}, CPU {cpu_rel:.4}"
+        );
+        assert!(gpu_rel < 0.05, "{f}: GPU supersampling rel RMSE {gpu_rel}");
+        assert!(
+            gpu_rel <= 1.5 * cpu_rel + 1e-3,
+            "{f}: GPU {gpu_rel} vs CPU {cpu_rel}"
+        );
+        refs.push((reference, cpu_rel));
+    }
+    let (_, apart, _) = compare(&refs[1].0, &refs[0].0);
+    println!("Gaussian against box pixel filter: rel RMSE {apart:.4}");
+    assert!(apart > 2.0 * refs[0].1, "the filters differ by {apart} only");
 }
 
 #[test]

@@ -29,7 +29,7 @@ pub fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     setup.device_descriptor = Arc::new(|adapter: &wgpu::Adapter| wgpu::DeviceDescriptor {
         label: Some("ndfscope"),
-        required_features: gpu::required_features() & adapter.features(),
+        required_features: (gpu::required_features() | gpu::timing_features()) & adapter.features(),
         required_limits: wgpu::Limits {
             max_texture_dimension_2d: adapter.limits().max_texture_dimension_2d.min(16384),
             ..gpu::required_limits(adapter)

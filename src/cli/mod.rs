@@ -11,6 +11,7 @@ mod info;
 mod lobe;
 pub mod output;
 mod render;
+mod render_gpu;
 mod shadows;
 
 use clap::{Parser, Subcommand};

@@ -17,9 +17,10 @@ use ndfscope_core::noisy::debiased_rel_rmse;
 use ndfscope_core::parse;
 use ndfscope_core::reference;
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::Perspective;
+use ndfscope_core::scene::{Lookup, Perspective, PixelFilter};
 use ndfscope_core::split::{self, SplitOptions};
-use serde_json::json;
+use serde_json::{Value, json};
+use super::render_gpu::{gpu_json, gpu_measure};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -65,6 +66,19 @@ pub struct RenderArgs {
     /// Anisotropic filtering: the most probes per pixel (1 = isotropic trilinear).
     #[arg(long, default_value_t = 1, value_parser = parse_aniso)]
     pub aniso: u32,
+    /// The methods' lookup kernel: probes (trilinear, up to --aniso probes, in
+    /// software), ewa (an elliptical Gaussian, eccentricity up to --aniso) or hardware
+    /// (the GPU sampler's own filtering; needs --renderer gpu).
+    #[arg(long, default_value = "probes")]
+    pub lookup: Lookup,
+    /// The reference's pixel filter: box (uniform over the pixel) or gaussian (sigma 0.5
+    /// pixel, truncated at 1 pixel: EWA's weight).
+    #[arg(long, default_value = "box")]
+    pub pixel_filter: PixelFilter,
+    /// Which renderer draws and is timed: cpu, or gpu (the wgpu renderer, timed with
+    /// timestamp queries where the adapter has them).
+    #[arg(long, default_value = "cpu", value_parser = ["cpu", "gpu"])]
+    pub renderer: String,
     /// Seed of the jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -121,8 +135,16 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         tile: a.tile,
         target: a.target,
         aniso: a.aniso,
+        lookup: a.lookup,
+        pixel_filter: a.pixel_filter,
     };
     cam.validate()?;
+    if a.lookup == Lookup::Hardware && a.renderer != "gpu" {
+        bail!("--lookup hardware is the GPU sampler's own filtering: it needs --renderer gpu");
+    }
+    if a.renderer == "gpu" && (a.shadows.shadows || a.env.env.is_some()) {
+        bail!("--renderer gpu draws neither shadows nor an environment (drop --shadows / --env)");
+    }
     if a.shadows.shadows && a.env.env.is_some() {
         bail!("--shadows and --env: shadows are cast by one light direction (--light)");
     }
@@ -177,18 +199,86 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         a.seed ^ 0xF00D,
     );
     let footprint = debiased_rel_rmse(&fp, &pixel.image, Some(&mask));
-    let curve = split::supersampling_curve(&prepared, &s, &cam, &pixel, a.seed, &note);
+    let mut gpu = match a.renderer.as_str() {
+        "gpu" => {
+            let g = gpu_measure(&prepared)?;
+            eprintln!("{}", g.describe());
+            Some(g)
+        }
+        _ => None,
+    };
+    let (curve, curve_times) = match &mut gpu {
+        Some(g) => g
+            .supersampling_curve(&s, &cam, &pixel, a.seed, &note)?
+            .into_iter()
+            .map(|(c, t)| (c, Some(t)))
+            .unzip(),
+        None => (
+            split::supersampling_curve(&prepared, &s, &cam, &pixel, a.seed, &note),
+            Vec::new(),
+        ),
+    };
     let gt = pixel.image.mean.clone();
     // Only the levels the camera's pixels read (a distant view skips the large ones),
-    // one method at a time.
-    let levels = prepared.perspective_levels(&cam);
+    // one method at a time; every level for the GPU (its sampler picks its own).
+    let levels = match gpu {
+        Some(_) => 0..=prepared.level_count() - 1,
+        None => prepared.perspective_levels(&cam),
+    };
     let mut render_secs = Vec::new();
+    let mut gpu_extra: Vec<Value> = Vec::new();
+    let mut method_times = Vec::new();
+    let mut gpu_error = None;
     let results = bake_and_render_each(&prepared, &list, &settings, Base::of(&s), levels, |b| {
+        if let Some(g) = &mut gpu {
+            match g.method(&prepared, b, &s, &cam) {
+                Ok(pane) => {
+                    render_secs.push(pane.time.seconds);
+                    method_times.push(pane.time);
+                    let rule = pane
+                        .rule_image
+                        .as_ref()
+                        .map(|r| ndfscope_gpu::departure(&pane.image, r, &mask));
+                    gpu_extra.push(json!({"time": pane.time, "rule_rel_rmse": rule}));
+                    return pane.image;
+                }
+                Err(e) => {
+                    gpu_error.get_or_insert(anyhow::anyhow!(e));
+                    render_secs.push(f64::NAN);
+                    gpu_extra.push(Value::Null);
+                    return ndfscope_core::planes::Planes::new(cam.width, cam.height, 3);
+                }
+            }
+        }
         let t = Instant::now();
         let img = render::method_perspective(&prepared, b, &s, &cam);
         render_secs.push(t.elapsed().as_secs_f64());
         img
     });
+    if let Some(e) = gpu_error {
+        return Err(e);
+    }
+    // One clock for the whole curve: where a pass could not be timed by its stamps,
+    // every pass takes its wall time (a submission's overhead then counts for all).
+    let all_times: Vec<ndfscope_gpu::PassTime> =
+        curve_times.iter().flatten().chain(&method_times).copied().collect();
+    let wall = all_times
+        .iter()
+        .any(|t| t.clock == ndfscope_gpu::Clock::WallClock);
+    let clock = match (&gpu, wall) {
+        (None, _) => "cpu wall time",
+        (Some(_), true) => "wall time of submitted-and-waited passes",
+        (Some(_), false) => "GPU timestamp queries",
+    };
+    let mut curve = curve;
+    if wall {
+        for (c, t) in curve.iter_mut().zip(&curve_times) {
+            c.seconds = t.map_or(c.seconds, |t| t.wall_seconds);
+        }
+        for (s, t) in render_secs.iter_mut().zip(&method_times) {
+            *s = t.wall_seconds;
+        }
+    }
     let (mut report, scale, exposure) = write_comparison(
         &a.out,
         "supersampled",
@@ -202,13 +292,16 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         .collect();
     // The plain figures against the reference's mean stay as they were; rel_rmse
     // becomes the debiased total, beside the NDF error and the place on the cost curve.
-    for ((id, img, _, _), secs) in results.iter().zip(&render_secs) {
+    for (i, ((id, img, _, _), secs)) in results.iter().zip(&render_secs).enumerate() {
         let f = split::method_figures(id, img, *secs, &pixel.image, &fp, &mask, &curve);
         let m = report.get_mut(*id).expect("every method is in the report");
         m["rel_rmse_raw"] = m["rel_rmse"].clone();
         m["rel_rmse"] = json!(f.rel_rmse);
         m["rel_rmse_ndf"] = json!(f.rel_rmse_ndf);
         m["render_seconds"] = json!(secs);
+        if let Some(x) = gpu_extra.get(i) {
+            m["gpu"] = x.clone();
+        }
         if let Some(q) = f.equivalent {
             m["equivalent_spp"] = json!(q.equivalent_spp);
             m["speedup"] = json!(q.speedup);
@@ -231,7 +324,13 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             "horizon_pixels": pixel.horizon_pixels(),
             "footprint": {"rel_rmse": footprint.rel_rmse, "rel_std_error": fp.rel_std_error(Some(&mask)), "spp": a.footprint_spp},
             "supersampling": curve,
-            "renderer": "cpu",
+            "renderer": a.renderer,
+            "lookup": cam.lookup.name(),
+            "kernel": cam.lookup.describe(cam.aniso),
+            "pixel_filter": cam.pixel_filter.name(),
+            "gpu": gpu.as_ref().map(gpu_json),
+            "supersampling_gpu_times": curve_times,
+            "clock": clock,
             "shading": shading_json(&s, &a.map),
             "settings": settings,
             "supersampled_seconds": ref_secs,

@@ -1,6 +1,7 @@
 //! The ground truth (MATH.md, "Ground truth"): exact in the texel-aligned view (R_k of
 //! the shaded level-0 texels), and supersampling in the perspective view (N stratified
-//! jittered samples per pixel, each shading the level-0 texel it lands on, box-filtered).
+//! jittered samples per pixel, each shading the level-0 texel it lands on, weighted by the
+//! pixel filter: a box, or a Gaussian).
 //! Under GGX each texel is shaded with its own alpha = max(r^2, 0.002) (MATH.md, "GGX
 //! base lobe and roughness maps"), r from the roughness map or the shading's constant.
 
@@ -115,8 +116,9 @@ pub(crate) fn pixel_hash(px: usize, py: usize) -> u64 {
     ((py as u64) << 32 | px as u64).wrapping_mul(0x2545_F491_4F6C_DD1D)
 }
 
-/// The box average over pixel (px, py) of `n` stratified jittered samples drawn from
-/// `rng`, each shading the level-0 texel it lands on with its own view direction, and
+/// The average over pixel (px, py), weighted by the camera's pixel filter, of `n`
+/// stratified jittered samples drawn from `rng` (moved to the filter's distribution,
+/// [`crate::scene::PixelFilter::warp`]), each shading the level-0 texel it lands on with its own view direction, and
 /// whether a sample missed the plane (it counts 0). `frame` is `cam.frame()`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn supersample_pixel(
@@ -137,6 +139,7 @@ pub(crate) fn supersample_pixel(
     let mut acc = Vec3::ZERO;
     let mut missed = false;
     for q in pts.iter() {
+        let q = cam.pixel_filter.warp(*q);
         let Some(hit) = cam.hit_with(
             eye,
             right,
@@ -160,7 +163,8 @@ pub(crate) fn supersample_pixel(
 
 /// The supersampled ground truth of the perspective view: `spp` stratified jittered
 /// samples per pixel, each shading the level-0 texel it lands on with its own view
-/// direction, averaged with a box filter over the pixel. `seed` fixes the jitter.
+/// direction, averaged with the camera's pixel filter (a box over the pixel, or the
+/// Gaussian). `seed` fixes the jitter.
 pub fn supersampled_perspective(
     p: &Prepared,
     s: &Shading,

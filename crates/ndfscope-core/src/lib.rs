@@ -17,6 +17,7 @@
 //! 3. **Render and measure**: `scene` (shading, camera), `prepared` (a surface made
 //!    ready), `ground_truth`, `render` (the CPU reference renderer), `env` (light from
 //!    an environment: its truth by quadrature and the methods' prefiltered reads), `aniso`,
+//!    `ewa` (the methods' lookup kernels),
 //!    `reference`, `noisy`, `split`, `cost_curve` (the perspective view's references,
 //!    the debiased figures and the cost curve), `metrics`, `inspect` (one texel under
 //!    the microscope), `correlation` (colour that follows the normals: the independent
@@ -49,6 +50,7 @@ pub mod color;
 pub mod correlation;
 pub mod cost_curve;
 pub mod env;
+pub mod ewa;
 pub mod ground_truth;
 pub mod inspect;
 pub mod metrics;

@@ -2,7 +2,8 @@
 //! split of the error"), each with its noise estimate so that errors against it can be
 //! debiased ([`crate::noisy`]).
 //!
-//! - The pixel reference P_p: the box average over pixel p of the shading of the level-0
+//! - The pixel reference P_p: the average over pixel p, weighted by the camera's pixel
+//!   filter (a box, or a Gaussian: [`crate::scene::PixelFilter`]), of the shading of the level-0
 //!   texel under each point. Supersampling estimates it from N stratified (N-rooks)
 //!   samples, drawn as two independent stratified halves of N/2 so that the variance of
 //!   their mean is (a - b)^2 / 4.

@@ -12,13 +12,13 @@
 //! within a level, linear between the two nearest levels, wrapping at the borders) and
 //! then evaluated; vmf evaluates the 8 texels and blends the results. With anisotropic
 //! filtering ([`crate::aniso`]) the kernel is N such probes along the footprint's major
-//! axis.
+//! axis; with EWA lookups ([`crate::ewa`]) an elliptical Gaussian over the pyramid.
 
 use crate::brdf::half_vector;
 use crate::methods::{Baked, Evaluator, Texel};
 use crate::planes::Planes;
 use crate::pyramid;
-use crate::scene::{Perspective, Shading};
+use crate::scene::{Lookup, Perspective, Shading};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -190,10 +190,12 @@ pub struct Kernel {
     pub bounded: bool,
 }
 
-/// The sampling kernel at pixel centre (px, py) with anisotropy up to `max_aniso`:
-/// anisotropic probes ([`crate::aniso::probes`]) from the one-pixel differences of the hits,
-/// each the trilinear taps at the probes' level of detail, with weight 1/N. At
-/// `max_aniso` 1 this is the isotropic trilinear rule. None above the horizon.
+/// The sampling kernel at pixel centre (px, py) with anisotropy up to `max_aniso`, of
+/// the camera's lookup: anisotropic probes ([`crate::aniso::probes`]) from the
+/// one-pixel differences of the hits, each the trilinear taps at the probes' level of
+/// detail, with weight 1/N (at `max_aniso` 1 the isotropic trilinear rule); or the EWA
+/// taps of those differences ([`crate::ewa`]), eccentricity up to `max_aniso`. None
+/// above the horizon.
 pub fn pixel_kernel(
     cam: &Perspective,
     px: f32,
@@ -211,12 +213,20 @@ pub fn pixel_kernel(
     let dx = diff(cam.hit(px + 1.0, py, map_w, map_h));
     let dy = diff(cam.hit(px, py + 1.0, map_w, map_h));
     let bounded = dx.is_finite() && dy.is_finite();
-    let probes = crate::aniso::probes(dx, dy, max_aniso);
-    let mut taps = Vec::with_capacity(8 * probes.count as usize);
-    let share = 1.0 / probes.count as f32;
-    for i in 0..probes.count {
-        let (t, n) = trilinear_taps(map_w, map_h, levels, c.texel + probes.offset(i), probes.lod);
-        taps.extend(t[..n].iter().map(|&(k, x, y, w)| (k, x, y, w * share)));
+    let mut taps = Vec::new();
+    match cam.lookup {
+        Lookup::Ewa => crate::ewa::taps(map_w, map_h, levels, c.texel, dx, dy, max_aniso, &mut taps),
+        // The hardware's taps are its own: the rule it approximates stands for them.
+        Lookup::Probes | Lookup::Hardware => {
+            let probes = crate::aniso::probes(dx, dy, max_aniso);
+            taps.reserve(8 * probes.count as usize);
+            let share = 1.0 / probes.count as f32;
+            for i in 0..probes.count {
+                let (t, n) =
+                    trilinear_taps(map_w, map_h, levels, c.texel + probes.offset(i), probes.lod);
+                taps.extend(t[..n].iter().map(|&(k, x, y, w)| (k, x, y, w * share)));
+            }
+        }
     }
     Some(Kernel {
         taps,

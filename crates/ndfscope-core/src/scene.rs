@@ -161,7 +161,130 @@ pub struct Perspective {
     /// 1, 2, 4, 8, 16 (1 = isotropic trilinear); see [`crate::aniso`].
     #[serde(default = "one")]
     pub aniso: u32,
+    /// The kernel of the methods' lookups (and of the footprint-matched reference).
+    #[serde(default)]
+    pub lookup: Lookup,
+    /// The pixel filter of the supersampled reference.
+    #[serde(default)]
+    pub pixel_filter: PixelFilter,
 }
+
+/// The kernel a method's lookup takes in the perspective view.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Lookup {
+    /// Up to `aniso` trilinear probes along the footprint's major axis, in software
+    /// (EXT_texture_filter_anisotropic's reference rule, [`crate::aniso`]).
+    #[default]
+    Probes,
+    /// An elliptical Gaussian over the MIP pyramid (Heckbert 1989), the pixel's Gaussian
+    /// filter mapped to the texture, eccentricity clamped to `aniso` ([`crate::ewa`]).
+    Ewa,
+    /// The GPU sampler's own trilinear and anisotropic filtering (`anisotropy_clamp` =
+    /// `aniso`), one filtered fetch per texture, for methods whose parameters filter
+    /// linearly; on the GPU renderer only. The CPU and the footprint-matched reference
+    /// take the probes of the rule the hardware approximates in its place, and methods
+    /// that blend evaluated lobes keep the probes.
+    Hardware,
+}
+
+impl Lookup {
+    pub const ALL: [Lookup; 3] = [Lookup::Probes, Lookup::Ewa, Lookup::Hardware];
+
+    /// The name on the command line and in JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Lookup::Probes => "probes",
+            Lookup::Ewa => "ewa",
+            Lookup::Hardware => "hardware",
+        }
+    }
+
+    /// What it is, in words, for figures and labels.
+    pub fn describe(self, aniso: u32) -> String {
+        match (self, aniso) {
+            (Lookup::Probes, 1) => "trilinear".into(),
+            (Lookup::Probes, n) => format!("trilinear, up to {n} anisotropic probes"),
+            (Lookup::Ewa, n) => format!("EWA (elliptical Gaussian, eccentricity up to {n})"),
+            (Lookup::Hardware, 1) => "the GPU sampler's trilinear".into(),
+            (Lookup::Hardware, n) => format!("the GPU sampler's trilinear, anisotropy {n}"),
+        }
+    }
+}
+
+/// The weight over the pixel of the supersampled reference (the seed's w: any weight
+/// that integrates to 1 over the pixel's neighbourhood).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum PixelFilter {
+    /// Uniform over the pixel's square.
+    #[default]
+    Box,
+    /// Isotropic Gaussian of standard deviation [`GAUSSIAN_SIGMA`] pixels about the
+    /// pixel centre, truncated at radius [`GAUSSIAN_RADIUS`] (2 sigma): weight
+    /// exp(-2 r^2) for r < 1 pixel, the weight EWA lookups use.
+    Gaussian,
+}
+
+/// The Gaussian pixel filter's standard deviation, pixels.
+pub const GAUSSIAN_SIGMA: f32 = 0.5;
+/// The Gaussian pixel filter's radius of truncation, pixels.
+pub const GAUSSIAN_RADIUS: f32 = 1.0;
+
+impl PixelFilter {
+    pub const ALL: [PixelFilter; 2] = [PixelFilter::Box, PixelFilter::Gaussian];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            PixelFilter::Box => "box",
+            PixelFilter::Gaussian => "gaussian",
+        }
+    }
+
+    /// A point of the unit square (stratified samples) moved to the filter's
+    /// distribution: pixel coordinates relative to the pixel's corner. Box: itself.
+    /// Gaussian: polar inversion of the truncated Gaussian, r = sigma sqrt(-2 ln(1 - u
+    /// (1 - exp(-R^2 / (2 sigma^2))))), theta = 2 pi v, about the centre (0.5, 0.5);
+    /// strata of the square stay strata of the disc.
+    #[inline]
+    pub fn warp(self, q: Vec2) -> Vec2 {
+        match self {
+            PixelFilter::Box => q,
+            PixelFilter::Gaussian => {
+                let s2 = GAUSSIAN_SIGMA * GAUSSIAN_SIGMA;
+                let tail = 1.0 - (-GAUSSIAN_RADIUS * GAUSSIAN_RADIUS / (2.0 * s2)).exp();
+                let r = (-2.0 * s2 * (1.0 - q.x * tail).ln()).max(0.0).sqrt();
+                let th = std::f32::consts::TAU * q.y;
+                Vec2::new(0.5 + r * th.cos(), 0.5 + r * th.sin())
+            }
+        }
+    }
+}
+
+macro_rules! named_enum_parse {
+    ($t:ty, $what:literal) => {
+        impl std::str::FromStr for $t {
+            type Err = crate::Error;
+            fn from_str(s: &str) -> crate::Result<Self> {
+                let t = s.trim().to_ascii_lowercase();
+                <$t>::ALL.into_iter().find(|l| l.name() == t).ok_or_else(|| {
+                    let known: Vec<_> = <$t>::ALL.iter().map(|l| l.name()).collect();
+                    crate::Error::invalid(format!(
+                        concat!("unknown ", $what, " '{}' (known: {})"),
+                        s,
+                        known.join(", ")
+                    ))
+                })
+            }
+        }
+    };
+}
+named_enum_parse!(Lookup, "lookup");
+named_enum_parse!(PixelFilter, "pixel filter");
 
 fn one() -> u32 {
     1
@@ -179,6 +302,8 @@ impl Default for Perspective {
             tile: 1.0,
             target: Vec2::ZERO,
             aniso: 1,
+            lookup: Lookup::Probes,
+            pixel_filter: PixelFilter::Box,
         }
     }
 }
@@ -275,5 +400,48 @@ impl Perspective {
             texel,
             to_eye: (eye - p).normalize(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Gaussian pixel filter's samples: within its radius of the centre, with the
+    /// truncated Gaussian's mean squared radius. For density exp(-r^2 / (2 s^2)) on
+    /// r < R, E[r^2] = 2 s^2 - R^2 e / (1 - e), e = exp(-R^2 / (2 s^2)) (0.2716 for
+    /// s = 1/2, R = 1); 4096 N-rooks samples give it to about 0.003 (the stratified
+    /// estimate's spread is far smaller than the i.i.d. 0.2 / 64), so 0.01 is safe.
+    #[test]
+    fn gaussian_pixel_filter_samples_its_distribution() {
+        let mut rng = crate::numerics::rng::Rng::new(3);
+        let mut pts = Vec::new();
+        crate::ground_truth::stratified_samples(4096, &mut rng, &mut pts);
+        let (s, r) = (GAUSSIAN_SIGMA, GAUSSIAN_RADIUS);
+        let e = (-r * r / (2.0 * s * s)).exp();
+        let expect = 2.0 * s * s - r * r * e / (1.0 - e);
+        let mut mean_r2 = 0.0f64;
+        let mut mean = Vec2::ZERO;
+        for q in &pts {
+            assert_eq!(PixelFilter::Box.warp(*q), *q);
+            let p = PixelFilter::Gaussian.warp(*q) - Vec2::splat(0.5);
+            assert!(p.length() <= r + 1e-5, "{p}");
+            mean_r2 += p.length_squared() as f64 / pts.len() as f64;
+            mean += p / pts.len() as f32;
+        }
+        assert!((mean_r2 - expect as f64).abs() < 0.01, "{mean_r2} vs {expect}");
+        assert!(mean.length() < 0.01, "{mean}");
+    }
+
+    #[test]
+    fn lookups_and_filters_parse_by_name() {
+        for l in Lookup::ALL {
+            assert_eq!(l.name().parse::<Lookup>().unwrap(), l);
+        }
+        for f in PixelFilter::ALL {
+            assert_eq!(f.name().parse::<PixelFilter>().unwrap(), f);
+        }
+        let e = "bilinear".parse::<Lookup>().unwrap_err().to_string();
+        assert!(e.contains("probes, ewa, hardware"), "{e}");
     }
 }

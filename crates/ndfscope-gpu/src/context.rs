@@ -71,7 +71,8 @@ impl GpuContext {
         let (device, queue) =
             pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
                 label: Some("ndfscope"),
-                required_features: required_features(),
+                required_features: required_features()
+                    | (crate::timing::timing_features() & adapter.features()),
                 required_limits: required_limits(&adapter),
                 ..Default::default()
             }))?;

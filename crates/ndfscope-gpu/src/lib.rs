@@ -57,6 +57,7 @@
 
 mod context;
 mod desc;
+mod measure;
 mod panes;
 mod pipelines;
 mod pyramids;
@@ -64,11 +65,14 @@ mod renderer;
 mod renderers;
 mod shaders;
 mod textures;
+mod timing;
 mod uniforms;
 mod vis;
 
 pub use context::{GpuContext, GpuError, required_features, required_limits};
 pub use desc::{Display, PaneDesc, PaneSource, View};
+pub use measure::{GpuMeasure, GpuPane, NotDrawn, departure};
 pub use renderer::GpuRenderer;
 pub use shaders::{COMMON_WGSL, method_shader_source};
+pub use timing::{Clock, PassTime, clock_of, timing_features};
 pub use vis::{evaluate_vis, vis_shader_source};

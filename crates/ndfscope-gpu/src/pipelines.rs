@@ -7,14 +7,41 @@ pub(crate) fn texture_entry(
     binding: u32,
     dim: wgpu::TextureViewDimension,
 ) -> wgpu::BindGroupLayoutEntry {
+    float_texture_entry(binding, dim, false)
+}
+
+/// A float texture read with `textureLoad` and also sampled through a filtering sampler
+/// (32-bit floats: the device's FLOAT32_FILTERABLE).
+pub(crate) fn filterable_texture_entry(
+    binding: u32,
+    dim: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    float_texture_entry(binding, dim, true)
+}
+
+fn float_texture_entry(
+    binding: u32,
+    dim: wgpu::TextureViewDimension,
+    filterable: bool,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE | wgpu::ShaderStages::FRAGMENT,
         ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            sample_type: wgpu::TextureSampleType::Float { filterable },
             view_dimension: dim,
             multisampled: false,
         },
+        count: None,
+    }
+}
+
+/// A filtering sampler (compute stage).
+pub(crate) fn sampler_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
         count: None,
     }
 }
@@ -166,9 +193,28 @@ pub(crate) fn dispatch_8x8(
     encoder: &mut wgpu::CommandEncoder,
     pipeline: &wgpu::ComputePipeline,
     group: &wgpu::BindGroup,
-    (w, h): (u32, u32),
+    size: (u32, u32),
 ) {
-    let mut pass = encoder.begin_compute_pass(&Default::default());
+    dispatch_8x8_timed(encoder, pipeline, group, size, None);
+}
+
+/// [`dispatch_8x8`], writing timestamps 0 and 1 of `stamps` at the pass's beginning and
+/// end when given.
+pub(crate) fn dispatch_8x8_timed(
+    encoder: &mut wgpu::CommandEncoder,
+    pipeline: &wgpu::ComputePipeline,
+    group: &wgpu::BindGroup,
+    (w, h): (u32, u32),
+    stamps: Option<&wgpu::QuerySet>,
+) {
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: None,
+        timestamp_writes: stamps.map(|q| wgpu::ComputePassTimestampWrites {
+            query_set: q,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: Some(1),
+        }),
+    });
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, group, &[]);
     pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);

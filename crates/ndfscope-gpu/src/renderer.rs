@@ -74,32 +74,16 @@ impl GpuRenderer {
         pane: usize,
         desc: &PaneDesc,
     ) {
-        let (w, h) = (desc.width.max(1), desc.height.max(1));
-        let desc = &PaneDesc {
-            width: w,
-            height: h,
-            ..*desc
-        };
-        self.ensure_pane(device, pane, w, h);
-        let p = self.panes[pane].as_ref().expect("made above");
-        let Some(s) = self.pyramids.surface() else {
-            p.clear(encoder);
-            return;
-        };
-        let drawn = match desc.source {
-            PaneSource::Method(id) => self.pyramids.method(id).is_some_and(|py| {
-                self.methods
-                    .render(device, queue, encoder, id, desc, s, py, p)
-            }),
-            PaneSource::GroundTruth => {
-                self.ground_truth.render(device, queue, encoder, desc, s, p);
-                true
-            }
-        };
-        if !drawn {
-            p.clear(encoder);
+        let desc = &self.sized(desc);
+        if !self.render_radiance(device, queue, encoder, pane, desc, None) {
+            self.panes[pane]
+                .as_ref()
+                .expect("made by render_radiance")
+                .clear(encoder);
             return;
         }
+        let (w, h) = (desc.width, desc.height);
+        let p = self.panes[pane].as_ref().expect("made by render_radiance");
         let reference = match desc.display {
             Display::ErrorAgainst { reference, .. } => self
                 .panes
@@ -112,6 +96,46 @@ impl GpuRenderer {
         .unwrap_or(&p.radiance_view);
         self.display
             .render(device, queue, encoder, desc, p, reference);
+    }
+
+    /// `desc` with its size at least 1x1.
+    fn sized(&self, desc: &PaneDesc) -> PaneDesc {
+        PaneDesc {
+            width: desc.width.max(1),
+            height: desc.height.max(1),
+            ..*desc
+        }
+    }
+
+    /// Record pane `pane`'s radiance pass alone (what the cost curve times), writing
+    /// timestamps 0 and 1 of `stamps` at its beginning and end when given; false when
+    /// nothing was drawn (no surface, or a method without a pyramid).
+    pub fn render_radiance(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        pane: usize,
+        desc: &PaneDesc,
+        stamps: Option<&wgpu::QuerySet>,
+    ) -> bool {
+        let desc = &self.sized(desc);
+        self.ensure_pane(device, pane, desc.width, desc.height);
+        let p = self.panes[pane].as_ref().expect("made above");
+        let Some(s) = self.pyramids.surface() else {
+            return false;
+        };
+        match desc.source {
+            PaneSource::Method(id) => self.pyramids.method(id).is_some_and(|py| {
+                self.methods
+                    .render(device, queue, encoder, id, desc, s, py, p, stamps)
+            }),
+            PaneSource::GroundTruth => {
+                self.ground_truth
+                    .render(device, queue, encoder, desc, s, p, stamps);
+                true
+            }
+        }
     }
 
     fn ensure_pane(&mut self, device: &wgpu::Device, pane: usize, w: u32, h: u32) {

@@ -1,6 +1,6 @@
 //! The WGSL of every pass, composed from the files in `shaders/` and the methods' own
-//! files: `common.wgsl` (the pane uniform block, camera rays, level of detail,
-//! trilinear taps, lobes, tone mapping; no bindings) is prepended to every pass but the
+//! files: `common.wgsl` (the pane uniform block, camera rays, the footprint's
+//! derivatives and probes, lobes, tone mapping; no bindings) is prepended to every pass but the
 //! reduction step.
 
 use ndfscope_core::methods::MethodInfo;
@@ -8,13 +8,14 @@ use ndfscope_core::methods::MethodInfo;
 /// Shared WGSL (no bindings), prepended to every pass.
 pub const COMMON_WGSL: &str = include_str!("shaders/common.wgsl");
 const PANE_WGSL: &str = include_str!("shaders/pane.wgsl");
+const KERNELS_WGSL: &str = include_str!("shaders/kernels.wgsl");
 const SUPERSAMPLED_WGSL: &str = include_str!("shaders/supersampled.wgsl");
 const REDUCE_WGSL: &str = include_str!("shaders/reduce.wgsl");
 const DISPLAY_WGSL: &str = include_str!("shaders/display.wgsl");
 const BLIT_WGSL: &str = include_str!("shaders/blit.wgsl");
 
 /// The WGSL of a method's radiance pass: common + the method's own WGSL (declared in
-/// its `MethodInfo`) + the pane entry. A method that does not carry colour gets the
+/// its `MethodInfo`) + the pane entry + the lookup kernels. A method that does not carry colour gets the
 /// diffuse term with the albedo filtered on its own ([`DIFFUSE_ALBEDO_WGSL`]).
 pub fn method_shader_source(info: &MethodInfo) -> String {
     let albedo = if info.wgsl.contains("fn method_diffuse_albedo(") {
@@ -22,7 +23,10 @@ pub fn method_shader_source(info: &MethodInfo) -> String {
     } else {
         DIFFUSE_ALBEDO_WGSL
     };
-    format!("{COMMON_WGSL}\n{}\n{albedo}\n{PANE_WGSL}", info.wgsl)
+    format!(
+        "{COMMON_WGSL}\n{}\n{albedo}\n{PANE_WGSL}\n{KERNELS_WGSL}",
+        info.wgsl
+    )
 }
 
 /// `Texel::diffuse_albedo`'s default: the albedo (R_k albedo) times D_A(l).

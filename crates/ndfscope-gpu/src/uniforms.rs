@@ -7,6 +7,7 @@
 
 use crate::desc::{Display, PaneDesc, View};
 use crate::pyramids::SurfaceTextures;
+use ndfscope_core::scene::{Lookup, PixelFilter};
 
 /// Declares a `#[repr(C)]` uniform struct and, for the layout tests, its fields as
 /// (name, offset, Rust type as written).
@@ -92,6 +93,13 @@ uniform_struct! {
         /// with the normals, `Method::color_channels`); the method's WGSL reads its
         /// base's layout from the others.
         color_channels: u32,
+        /// The methods' lookup (scene::Lookup): 0 probes, 1 EWA, 2 the sampler's own
+        /// filtering.
+        lookup: u32,
+        /// The reference's pixel filter (scene::PixelFilter): 0 box, 1 Gaussian.
+        pixel_filter: u32,
+        pad0: u32,
+        pad1: u32,
     }
 }
 
@@ -180,6 +188,15 @@ impl PaneUniforms {
                 u.aspect = cam.width as f32 / cam.height as f32;
                 u.tile = cam.tile;
                 u.max_aniso = cam.aniso.max(1);
+                u.lookup = match cam.lookup {
+                    Lookup::Probes => 0,
+                    Lookup::Ewa => 1,
+                    Lookup::Hardware => 2,
+                };
+                u.pixel_filter = match cam.pixel_filter {
+                    PixelFilter::Box => 0,
+                    PixelFilter::Gaussian => 1,
+                };
             }
         }
         u

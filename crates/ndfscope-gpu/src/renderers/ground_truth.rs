@@ -10,7 +10,7 @@
 use crate::desc::{PaneDesc, View};
 use crate::panes::PaneTargets;
 use crate::pipelines::{
-    bind_group, compute_pipeline, dispatch_8x8, layouts, storage_entry, texture_entry,
+    bind_group, compute_pipeline, dispatch_8x8, dispatch_8x8_timed, layouts, storage_entry, texture_entry,
     uniform_entry,
 };
 use crate::pyramids::SurfaceTextures;
@@ -205,6 +205,7 @@ impl GroundTruthRenderer {
         desc: &PaneDesc,
         s: &SurfaceTextures,
         target: &PaneTargets,
+        stamps: Option<&wgpu::QuerySet>,
     ) {
         let u = PaneUniforms::new(desc, s, Self::shape(s));
         let shown = match desc.view {
@@ -218,7 +219,7 @@ impl GroundTruthRenderer {
         queue.write_buffer(&target.uniforms, 0, bytemuck::bytes_of(&u));
         let level = shown.unwrap_or(&self.dummy_level);
         let group = self.group(device, &target.uniforms, &target.radiance_view, s, level);
-        dispatch_8x8(encoder, &self.main, &group, (target.width, target.height));
+        dispatch_8x8_timed(encoder, &self.main, &group, (target.width, target.height), stamps);
     }
 }
 

@@ -1,5 +1,5 @@
 // Shared code of every pass: the pane uniform block, the base lobes, camera rays and hits,
-// the level of detail, trilinear taps and tone mapping. It declares no bindings (each
+// the footprint's derivatives and probes, and tone mapping. It declares no bindings (each
 // pass file declares its own), so it can be prepended to any of them. Every function
 // follows its Rust counterpart (named in its comment) operation for operation.
 
@@ -59,6 +59,13 @@ struct PaneUniforms {
     roughness: f32,
     // Of `channels`, the last ones that carry colour.
     color_channels: u32,
+    // The methods' lookup (scene::Lookup: 0 probes, 1 EWA, 2 the sampler's own
+    // filtering) and the reference's pixel filter (scene::PixelFilter: 0 box, 1
+    // Gaussian).
+    lookup: u32,
+    pixel_filter: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 /// glam's `normalize_or(Vec3::Z)`.
@@ -148,30 +155,45 @@ struct Probes {
     step: vec2f,
 }
 
-/// render::pixel_kernel's derivatives and aniso::probes, from analytic hits.
-fn probes_at(u: PaneUniforms, c: Hit, px: f32, py: f32) -> Probes {
+/// render::pixel_kernel's derivatives: the level-0 texel offsets of the hits one pixel
+/// right and one pixel down; `ok` false when either misses the plane (the footprint
+/// is unbounded).
+struct Derivs {
+    ok: bool,
+    dx: vec2f,
+    dy: vec2f,
+}
+
+fn derivs_at(u: PaneUniforms, c: Hit, px: f32, py: f32) -> Derivs {
+    var out: Derivs;
+    let hx = ray_hit(u, px + 1.0, py);
+    let hy = ray_hit(u, px, py + 1.0);
+    out.ok = hx.ok && hy.ok;
+    out.dx = hx.texel - c.texel;
+    out.dy = hy.texel - c.texel;
+    return out;
+}
+
+/// aniso::probes of derivatives `d`.
+fn probes_of(u: PaneUniforms, d: Derivs) -> Probes {
     var out: Probes;
     out.count = 1u;
     out.first = vec2f(0.0);
     out.step = vec2f(0.0);
-    let hx = ray_hit(u, px + 1.0, py);
-    let hy = ray_hit(u, px, py + 1.0);
-    if !hx.ok || !hy.ok {
+    if !d.ok {
         // Unbounded footprint: one probe at the top of the pyramid.
         out.lod = BIG;
         return out;
     }
-    let dx = hx.texel - c.texel;
-    let dy = hy.texel - c.texel;
-    let px_len = length(dx);
-    let py_len = length(dy);
+    let px_len = length(d.dx);
+    let py_len = length(d.dy);
     var pmax = px_len;
     var pmin = py_len;
-    var major = dx;
+    var major = d.dx;
     if py_len > px_len {
         pmax = py_len;
         pmin = px_len;
-        major = dy;
+        major = d.dy;
     }
     pmax = max(pmax, 1e-6);
     let max_aniso = max(u.max_aniso, 1u);
@@ -189,6 +211,23 @@ fn probes_at(u: PaneUniforms, c: Hit, px: f32, py: f32) -> Probes {
     return out;
 }
 
+/// scene::GAUSSIAN_SIGMA, scene::GAUSSIAN_RADIUS.
+const GAUSSIAN_SIGMA: f32 = 0.5;
+const GAUSSIAN_RADIUS: f32 = 1.0;
+
+/// scene::PixelFilter::warp: a point of the unit square moved to the pixel filter's
+/// distribution (box: itself; Gaussian: polar inversion of the truncated Gaussian).
+fn pixel_warp(u: PaneUniforms, q: vec2f) -> vec2f {
+    if u.pixel_filter == 0u {
+        return q;
+    }
+    let s2 = GAUSSIAN_SIGMA * GAUSSIAN_SIGMA;
+    let tail = 1.0 - exp(-GAUSSIAN_RADIUS * GAUSSIAN_RADIUS / (2.0 * s2));
+    let r = sqrt(max(-2.0 * s2 * log(1.0 - q.x * tail), 0.0));
+    let th = 2.0 * PI * q.y;
+    return vec2f(0.5 + r * cos(th), 0.5 + r * sin(th));
+}
+
 /// pyramid::level_size.
 fn level_size(u: PaneUniforms, k: u32) -> vec2u {
     return max(u.map_size >> vec2u(k), vec2u(1u));
@@ -198,66 +237,6 @@ fn level_size(u: PaneUniforms, k: u32) -> vec2u {
 fn wrap(i: vec2i, n: vec2u) -> vec2i {
     let m = vec2i(n);
     return ((i % m) + m) % m;
-}
-
-/// The up to 8 taps of render::trilinear_taps: level, texel and weight of each; taps
-/// with zero weight are left out, as there.
-struct Taps {
-    n: u32,
-    level: array<u32, 8>,
-    xy: array<vec2i, 8>,
-    w: array<f32, 8>,
-}
-
-fn trilinear_taps(u: PaneUniforms, t: vec2f, lod_in: f32) -> Taps {
-    var taps: Taps;
-    taps.n = 0u;
-    let levels = u.levels;
-    let lod = clamp(lod_in, 0.0, f32(levels - 1u));
-    let k0 = u32(floor(lod));
-    let k1 = min(k0 + 1u, levels - 1u);
-    let f = lod - f32(k0);
-    let mw = f32(u.map_size.x);
-    let mh = f32(u.map_size.y);
-    for (var lv = 0u; lv < 2u; lv++) {
-        var k = k0;
-        var wk = 1.0 - f;
-        if lv == 1u {
-            k = k1;
-            wk = f;
-        }
-        if wk <= 0.0 {
-            continue;
-        }
-        let size = level_size(u, k);
-        let x = t.x * f32(size.x) / mw - 0.5;
-        let y = t.y * f32(size.y) / mh - 0.5;
-        let x0 = floor(x);
-        let y0 = floor(y);
-        let fx = x - x0;
-        let fy = y - y0;
-        for (var dy = 0; dy < 2; dy++) {
-            var wy = 1.0 - fy;
-            if dy == 1 {
-                wy = fy;
-            }
-            for (var dx = 0; dx < 2; dx++) {
-                var wx = 1.0 - fx;
-                if dx == 1 {
-                    wx = fx;
-                }
-                let wt = wk * wx * wy;
-                if wt <= 0.0 {
-                    continue;
-                }
-                taps.level[taps.n] = k;
-                taps.xy[taps.n] = wrap(vec2i(i32(x0) + dx, i32(y0) + dy), size);
-                taps.w[taps.n] = wt;
-                taps.n += 1u;
-            }
-        }
-    }
-    return taps;
 }
 
 /// The level-k texel under pixel (px, py) of the texel-aligned view (nearest, wrapping).

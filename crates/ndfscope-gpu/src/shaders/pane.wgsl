@@ -1,4 +1,5 @@
-// The radiance pass of a method's pane: common.wgsl + the method's file + this file.
+// The radiance pass of a method's pane: common.wgsl + the method's file + this file +
+// kernels.wgsl.
 // The method's file defines `const MAX_LAYERS: u32`, `fn method_specular(p, h)` and
 // `fn method_diffuse(p, l)`, with `p: ptr<function, Params>` the texel's parameters
 // (channel c at p[c / 4][c % 4]); it reads `alpha()`, `ggx()` and `channels()` from
@@ -8,6 +9,8 @@
 @group(0) @binding(1) var out_radiance: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(2) var params: texture_2d_array<f32>;
 @group(0) @binding(3) var albedo_tex: texture_2d<f32>;
+/// Trilinear, anisotropic up to the camera's `aniso`, repeating (the hardware lookup).
+@group(0) @binding(4) var filtered: sampler;
 
 /// A texel's parameters, four channels per element.
 alias Params = array<vec4f, MAX_LAYERS>;
@@ -81,8 +84,62 @@ fn texel_aligned(px: u32, py: u32) -> vec3f {
     return radiance(&p, albedo_at(k, xy), U.light_dir, U.half_dir);
 }
 
-/// render::method_perspective for one pixel: the taps of every probe of the kernel
-/// (render::pixel_kernel), each trilinear with weight 1/N.
+// What `visit` does with one tap of a kernel (kernels.wgsl walks them).
+const ADD_ALBEDO: u32 = 0u;
+const ADD_PARAMS: u32 = 1u;
+const ADD_RADIANCE: u32 = 2u;
+
+/// One tap (level k, texel xy, weight w): add its albedo, its parameters, or its
+/// evaluated radiance at the albedo already filtered.
+fn visit(
+    mode: u32,
+    k: u32,
+    xy: vec2i,
+    w: f32,
+    l: vec3f,
+    h: vec3f,
+    p: ptr<function, Params>,
+    v: ptr<function, vec3f>,
+    albedo: ptr<function, vec3f>,
+) {
+    if mode == ADD_ALBEDO {
+        *albedo += albedo_at(k, xy) * w;
+    } else if mode == ADD_PARAMS {
+        add_params(k, xy, w, p);
+    } else {
+        var q: Params;
+        load_params(k, xy, &q);
+        *v += radiance(&q, *albedo, l, h) * w;
+    }
+}
+
+/// The sampler's own filtering (scene::Lookup::Hardware): one filtered fetch per
+/// texture with the footprint's derivatives in texture coordinates; an unbounded
+/// footprint reads the top level.
+fn hardware_fetch(c: Hit, d: Derivs, p: ptr<function, Params>, albedo: ptr<function, vec3f>) {
+    let inv = 1.0 / vec2f(U.map_size);
+    let uv = c.texel * inv;
+    let ddx = d.dx * inv;
+    let ddy = d.dy * inv;
+    let top = f32(U.levels - 1u);
+    for (var i = 0u; i < layers(); i++) {
+        if d.ok {
+            (*p)[i] = textureSampleGrad(params, filtered, uv, i, ddx, ddy);
+        } else {
+            (*p)[i] = textureSampleLevel(params, filtered, uv, i, top);
+        }
+    }
+    if U.has_albedo != 0u {
+        if d.ok {
+            *albedo = textureSampleGrad(albedo_tex, filtered, uv, ddx, ddy).xyz;
+        } else {
+            *albedo = textureSampleLevel(albedo_tex, filtered, uv, top).xyz;
+        }
+    }
+}
+
+/// render::method_perspective for one pixel: the taps of the kernel
+/// (render::pixel_kernel: probes or EWA, kernels.wgsl), or the sampler's own filtering.
 fn perspective(px: u32, py: u32) -> vec3f {
     let fx = f32(px) + 0.5;
     let fy = f32(py) + 0.5;
@@ -90,38 +147,27 @@ fn perspective(px: u32, py: u32) -> vec3f {
     if !c.ok {
         return vec3f(0.0);
     }
-    let pr = probes_at(U, c, fx, fy);
-    let share = 1.0 / f32(pr.count);
+    let d = derivs_at(U, c, fx, fy);
     let l = U.light_dir;
     let h = half_vector(l, c.to_eye);
-    var albedo = vec3f(0.0);
-    for (var j = 0u; j < pr.count; j++) {
-        let taps = trilinear_taps(U, c.texel + pr.first + pr.step * f32(j), pr.lod);
-        for (var i = 0u; i < taps.n; i++) {
-            albedo += albedo_at(taps.level[i], taps.xy[i]) * (taps.w[i] * share);
-        }
+    var acc: Params;
+    var v = vec3f(0.0);
+    var albedo = vec3f(1.0);
+    if U.linear_params != 0u && U.lookup == 2u {
+        hardware_fetch(c, d, &acc, &albedo);
+        return radiance(&acc, albedo, l, h);
+    }
+    if U.has_albedo != 0u {
+        albedo = vec3f(0.0);
+        kernel_walk(ADD_ALBEDO, c, d, l, h, &acc, &v, &albedo);
     }
     if U.linear_params != 0u {
         // Parameters that filter linearly: interpolate, then evaluate once.
-        var acc: Params;
-        for (var j = 0u; j < pr.count; j++) {
-            let taps = trilinear_taps(U, c.texel + pr.first + pr.step * f32(j), pr.lod);
-            for (var i = 0u; i < taps.n; i++) {
-                add_params(taps.level[i], taps.xy[i], taps.w[i] * share, &acc);
-            }
-        }
+        kernel_walk(ADD_PARAMS, c, d, l, h, &acc, &v, &albedo);
         return radiance(&acc, albedo, l, h);
     }
     // Otherwise blend the evaluated taps (shading is linear in the NDF).
-    var v = vec3f(0.0);
-    for (var j = 0u; j < pr.count; j++) {
-        let taps = trilinear_taps(U, c.texel + pr.first + pr.step * f32(j), pr.lod);
-        for (var i = 0u; i < taps.n; i++) {
-            var p: Params;
-            load_params(taps.level[i], taps.xy[i], &p);
-            v += radiance(&p, albedo, l, h) * (taps.w[i] * share);
-        }
-    }
+    kernel_walk(ADD_RADIANCE, c, d, l, h, &acc, &v, &albedo);
     return v;
 }
 

@@ -8,7 +8,8 @@
 // render::supersampled_perspective: spp jittered N-rooks samples per pixel (column i,
 // row (i g + o) mod spp with g coprime to spp and o a per-pixel hash: a jittered rank-1
 // lattice, stratified like the CPU's shuffled pattern but not the same numbers), each
-// shading the level-0 texel it lands in with its own view direction, box-averaged.
+// shading the level-0 texel it lands in with its own view direction, averaged with the
+// pixel filter's weight (the points moved to its distribution: a box, or the Gaussian).
 
 @group(0) @binding(0) var<uniform> U: PaneUniforms;
 @group(0) @binding(1) var out_radiance: texture_storage_2d<rgba32float, write>;
@@ -73,7 +74,8 @@ fn supersampled(px: u32, py: u32) -> vec3f {
         let r2 = pcg(r);
         let qx = (f32(i) + unit_float(r)) / f32(n);
         let qy = (f32(row) + unit_float(r2)) / f32(n);
-        let hit = ray_hit(U, f32(px) + qx, f32(py) + qy);
+        let q = pixel_warp(U, vec2f(qx, qy));
+        let hit = ray_hit(U, f32(px) + q.x, f32(py) + q.y);
         if !hit.ok {
             continue;
         }
