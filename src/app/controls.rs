@@ -11,7 +11,7 @@ use egui::Slider;
 use ndfscope_core::aniso::ANISO_LEVELS;
 use ndfscope_core::map::{BUILTINS, MapSpec, RoughnessChannel};
 use ndfscope_core::methods::{METHODS, all_settings};
-use ndfscope_core::scene::Lobe;
+use ndfscope_core::scene::{Lobe, Lookup, PixelFilter};
 
 /// The side panel. Its own state: the height-map strength last set, kept while the map
 /// is not read as a height map so that ticking the box again brings it back.
@@ -499,8 +499,42 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
                     ui.selectable_value(&mut c.aniso, n, format!("{n}x"))
                         .on_hover_text(format!(
                             "the methods' lookups: up to {n} trilinear probes along the \
-                             footprint (1x = isotropic trilinear), on the CPU and GPU alike"
+                             footprint (1x = isotropic trilinear), or EWA's eccentricity up \
+                             to {n}:1, on the CPU and GPU alike"
                         ));
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("lookup");
+                for l in Lookup::ALL {
+                    let tip = match l {
+                        Lookup::Probes => "trilinear probes in software (the EXT rule), CPU and GPU",
+                        Lookup::Ewa => {
+                            "EWA: an elliptical Gaussian over the MIP pyramid, the pixel's \
+                             Gaussian mapped to the texture (Heckbert 1989), CPU and GPU"
+                        }
+                        Lookup::Hardware => {
+                            "the GPU sampler's own trilinear and anisotropic filtering, for \
+                             methods whose parameters filter linearly; GPU panes only: the CPU \
+                             renders and the figures use the probes of the rule it approximates"
+                        }
+                    };
+                    ui.selectable_value(&mut c.lookup, l, l.name())
+                        .on_hover_text(tip);
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("pixel filter");
+                for f in PixelFilter::ALL {
+                    let tip = match f {
+                        PixelFilter::Box => "the reference averages the pixel's square",
+                        PixelFilter::Gaussian => {
+                            "the reference weights the pixel by a Gaussian (sigma 0.5 pixel, \
+                             cut at 1 pixel): the weight EWA lookups match"
+                        }
+                    };
+                    ui.selectable_value(&mut c.pixel_filter, f, f.name())
+                        .on_hover_text(tip);
                 }
             });
             ui.add(

@@ -7,8 +7,8 @@
 //! fixed schedule (doubling from 2 x 4 samples up to about [`BATCH_SAMPLES`] samples a
 //! batch), so a batch stays short and the same view always gives the same reference.
 //! It stops at a target relative standard error or a cap, and restarts from nothing
-//! when the map, the shading or the camera changes (the anisotropy is not part of the
-//! pixel reference and does not restart it).
+//! when the map, the shading or the camera changes (the lookup and anisotropy are not
+//! part of the pixel reference and do not restart it).
 //!
 //! The figures of every method pane (total and NDF error, both debiased, over the
 //! pixels off the horizon) are computed with each batch from the methods' CPU images
@@ -43,7 +43,8 @@ const SEED: u64 = 0x5eed_2026;
 pub struct RefKey {
     pub map: DataId,
     pub shading: Shading,
-    /// The render camera, its anisotropy set to 1 (it does not change the reference).
+    /// The render camera without its lookup and anisotropy (they do not change the
+    /// reference: `Perspective::reference_camera`).
     pub cam: Perspective,
 }
 
@@ -52,7 +53,7 @@ impl RefKey {
         RefKey {
             map,
             shading,
-            cam: Perspective { aniso: 1, ..cam },
+            cam: cam.reference_camera(),
         }
     }
 }
@@ -225,8 +226,9 @@ pub struct PaneFigures {
 /// The figures of the view at one state of the reference.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Figures {
-    /// The kernel's anisotropy.
+    /// The kernel's anisotropy and lookup.
     pub aniso: u32,
+    pub lookup: ndfscope_core::scene::Lookup,
     /// Debiased error of the footprint-matched reference against the pixel reference:
     /// what the kernel alone costs.
     pub footprint: f64,
@@ -310,10 +312,7 @@ pub fn converge(q: ConvergeRequest, token: &Token) -> Option<Result<Shown, Strin
     if let Some((generation, base, images)) = &q.base
         && base.cam.width == cam.width
         && base.cam.height == cam.height
-        && (Perspective {
-            aniso: 1,
-            ..base.cam
-        }) == *cam
+        && base.cam.reference_camera() == *cam
     {
         let mask = &accum.mask;
         let fp = &base.footprint;
@@ -337,6 +336,7 @@ pub fn converge(q: ConvergeRequest, token: &Token) -> Option<Result<Shown, Strin
         }
         figures = Some(Figures {
             aniso: base.cam.aniso,
+            lookup: base.cam.lookup,
             footprint: footprint.rel_rmse,
             footprint_rel_std_error: fp.rel_std_error(Some(mask)),
             footprint_seconds: base.seconds,

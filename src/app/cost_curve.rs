@@ -3,10 +3,14 @@
 //! time t(N) for N = 1, 2, 4, ... up to a cap, against the converged pixel reference the
 //! core computes, drawn as error against time on log-log axes, with every method as a
 //! point (its total error and its render time) and, per method, its equivalent spp and
-//! speedup. Everything is measured in a background job on the CPU renderer (the same
-//! renderer times supersampling and the methods); the window only draws the result.
+//! speedup. Everything is measured in a background job on the renderer that draws the
+//! panes: the CPU renderer, or, when the GPU draws them, the GPU renderer on the same
+//! device (its passes timed by timestamp queries where they are plausible, else by the
+//! wall time of submitted-and-waited passes; the same renderer and clock time
+//! supersampling and the methods); the window only draws the result.
 
 use super::compute::{DataKey, Loaded, Progress};
+use super::gpu_panes::GpuDevice;
 use super::jobs::{Token, Worker, guarded};
 use egui::Color32;
 use egui_plot::{GridInput, GridMark, HoverPosition, Line, LineStyle, Plot, Points, Text};
@@ -17,6 +21,7 @@ use ndfscope_core::reference;
 use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::scene::{Perspective, Shading};
 use ndfscope_core::split::{self, MethodFigures, SplitOptions};
+use ndfscope_gpu::GpuMeasure;
 use std::ops::RangeInclusive;
 use std::sync::Arc;
 use std::time::Instant;
@@ -37,6 +42,8 @@ pub struct CostKey {
     pub shading: Shading,
     pub camera: Perspective,
     pub cap: usize,
+    /// The GPU adapter that draws the panes and is timed (None: the CPU renderer).
+    pub gpu: Option<String>,
 }
 
 pub struct CostRequest {
@@ -45,6 +52,7 @@ pub struct CostRequest {
     /// METHODS index and bake of every method that has one.
     bakes: Vec<(usize, Arc<Baked>)>,
     progress: Arc<Progress>,
+    gpu: Option<GpuDevice>,
 }
 
 /// Everything one measurement found.
@@ -60,6 +68,8 @@ pub struct Measured {
     pub methods: Vec<(usize, MethodFigures)>,
     pub failed: Vec<String>,
     pub seconds: f64,
+    /// What timed the renders, in words (the renderer, its adapter, the clock).
+    pub timed_on: String,
 }
 
 /// What the plot draws, in log10 units (x: seconds, y: relative RMSE). Points whose
@@ -105,13 +115,12 @@ impl Measured {
 /// Run one measurement; None when a newer request superseded it.
 fn measure(q: CostRequest, token: &Token) -> Option<Result<Measured, String>> {
     match guarded("cost curve", || measure_in(&q, token)) {
-        Ok(Some(m)) => Some(Ok(m)),
-        Ok(None) => None,
+        Ok(r) => r,
         Err(e) => Some(Err(e)),
     }
 }
 
-fn measure_in(q: &CostRequest, token: &Token) -> Option<Measured> {
+fn measure_in(q: &CostRequest, token: &Token) -> Option<Result<Measured, String>> {
     let start = Instant::now();
     let (p, s, cam, cap) = (&*q.prepared, &q.key.shading, &q.key.camera, q.key.cap);
     // Work in units of one sample per pixel: the reference 2 cap, the curve about 2 cap,
@@ -137,20 +146,34 @@ fn measure_in(q: &CostRequest, token: &Token) -> Option<Measured> {
     }
     let mask = pixel.mask();
     let base = 2.0 * cap as f32;
+    let mut gpu = q.gpu.as_ref().map(|g| {
+        set("building the GPU renderer's pipelines", base);
+        GpuMeasure::new(g.device.clone(), g.queue.clone(), g.info.clone(), p)
+    });
     let calls = std::cell::Cell::new(0u32);
-    let curve = split::supersampling_curve(p, s, cam, &pixel, SEED, &|m| {
+    let progress = |m: &str| {
         // The k-th call starts N = 2^k; the N before it took 2^k - 1 in all.
         let k = calls.get();
         calls.set(k + 1);
         set(m, base + ((1u64 << k) - 1) as f32);
-    });
+    };
+    let (mut curve, curve_times) = match &mut gpu {
+        Some(g) => match g.supersampling_curve(s, cam, &pixel, SEED, &progress) {
+            Ok(c) => c.into_iter().unzip(),
+            Err(e) => return Some(Err(e.to_string())),
+        },
+        None => (
+            split::supersampling_curve(p, s, cam, &pixel, SEED, &progress),
+            Vec::new(),
+        ),
+    };
     if token.superseded() {
         return None;
     }
     set("footprint-matched reference", base + 2.0 * cap as f32);
     let fp = reference::footprint_reference(p, s, cam, cam.aniso, FOOTPRINT_SPP, SEED ^ 0xF00D);
     let footprint = debiased_rel_rmse(&fp, &pixel.image, Some(&mask));
-    let mut methods = Vec::new();
+    let mut rendered = Vec::new();
     let mut failed = Vec::new();
     for (n, (i, b)) in q.bakes.iter().enumerate() {
         if token.superseded() {
@@ -162,18 +185,44 @@ fn measure_in(q: &CostRequest, token: &Token) -> Option<Measured> {
             4.0 * cap as f32 + 0.5 * cap as f32 * n as f32 / q.bakes.len().max(1) as f32,
         );
         let t = Instant::now();
-        match guarded(info.id, || render::method_perspective(p, b, s, cam)) {
-            Ok(img) => {
-                let secs = t.elapsed().as_secs_f64();
-                let f =
-                    split::method_figures(info.id, &img, secs, &pixel.image, &fp, &mask, &curve);
-                methods.push((*i, f));
-            }
+        let out = match &mut gpu {
+            Some(g) => g
+                .method(p, b, s, cam)
+                .map(|pane| (pane.image, pane.time.seconds, Some(pane.time)))
+                .map_err(|e| format!("{}: {e}", info.id)),
+            None => guarded(info.id, || render::method_perspective(p, b, s, cam))
+                .map(|img| (img, t.elapsed().as_secs_f64(), None)),
+        };
+        match out {
+            Ok(r) => rendered.push((*i, r)),
             Err(e) => failed.push(e),
         }
     }
+    let mut secs: Vec<f64> = rendered.iter().map(|r| r.1.1).collect();
+    let times: Vec<_> = rendered.iter().filter_map(|r| r.1.2).collect();
+    let timed_on = match &gpu {
+        Some(g) => {
+            let clock = ndfscope_gpu::one_clock(&mut curve, &curve_times, &mut secs, &times);
+            let cpu = if g.on_cpu() {
+                ", a software rasteriser on the CPU"
+            } else {
+                ""
+            };
+            format!("the GPU renderer on {}{cpu}, by {}", g.info().name, clock.name())
+        }
+        None => "the CPU renderer".to_string(),
+    };
+    let methods = rendered
+        .iter()
+        .zip(&secs)
+        .map(|((i, (img, _, _)), secs)| {
+            let id = METHODS[*i].info.id;
+            let f = split::method_figures(id, img, *secs, &pixel.image, &fp, &mask, &curve);
+            (*i, f)
+        })
+        .collect();
     set("done", total);
-    Some(Measured {
+    Some(Ok(Measured {
         key: q.key.clone(),
         reference_spp: pixel.spp,
         reference_rel_std_error: pixel.image.rel_std_error(Some(&mask)),
@@ -183,7 +232,8 @@ fn measure_in(q: &CostRequest, token: &Token) -> Option<Measured> {
         methods,
         failed,
         seconds: start.elapsed().as_secs_f64(),
-    })
+        timed_on,
+    }))
 }
 
 /// The window, its background job and the last measurement.
@@ -267,7 +317,7 @@ impl CostCurveWindow {
     }
 
     /// Start measuring `key` (a running measurement of another key is superseded).
-    fn submit(&mut self, ctx: &egui::Context, key: CostKey, l: &Loaded) {
+    fn submit(&mut self, ctx: &egui::Context, key: CostKey, l: &Loaded, gpu: Option<GpuDevice>) {
         let worker = self.worker.get_or_insert_with(|| {
             let c = ctx.clone();
             Worker::new("cost-curve", measure, move || c.request_repaint())
@@ -285,6 +335,7 @@ impl CostCurveWindow {
             prepared: l.prepared.clone(),
             bakes,
             progress: self.progress.clone(),
+            gpu,
         });
     }
 
@@ -295,6 +346,7 @@ impl CostCurveWindow {
         loaded: Option<&Loaded>,
         shading: Shading,
         camera: Perspective,
+        gpu: Option<GpuDevice>,
     ) {
         if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
             self.result = Some(r);
@@ -307,6 +359,7 @@ impl CostCurveWindow {
             shading,
             camera,
             cap: self.cap,
+            gpu: gpu.as_ref().map(|g| g.info.name.clone()),
         });
         // Measured once when the window opens (and every method is baked); again only
         // when asked (a measurement takes seconds of every core, so dragging the camera
@@ -315,7 +368,7 @@ impl CostCurveWindow {
         if let (Some(k), Some(l)) = (&key, ready)
             && self.submitted.is_none()
         {
-            self.submit(ctx, k.clone(), l);
+            self.submit(ctx, k.clone(), l, gpu.clone());
         }
         let mut open = self.open;
         let mut again = false;
@@ -327,7 +380,7 @@ impl CostCurveWindow {
             });
         self.open = open;
         if again && let (Some(k), Some(l)) = (key, ready) {
-            self.submit(ctx, k, l);
+            self.submit(ctx, k, l, gpu);
         }
         if self.busy() {
             // Only the progress bar moves: a slow redraw leaves the cores to the
@@ -343,8 +396,9 @@ impl CostCurveWindow {
         ui.weak(
             "Supersampling at N = 1, 2, 4, ... samples per pixel (the curve) and every \
              method (a point), on the perspective view's camera, against the converged \
-             pixel reference; all timed on the CPU renderer in this job, one render each \
-             (the bakes are not counted; the app's other work shares the cores).",
+             pixel reference; all timed on the renderer that draws the panes (the CPU's, \
+             or the GPU's when it draws them), in this job (the bakes are not counted; \
+             the app's other work shares the machine).",
         );
         ui.horizontal(|ui| {
             egui::ComboBox::from_label("largest N")
@@ -388,18 +442,20 @@ impl CostCurveWindow {
         }
         let c = &m.key.camera;
         ui.label(format!(
-            "{}x{} pixels, elevation {:.0}°, aniso {}; reference {} spp (relative standard \
-             error {:.3}), {} horizon pixels left out; footprint error {:.3}; measured in \
-             {:.1} s",
+            "{}x{} pixels, elevation {:.0}°, lookup {}, pixel filter {}; reference {} spp \
+             (relative standard error {:.3}), {} horizon pixels left out; footprint error \
+             {:.3}; measured in {:.1} s; timed on {}",
             c.width,
             c.height,
             c.elevation_deg,
-            c.aniso,
+            c.lookup.describe(c.aniso),
+            c.pixel_filter.name(),
             m.reference_spp,
             m.reference_rel_std_error,
             m.horizon_pixels,
             m.footprint_rel_rmse,
-            m.seconds
+            m.seconds,
+            m.timed_on
         ));
         let data = m.plot_data();
         plot(ui, &data);
@@ -486,14 +542,15 @@ fn method_lines(ui: &mut egui::Ui, m: &Measured) {
         );
         let tail = match f.equivalent {
             Some(q) => format!(
-                "equivalent to {:.1} spp supersampling{}, speedup {:.1}x (timed on the CPU)",
+                "equivalent to {:.1} spp supersampling{}, speedup {:.1}x (timed on {})",
                 q.equivalent_spp,
                 if q.extrapolated {
                     format!(" (extrapolated beyond {last} spp)")
                 } else {
                     String::new()
                 },
-                q.speedup
+                q.speedup,
+                if m.key.gpu.is_some() { "the GPU" } else { "the CPU" }
             ),
             None => "no equivalent spp (no positive error to place on the curve)".into(),
         };

@@ -24,6 +24,24 @@ pub struct GpuPanes {
     pub ready: bool,
 }
 
+/// The device the panes are drawn on, for measurements of their own (the cost curve).
+#[derive(Clone)]
+pub struct GpuDevice {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+}
+
+impl GpuPanes {
+    pub fn device(&self) -> GpuDevice {
+        GpuDevice {
+            device: self.state.device.clone(),
+            queue: self.state.queue.clone(),
+            info: self.state.adapter.get_info(),
+        }
+    }
+}
+
 /// Ask eframe for a device that the renderer can use (where the adapter offers it).
 pub fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();

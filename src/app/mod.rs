@@ -609,11 +609,17 @@ impl NdfApp {
         self.help.ui(&ctx);
         self.method_info.ui(&ctx);
         let camera = self.settings.render_camera();
+        let gpu = self
+            .gpu
+            .as_ref()
+            .filter(|_| self.gpu_drawn())
+            .map(|g| g.device());
         self.cost.ui(
             &ctx,
             self.work.loaded.as_ref(),
             self.settings.shading,
             camera,
+            gpu,
         );
         let fk = self.shadow_figure_key();
         let shown: Vec<usize> = self

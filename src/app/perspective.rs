@@ -147,11 +147,7 @@ fn method_tooltip(app: &AppView, ui: &mut egui::Ui, src: Source, size: &str) {
          perfect NDF would give with the same MIP taps).",
         percent(f.ndf)
     ));
-    let kernel = if fig.aniso > 1 {
-        format!("trilinear, up to {} anisotropic probes", fig.aniso)
-    } else {
-        "trilinear".into()
-    };
+    let kernel = fig.lookup.describe(fig.aniso);
     ui.label(format!(
         "Footprint error of the kernel ({kernel}): {}, what no NDF can remove (its \
          reference: large taps sampled {} times a pixel, relative standard error {}, {:.1} s).",

@@ -212,7 +212,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             .supersampling_curve(&s, &cam, &pixel, a.seed, &note)?
             .into_iter()
             .map(|(c, t)| (c, Some(t)))
-            .unzip(),
+            .unzip::<_, _, Vec<_>, Vec<_>>(),
         None => (
             split::supersampling_curve(&prepared, &s, &cam, &pixel, a.seed, &note),
             Vec::new(),
@@ -258,27 +258,13 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     if let Some(e) = gpu_error {
         return Err(e);
     }
-    // One clock for the whole curve: where a pass could not be timed by its stamps,
-    // every pass takes its wall time (a submission's overhead then counts for all).
-    let all_times: Vec<ndfscope_gpu::PassTime> =
-        curve_times.iter().flatten().chain(&method_times).copied().collect();
-    let wall = all_times
-        .iter()
-        .any(|t| t.clock == ndfscope_gpu::Clock::WallClock);
-    let clock = match (&gpu, wall) {
-        (None, _) => "cpu wall time",
-        (Some(_), true) => "wall time of submitted-and-waited passes",
-        (Some(_), false) => "GPU timestamp queries",
-    };
     let mut curve = curve;
-    if wall {
-        for (c, t) in curve.iter_mut().zip(&curve_times) {
-            c.seconds = t.map_or(c.seconds, |t| t.wall_seconds);
-        }
-        for (s, t) in render_secs.iter_mut().zip(&method_times) {
-            *s = t.wall_seconds;
-        }
-    }
+    let curve_times: Vec<_> = curve_times.into_iter().flatten().collect();
+    let clock = match &gpu {
+        Some(_) => ndfscope_gpu::one_clock(&mut curve, &curve_times, &mut render_secs, &method_times)
+            .name(),
+        None => "wall time on the CPU",
+    };
     let (mut report, scale, exposure) = write_comparison(
         &a.out,
         "supersampled",

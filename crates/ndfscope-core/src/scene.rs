@@ -348,6 +348,16 @@ impl Perspective {
         }
     }
 
+    /// This camera as the pixel reference sees it: the methods' lookup and anisotropy
+    /// do not change the reference (its pixel filter does).
+    pub fn reference_camera(&self) -> Perspective {
+        Perspective {
+            aniso: 1,
+            lookup: Lookup::Probes,
+            ..*self
+        }
+    }
+
     /// Eye position and the camera frame (right, up, forward).
     pub fn frame(&self) -> (Vec3, Vec3, Vec3, Vec3) {
         let el = self.elevation_deg.to_radians();

@@ -71,7 +71,7 @@ mod vis;
 
 pub use context::{GpuContext, GpuError, required_features, required_limits};
 pub use desc::{Display, PaneDesc, PaneSource, View};
-pub use measure::{GpuMeasure, GpuPane, NotDrawn, departure};
+pub use measure::{GpuMeasure, GpuPane, NotDrawn, departure, one_clock};
 pub use renderer::GpuRenderer;
 pub use shaders::{COMMON_WGSL, method_shader_source};
 pub use timing::{Clock, PassTime, clock_of, timing_features};

@@ -171,3 +171,29 @@ impl GpuMeasure {
 pub fn departure(a: &Planes, b: &Planes, mask: &[bool]) -> f64 {
     debiased_rel_rmse(&Noisy::exact(a.clone()), &Noisy::exact(b.clone()), Some(mask)).rel_rmse
 }
+
+/// One clock for a whole cost curve: where a pass could not be timed by its stamps,
+/// every pass takes its wall time (a submission's overhead then counts for all), so
+/// supersampling and the methods are timed alike. Rewrites the curve's and the methods'
+/// seconds accordingly and returns the clock used.
+pub fn one_clock(
+    curve: &mut [CostPoint],
+    curve_times: &[PassTime],
+    method_seconds: &mut [f64],
+    method_times: &[PassTime],
+) -> crate::Clock {
+    let wall = curve_times
+        .iter()
+        .chain(method_times)
+        .any(|t| t.clock == crate::Clock::WallClock);
+    if !wall {
+        return crate::Clock::Timestamps;
+    }
+    for (c, t) in curve.iter_mut().zip(curve_times) {
+        c.seconds = t.wall_seconds;
+    }
+    for (s, t) in method_seconds.iter_mut().zip(method_times) {
+        *s = t.wall_seconds;
+    }
+    crate::Clock::WallClock
+}

@@ -217,8 +217,8 @@ const GAUSSIAN_RADIUS: f32 = 1.0;
 
 /// scene::PixelFilter::warp: a point of the unit square moved to the pixel filter's
 /// distribution (box: itself; Gaussian: polar inversion of the truncated Gaussian).
-fn pixel_warp(u: PaneUniforms, q: vec2f) -> vec2f {
-    if u.pixel_filter == 0u {
+fn pixel_warp(q: vec2f, gaussian: bool) -> vec2f {
+    if !gaussian {
         return q;
     }
     let s2 = GAUSSIAN_SIGMA * GAUSSIAN_SIGMA;

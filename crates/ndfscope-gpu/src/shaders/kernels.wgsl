@@ -122,7 +122,10 @@ fn sym_from_eigen(l1: f32, l2: f32, e: vec2f) -> vec3f {
 }
 
 /// ewa::level_taps: the taps of one level, weights summing to `wk` (the weights' sum
-/// is taken first, then each tap is visited with its share).
+/// is taken first, then each tap is visited with its share). `visit` has one call site
+/// here, and this function one in `ewa_walk`: a method's evaluation, inlined into every
+/// call site of `visit`, is compiled once for EWA (a heavy evaluation copied more often
+/// measurably slows every pane of the method).
 fn ewa_level(
     mode: u32,
     k: u32,
@@ -146,26 +149,32 @@ fn ewa_level(
     let mc = ck.x / det;
     let centre = vec2f(t.x * sx - 0.5, t.y * sy - 0.5);
     let ry = sqrt(ck.z);
-    let j0 = i32(ceil(centre.y - ry));
-    let j1 = i32(floor(centre.y + ry));
+    var j0 = i32(ceil(centre.y - ry));
+    var j1 = i32(floor(centre.y + ry));
     var sum = 0.0;
+    // Not reached (a disc of radius 1 holds a texel centre): the nearest texel alone.
+    var nearest = false;
     for (var sweep = 0u; sweep < 2u; sweep++) {
         for (var j = j0; j <= j1; j++) {
             let qy = f32(j) - centre.y;
             let disc = mb * mb * qy * qy - ma * (mc * qy * qy - 1.0);
-            if disc <= 0.0 {
+            var i0 = i32(ceil(centre.x + (-mb * qy - sqrt(max(disc, 0.0))) / ma));
+            var i1 = i32(floor(centre.x + (-mb * qy + sqrt(max(disc, 0.0))) / ma));
+            if nearest {
+                i0 = i32(round(centre.x));
+                i1 = i0;
+            } else if disc <= 0.0 {
                 continue;
             }
-            let s = sqrt(disc);
-            let i0 = i32(ceil(centre.x + (-mb * qy - s) / ma));
-            let i1 = i32(floor(centre.x + (-mb * qy + s) / ma));
             for (var i = i0; i <= i1; i++) {
                 let qx = f32(i) - centre.x;
                 let r2 = ma * qx * qx + 2.0 * mb * qx * qy + mc * qy * qy;
-                if r2 >= 1.0 {
+                var wt = exp(-EWA_ALPHA * r2);
+                if nearest {
+                    wt = 1.0;
+                } else if r2 >= 1.0 {
                     continue;
                 }
-                let wt = exp(-EWA_ALPHA * r2);
                 if sweep == 0u {
                     sum += wt;
                 } else {
@@ -174,9 +183,10 @@ fn ewa_level(
             }
         }
         if sweep == 0u && sum <= 0.0 {
-            // Not reached (a disc of radius 1 holds a texel centre); the nearest texel.
-            visit(mode, k, wrap(vec2i(round(centre)), size), wk, l, h, p, v, albedo);
-            return;
+            nearest = true;
+            sum = 1.0;
+            j0 = i32(round(centre.y));
+            j1 = j0;
         }
     }
 }
@@ -197,27 +207,29 @@ fn ewa_walk(
     albedo: ptr<function, vec3f>,
 ) {
     let top = U.levels - 1u;
-    if !d.ok {
-        ewa_level(mode, top, c.texel, vec3f(0.0), 1.0, l, h, p, v, albedo);
-        return;
+    // The levels read and their weights: the top alone, or floor(lod) and the next.
+    var ks = vec2u(top, top);
+    var ws = vec2f(1.0, 0.0);
+    var cov = vec3f(0.0);
+    if d.ok {
+        let eg = sym_eigen(vec3f(
+            d.dx.x * d.dx.x + d.dy.x * d.dy.x,
+            d.dx.x * d.dx.y + d.dy.x * d.dy.y,
+            d.dx.y * d.dx.y + d.dy.y * d.dy.y,
+        ));
+        let major = max(sqrt(eg.l1), 1e-6);
+        let minor = max(sqrt(eg.l2), major / f32(max(U.max_aniso, 1u)));
+        cov = sym_from_eigen(major * major, minor * minor, eg.e);
+        let lod = clamp(log2(minor), 0.0, f32(top));
+        let k0 = u32(floor(lod));
+        let f = lod - f32(k0);
+        ks = vec2u(k0, min(k0 + 1u, top));
+        ws = vec2f(1.0 - f, f);
     }
-    let eg = sym_eigen(vec3f(
-        d.dx.x * d.dx.x + d.dy.x * d.dy.x,
-        d.dx.x * d.dx.y + d.dy.x * d.dy.y,
-        d.dx.y * d.dx.y + d.dy.y * d.dy.y,
-    ));
-    let major = max(sqrt(eg.l1), 1e-6);
-    let minor = max(sqrt(eg.l2), major / f32(max(U.max_aniso, 1u)));
-    let cov = sym_from_eigen(major * major, minor * minor, eg.e);
-    let lod = clamp(log2(minor), 0.0, f32(top));
-    let k0 = u32(floor(lod));
-    let k1 = min(k0 + 1u, top);
-    let f = lod - f32(k0);
-    if 1.0 - f > 0.0 {
-        ewa_level(mode, k0, c.texel, cov, 1.0 - f, l, h, p, v, albedo);
-    }
-    if f > 0.0 {
-        ewa_level(mode, k1, c.texel, cov, f, l, h, p, v, albedo);
+    for (var n = 0u; n < 2u; n++) {
+        if ws[n] > 0.0 {
+            ewa_level(mode, ks[n], c.texel, cov, ws[n], l, h, p, v, albedo);
+        }
     }
 }
 

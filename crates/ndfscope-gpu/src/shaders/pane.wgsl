@@ -153,17 +153,18 @@ fn perspective(px: u32, py: u32) -> vec3f {
     var acc: Params;
     var v = vec3f(0.0);
     var albedo = vec3f(1.0);
+    // (One call site of `radiance` per path: a method's evaluation is inlined into each.)
     if U.linear_params != 0u && U.lookup == 2u {
         hardware_fetch(c, d, &acc, &albedo);
-        return radiance(&acc, albedo, l, h);
-    }
-    if U.has_albedo != 0u {
+    } else if U.has_albedo != 0u {
         albedo = vec3f(0.0);
         kernel_walk(ADD_ALBEDO, c, d, l, h, &acc, &v, &albedo);
     }
     if U.linear_params != 0u {
         // Parameters that filter linearly: interpolate, then evaluate once.
-        kernel_walk(ADD_PARAMS, c, d, l, h, &acc, &v, &albedo);
+        if U.lookup != 2u {
+            kernel_walk(ADD_PARAMS, c, d, l, h, &acc, &v, &albedo);
+        }
         return radiance(&acc, albedo, l, h);
     }
     // Otherwise blend the evaluated taps (shading is linear in the NDF).

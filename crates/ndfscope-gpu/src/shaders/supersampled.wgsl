@@ -38,10 +38,11 @@ fn shade_ggx(n: vec3f, r: f32, albedo: vec3f, l: vec3f, h: vec3f) -> vec3f {
 }
 
 /// render::shade_texel: the normals texture holds the roughness map in w (negative
-/// without a map: the shading's constant).
-fn shade_texel(xy: vec2i, l: vec3f, h: vec3f) -> vec3f {
+/// without a map: the shading's constant). `ggx` is the shading's lobe, passed in so that
+/// the callers' loops are compiled once per lobe (no branch inside them).
+fn shade_texel(xy: vec2i, l: vec3f, h: vec3f, ggx: bool) -> vec3f {
     let t = textureLoad(normals, xy, 0);
-    if U.lobe == 1u {
+    if ggx {
         var r = U.roughness;
         if t.w >= 0.0 {
             r = t.w;
@@ -56,11 +57,29 @@ fn gt_shade(@builtin(global_invocation_id) gid: vec3u) {
     if gid.x >= U.map_size.x || gid.y >= U.map_size.y {
         return;
     }
-    let c = shade_texel(vec2i(gid.xy), U.light_dir, U.half_dir);
+    let c = shade_texel(vec2i(gid.xy), U.light_dir, U.half_dir, U.lobe == 1u);
     textureStore(out_radiance, gid.xy, vec4f(c, 1.0));
 }
 
+/// The lobe and the pixel filter are passed to the sampling loop as constants, so that
+/// it is compiled once per pair with no branch inside it (a software rasteriser runs
+/// both sides of a branch it cannot prove uniform: the Gaussian's logarithm and sine
+/// cost a box-filtered reference 12% when left in the loop).
 fn supersampled(px: u32, py: u32) -> vec3f {
+    let gauss = U.pixel_filter == 1u;
+    if U.lobe == 1u {
+        if gauss {
+            return supersampled_with(px, py, true, true);
+        }
+        return supersampled_with(px, py, true, false);
+    }
+    if gauss {
+        return supersampled_with(px, py, false, true);
+    }
+    return supersampled_with(px, py, false, false);
+}
+
+fn supersampled_with(px: u32, py: u32, ggx: bool, gauss: bool) -> vec3f {
     let n = max(U.spp, 1u);
     let g = U.lattice_stride;
     let pixel = pcg(U.seed ^ pcg(px ^ pcg(py + 0x9e3779b9u)));
@@ -74,14 +93,14 @@ fn supersampled(px: u32, py: u32) -> vec3f {
         let r2 = pcg(r);
         let qx = (f32(i) + unit_float(r)) / f32(n);
         let qy = (f32(row) + unit_float(r2)) / f32(n);
-        let q = pixel_warp(U, vec2f(qx, qy));
+        let q = pixel_warp(vec2f(qx, qy), gauss);
         let hit = ray_hit(U, f32(px) + q.x, f32(py) + q.y);
         if !hit.ok {
             continue;
         }
         let xy = wrap(vec2i(floor(hit.texel)), mw);
         let h = half_vector(l, hit.to_eye);
-        acc += shade_texel(xy, l, h);
+        acc += shade_texel(xy, l, h, ggx);
     }
     return acc / f32(n);
 }
