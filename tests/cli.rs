@@ -537,6 +537,79 @@ fn render_and_lobe() {
     );
 }
 
+/// The lookups and pixel filters on the CPU renderer, and `render --renderer gpu`: the
+/// adapter and the clock in report.json, supersampling's curve timed on the GPU (N = 1
+/// to 16 below the reference's 32 spp), every method's pane timed, the hardware lookup's
+/// departure from the software rule for parameters that filter linearly (not vmf's);
+/// and the combinations that cannot be are refused.
+#[test]
+fn render_lookups_and_the_gpu_renderer() {
+    let base = |d: &Path| {
+        vec![
+            "render".to_string(),
+            "--map".into(),
+            "builtin:bumps@64x64".into(),
+            "--size".into(),
+            "48x32".into(),
+            "--spp".into(),
+            "32".into(),
+            "--footprint-spp".into(),
+            "32".into(),
+            "--methods".into(),
+            "linear,vmf".into(),
+            "--aniso".into(),
+            "16".into(),
+            "--out".into(),
+            d.to_str().unwrap().into(),
+        ]
+    };
+    let args = |v: &[String], extra: &[&str]| -> Vec<String> {
+        v.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect()
+    };
+    let run = |v: Vec<String>| ok(&v.iter().map(String::as_str).collect::<Vec<_>>());
+    let d = tmp("render-ewa");
+    run(args(&base(&d), &["--lookup", "ewa", "--pixel-filter", "gaussian"]));
+    let r = report(&d);
+    assert_eq!(r["lookup"], "ewa");
+    assert_eq!(r["pixel_filter"], "gaussian");
+    assert_eq!(r["camera"]["lookup"], "ewa");
+    assert!(r["footprint"]["rel_rmse"].as_f64().unwrap().is_finite());
+    let no = |v: Vec<String>, what: &str| fails(&v.iter().map(String::as_str).collect::<Vec<_>>(), what);
+    no(args(&base(&d), &["--lookup", "hardware"]), "--renderer gpu");
+    no(
+        args(&base(&d), &["--renderer", "gpu", "--shadows"]),
+        "--renderer gpu",
+    );
+    let skip = std::env::var("NDFSCOPE_SKIP_GPU").is_ok_and(|v| v == "1");
+    if let Err(e) = ndfscope_gpu::GpuContext::headless() {
+        assert!(skip, "{e} (set NDFSCOPE_SKIP_GPU=1 to skip the GPU renderer)");
+        ndfscope_core::skip::skip(&format!("no Vulkan device for render --renderer gpu: {e}"));
+        return;
+    }
+    let g = tmp("render-gpu");
+    run(args(&base(&g), &["--renderer", "gpu", "--lookup", "hardware"]));
+    let r = report(&g);
+    assert_eq!(r["renderer"], "gpu");
+    assert!(!r["gpu"]["adapter"].as_str().unwrap().is_empty());
+    assert!(r["gpu"]["software_rasteriser_on_the_cpu"].is_boolean());
+    assert!(r["clock"].as_str().unwrap().contains("time") || r["clock"].as_str().unwrap().contains("timestamp"));
+    let curve = r["supersampling"].as_array().unwrap();
+    let spp: Vec<u64> = curve.iter().map(|c| c["spp"].as_u64().unwrap()).collect();
+    assert_eq!(spp, [1, 2, 4, 8, 16]);
+    for c in curve {
+        assert!(c["seconds"].as_f64().unwrap() > 0.0 && c["rel_rmse"].as_f64().unwrap() > 0.0);
+    }
+    let m = &r["methods"];
+    for id in ["linear", "vmf"] {
+        assert!(m[id]["render_seconds"].as_f64().unwrap() > 0.0, "{id}");
+        assert!(m[id]["gpu"]["time"]["runs"].as_u64().unwrap() >= 3, "{id}");
+        assert!(m[id]["rel_rmse"].as_f64().unwrap().is_finite(), "{id}");
+    }
+    let dep = m["linear"]["gpu"]["rule_rel_rmse"].as_f64().unwrap();
+    assert!(dep.is_finite() && dep >= 0.0);
+    assert!(m["vmf"]["gpu"]["rule_rel_rmse"].is_null());
+}
+
 /// `ndfscope MAP` opens MAP in the app: the positional map parses (without a display the
 /// app says so in one line and exits 2, rather than clap refusing the argument), and a
 /// subcommand still takes precedence.

@@ -235,6 +235,54 @@ fn methods_match_the_cpu_renderer() {
     assert_eq!(checked, METHODS.len() + with_settings);
 }
 
+/// The hardware lookup (the GPU sampler's own trilinear and anisotropic filtering) of
+/// every method whose parameters filter linearly, against the software rule it
+/// approximates (the probes, drawn by the same renderer). Hardware filtering is the
+/// implementation's own (its weights have 8 fractional bits on most GPUs, its level of
+/// detail and its anisotropic footprint are approximations the Vulkan specification
+/// allows), so the bound is loose: trilinear within 10% relative RMSE (lavapipe:
+/// 1-4%); anisotropic filtering is only reported (lavapipe's departs by tens of
+/// percent: it is what the README's table measures), and must draw a finite, lit pane.
+/// Methods that blend evaluated lobes (vmf) keep the probes under this lookup: equal to
+/// the software pane to f32 rounding.
+#[test]
+fn hardware_lookup_departs_little_from_the_rule() {
+    let Some(ctx) = context() else { return };
+    let p = surface();
+    let mut r = GpuRenderer::new(&ctx.device, wgpu::TextureFormat::Rgba8Unorm);
+    r.set_surface(&ctx.device, &ctx.queue, &p);
+    for entry in METHODS {
+        let baked = p.bake((entry.make)(&MethodSettings::default()), &|_| {});
+        r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+        let id = entry.id();
+        for aniso in [1, 16] {
+            let pane = |lookup| {
+                let cam = Perspective {
+                    aniso,
+                    lookup,
+                    ..camera()
+                };
+                desc(
+                    PaneSource::Method(id),
+                    View::Perspective(cam),
+                    cam.width,
+                    cam.height,
+                )
+            };
+            let rule = draw(&ctx, &mut r, 0, &pane(Lookup::Probes));
+            let hw = draw(&ctx, &mut r, 0, &pane(Lookup::Hardware));
+            let (max_err, rel, peak) = compare(&hw, &rule);
+            println!("{id} hardware aniso {aniso}: rel RMSE {rel:.4} against the rule (max {max_err:.3e}, peak {peak:.3})");
+            assert!(hw.data.iter().any(|v| *v > 0.0), "{id}: black hardware pane");
+            if !baked.method.linear() {
+                assert!(max_err <= 1e-6 * peak, "{id}: blends lobes, keeps the probes");
+            } else if aniso == 1 {
+                assert!(rel < 0.1, "{id}: hardware trilinear departs by {rel}");
+            }
+        }
+    }
+}
+
 #[test]
 fn ground_truth_matches_the_cpu() {
     let Some(ctx) = context() else { return };

@@ -519,7 +519,12 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
                              renders and the figures use the probes of the rule it approximates"
                         }
                     };
-                    ui.selectable_value(&mut c.lookup, l, l.name())
+                    let label = match l {
+                        Lookup::Probes => "probes",
+                        Lookup::Ewa => "EWA",
+                        Lookup::Hardware => "hardware",
+                    };
+                    ui.selectable_value(&mut c.lookup, l, label)
                         .on_hover_text(tip);
                 }
             });
@@ -533,7 +538,11 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
                              cut at 1 pixel): the weight EWA lookups match"
                         }
                     };
-                    ui.selectable_value(&mut c.pixel_filter, f, f.name())
+                    let label = match f {
+                        PixelFilter::Box => "box",
+                        PixelFilter::Gaussian => "Gaussian σ ½",
+                    };
+                    ui.selectable_value(&mut c.pixel_filter, f, label)
                         .on_hover_text(tip);
                 }
             });

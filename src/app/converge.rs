@@ -20,7 +20,7 @@ use super::jobs::{Token, guarded};
 use egui::ColorImage;
 use ndfscope_core::noisy::{Noisy, debiased_rel_rmse};
 use ndfscope_core::planes::Planes;
-use ndfscope_core::render::{self, Prepared, pixel_kernel};
+use ndfscope_core::render::{self, Prepared, kernel_bounded};
 use ndfscope_core::scene::{Perspective, Shading};
 use ndfscope_core::{color, metrics, split};
 use std::sync::Arc;
@@ -65,18 +65,19 @@ impl RefKey {
 pub fn horizon(cam: &Perspective, p: &Prepared) -> Vec<bool> {
     use rayon::prelude::*;
     let (mw, mh) = (p.map.width, p.map.height);
-    let levels = p.level_count();
     let mut out = vec![false; cam.width * cam.height];
     out.par_chunks_mut(cam.width.max(1))
         .enumerate()
         .for_each(|(py, row)| {
             for (px, o) in row.iter_mut().enumerate() {
                 let (x, y) = (px as f32, py as f32);
-                let corner_misses = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)]
+                // The corners of the pixel filter's support (the plane's horizon is a
+                // line in the image: inside them every sample hits).
+                let (lo, hi) = cam.pixel_filter.support();
+                let corner_misses = [(lo, lo), (hi, lo), (lo, hi), (hi, hi)]
                     .iter()
                     .any(|(dx, dy)| cam.hit(x + dx, y + dy, mw, mh).is_none());
-                let unbounded = !pixel_kernel(cam, x + 0.5, y + 0.5, mw, mh, levels, 1)
-                    .is_some_and(|k| k.bounded);
+                let unbounded = !kernel_bounded(cam, x + 0.5, y + 0.5, mw, mh);
                 *o = corner_misses || unbounded;
             }
         });

@@ -5,7 +5,9 @@
 use super::super::NdfApp;
 use super::super::settings::{Settings, ViewMode};
 use super::super::tests::{TestApp, build_app};
-use super::CostCurveWindow;
+use super::super::gpu_panes::GpuDevice;
+use super::super::jobs::Token;
+use super::{CostCurveWindow, CostKey, CostRequest, measure};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ndfscope_core::map::MapSpec;
@@ -117,4 +119,89 @@ fn the_window_measures_and_plots_the_curve_and_every_method() {
         assert!(text.contains("(timed on the CPU)"), "{text}");
         assert_eq!(text.contains("extrapolated"), q.extrapolated, "{text}");
     }
+}
+
+/// On the GPU renderer (what the window measures with when the GPU draws the panes; a
+/// headless device here, lavapipe in CI): supersampling's curve and every method's point
+/// are GPU passes, and the window says so and names the adapter and the clock. Without
+/// a Vulkan device this fails, unless NDFSCOPE_SKIP_GPU=1.
+#[test]
+fn on_the_gpu_renderer_the_curve_is_timed_on_the_gpu() {
+    let gpu = match ndfscope_gpu::GpuContext::headless() {
+        Ok(c) => c,
+        Err(e) if std::env::var("NDFSCOPE_SKIP_GPU").is_ok_and(|v| v == "1") => {
+            ndfscope_core::skip::skip(&format!("NDFSCOPE_SKIP_GPU=1 and no device: {e}"));
+            return;
+        }
+        Err(e) => panic!("{e} (set NDFSCOPE_SKIP_GPU=1 to skip the GPU tests)"),
+    };
+    let settings = Settings {
+        map: MapSpec::builtin("bumps@64x64"),
+        view: ViewMode::Perspective,
+        perspective_resolution: 64,
+        spp: 4,
+        ..Default::default()
+    };
+    let b = Harness::builder()
+        .with_size(egui::vec2(1280.0, 900.0))
+        .with_max_steps(1000);
+    let mut h = build_app(b, move |ctx| {
+        let mut app = NdfApp::new(ctx, settings);
+        app.cost = CostCurveWindow {
+            cap: 16,
+            ..Default::default()
+        };
+        app
+    });
+    settle(&mut h);
+    h.key_press(egui::Key::C);
+    settle(&mut h);
+    let app = h.state();
+    let cpu = app.cost.result.clone().expect("a measurement").unwrap();
+    assert!(cpu.key.gpu.is_none() && cpu.timed_on == "the CPU renderer");
+    let l = app.work.loaded.as_ref().unwrap();
+    let q = CostRequest {
+        key: CostKey {
+            gpu: Some(gpu.info.name.clone()),
+            ..cpu.key.clone()
+        },
+        prepared: l.prepared.clone(),
+        bakes: (0..METHODS.len())
+            .filter_map(|i| Some((i, l.baked(i)?.clone())))
+            .collect(),
+        progress: std::sync::Arc::new(Default::default()),
+        gpu: Some(GpuDevice {
+            device: gpu.device.clone(),
+            queue: gpu.queue.clone(),
+            info: gpu.info.clone(),
+        }),
+    };
+    let m = measure(q, &Token::fresh()).expect("not superseded").unwrap();
+    assert!(m.timed_on.contains("the GPU renderer on"), "{}", m.timed_on);
+    let spp: Vec<usize> = m.curve.iter().map(|c| c.spp).collect();
+    assert_eq!(spp, [1, 2, 4, 8, 16]);
+    assert!(m.curve.iter().all(|c| c.seconds > 0.0 && c.rel_rmse > 0.0));
+    // The same reference: the GPU's supersampling converges to the CPU's.
+    assert_eq!(m.reference_spp, cpu.reference_spp);
+    assert!(m.curve[4].rel_rmse < 0.5 * m.curve[0].rel_rmse, "{:?}", m.curve);
+    assert_eq!(m.methods.len(), METHODS.len(), "{:?}", m.failed);
+    for ((i, g), (_, c)) in m.methods.iter().zip(&cpu.methods) {
+        // The GPU draws what the CPU draws (tests/gpu.rs: to 1e-3), so the figures agree.
+        assert!(g.seconds > 0.0 && (g.rel_rmse - c.rel_rmse).abs() < 1e-2, "{i}: {g:?} {c:?}");
+    }
+    let (i, _) = m.methods[0];
+    let timed_on = m.timed_on.clone();
+    h.state_mut().cost.result = Some(Ok(m));
+    h.step();
+    h.step();
+    let query = format!("{}: error", METHODS[i].info.name);
+    let line = h.get_by_label_contains(&query);
+    let node = line.accesskit_node();
+    let text = format!(
+        "{} {}",
+        node.label().unwrap_or_default(),
+        node.value().unwrap_or_default()
+    );
+    assert!(text.contains("(timed on the GPU)"), "{text}");
+    h.get_by_label_contains(&format!("timed on {timed_on}"));
 }

@@ -18,6 +18,15 @@ impl Token {
     pub fn superseded(&self) -> bool {
         self.latest.load(Ordering::Relaxed) != self.generation
     }
+
+    /// A token of a job run outside any worker: never superseded.
+    #[cfg(test)]
+    pub fn fresh() -> Token {
+        Token {
+            generation: 0,
+            latest: Arc::new(AtomicU64::new(0)),
+        }
+    }
 }
 
 struct Slot<Q> {

@@ -1,6 +1,7 @@
 //! The perspective view driven headless through egui_kittest: the labels' figures
 //! (finite, and independent of the window's size), the converging reference (grows while
-//! the view rests, restarts when it changes), the anisotropy control, the heatmap
+//! the view rests, restarts when it changes), the anisotropy, lookup and pixel filter
+//! controls, the heatmap
 //! selector, the first start, and a snapshot.
 
 use super::NdfApp;
@@ -12,6 +13,7 @@ use super::tests::{
 };
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use ndfscope_core::scene::{Lookup, PixelFilter};
 use std::time::{Duration, Instant};
 
 /// The number before the "%" that follows `word ` in `text`.
@@ -159,6 +161,42 @@ fn the_aniso_control_sets_the_cameras_anisotropy() {
     ));
     assert_ne!(before.footprint, after.footprint);
     assert_ne!(before.methods, after.methods);
+}
+
+/// The lookup buttons set Perspective.lookup, the kernel of the methods and of the
+/// footprint-matched reference (the figures change, the pixel reference does not
+/// restart); the pixel filter is the reference's own weight, so choosing the Gaussian
+/// restarts it.
+#[test]
+fn the_lookup_and_pixel_filter_controls() {
+    let mut s = perspective_settings();
+    s.reference_cap = 64;
+    let mut h = sized_harness(s, egui::vec2(1280.0, 1600.0));
+    settle(&mut h);
+    let shown = |h: &Harness<'_, super::tests::TestApp>| {
+        let sh = h.state().work.shown.as_ref().unwrap();
+        (sh.accum.clone(), sh.figures.clone().unwrap())
+    };
+    let (accum, fig) = shown(&h);
+    assert_eq!(fig.lookup, Lookup::Probes);
+    h.get_by_label("EWA").click();
+    settle(&mut h);
+    let app = h.state();
+    assert_eq!(app.settings.render_camera().lookup, Lookup::Ewa);
+    let r = app.work.rendered.as_ref().unwrap();
+    assert!(matches!(r.view, ViewKey::Perspective(c) if c.lookup == Lookup::Ewa));
+    let (ewa_accum, ewa) = shown(&h);
+    assert_eq!(ewa.lookup, Lookup::Ewa);
+    assert!(std::sync::Arc::ptr_eq(&accum, &ewa_accum));
+    assert_ne!(fig.footprint, ewa.footprint);
+    h.get_by_label("Gaussian σ ½").click();
+    settle(&mut h);
+    assert_eq!(
+        h.state().settings.render_camera().pixel_filter,
+        PixelFilter::Gaussian
+    );
+    let (gauss_accum, _) = shown(&h);
+    assert!(!std::sync::Arc::ptr_eq(&ewa_accum, &gauss_accum));
 }
 
 /// The heatmap selector switches between the total and the NDF error's pictures.

@@ -16,7 +16,10 @@
 //!   trilinear filtering blends levels.
 //! - At each level the ellipse is expressed in that level's texels, and its semi-axes
 //!   are made at least one texel long (the texel's own reconstruction: a footprint
-//!   smaller than a texel reads the texels around it, never none).
+//!   smaller than a texel reads the texels around it, never none) and at most the
+//!   level's side (where the level of detail is clamped to the top of the pyramid a
+//!   footprint can be far larger than the level; wrapped over it, it averages the whole
+//!   level either way, and the taps stay at most about 3 per texel of the level).
 //! - Taps: every texel whose centre lies strictly inside the ellipse, weight
 //!   exp(-2 r^2), normalised to sum to the level's weight; wrapping at the borders.
 //!
@@ -73,10 +76,10 @@ impl Sym2 {
         }
     }
 
-    /// This with its eigenvalues raised to at least `min`.
-    pub fn at_least(&self, min: f32) -> Sym2 {
+    /// This with its eigenvalues clamped to [min, max].
+    pub fn clamped(&self, min: f32, max: f32) -> Sym2 {
         let (l1, l2, e) = self.eigen();
-        Sym2::from_eigen(l1.max(min), l2.max(min), e)
+        Sym2::from_eigen(l1.clamp(min, max), l2.clamp(min, max), e)
     }
 
     pub fn det(&self) -> f32 {
@@ -144,12 +147,13 @@ fn level_taps(
 ) {
     // The ellipse in level-k texels, centres at integers.
     let (sx, sy) = (w as f32 / map_w as f32, h as f32 / map_h as f32);
+    let side = w.max(h) as f32;
     let ck = Sym2 {
         a: cov.a * sx * sx,
         b: cov.b * sx * sy,
         c: cov.c * sy * sy,
     }
-    .at_least(1.0);
+    .clamped(1.0, side * side);
     let det = ck.det();
     // The inverse, the quadratic form of the ellipse.
     let (ma, mb, mc) = (ck.c / det, -ck.b / det, ck.a / det);
@@ -215,12 +219,16 @@ mod tests {
             (Vec2::new(0.01, 0.0), Vec2::new(0.0, 0.01)),
             (Vec2::new(f32::INFINITY, 0.0), Vec2::new(0.0, 1.0)),
             (Vec2::new(1e4, 3e3), Vec2::new(2e3, 5e3)),
+            // Near the horizon: finite, far larger than the map.
+            (Vec2::new(3e7, 1e3), Vec2::new(-2e6, 4e7)),
         ];
         for (dx, dy) in cases {
             for aniso in [1, 4, 16] {
                 let mut out = Vec::new();
                 taps(64, 32, 7, Vec2::new(10.3, -5.7), dx, dy, aniso, &mut out);
-                assert!(!out.is_empty());
+                // At most about 3 taps per texel of the levels read (pi (2 side)^2 / side^2
+                // for an ellipse clamped to the level's side, two levels).
+                assert!(!out.is_empty() && out.len() <= 2 * 13 * 64 * 32, "{}", out.len());
                 assert!((sum(&out) - 1.0).abs() < 1e-5, "{dx} {dy} {aniso}: {}", sum(&out));
                 for &(k, x, y, w) in &out {
                     let (lw, lh) = pyramid::level_size(64, 32, k);

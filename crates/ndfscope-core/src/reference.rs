@@ -60,7 +60,6 @@ pub fn pixel_reference(
 ) -> PixelReference {
     let half = spp.div_ceil(2).max(1);
     let (mw, mh) = (p.map.width, p.map.height);
-    let levels = p.level_count();
     let frame = cam.frame();
     let n = cam.width * cam.height;
     let mut a = Planes::new(cam.width, cam.height, 3);
@@ -75,8 +74,7 @@ pub fn pixel_reference(
             let mut pts = Vec::with_capacity(half);
             for px in 0..cam.width {
                 let (fx, fy) = (px as f32 + 0.5, py as f32 + 0.5);
-                let mut missed =
-                    !pixel_kernel(cam, fx, fy, mw, mh, levels, 1).is_some_and(|k| k.bounded);
+                let mut missed = !crate::render::kernel_bounded(cam, fx, fy, mw, mh);
                 for (part, row) in [(0u64, &mut *ra), (1u64, &mut *rb)] {
                     let mut rng = Rng::new(
                         seed ^ part.wrapping_mul(0xD1B5_4A32_D192_ED03) ^ pixel_hash(px, py),

@@ -175,6 +175,15 @@ pub fn lod_at(
     Some((c.texel, c.to_eye, rho.log2()))
 }
 
+/// Whether the kernel at pixel centre (px, py) is bounded: the pixel's ray and both
+/// neighbouring pixels' rays hit the plane (what [`Kernel::bounded`] says, without
+/// computing the taps).
+pub fn kernel_bounded(cam: &Perspective, px: f32, py: f32, map_w: usize, map_h: usize) -> bool {
+    [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)]
+        .iter()
+        .all(|(dx, dy)| cam.hit(px + dx, py + dy, map_w, map_h).is_some())
+}
+
 /// One tap of a sampling kernel: level k, texel (x, y) of that level, weight.
 pub type Tap = (usize, usize, usize, f32);
 

@@ -245,6 +245,15 @@ impl PixelFilter {
         }
     }
 
+    /// The square the filter's samples fall in, as pixel offsets from the pixel's
+    /// corner: [0, 1] for the box, the centre +- the radius for the Gaussian.
+    pub fn support(self) -> (f32, f32) {
+        match self {
+            PixelFilter::Box => (0.0, 1.0),
+            PixelFilter::Gaussian => (0.5 - GAUSSIAN_RADIUS, 0.5 + GAUSSIAN_RADIUS),
+        }
+    }
+
     /// A point of the unit square (stratified samples) moved to the filter's
     /// distribution: pixel coordinates relative to the pixel's corner. Box: itself.
     /// Gaussian: polar inversion of the truncated Gaussian, r = sigma sqrt(-2 ln(1 - u

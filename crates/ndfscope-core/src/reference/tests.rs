@@ -80,7 +80,8 @@ fn pixel_reference_noise_is_estimated() {
 }
 
 /// The Monte Carlo footprint-matched reference converges to the exact one: debiased
-/// relative RMSE under 0.01 at 2048 samples, for the isotropic and a 4x kernel. (The
+/// relative RMSE under 0.01 at 2048 samples, for the isotropic and a 4x kernel, and for
+/// EWA lookups (eccentricity up to 4; their taps are many and small). (The
 /// debiased figure of two images that agree estimates 0, and its own noise, about
 /// the square root of the correction's scatter, is near 0.02 at 256 samples here, 0.005
 /// at 2048.)
@@ -88,11 +89,15 @@ fn pixel_reference_noise_is_estimated() {
 fn footprint_reference_by_sampling_matches_the_exact_one() {
     let p = surface("builtin:bumps@32x32");
     let (s, cam) = (shading(), camera(20.0, 3.0));
-    for aniso in [1, 4] {
+    let ewa = Perspective {
+        lookup: crate::scene::Lookup::Ewa,
+        ..cam
+    };
+    for (cam, aniso) in [(cam, 1), (cam, 4), (ewa, 4)] {
         let exact = footprint_reference_exact(&p, &s, &cam, aniso);
         let mc = footprint_reference(&p, &s, &cam, aniso, 2048, 7);
         let d = debiased_rel_rmse(&mc, &crate::noisy::Noisy::exact(exact.clone()), None);
-        assert!(d.rel_rmse < 0.01, "aniso {aniso}: {d:?}");
+        assert!(d.rel_rmse < 0.01, "{:?} aniso {aniso}: {d:?}", cam.lookup);
         assert!(exact.data.iter().any(|v| *v > 0.0));
     }
 }

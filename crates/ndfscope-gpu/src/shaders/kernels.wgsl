@@ -142,7 +142,8 @@ fn ewa_level(
     let sx = f32(size.x) / f32(U.map_size.x);
     let sy = f32(size.y) / f32(U.map_size.y);
     let eg = sym_eigen(vec3f(cov.x * sx * sx, cov.y * sx * sy, cov.z * sy * sy));
-    let ck = sym_from_eigen(max(eg.l1, 1.0), max(eg.l2, 1.0), eg.e);
+    let side = f32(max(size.x, size.y));
+    let ck = sym_from_eigen(clamp(eg.l1, 1.0, side * side), clamp(eg.l2, 1.0, side * side), eg.e);
     let det = ck.x * ck.z - ck.y * ck.y;
     let ma = ck.z / det;
     let mb = -ck.y / det;
