@@ -33,9 +33,9 @@ fn settle(h: &mut Harness<'_, TestApp>) {
     h.step();
 }
 
-/// A 64-pixel perspective view of a small builtin, a curve up to 16 spp.
-#[test]
-fn the_window_measures_and_plots_the_curve_and_every_method() {
+/// The app on a 64-pixel perspective view of a small builtin, its cost curve up to 16
+/// spp.
+fn small_view() -> Harness<'static, TestApp> {
     let settings = Settings {
         map: MapSpec::builtin("bumps@64x64"),
         view: ViewMode::Perspective,
@@ -46,7 +46,7 @@ fn the_window_measures_and_plots_the_curve_and_every_method() {
     let b = Harness::builder()
         .with_size(egui::vec2(1280.0, 900.0))
         .with_max_steps(1000);
-    let mut h = build_app(b, move |ctx| {
+    let h = build_app(b, move |ctx| {
         let mut app = NdfApp::new(ctx, settings);
         app.cost = CostCurveWindow {
             cap: 16,
@@ -54,6 +54,13 @@ fn the_window_measures_and_plots_the_curve_and_every_method() {
         };
         app
     });
+    h
+}
+
+/// A 64-pixel perspective view of a small builtin, a curve up to 16 spp.
+#[test]
+fn the_window_measures_and_plots_the_curve_and_every_method() {
+    let mut h = small_view();
     settle(&mut h);
     assert!(!h.state().cost.open);
     h.key_press(egui::Key::C);
@@ -135,24 +142,7 @@ fn on_the_gpu_renderer_the_curve_is_timed_on_the_gpu() {
         }
         Err(e) => panic!("{e} (set NDFSCOPE_SKIP_GPU=1 to skip the GPU tests)"),
     };
-    let settings = Settings {
-        map: MapSpec::builtin("bumps@64x64"),
-        view: ViewMode::Perspective,
-        perspective_resolution: 64,
-        spp: 4,
-        ..Default::default()
-    };
-    let b = Harness::builder()
-        .with_size(egui::vec2(1280.0, 900.0))
-        .with_max_steps(1000);
-    let mut h = build_app(b, move |ctx| {
-        let mut app = NdfApp::new(ctx, settings);
-        app.cost = CostCurveWindow {
-            cap: 16,
-            ..Default::default()
-        };
-        app
-    });
+    let mut h = small_view();
     settle(&mut h);
     h.key_press(egui::Key::C);
     settle(&mut h);
