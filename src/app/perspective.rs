@@ -11,6 +11,7 @@ use super::panes::{AppView, fit};
 use super::settings::HeatKind;
 use egui::{Color32, Rect, TextureHandle, TextureOptions, pos2, vec2};
 use ndfscope_core::methods::METHODS;
+use ndfscope_core::scene::Lookup;
 
 /// Textures of the perspective view's latest reference state: the reference's picture
 /// and each method's heatmaps of the total and the NDF error.
@@ -78,7 +79,16 @@ pub fn figures_text(app: &AppView, src: Source) -> String {
         (Source::GroundTruth, None) => "reference …".into(),
         (Source::Method(_), _) if unavailable => "unavailable".into(),
         (Source::Method(_), Some(s)) => match s.figures.as_ref().and_then(|f| f.of(src)) {
-            Some(f) => format!("total {} · NDF {}", percent(f.total), percent(f.ndf)),
+            Some(f) => {
+                // The sampler's filtering has no CPU counterpart: the figures are of the
+                // rule it approximates (the CPU renders the probes in its place).
+                let rule = if app.settings.camera.lookup == Lookup::Hardware {
+                    " (of the probes)"
+                } else {
+                    ""
+                };
+                format!("total {} · NDF {}{rule}", percent(f.total), percent(f.ndf))
+            }
             None => "…".into(),
         },
         (Source::Method(_), None) => "…".into(),
@@ -101,6 +111,15 @@ pub fn label_tooltip(
             ui.set_max_width(460.0);
             ui.strong(format!("{} — {fig}", src.name()));
             method_tooltip(app, ui, src, &size);
+            if cam.lookup == Lookup::Hardware {
+                ui.label(
+                    "The hardware lookup is the GPU sampler's own filtering, which the CPU \
+                     cannot reproduce: these figures are of the software rule it \
+                     approximates (the probes, as the CPU renders it), while a GPU pane \
+                     shows the sampler's picture. `ndfscope render --renderer gpu --lookup \
+                     hardware` measures the sampler itself.",
+                );
+            }
             ui.separator();
             ui.label(METHODS[i].info.doc());
             ui.weak(
