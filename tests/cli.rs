@@ -564,17 +564,24 @@ fn render_lookups_and_the_gpu_renderer() {
         ]
     };
     let args = |v: &[String], extra: &[&str]| -> Vec<String> {
-        v.iter().cloned().chain(extra.iter().map(|s| s.to_string())).collect()
+        v.iter()
+            .cloned()
+            .chain(extra.iter().map(|s| s.to_string()))
+            .collect()
     };
     let run = |v: Vec<String>| ok(&v.iter().map(String::as_str).collect::<Vec<_>>());
     let d = tmp("render-ewa");
-    run(args(&base(&d), &["--lookup", "ewa", "--pixel-filter", "gaussian"]));
+    run(args(
+        &base(&d),
+        &["--lookup", "ewa", "--pixel-filter", "gaussian"],
+    ));
     let r = report(&d);
     assert_eq!(r["lookup"], "ewa");
     assert_eq!(r["pixel_filter"], "gaussian");
     assert_eq!(r["camera"]["lookup"], "ewa");
     assert!(r["footprint"]["rel_rmse"].as_f64().unwrap().is_finite());
-    let no = |v: Vec<String>, what: &str| fails(&v.iter().map(String::as_str).collect::<Vec<_>>(), what);
+    let no =
+        |v: Vec<String>, what: &str| fails(&v.iter().map(String::as_str).collect::<Vec<_>>(), what);
     no(args(&base(&d), &["--lookup", "hardware"]), "--renderer gpu");
     no(
         args(&base(&d), &["--renderer", "gpu", "--shadows"]),
@@ -582,17 +589,26 @@ fn render_lookups_and_the_gpu_renderer() {
     );
     let skip = std::env::var("NDFSCOPE_SKIP_GPU").is_ok_and(|v| v == "1");
     if let Err(e) = ndfscope_gpu::GpuContext::headless() {
-        assert!(skip, "{e} (set NDFSCOPE_SKIP_GPU=1 to skip the GPU renderer)");
+        assert!(
+            skip,
+            "{e} (set NDFSCOPE_SKIP_GPU=1 to skip the GPU renderer)"
+        );
         ndfscope_core::skip::skip(&format!("no Vulkan device for render --renderer gpu: {e}"));
         return;
     }
     let g = tmp("render-gpu");
-    run(args(&base(&g), &["--renderer", "gpu", "--lookup", "hardware"]));
+    run(args(
+        &base(&g),
+        &["--renderer", "gpu", "--lookup", "hardware"],
+    ));
     let r = report(&g);
     assert_eq!(r["renderer"], "gpu");
     assert!(!r["gpu"]["adapter"].as_str().unwrap().is_empty());
     assert!(r["gpu"]["software_rasteriser_on_the_cpu"].is_boolean());
-    assert!(r["clock"].as_str().unwrap().contains("time") || r["clock"].as_str().unwrap().contains("timestamp"));
+    assert!(
+        r["clock"].as_str().unwrap().contains("time")
+            || r["clock"].as_str().unwrap().contains("timestamp")
+    );
     let curve = r["supersampling"].as_array().unwrap();
     let spp: Vec<u64> = curve.iter().map(|c| c["spp"].as_u64().unwrap()).collect();
     assert_eq!(spp, [1, 2, 4, 8, 16]);

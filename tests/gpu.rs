@@ -272,10 +272,18 @@ fn hardware_lookup_departs_little_from_the_rule() {
             let rule = draw(&ctx, &mut r, 0, &pane(Lookup::Probes));
             let hw = draw(&ctx, &mut r, 0, &pane(Lookup::Hardware));
             let (max_err, rel, peak) = compare(&hw, &rule);
-            println!("{id} hardware aniso {aniso}: rel RMSE {rel:.4} against the rule (max {max_err:.3e}, peak {peak:.3})");
-            assert!(hw.data.iter().any(|v| *v > 0.0), "{id}: black hardware pane");
+            println!(
+                "{id} hardware aniso {aniso}: rel RMSE {rel:.4} against the rule (max {max_err:.3e}, peak {peak:.3})"
+            );
+            assert!(
+                hw.data.iter().any(|v| *v > 0.0),
+                "{id}: black hardware pane"
+            );
             if !baked.method.linear() {
-                assert!(max_err <= 1e-6 * peak, "{id}: blends lobes, keeps the probes");
+                assert!(
+                    max_err <= 1e-6 * peak,
+                    "{id}: blends lobes, keeps the probes"
+                );
             } else if aniso == 1 {
                 assert!(rel < 0.1, "{id}: hardware trilinear departs by {rel}");
             }
@@ -336,7 +344,10 @@ fn ground_truth_matches_the_cpu() {
     }
     let (_, apart, _) = compare(&refs[1].0, &refs[0].0);
     println!("Gaussian against box pixel filter: rel RMSE {apart:.4}");
-    assert!(apart > 2.0 * refs[0].1, "the filters differ by {apart} only");
+    assert!(
+        apart > 2.0 * refs[0].1,
+        "the filters differ by {apart} only"
+    );
 }
 
 #[test]

@@ -508,7 +508,9 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
                 ui.label("lookup");
                 for l in Lookup::ALL {
                     let tip = match l {
-                        Lookup::Probes => "trilinear probes in software (the EXT rule), CPU and GPU",
+                        Lookup::Probes => {
+                            "trilinear probes in software (the EXT rule), CPU and GPU"
+                        }
                         Lookup::Ewa => {
                             "EWA: an elliptical Gaussian over the MIP pyramid, the pixel's \
                              Gaussian mapped to the texture (Heckbert 1989), CPU and GPU"

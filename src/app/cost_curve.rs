@@ -208,7 +208,11 @@ fn measure_in(q: &CostRequest, token: &Token) -> Option<Result<Measured, String>
             } else {
                 ""
             };
-            format!("the GPU renderer on {}{cpu}, by {}", g.info().name, clock.name())
+            format!(
+                "the GPU renderer on {}{cpu}, by {}",
+                g.info().name,
+                clock.name()
+            )
         }
         None => "the CPU renderer".to_string(),
     };
@@ -550,7 +554,11 @@ fn method_lines(ui: &mut egui::Ui, m: &Measured) {
                     String::new()
                 },
                 q.speedup,
-                if m.key.gpu.is_some() { "the GPU" } else { "the CPU" }
+                if m.key.gpu.is_some() {
+                    "the GPU"
+                } else {
+                    "the CPU"
+                }
             ),
             None => "no equivalent spp (no positive error to place on the curve)".into(),
         };

@@ -3,10 +3,10 @@
 //! one point per method.
 
 use super::super::NdfApp;
-use super::super::settings::{Settings, ViewMode};
-use super::super::tests::{TestApp, build_app};
 use super::super::gpu_panes::GpuDevice;
 use super::super::jobs::Token;
+use super::super::settings::{Settings, ViewMode};
+use super::super::tests::{TestApp, build_app};
 use super::{CostCurveWindow, CostKey, CostRequest, measure};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
@@ -166,18 +166,27 @@ fn on_the_gpu_renderer_the_curve_is_timed_on_the_gpu() {
             info: gpu.info.clone(),
         }),
     };
-    let m = measure(q, &Token::fresh()).expect("not superseded").unwrap();
+    let m = measure(q, &Token::fresh())
+        .expect("not superseded")
+        .unwrap();
     assert!(m.timed_on.contains("the GPU renderer on"), "{}", m.timed_on);
     let spp: Vec<usize> = m.curve.iter().map(|c| c.spp).collect();
     assert_eq!(spp, [1, 2, 4, 8, 16]);
     assert!(m.curve.iter().all(|c| c.seconds > 0.0 && c.rel_rmse > 0.0));
     // The same reference: the GPU's supersampling converges to the CPU's.
     assert_eq!(m.reference_spp, cpu.reference_spp);
-    assert!(m.curve[4].rel_rmse < 0.5 * m.curve[0].rel_rmse, "{:?}", m.curve);
+    assert!(
+        m.curve[4].rel_rmse < 0.5 * m.curve[0].rel_rmse,
+        "{:?}",
+        m.curve
+    );
     assert_eq!(m.methods.len(), METHODS.len(), "{:?}", m.failed);
     for ((i, g), (_, c)) in m.methods.iter().zip(&cpu.methods) {
         // The GPU draws what the CPU draws (tests/gpu.rs: to 1e-3), so the figures agree.
-        assert!(g.seconds > 0.0 && (g.rel_rmse - c.rel_rmse).abs() < 1e-2, "{i}: {g:?} {c:?}");
+        assert!(
+            g.seconds > 0.0 && (g.rel_rmse - c.rel_rmse).abs() < 1e-2,
+            "{i}: {g:?} {c:?}"
+        );
     }
     let (i, _) = m.methods[0];
     let timed_on = m.timed_on.clone();

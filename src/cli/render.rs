@@ -7,6 +7,7 @@ use super::args::{
     shading, shading_json,
 };
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
+use super::render_gpu::{gpu_json, gpu_measure};
 use anyhow::Result;
 use anyhow::bail;
 use clap::Args;
@@ -20,7 +21,6 @@ use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::scene::{Lookup, Perspective, PixelFilter};
 use ndfscope_core::split::{self, SplitOptions};
 use serde_json::{Value, json};
-use super::render_gpu::{gpu_json, gpu_measure};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -261,8 +261,10 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     let mut curve = curve;
     let curve_times: Vec<_> = curve_times.into_iter().flatten().collect();
     let clock = match &gpu {
-        Some(_) => ndfscope_gpu::one_clock(&mut curve, &curve_times, &mut render_secs, &method_times)
-            .name(),
+        Some(_) => {
+            ndfscope_gpu::one_clock(&mut curve, &curve_times, &mut render_secs, &method_times)
+                .name()
+        }
         None => "wall time on the CPU",
     };
     let (mut report, scale, exposure) = write_comparison(

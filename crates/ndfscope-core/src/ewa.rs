@@ -97,7 +97,10 @@ pub fn footprint(dx: Vec2, dy: Vec2, max_aniso: u32) -> Option<(Sym2, f32)> {
     let (l1, l2, e) = Sym2::of_derivatives(dx, dy).eigen();
     let major = l1.sqrt().max(1e-6);
     let minor = l2.sqrt().max(major / max_aniso.max(1) as f32);
-    Some((Sym2::from_eigen(major * major, minor * minor, e), minor.log2()))
+    Some((
+        Sym2::from_eigen(major * major, minor * minor, e),
+        minor.log2(),
+    ))
 }
 
 /// The EWA taps at level-0 texel coordinates `t` for derivatives `dx`, `dy`, appended
@@ -117,7 +120,20 @@ pub fn taps(
     let top = levels.max(1) - 1;
     let Some((cov, lod)) = footprint(dx, dy, max_aniso) else {
         let (tw, th) = pyramid::level_size(map_w, map_h, top);
-        level_taps(map_w, map_h, (tw, th), top, t, &Sym2 { a: 0.0, b: 0.0, c: 0.0 }, 1.0, out);
+        level_taps(
+            map_w,
+            map_h,
+            (tw, th),
+            top,
+            t,
+            &Sym2 {
+                a: 0.0,
+                b: 0.0,
+                c: 0.0,
+            },
+            1.0,
+            out,
+        );
         return;
     };
     let lod = lod.clamp(0.0, top as f32);
@@ -161,7 +177,10 @@ fn level_taps(
     let ry = ck.c.sqrt();
     let start = out.len();
     let mut sum = 0.0f32;
-    let (j0, j1) = ((centre.y - ry).ceil() as i64, (centre.y + ry).floor() as i64);
+    let (j0, j1) = (
+        (centre.y - ry).ceil() as i64,
+        (centre.y + ry).floor() as i64,
+    );
     for j in j0..=j1 {
         let qy = j as f32 - centre.y;
         // ma qx^2 + 2 mb qx qy + mc qy^2 < 1.
@@ -228,8 +247,16 @@ mod tests {
                 taps(64, 32, 7, Vec2::new(10.3, -5.7), dx, dy, aniso, &mut out);
                 // At most about 3 taps per texel of the levels read (pi (2 side)^2 / side^2
                 // for an ellipse clamped to the level's side, two levels).
-                assert!(!out.is_empty() && out.len() <= 2 * 13 * 64 * 32, "{}", out.len());
-                assert!((sum(&out) - 1.0).abs() < 1e-5, "{dx} {dy} {aniso}: {}", sum(&out));
+                assert!(
+                    !out.is_empty() && out.len() <= 2 * 13 * 64 * 32,
+                    "{}",
+                    out.len()
+                );
+                assert!(
+                    (sum(&out) - 1.0).abs() < 1e-5,
+                    "{dx} {dy} {aniso}: {}",
+                    sum(&out)
+                );
                 for &(k, x, y, w) in &out {
                     let (lw, lh) = pyramid::level_size(64, 32, k);
                     assert!(x < lw && y < lh && w > 0.0 && k < 7);
@@ -245,7 +272,16 @@ mod tests {
     fn isotropic_footprint_reads_its_level() {
         let mut out = Vec::new();
         let t = Vec2::new(131.0, 67.0);
-        taps(256, 256, 9, t, Vec2::new(4.0, 0.0), Vec2::new(0.0, 4.0), 16, &mut out);
+        taps(
+            256,
+            256,
+            9,
+            t,
+            Vec2::new(4.0, 0.0),
+            Vec2::new(0.0, 4.0),
+            16,
+            &mut out,
+        );
         assert!(out.iter().all(|t| t.0 == 2));
         let mut got: Vec<(usize, usize, f32)> = out.iter().map(|t| (t.1, t.2, t.3)).collect();
         got.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
@@ -254,7 +290,10 @@ mod tests {
         let expect = [(32, 16, w0 / n), (32, 17, w1 / n), (33, 16, w1 / n)];
         assert_eq!(got.len(), 3, "{got:?}");
         for (g, e) in got.iter().zip(expect) {
-            assert!(g.0 == e.0 && g.1 == e.1 && (g.2 - e.2).abs() < 1e-6, "{got:?}");
+            assert!(
+                g.0 == e.0 && g.1 == e.1 && (g.2 - e.2).abs() < 1e-6,
+                "{got:?}"
+            );
         }
     }
 
@@ -264,7 +303,16 @@ mod tests {
     fn anisotropic_footprint_follows_its_major_axis() {
         let mut out = Vec::new();
         let t = Vec2::new(100.5, 100.5);
-        taps(256, 256, 9, t, Vec2::new(8.0, 0.0), Vec2::new(0.0, 1.0), 16, &mut out);
+        taps(
+            256,
+            256,
+            9,
+            t,
+            Vec2::new(8.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            16,
+            &mut out,
+        );
         assert!(out.iter().all(|t| t.0 == 0));
         let xs: Vec<usize> = out.iter().map(|t| t.1).collect();
         assert_eq!(*xs.iter().min().unwrap(), 93);
@@ -281,7 +329,16 @@ mod tests {
     fn weights_are_the_gaussian() {
         let mut out = Vec::new();
         let t = Vec2::new(100.5, 100.5);
-        taps(256, 256, 9, t, Vec2::new(8.0, 0.0), Vec2::new(0.0, 1.0), 16, &mut out);
+        taps(
+            256,
+            256,
+            9,
+            t,
+            Vec2::new(8.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            16,
+            &mut out,
+        );
         let w = |x: usize| out.iter().find(|t| t.1 == x).unwrap().3;
         // r = |x - 100| / 8 along the major axis.
         let expect = (-ALPHA * (4.0f32 / 8.0).powi(2)).exp();

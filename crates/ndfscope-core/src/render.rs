@@ -224,7 +224,9 @@ pub fn pixel_kernel(
     let bounded = dx.is_finite() && dy.is_finite();
     let mut taps = Vec::new();
     match cam.lookup {
-        Lookup::Ewa => crate::ewa::taps(map_w, map_h, levels, c.texel, dx, dy, max_aniso, &mut taps),
+        Lookup::Ewa => {
+            crate::ewa::taps(map_w, map_h, levels, c.texel, dx, dy, max_aniso, &mut taps)
+        }
         // The hardware's taps are its own: the rule it approximates stands for them.
         Lookup::Probes | Lookup::Hardware => {
             let probes = crate::aniso::probes(dx, dy, max_aniso);

@@ -280,14 +280,17 @@ macro_rules! named_enum_parse {
             type Err = crate::Error;
             fn from_str(s: &str) -> crate::Result<Self> {
                 let t = s.trim().to_ascii_lowercase();
-                <$t>::ALL.into_iter().find(|l| l.name() == t).ok_or_else(|| {
-                    let known: Vec<_> = <$t>::ALL.iter().map(|l| l.name()).collect();
-                    crate::Error::invalid(format!(
-                        concat!("unknown ", $what, " '{}' (known: {})"),
-                        s,
-                        known.join(", ")
-                    ))
-                })
+                <$t>::ALL
+                    .into_iter()
+                    .find(|l| l.name() == t)
+                    .ok_or_else(|| {
+                        let known: Vec<_> = <$t>::ALL.iter().map(|l| l.name()).collect();
+                        crate::Error::invalid(format!(
+                            concat!("unknown ", $what, " '{}' (known: {})"),
+                            s,
+                            known.join(", ")
+                        ))
+                    })
             }
         }
     };
@@ -448,7 +451,10 @@ mod tests {
             mean_r2 += p.length_squared() as f64 / pts.len() as f64;
             mean += p / pts.len() as f32;
         }
-        assert!((mean_r2 - expect as f64).abs() < 0.01, "{mean_r2} vs {expect}");
+        assert!(
+            (mean_r2 - expect as f64).abs() < 0.01,
+            "{mean_r2} vs {expect}"
+        );
         assert!(mean.length() < 0.01, "{mean}");
     }
 

@@ -2,6 +2,8 @@
 //! panes drawn and timed as GPU passes ([`crate::timing`]), their errors against the
 //! CPU's references (`render --renderer gpu` and the app's cost-curve window).
 
+use crate::timing::{PassTime, clock_of};
+use crate::{Display, GpuRenderer, PaneDesc, PaneSource, View};
 use ndfscope_core::cost_curve::CostPoint;
 use ndfscope_core::methods::Baked;
 use ndfscope_core::noisy::{Noisy, debiased_rel_rmse};
@@ -9,8 +11,6 @@ use ndfscope_core::planes::Planes;
 use ndfscope_core::reference::PixelReference;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::scene::{Lookup, Perspective, Shading};
-use crate::timing::{PassTime, clock_of};
-use crate::{Display, GpuRenderer, PaneDesc, PaneSource, View};
 
 /// A renderer of its own on a device, with the surface uploaded.
 pub struct GpuMeasure {
@@ -119,7 +119,13 @@ impl GpuMeasure {
         let mut n = 1;
         while n < pixel.spp {
             progress(&format!("GPU supersampling at {n} spp"));
-            let d = Self::desc(PaneSource::GroundTruth, s, cam, n, seed ^ (0xC0FFEE + n as u64));
+            let d = Self::desc(
+                PaneSource::GroundTruth,
+                s,
+                cam,
+                n,
+                seed ^ (0xC0FFEE + n as u64),
+            );
             let (img, time) = self.draw_timed(&d)?;
             let e = debiased_rel_rmse(&Noisy::exact(img), &pixel.image, Some(&mask));
             curve.push((
@@ -169,7 +175,12 @@ impl GpuMeasure {
 
 /// Relative RMSE of `a` against `b` over `mask` (both exact images).
 pub fn departure(a: &Planes, b: &Planes, mask: &[bool]) -> f64 {
-    debiased_rel_rmse(&Noisy::exact(a.clone()), &Noisy::exact(b.clone()), Some(mask)).rel_rmse
+    debiased_rel_rmse(
+        &Noisy::exact(a.clone()),
+        &Noisy::exact(b.clone()),
+        Some(mask),
+    )
+    .rel_rmse
 }
 
 /// One clock for a whole cost curve: where a pass could not be timed by its stamps,

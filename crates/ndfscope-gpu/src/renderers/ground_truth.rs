@@ -10,8 +10,8 @@
 use crate::desc::{PaneDesc, View};
 use crate::panes::PaneTargets;
 use crate::pipelines::{
-    bind_group, compute_pipeline, dispatch_8x8, dispatch_8x8_timed, layouts, storage_entry, texture_entry,
-    uniform_entry,
+    bind_group, compute_pipeline, dispatch_8x8, dispatch_8x8_timed, layouts, storage_entry,
+    texture_entry, uniform_entry,
 };
 use crate::pyramids::SurfaceTextures;
 use crate::shaders::{ground_truth_source, reduce_source};
@@ -219,7 +219,13 @@ impl GroundTruthRenderer {
         queue.write_buffer(&target.uniforms, 0, bytemuck::bytes_of(&u));
         let level = shown.unwrap_or(&self.dummy_level);
         let group = self.group(device, &target.uniforms, &target.radiance_view, s, level);
-        dispatch_8x8_timed(encoder, &self.main, &group, (target.width, target.height), stamps);
+        dispatch_8x8_timed(
+            encoder,
+            &self.main,
+            &group,
+            (target.width, target.height),
+            stamps,
+        );
     }
 }
 

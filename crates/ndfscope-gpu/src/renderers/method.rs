@@ -5,8 +5,8 @@
 use crate::desc::PaneDesc;
 use crate::panes::PaneTargets;
 use crate::pipelines::{
-    bind_group, compute_pipeline, dispatch_8x8_timed, filterable_texture_entry, layouts, sampler_entry,
-    storage_entry, uniform_entry,
+    bind_group, compute_pipeline, dispatch_8x8_timed, filterable_texture_entry, layouts,
+    sampler_entry, storage_entry, uniform_entry,
 };
 use crate::pyramids::{MethodPyramid, SurfaceTextures};
 use crate::shaders::method_shader_source;
@@ -118,7 +118,13 @@ impl MethodRenderer {
                 (4, wgpu::BindingResource::Sampler(sampler)),
             ],
         );
-        dispatch_8x8_timed(encoder, pipeline, &group, (target.width, target.height), stamps);
+        dispatch_8x8_timed(
+            encoder,
+            pipeline,
+            &group,
+            (target.width, target.height),
+            stamps,
+        );
         true
     }
 }
