@@ -102,7 +102,12 @@ pub fn run_env(data: &[u8]) {
     };
     check(&e);
     let aspect = e.width as f64 / e.height as f64;
-    assert!((1.5..=2.5).contains(&aspect), "{}x{} accepted", e.width, e.height);
+    assert!(
+        (1.5..=2.5).contains(&aspect),
+        "{}x{} accepted",
+        e.width,
+        e.height
+    );
     check(&e.rotated(37.0));
     if let Ok(small) = e.resized(8, 4) {
         check(&small);

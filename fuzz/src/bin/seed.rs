@@ -235,7 +235,8 @@ fn png_header_only(w: u32, h: u32, depth: u8, colour: u8) -> Vec<u8> {
 fn crafted(seeds: &mut Seeds) {
     // Radiance .hdr environments: a flat 16x8 one, one whose header claims a huge size,
     // one cut short, one with run-length scanlines.
-    let header = |w: usize, h: usize| format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n");
+    let header =
+        |w: usize, h: usize| format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n");
     let mut flat = header(16, 8).into_bytes();
     for i in 0..16 * 8 {
         flat.extend_from_slice(&[(i % 200) as u8 + 20, 100, 60, 128]);
