@@ -201,19 +201,12 @@ fn measure_in(q: &CostRequest, token: &Token) -> Option<Result<Measured, String>
     let mut secs: Vec<f64> = rendered.iter().map(|r| r.1.1).collect();
     let times: Vec<_> = rendered.iter().filter_map(|r| r.1.2).collect();
     let timed_on = match &gpu {
-        Some(g) => {
-            let clock = ndfscope_gpu::one_clock(&mut curve, &curve_times, &mut secs, &times);
-            let cpu = if g.on_cpu() {
-                ", a software rasteriser on the CPU"
-            } else {
-                ""
-            };
-            format!(
-                "the GPU renderer on {}{cpu}, by {}",
-                g.info().name,
-                clock.name()
-            )
-        }
+        Some(g) => g.describe(ndfscope_gpu::one_clock(
+            &mut curve,
+            &curve_times,
+            &mut secs,
+            &times,
+        )),
         None => "the CPU renderer".to_string(),
     };
     let methods = rendered

@@ -33,6 +33,18 @@ fn settle(h: &mut Harness<'_, TestApp>) {
     h.step();
 }
 
+/// The window's line of METHODS[i] (its figures, equivalent spp and speedup).
+fn method_line(h: &Harness<'_, TestApp>, i: usize) -> String {
+    let query = format!("{}: error", METHODS[i].info.name);
+    let line = h.get_by_label_contains(&query);
+    let node = line.accesskit_node();
+    format!(
+        "{} {}",
+        node.label().unwrap_or_default(),
+        node.value().unwrap_or_default()
+    )
+}
+
 /// The app on a 64-pixel perspective view of a small builtin, its cost curve up to 16
 /// spp.
 fn small_view() -> Harness<'static, TestApp> {
@@ -114,14 +126,7 @@ fn the_window_measures_and_plots_the_curve_and_every_method() {
     h.get_by_label("Relative RMSE (debiased) vs. render time, s");
     for (i, f) in &m.methods {
         let q = f.equivalent.unwrap();
-        let query = format!("{}: error", METHODS[*i].info.name);
-        let line = h.get_by_label_contains(&query);
-        let node = line.accesskit_node();
-        let text = format!(
-            "{} {}",
-            node.label().unwrap_or_default(),
-            node.value().unwrap_or_default()
-        );
+        let text = method_line(&h, *i);
         assert!(text.contains("spp supersampling"), "{text}");
         assert!(text.contains("(timed on the CPU)"), "{text}");
         assert_eq!(text.contains("extrapolated"), q.extrapolated, "{text}");
@@ -193,14 +198,7 @@ fn on_the_gpu_renderer_the_curve_is_timed_on_the_gpu() {
     h.state_mut().cost.result = Some(Ok(m));
     h.step();
     h.step();
-    let query = format!("{}: error", METHODS[i].info.name);
-    let line = h.get_by_label_contains(&query);
-    let node = line.accesskit_node();
-    let text = format!(
-        "{} {}",
-        node.label().unwrap_or_default(),
-        node.value().unwrap_or_default()
-    );
+    let text = method_line(&h, i);
     assert!(text.contains("(timed on the GPU)"), "{text}");
     h.get_by_label_contains(&format!("timed on {timed_on}"));
 }

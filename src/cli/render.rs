@@ -200,11 +200,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     );
     let footprint = debiased_rel_rmse(&fp, &pixel.image, Some(&mask));
     let mut gpu = match a.renderer.as_str() {
-        "gpu" => {
-            let g = gpu_measure(&prepared)?;
-            eprintln!("{}", g.describe());
-            Some(g)
-        }
+        "gpu" => Some(gpu_measure(&prepared)?),
         _ => None,
     };
     let (curve, curve_times) = match &mut gpu {
@@ -261,9 +257,11 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     let mut curve = curve;
     let curve_times: Vec<_> = curve_times.into_iter().flatten().collect();
     let clock = match &gpu {
-        Some(_) => {
-            ndfscope_gpu::one_clock(&mut curve, &curve_times, &mut render_secs, &method_times)
-                .name()
+        Some(g) => {
+            let c =
+                ndfscope_gpu::one_clock(&mut curve, &curve_times, &mut render_secs, &method_times);
+            eprintln!("timed on {}", g.describe(c));
+            c.name()
         }
         None => "wall time on the CPU",
     };

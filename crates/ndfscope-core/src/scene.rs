@@ -4,6 +4,37 @@
 
 use glam::{Vec2, Vec3};
 
+/// `parse` (by `name()`, trimmed, any case; the error names the known ones) and
+/// `FromStr` of an enum with `ALL` and `name()`.
+macro_rules! named_enum_parse {
+    ($t:ty, $what:literal) => {
+        impl $t {
+            /// Parses one of the names of `ALL`.
+            pub fn parse(s: &str) -> crate::Result<Self> {
+                let t = s.trim().to_ascii_lowercase();
+                <$t>::ALL
+                    .into_iter()
+                    .find(|l| l.name() == t)
+                    .ok_or_else(|| {
+                        let known: Vec<_> = <$t>::ALL.iter().map(|l| l.name()).collect();
+                        crate::Error::invalid(format!(
+                            concat!("unknown ", $what, " '{}' (known: {})"),
+                            s,
+                            known.join(", ")
+                        ))
+                    })
+            }
+        }
+
+        impl std::str::FromStr for $t {
+            type Err = crate::Error;
+            fn from_str(s: &str) -> crate::Result<Self> {
+                <$t>::parse(s)
+            }
+        }
+    };
+}
+
 /// The base lobe of one normal's shading (MATH.md, "One normal's shading" and "GGX base
 /// lobe and roughness maps").
 #[derive(
@@ -30,25 +61,9 @@ impl Lobe {
             Lobe::Ggx => "ggx",
         }
     }
-
-    /// Parses "blinn-phong" or "ggx".
-    pub fn parse(s: &str) -> crate::Result<Self> {
-        let t = s.trim().to_ascii_lowercase();
-        Lobe::ALL
-            .into_iter()
-            .find(|l| l.name() == t)
-            .ok_or_else(|| {
-                crate::Error::invalid(format!("unknown lobe '{s}' (known: blinn-phong, ggx)"))
-            })
-    }
 }
 
-impl std::str::FromStr for Lobe {
-    type Err = crate::Error;
-    fn from_str(s: &str) -> crate::Result<Self> {
-        Lobe::parse(s)
-    }
-}
+named_enum_parse!(Lobe, "lobe");
 
 impl std::fmt::Display for Lobe {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -274,27 +289,6 @@ impl PixelFilter {
     }
 }
 
-macro_rules! named_enum_parse {
-    ($t:ty, $what:literal) => {
-        impl std::str::FromStr for $t {
-            type Err = crate::Error;
-            fn from_str(s: &str) -> crate::Result<Self> {
-                let t = s.trim().to_ascii_lowercase();
-                <$t>::ALL
-                    .into_iter()
-                    .find(|l| l.name() == t)
-                    .ok_or_else(|| {
-                        let known: Vec<_> = <$t>::ALL.iter().map(|l| l.name()).collect();
-                        crate::Error::invalid(format!(
-                            concat!("unknown ", $what, " '{}' (known: {})"),
-                            s,
-                            known.join(", ")
-                        ))
-                    })
-            }
-        }
-    };
-}
 named_enum_parse!(Lookup, "lookup");
 named_enum_parse!(PixelFilter, "pixel filter");
 

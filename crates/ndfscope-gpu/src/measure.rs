@@ -65,18 +65,18 @@ impl GpuMeasure {
         clock_of(&self.device)
     }
 
-    /// A line naming the adapter and the clock.
-    pub fn describe(&self) -> String {
+    /// What times the passes, in words: "the GPU renderer on ADAPTER[, a software
+    /// rasteriser on the CPU], by CLOCK".
+    pub fn describe(&self, clock: crate::Clock) -> String {
         let cpu = if self.on_cpu() {
-            ": a software rasteriser on the CPU, so these are CPU times"
+            ", a software rasteriser on the CPU"
         } else {
             ""
         };
         format!(
-            "GPU renderer on {} ({:?}{cpu}), timed by {}",
+            "the GPU renderer on {}{cpu}, by {}",
             self.info.name,
-            self.info.device_type,
-            self.clock().name()
+            clock.name()
         )
     }
 
@@ -92,6 +92,17 @@ impl GpuMeasure {
             width: cam.width as u32,
             height: cam.height as u32,
         }
+    }
+
+    /// Draw pane 0 as `d` once and read it back (not timed).
+    fn draw(&mut self, d: &PaneDesc) -> Result<Planes, NotDrawn> {
+        let (dev, q) = (&self.device, &self.queue);
+        let mut enc = dev.create_command_encoder(&Default::default());
+        if !self.r.render_radiance(dev, q, &mut enc, 0, d, None) {
+            return Err(NotDrawn(format!("{:?}", d.source)));
+        }
+        q.submit([enc.finish()]);
+        Ok(self.r.read_radiance(dev, q, 0))
     }
 
     /// Draw pane 0 as `d`, time its radiance pass, and read it back.
@@ -160,8 +171,7 @@ impl GpuMeasure {
                 lookup: Lookup::Probes,
                 ..*cam
             };
-            let d = Self::desc(PaneSource::Method(id), s, &rule, 1, 1);
-            Some(self.draw_timed(&d)?.0)
+            Some(self.draw(&Self::desc(PaneSource::Method(id), s, &rule, 1, 1))?)
         } else {
             None
         };

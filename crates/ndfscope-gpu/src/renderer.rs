@@ -74,7 +74,7 @@ impl GpuRenderer {
         pane: usize,
         desc: &PaneDesc,
     ) {
-        let desc = &self.sized(desc);
+        let desc = &Self::sized(desc);
         if !self.render_radiance(device, queue, encoder, pane, desc, None) {
             self.panes[pane]
                 .as_ref()
@@ -99,7 +99,7 @@ impl GpuRenderer {
     }
 
     /// `desc` with its size at least 1x1.
-    fn sized(&self, desc: &PaneDesc) -> PaneDesc {
+    fn sized(desc: &PaneDesc) -> PaneDesc {
         PaneDesc {
             width: desc.width.max(1),
             height: desc.height.max(1),
@@ -119,7 +119,7 @@ impl GpuRenderer {
         desc: &PaneDesc,
         stamps: Option<&wgpu::QuerySet>,
     ) -> bool {
-        let desc = &self.sized(desc);
+        let desc = &Self::sized(desc);
         self.ensure_pane(device, pane, desc.width, desc.height);
         let p = self.panes[pane].as_ref().expect("made above");
         let Some(s) = self.pyramids.surface() else {
