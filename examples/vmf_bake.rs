@@ -1,5 +1,6 @@
-//! Times the vMF bake on a synthetic bumpy map:
-//! `cargo run --release --example vmf_bake -- [size] [lobes] [noise|bumps]`.
+//! Times the vMF bake on a synthetic bumpy map or a map file:
+//! `cargo run --release --example vmf_bake -- [size] [lobes] [noise|bumps|FILE [dx]]`
+//! (a file is baked at its own size; `dx` flips its green channel).
 
 use ndfscope_core::map::NormalMap;
 use ndfscope_core::methods::vmf;
@@ -12,6 +13,20 @@ fn main() {
     let size: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(2048);
     let k: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(4);
     let kind = args.get(3).map(String::as_str).unwrap_or("bumps");
+    if kind != "noise" && kind != "bumps" {
+        let opts = ndfscope_core::map::LoadOptions {
+            directx: args.get(4).is_some_and(|a| a == "dx"),
+            ..Default::default()
+        };
+        let map = match ndfscope_core::map::load_normal_map(std::path::Path::new(kind), &opts) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("{e}");
+                std::process::exit(1);
+            }
+        };
+        return time_bake(&map, k, kind);
+    }
     let mut rng = Rng::from_state(GOLDEN);
     let mut rnd = move || rng.next_f32();
     let mut normals = Vec::with_capacity(size * size);
@@ -30,13 +45,18 @@ fn main() {
         }
     }
     let map = NormalMap::from_normals(size, size, normals, "synthetic", kind);
+    time_bake(&map, k, kind)
+}
+
+fn time_bake(map: &NormalMap, k: usize, kind: &str) {
+    let (w, h) = (map.width, map.height);
     let t0 = Instant::now();
-    let fp = Footprints::new(size, size);
+    let fp = Footprints::new(w, h);
     let t1 = Instant::now();
-    let (levels, st) = vmf::bake(&map, &fp, k, usize::MAX, &|_| {});
+    let (levels, st) = vmf::bake(map, &fp, k, usize::MAX, &|_| {});
     let t2 = Instant::now();
     println!(
-        "{size}x{size} {kind} K={k} threads={}: footprints {:.3} s, bake {:.3} s, {} levels",
+        "{w}x{h} {kind} K={k} threads={}: footprints {:.3} s, bake {:.3} s, {} levels",
         rayon::current_num_threads(),
         (t1 - t0).as_secs_f64(),
         (t2 - t1).as_secs_f64(),

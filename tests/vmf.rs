@@ -492,3 +492,49 @@ fn one_lobe_is_the_mean_and_banerjee_at_every_size() {
         assert!(angle < 1e-5, "level {k}: {angle} rad");
     }
 }
+
+/// vmf at its default K against the exact ground truth on two real maps of
+/// ../shared/maps (skipped without it): the Autodesk bricks (256², whose footprints hold a
+/// face and a groove's walls: K = 4 gave 0.137 at level 4) and the Poly Haven wood
+/// (1024x512, not square), Blinn-Phong alpha 128, the texel-aligned view of `compare`,
+/// levels 2, 4 and 6. Measured 0.010, 0.020, 0.014 and 0.010, 0.010, 0.008; the target is
+/// 0.10 for the worst map and 0.02 for the median; each is held here to 0.03, room for
+/// the last digits of f32 sums on another CPU (a change of K or of the EM's start or
+/// budget that costs accuracy moves these by far more, as the K = 4 figure shows).
+#[test]
+fn vmf_at_its_default_k_is_within_the_accuracy_target_on_real_maps() {
+    use ndfscope_core::map::{LoadOptions, Surface, load_normal_map};
+    use ndfscope_core::render::{self, Prepared};
+    use ndfscope_core::scene::Shading;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps");
+    let maps = [
+        "adsk_bricks_10_normal_256.exr",
+        "polyhaven_wood_cabinet_worn_long_nor_gl_1k.png",
+    ];
+    if !maps.iter().all(|m| dir.join(m).exists()) {
+        ndfscope_core::skip::skip("../shared/maps is absent: vmf's accuracy on real maps");
+        return;
+    }
+    let settings = MethodSettings::default();
+    assert_eq!(settings.get(&VMF_LOBES), 6);
+    let s = Shading {
+        alpha: 128.0,
+        ..Shading::default()
+    };
+    for m in maps {
+        let map = load_normal_map(&dir.join(m), &LoadOptions::default()).unwrap();
+        let p = Prepared::new(Surface {
+            normals: map,
+            albedo: None,
+            roughness: None,
+        });
+        let method = vmf::ENTRY.build(&settings);
+        let baked = Baked::new(method, Arc::clone(&p.map), &p.footprints, 6, &|_| {});
+        for level in [2, 4, 6] {
+            let gt = render::ground_truth_texel_aligned(&p, &s, level);
+            let img = render::method_texel_aligned(&p, &baked, &s, level);
+            let e = ndfscope_core::metrics::compare(&gt, &img).rel_rmse;
+            assert!(e <= 0.03, "{m} level {level}: relative RMSE {e}");
+        }
+    }
+}

@@ -1,6 +1,6 @@
 //! **vMF mixtures** (Han et al. 2007, fitted by the EM of Banerjee et al. 2005).
 //!
-//! Stores: per texel K lobes (K = 1..8, default 4), each a von Mises-Fisher distribution
+//! Stores: per texel K lobes (K = 1..8, default 6), each a von Mises-Fisher distribution
 //! of normals with weight a_j, mean direction mu_j and concentration kappa_j: 5 numbers per
 //! lobe (a, mu x, mu y, mu z, kappa), 5K in all, heaviest lobe first, unused lobes all zero.
 //! Level 0 is one lobe (1, n, 10^6) per texel: a delta at the texel's normal (every kappa
@@ -24,9 +24,21 @@
 //!   child lobe joins its nearest chosen one, and each group becomes one lobe with the same
 //!   total weight and mean vector (a A(kappa) mu summed). A one-off fit of a list of
 //!   normals seeds the same way from the normals themselves.
-//! - Budget: at most 16 EM iterations; it stops as soon as the weighted log-likelihood per
+//! - Budget: at most 8 EM iterations; it stops as soon as the weighted log-likelihood per
 //!   unit weight changes by less than 10^-4 between iterations. K = 1 takes one iteration:
 //!   its fit is the footprint's mean direction and Banerjee's kappa of its length.
+//! - K = 6 by default (30 numbers a texel). Measured on the five shared real maps at
+//!   alpha 128 against the exact ground truth (relative RMSE of the texel-aligned view,
+//!   median and worst of the maps): K = 4 with 16 iterations gave levels 2, 4, 6 median
+//!   0.020, 0.021, 0.019 and worst 0.096, 0.137, 0.127 (a brick needs a lobe for its face
+//!   and one for each side of its groove); K = 6 with 8 iterations gives 0.010, 0.010,
+//!   0.014 and worst 0.063, 0.031, 0.025, for about the E-step work of K = 4 with 16
+//!   iterations (lobe evaluations: 1.9 G on the 2048^2 brick) and 60% of K = 6 with 16
+//!   iterations (whose accuracy is barely better: worst 0.063, 0.029, 0.019). What did not pay, at
+//!   the same K and budget: a fresh start from farthest-point seeds on the normals (worst
+//!   at level 6 0.065), EM over the children's lobes first (0.100) or over groups of
+//!   normals (the level k - 3 texels of the linear MIP: 0.43), and a split-and-merge move
+//!   in place of half of the iterations (0.031, and 0.075 at level 2).
 //!
 //! Evaluates: each lobe convolved with the Blinn-Phong lobe of exponent alpha (both are
 //! close to Gaussians of variance 1/kappa and 1/alpha, and variances add):
@@ -46,7 +58,7 @@
 //! and neighbouring texels may split their normals differently; Banerjee's estimate is an
 //! approximation (normals drawn from kappa 10 give 10.37); maximum likelihood on a few
 //! normals pulls lobes onto single normals (kappa at the cap), and EM converges slowly, so
-//! on bumpy maps many texels stop at the 16-iteration budget; the convolution rule for
+//! on bumpy maps many texels stop at the 8-iteration budget; the convolution rule for
 //! alpha' is exact only for Gaussians, and the diffuse term only for the unclamped cosine
 //! (off near the horizon of a broad lobe); the fit costs far more to bake than a MIP chain,
 //! and the parameters cannot be filtered by texture hardware.
@@ -116,7 +128,7 @@ pub static VMF_LOBES: Setting = Setting {
     help: "vMF lobes K per texel",
     min: 1,
     max: MAX_LOBES,
-    default: 4,
+    default: 6,
 };
 
 /// Most lobes per texel.
@@ -124,7 +136,7 @@ pub const MAX_LOBES: usize = 8;
 /// Numbers per lobe: weight, mean x, y, z, kappa.
 pub const LOBE_CHANNELS: usize = 5;
 /// Most EM iterations per texel.
-pub const EM_MAX_ITERS: usize = 16;
+pub const EM_MAX_ITERS: usize = 8;
 /// EM stops when the log-likelihood per unit weight changes by less than this.
 pub const EM_TOL: f64 = 1e-4;
 /// A lobe with less than this fraction of the weight is dropped.

@@ -2,7 +2,8 @@
 //! colour of the normals it was fitted to).
 //!
 //! Stores: the vmf method's K lobes (and, under GGX, its mean alpha^2), then one RGB
-//! albedo per lobe: 3K more numbers (12 at K = 4; 32 in all with the lobes).
+//! albedo per lobe: 3K more numbers (18 at the default K = 6, 48 in all with the lobes;
+//! 12 and 32 at K = 4).
 //!
 //! Bakes: the lobes exactly as vmf fits them (the same EM, start and budget); then, with
 //! the fitted lobes fixed, each level-0 texel x of the footprint belongs to lobe j in
