@@ -77,10 +77,18 @@ fn hex(v: &[u32]) -> String {
         .join(" ")
 }
 
+/// The settings the values were recorded at: the defaults, but vmf at K = 4 (its default
+/// then).
+fn recorded_settings() -> MethodSettings {
+    let mut settings = MethodSettings::default();
+    settings.set(&ndfscope_core::methods::vmf::VMF_LOBES, 4);
+    settings
+}
+
 fn record() -> String {
     let surface = map::builtin("bumps", 64, 64).unwrap();
     let prepared = Prepared::new(surface);
-    let settings = MethodSettings::default();
+    let settings = recorded_settings();
     let mut out = String::from(
         "# T <method> <alpha bits> <parameter bits...>, then per direction\n\
          # D <x y z bits> <specular> <diffuse> <ndf at each blur of tests/numerics.rs>\n",
@@ -145,7 +153,7 @@ fn evaluators_match_the_recorded_values() {
             blocks.last_mut().unwrap().3.push(parse_hex(rest));
         }
     }
-    let settings = MethodSettings::default();
+    let settings = recorded_settings();
     let (mut compared, mut identical, mut worst) = (0usize, 0usize, 0.0f64);
     let mut seen = std::collections::BTreeSet::new();
     for (id, alpha, p, dirs) in &blocks {

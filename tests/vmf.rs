@@ -443,7 +443,8 @@ fn every_texel_is_a_sorted_normalised_mixture_and_the_bake_is_deterministic() {
 fn the_method_entry_bakes_through_the_trait() {
     let entry = methods::by_id("vmf").unwrap();
     let method = (entry.make)(&MethodSettings::default());
-    assert_eq!(method.channels(), 20);
+    // The default K = 6 lobes, 5 numbers each.
+    assert_eq!(method.channels(), 30);
     assert!(!method.linear());
     let map = Arc::new(bumpy(16, 8, 1));
     let fp = Footprints::new(16, 8);
@@ -453,7 +454,7 @@ fn the_method_entry_bakes_through_the_trait() {
     });
     assert_eq!(*last.lock().unwrap(), 1.0);
     assert_eq!(baked.level_count(), 5);
-    assert_eq!(baked.levels, bake(&map, 4));
+    assert_eq!(baked.levels, bake(&map, 6));
     let e = method.evaluator(20.0);
     let p = baked.levels[1].texel(1, 0);
     let stats = e.stats(p);

@@ -157,9 +157,10 @@ fn run(q: ColourRequest, token: &Token) -> Option<Result<ColourOutcome, String>>
             row.errors.push(e);
             if level == k {
                 let tip = match m.info.color {
-                    Some(c) => format!(
+                    Some(_) => format!(
                         "{}: carries colour with the normals ({} floats of colour a texel)",
-                        m.info.name, c.floats
+                        m.info.name,
+                        b.method.color_channels()
                     ),
                     None => format!(
                         "{}: the albedo filtered on its own (R_k albedo)",

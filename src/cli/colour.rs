@@ -7,7 +7,7 @@ use anyhow::Result;
 use ndfscope_core::color::error_heatmap;
 use ndfscope_core::correlation::{covariance, covariance_grey, independent_floor};
 use ndfscope_core::export::write_png_rgb8;
-use ndfscope_core::methods::METHODS;
+use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::metrics;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
@@ -17,10 +17,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// `independent_floor.{exr,png}` and `color_covariance.png` in `dir`, and the report's
-/// "color" block; None without a colour map.
+/// "color" block (each carrier's colour floats at `settings`); None without a colour map.
+#[allow(clippy::too_many_arguments)]
 pub fn compare_color(
     p: &Prepared,
     s: &Shading,
+    settings: &MethodSettings,
     k: usize,
     gt: &Planes,
     dir: &Path,
@@ -46,7 +48,8 @@ pub fn compare_color(
         .iter()
         .filter_map(|m| {
             m.info.color.map(|c| {
-                json!({"id": m.id(), "base": c.base, "color_floats": c.floats,
+                let floats = m.build(settings).color_channels();
+                json!({"id": m.id(), "base": c.base, "color_floats": floats,
                        "exact_at_level0": c.exact_at_level0, "below_base": c.below_base})
             })
         })

@@ -98,9 +98,9 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     }
     // The independent floor is made under the directional light only.
     let color = match env {
-        None => {
-            super::colour::compare_color(&prepared, &s, a.level, &gt, &a.out, exposure, &inputs)?
-        }
+        None => super::colour::compare_color(
+            &prepared, &s, &settings, a.level, &gt, &a.out, exposure, &inputs,
+        )?,
         Some(_) => None,
     };
     let shadows = if a.shadows.shadows {

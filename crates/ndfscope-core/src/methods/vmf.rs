@@ -34,11 +34,12 @@
 //!   and one for each side of its groove); K = 6 with 8 iterations gives 0.010, 0.010,
 //!   0.014 and worst 0.063, 0.031, 0.025, for about the E-step work of K = 4 with 16
 //!   iterations (lobe evaluations: 1.9 G on the 2048^2 brick) and 60% of K = 6 with 16
-//!   iterations (whose accuracy is barely better: worst 0.063, 0.029, 0.019). What did not pay, at
-//!   the same K and budget: a fresh start from farthest-point seeds on the normals (worst
-//!   at level 6 0.065), EM over the children's lobes first (0.100) or over groups of
-//!   normals (the level k - 3 texels of the linear MIP: 0.43), and a split-and-merge move
-//!   in place of half of the iterations (0.031, and 0.075 at level 2).
+//!   iterations (whose accuracy is barely better: worst 0.063, 0.029, 0.019). What did
+//!   not pay, at K = 6 (worst at level 6): a fresh start from farthest-point seeds on the
+//!   normals (0.065 at 8 iterations), EM over the children's lobes first (0.100 at 6,
+//!   where this start gives 0.029), EM over groups of normals (the level k - 3 texels of
+//!   the linear MIP: 0.43 at 16), and a split-and-merge move in place of 4 of the 8
+//!   iterations (0.031, and 0.075 at level 2).
 //!
 //! Evaluates: each lobe convolved with the Blinn-Phong lobe of exponent alpha (both are
 //! close to Gaussians of variance 1/kappa and 1/alpha, and variances add):
@@ -128,11 +129,13 @@ pub static VMF_LOBES: Setting = Setting {
     help: "vMF lobes K per texel",
     min: 1,
     max: MAX_LOBES,
-    default: 6,
+    default: DEFAULT_LOBES,
 };
 
 /// Most lobes per texel.
 pub const MAX_LOBES: usize = 8;
+/// Lobes per texel by default.
+pub const DEFAULT_LOBES: usize = 6;
 /// Numbers per lobe: weight, mean x, y, z, kappa.
 pub const LOBE_CHANNELS: usize = 5;
 /// Most EM iterations per texel.

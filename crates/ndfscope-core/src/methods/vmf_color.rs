@@ -32,7 +32,7 @@
 //! its normals (their colour per direction of normals, here one colour per lobe).
 
 use super::colored::{ColorPart, Colored, rgb_names};
-use super::vmf::{LOBE_CHANNELS, VMF_LOBES, Vmf, log_norm, mean_length};
+use super::vmf::{DEFAULT_LOBES, LOBE_CHANNELS, VMF_LOBES, Vmf, log_norm, mean_length};
 use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Source, Stat};
 use crate::planes::Planes;
 use crate::pyramid::{Footprints, level_size};
@@ -54,7 +54,7 @@ pub static INFO: MethodInfo = MethodInfo {
     default_pane: false,
     color: Some(ColorInfo {
         base: "vmf",
-        floats: 12,
+        floats: 3 * DEFAULT_LOBES,
         exact_at_level0: true,
         below_base: true,
     }),
