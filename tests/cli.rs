@@ -663,6 +663,8 @@ fn compare_colour_and_environment() {
         "1",
         "--level",
         "2",
+        "--vmf-lobes",
+        "2",
         "--out",
         o,
     ]);
@@ -677,6 +679,9 @@ fn compare_colour_and_environment() {
         carriers.len(),
         METHODS.iter().filter(|m| m.info.color.is_some()).count()
     );
+    // The colour floats of the run's settings: vmf-colour's 3K at K = 2.
+    let vc = carriers.iter().find(|m| m["id"] == "vmf-colour").unwrap();
+    assert_eq!(vc["color_floats"], 6, "{vc}");
     assert!(out.join("color_covariance.png").exists());
     let floor = read_radiance(&out.join("independent_floor.exr"));
     let surface = ndfscope_core::map::open("builtin:tiles@64x64", &Default::default()).unwrap();
