@@ -13,6 +13,7 @@ const G_MAX_EXTRA: f32 = 1e3;
 const G_CONTOUR_NODES: u32 = 64u;
 const G_CONTOUR_STEP: f32 = 0.25;
 const G_RAY_SLOPE: f32 = 0.5;
+const G_CONTOUR_CUT: f32 = 30.0;
 
 /// The lobe in its eigenframe (gaussian::Lobe).
 struct GLobe {
@@ -115,26 +116,34 @@ fn c_div(a: vec2f, b: vec2f) -> vec2f {
     return vec2f((a.x * b.x + a.y * b.y) / n, (a.y * b.x - a.x * b.y) / n);
 }
 
-fn c_ln(a: vec2f) -> vec2f {
-    return vec2f(log(length(a)), atan2(a.y, a.x));
-}
-
-fn c_exp(a: vec2f) -> vec2f {
-    let r = exp(a.x);
-    return vec2f(r * cos(a.y), r * sin(a.y));
-}
-
-/// gaussian::phi: t + ln E[exp(-t |x|^2)].
-fn g_phi(t: vec2f, v: vec3f, mu: vec3f) -> vec2f {
-    var acc = t;
-    for (var i = 0u; i < 3u; i++) {
-        let u = vec2f(1.0 + 2.0 * v[i] * t.x, 2.0 * v[i] * t.y);
-        let l = c_ln(u);
-        let q = c_div(t, u);
-        let m2 = mu[i] * mu[i];
-        acc -= 0.5 * l + m2 * q;
+/// laplace::sqrt_upper: the principal square root of u for Im u > 0, and |u|.
+fn c_sqrt_upper(u: vec2f) -> vec3f {
+    let r = length(u);
+    if u.x >= 0.0 {
+        let a = sqrt(0.5 * (r + u.x));
+        return vec3f(a, u.y / (2.0 * a), r);
     }
-    return acc;
+    let b = sqrt(0.5 * (r - u.x));
+    return vec3f(u.y / (2.0 * b), b, r);
+}
+
+/// laplace::node: exp(phi(z) - phi0) (xy) and Re(phi(z) - phi0) (z), for Im z > 0.
+fn g_node(z: vec2f, v: vec3f, m2: vec3f, phi0: f32) -> vec3f {
+    var q = vec2f(0.0);
+    var root = vec2f(1.0, 0.0);
+    var modulus = 1.0;
+    for (var i = 0u; i < 3u; i++) {
+        let u = vec2f(1.0 + 2.0 * v[i] * z.x, 2.0 * v[i] * z.y);
+        q += m2[i] * c_div(z, u);
+        let s = c_sqrt_upper(u);
+        root = c_mul(root, s.xy);
+        modulus *= s.z;
+    }
+    let e_re = z.x - q.x - phi0 - 0.5 * log(modulus);
+    let mag = exp(e_re) / sqrt(modulus);
+    let e_im = z.y - q.y;
+    let w = c_mul(vec2f(mag * cos(e_im), mag * sin(e_im)), vec2f(root.x, -root.y));
+    return vec3f(w, e_re);
 }
 
 fn g_d1(t: f32, v: vec3f, m2: vec3f) -> f32 {
@@ -189,22 +198,33 @@ fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
     let b = 1.0 / sqrt(c2);
     let k = min(max(-g_d3(t, v, m2) / (6.0 * c2), 0.0), G_RAY_SLOPE / (2.0 * b));
     let c = max(2.0 * b * b * k, 1e-30);
-    let phi0 = g_phi(vec2f(t, 0.0), v, mu).x;
+    var phi0 = t;
+    var prod = 1.0;
+    for (var i = 0u; i < 3u; i++) {
+        let u = 1.0 + 2.0 * v[i] * t;
+        prod *= u;
+        phi0 -= m2[i] * t / u;
+    }
+    phi0 -= 0.5 * log(prod);
+    let sh_h = sinh(G_CONTOUR_STEP);
+    let ch_h = cosh(G_CONTOUR_STEP);
+    var sh = 0.0;
+    var ch = 1.0;
     var sum = 0.5 * b;
     for (var j = 1u; j <= G_CONTOUR_NODES; j++) {
         let u = f32(j) * G_CONTOUR_STEP;
-        let sh = sinh(u);
-        let ch = cosh(u);
+        let sh_next = sh * ch_h + ch * sh_h;
+        ch = ch * ch_h + sh * sh_h;
+        sh = sh_next;
         let z = vec2f(t - c * (ch - 1.0), b * sh);
-        var e = g_phi(z, v, mu);
-        e.x -= phi0;
-        if e.x < -50.0 {
+        let e = g_node(z, v, m2, phi0);
+        if e.z < -G_CONTOUR_CUT {
             if u > 2.0 {
                 break;
             }
             continue;
         }
-        let w = c_mul(c_exp(e), vec2f(b * ch, c * sh));
+        let w = c_mul(e.xy, vec2f(b * ch, c * sh));
         sum += w.x;
     }
     let integral = sum * G_CONTOUR_STEP / PI;
@@ -222,7 +242,7 @@ fn g_ln_z(v: vec3f, mu: vec3f) -> f32 {
         let s = (v.x + v.y + v.z) / 3.0;
         return g_ln_z_isotropic(s, length(mu));
     }
-    return 1.5 * log(2.0 * PI) + 0.5 * (log(v.x) + log(v.y) + log(v.z)) + log(2.0)
+    return 1.5 * log(2.0 * PI) + 0.5 * log(v.x * v.y * v.z) + log(2.0)
         + g_laplace_ln_f(v, mu);
 }
 

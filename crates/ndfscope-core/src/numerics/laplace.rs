@@ -8,8 +8,9 @@
 //! transform E[exp(-t |x|^2)] = prod_i (1 + 2 s_i t)^(-1/2) exp(-m_i^2 t / (1 + 2 s_i t))
 //! (s_i, m_i: eigenvalues of Sigma and m in its eigenframe), taken by a trapezoid rule on
 //! a contour through the saddle point that bends like the path of steepest descent: at
-//! most 64 nodes, each one complex exp and three complex logs, after a Newton search for
-//! the saddle (no exp). The accuracy is measured in the Gaussian method's tests against
+//! most 64 nodes, each three complex square roots (the branch of the transform's
+//! square root, no complex logarithm), one real log, one exp and one sin_cos, after a
+//! Newton search for the saddle (no exp). The accuracy is measured in the Gaussian method's tests against
 //! a brute-force sphere quadrature.
 
 use super::complex::C64;
@@ -27,7 +28,7 @@ pub fn ln_z(var: [f64; 3], mu: [f64; 3]) -> f64 {
     }
     // Z = (2 pi)^(3/2) sqrt(det Sigma) f_R(1), f_R(1) = 2 f_S(1), S = |x|^2.
     1.5 * (2.0 * PI).ln()
-        + 0.5 * (var[0].ln() + var[1].ln() + var[2].ln())
+        + 0.5 * (var[0] * var[1] * var[2]).ln()
         + std::f64::consts::LN_2
         + laplace_ln_f(var, mu)
 }
@@ -51,26 +52,58 @@ const CONTOUR_NODES: usize = 64;
 const CONTOUR_STEP: f64 = 0.25;
 /// Asymptotic slope of the contour (leftwards per unit upwards).
 const RAY_SLOPE: f64 = 0.5;
+/// Nodes where |exp(phi - phi0)| < exp(-CONTOUR_CUT) add nothing the sum can hold (the
+/// sum is at least the saddle's 0.5 b, the nodes beyond decay double exponentially).
+const CONTOUR_CUT: f64 = 30.0;
 
-/// phi(t) = t + ln E[exp(-t S)], S = |x|^2, x ~ N(mu, diag(var)).
+/// The principal square root of u for Im u > 0 (its argument in (0, pi/2)) and |u|,
+/// without cancellation on either side of the imaginary axis.
 #[inline]
-fn phi(t: C64, var: [f64; 3], mu: [f64; 3]) -> C64 {
-    let mut acc = t;
+fn sqrt_upper(u: C64) -> (C64, f64) {
+    let r = (u.re * u.re + u.im * u.im).sqrt();
+    let s = if u.re >= 0.0 {
+        let a = (0.5 * (r + u.re)).sqrt();
+        C64::new(a, u.im / (2.0 * a))
+    } else {
+        let b = (0.5 * (r - u.re)).sqrt();
+        C64::new(u.im / (2.0 * b), b)
+    };
+    (s, r)
+}
+
+/// exp(phi(z) - phi0), phi(z) = z + ln E[exp(-z S)], S = |x|^2, x ~ N(mu, diag(var)),
+/// for Im z > 0, where E[exp(-z S)] = prod_i u_i^(-1/2) exp(-m_i^2 z / u_i),
+/// u_i = 1 + 2 var_i z. Every u_i lies in the upper half plane, so the product of the
+/// principal square roots is the branch of prod_i u_i^(1/2) continuous from the real
+/// axis: no complex logarithm, one real log (of prod |u_i|), one exp and one sin_cos.
+/// Also gives Re(phi(z) - phi0), which decides where the contour is cut.
+#[inline]
+fn node(z: C64, var: [f64; 3], m2: [f64; 3], phi0: f64) -> (C64, f64) {
+    let mut q = C64::new(0.0, 0.0);
+    let mut root = C64::new(1.0, 0.0);
+    let mut modulus = 1.0;
     for i in 0..3 {
-        let u = C64::new(1.0 + 2.0 * var[i] * t.re, 2.0 * var[i] * t.im);
-        let l = u.ln();
-        let q = t.div(u);
-        let m2 = mu[i] * mu[i];
-        acc.re -= 0.5 * l.re + m2 * q.re;
-        acc.im -= 0.5 * l.im + m2 * q.im;
+        let u = C64::new(1.0 + 2.0 * var[i] * z.re, 2.0 * var[i] * z.im);
+        let d = z.div(u);
+        q.re += m2[i] * d.re;
+        q.im += m2[i] * d.im;
+        let (s, r) = sqrt_upper(u);
+        root = root.mul(s);
+        modulus *= r;
     }
-    acc
+    // phi - phi0 = z - q - phi0 - 1/2 ln|prod u_i| - i arg(root).
+    let e_re = z.re - q.re - phi0 - 0.5 * modulus.ln();
+    let mag = e_re.exp() / modulus.sqrt();
+    let (sn, cs) = (z.im - q.im).sin_cos();
+    // exp(e_re + i (z.im - q.im)) times the phase conj(root) / |root|.
+    let w = C64::new(mag * cs, mag * sn).mul(C64::new(root.re, -root.im));
+    (w, e_re)
 }
 
 /// ln of the density of S = |x|^2 at 1 for x ~ N(mu, diag(var)), by the Bromwich
 /// integral f_S(1) = 1/(2 pi i) int exp(phi(t)) dt on a contour through the real saddle
 /// t0 of phi (found by Newton), trapezoid rule in the contour parameter: at most
-/// [`CONTOUR_NODES`] nodes, each one complex exp and three complex logs.
+/// [`CONTOUR_NODES`] nodes, each evaluated by [`node`].
 pub fn laplace_ln_f(var: [f64; 3], mu: [f64; 3]) -> f64 {
     laplace(var, mu).0
 }
@@ -135,24 +168,34 @@ pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
     let b = sigma;
     let k = (-d3(t) / (6.0 * c2)).max(0.0).min(RAY_SLOPE / (2.0 * b));
     let c = (2.0 * b * b * k).max(1e-300);
-    let phi0 = phi(C64::new(t, 0.0), var, mu).re;
-    // f = 1/pi int_0^inf Re[exp(phi(t(u))) t'(u) / i] du, scaled by exp(-phi0).
+    // phi at the real saddle, where every u_i > 0: one log of the product.
+    let mut phi0 = t;
+    let mut prod = 1.0;
+    for i in 0..3 {
+        let u = 1.0 + 2.0 * var[i] * t;
+        prod *= u;
+        phi0 -= m2[i] * t / u;
+    }
+    phi0 -= 0.5 * prod.ln();
+    // f = 1/pi int_0^inf Re[exp(phi(t(u))) t'(u) / i] du, scaled by exp(-phi0). sinh and
+    // cosh of the nodes u_j = j h by the addition formulas from those of h.
+    let (sh_h, ch_h) = (CONTOUR_STEP.sinh(), CONTOUR_STEP.cosh());
+    let (mut sh, mut ch) = (0.0f64, 1.0f64);
     let mut sum = 0.5 * b;
     let mut nodes = 0;
     for j in 1..=CONTOUR_NODES {
         let u = j as f64 * CONTOUR_STEP;
-        let (sh, ch) = (u.sinh(), u.cosh());
+        (sh, ch) = (sh * ch_h + ch * sh_h, ch * ch_h + sh * sh_h);
         let z = C64::new(t - c * (ch - 1.0), b * sh);
-        let mut e = phi(z, var, mu);
-        e.re -= phi0;
+        let (e, e_re) = node(z, var, m2, phi0);
         nodes = j;
-        if e.re < -50.0 {
+        if e_re < -CONTOUR_CUT {
             if u > 2.0 {
                 break;
             }
             continue;
         }
-        let w = e.exp().mul(C64::new(b * ch, c * sh));
+        let w = e.mul(C64::new(b * ch, c * sh));
         sum += w.re;
     }
     let h = CONTOUR_STEP;

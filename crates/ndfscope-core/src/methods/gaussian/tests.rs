@@ -141,6 +141,29 @@ fn z_against_brute_force() {
             Lobe::new(&footprint(&fp), 1.0 / a),
         ));
     }
+    // Under GGX: the added variance is half the stored alpha^2 (channel 9), as the
+    // evaluator reads it; roughness 0.2 to 1 (variance 8e-4 to 0.5).
+    let ggx = GaussianEval {
+        alpha: 0.0,
+        ggx: true,
+    };
+    for r in [0.2f32, 0.5, 1.0] {
+        let a = crate::ggx::alpha_from_roughness(r);
+        for (name, p9) in [
+            ("level 0", footprint(&[(Vec3::new(0.3, -0.2, 0.9), 1.0)])),
+            ("V-groove 30", vgroove(30.0)),
+            ("scratch 20", rot(&footprint(&scratch))),
+            ("cone 15", footprint(&cone)),
+            ("six axes uneven", footprint(&fp)),
+        ] {
+            let mut p = p9.clone();
+            p.push(a * a);
+            cases.push((
+                format!("GGX {name}, roughness {r}"),
+                Lobe::new(&p, ggx.extra(&p)),
+            ));
+        }
+    }
     // Direct Sigma: variance ratio 1000.
     for (v, mz) in [
         ([0.1, 1e-4, 1e-4], 0.95),

@@ -1,0 +1,79 @@
+//! Times the Gaussian method's lobe construction (the eigen-solve and Z, what a render
+//! pays once per pixel) over the real parameters of a map's pyramid: every texel of
+//! levels 1 to 8 and blends of neighbouring levels' texels (what trilinear taps give),
+//! at a few alphas. Prints ns per lobe and the mean number of contour nodes.
+//!
+//! `cargo run --release -p ndfscope-core --example gaussian_lobe_timing -- <map>`
+
+use ndfscope_core::map::{self, LoadOptions};
+use ndfscope_core::methods::gaussian::Lobe;
+use ndfscope_core::methods::{METHODS, MethodSettings};
+use ndfscope_core::numerics::laplace::laplace;
+use ndfscope_core::render::Prepared;
+use std::time::Instant;
+
+fn main() {
+    let path = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "assets/maps/materialx_brick_normal_2k.jpg".to_string());
+    let opts = LoadOptions {
+        directx: true,
+        ..Default::default()
+    };
+    let p = Prepared::new(map::open(&path, &opts).expect("map loads"));
+    let entry = METHODS
+        .iter()
+        .find(|e| e.id() == "gaussian")
+        .expect("gaussian");
+    let baked = p.bake_to(entry.build(&MethodSettings::default()), 9, &|_| {});
+    let mut params: Vec<Vec<f32>> = Vec::new();
+    let mut par = vec![0.0f32; 9];
+    let mut par2 = vec![0.0f32; 9];
+    for k in 1..=8usize {
+        let (w, h) = p.level_size(k);
+        for y in 0..h {
+            for x in 0..w {
+                baked.params(k, x, y, &mut par);
+                params.push(par.clone());
+                // A blend with the next level's texel (trilinear taps between levels).
+                baked.params(k + 1, x / 2, y / 2, &mut par2);
+                params.push(
+                    par.iter()
+                        .zip(&par2)
+                        .map(|(a, b)| 0.6 * a + 0.4 * b)
+                        .collect(),
+                );
+            }
+        }
+    }
+    println!("{} parameter sets", params.len());
+    for alpha in [8.0f64, 64.0, 512.0] {
+        let mut nodes = 0usize;
+        let mut general = 0usize;
+        for q in &params {
+            let l = Lobe::new(q, 1.0 / alpha);
+            let vmax = l.var[0].max(l.var[1]).max(l.var[2]);
+            let vmin = l.var[0].min(l.var[1]).min(l.var[2]);
+            if vmax - vmin > 1e-12 * vmax {
+                nodes += laplace(l.var, l.mu).1;
+                general += 1;
+            }
+        }
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let mut acc = 0.0;
+            for q in &params {
+                acc += Lobe::new(q, 1.0 / alpha).ln_z;
+            }
+            std::hint::black_box(acc);
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        println!(
+            "alpha {alpha:>5}: {:7.1} ns per lobe (best of 5), {:.1}% on the contour, {:.1} nodes there",
+            best * 1e9 / params.len() as f64,
+            100.0 * general as f64 / params.len() as f64,
+            nodes as f64 / general.max(1) as f64
+        );
+    }
+}
