@@ -66,18 +66,17 @@ fn g_sym_eigen(s: array<f32, 6>, vals: ptr<function, vec3f>, vecs: ptr<function,
             }
             let c = 1.0 / sqrt(t * t + 1.0);
             let sn = t * c;
-            for (var k = 0u; k < 3u; k++) {
-                let akp = a[k][p];
-                let akq = a[k][q];
-                a[k][p] = c * akp - sn * akq;
-                a[k][q] = sn * akp + c * akq;
-            }
-            for (var k = 0u; k < 3u; k++) {
-                let apk = a[p][k];
-                let aqk = a[q][k];
-                a[p][k] = c * apk - sn * aqk;
-                a[q][k] = sn * apk + c * aqk;
-            }
+            let r = 3u - p - q;
+            a[p][p] -= t * apq;
+            a[q][q] += t * apq;
+            a[p][q] = 0.0;
+            a[q][p] = 0.0;
+            let arp = a[r][p];
+            let arq = a[r][q];
+            a[r][p] = c * arp - sn * arq;
+            a[r][q] = sn * arp + c * arq;
+            a[p][r] = a[r][p];
+            a[q][r] = a[r][q];
             for (var k = 0u; k < 3u; k++) {
                 let vp = v[k][p];
                 let vq = v[k][q];
@@ -111,20 +110,14 @@ fn c_mul(a: vec2f, b: vec2f) -> vec2f {
     return vec2f(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
 }
 
-fn c_div(a: vec2f, b: vec2f) -> vec2f {
-    let n = b.x * b.x + b.y * b.y;
-    return vec2f((a.x * b.x + a.y * b.y) / n, (a.y * b.x - a.x * b.y) / n);
-}
-
-/// laplace::sqrt_upper: the principal square root of u for Im u > 0, and |u|.
-fn c_sqrt_upper(u: vec2f) -> vec3f {
-    let r = length(u);
+/// laplace::sqrt_upper: the principal square root of u for Im u > 0, given r = |u|.
+fn c_sqrt_upper(u: vec2f, r: f32) -> vec2f {
     if u.x >= 0.0 {
         let a = sqrt(0.5 * (r + u.x));
-        return vec3f(a, u.y / (2.0 * a), r);
+        return vec2f(a, u.y / (2.0 * a));
     }
     let b = sqrt(0.5 * (r - u.x));
-    return vec3f(u.y / (2.0 * b), b, r);
+    return vec2f(u.y / (2.0 * b), b);
 }
 
 /// laplace::node: exp(phi(z) - phi0) (xy) and Re(phi(z) - phi0) (z), for Im z > 0.
@@ -134,10 +127,11 @@ fn g_node(z: vec2f, v: vec3f, m2: vec3f, phi0: f32) -> vec3f {
     var modulus = 1.0;
     for (var i = 0u; i < 3u; i++) {
         let u = vec2f(1.0 + 2.0 * v[i] * z.x, 2.0 * v[i] * z.y);
-        q += m2[i] * c_div(z, u);
-        let s = c_sqrt_upper(u);
-        root = c_mul(root, s.xy);
-        modulus *= s.z;
+        let n = dot(u, u);
+        q += (m2[i] / n) * vec2f(z.x * u.x + z.y * u.y, z.y * u.x - z.x * u.y);
+        let r = sqrt(n);
+        root = c_mul(root, c_sqrt_upper(u, r));
+        modulus *= r;
     }
     let e_re = z.x - q.x - phi0 - 0.5 * log(modulus);
     let mag = exp(e_re) / sqrt(modulus);

@@ -56,19 +56,17 @@ const RAY_SLOPE: f64 = 0.5;
 /// sum is at least the saddle's 0.5 b, the nodes beyond decay double exponentially).
 const CONTOUR_CUT: f64 = 30.0;
 
-/// The principal square root of u for Im u > 0 (its argument in (0, pi/2)) and |u|,
-/// without cancellation on either side of the imaginary axis.
+/// The principal square root of u for Im u > 0 (its argument in (0, pi/2)), given
+/// r = |u|, without cancellation on either side of the imaginary axis.
 #[inline]
-fn sqrt_upper(u: C64) -> (C64, f64) {
-    let r = (u.re * u.re + u.im * u.im).sqrt();
-    let s = if u.re >= 0.0 {
+fn sqrt_upper(u: C64, r: f64) -> C64 {
+    if u.re >= 0.0 {
         let a = (0.5 * (r + u.re)).sqrt();
         C64::new(a, u.im / (2.0 * a))
     } else {
         let b = (0.5 * (r - u.re)).sqrt();
         C64::new(u.im / (2.0 * b), b)
-    };
-    (s, r)
+    }
 }
 
 /// exp(phi(z) - phi0), phi(z) = z + ln E[exp(-z S)], S = |x|^2, x ~ N(mu, diag(var)),
@@ -84,11 +82,13 @@ fn node(z: C64, var: [f64; 3], m2: [f64; 3], phi0: f64) -> (C64, f64) {
     let mut modulus = 1.0;
     for i in 0..3 {
         let u = C64::new(1.0 + 2.0 * var[i] * z.re, 2.0 * var[i] * z.im);
-        let d = z.div(u);
-        q.re += m2[i] * d.re;
-        q.im += m2[i] * d.im;
-        let (s, r) = sqrt_upper(u);
-        root = root.mul(s);
+        let n = u.re * u.re + u.im * u.im;
+        // m_i^2 z / u_i = m_i^2 z conj(u_i) / |u_i|^2.
+        let w = m2[i] / n;
+        q.re += w * (z.re * u.re + z.im * u.im);
+        q.im += w * (z.im * u.re - z.re * u.im);
+        let r = n.sqrt();
+        root = root.mul(sqrt_upper(u, r));
         modulus *= r;
     }
     // phi - phi0 = z - q - phi0 - 1/2 ln|prod u_i| - i arg(root).

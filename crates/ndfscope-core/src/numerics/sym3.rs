@@ -31,19 +31,18 @@ pub fn eigen(s: Sym3) -> ([f64; 3], [[f64; 3]; 3]) {
             let t = if theta == 0.0 { 1.0 } else { t };
             let c = 1.0 / (t * t + 1.0).sqrt();
             let sn = t * c;
-            // A <- J^T A J with the rotation in the (p, q) plane.
-            for k in 0..3 {
-                let akp = a[k][p];
-                let akq = a[k][q];
-                a[k][p] = c * akp - sn * akq;
-                a[k][q] = sn * akp + c * akq;
-            }
-            for k in 0..3 {
-                let apk = a[p][k];
-                let aqk = a[q][k];
-                a[p][k] = c * apk - sn * aqk;
-                a[q][k] = sn * apk + c * aqk;
-            }
+            // A <- J^T A J with the rotation in the (p, q) plane, which zeroes a_pq: the
+            // diagonal moves by t a_pq, the third row r turns by the rotation.
+            let r = 3 - p - q;
+            a[p][p] -= t * apq;
+            a[q][q] += t * apq;
+            a[p][q] = 0.0;
+            a[q][p] = 0.0;
+            let (arp, arq) = (a[r][p], a[r][q]);
+            a[r][p] = c * arp - sn * arq;
+            a[r][q] = sn * arp + c * arq;
+            a[p][r] = a[r][p];
+            a[q][r] = a[r][q];
             for row in v.iter_mut() {
                 let vp = row[p];
                 let vq = row[q];
