@@ -110,8 +110,8 @@ fn c_mul(a: vec2f, b: vec2f) -> vec2f {
     return vec2f(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
 }
 
-/// laplace::sqrt_upper: the principal square root of u for Im u > 0, given r = |u|.
-fn c_sqrt_upper(u: vec2f, r: f32) -> vec2f {
+/// laplace::sqrt_of: a square root of u given r = |u|.
+fn c_sqrt(u: vec2f, r: f32) -> vec2f {
     if u.x >= 0.0 {
         let a = sqrt(0.5 * (r + u.x));
         return vec2f(a, u.y / (2.0 * a));
@@ -122,19 +122,30 @@ fn c_sqrt_upper(u: vec2f, r: f32) -> vec2f {
 
 /// laplace::node: exp(phi(z) - phi0) (xy) and Re(phi(z) - phi0) (z), for Im z > 0.
 fn g_node(z: vec2f, v: vec3f, m2: vec3f, phi0: f32) -> vec3f {
-    var q = vec2f(0.0);
-    var root = vec2f(1.0, 0.0);
-    var modulus = 1.0;
-    for (var i = 0u; i < 3u; i++) {
-        let u = vec2f(1.0 + 2.0 * v[i] * z.x, 2.0 * v[i] * z.y);
-        let n = dot(u, u);
-        q += (m2[i] / n) * vec2f(z.x * u.x + z.y * u.y, z.y * u.x - z.x * u.y);
-        let r = sqrt(n);
-        root = c_mul(root, c_sqrt_upper(u, r));
-        modulus *= r;
+    let u0 = vec2f(1.0 + 2.0 * v.x * z.x, 2.0 * v.x * z.y);
+    let u1 = vec2f(1.0 + 2.0 * v.y * z.x, 2.0 * v.y * z.y);
+    let u2 = vec2f(1.0 + 2.0 * v.z * z.x, 2.0 * v.z * z.y);
+    let left = u32(u0.x < 0.0) + u32(u1.x < 0.0) + u32(u2.x < 0.0);
+    let u01 = c_mul(u0, u1);
+    let p = c_mul(u01, u2);
+    let num = m2.x * c_mul(u1, u2) + m2.y * c_mul(u0, u2) + m2.z * u01;
+    let n = dot(p, p);
+    let zn = c_mul(z, num);
+    let q = vec2f(zn.x * p.x + zn.y * p.y, zn.y * p.x - zn.x * p.y) / n;
+    let r = sqrt(n);
+    var root = c_sqrt(p, r);
+    let mids = array<vec2f, 4>(
+        vec2f(0.38268343, 0.92387953),
+        vec2f(-0.38268343, 0.92387953),
+        vec2f(-0.92387953, 0.38268343),
+        vec2f(-0.92387953, -0.38268343),
+    );
+    if dot(root, mids[left]) < 0.0 {
+        root = -root;
     }
-    let e_re = z.x - q.x - phi0 - 0.5 * log(modulus);
-    let mag = exp(e_re) / sqrt(modulus);
+    let ln_r = log(r);
+    let e_re = z.x - q.x - phi0 - 0.5 * ln_r;
+    let mag = exp(e_re - 0.5 * ln_r);
     let e_im = z.y - q.y;
     let w = c_mul(vec2f(mag * cos(e_im), mag * sin(e_im)), vec2f(root.x, -root.y));
     return vec3f(w, e_re);

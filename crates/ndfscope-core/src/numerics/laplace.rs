@@ -8,8 +8,8 @@
 //! transform E[exp(-t |x|^2)] = prod_i (1 + 2 s_i t)^(-1/2) exp(-m_i^2 t / (1 + 2 s_i t))
 //! (s_i, m_i: eigenvalues of Sigma and m in its eigenframe), taken by a trapezoid rule on
 //! a contour through the saddle point that bends like the path of steepest descent: at
-//! most 64 nodes, each three complex square roots (the branch of the transform's
-//! square root, no complex logarithm), one real log, one exp and one sin_cos, after a
+//! most 64 nodes, each one complex square root (its branch told by the signs of
+//! Re(1 + 2 s_i t), no complex logarithm), one real log, one exp and one sin_cos, after a
 //! Newton search for the saddle (no exp). The accuracy is measured in the Gaussian method's tests against
 //! a brute-force sphere quadrature.
 
@@ -56,10 +56,10 @@ const RAY_SLOPE: f64 = 0.5;
 /// sum is at least the saddle's 0.5 b, the nodes beyond decay double exponentially).
 const CONTOUR_CUT: f64 = 30.0;
 
-/// The principal square root of u for Im u > 0 (its argument in (0, pi/2)), given
-/// r = |u|, without cancellation on either side of the imaginary axis.
+/// A square root of u given r = |u| (the principal one when Im u >= 0), without
+/// cancellation on either side of the imaginary axis.
 #[inline]
-fn sqrt_upper(u: C64, r: f64) -> C64 {
+fn sqrt_of(u: C64, r: f64) -> C64 {
     if u.re >= 0.0 {
         let a = (0.5 * (r + u.re)).sqrt();
         C64::new(a, u.im / (2.0 * a))
@@ -69,33 +69,53 @@ fn sqrt_upper(u: C64, r: f64) -> C64 {
     }
 }
 
+/// Directions (cos, sin) of 3 pi/8 + k pi/4, k = 0..3: the middle of the interval where
+/// half the argument of u_0 u_1 u_2 lies when k of the u_i have Re u_i < 0.
+const HALF_ARG_MID: [[f64; 2]; 4] = [
+    [0.382_683_432_365_089_8, 0.923_879_532_511_286_7],
+    [-0.382_683_432_365_089_8, 0.923_879_532_511_286_7],
+    [-0.923_879_532_511_286_7, 0.382_683_432_365_089_8],
+    [-0.923_879_532_511_286_7, -0.382_683_432_365_089_8],
+];
+
 /// exp(phi(z) - phi0), phi(z) = z + ln E[exp(-z S)], S = |x|^2, x ~ N(mu, diag(var)),
-/// for Im z > 0, where E[exp(-z S)] = prod_i u_i^(-1/2) exp(-m_i^2 z / u_i),
-/// u_i = 1 + 2 var_i z. Every u_i lies in the upper half plane, so the product of the
-/// principal square roots is the branch of prod_i u_i^(1/2) continuous from the real
-/// axis: no complex logarithm, one real log (of prod |u_i|), one exp and one sin_cos.
-/// Also gives Re(phi(z) - phi0), which decides where the contour is cut.
+/// for Im z > 0, where E[exp(-z S)] = P^(-1/2) exp(-z sum_i m_i^2 / u_i),
+/// u_i = 1 + 2 var_i z, P = u_0 u_1 u_2. Every u_i lies in the upper half plane, its
+/// argument in (0, pi/2] or (pi/2, pi) by the sign of Re u_i, so with k of them left of
+/// the imaginary axis half the argument of P (the branch continuous from the real axis)
+/// lies within 3 pi/8 of 3 pi/8 + k pi/4: of the two square roots of P, the one on that
+/// side. No complex logarithm: one real log (of |P|), one exp and one sin_cos. Also
+/// gives Re(phi(z) - phi0), which decides where the contour is cut.
 #[inline]
 fn node(z: C64, var: [f64; 3], m2: [f64; 3], phi0: f64) -> (C64, f64) {
-    let mut q = C64::new(0.0, 0.0);
-    let mut root = C64::new(1.0, 0.0);
-    let mut modulus = 1.0;
-    for i in 0..3 {
-        let u = C64::new(1.0 + 2.0 * var[i] * z.re, 2.0 * var[i] * z.im);
-        let n = u.re * u.re + u.im * u.im;
-        // m_i^2 z / u_i = m_i^2 z conj(u_i) / |u_i|^2.
-        let w = m2[i] / n;
-        q.re += w * (z.re * u.re + z.im * u.im);
-        q.im += w * (z.im * u.re - z.re * u.im);
-        let r = n.sqrt();
-        root = root.mul(sqrt_upper(u, r));
-        modulus *= r;
+    let u = var.map(|v| C64::new(1.0 + 2.0 * v * z.re, 2.0 * v * z.im));
+    let left = u.iter().filter(|x| x.re < 0.0).count();
+    let u01 = u[0].mul(u[1]);
+    let p = u01.mul(u[2]);
+    // sum_i m_i^2 / u_i = (m_0^2 u_1 u_2 + m_1^2 u_0 u_2 + m_2^2 u_0 u_1) / P.
+    let (u12, u02) = (u[1].mul(u[2]), u[0].mul(u[2]));
+    let num = C64::new(
+        m2[0] * u12.re + m2[1] * u02.re + m2[2] * u01.re,
+        m2[0] * u12.im + m2[1] * u02.im + m2[2] * u01.im,
+    );
+    let n = p.re * p.re + p.im * p.im;
+    let inv = 1.0 / n;
+    let zn = z.mul(num);
+    let q = C64::new(
+        (zn.re * p.re + zn.im * p.im) * inv,
+        (zn.im * p.re - zn.re * p.im) * inv,
+    );
+    let r = n.sqrt();
+    let mut root = sqrt_of(p, r);
+    let mid = HALF_ARG_MID[left];
+    if root.re * mid[0] + root.im * mid[1] < 0.0 {
+        root = C64::new(-root.re, -root.im);
     }
-    // phi - phi0 = z - q - phi0 - 1/2 ln|prod u_i| - i arg(root).
-    let e_re = z.re - q.re - phi0 - 0.5 * modulus.ln();
-    let mag = e_re.exp() / modulus.sqrt();
+    // phi - phi0 = x - ln(root), x = z - q - phi0; exp of it = exp(x) conj(root) / |P|.
+    let ln_r = r.ln();
+    let e_re = z.re - q.re - phi0 - 0.5 * ln_r;
+    let mag = (e_re - 0.5 * ln_r).exp();
     let (sn, cs) = (z.im - q.im).sin_cos();
-    // exp(e_re + i (z.im - q.im)) times the phase conj(root) / |root|.
     let w = C64::new(mag * cs, mag * sn).mul(C64::new(root.re, -root.im));
     (w, e_re)
 }
