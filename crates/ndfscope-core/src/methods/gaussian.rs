@@ -23,12 +23,19 @@
 //! transform E[exp(-t |x|^2)] = prod_i (1 + 2 s_i t)^(-1/2) exp(-m_i^2 t / (1 + 2 s_i t))
 //! (s_i, m_i: eigenvalues of Sigma and M1 in its eigenframe), taken by a trapezoid rule
 //! on a contour through the saddle point that bends like the path of steepest descent:
-//! at most 64 nodes (13 to 22 measured), each one complex exp and three complex logs,
-//! after a 3x3 Jacobi eigen-solve and a Newton search for the saddle (no exp).
-//! Measured against a brute-force sphere quadrature (4M-point Fibonacci grid, itself
-//! exact to 1e-8) over round, elongated (variance ratio up to 1000), ring-shaped and
-//! two-peaked (V-grooves of 5 to 60 degrees) footprints and nearly uniform ones
-//! (M1 ~ 0), alpha 1 to 1024, its worst relative error is 1e-5 (the tests assert 1e-4).
+//! at most 64 nodes (12 to 20 measured), each one complex square root (its branch told
+//! by the signs of Re(1 + 2 s_i t), so no complex logarithm), one real log, one exp and
+//! one sin_cos, after a 3x3 Jacobi eigen-solve and a Newton search for the saddle (no
+//! exp). Measured against a brute-force sphere quadrature (4M-point Fibonacci grid,
+//! itself exact to 1e-7) over round, elongated (variance ratio up to 1000), ring-shaped
+//! and two-peaked (V-grooves of 5 to 60 degrees) footprints and nearly uniform ones
+//! (M1 ~ 0), alpha 1 to 1024 and GGX roughness 0.2 to 1, its worst relative error is
+//! 1e-5 (the tests assert 1e-4: Z scales the whole lobe, so that is a 1e-4 relative
+//! error in every pixel's specular term, below a tenth of one 8-bit display step).
+//! Z is not tabulated: it depends on five numbers (the three variances and the centre's
+//! direction in their frame, not only its length), and the saddlepoint approximation
+//! with its first correction, the cheap base a small table would correct, is off by
+//! 1e-3 to 1e-1 on real footprints with no low-dimensional pattern to its error.
 //!
 //! Gets right: anisotropy, and, because the centre of the Gaussian lies inside the
 //! sphere, a V-groove can show its two peaks on the sphere.
