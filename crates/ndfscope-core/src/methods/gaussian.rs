@@ -35,7 +35,9 @@
 //! Z is not tabulated: it depends on five numbers (the three variances and the centre's
 //! direction in their frame, not only its length), and the saddlepoint approximation
 //! with its first correction, the cheap base a small table would correct, is off by
-//! 1e-3 to 1e-1 on real footprints with no low-dimensional pattern to its error.
+//! 1e-3 (median) to 1e-1 on footprints of unit normals, and its error is not a function
+//! of the standardized cumulants (lobes of equal third and fourth cumulants differ by
+//! 0.1 in it).
 //!
 //! Gets right: anisotropy, and, because the centre of the Gaussian lies inside the
 //! sphere, a V-groove can show its two peaks on the sphere.
