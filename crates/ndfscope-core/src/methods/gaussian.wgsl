@@ -151,32 +151,19 @@ fn g_node(z: vec2f, v: vec3f, m2: vec3f, phi0: f32) -> vec3f {
     return vec3f(w, e_re);
 }
 
-fn g_d1(t: f32, v: vec3f, m2: vec3f) -> f32 {
-    var s = 1.0;
+/// laplace::laplace's derivs: phi', phi'' and phi''' on the real axis, one division per
+/// factor.
+fn g_derivs(t: f32, v: vec3f, m2: vec3f) -> vec3f {
+    var d = vec3f(1.0, 0.0, 0.0);
     for (var i = 0u; i < 3u; i++) {
-        let u = 1.0 + 2.0 * v[i] * t;
-        s -= v[i] / u + m2[i] / (u * u);
+        let r = 1.0 / (1.0 + 2.0 * v[i] * t);
+        let a = v[i] * r;
+        let w = m2[i] * r * r;
+        d.x -= a + w;
+        d.y += 2.0 * a * a + 4.0 * a * w;
+        d.z -= 8.0 * a * a * a + 24.0 * a * a * w;
     }
-    return s;
-}
-
-fn g_d2(t: f32, v: vec3f, m2: vec3f) -> f32 {
-    var s = 0.0;
-    for (var i = 0u; i < 3u; i++) {
-        let u = 1.0 + 2.0 * v[i] * t;
-        s += 2.0 * v[i] * v[i] / (u * u) + 4.0 * v[i] * m2[i] / (u * u * u);
-    }
-    return s;
-}
-
-fn g_d3(t: f32, v: vec3f, m2: vec3f) -> f32 {
-    var s = 0.0;
-    for (var i = 0u; i < 3u; i++) {
-        let u = 1.0 + 2.0 * v[i] * t;
-        let u2 = u * u;
-        s -= 8.0 * v[i] * v[i] * v[i] / (u2 * u) + 24.0 * v[i] * v[i] * m2[i] / (u2 * u2);
-    }
-    return s;
+    return d;
 }
 
 /// gaussian::laplace_ln_f.
@@ -184,13 +171,13 @@ fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
     let m2 = mu * mu;
     let vmax = max(max(v.x, v.y), v.z);
     var t = 0.0;
-    if g_d1(0.0, v, m2) > 0.0 {
+    if g_derivs(0.0, v, m2).x > 0.0 {
         let lo = -1.0 / (2.0 * vmax);
         t = max((vmax - 1.0) / (2.0 * vmax), lo * (1.0 - 1e-6));
     }
     for (var it = 0u; it < 100u; it++) {
-        let g = g_d1(t, v, m2);
-        let step = -g / g_d2(t, v, m2);
+        let d = g_derivs(t, v, m2);
+        let step = -d.x / d.y;
         if !(step > 0.0) || !(step < BIG) {
             break;
         }
@@ -199,9 +186,10 @@ fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
             break;
         }
     }
-    let c2 = g_d2(t, v, m2);
+    let dt = g_derivs(t, v, m2);
+    let c2 = dt.y;
     let b = 1.0 / sqrt(c2);
-    let k = min(max(-g_d3(t, v, m2) / (6.0 * c2), 0.0), G_RAY_SLOPE / (2.0 * b));
+    let k = min(max(-dt.z / (6.0 * c2), 0.0), G_RAY_SLOPE / (2.0 * b));
     let c = max(2.0 * b * b * k, 1e-30);
     var phi0 = t;
     var prod = 1.0;

@@ -131,36 +131,24 @@ pub fn laplace_ln_f(var: [f64; 3], mu: [f64; 3]) -> f64 {
 /// [`laplace_ln_f`] and the number of contour nodes it evaluated.
 pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
     let m2 = mu.map(|x| x * x);
-    // Derivatives of phi on the real axis (u_i = 1 + 2 var_i t > 0).
-    let d1 = |t: f64| {
-        let mut s = 1.0;
+    // phi', phi'' and phi''' on the real axis (u_i = 1 + 2 var_i t > 0), one division
+    // per factor: with a_i = var_i / u_i and w_i = m_i^2 / u_i^2, phi' = 1 - sum(a + w),
+    // phi'' = sum(2 a^2 + 4 a w), phi''' = -sum(8 a^3 + 24 a^2 w).
+    let derivs = |t: f64| {
+        let mut d = [1.0, 0.0, 0.0];
         for i in 0..3 {
-            let u = 1.0 + 2.0 * var[i] * t;
-            s -= var[i] / u + m2[i] / (u * u);
+            let r = 1.0 / (1.0 + 2.0 * var[i] * t);
+            let (a, w) = (var[i] * r, m2[i] * r * r);
+            d[0] -= a + w;
+            d[1] += 2.0 * a * a + 4.0 * a * w;
+            d[2] -= 8.0 * a * a * a + 24.0 * a * a * w;
         }
-        s
-    };
-    let d2 = |t: f64| {
-        let mut s = 0.0;
-        for i in 0..3 {
-            let u = 1.0 + 2.0 * var[i] * t;
-            s += 2.0 * var[i] * var[i] / (u * u) + 4.0 * var[i] * m2[i] / (u * u * u);
-        }
-        s
-    };
-    let d3 = |t: f64| {
-        let mut s = 0.0;
-        for i in 0..3 {
-            let u = 1.0 + 2.0 * var[i] * t;
-            let u2 = u * u;
-            s -= 8.0 * var[i].powi(3) / (u2 * u) + 24.0 * var[i] * var[i] * m2[i] / (u2 * u2);
-        }
-        s
+        d
     };
     // phi' rises from -inf (t -> -1/(2 vmax)) to 1 and is concave, so Newton from a
     // point left of the root climbs to it monotonically.
     let vmax = var[0].max(var[1]).max(var[2]);
-    let mut t = if d1(0.0) <= 0.0 {
+    let mut t = if derivs(0.0)[0] <= 0.0 {
         0.0
     } else {
         // At u_max = vmax, phi' <= 1 - vmax/u_max = 0 (and this lies right of the pole).
@@ -168,8 +156,8 @@ pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
         ((vmax - 1.0) / (2.0 * vmax)).max(lo * (1.0 - 1e-12))
     };
     for _ in 0..100 {
-        let g = d1(t);
-        let step = -g / d2(t);
+        let d = derivs(t);
+        let step = -d[0] / d[1];
         if !(step > 0.0) || !step.is_finite() {
             break;
         }
@@ -178,7 +166,7 @@ pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
             break;
         }
     }
-    let c2 = d2(t);
+    let [_, c2, c3] = derivs(t);
     let sigma = 1.0 / c2.sqrt();
     // The contour: t(u) = t0 + i b sinh(u) - c (cosh(u) - 1), vertical at the saddle with
     // width b = sigma and curvature k = c / (2 b^2), the curvature of the path of steepest
@@ -186,7 +174,7 @@ pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
     // enough to pass the essential singularities exp(-mu_i^2 t / u_i) on the side where
     // they are small, bent enough for exp(t) to decay.
     let b = sigma;
-    let k = (-d3(t) / (6.0 * c2)).max(0.0).min(RAY_SLOPE / (2.0 * b));
+    let k = (-c3 / (6.0 * c2)).max(0.0).min(RAY_SLOPE / (2.0 * b));
     let c = (2.0 * b * b * k).max(1e-300);
     // phi at the real saddle, where every u_i > 0: one log of the product.
     let mut phi0 = t;
