@@ -13,6 +13,7 @@ const G_MAX_EXTRA: f32 = 1e3;
 const G_CONTOUR_NODES: u32 = 64u;
 const G_CONTOUR_STEP: f32 = 0.25;
 const G_RAY_SLOPE: f32 = 0.5;
+const G_CONTOUR_CUT: f32 = 30.0;
 
 /// The lobe in its eigenframe (gaussian::Lobe).
 struct GLobe {
@@ -65,18 +66,17 @@ fn g_sym_eigen(s: array<f32, 6>, vals: ptr<function, vec3f>, vecs: ptr<function,
             }
             let c = 1.0 / sqrt(t * t + 1.0);
             let sn = t * c;
-            for (var k = 0u; k < 3u; k++) {
-                let akp = a[k][p];
-                let akq = a[k][q];
-                a[k][p] = c * akp - sn * akq;
-                a[k][q] = sn * akp + c * akq;
-            }
-            for (var k = 0u; k < 3u; k++) {
-                let apk = a[p][k];
-                let aqk = a[q][k];
-                a[p][k] = c * apk - sn * aqk;
-                a[q][k] = sn * apk + c * aqk;
-            }
+            let r = 3u - p - q;
+            a[p][p] -= t * apq;
+            a[q][q] += t * apq;
+            a[p][q] = 0.0;
+            a[q][p] = 0.0;
+            let arp = a[r][p];
+            let arq = a[r][q];
+            a[r][p] = c * arp - sn * arq;
+            a[r][q] = sn * arp + c * arq;
+            a[p][r] = a[r][p];
+            a[q][r] = a[r][q];
             for (var k = 0u; k < 3u; k++) {
                 let vp = v[k][p];
                 let vq = v[k][q];
@@ -110,59 +110,60 @@ fn c_mul(a: vec2f, b: vec2f) -> vec2f {
     return vec2f(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
 }
 
-fn c_div(a: vec2f, b: vec2f) -> vec2f {
-    let n = b.x * b.x + b.y * b.y;
-    return vec2f((a.x * b.x + a.y * b.y) / n, (a.y * b.x - a.x * b.y) / n);
-}
-
-fn c_ln(a: vec2f) -> vec2f {
-    return vec2f(log(length(a)), atan2(a.y, a.x));
-}
-
-fn c_exp(a: vec2f) -> vec2f {
-    let r = exp(a.x);
-    return vec2f(r * cos(a.y), r * sin(a.y));
-}
-
-/// gaussian::phi: t + ln E[exp(-t |x|^2)].
-fn g_phi(t: vec2f, v: vec3f, mu: vec3f) -> vec2f {
-    var acc = t;
-    for (var i = 0u; i < 3u; i++) {
-        let u = vec2f(1.0 + 2.0 * v[i] * t.x, 2.0 * v[i] * t.y);
-        let l = c_ln(u);
-        let q = c_div(t, u);
-        let m2 = mu[i] * mu[i];
-        acc -= 0.5 * l + m2 * q;
+/// laplace::sqrt_of: a square root of u given r = |u|.
+fn c_sqrt(u: vec2f, r: f32) -> vec2f {
+    if u.x >= 0.0 {
+        let a = sqrt(0.5 * (r + u.x));
+        return vec2f(a, u.y / (2.0 * a));
     }
-    return acc;
+    let b = sqrt(0.5 * (r - u.x));
+    return vec2f(u.y / (2.0 * b), b);
 }
 
-fn g_d1(t: f32, v: vec3f, m2: vec3f) -> f32 {
-    var s = 1.0;
-    for (var i = 0u; i < 3u; i++) {
-        let u = 1.0 + 2.0 * v[i] * t;
-        s -= v[i] / u + m2[i] / (u * u);
+/// laplace::node: exp(phi(z) - phi0) (xy) and Re(phi(z) - phi0) (z), for Im z > 0.
+fn g_node(z: vec2f, v: vec3f, m2: vec3f, phi0: f32) -> vec3f {
+    let u0 = vec2f(1.0 + 2.0 * v.x * z.x, 2.0 * v.x * z.y);
+    let u1 = vec2f(1.0 + 2.0 * v.y * z.x, 2.0 * v.y * z.y);
+    let u2 = vec2f(1.0 + 2.0 * v.z * z.x, 2.0 * v.z * z.y);
+    let left = u32(u0.x < 0.0) + u32(u1.x < 0.0) + u32(u2.x < 0.0);
+    let u01 = c_mul(u0, u1);
+    let p = c_mul(u01, u2);
+    let num = m2.x * c_mul(u1, u2) + m2.y * c_mul(u0, u2) + m2.z * u01;
+    let n = dot(p, p);
+    let zn = c_mul(z, num);
+    let q = vec2f(zn.x * p.x + zn.y * p.y, zn.y * p.x - zn.x * p.y) / n;
+    let r = sqrt(n);
+    var root = c_sqrt(p, r);
+    let mids = array<vec2f, 4>(
+        vec2f(0.38268343, 0.92387953),
+        vec2f(-0.38268343, 0.92387953),
+        vec2f(-0.92387953, 0.38268343),
+        vec2f(-0.92387953, -0.38268343),
+    );
+    if dot(root, mids[left]) < 0.0 {
+        root = -root;
     }
-    return s;
+    let ln_r = log(r);
+    let e_re = z.x - q.x - phi0 - 0.5 * ln_r;
+    let mag = exp(e_re - 0.5 * ln_r);
+    let e_im = z.y - q.y;
+    let w = c_mul(vec2f(mag * cos(e_im), mag * sin(e_im)), vec2f(root.x, -root.y));
+    return vec3f(w, e_re);
 }
 
-fn g_d2(t: f32, v: vec3f, m2: vec3f) -> f32 {
-    var s = 0.0;
+/// laplace::laplace's derivs: phi', phi'' and phi''' on the real axis, one division per
+/// factor.
+fn g_derivs(t: f32, v: vec3f, m2: vec3f) -> vec3f {
+    var d = vec3f(1.0, 0.0, 0.0);
     for (var i = 0u; i < 3u; i++) {
-        let u = 1.0 + 2.0 * v[i] * t;
-        s += 2.0 * v[i] * v[i] / (u * u) + 4.0 * v[i] * m2[i] / (u * u * u);
+        let r = 1.0 / (1.0 + 2.0 * v[i] * t);
+        let a = v[i] * r;
+        let w = m2[i] * r * r;
+        d.x -= a + w;
+        d.y += 2.0 * a * a + 4.0 * a * w;
+        d.z -= 8.0 * a * a * a + 24.0 * a * a * w;
     }
-    return s;
-}
-
-fn g_d3(t: f32, v: vec3f, m2: vec3f) -> f32 {
-    var s = 0.0;
-    for (var i = 0u; i < 3u; i++) {
-        let u = 1.0 + 2.0 * v[i] * t;
-        let u2 = u * u;
-        s -= 8.0 * v[i] * v[i] * v[i] / (u2 * u) + 24.0 * v[i] * v[i] * m2[i] / (u2 * u2);
-    }
-    return s;
+    return d;
 }
 
 /// gaussian::laplace_ln_f.
@@ -170,13 +171,13 @@ fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
     let m2 = mu * mu;
     let vmax = max(max(v.x, v.y), v.z);
     var t = 0.0;
-    if g_d1(0.0, v, m2) > 0.0 {
+    if g_derivs(0.0, v, m2).x > 0.0 {
         let lo = -1.0 / (2.0 * vmax);
         t = max((vmax - 1.0) / (2.0 * vmax), lo * (1.0 - 1e-6));
     }
     for (var it = 0u; it < 100u; it++) {
-        let g = g_d1(t, v, m2);
-        let step = -g / g_d2(t, v, m2);
+        let d = g_derivs(t, v, m2);
+        let step = -d.x / d.y;
         if !(step > 0.0) || !(step < BIG) {
             break;
         }
@@ -185,26 +186,38 @@ fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
             break;
         }
     }
-    let c2 = g_d2(t, v, m2);
+    let dt = g_derivs(t, v, m2);
+    let c2 = dt.y;
     let b = 1.0 / sqrt(c2);
-    let k = min(max(-g_d3(t, v, m2) / (6.0 * c2), 0.0), G_RAY_SLOPE / (2.0 * b));
+    let k = min(max(-dt.z / (6.0 * c2), 0.0), G_RAY_SLOPE / (2.0 * b));
     let c = max(2.0 * b * b * k, 1e-30);
-    let phi0 = g_phi(vec2f(t, 0.0), v, mu).x;
+    var phi0 = t;
+    var prod = 1.0;
+    for (var i = 0u; i < 3u; i++) {
+        let u = 1.0 + 2.0 * v[i] * t;
+        prod *= u;
+        phi0 -= m2[i] * t / u;
+    }
+    phi0 -= 0.5 * log(prod);
+    let sh_h = sinh(G_CONTOUR_STEP);
+    let ch_h = cosh(G_CONTOUR_STEP);
+    var sh = 0.0;
+    var ch = 1.0;
     var sum = 0.5 * b;
     for (var j = 1u; j <= G_CONTOUR_NODES; j++) {
         let u = f32(j) * G_CONTOUR_STEP;
-        let sh = sinh(u);
-        let ch = cosh(u);
+        let sh_next = sh * ch_h + ch * sh_h;
+        ch = ch * ch_h + sh * sh_h;
+        sh = sh_next;
         let z = vec2f(t - c * (ch - 1.0), b * sh);
-        var e = g_phi(z, v, mu);
-        e.x -= phi0;
-        if e.x < -50.0 {
+        let e = g_node(z, v, m2, phi0);
+        if e.z < -G_CONTOUR_CUT {
             if u > 2.0 {
                 break;
             }
             continue;
         }
-        let w = c_mul(c_exp(e), vec2f(b * ch, c * sh));
+        let w = c_mul(e.xy, vec2f(b * ch, c * sh));
         sum += w.x;
     }
     let integral = sum * G_CONTOUR_STEP / PI;
@@ -222,7 +235,7 @@ fn g_ln_z(v: vec3f, mu: vec3f) -> f32 {
         let s = (v.x + v.y + v.z) / 3.0;
         return g_ln_z_isotropic(s, length(mu));
     }
-    return 1.5 * log(2.0 * PI) + 0.5 * (log(v.x) + log(v.y) + log(v.z)) + log(2.0)
+    return 1.5 * log(2.0 * PI) + 0.5 * log(v.x * v.y * v.z) + log(2.0)
         + g_laplace_ln_f(v, mu);
 }
 
