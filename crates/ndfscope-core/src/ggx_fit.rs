@@ -41,6 +41,9 @@ use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
+mod footprint;
+use footprint::Nodes;
+
 /// k_a(t) = D_a(t) t for t > 0 (MATH.md), in f64.
 fn lobe(t: f64, a: f64) -> f64 {
     if t <= 0.0 {
@@ -147,14 +150,26 @@ const NW: usize = 96;
 /// ln O below this reads as 0.
 const LN_FLOOR: f32 = -80.0;
 
+/// Nodes of the angle coordinate every node pair shares, u = asinh(tan(theta / 2) / U_SCALE),
+/// uniform on [0, asinh(TAN_HALF_GAP / U_SCALE)] (steps of 0.02).
+const NU: usize = 801;
+/// The joint width of the sharpest pair, 2 ALPHA_MIN: u is that pair's own w.
+const U_SCALE: f64 = 2.0 * ALPHA_MIN as f64;
+
 struct Table {
     ln_a: Vec<f64>,
     /// The node alphas, exp(ln_a).
     a: Vec<f64>,
     /// 1 / w_span of each node pair [ia][ib].
     inv_span: Vec<f64>,
-    /// ln O at [ia][ib][iw] (full square, symmetric).
+    /// ln O at [ia][ib][iw] (full square, symmetric): the quadrature's nodes.
     ln_o: Vec<f32>,
+    /// 1 / the step of u.
+    inv_du: f64,
+    /// ln O at [ia][iu][ib]: the rows above read at the shared nodes of u, so that a
+    /// lookup finds its angle's place once for all four pairs of alpha nodes (and a
+    /// footprint texel once for every alpha', see `footprint`).
+    ln_u: Vec<f32>,
 }
 
 fn w_span(a: f64, b: f64) -> f64 {
@@ -206,13 +221,54 @@ fn table() -> &'static Table {
         let inv_span = (0..NA * NA)
             .map(|ij| 1.0 / w_span(a[ij / NA], a[ij % NA]))
             .collect();
-        Table {
+        let du = (TAN_HALF_GAP / U_SCALE).asinh() / (NU - 1) as f64;
+        let mut t = Table {
             ln_a,
             a,
             inv_span,
             ln_o,
-        }
+            inv_du: 1.0 / du,
+            ln_u: Vec::new(),
+        };
+        let ln_u: Vec<f32> = (0..NA * NU)
+            .into_par_iter()
+            .flat_map_iter(|iu| {
+                let (i, k) = (iu / NU, iu % NU);
+                let tan_half = (U_SCALE * (k as f64 * du).sinh()).min(TAN_HALF_GAP);
+                let t = &t;
+                (0..NA).map(move |j| t.row_ln(i, j, tan_half) as f32)
+            })
+            .collect();
+        t.ln_u = ln_u;
+        t
     })
+}
+
+impl Table {
+    /// ln O of node pair (i, j) at tan(theta / 2), linear in sqrt(w) on the pair's own
+    /// quadrature nodes (what `ln_u` is read from).
+    fn row_ln(&self, i: usize, j: usize, tan_half: f64) -> f64 {
+        let w = (tan_half / (self.a[i] + self.a[j])).asinh();
+        let f =
+            ((w * self.inv_span[i * NA + j]).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
+        let k = (f.floor() as usize).min(NW - 2);
+        let fk = f - k as f64;
+        let row = &self.ln_o[(i * NA + j) * NW..][..NW];
+        f64::from(row[k]) * (1.0 - fk) + f64::from(row[k + 1]) * fk
+    }
+
+    /// The place of tan(theta / 2) on the nodes of u: (node, fraction).
+    fn u_index(&self, tan_half: f64) -> (usize, f64) {
+        let f = ((tan_half / U_SCALE).asinh() * self.inv_du).clamp(0.0, (NU - 1) as f64);
+        let k = (f.floor() as usize).min(NU - 2);
+        (k, f - k as f64)
+    }
+
+    /// ln O at alpha node i, angle place (k, fu), for every alpha node j: [ln O(i, j)].
+    fn ln_row(&self, i: usize, (k, fu): (usize, f64)) -> (&[f32], &[f32], f64) {
+        let r = &self.ln_u[(i * NU + k) * NA..][..2 * NA];
+        (&r[..NA], &r[NA..], fu)
+    }
 }
 
 /// Fractional index of ln alpha on the table's nodes, clamped.
@@ -250,34 +306,36 @@ fn overlap_tan(a: f64, b: f64, tan_half: f64) -> f64 {
     overlap_idx(t, alpha_index(t, a), alpha_index(t, b), tan_half)
 }
 
-/// O by the table from the alphas' table coordinates and tan(theta / 2).
+/// O by the table from the alphas' table coordinates and tan(theta / 2): bilinear in the
+/// alphas' nodes, each node pair's ln O linear in u.
 fn overlap_idx(t: &Table, (ia, fa): (usize, f64), (ib, fb): (usize, f64), tan_half: f64) -> f64 {
     if tan_half >= TAN_HALF_GAP {
         return 0.0;
     }
+    let u = t.u_index(tan_half);
     let mut acc = 0.0f64;
     for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
+        if wa == 0.0 {
+            continue;
+        }
+        let (r0, r1, fu) = t.ln_row(ia + da, u);
         for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
-            let w_ab = wa * wb;
-            if w_ab == 0.0 {
+            if wb == 0.0 {
                 continue;
             }
-            let (i, j) = (ia + da, ib + db);
-            // The angle's coordinate on this node pair's own w grid.
-            let w = (tan_half / (t.a[i] + t.a[j])).asinh();
-            let f =
-                ((w * t.inv_span[i * NA + j]).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
-            let k = (f.floor() as usize).min(NW - 2);
-            let fk = f - k as f64;
-            let row = &t.ln_o[(i * NA + j) * NW..][..NW];
-            let v = f64::from(row[k]) * (1.0 - fk) + f64::from(row[k + 1]) * fk;
-            acc += w_ab * v;
+            let j = ib + db;
+            acc += wa * wb * (f64::from(r0[j]) * (1.0 - fu) + f64::from(r1[j]) * fu);
         }
     }
-    if acc <= f64::from(LN_FLOOR) + 1.0 {
+    ln_to_o(acc)
+}
+
+/// O from an interpolated ln O (0 at the floor).
+fn ln_to_o(v: f64) -> f64 {
+    if v <= f64::from(LN_FLOOR) + 1.0 {
         0.0
     } else {
-        acc.exp()
+        v.exp()
     }
 }
 
@@ -300,23 +358,6 @@ pub fn objective(footprint: &[Sample], n: Vec3, alpha: f32) -> f64 {
 
 /// Texels per chunk of a parallel sum over a large footprint.
 const CHUNK: usize = 4096;
-
-/// One texel's term of [`objective_terms`]: the table coordinates of its alpha, tan(theta /
-/// 2) to the axis, its weight.
-type Term = ((usize, f64), f64, f64);
-
-/// [`objective`] on a fixed axis from the texels' terms.
-fn objective_terms(terms: &[Term], alpha: f32) -> f64 {
-    let t = table();
-    let ib = alpha_index(t, f64::from(alpha));
-    let cross = chunked_sum(terms.len(), |r| {
-        terms[r]
-            .iter()
-            .map(|&(ia, th, w)| w * overlap_idx(t, ia, ib, th))
-            .sum()
-    });
-    overlap_idx(t, ib, ib, 0.0) - 2.0 * cross
-}
 
 /// The sum of `part` over 0..len: large footprints (the top levels) in fixed chunks on
 /// every core, summed in order, so that the result does not depend on the number of
@@ -387,48 +428,104 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
         (mean_a2 + 0.5 * ik).sqrt(),
     ];
     cands.extend_from_slice(extra);
-    // The axis is fixed: each texel's angle to it once, as tan(theta / 2).
-    let t = table();
-    let terms: Vec<Term> = footprint
-        .iter()
-        .filter_map(|s| {
-            let th = angle(s.n, n_a);
-            (th < PI - THETA_GAP).then(|| {
-                (
-                    alpha_index(t, f64::from(s.alpha)),
-                    (0.5 * th).tan(),
-                    f64::from(s.w),
-                )
-            })
-        })
-        .collect();
+    // The axis is fixed: each texel's part of E at every alpha node once.
+    let nodes = Nodes::new(footprint, n_a);
     // A log grid of alphas as well, so the search starts in the right basin.
     cands.extend((0..12).map(|i| ALPHA_MIN.powf(1.0 - i as f32 / 11.0)));
     let mut best_a = clamp_a(cands[0]);
     let mut best_e = f64::INFINITY;
-    for &a in &cands {
+    for (n, &a) in cands.iter().enumerate() {
         let a = clamp_a(a);
-        let v = objective_terms(&terms, a);
+        if cands[..n].iter().any(|&b| clamp_a(b) == a) {
+            continue;
+        }
+        let v = nodes.objective(a);
         if v < best_e {
             best_e = v;
             best_a = a;
         }
     }
-    // ln alpha by golden section on a bracket of one grid step either side.
-    let e = |t: f64| objective_terms(&terms, clamp_a(t.exp() as f32));
+    // ln alpha by Brent's method on a bracket of one grid step either side.
+    let e = |t: f64| nodes.objective(clamp_a(t.exp() as f32));
     let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
-    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, 20);
-    if ft <= best_e {
-        Fit {
-            n: n_a,
-            alpha: clamp_a(t.exp() as f32),
-        }
+    let (t, ft) = brent(&e, f64::from(best_a).ln(), best_e, step, LN_ALPHA_TOL);
+    let alpha = if ft <= best_e {
+        clamp_a(t.exp() as f32)
     } else {
-        Fit {
-            n: n_a,
-            alpha: best_a,
+        best_a
+    };
+    Fit { n: n_a, alpha }
+}
+
+/// The absolute tolerance of Brent's method in ln alpha'.
+const LN_ALPHA_TOL: f64 = 1e-5;
+
+/// Brent's minimisation (golden sections and parabolas) of `f` on [c - s, c + s], from
+/// c (where f is fc), to `tol` in x.
+fn brent(f: &impl Fn(f64) -> f64, c: f64, fc: f64, s: f64, tol: f64) -> (f64, f64) {
+    const CG: f64 = 0.381_966_011_250_105;
+    let (mut a, mut b) = (c - s, c + s);
+    let (mut x, mut w, mut v) = (c, c, c);
+    let (mut fx, mut fw, mut fv) = (fc, fc, fc);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            break;
+        }
+        let mut parabola = false;
+        if e.abs() > tol {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            let e_old = e;
+            e = d;
+            if p.abs() < (0.5 * q * e_old).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tol || b - u < 2.0 * tol {
+                    d = if x < m { tol } else { -tol };
+                }
+                parabola = true;
+            }
+        }
+        if !parabola {
+            e = if x >= m { a - x } else { b - x };
+            d = CG * e;
+        }
+        let u = if d.abs() >= tol {
+            x + d
+        } else {
+            x + tol.copysign(d)
+        };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
+    (x, fx)
 }
 
 /// A footprint made ready for objectives on any axis: f64 normals, each texel's table

@@ -189,3 +189,182 @@ fn the_free_axis() {
         assert!(objective(&fp, f1.n, f1.alpha) <= objective(&fp, f0.n, f0.alpha));
     }
 }
+
+/// ln O as the table read it before the shared angle grid: bilinear in the alphas'
+/// nodes, each node pair's row linear in sqrt(w) on its own nodes.
+fn ln_o_on_rows(a: f32, b: f32, theta: f64) -> f64 {
+    let t = table();
+    let ((ia, fa), (ib, fb)) = (alpha_index(t, f64::from(a)), alpha_index(t, f64::from(b)));
+    let tan_half = (0.5 * theta).tan();
+    let mut acc = 0.0;
+    for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
+        for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
+            acc += wa * wb * t.row_ln(ia + da, ib + db, tan_half);
+        }
+    }
+    acc
+}
+
+fn fast_axis(footprint: &[Sample]) -> Vec3 {
+    footprint
+        .iter()
+        .map(|s| s.n * s.w)
+        .sum::<Vec3>()
+        .normalize_or(Vec3::Z)
+}
+
+/// O as the table read it before the shared angle grid.
+fn o_on_rows(a: f32, b: f32, p: Vec3, q: Vec3) -> f64 {
+    let th = angle(p, q);
+    if th >= PI - THETA_GAP {
+        return 0.0;
+    }
+    ln_to_o(ln_o_on_rows(a, b, th))
+}
+
+/// E less |f|^2 as it was computed before the shared angle grid.
+fn objective_on_rows(footprint: &[Sample], n: Vec3, alpha: f32) -> f64 {
+    let cross: f64 = footprint
+        .iter()
+        .map(|s| f64::from(s.w) * o_on_rows(s.alpha, alpha, s.n, n))
+        .sum();
+    o_on_rows(alpha, alpha, n, n) - 2.0 * cross
+}
+
+/// |f|^2 as it was computed before the shared angle grid.
+fn self_norm_on_rows(footprint: &[Sample]) -> f64 {
+    let mut total = 0.0;
+    for (i, x) in footprint.iter().enumerate() {
+        let mut row = 0.0;
+        for y in &footprint[i + 1..] {
+            row += f64::from(y.w) * o_on_rows(x.alpha, y.alpha, x.n, y.n);
+        }
+        total +=
+            f64::from(x.w) * (2.0 * row + f64::from(x.w) * o_on_rows(x.alpha, x.alpha, x.n, x.n));
+    }
+    total
+}
+
+/// The search as it was: the best candidate, then 20 golden sections of ln alpha on one
+/// grid step either side, each E a direct sum over the footprint with the table read as
+/// it was.
+fn fit_as_it_was(footprint: &[Sample], extra: &[f32]) -> Fit {
+    let mean: Vec3 = footprint.iter().map(|s| s.n * s.w).sum();
+    let n_a = mean.normalize_or(Vec3::Z);
+    let r = mean.length().min(1.0);
+    let a2: f32 = footprint.iter().map(|s| s.w * s.alpha * s.alpha).sum();
+    let ik = inv_kappa_from_length(r).min(1e6);
+    let clamp_a = |a: f32| a.clamp(ALPHA_MIN, 1.0);
+    let mut cands = vec![
+        a2.sqrt(),
+        (a2 + ik).sqrt(),
+        (a2 + 2.0 * ik).sqrt(),
+        (a2 + 0.5 * ik).sqrt(),
+    ];
+    cands.extend_from_slice(extra);
+    cands.extend((0..12).map(|i| ALPHA_MIN.powf(1.0 - i as f32 / 11.0)));
+    let (mut best_a, mut best_e) = (ALPHA_MIN, f64::INFINITY);
+    for a in cands.into_iter().map(clamp_a) {
+        let v = objective_on_rows(footprint, n_a, a);
+        if v < best_e {
+            (best_a, best_e) = (a, v);
+        }
+    }
+    let e = |t: f64| objective_on_rows(footprint, n_a, clamp_a(t.exp() as f32));
+    let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
+    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, 20);
+    let alpha = if ft <= best_e {
+        clamp_a(t.exp() as f32)
+    } else {
+        best_a
+    };
+    Fit { n: n_a, alpha }
+}
+
+/// The fit against the search as it was (candidates, golden sections, direct sums, the
+/// table read on each node pair's own angle grid) on real footprints: the shipped 2048²
+/// brick, levels 1 to 8 (4 to 65536 texels, binned above 1024), at a constant roughness
+/// of 0.3 and under a roughness map that mixes alphas in every footprint. alpha' within
+/// 0.2% of the old search's, and (up to level 6, where |f|^2 is affordable) the fit's L2
+/// error |f - g|^2 = |f|^2 + E, both measured as the old search measured them, no more
+/// than 0.01% above the old search's (plus 1e-6 |f|^2, for footprints fitted almost
+/// exactly). (Measured: 7e-4 and 4e-6 at worst.)
+#[test]
+fn the_fit_matches_the_search_as_it_was_on_real_footprints() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../assets/maps/materialx_brick_normal_2k.jpg"
+    );
+    let opts = crate::map::LoadOptions {
+        directx: true,
+        ..Default::default()
+    };
+    let map = crate::map::open(path, &opts)
+        .expect("the brick map loads")
+        .normals;
+    let fp = crate::pyramid::Footprints::new(map.width, map.height);
+    let mut rng = crate::numerics::rng::Rng::new(5);
+    let (mut worst_a, mut worst_e, mut binned) = (0.0f64, 0.0f64, 0);
+    for k in 1..=8 {
+        let (w, h) = crate::pyramid::level_size(map.width, map.height, k);
+        for n in 0..if k >= 6 { 4 } else { 6 } {
+            let (i, j) = (rng.next_u64() as usize % w, rng.next_u64() as usize % h);
+            let samples: Vec<Sample> = fp
+                .texels(k, i, j)
+                .map(|(x, y, wt)| {
+                    let nrm = map.normals[y * map.width + x];
+                    let r = if n % 2 == 0 {
+                        0.3
+                    } else {
+                        0.1 + 0.8 * nrm.x.abs()
+                    };
+                    Sample {
+                        n: nrm,
+                        alpha: crate::ggx::alpha_from_roughness(r),
+                        w: wt,
+                    }
+                })
+                .collect();
+            let fast = fit(&samples, &[]);
+            let old = fit_as_it_was(&samples, &[]);
+            assert!(fast.n.dot(old.n) > 1.0 - 1e-6);
+            if samples.len() > footprint::BIN_ABOVE && n % 2 == 0 {
+                binned += 1;
+                let terms = Nodes::new(&samples, fast_axis(&samples)).len();
+                assert!(
+                    terms < samples.len() / 4,
+                    "{} texels, {terms} bins",
+                    samples.len()
+                );
+            }
+            let da = (f64::from(fast.alpha) / f64::from(old.alpha) - 1.0).abs();
+            worst_a = worst_a.max(da);
+            let at = format!(
+                "level {k} texel {i},{j} ({} texels, {}): alpha' {} vs {}",
+                samples.len(),
+                if n % 2 == 0 { "0.3" } else { "map" },
+                fast.alpha,
+                old.alpha
+            );
+            assert!(da <= 2e-3, "{at}");
+            // |f|^2 is quadratic in the footprint: up to level 6.
+            if samples.len() <= 4096 {
+                let norm = self_norm_on_rows(&samples);
+                let (e_fast, e_old) = (
+                    norm + objective_on_rows(&samples, fast.n, fast.alpha),
+                    norm + objective_on_rows(&samples, old.n, old.alpha),
+                );
+                let de = (e_fast - e_old) / (e_old + 1e-6 * norm);
+                worst_e = worst_e.max(de);
+                assert!(
+                    de <= 1e-4,
+                    "{at}: |f-g|^2 {e_fast:.6e} vs {e_old:.6e} (|f|^2 {norm:.4e})"
+                );
+            }
+        }
+    }
+    println!(
+        "fit vs the search as it was: worst alpha' {worst_a:.2e}, worst L2 error excess {worst_e:.2e}"
+    );
+    assert!(binned >= 6, "{binned}");
+}
