@@ -10,11 +10,15 @@
 //!
 //! with O(a, b, c) the overlap integral of two GGX lobes whose axes have cosine c. |f|^2
 //! does not depend on the fit and is left out of the search. O depends on three numbers
-//! only, so it is tabulated once (on first use, about a second on two cores) and read by
-//! trilinear interpolation of ln O: in ln a, ln b, and sqrt(w), w = asinh(tan(theta / 2) / (a + b)),
-//! the angle scaled by the lobes' joint width (GGX near its peak falls off as
-//! a^2 / (a^2 + theta^2)^2, Cauchy-like, so widths add). The table's accuracy against a
-//! direct quadrature is tested (under 2% relative where O is above 1e-3 of its peak).
+//! only, so it is tabulated once (on first use, about a second on two cores): for each
+//! pair of 32 alpha nodes (log-spaced over [0.002, 1]) on 96 angles crowded towards 0 in
+//! sqrt(w), w = asinh(tan(theta / 2) / (a + b)), the angle scaled by the lobes' joint width
+//! (GGX near its peak falls off as a^2 / (a^2 + theta^2)^2, Cauchy-like, so widths add).
+//! Those rows are then read (linearly in sqrt(w)) at 801 angles shared by every pair,
+//! u = asinh(tan(theta / 2) / 0.004) from 0 to the antipode in steps of 0.02, and O is read
+//! by trilinear interpolation of ln O in ln a, ln b and u: an angle finds its place once
+//! for all four pairs of nodes. The table's accuracy against a direct quadrature is tested
+//! (under 2% relative where O is above 1e-3 of its peak).
 //!
 //! Each table entry is a quadrature on two polar grids, one around each lobe's axis, graded
 //! by that lobe's alpha; a smooth partition of unity (each lobe's share of k_a + k_b) hands
@@ -27,11 +31,21 @@
 //! axis too (MATH.md's (n', alpha'), the floor of any single GGX lobe): it lowers the L2
 //! error on skewed footprints, but the objective is then multimodal (a lobe per facet),
 //! and the fitted axis can jump between a map and its green-flipped copy, whose normals
-//! differ by an f32 rounding: a choice the user makes (`fit_axis`). alpha' is searched in ln alpha: the best of
-//! the candidates (the texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules'
-//! results the caller passes, and a log grid of 12 alphas over [0.002, 1]), then a golden
-//! section of 20 steps on one grid step either side (ln alpha to 4e-5): about 40 evaluations of E, each a
-//! sum over the footprint.
+//! differ by an f32 rounding: a choice the user makes (`fit_axis`).
+//!
+//! On the mean normal alpha' is searched in ln alpha: the best of the candidates (the
+//! texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules' results the caller
+//! passes, and a log grid of 12 alphas over [0.002, 1]; each distinct value once), then
+//! Brent's method (golden sections and parabolas) on one grid step either side, to 1e-5 in
+//! ln alpha: about 30 evaluations of E. The axis being fixed, each footprint texel's ln O
+//! at every alpha node is found once (`footprint`), and each evaluation is then one exp per
+//! term. A term is a texel; a footprint of more than 1024 texels is binned in angle on the
+//! table's nodes of u (and, where its alphas differ, on a grid of ln alpha 0.025 apart),
+//! the binning kept where it makes at most one term of four texels: a few hundred terms
+//! for any footprint at one roughness. The test holds the result to the search as it was
+//! (20 golden sections, direct sums over every texel, the table read on each pair's own
+//! angles) on real footprints of the 2048² brick, levels 1 to 8: alpha' within 0.2%
+//! (7e-4 at worst), the L2 error |f - g|^2 within 0.01% (4e-6 at worst).
 
 use crate::engine_rules::inv_kappa_from_length;
 use crate::ggx::ALPHA_MIN;
@@ -80,6 +94,14 @@ fn polar_grid_integral(
     f: impl Fn(DVec3) -> f64,
 ) -> f64 {
     let (gx, gw) = gauss_legendre(nodes);
+    // The ring's directions (the same on every ring), each with its trapezoid weight.
+    let ring_dirs: Vec<(f64, f64, f64)> = (0..=phis)
+        .map(|j| {
+            let phi = PI * j as f64 / phis as f64;
+            let wt = if j == 0 || j == phis { 0.5 } else { 1.0 };
+            (phi.cos(), phi.sin(), wt)
+        })
+        .collect();
     // theta = pi / 2 where s sinh w = 1.
     let wm = (1.0 / s).asinh();
     let dw = wm / segs as f64;
@@ -95,11 +117,8 @@ fn polar_grid_integral(
             let (st, ct) = th.sin_cos();
             let mut ring = 0.0;
             // Trapezoid on [0, pi] with half-weight ends (the periodic rule, halved).
-            for j in 0..=phis {
-                let phi = PI * j as f64 / phis as f64;
-                let h = DVec3::new(st * phi.cos(), st * phi.sin(), ct);
-                let wt = if j == 0 || j == phis { 0.5 } else { 1.0 };
-                ring += wt * f(h);
+            for &(cp, sp, wt) in &ring_dirs {
+                ring += wt * f(DVec3::new(st * cp, st * sp, ct));
             }
             ring *= 2.0 * PI / phis as f64;
             total += ring * st * dth * 0.5 * dw * wi;
@@ -259,8 +278,11 @@ impl Table {
 
     /// The place of tan(theta / 2) on the nodes of u: (node, fraction).
     fn u_index(&self, tan_half: f64) -> (usize, f64) {
-        let f = ((tan_half / U_SCALE).asinh() * self.inv_du).clamp(0.0, (NU - 1) as f64);
-        let k = (f.floor() as usize).min(NU - 2);
+        // asinh(x) = ln(x + sqrt(x^2 + 1)) for x >= 0 (what u needs is absolute accuracy).
+        let x = tan_half / U_SCALE;
+        let f = ((x + (x * x + 1.0).sqrt()).ln() * self.inv_du).clamp(0.0, (NU - 1) as f64);
+        // f >= 0: truncation is the floor.
+        let k = (f as usize).min(NU - 2);
         (k, f - k as f64)
     }
 
@@ -276,7 +298,7 @@ fn alpha_index(t: &Table, a: f64) -> (usize, f64) {
     let lo = t.ln_a[0];
     let step = t.ln_a[1] - t.ln_a[0];
     let f = ((a.max(ALPHA_MIN as f64).min(1.0).ln() - lo) / step).clamp(0.0, (NA - 1) as f64);
-    let i = (f.floor() as usize).min(NA - 2);
+    let i = (f as usize).min(NA - 2);
     (i, f - i as f64)
 }
 
@@ -312,7 +334,11 @@ fn overlap_idx(t: &Table, (ia, fa): (usize, f64), (ib, fb): (usize, f64), tan_ha
     if tan_half >= TAN_HALF_GAP {
         return 0.0;
     }
-    let u = t.u_index(tan_half);
+    let u = if tan_half == 0.0 {
+        (0, 0.0)
+    } else {
+        t.u_index(tan_half)
+    };
     let mut acc = 0.0f64;
     for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
         if wa == 0.0 {

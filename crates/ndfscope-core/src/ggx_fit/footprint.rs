@@ -4,16 +4,19 @@
 //!
 //! Up to `BIN_ABOVE` texels every texel is a term and E is the table's objective to
 //! rounding. A larger footprint is binned: each texel's weight is shared linearly between
-//! the two nearest nodes of u (the table's own angle nodes, 0.02 apart) and the two
-//! nearest points of a grid of ln alpha 1/16 of a table step apart (0.0125), and each bin
-//! is one term. What the bins change is E with ln O interpolated linearly in O instead of
-//! in ln O across one bin: second order in the bin's width, a relative error in O of
-//! about (0.02 d ln O / du)^2 / 8 (d ln O / du is at most about 4, the lobes' tails, so
-//! about 1e-3 at worst and far less near the lobes' peaks). The fit's test holds the
-//! binned search to the direct one on real footprints.
+//! the two nearest nodes of u (the table's own angle nodes, 0.02 apart) and, unless the
+//! footprint has one alpha, the two nearest points of a grid of ln alpha 1/8 of a table
+//! step apart (0.025); each bin is one term. Where that makes more than one term of
+//! `MIN_SHARE` texels (alphas spread over many bins in a small footprint) every texel is a
+//! term after all. What the bins change is O interpolated linearly in O instead of in
+//! ln O across one bin: second order in the bin's width, a relative error in O of at most
+//! (0.02 d ln O / du)^2 / 8 + (0.025 d ln O / d ln a)^2 / 8 (|d ln O / du| is at most about
+//! 4, in the lobes' tails, |d ln O / d ln a| about 2: under 1e-3, and far less near the
+//! lobes' peaks, where the sums live). The fit's test holds the result to the search as
+//! it was on real footprints.
 
 use super::{
-    NA, NU, Sample, TAN_HALF_GAP, Table, alpha_index, ln_to_o, overlap_idx, table, tan_half,
+    LN_FLOOR, NA, NU, Sample, TAN_HALF_GAP, Table, alpha_index, overlap_idx, table, tan_half,
 };
 use glam::Vec3;
 use rayon::prelude::*;
@@ -30,9 +33,10 @@ const NQ: usize = (NA - 1) * ALPHA_SUB + 1;
 /// Texels per chunk of a parallel binning of a large footprint.
 const CHUNK: usize = 1 << 16;
 
-/// The terms of E on one axis: [ln O(alpha_x, b_j, theta_x)]_j and the weight, per term.
+/// The terms of E on one axis: ln O(alpha_x, b_j, theta_x) at [j][x] (each node's column
+/// contiguous, as an evaluation reads two of them), and the weights.
 pub(super) struct Nodes {
-    rows: Vec<[f64; NA]>,
+    cols: Vec<f64>,
     w: Vec<f64>,
 }
 
@@ -92,7 +96,7 @@ impl Nodes {
     }
 
     fn of_places(t: &Table, places: impl Iterator<Item = Place>) -> Self {
-        let mut rows = Vec::new();
+        let mut rows: Vec<[f64; NA]> = Vec::new();
         let mut w = Vec::new();
         for ((ia, fa), u, wx) in places {
             let mut row = [0.0f64; NA];
@@ -108,7 +112,14 @@ impl Nodes {
             rows.push(row);
             w.push(wx);
         }
-        Nodes { rows, w }
+        let n = w.len();
+        let mut cols = vec![0.0; NA * n];
+        for (x, row) in rows.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                cols[j * n + x] = *v;
+            }
+        }
+        Nodes { cols, w }
     }
 
     #[cfg(test)]
@@ -120,12 +131,61 @@ impl Nodes {
     pub(super) fn objective(&self, alpha: f32) -> f64 {
         let t = table();
         let (ib, fb) = alpha_index(t, f64::from(alpha));
-        let mut cross = 0.0;
-        for (row, w) in self.rows.iter().zip(&self.w) {
-            cross += w * ln_to_o(row[ib] * (1.0 - fb) + row[ib + 1] * fb);
+        let n = self.w.len();
+        let (c0, c1) = (&self.cols[ib * n..][..n], &self.cols[(ib + 1) * n..][..n]);
+        // Four lanes, summed in a fixed order.
+        let mut lanes = [0.0f64; 4];
+        let mut x = 0;
+        while x + 4 <= n {
+            for l in 0..4 {
+                let i = x + l;
+                lanes[l] += self.w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
+            }
+            x += 4;
         }
+        for (l, i) in (x..n).enumerate() {
+            lanes[l] += self.w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
+        }
+        let cross = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
         overlap_idx(t, (ib, fb), (ib, fb), 0.0) - 2.0 * cross
     }
+}
+
+/// O from an interpolated ln O, as `ln_to_o` (0 at the table's floor), with exp by a
+/// polynomial: exp(x) = 2^k exp(r), |r| <= ln 2 / 2, Taylor to r^12 (relative error under
+/// 1e-15, smooth in x; inlined, with no call to the library's exp).
+pub(super) fn o_of_ln(v: f64) -> f64 {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    // Round to nearest by the 1.5 * 2^52 shift (|v| is far below 2^51 here).
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    const C: [f64; 12] = [
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ];
+    let floor = f64::from(LN_FLOOR) + 1.0;
+    let x = v.max(floor);
+    let shifted = x * LOG2E + SHIFT;
+    let k = shifted - SHIFT;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 479_001_600.0;
+    for c in C {
+        p = p * r + c;
+    }
+    // 2^k: k is the low bits of the shifted value (its low 12 bits hold k mod 4096).
+    let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
+    if v <= floor { 0.0 } else { p * scale }
 }
 
 thread_local! {

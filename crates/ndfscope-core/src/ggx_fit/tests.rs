@@ -368,3 +368,15 @@ fn the_fit_matches_the_search_as_it_was_on_real_footprints() {
     );
     assert!(binned >= 6, "{binned}");
 }
+
+/// The polynomial exp of the terms against the library's, over the table's range of ln O.
+#[test]
+fn the_terms_exp_matches_exp() {
+    let mut worst = 0.0f64;
+    for i in 0..=200_000 {
+        let x = -78.9 + 100.0 * f64::from(i) / 200_000.0;
+        worst = worst.max((footprint::o_of_ln(x) / x.exp() - 1.0).abs());
+    }
+    assert!(worst < 2e-15, "{worst}");
+    assert_eq!(footprint::o_of_ln(f64::from(LN_FLOOR) + 0.5), 0.0);
+}
