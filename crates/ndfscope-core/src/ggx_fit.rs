@@ -39,9 +39,9 @@
 //! Brent's method (golden sections and parabolas) on one grid step either side, to 1e-5 in
 //! ln alpha: about 30 evaluations of E. The axis being fixed, each footprint texel's ln O
 //! at every alpha node is found once (`footprint`), and each evaluation is then one exp per
-//! term. A term is a texel; a footprint of more than 1024 texels is binned in angle on the
+//! term. A term is a texel; a footprint of more than 256 texels is binned in angle on the
 //! table's nodes of u (and, where its alphas differ, on a grid of ln alpha 0.025 apart),
-//! the binning kept where it makes at most one term of four texels: a few hundred terms
+//! the binning kept where it makes at most one term of two texels: a few hundred terms
 //! for any footprint at one roughness. The test holds the result to the search as it was
 //! (20 golden sections, direct sums over every texel, the table read on each pair's own
 //! angles) on real footprints of the 2048² brick, levels 1 to 8: alpha' within 0.2%

@@ -23,11 +23,11 @@ use rayon::prelude::*;
 use std::cell::RefCell;
 
 /// Footprints of more texels than this are binned.
-pub(super) const BIN_ABOVE: usize = 1024;
+pub(super) const BIN_ABOVE: usize = 256;
 /// Points of the binning grid of ln alpha per table step.
 const ALPHA_SUB: usize = 8;
 /// Binning is kept where it makes at most 1 term of this many texels.
-const MIN_SHARE: usize = 4;
+const MIN_SHARE: usize = 2;
 /// Points of that grid.
 const NQ: usize = (NA - 1) * ALPHA_SUB + 1;
 /// Texels per chunk of a parallel binning of a large footprint.

@@ -283,7 +283,7 @@ fn fit_as_it_was(footprint: &[Sample], extra: &[f32]) -> Fit {
 
 /// The fit against the search as it was (candidates, golden sections, direct sums, the
 /// table read on each node pair's own angle grid) on real footprints: the shipped 2048²
-/// brick, levels 1 to 8 (4 to 65536 texels, binned above 1024), at a constant roughness
+/// brick, levels 1 to 8 (4 to 65536 texels, binned above 256), at a constant roughness
 /// of 0.3 and under a roughness map that mixes alphas in every footprint. alpha' within
 /// 0.2% of the old search's, and (up to level 6, where |f|^2 is affordable) the fit's L2
 /// error |f - g|^2 = |f|^2 + E, both measured as the old search measured them, no more
@@ -328,7 +328,7 @@ fn the_fit_matches_the_search_as_it_was_on_real_footprints() {
             let fast = fit(&samples, &[]);
             let old = fit_as_it_was(&samples, &[]);
             assert!(fast.n.dot(old.n) > 1.0 - 1e-6);
-            if samples.len() > footprint::BIN_ABOVE && n % 2 == 0 {
+            if samples.len() >= 4096 && n % 2 == 0 {
                 binned += 1;
                 let terms = Nodes::new(&samples, fast_axis(&samples)).len();
                 assert!(
