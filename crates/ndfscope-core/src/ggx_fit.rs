@@ -36,16 +36,19 @@
 //! On the mean normal alpha' is searched in ln alpha: the best of the candidates (the
 //! texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules' results the caller
 //! passes, and a log grid of 12 alphas over [0.002, 1]; each distinct value once), then
-//! Brent's method (golden sections and parabolas) on one grid step either side, to 1e-5 in
-//! ln alpha: about 30 evaluations of E. The axis being fixed, each footprint texel's ln O
+//! 16 golden sections on one grid step either side (ln alpha to 5e-4): about 37
+//! evaluations of E. (Brent's parabolas take half as many steps but, where the bracket
+//! holds two minima, may end in the other one: 0.1% of a map's texels, up to 15% apart.) The axis being fixed, each footprint texel's ln O
 //! at every alpha node is found once (`footprint`), and each evaluation is then one exp per
 //! term. A term is a texel; a footprint of more than 256 texels is binned in angle on the
 //! table's nodes of u (and, where its alphas differ, on a grid of ln alpha 0.025 apart),
 //! the binning kept where it makes at most one term of two texels: a few hundred terms
 //! for any footprint at one roughness. The test holds the result to the search as it was
 //! (20 golden sections, direct sums over every texel, the table read on each pair's own
-//! angles) on real footprints of the 2048² brick, levels 1 to 8: alpha' within 0.2%
-//! (7e-4 at worst), the L2 error |f - g|^2 within 0.01% (4e-6 at worst).
+//! angles) on real footprints of the 2048² brick, levels 1 to 8: alpha' within 0.5%, the
+//! L2 error |f - g|^2 within 0.01% of the old search's. Over every texel of levels 1 to 9
+//! of the brick's top-left 512² (at roughness 0.3, and under a roughness map) alpha'
+//! differs from the old search's by 0.07% at the 99th percentile and 0.37% at worst.
 
 use crate::engine_rules::inv_kappa_from_length;
 use crate::ggx::ALPHA_MIN;
@@ -471,10 +474,10 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
             best_a = a;
         }
     }
-    // ln alpha by Brent's method on a bracket of one grid step either side.
+    // ln alpha by golden sections on a bracket of one grid step either side.
     let e = |t: f64| nodes.objective(clamp_a(t.exp() as f32));
     let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
-    let (t, ft) = brent(&e, f64::from(best_a).ln(), best_e, step, LN_ALPHA_TOL);
+    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, GOLDEN_STEPS);
     let alpha = if ft <= best_e {
         clamp_a(t.exp() as f32)
     } else {
@@ -483,76 +486,10 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
     Fit { n: n_a, alpha }
 }
 
-/// The absolute tolerance of Brent's method in ln alpha'.
-const LN_ALPHA_TOL: f64 = 1e-5;
-
-/// Brent's minimisation (golden sections and parabolas) of `f` on [c - s, c + s], from
-/// c (where f is fc), to `tol` in x.
-fn brent(f: &impl Fn(f64) -> f64, c: f64, fc: f64, s: f64, tol: f64) -> (f64, f64) {
-    const CG: f64 = 0.381_966_011_250_105;
-    let (mut a, mut b) = (c - s, c + s);
-    let (mut x, mut w, mut v) = (c, c, c);
-    let (mut fx, mut fw, mut fv) = (fc, fc, fc);
-    let (mut d, mut e) = (0.0f64, 0.0f64);
-    for _ in 0..100 {
-        let m = 0.5 * (a + b);
-        if (x - m).abs() <= 2.0 * tol - 0.5 * (b - a) {
-            break;
-        }
-        let mut parabola = false;
-        if e.abs() > tol {
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            } else {
-                q = -q;
-            }
-            let e_old = e;
-            e = d;
-            if p.abs() < (0.5 * q * e_old).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                if u - a < 2.0 * tol || b - u < 2.0 * tol {
-                    d = if x < m { tol } else { -tol };
-                }
-                parabola = true;
-            }
-        }
-        if !parabola {
-            e = if x >= m { a - x } else { b - x };
-            d = CG * e;
-        }
-        let u = if d.abs() >= tol {
-            x + d
-        } else {
-            x + tol.copysign(d)
-        };
-        let fu = f(u);
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
-    }
-    (x, fx)
-}
+/// Golden sections of ln alpha' on the mean normal: the bracket of 1.13 shrinks to 5e-4
+/// (the 20 the search once took, to 8e-5, change alpha' by under 3e-4; fewer can pick
+/// another minimum where the bracket holds two).
+const GOLDEN_STEPS: usize = 16;
 
 /// A footprint made ready for objectives on any axis: f64 normals, each texel's table
 /// coordinates of its alpha, tan(theta / 2) from the cross and dot products.

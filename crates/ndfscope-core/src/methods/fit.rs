@@ -29,9 +29,9 @@
 //!
 //! Gets wrong: one round lobe per texel, so a V-groove's two facets become one wide lobe
 //! between them (with the free axis, one lobe on one facet), and grooves stay round. What it shows is how far any single-lobe map could get. Slower to bake than the
-//! rules: on the mean normal about 30 evaluations of E per texel, each one exp per term of
+//! rules: on the mean normal about 37 evaluations of E per texel, each one exp per term of
 //! the footprint (a texel, or above 256 texels a bin of texels in angle: a few hundred
-//! terms at one roughness; alpha' within 0.2% of a direct search, see `ggx_fit`), then
+//! terms at one roughness; alpha' within 0.5% of a direct search, see `ggx_fit`), then
 //! about 110 more on at most 64 of its texels and 12 on all of them for the axis.
 //!
 //! Source: ours; the L2 fit of the exact footprint lobe MATH.md defines.
