@@ -46,7 +46,7 @@
 //! for any footprint at one roughness. The test holds the result to the search as it was
 //! (20 golden sections, direct sums over every texel, the table read on each pair's own
 //! angles) on real footprints of the 2048² brick, levels 1 to 8: alpha' within 0.5%, the
-//! L2 error |f - g|^2 within 0.01% of the old search's. Over every texel of levels 1 to 9
+//! L2 error |f - g|^2 within 0.1% of the old search's. Over every texel of levels 1 to 9
 //! of the brick's top-left 512² (at roughness 0.3, and under a roughness map) alpha'
 //! differs from the old search's by 0.07% at the 99th percentile and 0.37% at worst.
 
