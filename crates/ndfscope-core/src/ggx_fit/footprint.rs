@@ -15,9 +15,7 @@
 //! lobes' peaks, where the sums live). The fit's test holds the result to the search as
 //! it was on real footprints.
 
-use super::{
-    LN_FLOOR, NA, NU, Sample, TAN_HALF_GAP, Table, alpha_index, overlap_idx, table, tan_half,
-};
+use super::{LN_FLOOR, NA, NU, Sample, TAN_HALF_GAP, Table, alpha_index, table, tan_half};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -147,22 +145,26 @@ impl Nodes {
             lanes[l] += self.w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
         }
         let cross = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
-        overlap_idx(t, (ib, fb), (ib, fb), 0.0) - 2.0 * cross
+        // |g|^2 = O(alpha', alpha', 0), as `overlap_idx` reads it.
+        let (r0, _, _) = t.ln_row(ib, (0, 0.0));
+        let (r1, _, _) = t.ln_row(ib + 1, (0, 0.0));
+        let at = |r: &[f32], j: usize| f64::from(r[j]);
+        let ln_g = (1.0 - fb) * ((1.0 - fb) * at(r0, ib) + fb * at(r0, ib + 1))
+            + fb * ((1.0 - fb) * at(r1, ib) + fb * at(r1, ib + 1));
+        o_of_ln(ln_g) - 2.0 * cross
     }
 }
 
 /// O from an interpolated ln O, as `ln_to_o` (0 at the table's floor), with exp by a
-/// polynomial: exp(x) = 2^k exp(r), |r| <= ln 2 / 2, Taylor to r^12 (relative error under
-/// 1e-15, smooth in x; inlined, with no call to the library's exp).
+/// polynomial: exp(x) = 2^k exp(r), |r| <= ln 2 / 2, Taylor to r^10 (relative error under
+/// 3e-13, smooth in x; inlined, with no call to the library's exp).
 pub(super) fn o_of_ln(v: f64) -> f64 {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
     const LN2_HI: f64 = 6.931_471_803_691_238e-1;
     const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
     // Round to nearest by the 1.5 * 2^52 shift (|v| is far below 2^51 here).
     const SHIFT: f64 = 6_755_399_441_055_744.0;
-    const C: [f64; 12] = [
-        1.0 / 39_916_800.0,
-        1.0 / 3_628_800.0,
+    const C: [f64; 10] = [
         1.0 / 362_880.0,
         1.0 / 40_320.0,
         1.0 / 5040.0,
@@ -179,7 +181,7 @@ pub(super) fn o_of_ln(v: f64) -> f64 {
     let shifted = x * LOG2E + SHIFT;
     let k = shifted - SHIFT;
     let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut p = 1.0 / 479_001_600.0;
+    let mut p = 1.0 / 3_628_800.0;
     for c in C {
         p = p * r + c;
     }
