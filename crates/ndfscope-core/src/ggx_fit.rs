@@ -10,11 +10,15 @@
 //!
 //! with O(a, b, c) the overlap integral of two GGX lobes whose axes have cosine c. |f|^2
 //! does not depend on the fit and is left out of the search. O depends on three numbers
-//! only, so it is tabulated once (on first use, about a second on two cores) and read by
-//! trilinear interpolation of ln O: in ln a, ln b, and sqrt(w), w = asinh(tan(theta / 2) / (a + b)),
-//! the angle scaled by the lobes' joint width (GGX near its peak falls off as
-//! a^2 / (a^2 + theta^2)^2, Cauchy-like, so widths add). The table's accuracy against a
-//! direct quadrature is tested (under 2% relative where O is above 1e-3 of its peak).
+//! only, so it is tabulated once (on first use, about a second on two cores): for each
+//! pair of 32 alpha nodes (log-spaced over [0.002, 1]) on 96 angles crowded towards 0 in
+//! sqrt(w), w = asinh(tan(theta / 2) / (a + b)), the angle scaled by the lobes' joint width
+//! (GGX near its peak falls off as a^2 / (a^2 + theta^2)^2, Cauchy-like, so widths add).
+//! Those rows are then read (linearly in sqrt(w)) at 801 angles shared by every pair,
+//! u = asinh(tan(theta / 2) / 0.004) from 0 to the antipode in steps of 0.02, and O is read
+//! by trilinear interpolation of ln O in ln a, ln b and u: an angle finds its place once
+//! for all four pairs of nodes. The table's accuracy against a direct quadrature is tested
+//! (under 2% relative where O is above 1e-3 of its peak).
 //!
 //! Each table entry is a quadrature on two polar grids, one around each lobe's axis, graded
 //! by that lobe's alpha; a smooth partition of unity (each lobe's share of k_a + k_b) hands
@@ -27,11 +31,24 @@
 //! axis too (MATH.md's (n', alpha'), the floor of any single GGX lobe): it lowers the L2
 //! error on skewed footprints, but the objective is then multimodal (a lobe per facet),
 //! and the fitted axis can jump between a map and its green-flipped copy, whose normals
-//! differ by an f32 rounding: a choice the user makes (`fit_axis`). alpha' is searched in ln alpha: the best of
-//! the candidates (the texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules'
-//! results the caller passes, and a log grid of 12 alphas over [0.002, 1]), then a golden
-//! section of 20 steps on one grid step either side (ln alpha to 4e-5): about 40 evaluations of E, each a
-//! sum over the footprint.
+//! differ by an f32 rounding: a choice the user makes (`fit_axis`).
+//!
+//! On the mean normal alpha' is searched in ln alpha: the best of the candidates (the
+//! texel's alphas widened by 0, 1/2, 1 and 2 times 1/kappa, the rules' results the caller
+//! passes, and a log grid of 12 alphas over [0.002, 1]; each distinct value once), then
+//! 16 golden sections on one grid step either side (ln alpha to 5e-4): about 37
+//! evaluations of E. (Brent's parabolas take half as many steps but, where the bracket
+//! holds two minima, may end in the other one: 0.1% of a map's texels, up to 15% apart.) The axis being fixed, each footprint texel's ln O
+//! at every alpha node is found once (`footprint`), and each evaluation is then one exp per
+//! term. A term is a texel; a footprint of more than 256 texels is binned in angle on the
+//! table's nodes of u (and, where its alphas differ, on a grid of ln alpha 0.025 apart),
+//! the binning kept where it makes at most one term of two texels: a few hundred terms
+//! for any footprint at one roughness. The test holds the result to the search as it was
+//! (20 golden sections, direct sums over every texel, the table read on each pair's own
+//! angles) on real footprints of the 2048² brick, levels 1 to 8: alpha' within 0.5%, the
+//! L2 error |f - g|^2 within 0.1% of the old search's. Over every texel of levels 1 to 9
+//! of the brick's top-left 512² (at roughness 0.3, and under a roughness map) alpha'
+//! differs from the old search's by 0.07% at the 99th percentile and 0.37% at worst.
 
 use crate::engine_rules::inv_kappa_from_length;
 use crate::ggx::ALPHA_MIN;
@@ -40,6 +57,9 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
+
+mod footprint;
+use footprint::Nodes;
 
 /// k_a(t) = D_a(t) t for t > 0 (MATH.md), in f64.
 fn lobe(t: f64, a: f64) -> f64 {
@@ -77,6 +97,14 @@ fn polar_grid_integral(
     f: impl Fn(DVec3) -> f64,
 ) -> f64 {
     let (gx, gw) = gauss_legendre(nodes);
+    // The ring's directions (the same on every ring), each with its trapezoid weight.
+    let ring_dirs: Vec<(f64, f64, f64)> = (0..=phis)
+        .map(|j| {
+            let phi = PI * j as f64 / phis as f64;
+            let wt = if j == 0 || j == phis { 0.5 } else { 1.0 };
+            (phi.cos(), phi.sin(), wt)
+        })
+        .collect();
     // theta = pi / 2 where s sinh w = 1.
     let wm = (1.0 / s).asinh();
     let dw = wm / segs as f64;
@@ -92,11 +120,8 @@ fn polar_grid_integral(
             let (st, ct) = th.sin_cos();
             let mut ring = 0.0;
             // Trapezoid on [0, pi] with half-weight ends (the periodic rule, halved).
-            for j in 0..=phis {
-                let phi = PI * j as f64 / phis as f64;
-                let h = DVec3::new(st * phi.cos(), st * phi.sin(), ct);
-                let wt = if j == 0 || j == phis { 0.5 } else { 1.0 };
-                ring += wt * f(h);
+            for &(cp, sp, wt) in &ring_dirs {
+                ring += wt * f(DVec3::new(st * cp, st * sp, ct));
             }
             ring *= 2.0 * PI / phis as f64;
             total += ring * st * dth * 0.5 * dw * wi;
@@ -147,14 +172,26 @@ const NW: usize = 96;
 /// ln O below this reads as 0.
 const LN_FLOOR: f32 = -80.0;
 
+/// Nodes of the angle coordinate every node pair shares, u = asinh(tan(theta / 2) / U_SCALE),
+/// uniform on [0, asinh(TAN_HALF_GAP / U_SCALE)] (steps of 0.02).
+const NU: usize = 801;
+/// The joint width of the sharpest pair, 2 ALPHA_MIN: u is that pair's own w.
+const U_SCALE: f64 = 2.0 * ALPHA_MIN as f64;
+
 struct Table {
     ln_a: Vec<f64>,
     /// The node alphas, exp(ln_a).
     a: Vec<f64>,
     /// 1 / w_span of each node pair [ia][ib].
     inv_span: Vec<f64>,
-    /// ln O at [ia][ib][iw] (full square, symmetric).
+    /// ln O at [ia][ib][iw] (full square, symmetric): the quadrature's nodes.
     ln_o: Vec<f32>,
+    /// 1 / the step of u.
+    inv_du: f64,
+    /// ln O at [ia][iu][ib]: the rows above read at the shared nodes of u, so that a
+    /// lookup finds its angle's place once for all four pairs of alpha nodes (and a
+    /// footprint texel once for every alpha', see `footprint`).
+    ln_u: Vec<f32>,
 }
 
 fn w_span(a: f64, b: f64) -> f64 {
@@ -206,13 +243,57 @@ fn table() -> &'static Table {
         let inv_span = (0..NA * NA)
             .map(|ij| 1.0 / w_span(a[ij / NA], a[ij % NA]))
             .collect();
-        Table {
+        let du = (TAN_HALF_GAP / U_SCALE).asinh() / (NU - 1) as f64;
+        let mut t = Table {
             ln_a,
             a,
             inv_span,
             ln_o,
-        }
+            inv_du: 1.0 / du,
+            ln_u: Vec::new(),
+        };
+        let ln_u: Vec<f32> = (0..NA * NU)
+            .into_par_iter()
+            .flat_map_iter(|iu| {
+                let (i, k) = (iu / NU, iu % NU);
+                let tan_half = (U_SCALE * (k as f64 * du).sinh()).min(TAN_HALF_GAP);
+                let t = &t;
+                (0..NA).map(move |j| t.row_ln(i, j, tan_half) as f32)
+            })
+            .collect();
+        t.ln_u = ln_u;
+        t
     })
+}
+
+impl Table {
+    /// ln O of node pair (i, j) at tan(theta / 2), linear in sqrt(w) on the pair's own
+    /// quadrature nodes (what `ln_u` is read from).
+    fn row_ln(&self, i: usize, j: usize, tan_half: f64) -> f64 {
+        let w = (tan_half / (self.a[i] + self.a[j])).asinh();
+        let f =
+            ((w * self.inv_span[i * NA + j]).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
+        let k = (f.floor() as usize).min(NW - 2);
+        let fk = f - k as f64;
+        let row = &self.ln_o[(i * NA + j) * NW..][..NW];
+        f64::from(row[k]) * (1.0 - fk) + f64::from(row[k + 1]) * fk
+    }
+
+    /// The place of tan(theta / 2) on the nodes of u: (node, fraction).
+    fn u_index(&self, tan_half: f64) -> (usize, f64) {
+        // asinh(x) = ln(x + sqrt(x^2 + 1)) for x >= 0 (what u needs is absolute accuracy).
+        let x = tan_half / U_SCALE;
+        let f = ((x + (x * x + 1.0).sqrt()).ln() * self.inv_du).clamp(0.0, (NU - 1) as f64);
+        // f >= 0: truncation is the floor.
+        let k = (f as usize).min(NU - 2);
+        (k, f - k as f64)
+    }
+
+    /// ln O at alpha node i, angle place (k, fu), for every alpha node j: [ln O(i, j)].
+    fn ln_row(&self, i: usize, (k, fu): (usize, f64)) -> (&[f32], &[f32], f64) {
+        let r = &self.ln_u[(i * NU + k) * NA..][..2 * NA];
+        (&r[..NA], &r[NA..], fu)
+    }
 }
 
 /// Fractional index of ln alpha on the table's nodes, clamped.
@@ -220,7 +301,7 @@ fn alpha_index(t: &Table, a: f64) -> (usize, f64) {
     let lo = t.ln_a[0];
     let step = t.ln_a[1] - t.ln_a[0];
     let f = ((a.max(ALPHA_MIN as f64).min(1.0).ln() - lo) / step).clamp(0.0, (NA - 1) as f64);
-    let i = (f.floor() as usize).min(NA - 2);
+    let i = (f as usize).min(NA - 2);
     (i, f - i as f64)
 }
 
@@ -250,34 +331,40 @@ fn overlap_tan(a: f64, b: f64, tan_half: f64) -> f64 {
     overlap_idx(t, alpha_index(t, a), alpha_index(t, b), tan_half)
 }
 
-/// O by the table from the alphas' table coordinates and tan(theta / 2).
+/// O by the table from the alphas' table coordinates and tan(theta / 2): bilinear in the
+/// alphas' nodes, each node pair's ln O linear in u.
 fn overlap_idx(t: &Table, (ia, fa): (usize, f64), (ib, fb): (usize, f64), tan_half: f64) -> f64 {
     if tan_half >= TAN_HALF_GAP {
         return 0.0;
     }
+    let u = if tan_half == 0.0 {
+        (0, 0.0)
+    } else {
+        t.u_index(tan_half)
+    };
     let mut acc = 0.0f64;
     for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
+        if wa == 0.0 {
+            continue;
+        }
+        let (r0, r1, fu) = t.ln_row(ia + da, u);
         for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
-            let w_ab = wa * wb;
-            if w_ab == 0.0 {
+            if wb == 0.0 {
                 continue;
             }
-            let (i, j) = (ia + da, ib + db);
-            // The angle's coordinate on this node pair's own w grid.
-            let w = (tan_half / (t.a[i] + t.a[j])).asinh();
-            let f =
-                ((w * t.inv_span[i * NA + j]).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
-            let k = (f.floor() as usize).min(NW - 2);
-            let fk = f - k as f64;
-            let row = &t.ln_o[(i * NA + j) * NW..][..NW];
-            let v = f64::from(row[k]) * (1.0 - fk) + f64::from(row[k + 1]) * fk;
-            acc += w_ab * v;
+            let j = ib + db;
+            acc += wa * wb * (f64::from(r0[j]) * (1.0 - fu) + f64::from(r1[j]) * fu);
         }
     }
-    if acc <= f64::from(LN_FLOOR) + 1.0 {
+    ln_to_o(acc)
+}
+
+/// O from an interpolated ln O (0 at the floor).
+fn ln_to_o(v: f64) -> f64 {
+    if v <= f64::from(LN_FLOOR) + 1.0 {
         0.0
     } else {
-        acc.exp()
+        v.exp()
     }
 }
 
@@ -300,23 +387,6 @@ pub fn objective(footprint: &[Sample], n: Vec3, alpha: f32) -> f64 {
 
 /// Texels per chunk of a parallel sum over a large footprint.
 const CHUNK: usize = 4096;
-
-/// One texel's term of [`objective_terms`]: the table coordinates of its alpha, tan(theta /
-/// 2) to the axis, its weight.
-type Term = ((usize, f64), f64, f64);
-
-/// [`objective`] on a fixed axis from the texels' terms.
-fn objective_terms(terms: &[Term], alpha: f32) -> f64 {
-    let t = table();
-    let ib = alpha_index(t, f64::from(alpha));
-    let cross = chunked_sum(terms.len(), |r| {
-        terms[r]
-            .iter()
-            .map(|&(ia, th, w)| w * overlap_idx(t, ia, ib, th))
-            .sum()
-    });
-    overlap_idx(t, ib, ib, 0.0) - 2.0 * cross
-}
 
 /// The sum of `part` over 0..len: large footprints (the top levels) in fixed chunks on
 /// every core, summed in order, so that the result does not depend on the number of
@@ -387,49 +457,39 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
         (mean_a2 + 0.5 * ik).sqrt(),
     ];
     cands.extend_from_slice(extra);
-    // The axis is fixed: each texel's angle to it once, as tan(theta / 2).
-    let t = table();
-    let terms: Vec<Term> = footprint
-        .iter()
-        .filter_map(|s| {
-            let th = angle(s.n, n_a);
-            (th < PI - THETA_GAP).then(|| {
-                (
-                    alpha_index(t, f64::from(s.alpha)),
-                    (0.5 * th).tan(),
-                    f64::from(s.w),
-                )
-            })
-        })
-        .collect();
+    // The axis is fixed: each texel's part of E at every alpha node once.
+    let nodes = Nodes::new(footprint, n_a);
     // A log grid of alphas as well, so the search starts in the right basin.
     cands.extend((0..12).map(|i| ALPHA_MIN.powf(1.0 - i as f32 / 11.0)));
     let mut best_a = clamp_a(cands[0]);
     let mut best_e = f64::INFINITY;
-    for &a in &cands {
+    for (n, &a) in cands.iter().enumerate() {
         let a = clamp_a(a);
-        let v = objective_terms(&terms, a);
+        if cands[..n].iter().any(|&b| clamp_a(b) == a) {
+            continue;
+        }
+        let v = nodes.objective(a);
         if v < best_e {
             best_e = v;
             best_a = a;
         }
     }
-    // ln alpha by golden section on a bracket of one grid step either side.
-    let e = |t: f64| objective_terms(&terms, clamp_a(t.exp() as f32));
+    // ln alpha by golden sections on a bracket of one grid step either side.
+    let e = |t: f64| nodes.objective(clamp_a(t.exp() as f32));
     let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
-    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, 20);
-    if ft <= best_e {
-        Fit {
-            n: n_a,
-            alpha: clamp_a(t.exp() as f32),
-        }
+    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, GOLDEN_STEPS);
+    let alpha = if ft <= best_e {
+        clamp_a(t.exp() as f32)
     } else {
-        Fit {
-            n: n_a,
-            alpha: best_a,
-        }
-    }
+        best_a
+    };
+    Fit { n: n_a, alpha }
 }
+
+/// Golden sections of ln alpha' on the mean normal: the bracket of 1.13 shrinks to 5e-4
+/// (the 20 the search once took, to 8e-5, change alpha' by under 3e-4; fewer can pick
+/// another minimum where the bracket holds two).
+const GOLDEN_STEPS: usize = 16;
 
 /// A footprint made ready for objectives on any axis: f64 normals, each texel's table
 /// coordinates of its alpha, tan(theta / 2) from the cross and dot products.

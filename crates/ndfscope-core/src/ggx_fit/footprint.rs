@@ -1,0 +1,262 @@
+//! A footprint made ready for the search of alpha' on a fixed axis: every term (a texel,
+//! or a bin of texels) holds ln O(alpha_x, b_j, theta_x) for each of the table's alpha
+//! nodes b_j, so that E at any alpha' costs one exp per term.
+//!
+//! Up to `BIN_ABOVE` texels every texel is a term and E is the table's objective to
+//! rounding. A larger footprint is binned: each texel's weight is shared linearly between
+//! the two nearest nodes of u (the table's own angle nodes, 0.02 apart) and, unless the
+//! footprint has one alpha, the two nearest points of a grid of ln alpha 1/8 of a table
+//! step apart (0.025); each bin is one term. Where that makes more than one term of
+//! `MIN_SHARE` texels (alphas spread over many bins in a small footprint) every texel is a
+//! term after all. What the bins change is O interpolated linearly in O instead of in
+//! ln O across one bin: second order in the bin's width, a relative error in O of at most
+//! (0.02 d ln O / du)^2 / 8 + (0.025 d ln O / d ln a)^2 / 8 (|d ln O / du| is at most about
+//! 4, in the lobes' tails, |d ln O / d ln a| about 2: under 1e-3, and far less near the
+//! lobes' peaks, where the sums live). The fit's test holds the result to the search as
+//! it was on real footprints.
+
+use super::{LN_FLOOR, NA, NU, Sample, TAN_HALF_GAP, Table, alpha_index, table, tan_half};
+use glam::Vec3;
+use rayon::prelude::*;
+use std::cell::RefCell;
+
+/// Footprints of more texels than this are binned.
+pub(super) const BIN_ABOVE: usize = 256;
+/// Points of the binning grid of ln alpha per table step.
+const ALPHA_SUB: usize = 8;
+/// Binning is kept where it makes at most 1 term of this many texels.
+const MIN_SHARE: usize = 2;
+/// Points of that grid.
+const NQ: usize = (NA - 1) * ALPHA_SUB + 1;
+/// Texels per chunk of a parallel binning of a large footprint.
+const CHUNK: usize = 1 << 16;
+
+/// The terms of E on one axis: ln O(alpha_x, b_j, theta_x) at [j][x] (each node's column
+/// contiguous, as an evaluation reads two of them), and the weights.
+pub(super) struct Nodes {
+    cols: Vec<f64>,
+    w: Vec<f64>,
+}
+
+/// The place of a texel: its alpha's on the table's nodes, its angle's on u's, its weight.
+type Place = ((usize, f64), (usize, f64), f64);
+
+impl Nodes {
+    pub(super) fn new(footprint: &[Sample], axis: Vec3) -> Self {
+        let t = table();
+        if footprint.len() <= BIN_ABOVE {
+            return Self::direct(t, footprint, axis);
+        }
+        // One alpha in the whole footprint (a constant roughness): kept exact.
+        let first = footprint[0].alpha;
+        let one = footprint
+            .iter()
+            .all(|s| s.alpha.to_bits() == first.to_bits());
+        let grid = one.then(|| alpha_index(t, f64::from(first)));
+        let bins = if footprint.len() > 2 * CHUNK {
+            let parts: Vec<Vec<(u32, f64)>> = footprint
+                .par_chunks(CHUNK)
+                .map(|c| bin(t, c, axis, grid))
+                .collect();
+            merge(parts.into_iter().flatten())
+        } else {
+            bin(t, footprint, axis, grid)
+        };
+        if bins.len() > footprint.len() / MIN_SHARE {
+            return Self::direct(t, footprint, axis);
+        }
+        let places = bins.into_iter().map(|(key, w)| {
+            let (q, k) = (key as usize / NU, key as usize % NU);
+            let a = grid.unwrap_or_else(|| {
+                let f = q as f64 / ALPHA_SUB as f64;
+                let ia = (f.floor() as usize).min(NA - 2);
+                (ia, f - ia as f64)
+            });
+            // The last node of u is the end of the one before.
+            let u = if k == NU - 1 { (NU - 2, 1.0) } else { (k, 0.0) };
+            (a, u, w)
+        });
+        Self::of_places(t, places)
+    }
+
+    /// Every texel a term.
+    fn direct(t: &Table, footprint: &[Sample], axis: Vec3) -> Self {
+        let m = axis.as_dvec3();
+        let mut memo = (f32::NAN, (0, 0.0));
+        let places = footprint.iter().filter_map(|s| {
+            let th = tan_half(s.n.as_dvec3(), m).filter(|&th| th < TAN_HALF_GAP)?;
+            if s.alpha.to_bits() != memo.0.to_bits() {
+                memo = (s.alpha, alpha_index(t, f64::from(s.alpha)));
+            }
+            Some((memo.1, t.u_index(th), f64::from(s.w)))
+        });
+        Self::of_places(t, places)
+    }
+
+    fn of_places(t: &Table, places: impl Iterator<Item = Place>) -> Self {
+        let mut rows: Vec<[f64; NA]> = Vec::new();
+        let mut w = Vec::new();
+        for ((ia, fa), u, wx) in places {
+            let mut row = [0.0f64; NA];
+            for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
+                if wa == 0.0 {
+                    continue;
+                }
+                let (r0, r1, fu) = t.ln_row(ia + da, u);
+                for ((o, a), b) in row.iter_mut().zip(r0).zip(r1) {
+                    *o += wa * (f64::from(*a) * (1.0 - fu) + f64::from(*b) * fu);
+                }
+            }
+            rows.push(row);
+            w.push(wx);
+        }
+        let n = w.len();
+        let mut cols = vec![0.0; NA * n];
+        for (x, row) in rows.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                cols[j * n + x] = *v;
+            }
+        }
+        Nodes { cols, w }
+    }
+
+    #[cfg(test)]
+    pub(super) fn len(&self) -> usize {
+        self.w.len()
+    }
+
+    /// E less |f|^2 at alpha' (as `objective`, from the terms).
+    pub(super) fn objective(&self, alpha: f32) -> f64 {
+        let t = table();
+        let (ib, fb) = alpha_index(t, f64::from(alpha));
+        let n = self.w.len();
+        let (c0, c1) = (&self.cols[ib * n..][..n], &self.cols[(ib + 1) * n..][..n]);
+        // Four lanes, summed in a fixed order.
+        let mut lanes = [0.0f64; 4];
+        let mut x = 0;
+        while x + 4 <= n {
+            for l in 0..4 {
+                let i = x + l;
+                lanes[l] += self.w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
+            }
+            x += 4;
+        }
+        for (l, i) in (x..n).enumerate() {
+            lanes[l] += self.w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
+        }
+        let cross = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+        // |g|^2 = O(alpha', alpha', 0), as `overlap_idx` reads it.
+        let (r0, _, _) = t.ln_row(ib, (0, 0.0));
+        let (r1, _, _) = t.ln_row(ib + 1, (0, 0.0));
+        let at = |r: &[f32], j: usize| f64::from(r[j]);
+        let ln_g = (1.0 - fb) * ((1.0 - fb) * at(r0, ib) + fb * at(r0, ib + 1))
+            + fb * ((1.0 - fb) * at(r1, ib) + fb * at(r1, ib + 1));
+        o_of_ln(ln_g) - 2.0 * cross
+    }
+}
+
+/// O from an interpolated ln O, as `ln_to_o` (0 at the table's floor), with exp by a
+/// polynomial: exp(x) = 2^k exp(r), |r| <= ln 2 / 2, Taylor to r^10 (relative error under
+/// 3e-13, smooth in x; inlined, with no call to the library's exp).
+pub(super) fn o_of_ln(v: f64) -> f64 {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    // Round to nearest by the 1.5 * 2^52 shift (|v| is far below 2^51 here).
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    const C: [f64; 10] = [
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ];
+    let floor = f64::from(LN_FLOOR) + 1.0;
+    let x = v.max(floor);
+    let shifted = x * LOG2E + SHIFT;
+    let k = shifted - SHIFT;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 3_628_800.0;
+    for c in C {
+        p = p * r + c;
+    }
+    // 2^k: k is the low bits of the shifted value (its low 12 bits hold k mod 4096).
+    let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
+    if v <= floor { 0.0 } else { p * scale }
+}
+
+thread_local! {
+    /// A dense grid of bins [q][u] (zero between uses) and the bins in use, in the order
+    /// first used.
+    static GRID: RefCell<(Vec<f64>, Vec<u32>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+}
+
+/// Accumulate (key, weight) pairs on the thread's grid and hand back the bins in use (in
+/// the order first used: the same for the same input on any number of threads).
+fn accumulate(pairs: impl FnOnce(&mut dyn FnMut(usize, f64))) -> Vec<(u32, f64)> {
+    GRID.with(|g| {
+        let (grid, used) = &mut *g.borrow_mut();
+        if grid.is_empty() {
+            grid.resize(NQ * NU, 0.0);
+        }
+        pairs(&mut |key, w| {
+            if grid[key] == 0.0 {
+                used.push(key as u32);
+            }
+            grid[key] += w;
+        });
+        let out = used
+            .iter()
+            .map(|&key| (key, std::mem::take(&mut grid[key as usize])))
+            .filter(|&(_, w)| w != 0.0)
+            .collect();
+        used.clear();
+        out
+    })
+}
+
+/// The bins of `footprint` on `axis`: on the grid of ln alpha, or where `one` gives the
+/// footprint's one alpha, on angle alone.
+fn bin(t: &Table, footprint: &[Sample], axis: Vec3, one: Option<(usize, f64)>) -> Vec<(u32, f64)> {
+    let m = axis.as_dvec3();
+    let (lo, step) = (t.ln_a[0], t.ln_a[1] - t.ln_a[0]);
+    let mut memo = (f32::NAN, (0usize, 0.0f64));
+    accumulate(|add| {
+        for s in footprint {
+            let Some(th) = tan_half(s.n.as_dvec3(), m).filter(|&th| th < TAN_HALF_GAP) else {
+                continue;
+            };
+            if one.is_none() && s.alpha.to_bits() != memo.0.to_bits() {
+                let a = f64::from(s.alpha).clamp(f64::from(super::ALPHA_MIN), 1.0);
+                let f = ((a.ln() - lo) / step * ALPHA_SUB as f64).clamp(0.0, (NQ - 1) as f64);
+                let q = (f.floor() as usize).min(NQ - 2);
+                memo = (s.alpha, (q, f - q as f64));
+            }
+            let (q, fq) = memo.1;
+            let (k, fu) = t.u_index(th);
+            let w = f64::from(s.w);
+            for (dq, wq) in [(0, 1.0 - fq), (1, fq)] {
+                for (dk, wk) in [(0, 1.0 - fu), (1, fu)] {
+                    let ww = w * wq * wk;
+                    if ww != 0.0 {
+                        add((q + dq) * NU + k + dk, ww);
+                    }
+                }
+            }
+        }
+    })
+}
+
+/// The chunks' bins summed, in order.
+fn merge(parts: impl Iterator<Item = (u32, f64)>) -> Vec<(u32, f64)> {
+    accumulate(|add| {
+        for (key, w) in parts {
+            add(key as usize, w);
+        }
+    })
+}
