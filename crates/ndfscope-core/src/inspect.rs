@@ -127,7 +127,8 @@ pub struct Inspection {
     pub footprint_count: usize,
     /// The level-0 rectangle the footprint spans: [x0, y0, x1, y1) (unwrapped).
     pub footprint_rect: [usize; 4],
-    /// Weighted mean normal E[n], its length r, and the eigenvalues of E[n n^T] - E[n]E[n]^T.
+    /// Weighted mean normal E[n], its length r, and the eigenvalues of E[n n^T] - E[n]E[n]^T
+    /// (under 1e-12, f64 rounding, read as 0).
     pub mean_normal: [f32; 3],
     pub r: f32,
     pub covariance_eigenvalues: [f32; 3],
@@ -264,7 +265,9 @@ pub fn inspect(
         footprint_rect: [rx.0, ry.0, rx.1, ry.1],
         mean_normal: m1.as_vec3().to_array(),
         r: m1.length() as f32,
-        covariance_eigenvalues: eig.map(|e| e as f32),
+        // The covariance is positive semi-definite: an eigenvalue under 1e-12 is f64
+        // rounding, shown as 0.
+        covariance_eigenvalues: eig.map(|e| if e < 1e-12 { 0.0 } else { e as f32 }),
         histogram,
         ground_truth_lobe,
         ground_truth_at_h: gt_at(hv),
