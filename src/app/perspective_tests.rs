@@ -100,12 +100,15 @@ fn the_reference_grows_while_the_view_rests_and_restarts_when_it_changes() {
         assert!(start.elapsed() < Duration::from_secs(300), "{seen:?}");
         std::thread::sleep(Duration::from_millis(5));
     }
-    assert_eq!(seen[0].0, 8, "{seen:?}");
+    // The first batch is 8 spp; a UI thread slower than the batches (a loaded machine)
+    // first sees a later state, as the app keeps only the newest.
+    assert!(seen[0].0 >= 8, "{seen:?}");
     for w in seen.windows(2) {
         assert!(w[1].0 > w[0].0 && w[1].1 < w[0].1, "{seen:?}");
     }
     assert!(h.state().work.converging());
     h.state_mut().settings.camera.elevation_deg = 25.0;
+    let changed = Instant::now();
     let key = {
         let app = h.state();
         RefKey::new(
@@ -114,15 +117,22 @@ fn the_reference_grows_while_the_view_rests_and_restarts_when_it_changes() {
             app.settings.render_camera(),
         )
     };
-    let first = loop {
+    let (spp, batches, seconds) = loop {
         h.step();
         if let Some(sh) = h.state().work.shown_for(&key) {
-            break (sh.accum.spp(), sh.accum.batches);
+            break (sh.accum.spp(), sh.accum.batches, sh.accum.seconds);
         }
         assert!(start.elapsed() < Duration::from_secs(300));
         std::thread::sleep(Duration::from_millis(5));
     };
-    assert_eq!(first, (8, 1));
+    // Restarted: a reference of the new view whose batches all ran after the change (8
+    // spp in one batch when the UI keeps up).
+    assert!(batches >= 1 && spp >= 8, "{spp} spp in {batches} batches");
+    let since = changed.elapsed().as_secs_f64();
+    assert!(
+        seconds <= since,
+        "{seconds} s of batches, {since} s since the change"
+    );
 }
 
 /// The anisotropy buttons set Perspective.aniso, which the CPU render and the figures
