@@ -227,6 +227,13 @@ mod tests {
         t.iter().map(|t| t.3).sum()
     }
 
+    /// The taps at `t` of a 256x256 map (9 levels), eccentricity clamped to 16.
+    fn taps_256(t: Vec2, dx: Vec2, dy: Vec2) -> Vec<Tap> {
+        let mut out = Vec::new();
+        taps(256, 256, 9, t, dx, dy, 16, &mut out);
+        out
+    }
+
     /// Weights sum to 1 and every tap lies in its level, for isotropic, anisotropic,
     /// clamped, tiny and unbounded footprints.
     #[test]
@@ -270,17 +277,10 @@ mod tests {
     /// holds three texel centres, weighted exp(-2 d^2) and normalised.
     #[test]
     fn isotropic_footprint_reads_its_level() {
-        let mut out = Vec::new();
-        let t = Vec2::new(131.0, 67.0);
-        taps(
-            256,
-            256,
-            9,
-            t,
+        let out = taps_256(
+            Vec2::new(131.0, 67.0),
             Vec2::new(4.0, 0.0),
             Vec2::new(0.0, 4.0),
-            16,
-            &mut out,
         );
         assert!(out.iter().all(|t| t.0 == 2));
         let mut got: Vec<(usize, usize, f32)> = out.iter().map(|t| (t.1, t.2, t.3)).collect();
@@ -301,17 +301,10 @@ mod tests {
     /// texel, level 0), and the taps spread 8 texels either way along x, symmetric.
     #[test]
     fn anisotropic_footprint_follows_its_major_axis() {
-        let mut out = Vec::new();
-        let t = Vec2::new(100.5, 100.5);
-        taps(
-            256,
-            256,
-            9,
-            t,
+        let out = taps_256(
+            Vec2::new(100.5, 100.5),
             Vec2::new(8.0, 0.0),
             Vec2::new(0.0, 1.0),
-            16,
-            &mut out,
         );
         assert!(out.iter().all(|t| t.0 == 0));
         let xs: Vec<usize> = out.iter().map(|t| t.1).collect();
@@ -327,17 +320,10 @@ mod tests {
     /// The weights follow exp(-2 r^2): the ratio of two taps on the major axis.
     #[test]
     fn weights_are_the_gaussian() {
-        let mut out = Vec::new();
-        let t = Vec2::new(100.5, 100.5);
-        taps(
-            256,
-            256,
-            9,
-            t,
+        let out = taps_256(
+            Vec2::new(100.5, 100.5),
             Vec2::new(8.0, 0.0),
             Vec2::new(0.0, 1.0),
-            16,
-            &mut out,
         );
         let w = |x: usize| out.iter().find(|t| t.1 == x).unwrap().3;
         // r = |x - 100| / 8 along the major axis.
