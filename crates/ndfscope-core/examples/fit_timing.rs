@@ -1,6 +1,7 @@
 //! Times the `fit` method's bake level by level on a real map (the work of `ndfscope
 //! export --rule fit`, without the file writes), and optionally writes every level's
-//! alpha' to a file, to compare two builds texel by texel.
+//! alpha' to a file, to compare two builds texel by texel. The first level's time includes
+//! making the overlap table's rows the map's alphas read.
 //!
 //! `cargo run --release -p ndfscope-core --example fit_timing -- <map> [crop] [roughness |
 //! map] [fit_axis] [out.f32]`: `crop` the top-left square of that size (0: the whole map),
@@ -64,12 +65,15 @@ fn main() {
     let (w, h) = (m.width, m.height);
     let map = Arc::new(m);
     let fp = Footprints::new(w, h);
-    let t = Instant::now();
-    ndfscope_core::ggx_fit::warm_up();
-    println!("table {:8.2} s", t.elapsed().as_secs_f64());
     let mut file = out.map(|p| std::fs::File::create(p).expect("output"));
     let mut total = 0.0;
+    let only: Option<usize> = std::env::var("FIT_LEVEL")
+        .ok()
+        .map(|s| s.parse().expect("FIT_LEVEL"));
     for k in 1..level_count(w, h) {
+        if only.is_some_and(|o| o != k) {
+            continue;
+        }
         let t = Instant::now();
         let b = Baked::with_roughness(
             method.clone(),

@@ -56,10 +56,12 @@ use crate::quadrature::gauss_legendre;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
-use std::sync::OnceLock;
 
 mod footprint;
+mod table;
 use footprint::Nodes;
+use table::{LN_FLOOR, Table, alpha_index, table};
+pub use table::{warm_up, warm_up_for};
 
 /// k_a(t) = D_a(t) t for t > 0 (MATH.md), in f64.
 fn lobe(t: f64, a: f64) -> f64 {
@@ -164,147 +166,6 @@ fn overlap_direct_with(a: f64, b: f64, theta: f64, segs: usize, nodes: usize, ph
 /// half a turn): within 1e-4 relative of a grid twice as fine (tested).
 const TABLE_GRID: (usize, usize, usize) = (16, 6, 32);
 
-/// Table nodes: alphas, log-spaced over [ALPHA_MIN, 1].
-const NA: usize = 32;
-/// Angle nodes per pair at w = span (k / (NW - 1))^2: ln O is even in theta, flat at 0,
-/// so the nodes crowd there.
-const NW: usize = 96;
-/// ln O below this reads as 0.
-const LN_FLOOR: f32 = -80.0;
-
-/// Nodes of the angle coordinate every node pair shares, u = asinh(tan(theta / 2) / U_SCALE),
-/// uniform on [0, asinh(TAN_HALF_GAP / U_SCALE)] (steps of 0.02).
-const NU: usize = 801;
-/// The joint width of the sharpest pair, 2 ALPHA_MIN: u is that pair's own w.
-const U_SCALE: f64 = 2.0 * ALPHA_MIN as f64;
-
-struct Table {
-    ln_a: Vec<f64>,
-    /// The node alphas, exp(ln_a).
-    a: Vec<f64>,
-    /// 1 / w_span of each node pair [ia][ib].
-    inv_span: Vec<f64>,
-    /// ln O at [ia][ib][iw] (full square, symmetric): the quadrature's nodes.
-    ln_o: Vec<f32>,
-    /// 1 / the step of u.
-    inv_du: f64,
-    /// ln O at [ia][iu][ib]: the rows above read at the shared nodes of u, so that a
-    /// lookup finds its angle's place once for all four pairs of alpha nodes (and a
-    /// footprint texel once for every alpha', see `footprint`).
-    ln_u: Vec<f32>,
-}
-
-fn w_span(a: f64, b: f64) -> f64 {
-    w_max(a + b)
-}
-
-/// Build the overlap table now, on every core (its first use inside a parallel loop would
-/// build it on one thread while the others wait).
-pub fn warm_up() {
-    table();
-}
-
-fn table() -> &'static Table {
-    static T: OnceLock<Table> = OnceLock::new();
-    T.get_or_init(|| {
-        let lo = (ALPHA_MIN as f64).ln();
-        let ln_a: Vec<f64> = (0..NA)
-            .map(|i| lo * (1.0 - i as f64 / (NA - 1) as f64))
-            .collect();
-        let pairs: Vec<(usize, usize)> =
-            (0..NA).flat_map(|i| (i..NA).map(move |j| (i, j))).collect();
-        let rows: Vec<Vec<f32>> = pairs
-            .par_iter()
-            .map(|&(i, j)| {
-                let (a, b) = (ln_a[i].exp(), ln_a[j].exp());
-                let span = w_span(a, b);
-                (0..NW)
-                    .map(|k| {
-                        let w = span * (k as f64 / (NW - 1) as f64).powi(2);
-                        let th = theta_of(w, a + b).min(PI - THETA_GAP);
-                        let o = overlap_direct(a, b, th);
-                        if o > 0.0 {
-                            (o.ln() as f32).max(LN_FLOOR)
-                        } else {
-                            LN_FLOOR
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        let mut ln_o = vec![LN_FLOOR; NA * NA * NW];
-        for (&(i, j), row) in pairs.iter().zip(&rows) {
-            for (k, v) in row.iter().enumerate() {
-                ln_o[(i * NA + j) * NW + k] = *v;
-                ln_o[(j * NA + i) * NW + k] = *v;
-            }
-        }
-        let a: Vec<f64> = ln_a.iter().map(|l| l.exp()).collect();
-        let inv_span = (0..NA * NA)
-            .map(|ij| 1.0 / w_span(a[ij / NA], a[ij % NA]))
-            .collect();
-        let du = (TAN_HALF_GAP / U_SCALE).asinh() / (NU - 1) as f64;
-        let mut t = Table {
-            ln_a,
-            a,
-            inv_span,
-            ln_o,
-            inv_du: 1.0 / du,
-            ln_u: Vec::new(),
-        };
-        let ln_u: Vec<f32> = (0..NA * NU)
-            .into_par_iter()
-            .flat_map_iter(|iu| {
-                let (i, k) = (iu / NU, iu % NU);
-                let tan_half = (U_SCALE * (k as f64 * du).sinh()).min(TAN_HALF_GAP);
-                let t = &t;
-                (0..NA).map(move |j| t.row_ln(i, j, tan_half) as f32)
-            })
-            .collect();
-        t.ln_u = ln_u;
-        t
-    })
-}
-
-impl Table {
-    /// ln O of node pair (i, j) at tan(theta / 2), linear in sqrt(w) on the pair's own
-    /// quadrature nodes (what `ln_u` is read from).
-    fn row_ln(&self, i: usize, j: usize, tan_half: f64) -> f64 {
-        let w = (tan_half / (self.a[i] + self.a[j])).asinh();
-        let f =
-            ((w * self.inv_span[i * NA + j]).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
-        let k = (f.floor() as usize).min(NW - 2);
-        let fk = f - k as f64;
-        let row = &self.ln_o[(i * NA + j) * NW..][..NW];
-        f64::from(row[k]) * (1.0 - fk) + f64::from(row[k + 1]) * fk
-    }
-
-    /// The place of tan(theta / 2) on the nodes of u: (node, fraction).
-    fn u_index(&self, tan_half: f64) -> (usize, f64) {
-        // asinh(x) = ln(x + sqrt(x^2 + 1)) for x >= 0 (what u needs is absolute accuracy).
-        let x = tan_half / U_SCALE;
-        let f = ((x + (x * x + 1.0).sqrt()).ln() * self.inv_du).clamp(0.0, (NU - 1) as f64);
-        // f >= 0: truncation is the floor.
-        let k = (f as usize).min(NU - 2);
-        (k, f - k as f64)
-    }
-
-    /// ln O at alpha node i, angle place (k, fu), for every alpha node j: [ln O(i, j)].
-    fn ln_row(&self, i: usize, (k, fu): (usize, f64)) -> (&[f32], &[f32], f64) {
-        let r = &self.ln_u[(i * NU + k) * NA..][..2 * NA];
-        (&r[..NA], &r[NA..], fu)
-    }
-}
-
-/// Fractional index of ln alpha on the table's nodes, clamped.
-fn alpha_index(t: &Table, a: f64) -> (usize, f64) {
-    let lo = t.ln_a[0];
-    let step = t.ln_a[1] - t.ln_a[0];
-    let f = ((a.max(ALPHA_MIN as f64).min(1.0).ln() - lo) / step).clamp(0.0, (NA - 1) as f64);
-    let i = (f as usize).min(NA - 2);
-    (i, f - i as f64)
-}
-
 /// The angle between two unit vectors, accurate near 0 (atan2 of the cross and dot
 /// products in f64; acos of an f32 dot product loses small angles).
 fn angle(p: Vec3, q: Vec3) -> f64 {
@@ -337,11 +198,19 @@ fn overlap_idx(t: &Table, (ia, fa): (usize, f64), (ib, fb): (usize, f64), tan_ha
     if tan_half >= TAN_HALF_GAP {
         return 0.0;
     }
-    let u = if tan_half == 0.0 {
-        (0, 0.0)
-    } else {
-        t.u_index(tan_half)
-    };
+    if tan_half == 0.0 {
+        // The rows' first entries (the same values, without making the rows).
+        let mut acc = 0.0f64;
+        for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
+            for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
+                if wa != 0.0 && wb != 0.0 {
+                    acc += wa * wb * f64::from(t.ln_at0(ia + da, ib + db));
+                }
+            }
+        }
+        return ln_to_o(acc);
+    }
+    let u = t.u_index(tan_half);
     let mut acc = 0.0f64;
     for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
         if wa == 0.0 {

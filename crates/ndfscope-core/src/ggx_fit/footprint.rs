@@ -15,7 +15,8 @@
 //! lobes' peaks, where the sums live). The fit's test holds the result to the search as
 //! it was on real footprints.
 
-use super::{LN_FLOOR, NA, NU, Sample, TAN_HALF_GAP, Table, alpha_index, table, tan_half};
+use super::table::{LN_FLOOR, NA, NU, Table, alpha_index, table};
+use super::{Sample, TAN_HALF_GAP, tan_half};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -131,58 +132,124 @@ impl Nodes {
         let (ib, fb) = alpha_index(t, f64::from(alpha));
         let n = self.w.len();
         let (c0, c1) = (&self.cols[ib * n..][..n], &self.cols[(ib + 1) * n..][..n]);
-        // Four lanes, summed in a fixed order.
-        let mut lanes = [0.0f64; 4];
-        let mut x = 0;
-        while x + 4 <= n {
-            for l in 0..4 {
-                let i = x + l;
-                lanes[l] += self.w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
-            }
-            x += 4;
-        }
-        for (l, i) in (x..n).enumerate() {
-            lanes[l] += self.w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
-        }
-        let cross = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]);
+        let cross = cross_sum(c0, c1, &self.w, fb);
         // |g|^2 = O(alpha', alpha', 0), as `overlap_idx` reads it.
-        let (r0, _, _) = t.ln_row(ib, (0, 0.0));
-        let (r1, _, _) = t.ln_row(ib + 1, (0, 0.0));
-        let at = |r: &[f32], j: usize| f64::from(r[j]);
-        let ln_g = (1.0 - fb) * ((1.0 - fb) * at(r0, ib) + fb * at(r0, ib + 1))
-            + fb * ((1.0 - fb) * at(r1, ib) + fb * at(r1, ib + 1));
+        let at = |i: usize, j: usize| f64::from(t.ln_at0(i, j));
+        let ln_g = (1.0 - fb) * ((1.0 - fb) * at(ib, ib) + fb * at(ib, ib + 1))
+            + fb * ((1.0 - fb) * at(ib + 1, ib) + fb * at(ib + 1, ib + 1));
         o_of_ln(ln_g) - 2.0 * cross
     }
 }
+
+/// sum_x w_x O_x, O_x = exp of ln O interpolated between two alpha nodes' columns at `fb`
+/// (each exp by [`o_of_ln`]'s operations in order), term x summed in lane x mod 4 and the
+/// four lanes in a fixed order. Four f64 lanes wide where the CPU has AVX2: the same
+/// operations, so the same bits, on either path.
+pub(super) fn cross_sum(c0: &[f64], c1: &[f64], w: &[f64], fb: f64) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { cross_sum_avx2(c0, c1, w, fb) };
+    }
+    cross_body(c0, c1, w, fb)
+}
+
+/// [`cross_body`] by AVX2 instructions: the same operations on the same lanes (a multiply
+/// and an add where the scalar path has them, never fused), so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn cross_sum_avx2(c0: &[f64], c1: &[f64], w: &[f64], fb: f64) -> f64 {
+    use std::arch::x86_64::*;
+    let n = w.len().min(c0.len()).min(c1.len());
+    let full = n / 4 * 4;
+    let floor_s = f64::from(LN_FLOOR) + 1.0;
+    let (ga, gb) = (_mm256_set1_pd(1.0 - fb), _mm256_set1_pd(fb));
+    let floor = _mm256_set1_pd(floor_s);
+    let (log2e, shift) = (_mm256_set1_pd(EXP_LOG2E), _mm256_set1_pd(EXP_SHIFT));
+    let (hi, lo) = (_mm256_set1_pd(EXP_LN2_HI), _mm256_set1_pd(EXP_LN2_LO));
+    let bias = _mm256_set1_epi64x(1023);
+    let mut acc = _mm256_setzero_pd();
+    let mut x = 0;
+    while x < full {
+        // SAFETY: x + 4 <= full <= the length of each slice.
+        let (a, b, ww) = unsafe {
+            (
+                _mm256_loadu_pd(c0.as_ptr().add(x)),
+                _mm256_loadu_pd(c1.as_ptr().add(x)),
+                _mm256_loadu_pd(w.as_ptr().add(x)),
+            )
+        };
+        let v = _mm256_add_pd(_mm256_mul_pd(a, ga), _mm256_mul_pd(b, gb));
+        // f64::max(v, floor): floor where v is NaN (maxpd returns its second operand then).
+        let xv = _mm256_max_pd(v, floor);
+        let shifted = _mm256_add_pd(_mm256_mul_pd(xv, log2e), shift);
+        let k = _mm256_sub_pd(shifted, shift);
+        let r = _mm256_sub_pd(
+            _mm256_sub_pd(xv, _mm256_mul_pd(k, hi)),
+            _mm256_mul_pd(k, lo),
+        );
+        let mut p = _mm256_set1_pd(EXP_C0);
+        for c in EXP_C {
+            p = _mm256_add_pd(_mm256_mul_pd(p, r), _mm256_set1_pd(c));
+        }
+        let bits = _mm256_slli_epi64::<52>(_mm256_add_epi64(_mm256_castpd_si256(shifted), bias));
+        let e = _mm256_mul_pd(p, _mm256_castsi256_pd(bits));
+        // 0 where v <= floor (ordered: a NaN v keeps e, as the scalar path's `if` does).
+        let low = _mm256_cmp_pd::<_CMP_LE_OQ>(v, floor);
+        let e = _mm256_andnot_pd(low, e);
+        acc = _mm256_add_pd(acc, _mm256_mul_pd(ww, e));
+        x += 4;
+    }
+    let mut lanes = [0.0f64; 4];
+    // SAFETY: lanes holds four f64.
+    unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), acc) };
+    for (l, i) in (full..n).enumerate() {
+        lanes[l] += w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+}
+
+/// [`cross_sum`] without AVX2: term x in lane x mod 4, the lanes summed in a fixed order.
+pub(super) fn cross_body(c0: &[f64], c1: &[f64], w: &[f64], fb: f64) -> f64 {
+    let n = w.len().min(c0.len()).min(c1.len());
+    let mut lanes = [0.0f64; 4];
+    for i in 0..n {
+        lanes[i % 4] += w[i] * o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb);
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
+}
+
+const EXP_LOG2E: f64 = std::f64::consts::LOG2_E;
+const EXP_LN2_HI: f64 = 6.931_471_803_691_238e-1;
+const EXP_LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+/// Round to nearest by the 1.5 * 2^52 shift (|v| is far below 2^51 here).
+const EXP_SHIFT: f64 = 6_755_399_441_055_744.0;
+/// Taylor coefficients of exp, 1/10! first, then 1/9! down to 1.
+const EXP_C0: f64 = 1.0 / 3_628_800.0;
+const EXP_C: [f64; 10] = [
+    1.0 / 362_880.0,
+    1.0 / 40_320.0,
+    1.0 / 5040.0,
+    1.0 / 720.0,
+    1.0 / 120.0,
+    1.0 / 24.0,
+    1.0 / 6.0,
+    0.5,
+    1.0,
+    1.0,
+];
 
 /// O from an interpolated ln O, as `ln_to_o` (0 at the table's floor), with exp by a
 /// polynomial: exp(x) = 2^k exp(r), |r| <= ln 2 / 2, Taylor to r^10 (relative error under
 /// 3e-13, smooth in x; inlined, with no call to the library's exp).
 pub(super) fn o_of_ln(v: f64) -> f64 {
-    const LOG2E: f64 = std::f64::consts::LOG2_E;
-    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
-    // Round to nearest by the 1.5 * 2^52 shift (|v| is far below 2^51 here).
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    const C: [f64; 10] = [
-        1.0 / 362_880.0,
-        1.0 / 40_320.0,
-        1.0 / 5040.0,
-        1.0 / 720.0,
-        1.0 / 120.0,
-        1.0 / 24.0,
-        1.0 / 6.0,
-        0.5,
-        1.0,
-        1.0,
-    ];
     let floor = f64::from(LN_FLOOR) + 1.0;
     let x = v.max(floor);
-    let shifted = x * LOG2E + SHIFT;
-    let k = shifted - SHIFT;
-    let r = (x - k * LN2_HI) - k * LN2_LO;
-    let mut p = 1.0 / 3_628_800.0;
-    for c in C {
+    let shifted = x * EXP_LOG2E + EXP_SHIFT;
+    let k = shifted - EXP_SHIFT;
+    let r = (x - k * EXP_LN2_HI) - k * EXP_LN2_LO;
+    let mut p = EXP_C0;
+    for c in EXP_C {
         p = p * r + c;
     }
     // 2^k: k is the low bits of the shifted value (its low 12 bits hold k mod 4096).

@@ -380,3 +380,32 @@ fn the_terms_exp_matches_exp() {
     assert!(worst < 3e-13, "{worst}");
     assert_eq!(footprint::o_of_ln(f64::from(LN_FLOOR) + 0.5), 0.0);
 }
+
+/// The terms' sum gives the same bits on the AVX2 path as on the scalar one (the same
+/// operations in the same order), for every length's remainder, terms below the table's
+/// floor included; each is the plain sum to rounding.
+#[test]
+fn the_terms_sum_is_the_same_on_every_path() {
+    let mut rng = crate::numerics::rng::Rng::new(11);
+    for n in [0usize, 1, 3, 4, 5, 8, 31, 256, 1001] {
+        let mut c = || -> Vec<f64> {
+            (0..n)
+                .map(|_| -90.0 + 100.0 * f64::from(rng.next_f32()))
+                .collect()
+        };
+        let (c0, c1) = (c(), c());
+        let w: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
+        for fb in [0.0, 0.37, 1.0] {
+            let path = footprint::cross_sum(&c0, &c1, &w, fb);
+            let scalar = footprint::cross_body(&c0, &c1, &w, fb);
+            assert_eq!(path.to_bits(), scalar.to_bits(), "n {n} fb {fb}");
+            let plain: f64 = (0..n)
+                .map(|i| w[i] * footprint::o_of_ln(c0[i] * (1.0 - fb) + c1[i] * fb))
+                .sum();
+            assert!(
+                (path - plain).abs() <= 1e-12 * plain.abs(),
+                "n {n}: {path} vs {plain}"
+            );
+        }
+    }
+}
