@@ -344,7 +344,7 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
         }
     }
     // ln alpha by golden sections on a bracket of one grid step either side.
-    let e = |t: f64| nodes.objective(clamp_a(t.exp() as f32));
+    let e = |t: f64| nodes.objective_ln(t);
     let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
     let (t, ft) = golden(&e, f64::from(best_a).ln(), step, GOLDEN_STEPS);
     let alpha = if ft <= best_e {

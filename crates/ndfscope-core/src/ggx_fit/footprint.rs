@@ -15,7 +15,7 @@
 //! lobes' peaks, where the sums live). The fit's test holds the result to the search as
 //! it was on real footprints.
 
-use super::table::{LN_FLOOR, NA, NU, Table, alpha_index, table};
+use super::table::{LN_FLOOR, NA, NU, Table, alpha_index, ln_alpha_index, table};
 use super::{Sample, TAN_HALF_GAP, tan_half};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -129,7 +129,16 @@ impl Nodes {
     /// E less |f|^2 at alpha' (as `objective`, from the terms).
     pub(super) fn objective(&self, alpha: f32) -> f64 {
         let t = table();
-        let (ib, fb) = alpha_index(t, f64::from(alpha));
+        self.objective_at(t, alpha_index(t, f64::from(alpha)))
+    }
+
+    /// [`Self::objective`] at alpha' = exp(ln_alpha) (clamped to the table's range).
+    pub(super) fn objective_ln(&self, ln_alpha: f64) -> f64 {
+        let t = table();
+        self.objective_at(t, ln_alpha_index(t, ln_alpha))
+    }
+
+    fn objective_at(&self, t: &Table, (ib, fb): (usize, f64)) -> f64 {
         let n = self.w.len();
         let (c0, c1) = (&self.cols[ib * n..][..n], &self.cols[(ib + 1) * n..][..n]);
         let cross = cross_sum(c0, c1, &self.w, fb);
@@ -188,10 +197,17 @@ fn cross_sum_avx2(c0: &[f64], c1: &[f64], w: &[f64], fb: f64) -> f64 {
             _mm256_sub_pd(xv, _mm256_mul_pd(k, hi)),
             _mm256_mul_pd(k, lo),
         );
-        let mut p = _mm256_set1_pd(EXP_C0);
-        for c in EXP_C {
-            p = _mm256_add_pd(_mm256_mul_pd(p, r), _mm256_set1_pd(c));
-        }
+        // exp_poly's tree.
+        let c = |i: usize| _mm256_set1_pd(EXP_C[i]);
+        let lin = |i: usize| _mm256_add_pd(c(i), _mm256_mul_pd(c(i + 1), r));
+        let r2 = _mm256_mul_pd(r, r);
+        let r4 = _mm256_mul_pd(r2, r2);
+        let r8 = _mm256_mul_pd(r4, r4);
+        let s0 = _mm256_add_pd(lin(0), _mm256_mul_pd(lin(2), r2));
+        let s1 = _mm256_add_pd(lin(4), _mm256_mul_pd(lin(6), r2));
+        let s2 = _mm256_add_pd(lin(8), _mm256_mul_pd(c(10), r2));
+        let t0 = _mm256_add_pd(s0, _mm256_mul_pd(s1, r4));
+        let p = _mm256_add_pd(t0, _mm256_mul_pd(s2, r8));
         let bits = _mm256_slli_epi64::<52>(_mm256_add_epi64(_mm256_castpd_si256(shifted), bias));
         let e = _mm256_mul_pd(p, _mm256_castsi256_pd(bits));
         // 0 where v <= floor (ordered: a NaN v keeps e, as the scalar path's `if` does).
@@ -224,20 +240,35 @@ const EXP_LN2_HI: f64 = 6.931_471_803_691_238e-1;
 const EXP_LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 /// Round to nearest by the 1.5 * 2^52 shift (|v| is far below 2^51 here).
 const EXP_SHIFT: f64 = 6_755_399_441_055_744.0;
-/// Taylor coefficients of exp, 1/10! first, then 1/9! down to 1.
-const EXP_C0: f64 = 1.0 / 3_628_800.0;
-const EXP_C: [f64; 10] = [
-    1.0 / 362_880.0,
-    1.0 / 40_320.0,
-    1.0 / 5040.0,
-    1.0 / 720.0,
-    1.0 / 120.0,
-    1.0 / 24.0,
-    1.0 / 6.0,
+/// Taylor coefficients of exp, 1/i! for i = 0 to 10.
+const EXP_C: [f64; 11] = [
+    1.0,
+    1.0,
     0.5,
-    1.0,
-    1.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
 ];
+
+/// sum_i EXP_C[i] r^i by Estrin's tree (pairs, then r^2, r^4 and r^8): eight operations
+/// deep where Horner's rule is twenty, so four lanes' exps overlap in the pipeline.
+#[inline(always)]
+fn exp_poly(r: f64) -> f64 {
+    let lin = |i: usize| EXP_C[i] + EXP_C[i + 1] * r;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let s0 = lin(0) + lin(2) * r2;
+    let s1 = lin(4) + lin(6) * r2;
+    let s2 = lin(8) + EXP_C[10] * r2;
+    let t0 = s0 + s1 * r4;
+    t0 + s2 * r8
+}
 
 /// O from an interpolated ln O, as `ln_to_o` (0 at the table's floor), with exp by a
 /// polynomial: exp(x) = 2^k exp(r), |r| <= ln 2 / 2, Taylor to r^10 (relative error under
@@ -248,10 +279,7 @@ pub(super) fn o_of_ln(v: f64) -> f64 {
     let shifted = x * EXP_LOG2E + EXP_SHIFT;
     let k = shifted - EXP_SHIFT;
     let r = (x - k * EXP_LN2_HI) - k * EXP_LN2_LO;
-    let mut p = EXP_C0;
-    for c in EXP_C {
-        p = p * r + c;
-    }
+    let p = exp_poly(r);
     // 2^k: k is the low bits of the shifted value (its low 12 bits hold k mod 4096).
     let scale = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
     if v <= floor { 0.0 } else { p * scale }

@@ -202,11 +202,16 @@ impl Table {
     }
 }
 
-/// Fractional index of ln alpha on the table's nodes, clamped.
+/// Fractional index of alpha on the table's nodes, clamped.
 pub(super) fn alpha_index(t: &Table, a: f64) -> (usize, f64) {
+    ln_alpha_index(t, a.max(ALPHA_MIN as f64).min(1.0).ln())
+}
+
+/// Fractional index of ln alpha on the table's nodes, clamped.
+pub(super) fn ln_alpha_index(t: &Table, ln_a: f64) -> (usize, f64) {
     let lo = t.ln_a[0];
     let step = t.ln_a[1] - t.ln_a[0];
-    let f = ((a.max(ALPHA_MIN as f64).min(1.0).ln() - lo) / step).clamp(0.0, (NA - 1) as f64);
+    let f = ((ln_a - lo) / step).clamp(0.0, (NA - 1) as f64);
     let i = (f as usize).min(NA - 2);
     (i, f - i as f64)
 }
