@@ -10,7 +10,9 @@
 //!
 //! with O(a, b, c) the overlap integral of two GGX lobes whose axes have cosine c. |f|^2
 //! does not depend on the fit and is left out of the search. O depends on three numbers
-//! only, so it is tabulated once (on first use, about a second on two cores): for each
+//! only, so it is tabulated (`table`: a row of alpha nodes at a time, on first use; the
+//! whole table is about a second on two cores, the rows a map of one roughness reads an
+//! eighth of that): for each
 //! pair of 32 alpha nodes (log-spaced over [0.002, 1]) on 96 angles crowded towards 0 in
 //! sqrt(w), w = asinh(tan(theta / 2) / (a + b)), the angle scaled by the lobes' joint width
 //! (GGX near its peak falls off as a^2 / (a^2 + theta^2)^2, Cauchy-like, so widths add).
@@ -40,7 +42,8 @@
 //! evaluations of E. (Brent's parabolas take half as many steps but, where the bracket
 //! holds two minima, may end in the other one: 0.1% of a map's texels, up to 15% apart.) The axis being fixed, each footprint texel's ln O
 //! at every alpha node is found once (`footprint`), and each evaluation is then one exp per
-//! term. A term is a texel; a footprint of more than 256 texels is binned in angle on the
+//! term (a polynomial, four terms at a time on AVX2 lanes, the same bits as one at a
+//! time). A term is a texel; a footprint of more than 256 texels is binned in angle on the
 //! table's nodes of u (and, where its alphas differ, on a grid of ln alpha 0.025 apart),
 //! the binning kept where it makes at most one term of two texels: a few hundred terms
 //! for any footprint at one roughness. The test holds the result to the search as it was
@@ -56,6 +59,7 @@ use crate::quadrature::gauss_legendre;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::f64::consts::PI;
+use std::sync::OnceLock;
 
 mod footprint;
 mod table;
@@ -319,34 +323,46 @@ pub fn fit(footprint: &[Sample], extra: &[f32]) -> Fit {
         / total.max(1e-30);
     let ik = inv_kappa_from_length(r).min(1e6);
     let clamp_a = |a: f32| a.clamp(ALPHA_MIN, 1.0);
-    let mut cands: Vec<f32> = vec![
+    // Each candidate clamped, with its ln alpha.
+    let with_ln = |a: f32| {
+        let a = clamp_a(a);
+        (a, f64::from(a).ln())
+    };
+    let mut cands: Vec<(f32, f64)> = [
         mean_a2.sqrt(),
         (mean_a2 + ik).sqrt(),
         (mean_a2 + 2.0 * ik).sqrt(),
         (mean_a2 + 0.5 * ik).sqrt(),
-    ];
-    cands.extend_from_slice(extra);
+    ]
+    .into_iter()
+    .chain(extra.iter().copied())
+    .map(with_ln)
+    .collect();
     // The axis is fixed: each texel's part of E at every alpha node once.
     let nodes = Nodes::new(footprint, n_a);
     // A log grid of alphas as well, so the search starts in the right basin.
-    cands.extend((0..12).map(|i| ALPHA_MIN.powf(1.0 - i as f32 / 11.0)));
-    let mut best_a = clamp_a(cands[0]);
+    static GRID: OnceLock<Vec<(f32, f64)>> = OnceLock::new();
+    let grid = GRID.get_or_init(|| {
+        (0..12)
+            .map(|i| with_ln(ALPHA_MIN.powf(1.0 - i as f32 / 11.0)))
+            .collect()
+    });
+    cands.extend_from_slice(grid);
+    let (mut best_a, mut best_ln) = cands[0];
     let mut best_e = f64::INFINITY;
-    for (n, &a) in cands.iter().enumerate() {
-        let a = clamp_a(a);
-        if cands[..n].iter().any(|&b| clamp_a(b) == a) {
+    for (n, &(a, ln_a)) in cands.iter().enumerate() {
+        if cands[..n].iter().any(|&(b, _)| b == a) {
             continue;
         }
-        let v = nodes.objective(a);
+        let v = nodes.objective_ln(ln_a);
         if v < best_e {
-            best_e = v;
-            best_a = a;
+            (best_e, best_a, best_ln) = (v, a, ln_a);
         }
     }
     // ln alpha by golden sections on a bracket of one grid step either side.
     let e = |t: f64| nodes.objective_ln(t);
     let step = (1.0 / f64::from(ALPHA_MIN)).ln() / 11.0;
-    let (t, ft) = golden(&e, f64::from(best_a).ln(), step, GOLDEN_STEPS);
+    let (t, ft) = golden(&e, best_ln, step, GOLDEN_STEPS);
     let alpha = if ft <= best_e {
         clamp_a(t.exp() as f32)
     } else {

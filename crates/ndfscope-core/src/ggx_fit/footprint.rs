@@ -126,13 +126,8 @@ impl Nodes {
         self.w.len()
     }
 
-    /// E less |f|^2 at alpha' (as `objective`, from the terms).
-    pub(super) fn objective(&self, alpha: f32) -> f64 {
-        let t = table();
-        self.objective_at(t, alpha_index(t, f64::from(alpha)))
-    }
-
-    /// [`Self::objective`] at alpha' = exp(ln_alpha) (clamped to the table's range).
+    /// E less |f|^2 at alpha' = exp(ln_alpha) (clamped to the table's range), as
+    /// `objective` gives it, from the terms.
     pub(super) fn objective_ln(&self, ln_alpha: f64) -> f64 {
         let t = table();
         self.objective_at(t, ln_alpha_index(t, ln_alpha))
