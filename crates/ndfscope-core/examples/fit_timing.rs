@@ -1,7 +1,7 @@
 //! Times the `fit` method's bake level by level on a real map (the work of `ndfscope
 //! export --rule fit`, without the file writes), and optionally writes every level's
-//! alpha' to a file, to compare two builds texel by texel. The first level's time includes
-//! making the overlap table's rows the map's alphas read.
+//! alpha' to a file, to compare two builds texel by texel. The overlap table's rows the
+//! bake reads are made first, and timed apart.
 //!
 //! `cargo run --release -p ndfscope-core --example fit_timing -- <map> [crop] [roughness |
 //! map] [fit_axis] [out.f32]`: `crop` the top-left square of that size (0: the whole map),
@@ -65,6 +65,17 @@ fn main() {
     let (w, h) = (m.width, m.height);
     let map = Arc::new(m);
     let fp = Footprints::new(w, h);
+    // The overlap table's rows the bake reads (at one roughness, those around its alpha;
+    // under the roughness map, every row): made here so that their time shows apart.
+    let t = Instant::now();
+    let (lo, hi) = if rough == "map" {
+        (ndfscope_core::ggx::ALPHA_MIN, 1.0)
+    } else {
+        let a = ndfscope_core::ggx::alpha_from_roughness(constant);
+        (a, a)
+    };
+    ndfscope_core::ggx_fit::warm_up_for(lo, hi);
+    println!("table rows {:8.2} s", t.elapsed().as_secs_f64());
     let mut file = out.map(|p| std::fs::File::create(p).expect("output"));
     let mut total = 0.0;
     let only: Option<usize> = std::env::var("FIT_LEVEL")
