@@ -13,7 +13,7 @@
 //! Newton search for the saddle (no exp). The accuracy is measured in the Gaussian method's tests against
 //! a brute-force sphere quadrature.
 
-use super::complex::C64;
+use super::lanes::{F8, LANES};
 use std::f64::consts::PI;
 
 /// ln Z for Sigma = diag(var) in a frame where the centre is mu: the closed form when Sigma is
@@ -54,70 +54,199 @@ const CONTOUR_STEP: f64 = 0.25;
 const RAY_SLOPE: f64 = 0.5;
 /// Nodes where |exp(phi - phi0)| < exp(-CONTOUR_CUT) add nothing the sum can hold (the
 /// sum is at least the saddle's 0.5 b, the nodes beyond decay double exponentially).
-const CONTOUR_CUT: f64 = 30.0;
+const CONTOUR_CUT: f32 = 30.0;
 
-/// A square root of u given r = |u| (the principal one when Im u >= 0), without
-/// cancellation on either side of the imaginary axis.
-#[inline]
-fn sqrt_of(u: C64, r: f64) -> C64 {
-    if u.re >= 0.0 {
-        let a = (0.5 * (r + u.re)).sqrt();
-        C64::new(a, u.im / (2.0 * a))
-    } else {
-        let b = (0.5 * (r - u.re)).sqrt();
-        C64::new(u.im / (2.0 * b), b)
+/// sinh(u_j) and cosh(u_j) - 1 at the nodes u_j = j CONTOUR_STEP, j = 1..=CONTOUR_NODES,
+/// by the addition formulas from those of the step (cosh - 1 carried as itself, so it
+/// keeps its digits near the saddle), rounded to f32.
+const NODE_TABLE: ([f32; CONTOUR_NODES], [f32; CONTOUR_NODES]) = {
+    // sinh(1/4), cosh(1/4) - 1.
+    let (sh_h, cm_h) = (0.252_612_316_808_168_3, 0.031_413_099_879_573_19);
+    let (mut sh, mut cm) = (0.0f64, 0.0f64);
+    let mut out = ([0f32; CONTOUR_NODES], [0f32; CONTOUR_NODES]);
+    let mut j = 0;
+    while j < CONTOUR_NODES {
+        // cosh(u + h) - 1 = (cosh u - 1) cosh h + (cosh h - 1) + sinh u sinh h.
+        (sh, cm) = (
+            sh * (1.0 + cm_h) + (1.0 + cm) * sh_h,
+            cm * (1.0 + cm_h) + cm_h + sh * sh_h,
+        );
+        out.0[j] = sh as f32;
+        out.1[j] = cm as f32;
+        j += 1;
+    }
+    out
+};
+
+/// Cosine and sine of 3 pi/8 (the directions 3 pi/8 + k pi/4, k = 0..3, are
+/// (C, S), (-C, S), (-S, C), (-S, -C)).
+const C38: f32 = 0.382_683_43;
+const S38: f32 = 0.923_879_5;
+
+/// A complex number on eight lanes.
+#[derive(Clone, Copy)]
+struct C8 {
+    re: F8,
+    im: F8,
+}
+
+impl C8 {
+    #[inline(always)]
+    fn mul(self, o: C8) -> C8 {
+        C8 {
+            re: self.re * o.re - self.im * o.im,
+            im: self.re * o.im + self.im * o.re,
+        }
     }
 }
 
-/// Directions (cos, sin) of 3 pi/8 + k pi/4, k = 0..3: the middle of the interval where
-/// half the argument of u_0 u_1 u_2 lies when k of the u_i have Re u_i < 0.
-const HALF_ARG_MID: [[f64; 2]; 4] = [
-    [0.382_683_432_365_089_8, 0.923_879_532_511_286_7],
-    [-0.382_683_432_365_089_8, 0.923_879_532_511_286_7],
-    [-0.923_879_532_511_286_7, 0.382_683_432_365_089_8],
-    [-0.923_879_532_511_286_7, -0.382_683_432_365_089_8],
-];
+/// What the nodes of one contour need, in f32: the saddle's frame.
+struct Contour {
+    /// a_i = 2 var_i / u_i(t0), so that u_i(t0 + dz) = u_i(t0) w_i, w_i = 1 + a_i dz.
+    a: [f32; 3],
+    /// g_i a_i, g_i = m_i^2 / u_i(t0)^2.
+    ga: [f32; 3],
+    /// 1 - sum g_i.
+    lin: f32,
+    /// The contour's width b and bend c: dz(u) = i b sinh(u) - c (cosh(u) - 1).
+    b: f32,
+    c: f32,
+}
 
-/// exp(phi(z) - phi0), phi(z) = z + ln E[exp(-z S)], S = |x|^2, x ~ N(mu, diag(var)),
-/// for Im z > 0, where E[exp(-z S)] = P^(-1/2) exp(-z sum_i m_i^2 / u_i),
-/// u_i = 1 + 2 var_i z, P = u_0 u_1 u_2. Every u_i lies in the upper half plane, its
-/// argument in (0, pi/2] or (pi/2, pi) by the sign of Re u_i, so with k of them left of
-/// the imaginary axis half the argument of P (the branch continuous from the real axis)
-/// lies within 3 pi/8 of 3 pi/8 + k pi/4: of the two square roots of P, the one on that
-/// side. No complex logarithm: one real log (of |P|), one exp and one sin_cos. Also
-/// gives Re(phi(z) - phi0), which decides where the contour is cut.
-#[inline]
-fn node(z: C64, var: [f64; 3], m2: [f64; 3], phi0: f64) -> (C64, f64) {
-    let u = var.map(|v| C64::new(1.0 + 2.0 * v * z.re, 2.0 * v * z.im));
-    let left = u.iter().filter(|x| x.re < 0.0).count();
-    let u01 = u[0].mul(u[1]);
-    let p = u01.mul(u[2]);
-    // sum_i m_i^2 / u_i = (m_0^2 u_1 u_2 + m_1^2 u_0 u_2 + m_2^2 u_0 u_1) / P.
-    let (u12, u02) = (u[1].mul(u[2]), u[0].mul(u[2]));
-    let num = C64::new(
-        m2[0] * u12.re + m2[1] * u02.re + m2[2] * u01.re,
-        m2[0] * u12.im + m2[1] * u02.im + m2[2] * u01.im,
-    );
+/// Eight nodes, j = first + 1 ..= first + 8: Re[exp(phi(z) - phi0) t'(u) / i] and
+/// Re(phi(z) - phi0), z = t0 + dz. In the saddle's frame
+/// phi(z) - phi0 = lin dz + dz^2 sum_i g_i a_i / w_i - 1/2 sum_i ln w_i
+/// (from z/u_i(z) - t0/u_i(t0) = dz / (u_i(t0) u_i(z)) and 1/w = 1 - a dz/w): every
+/// term is the size of its own contribution, so f32 loses no digits to cancellation
+/// near the saddle, however large t0 and phi0 are. Every w_i lies in the upper half
+/// plane, its argument in (0, pi/2] or (pi/2, pi) by the sign of Re w_i, so with k of
+/// them left of the imaginary axis half the argument of P = w_0 w_1 w_2 (the branch
+/// continuous from the real axis) lies within 3 pi/8 of 3 pi/8 + k pi/4: of the two
+/// square roots of P, the one on that side, and exp(-1/2 sum ln w_i) = conj(root) / |P|.
+#[inline(always)]
+fn nodes8(k: &Contour, first: usize) -> (F8, F8) {
+    let mut sh = [0f32; LANES];
+    let mut cm = [0f32; LANES];
+    sh.copy_from_slice(&NODE_TABLE.0[first..first + LANES]);
+    cm.copy_from_slice(&NODE_TABLE.1[first..first + LANES]);
+    let (sh, cm) = (F8(sh), F8(cm));
+    let one = F8::splat(1.0);
+    let dz = C8 {
+        re: F8::splat(-k.c) * cm,
+        im: F8::splat(k.b) * sh,
+    };
+    let w = k.a.map(|a| C8 {
+        re: one + F8::splat(a) * dz.re,
+        im: F8::splat(a) * dz.im,
+    });
+    let w01 = w[0].mul(w[1]);
+    let p = w01.mul(w[2]);
+    // sum_i ga_i / w_i = (ga_0 w_1 w_2 + ga_1 w_0 w_2 + ga_2 w_0 w_1) / P.
+    let (w12, w02) = (w[1].mul(w[2]), w[0].mul(w[2]));
+    let g = k.ga.map(F8::splat);
+    let num = C8 {
+        re: g[0] * w12.re + g[1] * w02.re + g[2] * w01.re,
+        im: g[0] * w12.im + g[1] * w02.im + g[2] * w01.im,
+    };
     let n = p.re * p.re + p.im * p.im;
-    let inv = 1.0 / n;
-    let zn = z.mul(num);
-    let q = C64::new(
-        (zn.re * p.re + zn.im * p.im) * inv,
-        (zn.im * p.re - zn.re * p.im) * inv,
-    );
-    let r = n.sqrt();
-    let mut root = sqrt_of(p, r);
-    let mid = HALF_ARG_MID[left];
-    if root.re * mid[0] + root.im * mid[1] < 0.0 {
-        root = C64::new(-root.re, -root.im);
+    let inv = one / n;
+    let q = C8 {
+        re: (num.re * p.re + num.im * p.im) * inv,
+        im: (num.im * p.re - num.re * p.im) * inv,
+    };
+    let e = C8 {
+        re: dz.re * dz.re - dz.im * dz.im,
+        im: F8::splat(2.0) * dz.re * dz.im,
     }
-    // phi - phi0 = x - ln(root), x = z - q - phi0; exp of it = exp(x) conj(root) / |P|.
-    let ln_r = r.ln();
-    let e_re = z.re - q.re - phi0 - 0.5 * ln_r;
-    let mag = (e_re - 0.5 * ln_r).exp();
-    let (sn, cs) = (z.im - q.im).sin_cos();
-    let w = C64::new(mag * cs, mag * sn).mul(C64::new(root.re, -root.im));
-    (w, e_re)
+    .mul(q);
+    let lin = F8::splat(k.lin);
+    let x = lin * dz.re + e.re;
+    let theta = lin * dz.im + e.im;
+    // The square root of P on the side of its branch: s = sqrt((|P| + |Re P|) / 2) is
+    // the larger part, Im P / (2 s) the other.
+    let r = n.map(f32::sqrt);
+    let s = r.map2(p.re, |r, pr| (0.5 * (r + pr.abs())).sqrt());
+    let o = p.im.map2(s, |pi, s| pi / (2.0 * s));
+    let mut rr = [0f32; LANES];
+    let mut ri = [0f32; LANES];
+    for t in 0..LANES {
+        let (a, b) = if p.re.0[t] >= 0.0 {
+            (s.0[t], o.0[t])
+        } else {
+            (o.0[t], s.0[t])
+        };
+        let left = (w[0].re.0[t] < 0.0) as u32 + (w[1].re.0[t] < 0.0) as u32
+            + (w[2].re.0[t] < 0.0) as u32;
+        let mx = if left == 0 {
+            C38
+        } else if left == 1 {
+            -C38
+        } else {
+            -S38
+        };
+        let my = if left <= 1 {
+            S38
+        } else if left == 2 {
+            C38
+        } else {
+            -C38
+        };
+        let flip = a * mx + b * my < 0.0;
+        rr[t] = if flip { -a } else { a };
+        ri[t] = if flip { -b } else { b };
+    }
+    let (rr, ri) = (F8(rr), F8(ri));
+    let half_ln_r = F8::splat(0.5) * r.ln_pos();
+    let e_re = x - half_ln_r;
+    let mag = (e_re - half_ln_r).map(|v| if v > 80.0 { 80.0 } else { v }).exp();
+    let (sn, cs) = theta.sin_cos();
+    let (wr, wi) = (mag * cs, mag * sn);
+    // (wr + i wi) conj(root), times t'(u) / i = b cosh(u) + i c sinh(u); the real part.
+    let er = wr * rr + wi * ri;
+    let ei = wi * rr - wr * ri;
+    let term = er * (F8::splat(k.b) * (cm + one)) - ei * (F8::splat(k.c) * sh);
+    (term, e_re)
+}
+
+/// The trapezoid sum over the nodes beyond the saddle, up to the first node past u = 2
+/// below the cut (nodes before u = 2 below it are skipped), and the index of the last
+/// node evaluated.
+#[inline(always)]
+fn contour_body(k: &Contour) -> (f64, usize) {
+    let mut sum = 0.0f64;
+    let mut first = 0;
+    while first < CONTOUR_NODES {
+        let (term, e_re) = nodes8(k, first);
+        for t in 0..LANES {
+            let j = first + t + 1;
+            if e_re.0[t] < -CONTOUR_CUT {
+                if j as f64 * CONTOUR_STEP > 2.0 {
+                    return (sum, j);
+                }
+                continue;
+            }
+            sum += term.0[t] as f64;
+        }
+        first += LANES;
+    }
+    (sum, CONTOUR_NODES)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn contour_avx2(k: &Contour) -> (f64, usize) {
+    contour_body(k)
+}
+
+/// [`contour_body`], 8 lanes wide where the CPU has AVX2 (the same operations, so the
+/// same results, on either path).
+fn contour(k: &Contour) -> (f64, usize) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { contour_avx2(k) };
+    }
+    contour_body(k)
 }
 
 /// ln of the density of S = |x|^2 at 1 for x ~ N(mu, diag(var)), by the Bromwich
@@ -179,33 +308,28 @@ pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
     // phi at the real saddle, where every u_i > 0: one log of the product.
     let mut phi0 = t;
     let mut prod = 1.0;
+    let (mut a, mut ga, mut g_sum) = ([0f32; 3], [0f32; 3], 0.0f64);
     for i in 0..3 {
         let u = 1.0 + 2.0 * var[i] * t;
         prod *= u;
         phi0 -= m2[i] * t / u;
+        let (ai, gi) = (2.0 * var[i] / u, m2[i] / (u * u));
+        a[i] = ai as f32;
+        ga[i] = (gi * ai) as f32;
+        g_sum += gi;
     }
     phi0 -= 0.5 * prod.ln();
-    // f = 1/pi int_0^inf Re[exp(phi(t(u))) t'(u) / i] du, scaled by exp(-phi0). sinh and
-    // cosh of the nodes u_j = j h by the addition formulas from those of h.
-    let (sh_h, ch_h) = (CONTOUR_STEP.sinh(), CONTOUR_STEP.cosh());
-    let (mut sh, mut ch) = (0.0f64, 1.0f64);
-    let mut sum = 0.5 * b;
-    let mut nodes = 0;
-    for j in 1..=CONTOUR_NODES {
-        let u = j as f64 * CONTOUR_STEP;
-        (sh, ch) = (sh * ch_h + ch * sh_h, ch * ch_h + sh * sh_h);
-        let z = C64::new(t - c * (ch - 1.0), b * sh);
-        let (e, e_re) = node(z, var, m2, phi0);
-        nodes = j;
-        if e_re < -CONTOUR_CUT {
-            if u > 2.0 {
-                break;
-            }
-            continue;
-        }
-        let w = e.mul(C64::new(b * ch, c * sh));
-        sum += w.re;
-    }
+    // f = 1/pi int_0^inf Re[exp(phi(t(u))) t'(u) / i] du, scaled by exp(-phi0): the
+    // saddle's node 0.5 b, then the others in f32 lanes.
+    let k = Contour {
+        a,
+        ga,
+        lin: (1.0 - g_sum) as f32,
+        b: b as f32,
+        c: c as f32,
+    };
+    let (rest, nodes) = contour(&k);
+    let sum = 0.5 * b + rest;
     let h = CONTOUR_STEP;
     let integral = sum * h / PI;
     let ln_f = if integral > 0.0 && integral.is_finite() {
