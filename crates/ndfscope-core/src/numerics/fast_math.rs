@@ -144,9 +144,9 @@ mod tests {
 
     #[test]
     fn lane_ln_pos_and_sin_cos_are_accurate() {
-        // ln_pos to 3e-7 + 1e-7 |ln s| absolute over 1e-30 to 1e30 (the f32 rounding of
-        // the series' terms and of e ln 2, half a unit in the last place of the result
-        // being up to 6e-8 |ln s|); sin_cos to 3e-7 absolute on |x| <= 100 (rounding of x
+        // ln_pos to 3e-7 + 1.2e-7 |ln s| absolute over 1e-30 to 1e30 (the f32 rounding of
+        // the series' terms, and two roundings of the result by half a unit in the last
+        // place, up to 1.2e-7 |ln s| together); sin_cos to 3e-7 absolute on |x| <= 100 (rounding of x
         // reduced by k pi/2 adds about 1e-7 |x| / 2^16 there).
         let mut worst = 0.0f64;
         for i in 0..=60000 {
@@ -154,8 +154,11 @@ mod tests {
             let got = F8::splat(s).ln_pos().0[0] as f64;
             let want = (s as f64).ln();
             let err = (got - want).abs();
-            worst = worst.max(err / (3e-7 + 1e-7 * want.abs()));
-            assert!(err < 3e-7 + 1e-7 * want.abs(), "ln({s}) = {got}");
+            worst = worst.max(err / (3e-7 + 1.2e-7 * want.abs()));
+            assert!(
+                err < 3e-7 + 1.2e-7 * want.abs(),
+                "ln({s}) = {got}, not {want}"
+            );
         }
         println!("ln_pos worst {worst:.2} of the tolerance");
         let mut worst = 0.0f64;

@@ -175,8 +175,8 @@ fn nodes8(k: &Contour, first: usize) -> (F8, F8) {
         } else {
             (o.0[t], s.0[t])
         };
-        let left = (w[0].re.0[t] < 0.0) as u32 + (w[1].re.0[t] < 0.0) as u32
-            + (w[2].re.0[t] < 0.0) as u32;
+        let left =
+            (w[0].re.0[t] < 0.0) as u32 + (w[1].re.0[t] < 0.0) as u32 + (w[2].re.0[t] < 0.0) as u32;
         let mx = if left == 0 {
             C38
         } else if left == 1 {
@@ -198,7 +198,9 @@ fn nodes8(k: &Contour, first: usize) -> (F8, F8) {
     let (rr, ri) = (F8(rr), F8(ri));
     let half_ln_r = F8::splat(0.5) * r.ln_pos();
     let e_re = x - half_ln_r;
-    let mag = (e_re - half_ln_r).map(|v| if v > 80.0 { 80.0 } else { v }).exp();
+    let mag = (e_re - half_ln_r)
+        .map(|v| if v > 80.0 { 80.0 } else { v })
+        .exp();
     let (sn, cs) = theta.sin_cos();
     let (wr, wi) = (mag * cs, mag * sn);
     // (wr + i wi) conj(root), times t'(u) / i = b cosh(u) + i c sinh(u); the real part.
