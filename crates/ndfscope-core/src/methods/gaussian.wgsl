@@ -176,8 +176,10 @@ fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
         t = max((vmax - 1.0) / (2.0 * vmax), lo * (1.0 - 1e-6));
     }
     for (var it = 0u; it < 100u; it++) {
+        // laplace::laplace: Newton on g^(-1/2) - 1, g = 1 - phi'.
         let d = g_derivs(t, v, m2);
-        let step = -d.x / d.y;
+        let g = 1.0 - d.x;
+        let step = 2.0 * g * (sqrt(g) - 1.0) / d.y;
         if !(step > 0.0) || !(step < BIG) {
             break;
         }
