@@ -26,11 +26,13 @@ pub fn ln_z(var: [f64; 3], mu: [f64; 3]) -> f64 {
         let d = (mu[0] * mu[0] + mu[1] * mu[1] + mu[2] * mu[2]).sqrt();
         return ln_z_isotropic(s, d);
     }
-    // Z = (2 pi)^(3/2) sqrt(det Sigma) f_R(1), f_R(1) = 2 f_S(1), S = |x|^2.
+    // Z = (2 pi)^(3/2) sqrt(det Sigma) f_R(1), f_R(1) = 2 f_S(1), S = |x|^2, with
+    // f_S(1) = exp(e) x: one log for both factors.
+    let (e, x, _) = saddle_contour(var, mu);
     1.5 * (2.0 * PI).ln()
-        + 0.5 * (var[0] * var[1] * var[2]).ln()
         + std::f64::consts::LN_2
-        + laplace_ln_f(var, mu)
+        + e
+        + (x * (var[0] * var[1] * var[2]).sqrt()).ln()
 }
 
 /// ln Z for Sigma = s I and a centre at distance d from the origin, exactly:
@@ -261,6 +263,13 @@ pub fn laplace_ln_f(var: [f64; 3], mu: [f64; 3]) -> f64 {
 
 /// [`laplace_ln_f`] and the number of contour nodes it evaluated.
 pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
+    let (e, x, nodes) = saddle_contour(var, mu);
+    (e + x.ln(), nodes)
+}
+
+/// The density of S = |x|^2 at 1 as exp(e) x (e = phi0 but for its log term, which is
+/// in x), and the number of contour nodes evaluated.
+fn saddle_contour(var: [f64; 3], mu: [f64; 3]) -> (f64, f64, usize) {
     let m2 = mu.map(|x| x * x);
     // phi', phi'' and phi''' on the real axis (u_i = 1 + 2 var_i t > 0), one division
     // per factor: with a_i = var_i / u_i and w_i = m_i^2 / u_i^2, phi' = 1 - sum(a + w),
@@ -316,20 +325,19 @@ pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
     let b = sigma;
     let k = (-c3 / (6.0 * c2)).max(0.0).min(RAY_SLOPE / (2.0 * b));
     let c = (2.0 * b * b * k).max(1e-300);
-    // phi at the real saddle, where every u_i > 0: one log of the product.
-    let mut phi0 = t;
+    // phi at the real saddle, where every u_i > 0, but for its log term -1/2 ln(prod).
+    let mut e = t;
     let mut prod = 1.0;
     let (mut a, mut ga, mut g_sum) = ([0f32; 3], [0f32; 3], 0.0f64);
     for i in 0..3 {
         let u = 1.0 + 2.0 * var[i] * t;
         prod *= u;
-        phi0 -= m2[i] * t / u;
+        e -= m2[i] * t / u;
         let (ai, gi) = (2.0 * var[i] / u, m2[i] / (u * u));
         a[i] = ai as f32;
         ga[i] = (gi * ai) as f32;
         g_sum += gi;
     }
-    phi0 -= 0.5 * prod.ln();
     // f = 1/pi int_0^inf Re[exp(phi(t(u))) t'(u) / i] du, scaled by exp(-phi0): the
     // saddle's node 0.5 b, then the others in f32 lanes.
     let k = Contour {
@@ -343,13 +351,14 @@ pub fn laplace(var: [f64; 3], mu: [f64; 3]) -> (f64, usize) {
     let sum = 0.5 * b + rest;
     let h = CONTOUR_STEP;
     let integral = sum * h / PI;
-    let ln_f = if integral > 0.0 && integral.is_finite() {
-        phi0 + integral.ln()
+    // phi0 = e - 1/2 ln(prod): f = exp(phi0) integral = exp(e) integral / sqrt(prod).
+    let x = if integral > 0.0 && integral.is_finite() {
+        integral / prod.sqrt()
     } else {
         // The saddle-point approximation, should the quadrature ever fail.
-        phi0 - 0.5 * (2.0 * PI * c2).ln()
+        1.0 / (2.0 * PI * c2 * prod).sqrt()
     };
-    (ln_f, nodes)
+    (e, x, nodes)
 }
 
 #[cfg(test)]
