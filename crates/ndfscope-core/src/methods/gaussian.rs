@@ -23,14 +23,18 @@
 //! transform E[exp(-t |x|^2)] = prod_i (1 + 2 s_i t)^(-1/2) exp(-m_i^2 t / (1 + 2 s_i t))
 //! (s_i, m_i: eigenvalues of Sigma and M1 in its eigenframe), taken by a trapezoid rule
 //! on a contour through the saddle point that bends like the path of steepest descent:
-//! at most 64 nodes (12 to 20 measured), each one complex square root (its branch told
-//! by the signs of Re(1 + 2 s_i t), so no complex logarithm), one real log, one exp and
-//! one sin_cos, after a 3x3 Jacobi eigen-solve and a Newton search for the saddle (no
-//! exp). Measured against a brute-force sphere quadrature (4M-point Fibonacci grid,
-//! itself exact to 1e-7) over round, elongated (variance ratio up to 1000), ring-shaped
-//! and two-peaked (V-grooves of 5 to 60 degrees) footprints and nearly uniform ones
-//! (M1 ~ 0), alpha 1 to 1024 and GGX roughness 0.2 to 1, its worst relative error is
-//! 1e-5 (the tests assert 1e-4: Z scales the whole lobe, so that is a 1e-4 relative
+//! after a 3x3 eigen-solve (the isolated eigenvalue in closed form, the other two by one
+//! exact rotation; [`sym3::eigen`]) and a Newton search for the saddle in f64, at most
+//! 64 nodes (12 to 20 measured), eight at a time in f32 lanes in the saddle's frame
+//! (no cancellation), each one complex square root (its branch told by the signs of
+//! Re(1 + 2 s_i t), so no complex logarithm) and one lane log, exp and sin_cos
+//! ([`crate::numerics::laplace`]); about 0.6 us a lobe, against 1.3 to 1.8 us for the
+//! f64 nodes and Jacobi rotations before. Measured against a brute-force sphere
+//! quadrature (4M-point Fibonacci grid, itself exact to 1e-7) over round, elongated
+//! (variance ratio up to 1000), ring-shaped and two-peaked (V-grooves of 5 to 60
+//! degrees) footprints and nearly uniform ones (M1 ~ 0), alpha 1 to 1024 and GGX
+//! roughness 0.2 to 1, its worst relative error is 9.7e-6, the trapezoid rule's own
+//! (the f64 nodes gave the same) (the tests assert 1e-4: Z scales the whole lobe, so that is a 1e-4 relative
 //! error in every pixel's specular term, below a tenth of one 8-bit display step).
 //! Z is not tabulated: it depends on five numbers (the three variances and the centre's
 //! direction in their frame, not only its length), and the saddlepoint approximation

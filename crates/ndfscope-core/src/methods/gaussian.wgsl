@@ -1,8 +1,10 @@
 // 3D Gaussian of normals (src/methods/gaussian.rs): Sigma = M2 - M1 M1^T + I / alpha,
 // f_A(h) = G(h) / Z on the sphere. Z follows the Rust scheme step by step, in f32: the
 // closed form when Sigma is isotropic, otherwise (2 pi)^(3/2) sqrt(det Sigma) 2 f_S(1),
-// f_S(1) by the Bromwich integral on the bent contour through the Newton saddle, after
-// a cyclic Jacobi eigen-solve. Where f32 would cancel (1 - exp(-x) for small x) a series
+// f_S(1) by the Bromwich integral on the bent contour through the Newton saddle, the
+// same nodes in the saddle's frame (one at a time here). Its eigen-solve is cyclic
+// Jacobi rotations (the Rust one, sym3::eigen, takes the isolated eigenvalue in closed
+// form; both give the eigen-system to f32's precision here). Where f32 would cancel (1 - exp(-x) for small x) a series
 // stands in; the tolerances that stop f64 iterations are loosened to f32's precision.
 
 const MAX_LAYERS: u32 = 3u;
@@ -120,18 +122,22 @@ fn c_sqrt(u: vec2f, r: f32) -> vec2f {
     return vec2f(u.y / (2.0 * b), b);
 }
 
-/// laplace::node: exp(phi(z) - phi0) (xy) and Re(phi(z) - phi0) (z), for Im z > 0.
-fn g_node(z: vec2f, v: vec3f, m2: vec3f, phi0: f32) -> vec3f {
-    let u0 = vec2f(1.0 + 2.0 * v.x * z.x, 2.0 * v.x * z.y);
-    let u1 = vec2f(1.0 + 2.0 * v.y * z.x, 2.0 * v.y * z.y);
-    let u2 = vec2f(1.0 + 2.0 * v.z * z.x, 2.0 * v.z * z.y);
-    let left = u32(u0.x < 0.0) + u32(u1.x < 0.0) + u32(u2.x < 0.0);
-    let u01 = c_mul(u0, u1);
-    let p = c_mul(u01, u2);
-    let num = m2.x * c_mul(u1, u2) + m2.y * c_mul(u0, u2) + m2.z * u01;
+/// laplace::nodes8, one node: exp(phi(z) - phi0) (xy) and Re(phi(z) - phi0) (z) at
+/// z = t0 + dz, in the saddle's frame: phi(z) - phi0 = lin dz + dz^2 sum_i ga_i / w_i
+/// - 1/2 sum_i ln w_i, w_i = 1 + a_i dz (no cancellation in f32).
+fn g_node(dz: vec2f, a: vec3f, ga: vec3f, lin: f32) -> vec3f {
+    let w0 = vec2f(1.0 + a.x * dz.x, a.x * dz.y);
+    let w1 = vec2f(1.0 + a.y * dz.x, a.y * dz.y);
+    let w2 = vec2f(1.0 + a.z * dz.x, a.z * dz.y);
+    let left = u32(w0.x < 0.0) + u32(w1.x < 0.0) + u32(w2.x < 0.0);
+    let w01 = c_mul(w0, w1);
+    let p = c_mul(w01, w2);
+    let num = ga.x * c_mul(w1, w2) + ga.y * c_mul(w0, w2) + ga.z * w01;
     let n = dot(p, p);
-    let zn = c_mul(z, num);
-    let q = vec2f(zn.x * p.x + zn.y * p.y, zn.y * p.x - zn.x * p.y) / n;
+    let q = vec2f(num.x * p.x + num.y * p.y, num.y * p.x - num.x * p.y) / n;
+    let e = c_mul(vec2f(dz.x * dz.x - dz.y * dz.y, 2.0 * dz.x * dz.y), q);
+    let x = lin * dz.x + e.x;
+    let theta = lin * dz.y + e.y;
     let r = sqrt(n);
     var root = c_sqrt(p, r);
     let mids = array<vec2f, 4>(
@@ -144,10 +150,9 @@ fn g_node(z: vec2f, v: vec3f, m2: vec3f, phi0: f32) -> vec3f {
         root = -root;
     }
     let ln_r = log(r);
-    let e_re = z.x - q.x - phi0 - 0.5 * ln_r;
-    let mag = exp(e_re - 0.5 * ln_r);
-    let e_im = z.y - q.y;
-    let w = c_mul(vec2f(mag * cos(e_im), mag * sin(e_im)), vec2f(root.x, -root.y));
+    let e_re = x - 0.5 * ln_r;
+    let mag = exp(min(e_re - 0.5 * ln_r, 80.0));
+    let w = c_mul(vec2f(mag * cos(theta), mag * sin(theta)), vec2f(root.x, -root.y));
     return vec3f(w, e_re);
 }
 
@@ -195,31 +200,39 @@ fn g_laplace_ln_f(v: vec3f, mu: vec3f) -> f32 {
     let c = max(2.0 * b * b * k, 1e-30);
     var phi0 = t;
     var prod = 1.0;
+    var a: vec3f;
+    var ga: vec3f;
+    var g_sum = 0.0;
     for (var i = 0u; i < 3u; i++) {
         let u = 1.0 + 2.0 * v[i] * t;
         prod *= u;
         phi0 -= m2[i] * t / u;
+        a[i] = 2.0 * v[i] / u;
+        let g = m2[i] / (u * u);
+        ga[i] = g * a[i];
+        g_sum += g;
     }
     phi0 -= 0.5 * log(prod);
-    let sh_h = sinh(G_CONTOUR_STEP);
-    let ch_h = cosh(G_CONTOUR_STEP);
+    let lin = 1.0 - g_sum;
+    // sinh(u_j) and cosh(u_j) - 1 by the addition formulas (laplace::NODE_TABLE).
+    let sh_h = 0.25261232;
+    let cm_h = 0.031413100;
     var sh = 0.0;
-    var ch = 1.0;
+    var cm = 0.0;
     var sum = 0.5 * b;
     for (var j = 1u; j <= G_CONTOUR_NODES; j++) {
         let u = f32(j) * G_CONTOUR_STEP;
-        let sh_next = sh * ch_h + ch * sh_h;
-        ch = ch * ch_h + sh * sh_h;
+        let sh_next = sh * (1.0 + cm_h) + (1.0 + cm) * sh_h;
+        cm = cm * (1.0 + cm_h) + cm_h + sh * sh_h;
         sh = sh_next;
-        let z = vec2f(t - c * (ch - 1.0), b * sh);
-        let e = g_node(z, v, m2, phi0);
+        let e = g_node(vec2f(-c * cm, b * sh), a, ga, lin);
         if e.z < -G_CONTOUR_CUT {
             if u > 2.0 {
                 break;
             }
             continue;
         }
-        let w = c_mul(e.xy, vec2f(b * ch, c * sh));
+        let w = c_mul(e.xy, vec2f(b * (1.0 + cm), c * sh));
         sum += w.x;
     }
     let integral = sum * G_CONTOUR_STEP / PI;

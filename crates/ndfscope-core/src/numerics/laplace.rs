@@ -7,11 +7,25 @@
 //! the sphere. That density is the inverse Laplace transform of the closed-form
 //! transform E[exp(-t |x|^2)] = prod_i (1 + 2 s_i t)^(-1/2) exp(-m_i^2 t / (1 + 2 s_i t))
 //! (s_i, m_i: eigenvalues of Sigma and m in its eigenframe), taken by a trapezoid rule on
-//! a contour through the saddle point that bends like the path of steepest descent: at
-//! most 64 nodes, each one complex square root (its branch told by the signs of
-//! Re(1 + 2 s_i t), no complex logarithm), one real log, one exp and one sin_cos, after a
-//! Newton search for the saddle (no exp). The accuracy is measured in the Gaussian method's tests against
-//! a brute-force sphere quadrature.
+//! a contour through the saddle point that bends like the path of steepest descent.
+//!
+//! How: a Newton search in f64 for the saddle t0 (on g^(-1/2) - 1, about 6 steps, no
+//! exp), then at most 64 nodes (12 to 20 on real maps) evaluated eight at a time in f32
+//! lanes, in the saddle's frame z = t0 + dz, where every term of phi(z) - phi(t0) is
+//! the size of its own contribution (no cancellation however large t0 and phi(t0)):
+//! per node one complex square root (its branch told by the signs of Re(1 + 2 s_i z), no
+//! complex logarithm), one lane log, exp and sin_cos (polynomials of
+//! [`super::fast_math`]), built for AVX2 where the CPU has it and with the same
+//! operations, so the same bits, where it has not. The nodes' sum is kept in f64; one
+//! log at the end.
+//!
+//! Accuracy: against a brute-force sphere quadrature (the Gaussian method's
+//! `z_against_brute_force`: round, elongated, ring-shaped, two-peaked and nearly
+//! uniform lobes, alpha 1 to 1024, GGX roughness 0.2 to 1) the worst relative error of Z
+//! is 9.7e-6, as with the f64 nodes before: the trapezoid rule's own error, not f32's
+//! (the lanes' rounding, about 1e-6 relative per node, stays below it); the test asserts
+//! 1e-4. Where the isotropic closed form is known the general path is within 9.1e-6 of
+//! it in ln Z.
 
 use super::lanes::{F8, LANES};
 use std::f64::consts::PI;
