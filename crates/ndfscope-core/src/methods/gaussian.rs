@@ -25,7 +25,7 @@
 //! on a contour through the saddle point that bends like the path of steepest descent:
 //! after a 3x3 eigen-solve (the isolated eigenvalue in closed form, the other two by one
 //! exact rotation; [`sym3::eigen`]) and a Newton search for the saddle in f64, at most
-//! 64 nodes (12 to 20 measured), eight at a time in f32 lanes in the saddle's frame
+//! 64 nodes (12 to 16 on average), eight at a time in f32 lanes in the saddle's frame
 //! (no cancellation), each one complex square root (its branch told by the signs of
 //! Re(1 + 2 s_i t), so no complex logarithm) and one lane log, exp and sin_cos
 //! ([`crate::numerics::laplace`]); about 0.6 us a lobe, against 1.3 to 1.8 us for the

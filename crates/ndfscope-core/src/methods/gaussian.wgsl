@@ -15,7 +15,7 @@ const G_MAX_EXTRA: f32 = 1e3;
 const G_CONTOUR_NODES: u32 = 64u;
 const G_CONTOUR_STEP: f32 = 0.25;
 const G_RAY_SLOPE: f32 = 0.5;
-const G_CONTOUR_CUT: f32 = 30.0;
+const G_CONTOUR_CUT: f32 = 20.0;
 
 /// The lobe in its eigenframe (gaussian::Lobe).
 struct GLobe {

@@ -10,8 +10,8 @@
 //! a contour through the saddle point that bends like the path of steepest descent.
 //!
 //! How: a Newton search in f64 for the saddle t0 (on g^(-1/2) - 1, about 6 steps, no
-//! exp), then at most 64 nodes (12 to 20 on real maps) evaluated eight at a time in f32
-//! lanes, in the saddle's frame z = t0 + dz, where every term of phi(z) - phi(t0) is
+//! exp), then at most 64 nodes (12 to 16 on average over the brick's pyramid) evaluated
+//! eight at a time in f32 lanes, in the saddle's frame z = t0 + dz, where every term of phi(z) - phi(t0) is
 //! the size of its own contribution (no cancellation however large t0 and phi(t0)):
 //! per node one complex square root (its branch told by the signs of Re(1 + 2 s_i z), no
 //! complex logarithm), one lane log, exp and sin_cos (polynomials of
@@ -68,9 +68,12 @@ const CONTOUR_NODES: usize = 64;
 const CONTOUR_STEP: f64 = 0.25;
 /// Asymptotic slope of the contour (leftwards per unit upwards).
 const RAY_SLOPE: f64 = 0.5;
-/// Nodes where |exp(phi - phi0)| < exp(-CONTOUR_CUT) add nothing the sum can hold (the
-/// sum is at least the saddle's 0.5 b, the nodes beyond decay double exponentially).
-const CONTOUR_CUT: f32 = 30.0;
+/// Nodes where |exp(phi - phi0)| < exp(-CONTOUR_CUT) = 2e-9 add less than the f32 nodes'
+/// own rounding (about 1e-7 of each; the sum is at least the saddle's 0.5 b, and the
+/// nodes beyond decay double exponentially). A cut at 30 took 1.5 more nodes a lobe at
+/// alpha 8 (18 against 16.0 on the brick's pyramid); the brute-force test's worst error
+/// moved from 9.72e-6 to 9.73e-6.
+const CONTOUR_CUT: f32 = 20.0;
 
 /// sinh(u_j) and cosh(u_j) - 1 at the nodes u_j = j CONTOUR_STEP, j = 1..=CONTOUR_NODES,
 /// by the addition formulas from those of the step (cosh - 1 carried as itself, so it
