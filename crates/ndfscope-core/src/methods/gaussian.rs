@@ -215,7 +215,7 @@ impl Lobe {
         ];
         let (mut cov, axes) = sym3::eigen(c);
         for e in cov.iter_mut() {
-            if !(*e > COV_NOISE) {
+            if e.is_nan() || *e <= COV_NOISE {
                 *e = 0.0;
             }
         }

@@ -324,7 +324,7 @@ fn saddle_contour(var: [f64; 3], mu: [f64; 3]) -> (f64, f64, usize) {
         let d = derivs(t);
         let g = 1.0 - d[0];
         let step = 2.0 * g * (g.sqrt() - 1.0) / d[1];
-        if !(step > 0.0) || !step.is_finite() {
+        if !step.is_finite() || step <= 0.0 {
             break;
         }
         t += step;
@@ -381,6 +381,46 @@ fn saddle_contour(var: [f64; 3], mu: [f64; 3]) -> (f64, f64, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lane_paths_give_the_same_bits() {
+        // The AVX2 build of the nodes (where the CPU has it) against the baseline build:
+        // the same operations, so the same sums, over the nodes of lobes from tight to
+        // wide (contours through a point off the saddle: only the bits are compared).
+        let mut checked = 0;
+        for v0 in [1e-6f64, 1e-3, 0.1, 2.0] {
+            for r in [1.0f64, 3.0, 1000.0] {
+                for d in [0.0f64, 0.5, 0.95, 1.0] {
+                    let var = [v0, v0 * r, v0 * r.sqrt()];
+                    let mu = [0.1 * d, -0.2 * d, 0.97 * d];
+                    let m2 = mu.map(|x| x * x);
+                    let t = 0.3 / v0;
+                    let mut k = Contour {
+                        a: [0.0; 3],
+                        ga: [0.0; 3],
+                        lin: 0.0,
+                        b: (v0.sqrt()) as f32,
+                        c: (0.2 * v0.sqrt()) as f32,
+                    };
+                    let mut g_sum = 0.0;
+                    for i in 0..3 {
+                        let u = 1.0 + 2.0 * var[i] * t;
+                        let (ai, gi) = (2.0 * var[i] / u, m2[i] / (u * u));
+                        k.a[i] = ai as f32;
+                        k.ga[i] = (gi * ai) as f32;
+                        g_sum += gi;
+                    }
+                    k.lin = (1.0 - g_sum) as f32;
+                    let (a, na) = contour(&k);
+                    let (b, nb) = contour_body(&k);
+                    assert!(a.is_finite() && na > 0, "{var:?} {mu:?}: {a} {na}");
+                    assert_eq!((a.to_bits(), na), (b.to_bits(), nb), "{var:?} {mu:?}");
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, 48);
+    }
 
     #[test]
     fn laplace_inversion_matches_isotropic_closed_form() {

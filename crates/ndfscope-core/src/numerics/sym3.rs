@@ -25,7 +25,7 @@ pub fn eigen(s: Sym3) -> ([f64; 3], [[f64; 3]; 3]) {
     let (b0, b1, b2) = (s[0] - q, s[1] - q, s[2] - q);
     let off2 = s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
     let p = ((b0 * b0 + b1 * b1 + b2 * b2 + 2.0 * off2) / 6.0).sqrt();
-    if !(p > 1e-9 * scale) {
+    if p.is_nan() || p <= 1e-9 * scale {
         return eigen_jacobi(s);
     }
     // det((A - q I) / p) / 2 = cos(3 phi): the eigenvalues are q + 2 p cos(phi + 2 pi k/3).
@@ -55,7 +55,7 @@ pub fn eigen(s: Sym3) -> ([f64; 3], [[f64; 3]; 3]) {
             (best, v0) = (n, c);
         }
     }
-    if !(best > 0.0) || !best.is_finite() {
+    if !best.is_finite() || best <= 0.0 {
         return eigen_jacobi(s);
     }
     v0 = v0.map(|x| x / best.sqrt());
