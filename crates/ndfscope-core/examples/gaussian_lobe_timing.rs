@@ -1,14 +1,16 @@
 //! Times the Gaussian method's lobe construction (the eigen-solve and Z, what a render
 //! pays once per pixel) over the real parameters of a map's pyramid: every texel of
 //! levels 1 to 8 and blends of neighbouring levels' texels (what trilinear taps give),
-//! at a few alphas. Prints ns per lobe and the mean number of contour nodes.
+//! at a few alphas. Prints ns per lobe and the mean number of contour nodes, then, at
+//! alpha 64, the eigen-solve (and cyclic Jacobi's) and Z alone over the same lobes.
 //!
 //! `cargo run --release -p ndfscope-core --example gaussian_lobe_timing -- <map>`
 
 use ndfscope_core::map::{self, LoadOptions};
 use ndfscope_core::methods::gaussian::Lobe;
 use ndfscope_core::methods::{METHODS, MethodSettings};
-use ndfscope_core::numerics::laplace::laplace;
+use ndfscope_core::numerics::laplace::{laplace, ln_z};
+use ndfscope_core::numerics::sym3;
 use ndfscope_core::render::Prepared;
 use std::time::Instant;
 
@@ -76,4 +78,36 @@ fn main() {
             nodes as f64 / general.max(1) as f64
         );
     }
+    let lobes: Vec<Lobe> = params.iter().map(|q| Lobe::new(q, 1.0 / 64.0)).collect();
+    let covs: Vec<[f64; 6]> = params
+        .iter()
+        .map(|q| {
+            let q: Vec<f64> = q.iter().map(|&x| x as f64).collect();
+            let m = [q[0], q[1], q[2]];
+            [
+                q[3] - m[0] * m[0],
+                q[4] - m[1] * m[1],
+                q[5] - m[2] * m[2],
+                q[6] - m[0] * m[1],
+                q[7] - m[0] * m[2],
+                q[8] - m[1] * m[2],
+            ]
+        })
+        .collect();
+    let n = params.len() as f64;
+    let best_of = |f: &dyn Fn() -> f64| {
+        (0..3)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(f());
+                t.elapsed().as_secs_f64() * 1e9 / n
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let eig = best_of(&|| covs.iter().map(|c| sym3::eigen(*c).0[0]).sum());
+    let jac = best_of(&|| covs.iter().map(|c| sym3::eigen_jacobi(*c).0[0]).sum());
+    let z = best_of(&|| lobes.iter().map(|l| ln_z(l.var, l.mu)).sum());
+    println!(
+        "alpha    64: eigen-solve {eig:.1} ns (cyclic Jacobi {jac:.1} ns), Z alone {z:.1} ns (best of 3)"
+    );
 }
