@@ -7,7 +7,7 @@
 //! `cargo run --release -p ndfscope-core --example gaussian_lobe_timing -- <map>`
 
 use ndfscope_core::map::{self, LoadOptions};
-use ndfscope_core::methods::gaussian::Lobe;
+use ndfscope_core::methods::gaussian::{self, Lobe};
 use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::numerics::laplace::{laplace, ln_z};
 use ndfscope_core::numerics::sym3;
@@ -82,16 +82,11 @@ fn main() {
     let covs: Vec<[f64; 6]> = params
         .iter()
         .map(|q| {
-            let q: Vec<f64> = q.iter().map(|&x| x as f64).collect();
-            let m = [q[0], q[1], q[2]];
-            [
-                q[3] - m[0] * m[0],
-                q[4] - m[1] * m[1],
-                q[5] - m[2] * m[2],
-                q[6] - m[0] * m[1],
-                q[7] - m[0] * m[2],
-                q[8] - m[1] * m[2],
-            ]
+            let mut m = [0.0f64; 9];
+            for (d, s) in m.iter_mut().zip(q) {
+                *d = f64::from(*s);
+            }
+            gaussian::covariance(&m)
         })
         .collect();
     let n = params.len() as f64;

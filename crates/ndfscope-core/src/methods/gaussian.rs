@@ -174,6 +174,20 @@ fn sane(x: f64, lo: f64, hi: f64) -> f64 {
     if x >= lo { x.min(hi) } else { lo }
 }
 
+/// The covariance M2 - M1 M1^T of the 9 moments (M1, then M2 as xx, yy, zz, xy, xz, yz),
+/// in the same order as M2.
+pub fn covariance(q: &[f64; 9]) -> [f64; 6] {
+    let m = [q[0], q[1], q[2]];
+    [
+        q[3] - m[0] * m[0],
+        q[4] - m[1] * m[1],
+        q[5] - m[2] * m[2],
+        q[6] - m[0] * m[1],
+        q[7] - m[0] * m[2],
+        q[8] - m[1] * m[2],
+    ]
+}
+
 /// The Gaussian of one texel's parameters, in the eigenframe of its covariance.
 #[derive(Clone, Copy, Debug)]
 pub struct Lobe {
@@ -205,15 +219,7 @@ impl Lobe {
             q = [0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
         }
         let m = [q[0], q[1], q[2]];
-        let c = [
-            q[3] - m[0] * m[0],
-            q[4] - m[1] * m[1],
-            q[5] - m[2] * m[2],
-            q[6] - m[0] * m[1],
-            q[7] - m[0] * m[2],
-            q[8] - m[1] * m[2],
-        ];
-        let (mut cov, axes) = sym3::eigen(c);
+        let (mut cov, axes) = sym3::eigen(covariance(&q));
         for e in cov.iter_mut() {
             if e.is_nan() || *e <= COV_NOISE {
                 *e = 0.0;

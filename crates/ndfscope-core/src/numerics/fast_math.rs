@@ -44,15 +44,7 @@ impl F8 {
             e[t] = ((b >> 23) as i32 - 127) as f32;
             m[t] = f32::from_bits((b & 0x007f_ffff) | 0x3f80_0000);
         }
-        let (e, m) = (F8(e), F8(m));
-        let one = F8::splat(1.0);
-        let z = (m - one) / (m + one);
-        let z2 = z * z;
-        let mut p = F8::splat(1.0 / 9.0);
-        for c in [1.0 / 7.0, 1.0 / 5.0, 1.0 / 3.0, 1.0] {
-            p = p * z2 + F8::splat(c);
-        }
-        e * F8::splat(std::f32::consts::LN_2) + F8::splat(2.0) * z * p
+        ln_series(F8(e), F8(m))
     }
 
     /// ln(s) for any positive normal s, to about 1e-9 absolute plus f32 rounding: as
@@ -69,15 +61,7 @@ impl F8 {
             let ex = if big { 0x3f00_0000 } else { 0x3f80_0000 };
             m[t] = f32::from_bits((b & 0x007f_ffff) | ex);
         }
-        let (e, m) = (F8(e), F8(m));
-        let one = F8::splat(1.0);
-        let z = (m - one) / (m + one);
-        let z2 = z * z;
-        let mut p = F8::splat(1.0 / 9.0);
-        for c in [1.0 / 7.0, 1.0 / 5.0, 1.0 / 3.0, 1.0] {
-            p = p * z2 + F8::splat(c);
-        }
-        e * F8::splat(std::f32::consts::LN_2) + F8::splat(2.0) * z * p
+        ln_series(F8(e), F8(m))
     }
 
     /// (sin x, cos x) for |x| <= 1e5 (x is clamped there), to about 2e-7 absolute plus
@@ -116,6 +100,20 @@ impl F8 {
         }
         (F8(sn), F8(cs))
     }
+}
+
+/// e ln 2 + ln m, ln m = 2 atanh z = 2 (z + z^3/3 + ... + z^9/9), z = (m - 1)/(m + 1): the
+/// series both lane logs end with.
+#[inline(always)]
+fn ln_series(e: F8, m: F8) -> F8 {
+    let one = F8::splat(1.0);
+    let z = (m - one) / (m + one);
+    let z2 = z * z;
+    let mut p = F8::splat(1.0 / 9.0);
+    for c in [1.0 / 7.0, 1.0 / 5.0, 1.0 / 3.0, 1.0] {
+        p = p * z2 + F8::splat(c);
+    }
+    e * F8::splat(std::f32::consts::LN_2) + F8::splat(2.0) * z * p
 }
 
 #[cfg(test)]
