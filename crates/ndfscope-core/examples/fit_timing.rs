@@ -65,16 +65,12 @@ fn main() {
     let (w, h) = (m.width, m.height);
     let map = Arc::new(m);
     let fp = Footprints::new(w, h);
-    // The overlap table's rows the bake reads (at one roughness, those around its alpha;
-    // under the roughness map, every row): made here so that their time shows apart.
+    // The overlap table's rows the bake reads (those around its texels' alphas), made
+    // here as the bake makes them, so that their time shows apart.
     let t = Instant::now();
-    let (lo, hi) = if rough == "map" {
-        (ndfscope_core::ggx::ALPHA_MIN, 1.0)
-    } else {
-        let a = ndfscope_core::ggx::alpha_from_roughness(constant);
-        (a, a)
-    };
-    ndfscope_core::ggx_fit::warm_up_for(lo, hi);
+    let (lo, hi) = roughness.range();
+    let alpha = ndfscope_core::ggx::alpha_from_roughness;
+    ndfscope_core::ggx_fit::warm_up_for(alpha(lo), alpha(hi));
     println!("table rows {:8.2} s", t.elapsed().as_secs_f64());
     let mut file = out.map(|p| std::fs::File::create(p).expect("output"));
     let mut total = 0.0;

@@ -9,7 +9,7 @@
 use ndfscope_core::map::{self, LoadOptions};
 use ndfscope_core::methods::gaussian::{self, Lobe};
 use ndfscope_core::methods::{METHODS, MethodSettings};
-use ndfscope_core::numerics::laplace::{laplace, ln_z};
+use ndfscope_core::numerics::laplace::{isotropic, laplace, ln_z};
 use ndfscope_core::numerics::sym3;
 use ndfscope_core::render::Prepared;
 use std::time::Instant;
@@ -49,31 +49,32 @@ fn main() {
         }
     }
     println!("{} parameter sets", params.len());
+    // The least time of `reps` runs of `f` over every parameter set, in ns per set.
+    let n = params.len() as f64;
+    let best_of = |reps: usize, f: &dyn Fn() -> f64| {
+        (0..reps)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(f());
+                t.elapsed().as_secs_f64() * 1e9 / n
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
     for alpha in [8.0f64, 64.0, 512.0] {
         let mut nodes = 0usize;
         let mut general = 0usize;
         for q in &params {
             let l = Lobe::new(q, 1.0 / alpha);
-            let vmax = l.var[0].max(l.var[1]).max(l.var[2]);
-            let vmin = l.var[0].min(l.var[1]).min(l.var[2]);
-            if vmax - vmin > 1e-12 * vmax {
+            if !isotropic(l.var) {
                 nodes += laplace(l.var, l.mu).1;
                 general += 1;
             }
         }
-        let mut best = f64::INFINITY;
-        for _ in 0..5 {
-            let t = Instant::now();
-            let mut acc = 0.0;
-            for q in &params {
-                acc += Lobe::new(q, 1.0 / alpha).ln_z;
-            }
-            std::hint::black_box(acc);
-            best = best.min(t.elapsed().as_secs_f64());
-        }
+        let best = best_of(5, &|| {
+            params.iter().map(|q| Lobe::new(q, 1.0 / alpha).ln_z).sum()
+        });
         println!(
-            "alpha {alpha:>5}: {:7.1} ns per lobe (best of 5), {:.1}% on the contour, {:.1} nodes there",
-            best * 1e9 / params.len() as f64,
+            "alpha {alpha:>5}: {best:7.1} ns per lobe (best of 5), {:.1}% on the contour, {:.1} nodes there",
             100.0 * general as f64 / params.len() as f64,
             nodes as f64 / general.max(1) as f64
         );
@@ -89,19 +90,11 @@ fn main() {
             gaussian::covariance(&m)
         })
         .collect();
-    let n = params.len() as f64;
-    let best_of = |f: &dyn Fn() -> f64| {
-        (0..3)
-            .map(|_| {
-                let t = Instant::now();
-                std::hint::black_box(f());
-                t.elapsed().as_secs_f64() * 1e9 / n
-            })
-            .fold(f64::INFINITY, f64::min)
-    };
-    let eig = best_of(&|| covs.iter().map(|c| sym3::eigen(*c).0[0]).sum());
-    let jac = best_of(&|| covs.iter().map(|c| sym3::eigen_jacobi(*c).0[0]).sum());
-    let z = best_of(&|| lobes.iter().map(|l| ln_z(l.var, l.mu)).sum());
+    let eig = best_of(3, &|| covs.iter().map(|c| sym3::eigen(*c).0[0]).sum());
+    let jac = best_of(3, &|| {
+        covs.iter().map(|c| sym3::eigen_jacobi(*c).0[0]).sum()
+    });
+    let z = best_of(3, &|| lobes.iter().map(|l| ln_z(l.var, l.mu)).sum());
     println!(
         "alpha    64: eigen-solve {eig:.1} ns (cyclic Jacobi {jac:.1} ns), Z alone {z:.1} ns (best of 3)"
     );

@@ -203,16 +203,7 @@ fn overlap_idx(t: &Table, (ia, fa): (usize, f64), (ib, fb): (usize, f64), tan_ha
         return 0.0;
     }
     if tan_half == 0.0 {
-        // The rows' first entries (the same values, without making the rows).
-        let mut acc = 0.0f64;
-        for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
-            for (db, wb) in [(0, 1.0 - fb), (1, fb)] {
-                if wa != 0.0 && wb != 0.0 {
-                    acc += wa * wb * f64::from(t.ln_at0(ia + da, ib + db));
-                }
-            }
-        }
-        return ln_to_o(acc);
+        return ln_to_o(t.ln_o_at0((ia, fa), (ib, fb)));
     }
     let u = t.u_index(tan_half);
     let mut acc = 0.0f64;

@@ -95,29 +95,21 @@ impl Nodes {
     }
 
     fn of_places(t: &Table, places: impl Iterator<Item = Place>) -> Self {
-        let mut rows: Vec<[f64; NA]> = Vec::new();
-        let mut w = Vec::new();
-        for ((ia, fa), u, wx) in places {
-            let mut row = [0.0f64; NA];
+        let places: Vec<Place> = places.collect();
+        let n = places.len();
+        let mut cols = vec![0.0; NA * n];
+        for (x, &((ia, fa), u, _)) in places.iter().enumerate() {
             for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
                 if wa == 0.0 {
                     continue;
                 }
                 let (r0, r1, fu) = t.ln_row(ia + da, u);
-                for ((o, a), b) in row.iter_mut().zip(r0).zip(r1) {
-                    *o += wa * (f64::from(*a) * (1.0 - fu) + f64::from(*b) * fu);
+                for (j, (a, b)) in r0.iter().zip(r1).enumerate() {
+                    cols[j * n + x] += wa * (f64::from(*a) * (1.0 - fu) + f64::from(*b) * fu);
                 }
             }
-            rows.push(row);
-            w.push(wx);
         }
-        let n = w.len();
-        let mut cols = vec![0.0; NA * n];
-        for (x, row) in rows.iter().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                cols[j * n + x] = *v;
-            }
-        }
+        let w = places.iter().map(|p| p.2).collect();
         Nodes { cols, w }
     }
 
@@ -137,11 +129,8 @@ impl Nodes {
         let n = self.w.len();
         let (c0, c1) = (&self.cols[ib * n..][..n], &self.cols[(ib + 1) * n..][..n]);
         let cross = cross_sum(c0, c1, &self.w, fb);
-        // |g|^2 = O(alpha', alpha', 0), as `overlap_idx` reads it.
-        let at = |i: usize, j: usize| f64::from(t.ln_at0(i, j));
-        let ln_g = (1.0 - fb) * ((1.0 - fb) * at(ib, ib) + fb * at(ib, ib + 1))
-            + fb * ((1.0 - fb) * at(ib + 1, ib) + fb * at(ib + 1, ib + 1));
-        o_of_ln(ln_g) - 2.0 * cross
+        // |g|^2 = O(alpha', alpha', 0).
+        o_of_ln(t.ln_o_at0((ib, fb), (ib, fb))) - 2.0 * cross
     }
 }
 

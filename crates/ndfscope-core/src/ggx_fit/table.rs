@@ -56,9 +56,8 @@ fn w_span(a: f64, b: f64) -> f64 {
     w_max(a + b)
 }
 
-/// The index of node pair (i, j) among the pairs i <= j.
+/// The index of node pair (i, j), i <= j, among those pairs.
 fn pair_index(i: usize, j: usize) -> usize {
-    let (i, j) = (i.min(j), i.max(j));
     i * NA - i * (i + 1) / 2 + j
 }
 
@@ -84,13 +83,16 @@ pub fn warm_up_for(lo: f32, hi: f32) {
     let (lo, hi) = (lo.min(hi), lo.max(hi));
     let first = alpha_index(t, f64::from(lo)).0;
     let last = (alpha_index(t, f64::from(hi)).0 + 1).min(NA - 1);
-    let mut need: Vec<usize> = (first..=last)
-        .flat_map(|i| (0..NA).map(move |j| pair_index(i, j)))
+    // Each pair once: (i, j) with j >= i, or j below the range.
+    let need: Vec<(usize, usize)> = (first..=last)
+        .flat_map(|i| {
+            (0..NA)
+                .filter(move |&j| j >= i || j < first)
+                .map(move |j| (i, j))
+        })
         .collect();
-    need.sort_unstable();
-    need.dedup();
-    need.par_iter().for_each(|&p| {
-        t.pair(p);
+    need.par_iter().for_each(|&(i, j)| {
+        t.pair(i, j);
     });
     (first..=last).into_par_iter().for_each(|i| {
         t.row(i);
@@ -135,15 +137,10 @@ pub(super) fn table() -> &'static Table {
 }
 
 impl Table {
-    /// The quadrature row of pair index `p` (made on first use).
-    fn pair(&self, p: usize) -> &[f32] {
-        self.pairs[p].get_or_init(|| {
-            // The pair (i <= j) of index p.
-            let mut i = 0;
-            while pair_index(i, NA - 1) < p {
-                i += 1;
-            }
-            let j = p - pair_index(i, i) + i;
+    /// The quadrature row of node pair (i, j), either order (made on first use).
+    fn pair(&self, i: usize, j: usize) -> &[f32] {
+        let (i, j) = (i.min(j), i.max(j));
+        self.pairs[pair_index(i, j)].get_or_init(|| {
             let (a, b) = (self.a[i], self.a[j]);
             let span = w_span(a, b);
             (0..NW)
@@ -175,7 +172,7 @@ impl Table {
             ((w * self.inv_span[i * NA + j]).sqrt() * (NW - 1) as f64).clamp(0.0, (NW - 1) as f64);
         let k = (f.floor() as usize).min(NW - 2);
         let fk = f - k as f64;
-        let row = self.pair(pair_index(i, j));
+        let row = self.pair(i, j);
         f64::from(row[k]) * (1.0 - fk) + f64::from(row[k + 1]) * fk
     }
 
@@ -195,10 +192,13 @@ impl Table {
         (&r[..NA], &r[NA..], fu)
     }
 
-    /// ln O(a_i, a_j, 0): the rows' first entries, for any pair.
+    /// ln O(a, b, 0) from the alphas' table coordinates, bilinear in the nodes' first
+    /// entries (for any pair, without making the rows).
     #[inline]
-    pub(super) fn ln_at0(&self, i: usize, j: usize) -> f32 {
-        self.at0[i * NA + j]
+    pub(super) fn ln_o_at0(&self, (ia, fa): (usize, f64), (ib, fb): (usize, f64)) -> f64 {
+        let at = |i: usize, j: usize| f64::from(self.at0[i * NA + j]);
+        (1.0 - fa) * ((1.0 - fb) * at(ia, ib) + fb * at(ia, ib + 1))
+            + fa * ((1.0 - fb) * at(ia + 1, ib) + fb * at(ia + 1, ib + 1))
     }
 }
 

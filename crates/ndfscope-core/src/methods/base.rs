@@ -81,6 +81,18 @@ impl Roughness {
         alpha_from_roughness(self.at(x, y))
     }
 
+    /// The least and the greatest perceptual roughness of any texel (a map's non-finite
+    /// values left out; (1, 0) for an empty map).
+    pub fn range(&self) -> (f32, f32) {
+        match self {
+            Roughness::Constant(r) => (*r, *r),
+            Roughness::Map(m) => m
+                .texels
+                .iter()
+                .fold((1.0f32, 0.0f32), |(lo, hi), &r| (lo.min(r), hi.max(r))),
+        }
+    }
+
     /// The roughness of a surface's map, else the constant `r`.
     pub fn of(map: Option<&Arc<RoughnessMap>>, r: f32) -> Roughness {
         match map {

@@ -39,8 +39,8 @@
 use super::linear::{GgxTexel, LinearTexel};
 use super::rule::{ggx_of_power, power_of_ggx};
 use super::{
-    BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Roughness,
-    Setting, Source, Stat, Texel, VGroove,
+    BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting,
+    Source, Stat, Texel, VGroove,
 };
 use crate::engine_rules::Rule;
 use crate::ggx::{self, ALPHA_MIN};
@@ -192,15 +192,9 @@ impl Method for Fit {
         let (lo, hi) = clamp_range(w0, h0, levels);
         let rows_total: usize = (lo..=hi).map(|k| level_size(w0, h0, k).1).sum();
         let done = AtomicUsize::new(0);
-        // The table's rows for the level-0 texels' alphas.
-        let (a_lo, a_hi) = match src.roughness {
-            Roughness::Constant(r) => (self.alpha_of(*r), self.alpha_of(*r)),
-            Roughness::Map(m) => m.texels.iter().fold((1.0f32, ALPHA_MIN), |(lo, hi), &r| {
-                let a = self.alpha_of(r);
-                (lo.min(a), hi.max(a))
-            }),
-        };
-        ggx_fit::warm_up_for(a_lo, a_hi);
+        // The table's rows for the level-0 texels' alphas (alpha grows with roughness).
+        let (r_lo, r_hi) = src.roughness.range();
+        ggx_fit::warm_up_for(self.alpha_of(r_lo), self.alpha_of(r_hi));
         let out = (lo..=hi)
             .map(|k| {
                 let (w, h) = level_size(w0, h0, k);

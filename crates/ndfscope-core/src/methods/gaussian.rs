@@ -33,9 +33,10 @@
 //! quadrature (4M-point Fibonacci grid, itself exact to 1e-7) over round, elongated
 //! (variance ratio up to 1000), ring-shaped and two-peaked (V-grooves of 5 to 60
 //! degrees) footprints and nearly uniform ones (M1 ~ 0), alpha 1 to 1024 and GGX
-//! roughness 0.2 to 1, its worst relative error is 9.7e-6, the trapezoid rule's own
-//! (the f64 nodes gave the same) (the tests assert 1e-4: Z scales the whole lobe, so that is a 1e-4 relative
-//! error in every pixel's specular term, below a tenth of one 8-bit display step).
+//! roughness 0.2 to 1, its worst relative error is 9.7e-6, the trapezoid rule's own (the
+//! f64 nodes gave the same); the tests assert 1e-4 (Z scales the whole lobe, so that is a
+//! 1e-4 relative error in every pixel's specular term, below a tenth of one 8-bit display
+//! step).
 //! Z is not tabulated: it depends on five numbers (the three variances and the centre's
 //! direction in their frame, not only its length), and the saddlepoint approximation
 //! with its first correction, the cheap base a small table would correct, is off by

@@ -112,7 +112,7 @@ fn c_mul(a: vec2f, b: vec2f) -> vec2f {
     return vec2f(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
 }
 
-/// laplace::sqrt_of: a square root of u given r = |u|.
+/// A square root of u given r = |u| (laplace::nodes8's, one lane).
 fn c_sqrt(u: vec2f, r: f32) -> vec2f {
     if u.x >= 0.0 {
         let a = sqrt(0.5 * (r + u.x));

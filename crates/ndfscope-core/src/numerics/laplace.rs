@@ -33,9 +33,7 @@ use std::f64::consts::PI;
 /// ln Z for Sigma = diag(var) in a frame where the centre is mu: the closed form when Sigma is
 /// isotropic, else the inverse Laplace transform of [`laplace_ln_f`].
 pub fn ln_z(var: [f64; 3], mu: [f64; 3]) -> f64 {
-    let vmax = var[0].max(var[1]).max(var[2]);
-    let vmin = var[0].min(var[1]).min(var[2]);
-    if vmax - vmin <= 1e-12 * vmax {
+    if isotropic(var) {
         let s = (var[0] + var[1] + var[2]) / 3.0;
         let d = (mu[0] * mu[0] + mu[1] * mu[1] + mu[2] * mu[2]).sqrt();
         return ln_z_isotropic(s, d);
@@ -47,6 +45,14 @@ pub fn ln_z(var: [f64; 3], mu: [f64; 3]) -> f64 {
         + std::f64::consts::LN_2
         + e
         + (x * (var[0] * var[1] * var[2]).sqrt()).ln()
+}
+
+/// Whether [`ln_z`] takes Sigma = diag(var) as isotropic (its variances equal to 1e-12):
+/// the closed form, no contour.
+pub fn isotropic(var: [f64; 3]) -> bool {
+    let vmax = var[0].max(var[1]).max(var[2]);
+    let vmin = var[0].min(var[1]).min(var[2]);
+    vmax - vmin <= 1e-12 * vmax
 }
 
 /// ln Z for Sigma = s I and a centre at distance d from the origin, exactly:
@@ -97,10 +103,14 @@ const NODE_TABLE: ([f32; CONTOUR_NODES], [f32; CONTOUR_NODES]) = {
     out
 };
 
-/// Cosine and sine of 3 pi/8 (the directions 3 pi/8 + k pi/4, k = 0..3, are
-/// (C, S), (-C, S), (-S, C), (-S, -C)).
-const C38: f32 = 0.382_683_43;
-const S38: f32 = 0.923_879_5;
+/// The unit directions 3 pi/8 + k pi/4, k = 0..3 (the middle of the side of the branch
+/// with k factors left of the imaginary axis; see [`nodes8`]).
+const MIDS: [(f32, f32); 4] = [
+    (0.382_683_43, 0.923_879_5),
+    (-0.382_683_43, 0.923_879_5),
+    (-0.923_879_5, 0.382_683_43),
+    (-0.923_879_5, -0.382_683_43),
+];
 
 /// A complex number on eight lanes.
 #[derive(Clone, Copy)]
@@ -130,6 +140,27 @@ struct Contour {
     /// The contour's width b and bend c: dz(u) = i b sinh(u) - c (cosh(u) - 1).
     b: f32,
     c: f32,
+}
+
+impl Contour {
+    /// The contour of width b and bend c through t (on the real axis, every u_i > 0) in
+    /// t's frame, with phi(t) but for its log term -1/2 ln(prod), and prod = prod_i u_i(t).
+    fn at(var: [f64; 3], m2: [f64; 3], t: f64, b: f32, c: f32) -> (Contour, f64, f64) {
+        let mut e = t;
+        let mut prod = 1.0;
+        let (mut a, mut ga, mut g_sum) = ([0f32; 3], [0f32; 3], 0.0f64);
+        for i in 0..3 {
+            let u = 1.0 + 2.0 * var[i] * t;
+            prod *= u;
+            e -= m2[i] * t / u;
+            let (ai, gi) = (2.0 * var[i] / u, m2[i] / (u * u));
+            a[i] = ai as f32;
+            ga[i] = (gi * ai) as f32;
+            g_sum += gi;
+        }
+        let lin = (1.0 - g_sum) as f32;
+        (Contour { a, ga, lin, b, c }, e, prod)
+    }
 }
 
 /// Eight nodes, j = first + 1 ..= first + 8: Re[exp(phi(z) - phi0) t'(u) / i] and
@@ -194,22 +225,10 @@ fn nodes8(k: &Contour, first: usize) -> (F8, F8) {
         } else {
             (o.0[t], s.0[t])
         };
-        let left =
-            (w[0].re.0[t] < 0.0) as u32 + (w[1].re.0[t] < 0.0) as u32 + (w[2].re.0[t] < 0.0) as u32;
-        let mx = if left == 0 {
-            C38
-        } else if left == 1 {
-            -C38
-        } else {
-            -S38
-        };
-        let my = if left <= 1 {
-            S38
-        } else if left == 2 {
-            C38
-        } else {
-            -C38
-        };
+        let left = (w[0].re.0[t] < 0.0) as usize
+            + (w[1].re.0[t] < 0.0) as usize
+            + (w[2].re.0[t] < 0.0) as usize;
+        let (mx, my) = MIDS[left];
         let flip = a * mx + b * my < 0.0;
         rr[t] = if flip { -a } else { a };
         ri[t] = if flip { -b } else { b };
@@ -273,7 +292,7 @@ fn contour(k: &Contour) -> (f64, usize) {
 /// ln of the density of S = |x|^2 at 1 for x ~ N(mu, diag(var)), by the Bromwich
 /// integral f_S(1) = 1/(2 pi i) int exp(phi(t)) dt on a contour through the real saddle
 /// t0 of phi (found by Newton), trapezoid rule in the contour parameter: at most
-/// [`CONTOUR_NODES`] nodes, each evaluated by [`node`].
+/// [`CONTOUR_NODES`] nodes, evaluated eight at a time by [`nodes8`].
 pub fn laplace_ln_f(var: [f64; 3], mu: [f64; 3]) -> f64 {
     laplace(var, mu).0
 }
@@ -342,28 +361,9 @@ fn saddle_contour(var: [f64; 3], mu: [f64; 3]) -> (f64, f64, usize) {
     let b = sigma;
     let k = (-c3 / (6.0 * c2)).max(0.0).min(RAY_SLOPE / (2.0 * b));
     let c = (2.0 * b * b * k).max(1e-300);
-    // phi at the real saddle, where every u_i > 0, but for its log term -1/2 ln(prod).
-    let mut e = t;
-    let mut prod = 1.0;
-    let (mut a, mut ga, mut g_sum) = ([0f32; 3], [0f32; 3], 0.0f64);
-    for i in 0..3 {
-        let u = 1.0 + 2.0 * var[i] * t;
-        prod *= u;
-        e -= m2[i] * t / u;
-        let (ai, gi) = (2.0 * var[i] / u, m2[i] / (u * u));
-        a[i] = ai as f32;
-        ga[i] = (gi * ai) as f32;
-        g_sum += gi;
-    }
     // f = 1/pi int_0^inf Re[exp(phi(t(u))) t'(u) / i] du, scaled by exp(-phi0): the
     // saddle's node 0.5 b, then the others in f32 lanes.
-    let k = Contour {
-        a,
-        ga,
-        lin: (1.0 - g_sum) as f32,
-        b: b as f32,
-        c: c as f32,
-    };
+    let (k, e, prod) = Contour::at(var, m2, t, b as f32, c as f32);
     let (rest, nodes) = contour(&k);
     let sum = 0.5 * b + rest;
     let h = CONTOUR_STEP;
@@ -394,23 +394,8 @@ mod tests {
                     let var = [v0, v0 * r, v0 * r.sqrt()];
                     let mu = [0.1 * d, -0.2 * d, 0.97 * d];
                     let m2 = mu.map(|x| x * x);
-                    let t = 0.3 / v0;
-                    let mut k = Contour {
-                        a: [0.0; 3],
-                        ga: [0.0; 3],
-                        lin: 0.0,
-                        b: (v0.sqrt()) as f32,
-                        c: (0.2 * v0.sqrt()) as f32,
-                    };
-                    let mut g_sum = 0.0;
-                    for i in 0..3 {
-                        let u = 1.0 + 2.0 * var[i] * t;
-                        let (ai, gi) = (2.0 * var[i] / u, m2[i] / (u * u));
-                        k.a[i] = ai as f32;
-                        k.ga[i] = (gi * ai) as f32;
-                        g_sum += gi;
-                    }
-                    k.lin = (1.0 - g_sum) as f32;
+                    let (b, c) = (v0.sqrt() as f32, (0.2 * v0.sqrt()) as f32);
+                    let k = Contour::at(var, m2, 0.3 / v0, b, c).0;
                     let (a, na) = contour(&k);
                     let (b, nb) = contour_body(&k);
                     assert!(a.is_finite() && na > 0, "{var:?} {mu:?}: {a} {na}");
