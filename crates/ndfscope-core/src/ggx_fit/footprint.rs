@@ -94,22 +94,34 @@ impl Nodes {
         Self::of_places(t, places)
     }
 
+    /// Each term's row over the alpha nodes made whole first, then written into the
+    /// columns: summing into the columns directly (a stride of the term count) is slower
+    /// where a footprint has hundreds of terms (measured: 0.9 s against 0.55 s at the
+    /// brick's level 4).
     fn of_places(t: &Table, places: impl Iterator<Item = Place>) -> Self {
-        let places: Vec<Place> = places.collect();
-        let n = places.len();
-        let mut cols = vec![0.0; NA * n];
-        for (x, &((ia, fa), u, _)) in places.iter().enumerate() {
+        let mut rows: Vec<[f64; NA]> = Vec::new();
+        let mut w = Vec::new();
+        for ((ia, fa), u, wx) in places {
+            let mut row = [0.0f64; NA];
             for (da, wa) in [(0, 1.0 - fa), (1, fa)] {
                 if wa == 0.0 {
                     continue;
                 }
                 let (r0, r1, fu) = t.ln_row(ia + da, u);
-                for (j, (a, b)) in r0.iter().zip(r1).enumerate() {
-                    cols[j * n + x] += wa * (f64::from(*a) * (1.0 - fu) + f64::from(*b) * fu);
+                for ((o, a), b) in row.iter_mut().zip(r0).zip(r1) {
+                    *o += wa * (f64::from(*a) * (1.0 - fu) + f64::from(*b) * fu);
                 }
             }
+            rows.push(row);
+            w.push(wx);
         }
-        let w = places.iter().map(|p| p.2).collect();
+        let n = w.len();
+        let mut cols = vec![0.0; NA * n];
+        for (x, row) in rows.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                cols[j * n + x] = *v;
+            }
+        }
         Nodes { cols, w }
     }
 
