@@ -7,7 +7,7 @@
 
 use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 use ndfscope_gpu::{Display, GpuContext, GpuRenderer, PaneDesc, PaneSource, View};
 use std::time::Instant;
 

@@ -65,7 +65,7 @@ fn assert_report_matches_files(out: &Path, reference: &str, r: &Value) {
     assert!(!methods.is_empty());
     for (id, m) in methods {
         let img = read_radiance(&out.join(format!("{id}.exr")));
-        let want = ndfscope_core::metrics::compare(&gt, &img);
+        let want = ndfscope_core::measure::metrics::compare(&gt, &img);
         for (k, w) in [
             ("rmse", want.rmse),
             ("rel_rmse", want.rel_rmse),
@@ -119,7 +119,7 @@ fn compare_writes_the_contract() {
     let gt = read_exr_layers(&out.join("ground_truth.exr")).unwrap();
     let (names, img) = (&gt[0].2, &gt[0].1);
     assert_eq!(names, &["B", "G", "R"]);
-    let s = ndfscope_core::scene::Shading {
+    let s = ndfscope_core::lobes::Shading {
         alpha: 32.0,
         light: glam::Vec3::new(0.2, 0.3, 0.9),
         view: glam::Vec3::new(-0.5, 0.3, 0.8),
@@ -651,8 +651,9 @@ fn a_map_argument_opens_the_app() {
 /// a bad environment and shadows under an environment are refused.
 #[test]
 fn compare_colour_and_environment() {
-    use ndfscope_core::env::{Environment, Lighting, ground_truth_env_texel_aligned};
+    use ndfscope_core::lighting::{Environment, Lighting};
     use ndfscope_core::render::Prepared;
+    use ndfscope_core::render::ground_truth_env_texel_aligned;
     let out = tmp("colour");
     let o = out.to_str().unwrap();
     ok(&[
@@ -686,11 +687,11 @@ fn compare_colour_and_environment() {
     let floor = read_radiance(&out.join("independent_floor.exr"));
     let surface = ndfscope_core::map::open("builtin:tiles@64x64", &Default::default()).unwrap();
     let p = Prepared::new(surface);
-    let s = ndfscope_core::scene::Shading {
+    let s = ndfscope_core::lobes::Shading {
         kd: 1.0,
         ..Default::default()
     };
-    let want = ndfscope_core::correlation::independent_floor(&p, &s, 2);
+    let want = ndfscope_core::measure::correlation::independent_floor(&p, &s, 2);
     assert_eq!(floor.data, want.data);
     ok(&["compare", "--map", "builtin:bumps@16x16", "--out", o]);
     assert!(report(&out)["color"].is_null());
@@ -733,7 +734,7 @@ fn compare_colour_and_environment() {
         .unwrap();
     let surface = ndfscope_core::map::open("builtin:tiles@32x32", &Default::default()).unwrap();
     let p = Prepared::new(surface);
-    let s = ndfscope_core::scene::Shading {
+    let s = ndfscope_core::lobes::Shading {
         kd: 0.5,
         ..Default::default()
     };

@@ -2,14 +2,14 @@
 //! normals, held to what each declares (`MethodInfo::color`), against the coupled ground
 //! truth and against filtering the albedo on its own.
 
-use ndfscope_core::correlation::independent_floor;
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::{ColorMap, Surface, procedural};
+use ndfscope_core::measure::correlation::independent_floor;
+use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{Base, METHODS, MethodEntry, MethodSettings, by_id};
-use ndfscope_core::metrics;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::pyramid;
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::Shading;
 use std::f32::consts::PI;
 
 fn carriers() -> Vec<&'static MethodEntry> {
@@ -195,7 +195,8 @@ fn carriers_beat_independent_filtering_where_colour_follows_the_relief() {
 /// product included).
 #[test]
 fn carriers_under_one_bright_texel_are_their_directional_selves() {
-    use ndfscope_core::env::{Environment, Lighting, method_env_texel_aligned, texel_direction};
+    use ndfscope_core::lighting::{Environment, Lighting, texel_direction};
+    use ndfscope_core::render::method_env_texel_aligned;
     let (w, h, i, j) = (32, 16, 5, 4);
     let mut texels = vec![glam::Vec3::ZERO; w * h];
     texels[j * w + i] = glam::Vec3::splat(100.0);

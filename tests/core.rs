@@ -2,11 +2,11 @@
 //! footprints" and "Ground truth").
 
 use glam::Vec3;
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::{NormalMap, Surface};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::pyramid::{self, Footprints, level_count, level_size};
 use ndfscope_core::render::{self, Prepared, Rng};
-use ndfscope_core::scene::Shading;
 
 /// A deterministic bumpy field of unit normals.
 fn bumpy(w: usize, h: usize, seed: u64) -> NormalMap {
@@ -246,7 +246,7 @@ fn supersampling_converges() {
         albedo: None,
         roughness: None,
     });
-    let cam = ndfscope_core::scene::Perspective {
+    let cam = ndfscope_core::render::Perspective {
         width: 48,
         height: 32,
         ..Default::default()
@@ -254,7 +254,7 @@ fn supersampling_converges() {
     let s = Shading::default();
     let reference = render::supersampled_perspective(&p, &s, &cam, 1024, 1);
     let err = |spp| {
-        ndfscope_core::metrics::compare(
+        ndfscope_core::measure::metrics::compare(
             &reference,
             &render::supersampled_perspective(&p, &s, &cam, spp, 2),
         )
@@ -292,10 +292,10 @@ fn repair_counts_and_rules() {
 fn older_shading_and_map_records_read_with_defaults() {
     let old = r#"{"alpha": 32.0, "light": [0.0, 0.0, 1.0], "view": [0.0, 0.0, 1.0], "kd": 0.0, "ks": 1.0}"#;
     let s: Shading = serde_json::from_str(old).unwrap();
-    assert_eq!(s.lobe, ndfscope_core::scene::Lobe::BlinnPhong);
+    assert_eq!(s.lobe, ndfscope_core::lobes::Lobe::BlinnPhong);
     assert_eq!(s.roughness, 0.5);
     let v = serde_json::to_value(Shading {
-        lobe: ndfscope_core::scene::Lobe::Ggx,
+        lobe: ndfscope_core::lobes::Lobe::Ggx,
         roughness: 0.3,
         ..s
     })

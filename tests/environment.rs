@@ -3,16 +3,14 @@
 //! environment's own texel-aligned functions and, for one bright texel, with the
 //! directional light towards it.
 
-use ndfscope_core::env::{
-    Environment, Lighting, ground_truth_env_texel_aligned, method_env_texel_aligned,
-    texel_direction,
-};
+use ndfscope_core::lighting::{Environment, Lighting, texel_direction};
 use ndfscope_core::map::procedural;
+use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{METHODS, MethodSettings};
-use ndfscope_core::metrics;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::render::{ground_truth_env_texel_aligned, method_env_texel_aligned};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::sync::Arc;
 
 fn shading() -> Shading {

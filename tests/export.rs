@@ -3,10 +3,10 @@
 //! layout loaded by three.js's KTX2Loader under node (tests/js), PNG levels, BC4/BC5
 //! bounds, refused outputs.
 
-use ndfscope_core::engine_rules as er;
+use ndfscope_core::export::texture::bc;
 use ndfscope_core::pyramid::{Footprints, level_count, level_size};
+use ndfscope_core::rules::engine_rules as er;
 use ndfscope_core::skip::skip;
-use ndfscope_core::texture::bc;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

@@ -95,7 +95,7 @@ fn exr_header_with_many_large_channels_is_refused_before_allocating() {
 /// loads.
 #[test]
 fn environments_that_claim_too_much_or_too_little_are_refused() {
-    use ndfscope_core::env::Environment;
+    use ndfscope_core::lighting::Environment;
     let header =
         |w: usize, h: usize| format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n");
     refused(

@@ -4,11 +4,11 @@
 
 use glam::Vec3;
 use ndfscope_core::map::{NormalMap, RoughnessMap, Surface};
+use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{Base, METHODS, MethodSettings};
-use ndfscope_core::metrics;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::{Lobe, Shading};
+use ndfscope_core::{lobes::Lobe, lobes::Shading};
 
 #[path = "support/bumpy.rs"]
 mod support;
@@ -238,11 +238,11 @@ fn sh_filters_every_texels_own_lobe() {
         for yy in 4 * j..4 * j + 4 {
             for xx in 4 * i..4 * i + 4 {
                 b.params(0, xx, yy, &mut par);
-                let lam = ndfscope_core::ggx::lambdas(
-                    ndfscope_core::ggx::alpha_from_roughness(rough(yy)),
+                let lam = ndfscope_core::lobes::ggx::lambdas(
+                    ndfscope_core::lobes::ggx::alpha_from_roughness(rough(yy)),
                     order,
                 );
-                ndfscope_core::sh::eval(order, map.at(xx, yy), &mut y);
+                ndfscope_core::lobes::sh::eval(order, map.at(xx, yy), &mut y);
                 for l in 0..=order {
                     for c in l * l..(l + 1) * (l + 1) {
                         let want = lam[l] * y[c] as f64;
@@ -431,7 +431,7 @@ const SINGLE_LOBE: [&str; 7] = [
 /// Returns, per level, the texel-aligned image errors of fit on the mean normal and with
 /// a free axis, and the smallest of the rules'.
 fn fit_floors_the_rules(map: &NormalMap, roughness: f32, levels: &[usize]) -> Vec<(f64, f64, f64)> {
-    use ndfscope_core::lobe_error::{LobeTruth, MAX_TEXELS};
+    use ndfscope_core::measure::lobe_error::{LobeTruth, MAX_TEXELS};
     use ndfscope_core::methods::by_id;
     let p = surface(map.clone(), None);
     let s = ggx_shading(roughness);

@@ -17,7 +17,7 @@ use ndfscope_core::map::{ColorMap, NormalMap, Surface};
 use ndfscope_core::methods::{Base, METHODS, MethodSettings, all_settings};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared, Rng};
-use ndfscope_core::scene::{Lookup, Perspective, PixelFilter, Shading};
+use ndfscope_core::{lobes::Shading, render::Lookup, render::Perspective, render::PixelFilter};
 use ndfscope_gpu::{Display, GpuContext, GpuRenderer, PaneDesc, PaneSource, View};
 
 /// A Vulkan device, or None (skip) with NDFSCOPE_SKIP_GPU=1; fails otherwise.
@@ -391,14 +391,14 @@ fn display_matches_color_tonemap() {
         let mut worst = (0i32, 0i32);
         for i in 0..w * h {
             for c in 0..3 {
-                let want = ndfscope_core::color::tonemap(rad0.data[i * 3 + c], -2.0) as i32;
+                let want = ndfscope_core::export::color::tonemap(rad0.data[i * 3 + c], -2.0) as i32;
                 worst.0 = worst.0.max((shown0[i * 4 + c] as i32 - want).abs());
             }
             let e: f32 = (0..3)
                 .map(|c| rad1.data[i * 3 + c] - rad0.data[i * 3 + c])
                 .sum::<f32>()
                 / 3.0;
-            let want = ndfscope_core::color::diverging(e / 0.05);
+            let want = ndfscope_core::export::color::diverging(e / 0.05);
             for c in 0..3 {
                 worst.1 = worst
                     .1
@@ -422,7 +422,7 @@ fn ggx_matches_the_cpu_renderer() {
     for (name, rough) in [("roughness map", true), ("roughness 0.45", false)] {
         let p = surface_with(rough);
         let s = Shading {
-            lobe: ndfscope_core::scene::Lobe::Ggx,
+            lobe: ndfscope_core::lobes::Lobe::Ggx,
             roughness: 0.45,
             ..shading()
         };

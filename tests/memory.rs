@@ -19,7 +19,7 @@ use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::pyramid::{self, Footprints};
 use ndfscope_core::render::{self, Prepared, Rng};
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 
 #[path = "support/bumpy.rs"]
 mod support;

@@ -3,11 +3,11 @@
 
 use glam::Vec3;
 use ndfscope_core::map::NormalMap;
+use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{Base, METHODS, MethodEntry, MethodSettings, all_settings};
-use ndfscope_core::metrics;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render;
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 
 #[path = "support/bumpy.rs"]
 mod support;
@@ -32,7 +32,7 @@ fn methods_and_bases() -> Vec<(&'static MethodEntry, Base, String)> {
 /// Directions on the sphere, equal-area (Fibonacci), for quadrature: each carries
 /// 4 pi / N sr. Its error on a lobe of exponent 64 is far below 0.1% at N = 400k.
 fn fibonacci(n: usize) -> Vec<Vec3> {
-    ndfscope_core::quadrature::fibonacci_sphere(n)
+    ndfscope_core::lobes::quadrature::fibonacci_sphere(n)
 }
 
 /// A footprint of identical normals makes every method reduce to its level-0 form:

@@ -13,7 +13,7 @@ use glam::Vec3;
 use ndfscope_core::map::{self, procedural::BUILTINS};
 use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::render::{self, Prepared, Rng};
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -52,7 +52,7 @@ const TEXELS: [(usize, usize, usize); 6] = [
 ];
 
 fn directions() -> Vec<Vec3> {
-    let mut d = ndfscope_core::quadrature::fibonacci_sphere(12);
+    let mut d = ndfscope_core::lobes::quadrature::fibonacci_sphere(12);
     d.push(Vec3::Z);
     d.push(Shading::default().h());
     d.push(Vec3::new(0.2, -0.1, 1.0).normalize());

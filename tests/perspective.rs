@@ -4,12 +4,12 @@
 //! footprint error match exact footprint-matched computations.
 
 use ndfscope_core::export::read_exr_layers;
+use ndfscope_core::measure::noisy::{Noisy, debiased_rel_rmse};
+use ndfscope_core::measure::reference;
 use ndfscope_core::methods::METHODS;
-use ndfscope_core::noisy::{Noisy, debiased_rel_rmse};
 use ndfscope_core::planes::Planes;
-use ndfscope_core::reference;
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;

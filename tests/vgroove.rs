@@ -3,12 +3,12 @@
 //! two; the 3D Gaussian, whose centre lies inside the sphere, shows two on the sphere.
 
 use glam::Vec3;
-use ndfscope_core::inspect::{HemiGrid, inspect};
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::{NormalMap, Surface};
+use ndfscope_core::measure::inspect::{HemiGrid, inspect};
 use ndfscope_core::methods::vmf::VMF_LOBES;
 use ndfscope_core::methods::{METHODS, MethodSettings, VGroove};
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::Shading;
 
 /// Columns alternate between facets tilted +-30 degrees about y.
 fn vgroove() -> (NormalMap, Vec3, Vec3) {
@@ -55,7 +55,7 @@ fn vgroove_peaks() {
     let gt = |h: Vec3| -> f32 {
         [a, b]
             .iter()
-            .map(|n| 0.5 * ndfscope_core::brdf::blinn_phong(n.dot(h), 512.0))
+            .map(|n| 0.5 * ndfscope_core::lobes::brdf::blinn_phong(n.dot(h), 512.0))
             .sum()
     };
     assert!(gt(a) > 100.0 * gt(mid).max(1e-9));

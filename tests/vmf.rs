@@ -2,7 +2,7 @@
 //! normalisation, the green flip, the level-0 lobe, A(kappa), exact fits and EM itself.
 
 use glam::Vec3;
-use ndfscope_core::brdf::{blinn_phong, lambert};
+use ndfscope_core::lobes::brdf::{blinn_phong, lambert};
 use ndfscope_core::map::NormalMap;
 use ndfscope_core::methods::vmf::{self, Lobe, VMF_LOBES};
 use ndfscope_core::methods::{self, Baked, KAPPA_CAP, Method, MethodSettings, blurred_delta};
@@ -504,9 +504,9 @@ fn one_lobe_is_the_mean_and_banerjee_at_every_size() {
 /// budget that costs accuracy moves these by far more, as the K = 4 figure shows).
 #[test]
 fn vmf_at_its_default_k_is_within_the_accuracy_target_on_real_maps() {
+    use ndfscope_core::lobes::Shading;
     use ndfscope_core::map::{LoadOptions, Surface, load_normal_map};
     use ndfscope_core::render::{self, Prepared};
-    use ndfscope_core::scene::Shading;
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps");
     let maps = [
         "adsk_bricks_10_normal_256.exr",
@@ -534,7 +534,7 @@ fn vmf_at_its_default_k_is_within_the_accuracy_target_on_real_maps() {
         for level in [2, 4, 6] {
             let gt = render::ground_truth_texel_aligned(&p, &s, level);
             let img = render::method_texel_aligned(&p, &baked, &s, level);
-            let e = ndfscope_core::metrics::compare(&gt, &img).rel_rmse;
+            let e = ndfscope_core::measure::metrics::compare(&gt, &img).rel_rmse;
             assert!(e <= 0.03, "{m} level {level}: relative RMSE {e}");
         }
     }

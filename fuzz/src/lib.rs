@@ -89,7 +89,7 @@ pub fn run_loaders(name: &str, data: &[u8]) {
 /// texels, about 2:1, every radiance finite and non-negative; turned and resampled it
 /// keeps them.
 pub fn run_env(data: &[u8]) {
-    use ndfscope_core::env::Environment;
+    use ndfscope_core::lighting::Environment;
     let Ok(e) = Environment::from_bytes(Path::new("fuzz.env"), data) else {
         return;
     };

@@ -10,12 +10,12 @@ use super::compute::{DataId, Loaded, Progress};
 use super::jobs::{Token, Worker, guarded};
 use super::pictures::{Picture, Textures, auto_exposure};
 use egui::{ColorImage, RichText};
-use ndfscope_core::color::error_heatmap;
-use ndfscope_core::correlation::{covariance, covariance_grey, independent_floor};
+use ndfscope_core::export::color::error_heatmap;
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::correlation::{covariance, covariance_grey, independent_floor};
+use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{Base, METHODS, MethodEntry, MethodSettings, by_id};
-use ndfscope_core::metrics;
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::Shading;
 use std::sync::Arc;
 
 /// The shipped brick map and its grey base colour (the slide's map).

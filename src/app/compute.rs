@@ -5,12 +5,12 @@
 use super::jobs::{Token, guarded};
 use egui::ColorImage;
 use ndfscope_core::map::MapSpec;
+use ndfscope_core::measure::metrics::{self, Metrics};
 use ndfscope_core::methods::Base;
 use ndfscope_core::methods::{BakeKey, Baked, METHODS, MethodSettings};
-use ndfscope_core::metrics::{self, Metrics};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -464,12 +464,13 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         match r {
             Err(e) => pane.error = Some(e.clone()),
             Ok(img) => {
-                let rgb = ndfscope_core::color::tonemap_rgb(&img.data, q.exposure);
+                let rgb = ndfscope_core::export::color::tonemap_rgb(&img.data, q.exposure);
                 pane.radiance = Some(ColorImage::from_rgb([img.width, img.height], &rgb));
                 if let Some(g) = &gt {
                     pane.metrics = Some(metrics::compare(g, img));
                     let err = metrics::signed_error(g, img);
-                    let heat = ndfscope_core::color::error_heatmap(&err, q.heat_scale * peak);
+                    let heat =
+                        ndfscope_core::export::color::error_heatmap(&err, q.heat_scale * peak);
                     pane.heat = Some(ColorImage::from_rgb([img.width, img.height], &heat));
                 }
                 pane.planes = Some(img.clone());
@@ -521,7 +522,8 @@ pub fn error_curves(q: PlotRequest, token: &Token) -> Option<ErrorCurves> {
         }
         let gt = render::ground_truth_texel_aligned(&q.prepared, &q.shading, k);
         if let Some(f) = &mut floor {
-            let img = ndfscope_core::correlation::independent_floor(&q.prepared, &q.shading, k);
+            let img =
+                ndfscope_core::measure::correlation::independent_floor(&q.prepared, &q.shading, k);
             f.push([k as f64, metrics::compare(&gt, &img).rel_rmse]);
         }
         for (i, pts) in curves.iter_mut() {
@@ -555,7 +557,7 @@ pub struct InspectRequest {
 }
 
 pub struct Inspected {
-    pub inspection: ndfscope_core::inspect::Inspection,
+    pub inspection: ndfscope_core::measure::inspect::Inspection,
     /// METHODS index of each entry of inspection.methods.
     pub method_index: Vec<usize>,
 }
@@ -575,14 +577,14 @@ pub fn inspect(q: InspectRequest, _token: &Token) -> Option<Result<Inspected, St
         }
     }
     let r = guarded("inspect", || {
-        ndfscope_core::inspect::inspect(
+        ndfscope_core::measure::inspect::inspect(
             &q.prepared,
             &bakes,
             &q.shading,
             q.level,
             q.texel[0],
             q.texel[1],
-            ndfscope_core::inspect::HemiGrid::new(q.grid),
+            ndfscope_core::measure::inspect::HemiGrid::new(q.grid),
         )
     });
     Some(match r {

@@ -8,10 +8,10 @@ use super::settings::{
     HEIGHT_STRENGTH_DEFAULT, HEIGHT_STRENGTH_RANGE, HeatKind, REFERENCE_CAP_MAX, Settings, ViewMode,
 };
 use egui::Slider;
-use ndfscope_core::aniso::ANISO_LEVELS;
 use ndfscope_core::map::{BUILTINS, MapSpec, RoughnessChannel};
 use ndfscope_core::methods::{METHODS, all_settings};
-use ndfscope_core::scene::{Lobe, Lookup, PixelFilter};
+use ndfscope_core::render::aniso::ANISO_LEVELS;
+use ndfscope_core::{lobes::Lobe, render::Lookup, render::PixelFilter};
 
 /// The side panel. Its own state: the height-map strength last set, kept while the map
 /// is not read as a height map so that ticking the box again brings it back.

@@ -3,7 +3,7 @@
 //!
 //! While the view rests, the pixel reference accumulates batches of supersampling in the
 //! background, each batch two independent stratified halves, so that the variance of
-//! the mean is known at every step ([`ndfscope_core::noisy`]). Batch sizes follow a
+//! the mean is known at every step ([`ndfscope_core::measure::noisy`]). Batch sizes follow a
 //! fixed schedule (doubling from 2 x 4 samples up to about [`BATCH_SAMPLES`] samples a
 //! batch), so a batch stays short and the same view always gives the same reference.
 //! It stops at a target relative standard error or a cap, and restarts from nothing
@@ -18,11 +18,11 @@
 use super::compute::{DataId, Source};
 use super::jobs::{Token, guarded};
 use egui::ColorImage;
-use ndfscope_core::noisy::{Noisy, debiased_rel_rmse};
+use ndfscope_core::measure::noisy::{Noisy, debiased_rel_rmse};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared, kernel_bounded};
-use ndfscope_core::scene::{Perspective, Shading};
-use ndfscope_core::{color, metrics, split};
+use ndfscope_core::{export::color, measure::metrics, measure::split};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -205,8 +205,14 @@ pub struct ViewBase {
 
 pub fn view_base(p: &Prepared, s: &Shading, cam: &Perspective) -> ViewBase {
     let t = Instant::now();
-    let footprint =
-        ndfscope_core::reference::footprint_reference(p, s, cam, cam.aniso, FOOTPRINT_SPP, SEED);
+    let footprint = ndfscope_core::measure::reference::footprint_reference(
+        p,
+        s,
+        cam,
+        cam.aniso,
+        FOOTPRINT_SPP,
+        SEED,
+    );
     ViewBase {
         cam: *cam,
         footprint,
@@ -229,7 +235,7 @@ pub struct PaneFigures {
 pub struct Figures {
     /// The kernel's anisotropy and lookup.
     pub aniso: u32,
-    pub lookup: ndfscope_core::scene::Lookup,
+    pub lookup: ndfscope_core::render::Lookup,
     /// Debiased error of the footprint-matched reference against the pixel reference:
     /// what the kernel alone costs.
     pub footprint: f64,

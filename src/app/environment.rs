@@ -10,13 +10,12 @@ use super::compute::{DataId, Loaded, Progress};
 use super::jobs::{Token, Worker, guarded};
 use super::pictures::{Picture, Textures, auto_exposure};
 use egui::RichText;
-use ndfscope_core::env::{
-    Environment, Lighting, ground_truth_env_texel_aligned, method_env_texel_aligned,
-};
+use ndfscope_core::lighting::{Environment, Lighting};
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{Base, METHODS, MethodSettings};
-use ndfscope_core::metrics;
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::Shading;
+use ndfscope_core::render::{ground_truth_env_texel_aligned, method_env_texel_aligned};
 use std::sync::Arc;
 
 /// The shipped environment (Poly Haven's Rooitou Park, CC0; assets/env/SOURCES.md).

@@ -1,13 +1,15 @@
 //! "Export for engine": the window that writes the loaded map's engine pair of mip chains
-//! (normals and the rule's roughness, `ndfscope_core::engine_export`), with the choices
+//! (normals and the rule's roughness, `ndfscope_core::export::engine_export`), with the choices
 //! of `ndfscope export`. The export runs on its own background worker with a progress
 //! bar; the app's map, bakes and settings are left as they are, and the outcome goes to
 //! the status bar (an error opens its modal).
 
 use super::Action;
 use super::jobs::{Token, Worker, guarded};
-use ndfscope_core::engine_chain::{ChainRule, RoughnessInput};
-use ndfscope_core::engine_export::{Container, EngineExport, NormalChannels, write_engine_export};
+use ndfscope_core::export::engine_chain::{ChainRule, RoughnessInput};
+use ndfscope_core::export::engine_export::{
+    Container, EngineExport, NormalChannels, write_engine_export,
+};
 use ndfscope_core::map::{NormalMap, RoughnessChannel, load_roughness_map};
 use std::path::PathBuf;
 use std::sync::Arc;

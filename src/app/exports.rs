@@ -1,5 +1,5 @@
 //! Saving what the panes show: the pictures side by side as PNG (composited as the
-//! command line does, `ndfscope_core::color`), or every pane's linear values as the
+//! command line does, `ndfscope_core::export::color`), or every pane's linear values as the
 //! layers of one EXR. An export never writes over an input file of the map.
 
 use super::compute::{Rendered, Source};
@@ -53,7 +53,9 @@ pub fn composite(r: &Rendered, heat: bool) -> Option<(Vec<u8>, usize, usize)> {
     }
     let sized: Vec<(&[u8], usize, usize)> =
         rgb.iter().map(|(p, w, h)| (p.as_slice(), *w, *h)).collect();
-    Some(ndfscope_core::color::side_by_side_sized_rgb8(&sized))
+    Some(ndfscope_core::export::color::side_by_side_sized_rgb8(
+        &sized,
+    ))
 }
 
 /// Save the pictures side by side as PNG; Ok(the path written) or why not.

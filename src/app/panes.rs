@@ -629,7 +629,7 @@ fn pane_draw(app: &AppView, r: &Rendered, rect: Rect, ppp: f32) -> PaneDraw {
 }
 
 /// The rectangle in which a perspective image of camera `cam` is drawn in `rect`.
-pub fn fit(rect: Rect, cam: &ndfscope_core::scene::Perspective) -> Rect {
+pub fn fit(rect: Rect, cam: &ndfscope_core::render::Perspective) -> Rect {
     let aspect = cam.width as f32 / cam.height as f32;
     let size = if rect.width() / rect.height() > aspect {
         vec2(rect.height() * aspect, rect.height())

@@ -11,7 +11,7 @@ use super::panes::{AppView, fit};
 use super::settings::HeatKind;
 use egui::{Color32, Rect, TextureHandle, TextureOptions, pos2, vec2};
 use ndfscope_core::methods::METHODS;
-use ndfscope_core::scene::Lookup;
+use ndfscope_core::render::Lookup;
 
 /// Textures of the perspective view's latest reference state: the reference's picture
 /// and each method's heatmaps of the total and the NDF error.

@@ -13,7 +13,7 @@ use super::tests::{
 };
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
-use ndfscope_core::scene::{Lookup, PixelFilter};
+use ndfscope_core::{render::Lookup, render::PixelFilter};
 use std::time::{Duration, Instant};
 
 /// The number before the "%" that follows `word ` in `text`.

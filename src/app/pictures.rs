@@ -4,8 +4,8 @@
 
 use super::compute::DataId;
 use egui::{ColorImage, RichText};
-pub use ndfscope_core::color::auto_exposure;
-use ndfscope_core::color::tonemap_rgb;
+pub use ndfscope_core::export::color::auto_exposure;
+use ndfscope_core::export::color::tonemap_rgb;
 use ndfscope_core::planes::Planes;
 
 /// One picture with its label and what it shows.

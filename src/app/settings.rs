@@ -3,7 +3,7 @@
 use super::compute::Source;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::{METHODS, MethodEntry, MethodSettings};
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 
 /// The methods whose panes show when the app first starts (with the ground truth), as
 /// each declares (`MethodInfo::default_pane`); every method can be switched on or off.

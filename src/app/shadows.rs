@@ -11,16 +11,16 @@
 use super::compute::{DataId, Loaded, Progress};
 use super::jobs::{Token, Worker, guarded};
 use egui::ColorImage;
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::MapSpec;
+use ndfscope_core::measure::shadow_figures::{ShadowFigures, shadow_figures};
+use ndfscope_core::measure::shadow_inspect::{TexelShadows, texel_shadows};
 use ndfscope_core::methods::METHODS;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::render::ground_truth_texel_aligned;
-use ndfscope_core::scene::Shading;
+use ndfscope_core::render::shadowed::Shadowing;
 use ndfscope_core::shadows::Heights;
-use ndfscope_core::shadows::figures::{ShadowFigures, shadow_figures};
-use ndfscope_core::shadows::inspect::{TexelShadows, texel_shadows};
-use ndfscope_core::shadows::perspective::Shadowing;
 use ndfscope_core::shadows::vis::{
     HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map, vis_by_id,
 };
@@ -80,7 +80,10 @@ pub struct ShadowOutcome {
 
 /// A one-channel plane in [0, 1] as a grey picture.
 fn grey(v: &Planes) -> ColorImage {
-    ColorImage::from_gray([v.width, v.height], &ndfscope_core::color::grey8(&v.data))
+    ColorImage::from_gray(
+        [v.width, v.height],
+        &ndfscope_core::export::color::grey8(&v.data),
+    )
 }
 
 /// The job's state: the last map's heights and horizon map, and the last figures.

@@ -9,9 +9,9 @@ use super::compute::DataId;
 use super::shadows::{FigureKey, ShadowOutcome, ShadowsState};
 use egui::{Color32, RichText};
 use egui_plot::{Bar, BarChart, Legend, Line, Plot, VLine};
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::shadow_inspect::TexelShadows;
 use ndfscope_core::methods::METHODS;
-use ndfscope_core::scene::Shading;
-use ndfscope_core::shadows::inspect::TexelShadows;
 use ndfscope_core::shadows::vis::{VIS_METHODS, vis_by_id};
 
 const INDEPENDENCE: &str = "The independence floor: the exact lit fraction times the exact \

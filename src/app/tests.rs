@@ -296,7 +296,7 @@ fn settings_of_the_earlier_shape_still_load() {
     // Fields added since take their defaults, the camera without its anisotropy too.
     assert_eq!(s.reference_cap, super::settings::REFERENCE_CAP_MAX);
     assert_eq!(s.heat_kind, HeatKind::Total);
-    let cam: ndfscope_core::scene::Perspective = serde_json::from_str(
+    let cam: ndfscope_core::render::Perspective = serde_json::from_str(
         r#"{"width":512,"height":512,"elevation_deg":20.0,"azimuth_deg":0.0,"distance":4.0,
         "fov_y_deg":50.0,"tile":1.0,"target":[0.0,0.0]}"#,
     )

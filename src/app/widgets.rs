@@ -69,7 +69,7 @@ pub fn direction_picker(ui: &mut egui::Ui, label: &str, dir: &mut Vec3, size: f3
 pub fn density_image(values: &[f32], n: usize, max: f32) -> egui::ColorImage {
     let mut img = egui::ColorImage::filled([n, n], Color32::TRANSPARENT);
     for (px, v) in img.pixels.iter_mut().zip(values) {
-        let [r, g, b] = ndfscope_core::color::density_color(*v, max);
+        let [r, g, b] = ndfscope_core::export::color::density_color(*v, max);
         *px = Color32::from_rgb(r, g, b);
     }
     img
@@ -114,7 +114,7 @@ pub fn lobe_3d(ui: &mut egui::Ui, view: &mut LobeView, values: &[f32], n: usize,
     if max <= 0.0 {
         return;
     }
-    let grid = ndfscope_core::inspect::HemiGrid::new(n);
+    let grid = ndfscope_core::measure::inspect::HemiGrid::new(n);
     let (cy, sy, cp, sp) = (
         view.yaw.cos(),
         view.yaw.sin(),
@@ -133,7 +133,7 @@ pub fn lobe_3d(ui: &mut egui::Ui, view: &mut LobeView, values: &[f32], n: usize,
     };
     let point = |cx: usize, cyy: usize| -> Option<(Vec3, f32)> {
         let v = values[cyy * n + cx];
-        let d = ndfscope_core::inspect::HemiGrid::direction(grid.cell_centre(cx, cyy))?;
+        let d = ndfscope_core::measure::inspect::HemiGrid::direction(grid.cell_centre(cx, cyy))?;
         v.is_finite().then_some((d * (v / max), v / max))
     };
     // Axes and the unit rim for orientation.
@@ -163,7 +163,7 @@ pub fn lobe_3d(ui: &mut egui::Ui, view: &mut LobeView, values: &[f32], n: usize,
             let Some((p, t)) = point(cx, cyy) else {
                 continue;
             };
-            let [r, g, b] = ndfscope_core::color::sequential(0.25 + 0.75 * t);
+            let [r, g, b] = ndfscope_core::export::color::sequential(0.25 + 0.75 * t);
             let col = Color32::from_rgb(r, g, b);
             for (nx, ny) in [(cx + step, cyy), (cx, cyy + step)] {
                 if nx < n

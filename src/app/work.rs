@@ -12,11 +12,11 @@ use super::compute::{
 use super::converge::{self, ConvergeRequest, Look, RefKey, Shown};
 use super::jobs::Worker;
 use super::settings::Settings;
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::MethodSettings;
 use ndfscope_core::methods::{BakeKey, Base, METHODS};
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::Shading;
 use std::sync::Arc;
 use std::time::Instant;
 

@@ -4,14 +4,14 @@
 
 use super::output::{metrics_json, out_file, write_radiance};
 use anyhow::Result;
-use ndfscope_core::color::error_heatmap;
-use ndfscope_core::correlation::{covariance, covariance_grey, independent_floor};
+use ndfscope_core::export::color::error_heatmap;
 use ndfscope_core::export::write_png_rgb8;
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::correlation::{covariance, covariance_grey, independent_floor};
+use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{METHODS, MethodSettings};
-use ndfscope_core::metrics;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::Shading;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -8,10 +8,10 @@ use super::args::{
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use anyhow::Result;
 use clap::Args;
-use ndfscope_core::env::{ground_truth_env_texel_aligned, method_env_texel_aligned};
-use ndfscope_core::lobe_error::{LobeTruth, MAX_TEXELS};
+use ndfscope_core::measure::lobe_error::{LobeTruth, MAX_TEXELS};
 use ndfscope_core::methods::Base;
 use ndfscope_core::render::{self, Prepared};
+use ndfscope_core::render::{ground_truth_env_texel_aligned, method_env_texel_aligned};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;

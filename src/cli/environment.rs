@@ -4,7 +4,7 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use ndfscope_core::env::{Environment, Lighting};
+use ndfscope_core::lighting::{Environment, Lighting};
 use serde_json::{Value, json};
 use std::time::Instant;
 

@@ -4,8 +4,10 @@
 use super::args::{MapArgs, load_surface_checked_later, with_convention_check};
 use anyhow::{Result, anyhow, bail};
 use clap::Args;
-use ndfscope_core::engine_chain::{ChainRule, RoughnessInput};
-use ndfscope_core::engine_export::{Container, EngineExport, NormalChannels, write_engine_export};
+use ndfscope_core::export::engine_chain::{ChainRule, RoughnessInput};
+use ndfscope_core::export::engine_export::{
+    Container, EngineExport, NormalChannels, write_engine_export,
+};
 use std::path::PathBuf;
 
 const FILES: &str = "Files, named from --out (its extension dropped when it is the \

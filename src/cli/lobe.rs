@@ -7,7 +7,7 @@ use super::args::{
 use super::output::{map_json, out_dir, out_file, write_json};
 use anyhow::{Result, bail};
 use clap::Args;
-use ndfscope_core::color::{density_color, side_by_side_rgb8, upscale_rgb8};
+use ndfscope_core::export::color::{density_color, side_by_side_rgb8, upscale_rgb8};
 use ndfscope_core::export::write_png_rgb8;
 use ndfscope_core::methods::Baked;
 use ndfscope_core::methods::Base;
@@ -63,9 +63,10 @@ pub fn lobe(a: &LobeArgs) -> Result<()> {
     out_dir(&a.out, &inputs)?;
     let bakes = bake_all(&prepared, &list, &settings, Base::of(&s), a.level..=a.level);
     let refs: Vec<&Baked> = bakes.iter().map(|b| &b.0).collect();
-    let grid = ndfscope_core::inspect::HemiGrid::new(a.grid);
-    let ins =
-        ndfscope_core::inspect::inspect(&prepared, &refs, &s, a.level, a.texel.0, a.texel.1, grid)?;
+    let grid = ndfscope_core::measure::inspect::HemiGrid::new(a.grid);
+    let ins = ndfscope_core::measure::inspect::inspect(
+        &prepared, &refs, &s, a.level, a.texel.0, a.texel.1, grid,
+    )?;
     // Grid pictures are enlarged to at least 256 pixels a side.
     let f = (256 / grid.n).max(1);
     let n = grid.n * f;

@@ -2,10 +2,10 @@
 //! radiance images (EXR + tone-mapped PNG), comparisons with error heatmaps, tables.
 
 use anyhow::{Context, Result, bail};
-pub use ndfscope_core::color::auto_exposure;
-use ndfscope_core::color::{error_heatmap, side_by_side_rgb8, tonemap_rgb};
+pub use ndfscope_core::export::color::auto_exposure;
+use ndfscope_core::export::color::{error_heatmap, side_by_side_rgb8, tonemap_rgb};
 use ndfscope_core::export::{refuse_overwrite, write_exr_rgb, write_png_rgb8};
-use ndfscope_core::metrics::{self, Metrics};
+use ndfscope_core::measure::metrics::{self, Metrics};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use serde_json::{Value, json};

@@ -6,15 +6,15 @@ use super::args::{MapArgs, ShadowArgs};
 use super::output::out_file;
 use anyhow::Result;
 use ndfscope_core::export::{write_exr_layers, write_png_rgb8};
-use ndfscope_core::noisy::{Noisy, debiased_rel_rmse};
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::noisy::{Noisy, debiased_rel_rmse};
+use ndfscope_core::measure::reference::{PixelReference, pixel_reference};
+use ndfscope_core::measure::shadow_figures::shadow_figures;
 use ndfscope_core::planes::Planes;
-use ndfscope_core::reference::{PixelReference, pixel_reference};
+use ndfscope_core::render::Perspective;
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::Perspective;
-use ndfscope_core::scene::Shading;
+use ndfscope_core::render::shadowed::{Shadowing, visibility_perspective, visibility_pyramid};
 use ndfscope_core::shadows::Heights;
-use ndfscope_core::shadows::figures::shadow_figures;
-use ndfscope_core::shadows::perspective::{Shadowing, visibility_perspective, visibility_pyramid};
 use ndfscope_core::shadows::vis::{
     HorizonSettings, ShadowMapSettings, VIS_METHODS, VisMethod, horizon_map, vis_by_id,
 };
@@ -28,7 +28,7 @@ fn write_grey(dir: &Path, name: &str, v: &Planes, inputs: &[PathBuf]) -> Result<
     let names = ["Y".to_string()];
     let exr = format!("{name}.exr");
     write_exr_layers(&out_file(dir, &exr, inputs)?, &[(None, v, &names[..])])?;
-    let rgb: Vec<u8> = ndfscope_core::color::grey8(&v.data)
+    let rgb: Vec<u8> = ndfscope_core::export::color::grey8(&v.data)
         .into_iter()
         .flat_map(|g| [g; 3])
         .collect();

@@ -5,10 +5,10 @@
 //! cargo bench -p ndfscope-bench --bench bake
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::{self, LoadOptions, Surface};
 use ndfscope_core::methods::{self, METHODS, MethodSettings};
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::Shading;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -86,7 +86,7 @@ fn compare(c: &mut Criterion) {
             for e in METHODS {
                 let baked = p.bake_to((e.make)(&settings), 3, &|_| {});
                 let img = render::method_texel_aligned(&p, &baked, &s, 3);
-                std::hint::black_box(ndfscope_core::metrics::compare(&gt, &img));
+                std::hint::black_box(ndfscope_core::measure::metrics::compare(&gt, &img));
             }
         })
     });
@@ -116,9 +116,9 @@ fn inspect(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(4));
     g.bench_function("level4_grid128_all_methods", |b| {
         b.iter(|| {
-            let grid = ndfscope_core::inspect::HemiGrid::new(128);
+            let grid = ndfscope_core::measure::inspect::HemiGrid::new(128);
             std::hint::black_box(
-                ndfscope_core::inspect::inspect(&p, &bakes, &s, 4, 10, 10, grid).unwrap(),
+                ndfscope_core::measure::inspect::inspect(&p, &bakes, &s, 4, 10, 10, grid).unwrap(),
             )
         })
     });

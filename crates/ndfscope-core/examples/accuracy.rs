@@ -10,11 +10,11 @@
 //! the relative RMSE that `compare` reports. Then a Markdown table: per method and level,
 //! the median and the worst over the maps.
 
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::{LoadOptions, Surface, load_normal_map};
+use ndfscope_core::measure::metrics::compare;
 use ndfscope_core::methods::{Baked, MethodSettings, parse_list, vmf};
-use ndfscope_core::metrics::compare;
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::Shading;
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;

@@ -6,7 +6,7 @@
 //! (default 256 x 128).
 
 use exr::prelude::*;
-use ndfscope_core::env::Environment;
+use ndfscope_core::lighting::Environment;
 
 fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();

@@ -5,11 +5,11 @@
 //!
 //! `cargo run --release -p ndfscope-core --example eval_timing -- <maps folder>`
 
-use ndfscope_core::inspect::{HemiGrid, inspect};
+use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::{self, LoadOptions};
+use ndfscope_core::measure::inspect::{HemiGrid, inspect};
 use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::render::{self, Prepared};
-use ndfscope_core::scene::Shading;
 use std::time::Instant;
 
 fn load(dir: &str, file: &str) -> Prepared {

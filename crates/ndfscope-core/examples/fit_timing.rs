@@ -69,8 +69,8 @@ fn main() {
     // here as the bake makes them, so that their time shows apart.
     let t = Instant::now();
     let (lo, hi) = roughness.range();
-    let alpha = ndfscope_core::ggx::alpha_from_roughness;
-    ndfscope_core::ggx_fit::warm_up_for(alpha(lo), alpha(hi));
+    let alpha = ndfscope_core::lobes::ggx::alpha_from_roughness;
+    ndfscope_core::rules::ggx_fit::warm_up_for(alpha(lo), alpha(hi));
     println!("table rows {:8.2} s", t.elapsed().as_secs_f64());
     let mut file = out.map(|p| std::fs::File::create(p).expect("output"));
     let mut total = 0.0;

@@ -65,3 +65,35 @@ mod tests {
         assert!(usize2("-1,2").is_err());
     }
 }
+
+/// `parse` (by `name()`, trimmed, any case; the error names the known ones) and
+/// `FromStr` of an enum with `ALL` and `name()`.
+macro_rules! named_enum_parse {
+    ($t:ty, $what:literal) => {
+        impl $t {
+            /// Parses one of the names of `ALL`.
+            pub fn parse(s: &str) -> crate::Result<Self> {
+                let t = s.trim().to_ascii_lowercase();
+                <$t>::ALL
+                    .into_iter()
+                    .find(|l| l.name() == t)
+                    .ok_or_else(|| {
+                        let known: Vec<_> = <$t>::ALL.iter().map(|l| l.name()).collect();
+                        crate::Error::invalid(format!(
+                            concat!("unknown ", $what, " '{}' (known: {})"),
+                            s,
+                            known.join(", ")
+                        ))
+                    })
+            }
+        }
+
+        impl std::str::FromStr for $t {
+            type Err = crate::Error;
+            fn from_str(s: &str) -> crate::Result<Self> {
+                <$t>::parse(s)
+            }
+        }
+    };
+}
+pub(crate) use named_enum_parse;

@@ -14,6 +14,9 @@
 use crate::planes::Planes;
 use rayon::prelude::*;
 
+/// One tap of a sampling kernel: level k, texel (x, y) of that level, weight.
+pub type Tap = (usize, usize, usize, f32);
+
 /// Asks the system to back the buffer of `v` (its whole capacity) with huge pages
 /// where it can (Linux: `madvise(MADV_HUGEPAGE)` on the 2 MiB-aligned part, when the
 /// system leaves huge pages to the program's advice). A large fresh buffer is otherwise

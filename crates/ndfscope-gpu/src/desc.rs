@@ -2,7 +2,7 @@
 //! [`GpuRenderer::render`](crate::GpuRenderer::render). Panes only describe; the
 //! renderers own the resources.
 
-use ndfscope_core::scene::{Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Perspective};
 
 /// What a pane shows.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,13 +4,13 @@
 
 use crate::timing::{PassTime, clock_of};
 use crate::{Display, GpuRenderer, PaneDesc, PaneSource, View};
-use ndfscope_core::cost_curve::CostPoint;
+use ndfscope_core::measure::cost_curve::CostPoint;
+use ndfscope_core::measure::noisy::{Noisy, debiased_rel_rmse};
+use ndfscope_core::measure::reference::PixelReference;
 use ndfscope_core::methods::Baked;
-use ndfscope_core::noisy::{Noisy, debiased_rel_rmse};
 use ndfscope_core::planes::Planes;
-use ndfscope_core::reference::PixelReference;
 use ndfscope_core::render::Prepared;
-use ndfscope_core::scene::{Lookup, Perspective, Shading};
+use ndfscope_core::{lobes::Shading, render::Lookup, render::Perspective};
 
 /// A renderer of its own on a device, with the surface uploaded.
 pub struct GpuMeasure {

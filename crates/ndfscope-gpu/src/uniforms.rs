@@ -7,7 +7,7 @@
 
 use crate::desc::{Display, PaneDesc, View};
 use crate::pyramids::SurfaceTextures;
-use ndfscope_core::scene::{Lookup, PixelFilter};
+use ndfscope_core::{render::Lookup, render::PixelFilter};
 
 /// Declares a `#[repr(C)]` uniform struct and, for the layout tests, its fields as
 /// (name, offset, Rust type as written).
@@ -152,7 +152,7 @@ impl PaneUniforms {
             spp,
             seed: desc.seed,
             lattice_stride: crate::renderers::ground_truth::lattice_stride(spp),
-            lobe: (sh.lobe == ndfscope_core::scene::Lobe::Ggx) as u32,
+            lobe: (sh.lobe == ndfscope_core::lobes::Lobe::Ggx) as u32,
             roughness: sh.roughness,
             ..Default::default()
         };

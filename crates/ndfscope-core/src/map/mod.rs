@@ -1,3 +1,5 @@
+//! The maps every method starts from: loading, conventions, roughness, heights, procedural maps. Uses: error, parse, planes, pyramid, numerics.
+//!
 //! Normal maps and colour maps: the data every method starts from.
 //!
 //! Tangent space, z is the geometric normal. Texel (x, y): x is the column, y the row,

@@ -10,10 +10,10 @@
 //! evaluator ignores the exponent. One method, two layouts, one list: [`super::METHODS`]
 //! builds either with [`super::MethodEntry::build_for`].
 
-use crate::ggx::alpha_from_roughness;
+use crate::lobes::ggx::alpha_from_roughness;
 use crate::map::{NormalMap, RoughnessMap};
 use crate::planes::Planes;
-use crate::scene::{Lobe, Shading};
+use crate::{lobes::Lobe, lobes::Shading};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -61,7 +61,7 @@ pub enum Roughness {
 
 impl Default for Roughness {
     fn default() -> Self {
-        Roughness::Constant(crate::scene::DEFAULT_ROUGHNESS)
+        Roughness::Constant(crate::lobes::DEFAULT_ROUGHNESS)
     }
 }
 

@@ -34,7 +34,7 @@ pub trait ColorPart: Clone + Send + Sync + 'static {
     /// The coloured diffuse term under the clipped environment: the quadrature of
     /// [`ColorPart::diffuse`] over its texels, sum_j E'_j dOmega_j D_A(omega_j) per
     /// channel, unless the part has a closed form (sh-colour's SH product).
-    fn env_diffuse(&self, base: &[f32], color: &[f32], env: &crate::env::Lighting) -> Vec3 {
+    fn env_diffuse(&self, base: &[f32], color: &[f32], env: &crate::lighting::Lighting) -> Vec3 {
         env.texels()
             .iter()
             .map(|t| t.power * self.diffuse(base, color, t.dir))
@@ -213,13 +213,13 @@ impl<P: ColorPart> Texel for ColoredTexel<'_, P> {
     fn phong_lobes(&self) -> Option<Vec<PhongLobe>> {
         self.texel.phong_lobes()
     }
-    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+    fn env_diffuse(&self, env: &crate::lighting::Lighting) -> Vec3 {
         self.texel.env_diffuse(env)
     }
-    fn env_diffuse_albedo(&self, env: &crate::env::Lighting, _albedo: Vec3) -> Vec3 {
+    fn env_diffuse_albedo(&self, env: &crate::lighting::Lighting, _albedo: Vec3) -> Vec3 {
         self.part.env_diffuse(self.base, self.color, env)
     }
-    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+    fn env_specular(&self, env: &crate::lighting::Lighting, v: Vec3) -> Vec3 {
         self.texel.env_specular(env, v)
     }
 }

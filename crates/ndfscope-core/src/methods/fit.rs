@@ -42,11 +42,11 @@ use super::{
     BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting,
     Source, Stat, Texel, VGroove,
 };
-use crate::engine_rules::Rule;
-use crate::ggx::{self, ALPHA_MIN};
-use crate::ggx_fit::{self, Sample};
+use crate::lobes::ggx::{self, ALPHA_MIN};
 use crate::planes::Planes;
 use crate::pyramid::{Footprints, clamp_range, level_size};
+use crate::rules::engine_rules::Rule;
+use crate::rules::ggx_fit::{self, Sample};
 use glam::Vec3;
 use rayon::prelude::*;
 use std::sync::Arc;

@@ -159,7 +159,7 @@ impl Method for GaussianGgx {
     }
     fn encode_texel(&self, n: Vec3, r: f32, out: &mut [f32]) {
         Gaussian.encode(n, &mut out[..9]);
-        let a = crate::ggx::alpha_from_roughness(r);
+        let a = crate::lobes::ggx::alpha_from_roughness(r);
         out[9] = a * a;
     }
     fn evaluator(&self, _alpha: f32) -> Box<dyn Evaluator> {

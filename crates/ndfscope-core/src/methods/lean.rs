@@ -32,8 +32,8 @@ use super::Base;
 use super::{
     Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel, VGroove,
 };
-use crate::brdf::lambert;
-use crate::ggx;
+use crate::lobes::brdf::lambert;
+use crate::lobes::ggx;
 use glam::{Vec2, Vec3};
 use std::cell::Cell;
 use std::f32::consts::PI;

@@ -22,8 +22,8 @@ use super::{
     Evaluator, Expect, GgxLobe, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel,
     VGroove, blurred_delta,
 };
-use crate::brdf::{blinn_phong, lambert};
-use crate::ggx;
+use crate::lobes::brdf::{blinn_phong, lambert};
+use crate::lobes::ggx;
 use glam::Vec3;
 use std::sync::Arc;
 

@@ -1,3 +1,5 @@
+//! The NDF methods, one .rs and one .wgsl each, and the list METHODS. Uses: error, parse, planes, pyramid, numerics, lobes, map, lighting, rules.
+//!
 //! The methods: per-texel parameters that filter linearly (or, for vmf, are fitted per
 //! level), and their non-linear evaluation (MATH.md, "The methods").
 //!
@@ -35,6 +37,7 @@ pub mod unreal;
 pub mod vmf;
 pub mod vmf_color;
 
+pub use crate::lobes::{GgxLobe, PhongLobe};
 pub use base::{Base, Roughness, Source};
 
 /// Every method, in the order the UI and reports show them.
@@ -499,12 +502,12 @@ pub trait Texel {
     fn ndf(&self, n: Vec3, blur: f32) -> f32;
     /// The specular lobe as a mixture of GGX lobes (axis, alpha, weight), where it is one
     /// (a GGX base lobe at one or more axes): its L2 distance to the exact footprint lobe
-    /// is then computed exactly ([`crate::lobe_error`]). None for other lobes.
+    /// is then computed exactly ([`crate::measure::lobe_error`]). None for other lobes.
     fn ggx_lobes(&self) -> Option<Vec<GgxLobe>> {
         None
     }
 
-    // Light from an environment (MATH.md, "Light from an environment"; [`crate::env`]).
+    // Light from an environment (MATH.md, "Light from an environment"; [`crate::lighting`]).
 
     /// The specular lobe as a mixture of Blinn-Phong lobes, where it is one: the
     /// environment then reads it from the prefiltered environment. None for other lobes.
@@ -514,15 +517,15 @@ pub trait Texel {
     /// The diffuse term under the clipped environment, before albedo and k_d:
     /// sum_j E'_j dOmega_j D_A(omega_j), the quadrature of the method's own D_A (exact
     /// for its model; an engine reads an irradiance map instead).
-    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+    fn env_diffuse(&self, env: &crate::lighting::Lighting) -> Vec3 {
         env.over_l(|l| self.diffuse(l))
     }
     /// The specular term under the clipped environment for the viewer `v`, before k_s:
     /// the declared Blinn-Phong or GGX lobes warped to the reflection direction and
-    /// read from the prefiltered environment ([`crate::env::Lighting::phong`],
-    /// [`crate::env::Lighting::ggx`]); else the quadrature of the method's own f_A
+    /// read from the prefiltered environment ([`crate::lighting::Lighting::phong`],
+    /// [`crate::lighting::Lighting::ggx`]); else the quadrature of the method's own f_A
     /// over the clipped texels, sum_j E'_j dOmega_j f_A(normalize(omega_j + v)).
-    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+    fn env_specular(&self, env: &crate::lighting::Lighting, v: Vec3) -> Vec3 {
         if let Some(l) = self.phong_lobes() {
             env.phong(v, &l)
         } else if let Some(l) = self.ggx_lobes() {
@@ -534,13 +537,13 @@ pub trait Texel {
     /// The diffuse term with its colour under the environment: `albedo` (R_k albedo)
     /// times [`Texel::env_diffuse`], unless the method carries colour with the normals
     /// (as [`Texel::diffuse_albedo`]).
-    fn env_diffuse_albedo(&self, env: &crate::env::Lighting, albedo: Vec3) -> Vec3 {
+    fn env_diffuse_albedo(&self, env: &crate::lighting::Lighting, albedo: Vec3) -> Vec3 {
         albedo * self.env_diffuse(env)
     }
     /// Radiance under the environment: k_d env_diffuse_albedo + k_s env_specular.
     fn env_radiance(
         &self,
-        env: &crate::env::Lighting,
+        env: &crate::lighting::Lighting,
         v: Vec3,
         albedo: Vec3,
         kd: f32,
@@ -555,22 +558,6 @@ pub trait Texel {
         }
         out
     }
-}
-
-/// One Blinn-Phong lobe of weight `w`: w (a + 1)/(2 pi) max(0, axis . h)^a, a = `exponent`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PhongLobe {
-    pub axis: Vec3,
-    pub exponent: f32,
-    pub w: f32,
-}
-
-/// One GGX lobe of weight `w`: w k_alpha(axis . h).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GgxLobe {
-    pub axis: Vec3,
-    pub alpha: f32,
-    pub w: f32,
 }
 
 /// A baked pyramid of one method over one map, or the part of it a view reads: level 0
@@ -760,5 +747,5 @@ pub fn blurred_delta(mu: Vec3, n: Vec3, blur: f32) -> f32 {
     } else {
         KAPPA_CAP
     };
-    crate::brdf::vmf_density(mu.dot(n), kappa)
+    crate::lobes::brdf::vmf_density(mu.dot(n), kappa)
 }

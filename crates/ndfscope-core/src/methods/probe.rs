@@ -125,7 +125,7 @@ impl Evaluator for ProbeEval {
         if self.ggx {
             return Box::new(GgxTexel {
                 n: mean_normal(p),
-                alpha: crate::ggx::alpha_from_roughness(p[4]) / p[3].max(1.0),
+                alpha: crate::lobes::ggx::alpha_from_roughness(p[4]) / p[3].max(1.0),
             });
         }
         // Linear MIP's texel, with the exponent times the stored gain.

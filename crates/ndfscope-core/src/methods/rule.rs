@@ -2,7 +2,7 @@
 //! linear normal MIP and a roughness MIP widened by a rule of the mean normal's length.
 //! Each engine's method is its own file (filament, neubelt, hdrp, godot, unreal) naming
 //! its [`Rule`]; the rule itself, with its source's lines and defaults, is
-//! [`crate::engine_rules`], which the engine export reads too.
+//! [`crate::rules::engine_rules`], which the engine export reads too.
 //!
 //! Under GGX the parameters are n and the perceptual roughness p (4 numbers), both
 //! averaged by the MIP reduction as an engine's normal MIP and roughness MIP are; the
@@ -21,8 +21,8 @@
 
 use super::linear::{GgxTexel, LinearTexel, mean_normal};
 use super::{Base, Evaluator, Expect, Method, MethodInfo, Stat, Texel, VGroove};
-use crate::engine_rules::{Rule, inv_kappa_from_length};
-use crate::ggx;
+use crate::lobes::ggx;
+use crate::rules::engine_rules::{Rule, inv_kappa_from_length};
 use glam::Vec3;
 use std::sync::Arc;
 

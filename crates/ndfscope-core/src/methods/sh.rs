@@ -56,8 +56,8 @@ use super::{
     BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting,
     Stat, Texel, VGroove,
 };
-use crate::brdf::{diffuse_lambdas, specular_lambdas};
-use crate::sh::{self, MAX_COEFFS, coeff_count};
+use crate::lobes::brdf::{diffuse_lambdas, specular_lambdas};
+use crate::lobes::sh::{self, MAX_COEFFS, coeff_count};
 use glam::Vec3;
 use std::cell::Cell;
 use std::sync::Arc;
@@ -246,12 +246,12 @@ impl Texel for ShTexel<'_> {
         };
         self.e.series(&g, self.p, n).max(0.0)
     }
-    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+    fn env_diffuse(&self, env: &crate::lighting::Lighting) -> Vec3 {
         self.e
             .env_series(&self.e.diff, self.p, env.sh())
             .max(Vec3::ZERO)
     }
-    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+    fn env_specular(&self, env: &crate::lighting::Lighting, v: Vec3) -> Vec3 {
         self.e
             .env_series(&self.e.spec, self.p, &env.half_sh(v))
             .max(Vec3::ZERO)
@@ -284,10 +284,10 @@ impl Evaluator for ShEval {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::brdf::{blinn_phong, lambert};
+    use crate::lobes::brdf::{blinn_phong, lambert};
+    use crate::lobes::sh::tests::sphere_rule;
     use crate::map::NormalMap;
     use crate::pyramid;
-    use crate::sh::tests::sphere_rule;
 
     fn v3(d: [f64; 3]) -> Vec3 {
         Vec3::new(d[0] as f32, d[1] as f32, d[2] as f32)
@@ -328,7 +328,7 @@ mod tests {
 
     /// Same relative error from the lambdas alone (Parseval, zonal lobe).
     fn parseval(alpha: f64, order: usize) -> f64 {
-        let lam = crate::brdf::cosine_power_lambdas(alpha, order);
+        let lam = crate::lobes::brdf::cosine_power_lambdas(alpha, order);
         let kept: f64 = (0..=order)
             .map(|l| (2 * l + 1) as f64 / (4.0 * std::f64::consts::PI) * lam[l] * lam[l])
             .sum();

@@ -32,8 +32,8 @@
 use super::colored::{ColorPart, Colored};
 use super::sh::{SH_ORDER, Sh};
 use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Stat};
-use crate::brdf::diffuse_lambdas;
-use crate::sh;
+use crate::lobes::brdf::diffuse_lambdas;
+use crate::lobes::sh;
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -120,7 +120,7 @@ impl ColorPart for ColorBands {
     /// Under an environment, one SH product per channel (Ramamoorthi & Hanrahan 2001's
     /// irradiance): sum_lm lambda_l e_lm g_lm with e_lm the clipped environment's SH,
     /// exact for bands 0..2 of the colour-weighted distribution.
-    fn env_diffuse(&self, _base: &[f32], color: &[f32], env: &crate::env::Lighting) -> Vec3 {
+    fn env_diffuse(&self, _base: &[f32], color: &[f32], env: &crate::lighting::Lighting) -> Vec3 {
         let e = env.sh();
         let lam = lambdas();
         let mut d = Vec3::ZERO;

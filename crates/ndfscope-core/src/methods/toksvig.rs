@@ -28,8 +28,8 @@ use super::{
     Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel, VGroove,
     blurred_delta,
 };
-use crate::brdf::blinn_phong;
-use crate::ggx;
+use crate::lobes::brdf::blinn_phong;
+use crate::lobes::ggx;
 use glam::Vec3;
 use std::f32::consts::PI;
 use std::sync::Arc;

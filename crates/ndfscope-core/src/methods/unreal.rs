@@ -25,7 +25,7 @@
 
 use super::rule::{self, RuleMethod};
 use super::{MethodEntry, MethodInfo, MethodSettings};
-use crate::engine_rules::Rule;
+use crate::rules::engine_rules::Rule;
 
 pub static INFO: MethodInfo = rule::info(
     "unreal",

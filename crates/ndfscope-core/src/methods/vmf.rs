@@ -83,8 +83,8 @@ use super::{
     BakeKey, Base, Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings,
     Setting, Stat, Texel, VGroove,
 };
-use crate::brdf::{blinn_phong, vmf_density};
-use crate::ggx;
+use crate::lobes::brdf::{blinn_phong, vmf_density};
+use crate::lobes::ggx;
 use crate::planes::Planes;
 use crate::pyramid::Footprints;
 use glam::Vec3;

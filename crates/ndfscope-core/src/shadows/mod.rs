@@ -1,3 +1,5 @@
+//! Heights, horizons, shadow maps, moments and the visibility methods with VIS_METHODS. Uses: error, planes, pyramid, numerics, lobes, map.
+//!
 //! Shadows: the surface shadowing itself under a directional light (MATH.md, "Shadows:
 //! horizon maps and shadow maps"). The heights (from a height map, or integrated from
 //! the normals), the horizon angles and the true visibility V_x(l), and its lit fraction
@@ -5,12 +7,9 @@
 //! the visibility methods themselves ([`vis`]).
 
 pub mod fft;
-pub mod figures;
 pub mod heights;
 pub mod horizon;
-pub mod inspect;
 pub mod moments;
-pub mod perspective;
 pub mod shadow_map;
 pub mod vis;
 

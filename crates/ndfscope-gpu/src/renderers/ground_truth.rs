@@ -17,7 +17,7 @@ use crate::pyramids::SurfaceTextures;
 use crate::shaders::{ground_truth_source, reduce_source};
 use crate::textures::float_texture;
 use crate::uniforms::{PaneUniforms, SourceShape};
-use ndfscope_core::scene::Shading;
+use ndfscope_core::lobes::Shading;
 use wgpu::{BindingResource::TextureView as Tv, TextureViewDimension as Dim};
 
 /// One level of the texel-aligned ground truth.

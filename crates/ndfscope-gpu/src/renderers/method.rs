@@ -11,8 +11,8 @@ use crate::pipelines::{
 use crate::pyramids::{MethodPyramid, SurfaceTextures};
 use crate::shaders::method_shader_source;
 use crate::uniforms::{PaneUniforms, SourceShape};
-use ndfscope_core::aniso::ANISO_LEVELS;
 use ndfscope_core::methods::METHODS;
+use ndfscope_core::render::aniso::ANISO_LEVELS;
 use std::collections::HashMap;
 use wgpu::{BindingResource::TextureView as Tv, TextureViewDimension as Dim};
 

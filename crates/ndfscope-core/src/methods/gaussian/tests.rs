@@ -148,7 +148,7 @@ fn z_against_brute_force() {
         ggx: true,
     };
     for r in [0.2f32, 0.5, 1.0] {
-        let a = crate::ggx::alpha_from_roughness(r);
+        let a = crate::lobes::ggx::alpha_from_roughness(r);
         for (name, p9) in [
             ("level 0", footprint(&[(Vec3::new(0.3, -0.2, 0.9), 1.0)])),
             ("V-groove 30", vgroove(30.0)),
@@ -217,7 +217,7 @@ fn vmf_lobe(t: f64, a: f64) -> f64 {
 
 /// Directions spread over the sphere (a Fibonacci set).
 fn dirs(n: usize) -> Vec<Vec3> {
-    crate::quadrature::fibonacci_sphere(n)
+    crate::lobes::quadrature::fibonacci_sphere(n)
 }
 
 #[test]
@@ -426,7 +426,7 @@ fn diffuse_is_exact_for_the_unclamped_cosine() {
     let p = footprint(&fp);
     let want: f32 = normals
         .iter()
-        .map(|n| crate::brdf::lambert(n.normalize().dot(l)))
+        .map(|n| crate::lobes::brdf::lambert(n.normalize().dot(l)))
         .sum::<f32>()
         / 3.0;
     let got = Gaussian.evaluator(64.0).diffuse(&p, l);

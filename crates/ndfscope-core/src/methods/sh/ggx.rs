@@ -3,7 +3,7 @@
 //! texel, so they move into the parameters, which stay linear:
 //! q_lm = lambda_l(alpha_x) Y_lm(n_x), averaged by R_k, and f_A(h) = max(0, sum_lm q_lm
 //! Y_lm(h)) is R_k of every texel's own truncated lobe. lambda_l(alpha) of the GGX lobe
-//! comes from [`crate::ggx::LambdaTable`] (quadrature, interpolated over the roughness;
+//! comes from [`crate::lobes::ggx::LambdaTable`] (quadrature, interpolated over the roughness;
 //! within 2e-5 of the quadrature). The diffuse term keeps its own unweighted bands 0..2
 //! (9 more numbers, whatever L), evaluated with the clamped cosine's factors 1, 2/3,
 //! 1/4; one last number, R_k r, serves the NDF view only: its bands are q_lm divided by
@@ -11,10 +11,10 @@
 //! is below 1e-3 is left out). (L+1)^2 + 10 numbers in all.
 
 use super::{INFO, SH_ORDER, Sh, per_coeff};
-use crate::brdf::diffuse_lambdas;
-use crate::ggx::LambdaTable;
+use crate::lobes::brdf::diffuse_lambdas;
+use crate::lobes::ggx::LambdaTable;
+use crate::lobes::sh::{self, MAX_COEFFS, coeff_count};
 use crate::methods::{BakeKey, Base, Evaluator, Method, MethodInfo, Stat, Texel};
-use crate::sh::{self, MAX_COEFFS, coeff_count};
 use glam::Vec3;
 use std::cell::Cell;
 use std::sync::Arc;
@@ -175,7 +175,7 @@ impl Texel for ShGgxTexel<'_> {
             .sum::<f32>()
             .max(0.0)
     }
-    fn env_diffuse(&self, env: &crate::env::Lighting) -> Vec3 {
+    fn env_diffuse(&self, env: &crate::lighting::Lighting) -> Vec3 {
         let nc = coeff_count(self.e.order);
         let Some(d) = self.p.get(nc..nc + DIFFUSE_COEFFS) else {
             return Vec3::ZERO;
@@ -186,7 +186,7 @@ impl Texel for ShGgxTexel<'_> {
             .sum::<Vec3>()
             .max(Vec3::ZERO)
     }
-    fn env_specular(&self, env: &crate::env::Lighting, v: Vec3) -> Vec3 {
+    fn env_specular(&self, env: &crate::lighting::Lighting, v: Vec3) -> Vec3 {
         let nc = coeff_count(self.e.order).min(self.p.len());
         let g = env.half_sh(v);
         (0..nc)

@@ -3,7 +3,7 @@
 //! declared fails somewhere), reading the declarations instead of matching ids.
 
 use super::*;
-use crate::shadows::perspective::visibility_pyramid;
+use crate::render::shadowed::visibility_pyramid;
 
 /// The light at azimuth index `i` and elevation `e`.
 fn light_at(s: &HorizonSettings, i: usize, e: f32) -> Vec3 {

@@ -1,0 +1,12 @@
+//! Measuring methods against the truth: metrics, the supersampled reference and its noise, the footprint/NDF split, the cost curve, lobe errors, colour correlation, one texel inspected, and the shadow figures. Uses: every folder above it (error .. render).
+
+pub mod correlation;
+pub mod cost_curve;
+pub mod inspect;
+pub mod lobe_error;
+pub mod metrics;
+pub mod noisy;
+pub mod reference;
+pub mod shadow_figures;
+pub mod shadow_inspect;
+pub mod split;
