@@ -10,45 +10,25 @@
 //! holds the settings, runs the frame loop, and carries out the actions that a part
 //! asks for but cannot do alone (open a map, re-bake, save, select a texel).
 
-mod colour;
-mod compute;
-mod controls;
-mod converge;
-mod cost_curve;
-mod environment;
-mod export_dialog;
-mod exports;
-mod gpu_panes;
-mod inspector;
+mod action;
 mod jobs;
+mod panels;
 mod panes;
-mod perspective;
-mod pictures;
-mod plots;
 mod settings;
-mod shadows;
-mod shadows_view;
 mod status;
 mod widgets;
 mod windows;
 mod work;
 
 #[cfg(test)]
-mod colour_tests;
-#[cfg(test)]
-mod environment_tests;
-#[cfg(test)]
-mod perspective_tests;
-#[cfg(test)]
-mod shadows_tests;
-#[cfg(test)]
 mod tests;
 
-use compute::ViewKey;
+pub use action::Action;
 use egui::{Key, KeyboardShortcut, Modifiers};
-use inspector::{Inspector, Selection};
+use jobs::compute::ViewKey;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::Base;
+use panels::inspector::{Inspector, Selection};
 use settings::{Settings, ViewMode};
 use status::StatusBar;
 use std::path::{Path, PathBuf};
@@ -59,58 +39,23 @@ const SC_OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key:
 const SC_SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
 const SC_EXR: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
 
-/// What a part of the app asks the app to do (carried out after the panels are drawn).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Action {
-    /// Load this map (file or builtin).
-    Open(MapSpec),
-    /// Load a file with the current options (open dialog, drop, recent list).
-    OpenPath(PathBuf),
-    OpenDialog,
-    /// Re-read the current map (its options changed).
-    Reload,
-    /// Re-bake the current map (the method settings changed).
-    Rebake,
-    SavePng,
-    SaveExr,
-    /// Open the "Export for engine" window.
-    ExportEngine,
-    Status {
-        text: String,
-        error: bool,
-    },
-    /// Inspect the texel at this level-0 position and level.
-    Select {
-        pos: [f32; 2],
-        level: usize,
-    },
-    /// Show this method's explanation (index into METHODS).
-    MethodInfo(usize),
-    /// Pan and zoom the panes (screen points, `ppp` pixels per point).
-    Navigate {
-        drag: egui::Vec2,
-        scroll: f32,
-        ppp: f32,
-    },
-}
-
 pub struct NdfApp {
     pub settings: Settings,
     pub work: Work,
-    pub controls: controls::ControlPanel,
+    pub controls: panels::controls::ControlPanel,
     pub panes: panes::PanesView,
     pub inspector: Inspector,
-    pub plot: plots::PlotPanel,
-    pub cost: cost_curve::CostCurveWindow,
-    pub shadows: shadows::ShadowsState,
-    pub colour: colour::ColourState,
-    pub env: environment::EnvState,
-    pub help: windows::HelpWindow,
-    pub method_info: windows::MethodInfoWindow,
+    pub plot: panels::plots::PlotPanel,
+    pub cost: windows::cost_curve::CostCurveWindow,
+    pub shadows: jobs::shadows::ShadowsState,
+    pub colour: windows::colour::ColourState,
+    pub env: windows::environment::EnvState,
+    pub help: windows::help::HelpWindow,
+    pub method_info: windows::help::MethodInfoWindow,
     pub status: StatusBar,
-    pub export_dialog: export_dialog::ExportDialog,
+    pub export_dialog: windows::engine_export::ExportDialog,
     /// The wgpu renderer of the panes, when eframe's device can run it.
-    pub gpu: Option<gpu_panes::GpuPanes>,
+    pub gpu: Option<panes::gpu::GpuPanes>,
     /// Said with the first map's summary (the shipped map is missing).
     start_note: Option<String>,
     /// When the app started, and how long after it every pane of the first view was
@@ -161,7 +106,7 @@ impl NdfApp {
             .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
             .unwrap_or_default();
         let mut app = NdfApp::new(&cc.egui_ctx, settings);
-        app.gpu = gpu_panes::GpuPanes::new(cc.wgpu_render_state.as_ref());
+        app.gpu = panes::gpu::GpuPanes::new(cc.wgpu_render_state.as_ref());
         app
     }
 
@@ -178,9 +123,9 @@ impl NdfApp {
     }
 
     /// What the shadows' figures are for now: the map, the shading and the level.
-    fn shadow_figure_key(&self) -> Option<shadows::FigureKey> {
+    fn shadow_figure_key(&self) -> Option<jobs::shadows::FigureKey> {
         let l = self.work.loaded.as_ref()?;
-        Some(shadows::FigureKey {
+        Some(jobs::shadows::FigureKey {
             map: l.map_id,
             shading: self.settings.shading,
             level: self.settings.level.min(self.work.level_count() - 1),
@@ -259,7 +204,7 @@ impl NdfApp {
     pub fn save_png(&mut self, path: Option<PathBuf>) {
         let inputs = self.settings.map.input_files();
         let shown = self.work.for_export(&self.settings, &self.view_key());
-        let r = exports::save_png(shown.as_ref(), self.settings.heatmap, &inputs, path);
+        let r = panes::saving::save_png(shown.as_ref(), self.settings.heatmap, &inputs, path);
         self.saved(r);
     }
 
@@ -267,7 +212,7 @@ impl NdfApp {
     pub fn save_exr(&mut self, path: Option<PathBuf>) {
         let inputs = self.settings.map.input_files();
         let shown = self.work.for_export(&self.settings, &self.view_key());
-        let r = exports::save_exr(shown.as_ref(), &inputs, path);
+        let r = panes::saving::save_exr(shown.as_ref(), &inputs, path);
         self.saved(r);
     }
 
@@ -407,14 +352,16 @@ impl NdfApp {
         self.work.submit(&self.settings, want);
         let perspective = (self.shadows.on && self.settings.view == ViewMode::Perspective)
             .then_some(self.shadows.method);
-        let key = self.shadow_figure_key().map(|figures| shadows::ShadowKey {
-            perspective,
-            texel: self
-                .inspector
-                .selection
-                .map(|sel| (sel.level, self.selected_texel(sel))),
-            figures,
-        });
+        let key = self
+            .shadow_figure_key()
+            .map(|figures| jobs::shadows::ShadowKey {
+                perspective,
+                texel: self
+                    .inspector
+                    .selection
+                    .map(|sel| (sel.level, self.selected_texel(sel))),
+                figures,
+            });
         self.shadows.request(ctx, key, self.work.loaded.as_ref());
         self.colour.poll();
         if let Some(l) = self.work.loaded.as_ref() {
@@ -524,7 +471,7 @@ impl NdfApp {
             .size_range(220.0..=400.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    let toggles = controls::Toggles {
+                    let toggles = panels::controls::Toggles {
                         inspector: &mut self.inspector.open,
                         plot: &mut self.plot.open,
                         cost: &mut self.cost.open,
@@ -666,7 +613,7 @@ impl NdfApp {
 
 /// The status line of a newly loaded map: its size, what was repaired, and a hint when
 /// the data looks like the other green convention.
-fn map_summary(l: &compute::Loaded) -> String {
+fn map_summary(l: &jobs::compute::Loaded) -> String {
     let m = &l.prepared.map;
     let rep = &m.report;
     let mut text = format!(
@@ -720,7 +667,7 @@ pub fn run(map: Option<String>) -> Result<(), String> {
             .with_title("ndfscope")
             .with_inner_size([1280.0, 800.0])
             .with_drag_and_drop(true),
-        wgpu_options: gpu_panes::wgpu_options(),
+        wgpu_options: panes::gpu::wgpu_options(),
         ..Default::default()
     };
     eframe::run_native(

@@ -1,6 +1,6 @@
 //! Everything the user sets, persisted between runs through eframe's storage.
 
-use super::compute::Source;
+use crate::app::jobs::data::Source;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::{METHODS, MethodEntry, MethodSettings};
 use ndfscope_core::{lobes::Shading, render::Perspective};

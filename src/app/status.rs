@@ -1,7 +1,7 @@
 //! The status bar (progress of a load, the latest message, frame timings) and the modal
 //! that shows an error until it is dismissed.
 
-use super::work::Work;
+use crate::app::work::Work;
 use std::collections::VecDeque;
 use std::time::Instant;
 

@@ -4,14 +4,14 @@
 //! depends on changes, which typed keys tell (the identities of the map and its bakes and
 //! the settings the result reads), and the panels notice new results by generation.
 
-use super::compute::{
-    self, BakeDone, BakeRequest, DataId, DataKey, ErrorCurves, InspectRequest, Inspected,
-    LoadRequest, Loaded, LoadedMap, PlotRequest, Progress, RenderCache, RenderRequest, Rendered,
-    Source, ViewKey,
+use crate::app::jobs::Worker;
+use crate::app::jobs::compute::{
+    self, BakeDone, BakeRequest, DataKey, ErrorCurves, InspectRequest, Inspected, LoadRequest,
+    Loaded, LoadedMap, PlotRequest, RenderCache, RenderRequest, Rendered, ViewKey,
 };
-use super::converge::{self, ConvergeRequest, Look, RefKey, Shown};
-use super::jobs::Worker;
-use super::settings::Settings;
+use crate::app::jobs::converge::{self, ConvergeRequest, Look, RefKey, Shown};
+use crate::app::jobs::data::{DataId, Progress, Source};
+use crate::app::settings::Settings;
 use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::MethodSettings;
@@ -95,7 +95,7 @@ pub struct Wanted {
     /// perspective view's footprint-matched reference) may start.
     pub pictures: bool,
     /// The texel-aligned panes show these shadows.
-    pub shadows: Option<Arc<super::shadows::PaneShadows>>,
+    pub shadows: Option<Arc<crate::app::jobs::data::PaneShadows>>,
 }
 
 impl Wanted {
@@ -653,8 +653,8 @@ impl Work {
                         .iter()
                         .find(|h| h.0 == src)
                         .map(|h| match s.heat_kind {
-                            super::settings::HeatKind::Total => h.1.clone(),
-                            super::settings::HeatKind::Ndf => h.2.clone(),
+                            crate::app::settings::HeatKind::Total => h.1.clone(),
+                            crate::app::settings::HeatKind::Ndf => h.2.clone(),
                         });
                 }
                 (_, None) => {}

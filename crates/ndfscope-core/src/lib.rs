@@ -7,27 +7,37 @@
 //! A module imports only from modules listed above it, and no two import each other
 //! (tests/layout.rs holds the code to this). ARCHITECTURE.md draws the tree.
 
-// The types every stage passes.
+// In the data's order (a comment above each keeps formatting from sorting them).
+
+// The one error type.
 pub mod error;
-pub mod parse;
-pub mod planes;
-pub mod pyramid;
+// Tests that cannot run say so.
 pub mod skip;
-
-// Filter: from a map to the methods' pyramids.
-pub mod lighting;
-pub mod lobes;
-pub mod map;
-pub mod methods;
+// The command line's values.
+pub mod parse;
+// The float images every stage passes.
+pub mod planes;
+// The reduction operator R_k, the footprints and their taps.
+pub mod pyramid;
+// Numerical building blocks.
 pub mod numerics;
+// One normal's shading: BRDFs, GGX, SH, quadrature, the shading settings.
+pub mod lobes;
+// Normal, height, colour and roughness maps.
+pub mod map;
+// Environments as light.
+pub mod lighting;
+// How single-lobe engines widen roughness.
 pub mod rules;
+// The NDF methods and METHODS.
+pub mod methods;
+// Heights, horizons, shadow maps and VIS_METHODS.
 pub mod shadows;
-
-// Render and measure: the views, the truth, the figures.
-pub mod measure;
+// Views, the exact ground truth and the CPU renderer.
 pub mod render;
-
-// Out: images, bake files and the engines' mip chains.
+// Metrics, references, the split, the cost curve, inspection.
+pub mod measure;
+// Images, bake files and the engines' mip chains.
 pub mod export;
 
 pub use error::{Error, Result};

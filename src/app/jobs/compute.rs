@@ -2,7 +2,8 @@
 //! current view (CPU reference renderer), the error-versus-level curves, the inspection
 //! of one texel. Everything here is plain data in, plain data out; no UI.
 
-use super::jobs::{Token, guarded};
+use crate::app::jobs::data::{DataId, Progress, Source};
+use crate::app::jobs::{Token, guarded};
 use egui::ColorImage;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::measure::metrics::{self, Metrics};
@@ -12,41 +13,7 @@ use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
-
-/// Progress of the running bake, read by the UI every frame.
-#[derive(Default)]
-pub struct Progress {
-    pub fraction: AtomicU32,
-    pub text: Mutex<String>,
-}
-
-impl Progress {
-    pub fn set(&self, text: &str, f: f32) {
-        self.fraction.store(f.to_bits(), Ordering::Relaxed);
-        *self.text.lock().unwrap() = text.to_string();
-    }
-    pub fn get(&self) -> (String, f32) {
-        (
-            self.text.lock().unwrap().clone(),
-            f32::from_bits(self.fraction.load(Ordering::Relaxed)),
-        )
-    }
-}
-
-/// Names one piece of computed data (a loaded map, a bake) for as long as the app runs:
-/// a fresh number for each, never reused, so a cache keyed by it cannot mistake new data
-/// for old (an address could be reused once the old data is dropped).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct DataId(u64);
-
-impl DataId {
-    pub fn fresh() -> DataId {
-        static NEXT: AtomicU64 = AtomicU64::new(1);
-        DataId(NEXT.fetch_add(1, Ordering::Relaxed))
-    }
-}
+use std::sync::Arc;
 
 /// What every computation from a loaded map depends on: the map and its bakes (None for
 /// a method whose bake failed).
@@ -211,31 +178,6 @@ pub fn thumbnail(p: &Prepared, max: usize) -> ColorImage {
     ColorImage::from_rgb([w, h], &rgb)
 }
 
-/// What a pane shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Source {
-    /// Index into METHODS.
-    Method(usize),
-    GroundTruth,
-}
-
-impl Source {
-    /// The METHODS index of a method's pane.
-    pub fn method(self) -> Option<usize> {
-        match self {
-            Source::Method(i) => Some(i),
-            Source::GroundTruth => None,
-        }
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Source::Method(i) => METHODS[i].info.name,
-            Source::GroundTruth => "Supersampled (ground truth)",
-        }
-    }
-}
-
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ViewKey {
     TexelAligned { level: usize },
@@ -260,7 +202,7 @@ pub struct RenderRequest {
     pub base: bool,
     /// Texel-aligned view at the shadows' level: each method's radiance times its
     /// visibility, the reference the shadowed ground truth.
-    pub shadows: Option<Arc<super::shadows::PaneShadows>>,
+    pub shadows: Option<Arc<crate::app::jobs::data::PaneShadows>>,
 }
 
 #[derive(Clone)]
@@ -279,12 +221,12 @@ pub struct Rendered {
     pub panes: Vec<PaneImage>,
     /// Perspective view: the footprint-matched reference at the same camera (the
     /// figures are measured by the converging reference's job, converge.rs).
-    pub base: Option<Arc<super::converge::ViewBase>>,
+    pub base: Option<Arc<crate::app::jobs::converge::ViewBase>>,
     pub seconds: f32,
     /// Largest value of the ground truth (the heatmaps' scale is relative to it).
     pub peak: f32,
     /// The shadows the panes show, if they show them.
-    pub shadows: Option<Arc<super::shadows::PaneShadows>>,
+    pub shadows: Option<Arc<crate::app::jobs::data::PaneShadows>>,
 }
 
 /// What a cached float image depends on besides its pane's bake (not the exposure).
@@ -303,7 +245,7 @@ pub struct RenderCache {
     key: Option<CacheKey>,
     /// Per pane and the identity of the bake it was rendered from (None: ground truth).
     planes: HashMap<(Source, Option<DataId>), Arc<Planes>>,
-    base: Option<Arc<super::converge::ViewBase>>,
+    base: Option<Arc<crate::app::jobs::converge::ViewBase>>,
 }
 
 /// [`render_one_unshadowed`], with the shadows where the request has them for its
@@ -419,7 +361,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         Some(cam) => {
             if cache.base.is_none() {
                 let b = guarded("footprint-matched reference", || {
-                    super::converge::view_base(&q.prepared, &q.shading, &cam)
+                    crate::app::jobs::converge::view_base(&q.prepared, &q.shading, &cam)
                 });
                 cache.base = b.ok().map(Arc::new);
             }

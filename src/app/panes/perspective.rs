@@ -4,54 +4,14 @@
 //! heatmaps of either error. The figures come from converge.rs, at the view's render
 //! size; what is drawn on screen never changes them.
 
-use super::Action;
-use super::compute::Source;
-use super::converge::Shown;
-use super::panes::{AppView, fit};
-use super::settings::HeatKind;
-use egui::{Color32, Rect, TextureHandle, TextureOptions, pos2, vec2};
+use crate::app::action::Action;
+use crate::app::jobs::converge::Shown;
+use crate::app::jobs::data::Source;
+use crate::app::panes::view::{AppView, fit};
+use crate::app::settings::HeatKind;
+use egui::{Color32, Rect, pos2, vec2};
 use ndfscope_core::methods::METHODS;
 use ndfscope_core::render::Lookup;
-
-/// Textures of the perspective view's latest reference state: the reference's picture
-/// and each method's heatmaps of the total and the NDF error.
-#[derive(Default)]
-pub struct ReferenceTextures {
-    pub radiance: Option<TextureHandle>,
-    heat: Vec<(Source, TextureHandle, TextureHandle)>,
-}
-
-impl ReferenceTextures {
-    pub fn update(&mut self, ctx: &egui::Context, s: &Shown) {
-        let opts = TextureOptions {
-            magnification: egui::TextureFilter::Nearest,
-            minification: egui::TextureFilter::Linear,
-            wrap_mode: egui::TextureWrapMode::ClampToEdge,
-            mipmap_mode: None,
-        };
-        self.radiance = Some(ctx.load_texture("reference", s.radiance.clone(), opts));
-        self.heat = s
-            .heat
-            .iter()
-            .enumerate()
-            .map(|(i, (src, total, ndf))| {
-                (
-                    *src,
-                    ctx.load_texture(format!("heat-total-{i}"), total.clone(), opts),
-                    ctx.load_texture(format!("heat-ndf-{i}"), ndf.clone(), opts),
-                )
-            })
-            .collect();
-    }
-
-    pub fn heat(&self, src: Source, kind: HeatKind) -> Option<&TextureHandle> {
-        let t = self.heat.iter().find(|t| t.0 == src)?;
-        Some(match kind {
-            HeatKind::Total => &t.1,
-            HeatKind::Ndf => &t.2,
-        })
-    }
-}
 
 /// A relative error as a percentage: whole percents from 10%, one decimal below.
 pub fn percent(x: f64) -> String {
@@ -171,7 +131,7 @@ fn method_tooltip(app: &AppView, ui: &mut egui::Ui, src: Source, size: &str) {
         "Footprint error of the kernel ({kernel}): {}, what no NDF can remove (its \
          reference: large taps sampled {} times a pixel, relative standard error {}, {:.1} s).",
         percent(fig.footprint),
-        super::converge::FOOTPRINT_SPP,
+        crate::app::jobs::converge::FOOTPRINT_SPP,
         percent(fig.footprint_rel_std_error),
         fig.footprint_seconds
     ));

@@ -3,6 +3,11 @@
 //! not started yet, and a running job can see that it has been superseded and stop.
 //! Results come back through a channel; the UI polls it once per frame and never waits.
 
+pub mod compute;
+pub mod converge;
+pub mod data;
+pub mod shadows;
+
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::sync::{Arc, Condvar, Mutex};

@@ -3,7 +3,8 @@
 //! `prepare` records the pane's passes and whose `paint` blits its image. Pane indices
 //! are stable: the position in METHODS, and METHODS.len() for the ground truth.
 
-use super::compute::{DataId, Loaded, Source};
+use crate::app::jobs::compute::Loaded;
+use crate::app::jobs::data::{DataId, Source};
 use egui_wgpu::wgpu;
 use ndfscope_core::methods::METHODS;
 use ndfscope_gpu::{self as gpu, Display, GpuRenderer, PaneDesc, PaneSource};
@@ -99,7 +100,7 @@ impl GpuPanes {
         let spawned = std::thread::Builder::new()
             .name("gpu-pipelines".into())
             .spawn(move || {
-                let r = super::jobs::guarded("gpu", || GpuRenderer::new(&device, format));
+                let r = crate::app::jobs::guarded("gpu", || GpuRenderer::new(&device, format));
                 let _ = tx.send(r);
                 wake();
             });

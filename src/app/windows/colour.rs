@@ -6,9 +6,10 @@
 //! colour-shading covariance; and a table of their errors at every level. Computed in
 //! the background on the CPU renderer.
 
-use super::compute::{DataId, Loaded, Progress};
-use super::jobs::{Token, Worker, guarded};
-use super::pictures::{Picture, Textures, auto_exposure};
+use crate::app::jobs::compute::Loaded;
+use crate::app::jobs::data::{DataId, Progress};
+use crate::app::jobs::{Token, Worker, guarded};
+use crate::app::widgets::pictures::{Picture, Textures, auto_exposure};
 use egui::{ColorImage, RichText};
 use ndfscope_core::export::color::error_heatmap;
 use ndfscope_core::lobes::Shading;

@@ -4,8 +4,8 @@
 //! bar; the app's map, bakes and settings are left as they are, and the outcome goes to
 //! the status bar (an error opens its modal).
 
-use super::Action;
-use super::jobs::{Token, Worker, guarded};
+use crate::app::action::Action;
+use crate::app::jobs::{Token, Worker, guarded};
 use ndfscope_core::export::engine_chain::{ChainRule, RoughnessInput};
 use ndfscope_core::export::engine_export::{
     Container, EngineExport, NormalChannels, write_engine_export,

@@ -8,8 +8,10 @@
 //! reference the shadowed ground truth, and the perspective view renders the shadowed
 //! surface ([`PaneShadows`]).
 
-use super::compute::{DataId, Loaded, Progress};
-use super::jobs::{Token, Worker, guarded};
+use crate::app::jobs::compute::Loaded;
+use crate::app::jobs::data::PaneShadows;
+use crate::app::jobs::data::{DataId, Progress};
+use crate::app::jobs::{Token, Worker, guarded};
 use egui::ColorImage;
 use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::MapSpec;
@@ -203,7 +205,7 @@ fn run(
         id: *id,
         heights: ms
             .heights
-            .describe_with(|f| super::settings::shown_path(&f.display().to_string())),
+            .describe_with(|f| crate::app::settings::shown_path(&f.display().to_string())),
         figures: figures.clone(),
         images: images.clone(),
         texel,
@@ -232,22 +234,6 @@ fn shadowed_surface(
         s.l(),
     )?;
     Ok(p.without_shadowing().with_shadowing(sh))
-}
-
-/// What the panes show shadows with: the texel-aligned panes multiply by these, for one
-/// level and light; the perspective view renders the shadowed surface.
-pub struct PaneShadows {
-    /// Fresh for every set (the render cache is keyed by it).
-    pub id: DataId,
-    pub level: usize,
-    /// GT_k, the shadowed ground truth (RGB).
-    pub truth: Arc<Planes>,
-    /// Per METHODS index: the visibility V^_k its pane multiplies by.
-    pub vis: Vec<Arc<Planes>>,
-    /// Per METHODS index: the visibility method's id.
-    pub vis_ids: Vec<&'static str>,
-    /// The perspective view's shadowed surface (every pane with the every-pane method).
-    pub perspective: Option<(DataId, Arc<Prepared>)>,
 }
 
 /// The Shadows window's state and job.

@@ -1,6 +1,8 @@
 //! Small painted widgets: a direction picker on the hemisphere, a density image on the
 //! inspector's hemisphere grid, and a rotatable 3D view of a lobe.
 
+pub mod pictures;
+
 use egui::{Color32, Pos2, Sense, Stroke, vec2};
 use glam::Vec3;
 

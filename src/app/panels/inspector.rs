@@ -3,8 +3,9 @@
 //! lobe next to each method's (one colour scale per row), a slice through the peak, a
 //! rotatable 3D lobe and the numbers.
 
-use super::compute::{DataId, Inspected, Loaded};
-use super::widgets;
+use crate::app::jobs::compute::{Inspected, Loaded};
+use crate::app::jobs::data::DataId;
+use crate::app::widgets;
 use egui::{Color32, Rect, Stroke, TextureHandle, TextureOptions, Vec2, pos2, vec2};
 use ndfscope_core::methods::METHODS;
 use ndfscope_core::render::Prepared;

@@ -8,59 +8,27 @@
 //! the pane size; what it reads of the rest of the app is an `AppView`, and what it
 //! changes goes back as actions.
 
+pub mod gpu;
+pub mod perspective;
+pub mod saving;
+pub mod view;
+
+use view::{AppView, ReferenceTextures, Textures, fit};
+
 mod solo;
 
 pub use solo::Solo;
 use solo::show_solo;
 
-use super::Action;
-use super::compute::{Loaded, Rendered, Source, ViewKey};
-use super::converge::{RefKey, Shown};
-use super::inspector::Selection;
-use super::perspective::ReferenceTextures;
-use super::settings::{Settings, ViewMode};
-use super::work::Work;
-use egui::{Color32, Rect, Sense, TextureHandle, TextureOptions, Vec2, pos2, vec2};
+use crate::app::action::Action;
+use crate::app::jobs::compute::{Loaded, Rendered, ViewKey};
+use crate::app::jobs::converge::RefKey;
+use crate::app::jobs::data::Source;
+use crate::app::panels::inspector::Selection;
+use crate::app::settings::{Settings, ViewMode};
+use crate::app::work::Work;
+use egui::{Color32, Rect, Sense, Vec2, pos2, vec2};
 use ndfscope_core::methods::METHODS;
-
-/// Textures of the latest rendered panes.
-#[derive(Default)]
-pub struct Textures {
-    radiance: Vec<(Source, Option<TextureHandle>, Option<TextureHandle>)>,
-}
-
-impl Textures {
-    pub fn update(&mut self, ctx: &egui::Context, r: &Rendered) {
-        let opts = TextureOptions {
-            magnification: egui::TextureFilter::Nearest,
-            minification: egui::TextureFilter::Linear,
-            wrap_mode: match r.view {
-                ViewKey::TexelAligned { .. } => egui::TextureWrapMode::Repeat,
-                ViewKey::Perspective(_) => egui::TextureWrapMode::ClampToEdge,
-            },
-            mipmap_mode: None,
-        };
-        self.radiance = r
-            .panes
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let load = |img: &Option<egui::ColorImage>, what: &str| {
-                    img.as_ref()
-                        .map(|c| ctx.load_texture(format!("pane-{i}-{what}"), c.clone(), opts))
-                };
-                (p.source, load(&p.radiance, "rad"), load(&p.heat, "heat"))
-            })
-            .collect();
-    }
-
-    fn get(&self, src: Source, heat: bool) -> Option<&TextureHandle> {
-        self.radiance
-            .iter()
-            .find(|t| t.0 == src)
-            .and_then(|t| if heat { t.2.as_ref() } else { t.1.as_ref() })
-    }
-}
 
 /// The panes' part of the app: textures of the latest CPU render and the pane size.
 pub struct PanesView {
@@ -138,71 +106,6 @@ impl PanesView {
             self.pane_size = size;
         }
     }
-}
-
-/// What drawing the panes reads of the app, for one frame.
-pub struct AppView<'a> {
-    pub settings: &'a Settings,
-    pub loaded: Option<&'a Loaded>,
-    pub rendered: Option<&'a Rendered>,
-    /// The perspective view's reference and figures, when they are of the current view.
-    pub shown: Option<&'a Shown>,
-    /// Some reference state is there (perhaps of an earlier view, shown while the new
-    /// one starts).
-    pub any_shown: bool,
-    pub reference_error: Option<&'a str>,
-    pub selection: Option<Selection>,
-    gpu: bool,
-    textures: &'a Textures,
-    pub reference: &'a ReferenceTextures,
-}
-
-impl AppView<'_> {
-    /// The pane has its picture (not a note saying that it comes).
-    pub fn has_picture(&self, src: Source) -> bool {
-        let Some(l) = self.loaded else { return false };
-        match src {
-            Source::GroundTruth if self.perspective() => {
-                self.shown.is_some() && self.reference.radiance.is_some()
-            }
-            Source::GroundTruth => self.gpu || self.textures.get(src, false).is_some(),
-            Source::Method(i) => {
-                l.baked(i).is_some()
-                    && (self.gpu
-                        || self.rendered.is_some_and(|r| {
-                            r.panes
-                                .iter()
-                                .any(|p| p.source == src && p.radiance.is_some())
-                        }))
-            }
-        }
-    }
-
-    /// Panes are drawn by the GPU renderer (else from the CPU renders).
-    pub fn gpu_drawn(&self) -> bool {
-        self.gpu
-    }
-
-    /// Level-0 texel coordinates at the centre of the panes.
-    pub fn center(&self) -> [f32; 2] {
-        center(self.settings, self.loaded)
-    }
-
-    pub fn perspective(&self) -> bool {
-        self.settings.view == ViewMode::Perspective
-    }
-}
-
-/// Level-0 texel coordinates at the centre of the panes: the settings' centre, or the
-/// map's.
-pub fn center(settings: &Settings, loaded: Option<&Loaded>) -> [f32; 2] {
-    settings.center.unwrap_or_else(|| match loaded {
-        Some(l) => [
-            l.prepared.map.width as f32 / 2.0,
-            l.prepared.map.height as f32 / 2.0,
-        ],
-        None => [0.0, 0.0],
-    })
 }
 
 /// How a pane's picture maps to the screen.
@@ -416,7 +319,7 @@ fn figures(app: &AppView, src: Source) -> String {
         }
     }
     if app.perspective() {
-        return super::perspective::figures_text(app, src);
+        return crate::app::panes::perspective::figures_text(app, src);
     }
     let pane = app
         .rendered
@@ -474,7 +377,7 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
         egui::WidgetInfo::labeled(egui::Role::Label, true, format!("{fig} — {}", src.name()))
     });
     if app.perspective() {
-        return super::perspective::label_tooltip(app, resp, src, &fig, out);
+        return crate::app::panes::perspective::label_tooltip(app, resp, src, &fig, out);
     }
     let pane = app
         .rendered
@@ -565,7 +468,7 @@ fn draw_pane(app: &AppView, ui: &egui::Ui, rect: Rect, clip: Rect, src: Source, 
             Some(Ok(_)) => {}
         }
     }
-    if app.perspective() && super::perspective::draw(app, &painter, rect, src) {
+    if app.perspective() && crate::app::panes::perspective::draw(app, &painter, rect, src) {
         return;
     }
     if app.gpu_drawn() && app.loaded.is_some() {
@@ -626,17 +529,6 @@ fn pane_draw(app: &AppView, r: &Rendered, rect: Rect, ppp: f32) -> PaneDraw {
             image: fit(rect, &cam),
         },
     }
-}
-
-/// The rectangle in which a perspective image of camera `cam` is drawn in `rect`.
-pub fn fit(rect: Rect, cam: &ndfscope_core::render::Perspective) -> Rect {
-    let aspect = cam.width as f32 / cam.height as f32;
-    let size = if rect.width() / rect.height() > aspect {
-        vec2(rect.height() * aspect, rect.height())
-    } else {
-        vec2(rect.width(), rect.width() / aspect)
-    };
-    Rect::from_center_size(rect.center(), size)
 }
 
 /// Pan and zoom by a drag and a scroll over the panes (screen points, `ppp` pixels per
@@ -742,7 +634,7 @@ fn screen_to_texel(
 
 /// A pane as a paint callback of the GPU renderer.
 fn gpu_pane(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source, ppp: f32) {
-    use super::gpu_panes as g;
+    use crate::app::panes::gpu as g;
     let s = &app.settings;
     let (view, target) = match s.view {
         ViewMode::TexelAligned => (

@@ -2,7 +2,7 @@
 //! windows): tone-mapped radiance or heatmaps, each with a label and a tooltip, loaded
 //! as textures once per result.
 
-use super::compute::DataId;
+use crate::app::jobs::data::DataId;
 use egui::{ColorImage, RichText};
 pub use ndfscope_core::export::color::auto_exposure;
 use ndfscope_core::export::color::tonemap_rgb;

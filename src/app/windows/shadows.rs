@@ -5,8 +5,8 @@
 //! angles, the lit fraction over elevation as each method reconstructs it, and a polar
 //! plot of its horizon.
 
-use super::compute::DataId;
-use super::shadows::{FigureKey, ShadowOutcome, ShadowsState};
+use crate::app::jobs::data::DataId;
+use crate::app::jobs::shadows::{FigureKey, ShadowOutcome, ShadowsState};
 use egui::{Color32, RichText};
 use egui_plot::{Bar, BarChart, Legend, Line, Plot, VLine};
 use ndfscope_core::lobes::Shading;
@@ -27,7 +27,7 @@ the surface shadows itself from the light only.";
 /// The colour of a method's curve (by VIS_METHODS index).
 fn color_of(id: &str) -> Color32 {
     let i = VIS_METHODS.iter().position(|m| m.id == id).unwrap_or(0);
-    super::widgets::series_color(i)
+    crate::app::widgets::series_color(i)
 }
 
 /// The light at elevation `e` degrees, keeping its azimuth.

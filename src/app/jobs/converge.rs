@@ -15,8 +15,8 @@
 //! and the footprint-matched reference of their kernel ([`ViewBase`], made by the
 //! render job at the same camera). Everything is at the view's own render size.
 
-use super::compute::{DataId, Source};
-use super::jobs::{Token, guarded};
+use crate::app::jobs::data::{DataId, Source};
+use crate::app::jobs::{Token, guarded};
 use egui::ColorImage;
 use ndfscope_core::measure::noisy::{Noisy, debiased_rel_rmse};
 use ndfscope_core::planes::Planes;

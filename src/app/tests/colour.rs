@@ -1,8 +1,8 @@
 //! The Colour window (the limitation slide), driven headless.
 
-use super::colour::slide_methods;
-use super::settings::Settings;
-use super::tests::{harness, picture_harness, settle, small_settings, vulkan_setup};
+use crate::app::settings::Settings;
+use crate::app::tests::{harness, picture_harness, settle, small_settings, vulkan_setup};
+use crate::app::windows::colour::slide_methods;
 use egui_kittest::kittest::Queryable;
 use ndfscope_core::map::MapSpec;
 

@@ -2,7 +2,8 @@
 //! command line does, `ndfscope_core::export::color`), or every pane's linear values as the
 //! layers of one EXR. An export never writes over an input file of the map.
 
-use super::compute::{Rendered, Source};
+use crate::app::jobs::compute::Rendered;
+use crate::app::jobs::data::Source;
 use ndfscope_core::export;
 use ndfscope_core::methods::METHODS;
 use ndfscope_core::planes::Planes;

@@ -1,8 +1,8 @@
 //! The Shadows window and the shadows on the panes, driven headless.
 
-use super::compute::Source;
-use super::settings::{Settings, ViewMode};
-use super::tests::{harness, picture_harness, settle, small_settings, vulkan_setup};
+use crate::app::jobs::data::Source;
+use crate::app::settings::{Settings, ViewMode};
+use crate::app::tests::{harness, picture_harness, settle, small_settings, vulkan_setup};
 use egui_kittest::kittest::Queryable;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::METHODS;

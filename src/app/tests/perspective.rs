@@ -4,11 +4,12 @@
 //! controls, the heatmap
 //! selector, the first start, and a snapshot.
 
-use super::NdfApp;
-use super::compute::{Source, ViewKey};
-use super::converge::RefKey;
-use super::settings::{HeatKind, Settings, ViewMode, default_panes};
-use super::tests::{
+use crate::app::NdfApp;
+use crate::app::jobs::compute::ViewKey;
+use crate::app::jobs::converge::RefKey;
+use crate::app::jobs::data::Source;
+use crate::app::settings::{HeatKind, Settings, ViewMode, default_panes};
+use crate::app::tests::{
     build_app, harness, label_text, perspective_settings, settle, sized_harness, vulkan_setup,
 };
 use egui_kittest::Harness;
@@ -183,7 +184,7 @@ fn the_lookup_and_pixel_filter_controls() {
     s.reference_cap = 64;
     let mut h = sized_harness(s, egui::vec2(1280.0, 1600.0));
     settle(&mut h);
-    let shown = |h: &Harness<'_, super::tests::TestApp>| {
+    let shown = |h: &Harness<'_, crate::app::tests::TestApp>| {
         let sh = h.state().work.shown.as_ref().unwrap();
         (sh.accum.clone(), sh.figures.clone().unwrap())
     };
@@ -257,7 +258,7 @@ fn the_first_view_is_the_bricks_at_a_grazing_angle() {
     assert_eq!(ndfscope_core::methods::METHODS[0].info.id, "linear");
     // Measured 0.8 at 256x192 and 256 spp (ndfscope render); far above any noise.
     assert!(linear.total > 0.3, "{linear:?}");
-    let (spec, note) = super::settings::map_or_builtin("/no/such/dir/map.exr");
+    let (spec, note) = crate::app::settings::map_or_builtin("/no/such/dir/map.exr");
     assert!(spec.is_builtin());
     assert!(note.unwrap().contains("/no/such/dir/map.exr"));
 }
@@ -312,7 +313,7 @@ fn the_tooltips_give_the_footprint_error_the_reference_and_the_horizon() {
     }
     let fp_text = format!(
         "Footprint error of the kernel (trilinear): {}",
-        super::perspective::percent(fp)
+        crate::app::panes::perspective::percent(fp)
     );
     h.get_by_label_contains(&fp_text);
     h.get_by_label_contains("Reference: 256 samples per pixel, relative standard error");

@@ -6,9 +6,10 @@
 //! errors. Computed in the background on the CPU renderer; a file that cannot be read
 //! is named with the reason, and the last environment stays.
 
-use super::compute::{DataId, Loaded, Progress};
-use super::jobs::{Token, Worker, guarded};
-use super::pictures::{Picture, Textures, auto_exposure};
+use crate::app::jobs::compute::Loaded;
+use crate::app::jobs::data::{DataId, Progress};
+use crate::app::jobs::{Token, Worker, guarded};
+use crate::app::widgets::pictures::{Picture, Textures, auto_exposure};
 use egui::RichText;
 use ndfscope_core::lighting::{Environment, Lighting};
 use ndfscope_core::lobes::Shading;

@@ -2,12 +2,12 @@
 //! perspective view, it measures in the background and plots supersampling's curve and
 //! one point per method.
 
-use super::super::NdfApp;
-use super::super::gpu_panes::GpuDevice;
-use super::super::jobs::Token;
-use super::super::settings::{Settings, ViewMode};
-use super::super::tests::{TestApp, build_app};
 use super::{CostCurveWindow, CostKey, CostRequest, measure};
+use crate::app::NdfApp;
+use crate::app::jobs::Token;
+use crate::app::panes::gpu::GpuDevice;
+use crate::app::settings::{Settings, ViewMode};
+use crate::app::tests::{TestApp, build_app};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ndfscope_core::map::MapSpec;

@@ -9,9 +9,10 @@
 //! wall time of submitted-and-waited passes; the same renderer and clock time
 //! supersampling and the methods); the window only draws the result.
 
-use super::compute::{DataKey, Loaded, Progress};
-use super::gpu_panes::GpuDevice;
-use super::jobs::{Token, Worker, guarded};
+use crate::app::jobs::compute::{DataKey, Loaded};
+use crate::app::jobs::data::Progress;
+use crate::app::jobs::{Token, Worker, guarded};
+use crate::app::panes::gpu::GpuDevice;
 use egui::Color32;
 use egui_plot::{GridInput, GridMark, HoverPosition, Line, LineStyle, Plot, Points, Text};
 use ndfscope_core::measure::cost_curve::CostPoint;
@@ -262,7 +263,7 @@ const CURVE: Color32 = Color32::from_rgb(150, 150, 150);
 
 /// The colour of a method's point (by METHODS index).
 fn method_color(i: usize) -> Color32 {
-    super::widgets::series_color(i)
+    crate::app::widgets::series_color(i)
 }
 
 /// 10^v for a label, in plain decimals where they are short.
@@ -563,5 +564,5 @@ fn method_lines(ui: &mut egui::Ui, m: &Measured) {
 }
 
 #[cfg(test)]
-#[path = "cost_curve_tests.rs"]
+#[path = "../tests/cost_curve.rs"]
 mod tests;

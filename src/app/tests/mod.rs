@@ -2,9 +2,15 @@
 //! texel, a corrupt file refused (through the drop path), a level change, settings; the
 //! perspective view's own tests are in perspective_tests.rs.
 
-use super::NdfApp;
-use super::compute::{Source, ViewKey};
-use super::settings::{HeatKind, Settings, ViewMode, default_panes};
+mod colour;
+mod environment;
+mod perspective;
+mod shadows;
+
+use crate::app::NdfApp;
+use crate::app::jobs::compute::ViewKey;
+use crate::app::jobs::data::Source;
+use crate::app::settings::{HeatKind, Settings, ViewMode, default_panes};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ndfscope_core::map::MapSpec;
@@ -294,7 +300,7 @@ fn settings_of_the_earlier_shape_still_load() {
     assert_eq!(s.map.options, ndfscope_core::map::LoadOptions::default());
     assert_eq!((s.spp, s.level), (8, 3));
     // Fields added since take their defaults, the camera without its anisotropy too.
-    assert_eq!(s.reference_cap, super::settings::REFERENCE_CAP_MAX);
+    assert_eq!(s.reference_cap, crate::app::settings::REFERENCE_CAP_MAX);
     assert_eq!(s.heat_kind, HeatKind::Total);
     let cam: ndfscope_core::render::Perspective = serde_json::from_str(
         r#"{"width":512,"height":512,"elevation_deg":20.0,"azimuth_deg":0.0,"distance":4.0,
@@ -496,7 +502,7 @@ fn the_panes_bake_first_and_other_methods_only_when_needed() {
 }
 
 /// The inspection the app holds (after a click, once settled).
-fn inspection<'h>(h: &'h Harness<'_, TestApp>) -> &'h super::compute::Inspected {
+fn inspection<'h>(h: &'h Harness<'_, TestApp>) -> &'h crate::app::jobs::compute::Inspected {
     h.state()
         .work
         .inspection
@@ -603,8 +609,8 @@ fn snapshots_of_the_inspector_at_1280x800_and_1024x700() {
 /// space they have (in width or in height), at every aspect.
 #[test]
 fn the_grid_fills_the_space_at_the_render_shape() {
-    use super::panes::grid;
-    use super::settings::Aspect;
+    use crate::app::panes::grid;
+    use crate::app::settings::Aspect;
     for a in Aspect::ALL {
         for (w, hh) in [(900.0, 700.0), (600.0, 700.0), (1400.0, 500.0)] {
             let avail = egui::vec2(w, hh);
@@ -665,7 +671,7 @@ fn a_double_click_shows_a_pane_alone_with_a_wipe() {
     let wiped = h.get_by_label_contains("wiped against").rect();
     let window = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1280.0, 800.0));
     assert!(window.contains_rect(wiped));
-    let grid_pane = super::panes::grid(4, egui::vec2(900.0, 700.0), 4.0 / 3.0).1;
+    let grid_pane = crate::app::panes::grid(4, egui::vec2(900.0, 700.0), 4.0 / 3.0).1;
     assert!(
         wiped.width() > 1.5 * grid_pane.x,
         "the pane alone is large: {wiped:?}"

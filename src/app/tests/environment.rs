@@ -1,7 +1,7 @@
 //! The Environment window, driven headless.
 
-use super::environment::PARK;
-use super::tests::{harness, picture_harness, settle, small_settings, vulkan_setup};
+use crate::app::tests::{harness, picture_harness, settle, small_settings, vulkan_setup};
+use crate::app::windows::environment::PARK;
 use egui_kittest::kittest::Queryable;
 use ndfscope_core::methods::METHODS;
 

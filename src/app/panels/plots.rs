@@ -3,7 +3,7 @@
 //! (computed in the background with the CPU renderer); on a map with colour, the
 //! independent floor's curve beside them (dashed).
 
-use super::compute::ErrorCurves;
+use crate::app::jobs::compute::ErrorCurves;
 use ndfscope_core::methods::METHODS;
 
 /// The plot panel; the curves themselves are background work (`Work::curves`).

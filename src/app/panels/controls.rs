@@ -2,9 +2,9 @@
 //! A control that changes what is shown only re-renders; the map and the method
 //! settings (SH order, vMF lobes) re-bake.
 
-use super::Action;
-use super::compute::Loaded;
-use super::settings::{
+use crate::app::action::Action;
+use crate::app::jobs::compute::Loaded;
+use crate::app::settings::{
     HEIGHT_STRENGTH_DEFAULT, HEIGHT_STRENGTH_RANGE, HeatKind, REFERENCE_CAP_MAX, Settings, ViewMode,
 };
 use egui::Slider;
@@ -125,7 +125,7 @@ fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Togg
 fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
     ui.heading("Map");
     let current = app.settings.map.spec.clone();
-    let shown = super::settings::shown_path(&current);
+    let shown = crate::app::settings::shown_path(&current);
     ui.add(egui::Label::new(egui::RichText::new(shown).monospace()).truncate())
         .on_hover_text(&current);
     if let Some(l) = app.loaded {
@@ -412,11 +412,11 @@ fn shading_section(app: &mut Cx, ui: &mut egui::Ui) {
     }
     ui.horizontal(|ui| {
         let mut l = s.shading.light;
-        if super::widgets::direction_picker(ui, "light", &mut l, 120.0) {
+        if crate::app::widgets::direction_picker(ui, "light", &mut l, 120.0) {
             s.shading.light = l;
         }
         let mut v = s.shading.view;
-        if super::widgets::direction_picker(ui, "view", &mut v, 120.0) {
+        if crate::app::widgets::direction_picker(ui, "view", &mut v, 120.0) {
             s.shading.view = v;
         }
     });
@@ -441,7 +441,7 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
     });
     ui.horizontal(|ui| {
         ui.label("panes");
-        for a in super::settings::Aspect::ALL {
+        for a in crate::app::settings::Aspect::ALL {
             ui.selectable_value(&mut s.aspect, a, a.label())
                 .on_hover_text(
                     "the shape of every pane, and of the perspective view's render (its figures \

@@ -1,0 +1,40 @@
+//! What a part of the app asks the app to do, carried out by NdfApp after the panels are
+//! drawn.
+
+use ndfscope_core::map::MapSpec;
+use std::path::PathBuf;
+
+/// What a part of the app asks the app to do (carried out after the panels are drawn).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    /// Load this map (file or builtin).
+    Open(MapSpec),
+    /// Load a file with the current options (open dialog, drop, recent list).
+    OpenPath(PathBuf),
+    OpenDialog,
+    /// Re-read the current map (its options changed).
+    Reload,
+    /// Re-bake the current map (the method settings changed).
+    Rebake,
+    SavePng,
+    SaveExr,
+    /// Open the "Export for engine" window.
+    ExportEngine,
+    Status {
+        text: String,
+        error: bool,
+    },
+    /// Inspect the texel at this level-0 position and level.
+    Select {
+        pos: [f32; 2],
+        level: usize,
+    },
+    /// Show this method's explanation (index into METHODS).
+    MethodInfo(usize),
+    /// Pan and zoom the panes (screen points, `ppp` pixels per point).
+    Navigate {
+        drag: egui::Vec2,
+        scroll: f32,
+        ppp: f32,
+    },
+}
