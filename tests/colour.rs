@@ -52,7 +52,7 @@ fn carriers_declare_their_base_and_storage() {
     let s = MethodSettings::default();
     for m in carriers() {
         let c = m.info.color.unwrap();
-        let base = by_id(c.base).unwrap_or_else(|| panic!("{}: no base {}", m.id(), c.base));
+        let base = by_id(c.base.id).unwrap_or_else(|| panic!("{}: no base {}", m.id(), c.base.id));
         assert!(
             base.info.color.is_none(),
             "{}: its base carries colour",
@@ -164,7 +164,7 @@ fn carriers_beat_independent_filtering_where_colour_follows_the_relief() {
         let gt = render::ground_truth_texel_aligned(&p, &s, k);
         let floor = metrics::compare(&gt, &independent_floor(&p, &s, k)).rel_rmse;
         for m in carriers() {
-            let base = by_id(m.info.color.unwrap().base).unwrap();
+            let base = by_id(m.info.color.unwrap().base.id).unwrap();
             let ec = metrics::compare(&gt, &image(&p, m, &s, k)).rel_rmse;
             let eb = metrics::compare(&gt, &image(&p, base, &s, k)).rel_rmse;
             eprintln!(

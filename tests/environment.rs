@@ -93,3 +93,41 @@ fn the_perspective_reference_under_one_texel_is_the_directional_one() {
     assert!(e < 1e-4, "{e}");
     assert!(peak(&scaled) > 0.0);
 }
+
+/// Each method reads an environment as its file declares ([`EnvRead`], which the
+/// Environment window and report.json list): `Lobes` hands the environment its lobes;
+/// `Quadrature` gives, to the bit, the quadrature of its own lobe over the environment;
+/// `ShProduct` is neither (its SH product differs from the quadrature of its lobe).
+#[test]
+fn each_method_reads_the_environment_as_it_declares() {
+    use ndfscope_core::methods::EnvRead;
+    let p = Prepared::new(procedural::builtin("bumps", 16, 16).unwrap());
+    let sky = Environment::from_spec("builtin:sky")
+        .unwrap()
+        .resized(16, 8)
+        .unwrap();
+    let lit = Lighting::new(&sky, &|_| {});
+    let v = glam::Vec3::new(0.3, -0.2, 0.9).normalize();
+    let s = shading();
+    for m in METHODS {
+        let b = p.bake_levels(m.build(&MethodSettings::default()), 2..=2, &|_| {});
+        let ev = b.method.evaluator(s.alpha);
+        let mut params = vec![0.0f32; b.channels()];
+        b.params(2, 1, 2, &mut params);
+        let t = ev.prepare(&params);
+        let lobes = t.phong_lobes().is_some() || t.ggx_lobes().is_some();
+        let own = lit.over_h(v, |h| t.specular(h));
+        let read = t.env_specular(&lit, v);
+        match m.info.env {
+            EnvRead::Lobes => assert!(lobes, "{} declares Lobes", m.id()),
+            EnvRead::Quadrature => {
+                assert!(!lobes, "{} declares Quadrature but has lobes", m.id());
+                assert_eq!(read, own, "{}", m.id());
+            }
+            EnvRead::ShProduct => {
+                assert!(!lobes, "{} declares ShProduct but has lobes", m.id());
+                assert_ne!(read, own, "{}", m.id());
+            }
+        }
+    }
+}

@@ -315,10 +315,11 @@ fn every_rule_stores_its_formula_on_r_k() {
         }
     }
     // The perceptual-space formulas agree with the rules' alpha form above the floor.
-    for rule in er::Rule::ALL {
+    for (m, info) in ndfscope_core::methods::engine_rules() {
+        let rule = info.rule;
         for &(p, r) in &[(0.3f32, 0.9f32), (0.5, 0.7), (0.1, 0.99)] {
             let a = rule.alpha_prime(p * p, r).sqrt();
-            assert!((a - rule_formula(rule.id(), p, r)).abs() < 1e-5, "{rule:?}");
+            assert!((a - rule_formula(m.id, p, r)).abs() < 1e-5, "{rule:?}");
         }
     }
     eprintln!("worst 16-bit roughness difference: {worst:e}");

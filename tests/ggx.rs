@@ -201,7 +201,7 @@ fn every_method_at_level_zero_under_ggx() {
             let tol = if e.info.expect.exact_at_level0 {
                 1e-4
             } else {
-                bound(e.info.color.map_or(e.id(), |c| c.base))
+                bound(e.info.color.map_or(e.id(), |c| c.base.id))
             };
             assert!(m.peak_rmse < tol, "{name}: {}: {m:?}", e.id());
         }

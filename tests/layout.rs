@@ -85,10 +85,7 @@ fn code_of(src: &str) -> String {
         }
     }
     // Then every `#[cfg(test)]` item: a `mod name;` or a braced block.
-    loop {
-        let Some(at) = s.find("#[cfg(test)]") else {
-            break;
-        };
+    while let Some(at) = s.find("#[cfg(test)]") {
         let rest = &s[at..];
         let semi = rest.find(';');
         let brace = rest.find('{');
@@ -419,4 +416,165 @@ fn the_app_files_form_no_circle() {
     }
     assert!(modules.len() > 20, "found only {} app files", modules.len());
     assert!(circles.is_empty(), "circles of app files: {circles:#?}");
+}
+
+/// Where a method or visibility id may be written in non-test code besides its own file and
+/// the two lists: (a path ending, the string, why).
+const OTHER_PLACES: [(&str, &str, &str); 1] = [(
+    "crates/ndfscope-core/src/render/camera.rs",
+    "gaussian",
+    "the Gaussian pixel filter's name (--pixel-filter gaussian), not the method",
+)];
+
+/// The string literals of non-test code (comments and test modules left out).
+fn string_literals(src: &str) -> Vec<(usize, String)> {
+    let b = src.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    let mut line = 1;
+    while i < b.len() {
+        match b[i] {
+            b'\n' => line += 1,
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'"' => {
+                let start = i + 1;
+                i += 1;
+                while i < b.len() && b[i] != b'"' {
+                    if b[i] == b'\\' {
+                        i += 1;
+                    }
+                    if b[i] == b'\n' {
+                        line += 1;
+                    }
+                    i += 1;
+                }
+                out.push((line, src[start..i].to_string()));
+            }
+            b'\'' if b.get(i + 2) == Some(&b'\'') => i += 2,
+            _ => {}
+        }
+        i += 1;
+    }
+    out
+}
+
+/// The source with its `#[cfg(test)]` items cut out (their lines kept empty, so line
+/// numbers hold).
+fn without_tests(src: &str) -> String {
+    let mut s = src.to_string();
+    let mut from = 0;
+    while let Some(k) = s[from..].find("#[cfg(test)]") {
+        let at = from + k;
+        let rest = &s[at..];
+        let end = match (rest.find(';'), rest.find('{')) {
+            (Some(a), Some(b)) if a < b => at + a + 1,
+            (_, Some(b)) => {
+                let mut depth = 0usize;
+                let mut end = s.len();
+                let mut in_str = false;
+                let bytes = s.as_bytes();
+                let mut j = at + b;
+                while j < bytes.len() {
+                    let c = bytes[j];
+                    if in_str {
+                        if c == b'\\' {
+                            j += 1;
+                        } else if c == b'"' {
+                            in_str = false;
+                        }
+                    } else if c == b'"' {
+                        in_str = true;
+                    } else if c == b'{' {
+                        depth += 1;
+                    } else if c == b'}' {
+                        depth -= 1;
+                        if depth == 0 {
+                            end = j + 1;
+                            break;
+                        }
+                    }
+                    j += 1;
+                }
+                end
+            }
+            (Some(a), None) => at + a + 1,
+            (None, None) => s.len(),
+        };
+        let blank: String = s[at..end].chars().filter(|c| *c == '\n').collect();
+        s.replace_range(at..end, &blank);
+        from = at + blank.len();
+    }
+    s
+}
+
+#[test]
+fn method_and_visibility_ids_are_written_only_in_their_own_files() {
+    use ndfscope_core::methods::METHODS;
+    use ndfscope_core::shadows::vis::VIS_METHODS;
+    let mut files = Vec::new();
+    for dir in ["src", "crates", "examples"] {
+        rs_files(&root().join(dir), &mut files);
+    }
+    let files: Vec<(PathBuf, String)> = files
+        .into_iter()
+        .filter(|f| {
+            let rel = f.strip_prefix(root()).unwrap();
+            !is_test_file(rel) && !rel.starts_with("crates/ndfscope-core/src/shadows/vis/tests")
+        })
+        .map(|f| {
+            let text = fs::read_to_string(&f).unwrap();
+            (f, text)
+        })
+        .collect();
+    // Each id and the file that declares it: a method's file is its `source`; a visibility
+    // method's is the file that writes `id: "..."`.
+    let mut own: Vec<(&str, PathBuf)> = Vec::new();
+    for e in METHODS {
+        let f = files.iter().find(|(_, t)| t == e.info.source);
+        own.push((
+            e.info.id,
+            f.expect("a method's source is one of the files").0.clone(),
+        ));
+    }
+    for m in VIS_METHODS {
+        let decl = format!("id: \"{}\"", m.id);
+        let f = files.iter().find(|(_, t)| t.contains(&decl));
+        own.push((
+            m.id,
+            f.expect("a visibility method declares its id").0.clone(),
+        ));
+    }
+    let lists = [
+        root().join("crates/ndfscope-core/src/methods/mod.rs"),
+        root().join("crates/ndfscope-core/src/shadows/vis/mod.rs"),
+    ];
+    let mut found = Vec::new();
+    for (f, text) in &files {
+        let rel = f.strip_prefix(root()).unwrap().display().to_string();
+        for (line, s) in string_literals(&without_tests(text)) {
+            for (id, file) in &own {
+                if s != *id || file == f || lists.contains(f) {
+                    continue;
+                }
+                let allowed = OTHER_PLACES
+                    .iter()
+                    .any(|(p, i, _)| rel.ends_with(p) && i == id);
+                if !allowed {
+                    found.push(format!("{rel}:{line}: \"{id}\""));
+                }
+            }
+        }
+    }
+    assert!(OTHER_PLACES.len() <= 5);
+    assert!(own.len() >= 25, "{} ids", own.len());
+    assert!(
+        found.is_empty(),
+        "ids written outside their own files (name the method through its entry, or add the \
+         place to OTHER_PLACES with a reason): {found:#?}"
+    );
 }

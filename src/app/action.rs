@@ -12,6 +12,14 @@ pub enum Action {
     /// Load a file with the current options (open dialog, drop, recent list).
     OpenPath(PathBuf),
     OpenDialog,
+    /// Choose a colour map for the current map file (a file dialog).
+    PickColourMap,
+    /// Choose a roughness map for the current map file (a file dialog).
+    PickRoughnessMap,
+    /// Choose a file of heights and open it as a height map (a file dialog).
+    PickHeightMap,
+    /// Go this many MIP levels coarser (negative: finer).
+    StepLevel(isize),
     /// Re-read the current map (its options changed).
     Reload,
     /// Re-bake the current map (the method settings changed).

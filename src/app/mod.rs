@@ -2,12 +2,14 @@
 //! lobe inspector and the error-versus-level plot.
 //!
 //! As in egui's demo app, each part is a struct that owns its state and draws itself
-//! with a `ui` method: the control panel (controls.rs), the panes (panes.rs), the
-//! inspector (inspector.rs), the plot (plots.rs), the status bar and its error modal
-//! (status.rs), the help and method windows (windows.rs), the cost-curve window
-//! (cost_curve.rs, with its own background job). The background work and its results
-//! live in `Work` (work.rs), saving in exports.rs. `NdfApp` composes them: it
-//! holds the settings, runs the frame loop, and carries out the actions that a part
+//! with a `ui` method: the shell (panels/shell.rs: the menu bar, the toolbar of window
+//! toggles and the keyboard shortcuts both show), the control panel (controls.rs), the
+//! panes (panes/), the inspector (inspector.rs), the plot (plots.rs), the status bar and
+//! its error modal (status.rs), and the windows (windows/: help and method
+//! explanations, cost curve, shadows, colour, environment, engine export), which open
+//! in the dock beside the panes (panels/dock.rs). The background work and its results
+//! live in `Work` (work.rs) and jobs/. `NdfApp` composes them: it holds the settings,
+//! runs the frame loop, handles the shortcuts, and carries out the actions that a part
 //! asks for but cannot do alone (open a map, re-bake, save, select a texel).
 
 mod action;
@@ -24,20 +26,17 @@ mod work;
 mod tests;
 
 pub use action::Action;
-use egui::{Key, KeyboardShortcut, Modifiers};
 use jobs::compute::ViewKey;
 use ndfscope_core::map::MapSpec;
-use ndfscope_core::methods::Base;
+use ndfscope_core::methods::{Base, METHODS};
+use panels::dock::{Dock, Tool};
 use panels::inspector::{Inspector, Selection};
+use panels::shell::{self as sc, Shell, Toggles};
 use settings::{Settings, ViewMode};
 use status::StatusBar;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use work::{BakeOutcome, Wanted, Work};
-
-const SC_OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
-const SC_SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
-const SC_EXR: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
 
 pub struct NdfApp {
     pub settings: Settings,
@@ -54,6 +53,8 @@ pub struct NdfApp {
     pub method_info: windows::help::MethodInfoWindow,
     pub status: StatusBar,
     pub export_dialog: windows::engine_export::ExportDialog,
+    /// Which windows are open in the dock beside the panes, and in what order.
+    pub dock: Dock,
     /// The wgpu renderer of the panes, when eframe's device can run it.
     pub gpu: Option<panes::gpu::GpuPanes>,
     /// Said with the first map's summary (the shipped map is missing).
@@ -83,6 +84,7 @@ impl NdfApp {
             method_info: Default::default(),
             status: Default::default(),
             export_dialog: Default::default(),
+            dock: Default::default(),
             gpu: None,
             start_note: None,
             started: Instant::now(),
@@ -145,6 +147,12 @@ impl NdfApp {
     /// A file chosen in the open dialog, dropped on the window or picked from the
     /// recent list: the same path for all three.
     pub fn open_path(&mut self, path: &Path) {
+        let spec = self.spec_of_path(path);
+        self.open_spec(spec);
+    }
+
+    /// The spec of a file opened with the current options.
+    fn spec_of_path(&self, path: &Path) -> MapSpec {
         let mut spec = self.settings.map.clone();
         spec.spec = path.display().to_string();
         if self.settings.map.is_builtin() {
@@ -152,7 +160,34 @@ impl NdfApp {
             spec.options.height_strength = None;
         }
         spec.color = None;
+        spec
+    }
+
+    /// Open a file of heights as a height map (at the current strength, else the
+    /// default one).
+    pub fn open_height_path(&mut self, path: &Path) {
+        let mut spec = self.spec_of_path(path);
+        spec.options.height_strength = Some(
+            spec.options
+                .height_strength
+                .unwrap_or(settings::HEIGHT_STRENGTH_DEFAULT),
+        );
         self.open_spec(spec);
+    }
+
+    /// The native dialog for an image that goes with the map (its colour, roughness or
+    /// heights); None, with a status line saying so, when none was chosen.
+    fn pick_image(&mut self, what: &str) -> Option<PathBuf> {
+        let picked = rfd::FileDialog::new()
+            .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
+            .pick_file();
+        if picked.is_none() {
+            self.status.set(
+                format!("no {what} chosen (the file dialog needs a desktop portal)"),
+                false,
+            );
+        }
+        picked
     }
 
     /// Re-read the current map with changed options (convention, height strength...).
@@ -243,6 +278,26 @@ impl NdfApp {
             Action::Open(spec) => self.open_spec(spec),
             Action::OpenPath(p) => self.open_path(&p),
             Action::OpenDialog => self.open_dialog(),
+            Action::PickColourMap => {
+                if let Some(p) = self.pick_image("colour map") {
+                    self.settings.map.color = Some(p);
+                    self.reload();
+                }
+            }
+            Action::PickRoughnessMap => {
+                if let Some(p) = self.pick_image("roughness map") {
+                    self.settings.map.roughness = Some(p);
+                    self.reload();
+                }
+            }
+            Action::PickHeightMap => {
+                if let Some(p) = self.pick_image("height map") {
+                    self.open_height_path(&p);
+                }
+            }
+            Action::StepLevel(d) => {
+                self.set_level(self.settings.level.saturating_add_signed(d));
+            }
             Action::Reload => self.reload(),
             Action::Rebake => self
                 .work
@@ -373,65 +428,212 @@ impl NdfApp {
         }
     }
 
+    /// The keyboard shortcuts (the menus show the same constants).
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
         if ui.ctx().text_edit_focused() {
             return;
         }
-        let (open, save, exr) = ui.input_mut(|i| {
+        // Ctrl+Shift+E before Ctrl+E: a shortcut matches with extra Shift.
+        let (open, save, export, exr, quit) = ui.input_mut(|i| {
             (
-                i.consume_shortcut(&SC_OPEN),
-                i.consume_shortcut(&SC_SAVE),
-                i.consume_shortcut(&SC_EXR),
+                i.consume_shortcut(&sc::SC_OPEN),
+                i.consume_shortcut(&sc::SC_SAVE),
+                i.consume_shortcut(&sc::SC_EXPORT),
+                i.consume_shortcut(&sc::SC_EXR),
+                i.consume_shortcut(&sc::SC_QUIT),
             )
         });
-        let pressed = |k: Key| ui.input(|i| i.key_pressed(k) && i.modifiers.is_none());
-        let next = pressed(Key::CloseBracket) || pressed(Key::PageDown);
-        let prev = pressed(Key::OpenBracket) || pressed(Key::PageUp);
-        let view = pressed(Key::V);
-        let heat = pressed(Key::H);
-        let insp = pressed(Key::I);
-        let plot = pressed(Key::P);
-        let cost = pressed(Key::C);
-        let shadow = pressed(Key::L);
-        let help = pressed(Key::F1);
+        // The keys without modifiers.
+        let pressed = |k: &egui::KeyboardShortcut| {
+            ui.input(|i| i.key_pressed(k.logical_key) && i.modifiers.is_none())
+        };
         if open {
             self.open_dialog();
         }
         if save {
             self.save_png(None);
         }
+        if export {
+            self.apply(Action::ExportEngine);
+        }
         if exr {
             self.save_exr(None);
         }
-        if next {
-            self.set_level(self.settings.level + 1);
+        if quit {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
-        if prev {
-            self.set_level(self.settings.level.saturating_sub(1));
+        if pressed(&sc::SC_NEXT) || pressed(&sc::SC_NEXT_ALT) {
+            self.apply(Action::StepLevel(1));
         }
-        if view {
+        if pressed(&sc::SC_PREV) || pressed(&sc::SC_PREV_ALT) {
+            self.apply(Action::StepLevel(-1));
+        }
+        if pressed(&sc::SC_VIEW) {
             self.settings.view = match self.settings.view {
                 ViewMode::TexelAligned => ViewMode::Perspective,
                 ViewMode::Perspective => ViewMode::TexelAligned,
             };
         }
-        if heat {
+        if pressed(&sc::SC_HEAT) {
             self.settings.heatmap = !self.settings.heatmap;
         }
-        if insp {
-            self.inspector.open = !self.inspector.open;
+        for (k, open) in [
+            (sc::SC_INSPECTOR, &mut self.inspector.open),
+            (sc::SC_PLOT, &mut self.plot.open),
+            (sc::SC_COST, &mut self.cost.open),
+            (sc::SC_SHADOWS, &mut self.shadows.open),
+            (sc::SC_COLOUR, &mut self.colour.open),
+            (sc::SC_ENV, &mut self.env.open),
+            (sc::SC_HELP, &mut self.help.open),
+        ] {
+            if pressed(&k) {
+                *open = !*open;
+            }
         }
-        if plot {
-            self.plot.open = !self.plot.open;
+    }
+
+    /// The windows the shell toggles.
+    fn toggles(&mut self) -> Toggles<'_> {
+        Toggles {
+            inspector: &mut self.inspector.open,
+            plot: &mut self.plot.open,
+            cost: &mut self.cost.open,
+            shadows: &mut self.shadows.open,
+            colour: &mut self.colour.open,
+            env: &mut self.env.open,
+            help: &mut self.help.open,
         }
-        if cost {
-            self.cost.open = !self.cost.open;
+    }
+
+    /// Whether a window of the dock is open.
+    fn tool_open(&self, t: Tool) -> bool {
+        match t {
+            Tool::Cost => self.cost.open,
+            Tool::Shadows => self.shadows.open,
+            Tool::Colour => self.colour.open,
+            Tool::Environment => self.env.open,
+            Tool::Shortcuts => self.help.open,
+            Tool::Method => self.method_info.method.is_some(),
+            Tool::Export => self.export_dialog.open,
         }
-        if shadow {
-            self.shadows.open = !self.shadows.open;
+    }
+
+    fn close_tool(&mut self, t: Tool) {
+        match t {
+            Tool::Cost => self.cost.open = false,
+            Tool::Shadows => self.shadows.open = false,
+            Tool::Colour => self.colour.open = false,
+            Tool::Environment => self.env.open = false,
+            Tool::Shortcuts => self.help.open = false,
+            Tool::Method => self.method_info.method = None,
+            Tool::Export => self.export_dialog.open = false,
         }
-        if help {
-            self.help.open = !self.help.open;
+    }
+
+    /// The title of a window of the dock.
+    fn tool_title(&self, t: Tool) -> &'static str {
+        match (t, self.method_info.method.and_then(|i| METHODS.get(i))) {
+            (Tool::Method, Some(m)) => m.info.name,
+            _ => t.title(),
+        }
+    }
+
+    /// The dock beside the panes, with every open window (the one opened last on top).
+    fn dock_ui(&mut self, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        let open: Vec<(Tool, bool)> = Tool::ALL.iter().map(|&t| (t, self.tool_open(t))).collect();
+        let tools = self.dock.sync(&open);
+        if tools.is_empty() {
+            return;
+        }
+        let width = Dock::default_width(ui.ctx());
+        egui::Panel::right("dock")
+            .resizable(true)
+            .default_size(width)
+            .size_range(320.0..=820.0)
+            .show(ui, |ui| {
+                // The windows in the panel's width: a wider one is clipped rather than
+                // growing the panel (which would take its width from the panes).
+                let rect = ui.available_rect_before_wrap();
+                let mut inner = ui.new_child(egui::UiBuilder::new().max_rect(rect));
+                inner.shrink_clip_rect(rect);
+                ui.advance_cursor_after_rect(rect);
+                egui::ScrollArea::vertical()
+                    .auto_shrink(false)
+                    .show(&mut inner, |ui| {
+                        for (n, &t) in tools.iter().enumerate() {
+                            if n > 0 {
+                                ui.separator();
+                            }
+                            ui.push_id(t, |ui| {
+                                if panels::dock::header(ui, self.tool_title(t)) {
+                                    self.close_tool(t);
+                                } else {
+                                    self.tool_ui(t, ui, actions);
+                                }
+                            });
+                        }
+                    });
+            });
+    }
+
+    /// One window's contents in the dock.
+    fn tool_ui(&mut self, t: Tool, ui: &mut egui::Ui, actions: &mut Vec<Action>) {
+        let timings = self.status.show_timings;
+        match t {
+            Tool::Cost => {
+                let camera = self.settings.render_camera();
+                let gpu = self
+                    .gpu
+                    .as_ref()
+                    .filter(|_| self.gpu_drawn())
+                    .map(|g| g.device());
+                self.cost.ui(
+                    ui,
+                    self.work.loaded.as_ref(),
+                    self.settings.shading,
+                    camera,
+                    gpu,
+                );
+            }
+            Tool::Shadows => {
+                let fk = self.shadow_figure_key();
+                let shown: Vec<usize> = self
+                    .settings
+                    .pane_sources()
+                    .iter()
+                    .filter_map(|p| p.method())
+                    .collect();
+                self.shadows.ui(
+                    ui,
+                    &mut self.settings.shading,
+                    fk.as_ref(),
+                    &shown,
+                    self.settings.view == ViewMode::TexelAligned,
+                    timings,
+                );
+            }
+            Tool::Colour => {
+                let levels = self.work.level_count();
+                if let Some(spec) = self
+                    .colour
+                    .ui(ui, self.work.loaded.as_ref(), levels, timings)
+                {
+                    actions.push(Action::Open(spec));
+                }
+            }
+            Tool::Environment => self.env.ui(ui, timings),
+            Tool::Shortcuts => self.help.ui(ui),
+            Tool::Method => self.method_info.ui(ui),
+            Tool::Export => {
+                let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
+                let (inputs, dx) = (
+                    self.settings.map.input_files(),
+                    self.settings.map.options.directx,
+                );
+                if let Some(a) = self.export_dialog.ui(ui, map, inputs, dx) {
+                    actions.push(a);
+                }
+            }
         }
     }
 
@@ -464,6 +666,28 @@ impl NdfApp {
         self.handle_drops(ui);
 
         let mut actions = Vec::new();
+        egui::Panel::top("menu").show(ui, |ui| {
+            let gpu = self.gpu.as_ref().map(|g| g.adapter.clone());
+            // (The toggles field by field: the settings are borrowed beside them.)
+            Shell {
+                settings: &mut self.settings,
+                gpu: gpu.as_deref(),
+                toggles: Toggles {
+                    inspector: &mut self.inspector.open,
+                    plot: &mut self.plot.open,
+                    cost: &mut self.cost.open,
+                    shadows: &mut self.shadows.open,
+                    colour: &mut self.colour.open,
+                    env: &mut self.env.open,
+                    help: &mut self.help.open,
+                },
+                out: &mut actions,
+            }
+            .menu_bar(ui);
+        });
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            panels::shell::toolbar(ui, self.toggles());
+        });
         egui::Panel::bottom("status").show(ui, |ui| self.status.ui(ui, &self.work));
         egui::Panel::left("controls")
             .resizable(true)
@@ -471,25 +695,21 @@ impl NdfApp {
             .size_range(220.0..=400.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    let toggles = panels::controls::Toggles {
-                        inspector: &mut self.inspector.open,
-                        plot: &mut self.plot.open,
-                        cost: &mut self.cost.open,
-                        shadows: &mut self.shadows.open,
-                        colour: &mut self.colour.open,
-                        env: &mut self.env.open,
-                        help: &mut self.help.open,
-                    };
                     self.controls.ui(
                         ui,
                         &mut self.settings,
                         self.work.loaded.as_ref(),
                         self.gpu.as_ref().map(|g| g.adapter.as_str()),
-                        toggles,
                         &mut actions,
                     )
                 });
             });
+        // Polled whether or not their windows are open.
+        self.cost.poll();
+        if let Some(a) = self.export_dialog.poll() {
+            actions.push(a);
+        }
+        self.dock_ui(ui, &mut actions);
         if self.inspector.open {
             egui::Panel::right("inspector")
                 .resizable(true)
@@ -553,54 +773,6 @@ impl NdfApp {
             self.apply(a);
         }
         self.status.modal(&ctx);
-        self.help.ui(&ctx);
-        self.method_info.ui(&ctx);
-        let camera = self.settings.render_camera();
-        let gpu = self
-            .gpu
-            .as_ref()
-            .filter(|_| self.gpu_drawn())
-            .map(|g| g.device());
-        self.cost.ui(
-            &ctx,
-            self.work.loaded.as_ref(),
-            self.settings.shading,
-            camera,
-            gpu,
-        );
-        let fk = self.shadow_figure_key();
-        let shown: Vec<usize> = self
-            .settings
-            .pane_sources()
-            .iter()
-            .filter_map(|p| p.method())
-            .collect();
-        self.shadows.ui(
-            &ctx,
-            &mut self.settings.shading,
-            fk.as_ref(),
-            &shown,
-            self.settings.view == ViewMode::TexelAligned,
-            self.status.show_timings,
-        );
-        let levels = self.work.level_count();
-        if let Some(spec) = self.colour.ui(
-            &ctx,
-            self.work.loaded.as_ref(),
-            levels,
-            self.status.show_timings,
-        ) {
-            self.apply(Action::Open(spec));
-        }
-        self.env.ui(&ctx, self.status.show_timings);
-        let map = self.work.loaded.as_ref().map(|l| l.prepared.map.clone());
-        let (inputs, dx) = (
-            self.settings.map.input_files(),
-            self.settings.map.options.directx,
-        );
-        if let Some(a) = self.export_dialog.ui(&ctx, map, inputs, dx) {
-            self.apply(a);
-        }
         self.submit_jobs(&ctx);
         if self.help.continuous {
             ctx.request_repaint();

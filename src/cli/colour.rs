@@ -49,7 +49,7 @@ pub fn compare_color(
         .filter_map(|m| {
             m.info.color.map(|c| {
                 let floats = m.build(settings).color_channels();
-                json!({"id": m.id(), "base": c.base, "color_floats": floats,
+                json!({"id": m.id(), "base": c.base.id, "color_floats": floats,
                        "exact_at_level0": c.exact_at_level0, "below_base": c.below_base})
             })
         })

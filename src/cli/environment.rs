@@ -5,6 +5,7 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use ndfscope_core::lighting::{Environment, Lighting};
+use ndfscope_core::methods::EnvRead;
 use serde_json::{Value, json};
 use std::time::Instant;
 
@@ -81,7 +82,14 @@ impl EnvSetup {
             "size": [self.size.0, self.size.1],
             "truth_seconds": truth_seconds,
             "prefilter_seconds": self.seconds,
-            "measures": "the light is the environment (clipped to the upper hemisphere), not --light; the ground truth is the quadrature over its texels of each texel's exact shading (R_k of it); each method reads it its own way: Blinn-Phong or GGX lobes warped to the reflection direction and read from the environment prefiltered per concentration (vmf, toksvig, linear, the engines' rules, fit), sh by SH inner products, gaussian and lean by quadrature of their own lobe",
+            "measures": format!(
+                "the light is the environment (clipped to the upper hemisphere), not --light; \
+                 the ground truth is the quadrature over its texels of each texel's exact \
+                 shading (R_k of it); each method reads it its own way: {}",
+                EnvRead::ALL
+                    .map(|e| format!("{} ({})", e.describe(), e.ids().join(", ")))
+                    .join("; ")
+            ),
         })
     }
 }

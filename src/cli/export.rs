@@ -20,13 +20,37 @@ with --normal-channels rg x and y only (not PNG), or with --bc BC5 of x and y. R
 perceptual, the rule's r'_A of the roughness's own R_k and r = |R_k n|; one channel (--bc: \
 BC4) or, with --orm, glTF's ORM (R occlusion 1, G roughness, B metallic 0; A = 1 in KTX2 and \
 DDS). KTX2 holds formats three.js and wgpu load: 8-bit R8, RG8, RGBA8 UNORM; --bits 16 as \
-half floats R16F, RG16F, RGBA16F. DDS and PNG 16-bit are UNORM. Rules: none (the roughness only filtered by R_k), filament, \
-neubelt, hdrp, godot, unreal (MATH.md, \"The engines' roughness rules\"), and fit (per \
-texel the GGX alpha' at n_A closest in L2 to the footprint's exact lobe, sqrt stored: the \
-floor of every roughness map over this normal chain; a bake of every level).";
+half floats R16F, RG16F, RGBA16F. DDS and PNG 16-bit are UNORM.";
+
+/// The export's after-help: the files, then the rules, each read from its method's
+/// declaration.
+fn files_help() -> String {
+    let rules: Vec<String> = ChainRule::ids()
+        .into_iter()
+        .filter_map(ChainRule::from_id)
+        .map(|r| match r.method() {
+            None => format!("{} (the roughness only filtered by R_k)", r.id()),
+            Some(m) => match m.rule {
+                Some(rule) => format!("{} ({}: {})", r.id(), m.name, rule.formula),
+                None => format!("{} ({}: {})", r.id(), m.name, m.table.stores),
+            },
+        })
+        .collect();
+    format!(
+        "{FILES} Rules (MATH.md, \"The engines' roughness rules\"): {}. A chain of {} \
+         is a bake of every level.",
+        rules.join("; "),
+        ChainRule::Fit.id()
+    )
+}
+
+/// The help of --rule.
+fn rule_help() -> String {
+    format!("The roughness rule: {}", ChainRule::ids().join(", "))
+}
 
 #[derive(Args, Debug)]
-#[command(after_help = FILES)]
+#[command(after_help = files_help())]
 pub struct ExportArgs {
     #[command(flatten)]
     pub map: MapArgs,
@@ -39,8 +63,7 @@ pub struct ExportArgs {
         conflicts_with = "roughness_map"
     )]
     pub roughness: f32,
-    /// The roughness rule: none, filament, neubelt, hdrp, godot, unreal, fit.
-    #[arg(long)]
+    #[arg(long, help = rule_help())]
     pub rule: String,
     /// Container: one DDS or KTX2 file per chain, or one PNG per level.
     #[arg(long, value_parser = ["dds", "ktx2", "png"])]

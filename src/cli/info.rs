@@ -21,9 +21,68 @@ pub struct InfoArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// With --list: the methods tables in Markdown, made from the methods' declarations
+    /// (README.md and docs/guide.md hold them; tests/docs.rs checks they agree).
+    #[arg(long, requires = "list")]
+    pub markdown: bool,
+}
+
+/// A table cell: `|` escaped, on one line.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The methods tables: METHODS, rows with the same text merged (the engines' rules share
+/// theirs), then VIS_METHODS at their default settings.
+pub fn markdown_tables() -> String {
+    let mut out = String::from(
+        "| method | stores per texel | gets right | gets wrong |\n|---|---|---|---|\n",
+    );
+    let mut rows: Vec<(Vec<&str>, [String; 3])> = Vec::new();
+    for e in methods::METHODS {
+        let t = &e.info.table;
+        let text = [cell(t.stores), cell(t.right), cell(t.wrong)];
+        match rows.last_mut() {
+            Some((ids, last)) if *last == text => ids.push(e.info.id),
+            _ => rows.push((vec![e.info.id], text)),
+        }
+    }
+    for (ids, [stores, right, wrong]) in rows {
+        let ids: Vec<String> = ids.iter().map(|i| format!("`{i}`")).collect();
+        out += &format!("| {} | {stores} | {right} | {wrong} |\n", ids.join(", "));
+    }
+    let hs = ndfscope_core::shadows::vis::HorizonSettings::default();
+    out += "\n| visibility method | kind | floats per texel | what it does |\n|---|---|---|---|\n";
+    for m in ndfscope_core::shadows::vis::VIS_METHODS {
+        let floats = match m.shadow_map() {
+            Some(s) => format!(
+                "{} + {}",
+                s.floats,
+                ndfscope_core::shadows::vis::RECEIVER_FLOATS
+            ),
+            None => m.floats(&hs).to_string(),
+        };
+        let default = if std::ptr::eq(*m, ndfscope_core::shadows::vis::DEFAULT_VIS) {
+            " (the default)"
+        } else {
+            ""
+        };
+        out += &format!(
+            "| `{}`{default} | {} | {floats} | {}: {} |\n",
+            m.id,
+            m.kind_label(),
+            cell(m.name),
+            cell(m.teaching)
+        );
+    }
+    out
 }
 
 pub fn info(a: &InfoArgs) -> Result<()> {
+    if a.list && a.markdown {
+        print!("{}", markdown_tables());
+        return Ok(());
+    }
     if a.list {
         println!("built-in maps (builtin:NAME or builtin:NAME@WxH):");
         for b in map::BUILTINS {

@@ -89,7 +89,7 @@ pub struct RenderArgs {
     #[arg(
         long,
         value_name = "ID",
-        default_value = "horizon-table",
+        default_value = ndfscope_core::shadows::vis::DEFAULT_VIS.id,
         requires = "shadows"
     )]
     pub pane_visibility: String,

@@ -45,19 +45,21 @@ fn bakes(c: &mut Criterion) {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(8));
     // The four fast bakes together (README's target), then every other method alone.
-    const FAST: [&str; 4] = ["linear", "toksvig", "gaussian", "lean"];
-    let fast: Vec<_> = FAST
-        .iter()
-        .map(|id| methods::by_id(id).expect("a method of the list"))
-        .collect();
-    g.bench_function(FAST.join("+"), |b| {
+    let fast = [
+        methods::linear::ENTRY,
+        methods::toksvig::ENTRY,
+        methods::gaussian::ENTRY,
+        methods::lean::ENTRY,
+    ];
+    let fast_ids: Vec<&str> = fast.iter().map(|e| e.id()).collect();
+    g.bench_function(fast_ids.join("+"), |b| {
         b.iter(|| {
             for e in &fast {
                 std::hint::black_box(p.bake((e.make)(&settings), &|_| {}));
             }
         })
     });
-    for e in METHODS.iter().filter(|e| !FAST.contains(&e.id())) {
+    for e in METHODS.iter().filter(|e| !fast_ids.contains(&e.id())) {
         g.bench_function(e.id(), |b| {
             b.iter(|| std::hint::black_box(p.bake((e.make)(&settings), &|_| {})))
         });

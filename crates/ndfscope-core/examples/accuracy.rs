@@ -80,7 +80,7 @@ fn main() {
         for (mi, entry) in methods.iter().enumerate() {
             let method = entry.build(&settings);
             let t = Instant::now();
-            let (baked, work) = if entry.id() == "vmf" {
+            let (baked, work) = if entry.id() == vmf::INFO.id {
                 let k = settings.get(&vmf::VMF_LOBES);
                 let (levels, st) =
                     vmf::bake(&prepared.map, &prepared.footprints, k, usize::MAX, &|_| {});

@@ -10,7 +10,7 @@
 //! The output holds level 1's alpha', then level 2's, ... as little-endian f32.
 
 use ndfscope_core::map::{self, LoadOptions, NormalMap, RoughnessMap};
-use ndfscope_core::methods::{Baked, Base, MethodSettings, Roughness, by_id, fit::FIT_AXIS};
+use ndfscope_core::methods::{Baked, Base, MethodSettings, Roughness, fit::FIT_AXIS};
 use ndfscope_core::pyramid::{Footprints, level_count, level_size};
 use std::io::Write;
 use std::sync::Arc;
@@ -56,7 +56,7 @@ fn main() {
         let r: f32 = rough.parse().expect("roughness");
         (Roughness::Constant(r), r)
     };
-    let method = by_id("fit").expect("fit").build_for(
+    let method = ndfscope_core::methods::fit::ENTRY.build_for(
         &MethodSettings::with(&FIT_AXIS, axis),
         Base::Ggx {
             roughness: constant,

@@ -7,8 +7,8 @@
 //! `cargo run --release -p ndfscope-core --example gaussian_lobe_timing -- <map>`
 
 use ndfscope_core::map::{self, LoadOptions};
+use ndfscope_core::methods::MethodSettings;
 use ndfscope_core::methods::gaussian::{self, Lobe};
-use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::numerics::laplace::{isotropic, laplace, ln_z};
 use ndfscope_core::numerics::sym3;
 use ndfscope_core::render::Prepared;
@@ -23,10 +23,7 @@ fn main() {
         ..Default::default()
     };
     let p = Prepared::new(map::open(&path, &opts).expect("map loads"));
-    let entry = METHODS
-        .iter()
-        .find(|e| e.id() == "gaussian")
-        .expect("gaussian");
+    let entry = &ndfscope_core::methods::gaussian::ENTRY;
     let baked = p.bake_to(entry.build(&MethodSettings::default()), 9, &|_| {});
     let mut params: Vec<Vec<f32>> = Vec::new();
     let mut par = vec![0.0f32; 9];

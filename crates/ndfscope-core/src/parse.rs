@@ -47,25 +47,6 @@ pub fn usize2(s: &str) -> Result<(usize, usize), String> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn parses_and_refuses() {
-        assert_eq!(vec3("-0.5, 0.3,0.8").unwrap(), Vec3::new(-0.5, 0.3, 0.8));
-        assert!(vec3("1,2").is_err());
-        assert!(vec3("1,2,nan").is_err());
-        assert!(vec2("1,inf").is_err());
-        assert_eq!(size("512x320").unwrap(), (512, 320));
-        assert_eq!(size("64").unwrap(), (64, 64));
-        assert!(size("0x4").is_err());
-        assert!(size("4x").is_err());
-        assert_eq!(usize2("3, 4").unwrap(), (3, 4));
-        assert!(usize2("-1,2").is_err());
-    }
-}
-
 /// `parse` (by `name()`, trimmed, any case; the error names the known ones) and
 /// `FromStr` of an enum with `ALL` and `name()`.
 macro_rules! named_enum_parse {
@@ -97,3 +78,22 @@ macro_rules! named_enum_parse {
     };
 }
 pub(crate) use named_enum_parse;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_and_refuses() {
+        assert_eq!(vec3("-0.5, 0.3,0.8").unwrap(), Vec3::new(-0.5, 0.3, 0.8));
+        assert!(vec3("1,2").is_err());
+        assert!(vec3("1,2,nan").is_err());
+        assert!(vec2("1,inf").is_err());
+        assert_eq!(size("512x320").unwrap(), (512, 320));
+        assert_eq!(size("64").unwrap(), (64, 64));
+        assert!(size("0x4").is_err());
+        assert!(size("4x").is_err());
+        assert_eq!(usize2("3, 4").unwrap(), (3, 4));
+        assert!(usize2("-1,2").is_err());
+    }
+}

@@ -509,7 +509,7 @@ pub fn inspect(q: InspectRequest, _token: &Token) -> Option<Result<Inspected, St
     let mut idx = Vec::new();
     for (i, b) in &q.bakes {
         // A method that cannot evaluate is left out of the inspection.
-        let ok = guarded("probe", || {
+        let ok = guarded("inspection", || {
             let _ = b.method.evaluator(q.shading.alpha);
         })
         .is_ok();

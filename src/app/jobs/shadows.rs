@@ -254,14 +254,30 @@ pub struct ShadowsState {
     panes: Option<(DataId, Vec<&'static str>, Arc<PaneShadows>)>,
     /// The grey pictures' textures, for the figures of this id.
     pub textures: Option<(DataId, Vec<egui::TextureHandle>)>,
+    /// The light's elevation (degrees) the window opens at when the light is still
+    /// the default one (which is too high to shadow anything).
+    pub start_elevation: f32,
+    /// The window has been shown (the start elevation is set once a session).
+    pub started: bool,
+    /// The light before the window lowered it, to go back to.
+    pub lowered_from: Option<glam::Vec3>,
 }
+
+/// The light's elevation the Shadows window opens at: grazing enough that the relief
+/// shadows itself. On the default map (assets/maps/adsk_bricks_10_normal_256.exr, its
+/// height map beside it) at the default level 2, shading and light azimuth, this
+/// measures lit fraction 0.881 and independence floor 0.201, with the visibility
+/// methods' shaded errors from 0.14 to 0.46 around it (at 60 degrees, the default
+/// shading's light: 1.000 and 0.000, every picture white; at 20: 0.933 and 0.122; at
+/// 10: 0.820 and 0.317).
+pub const START_ELEVATION: f32 = 15.0;
 
 impl Default for ShadowsState {
     fn default() -> Self {
         ShadowsState {
             open: false,
             on: false,
-            method: "horizon-table",
+            method: ndfscope_core::shadows::vis::DEFAULT_VIS.id,
             per_pane: BTreeMap::new(),
             worker: None,
             progress: Arc::new(Progress::default()),
@@ -269,6 +285,9 @@ impl Default for ShadowsState {
             result: None,
             panes: None,
             textures: None,
+            start_elevation: START_ELEVATION,
+            started: false,
+            lowered_from: None,
         }
     }
 }

@@ -27,17 +27,6 @@ impl Default for ControlPanel {
     }
 }
 
-/// The windows the panel's buttons show or hide.
-pub struct Toggles<'a> {
-    pub inspector: &'a mut bool,
-    pub plot: &'a mut bool,
-    pub cost: &'a mut bool,
-    pub shadows: &'a mut bool,
-    pub colour: &'a mut bool,
-    pub env: &'a mut bool,
-    pub help: &'a mut bool,
-}
-
 /// What the panel reads and changes this frame.
 struct Cx<'a> {
     settings: &'a mut Settings,
@@ -55,7 +44,6 @@ impl ControlPanel {
         settings: &mut Settings,
         loaded: Option<&Loaded>,
         gpu: Option<&str>,
-        toggles: Toggles,
         out: &mut Vec<Action>,
     ) {
         if let Some(h) = settings.map.options.height_strength {
@@ -67,11 +55,11 @@ impl ControlPanel {
             gpu,
             out,
         };
-        show(self, &mut cx, ui, toggles);
+        show(self, &mut cx, ui);
     }
 }
 
-fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Toggles) {
+fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
     map_section(panel, app, ui);
     ui.separator();
     panes_section(app, ui);
@@ -102,23 +90,6 @@ fn show(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui, toggles: Togg
         {
             app.out.push(Action::ExportEngine);
         }
-        ui.toggle_value(toggles.inspector, "Inspector");
-        ui.toggle_value(toggles.plot, "Error plot");
-        ui.toggle_value(toggles.cost, "Cost curve")
-            .on_hover_text("supersampling's error against time, with every method (C)");
-        ui.toggle_value(toggles.shadows, "Shadows").on_hover_text(
-            "the surface shadowing itself: the true lit fraction and every horizon-map and \
-             shadow-map method, the shadows on the panes, the light's elevation (L)",
-        );
-        ui.toggle_value(toggles.colour, "Colour").on_hover_text(
-            "colour that follows the normals: the ground truth, the albedo filtered on its \
-             own, the methods that carry colour, the colour-shading covariance",
-        );
-        ui.toggle_value(toggles.env, "Environment").on_hover_text(
-            "light from an environment (a sky, a park, your own HDR): its quadrature ground \
-             truth and every method's one-lookup answer",
-        );
-        ui.toggle_value(toggles.help, "Help");
     });
 }
 
@@ -185,7 +156,6 @@ fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
         }
     }
     let mut reload = false;
-    let mut no_dialog = false;
     let s = &mut app.settings.map;
     if !s.is_builtin() {
         ui.horizontal(|ui| {
@@ -221,15 +191,7 @@ fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
         }
         ui.horizontal(|ui| {
             if ui.button("Colour map…").clicked() {
-                if let Some(p) = rfd::FileDialog::new()
-                    .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
-                    .pick_file()
-                {
-                    s.color = Some(p);
-                    reload = true;
-                } else {
-                    no_dialog = true;
-                }
+                app.out.push(Action::PickColourMap);
             }
             if s.color.is_some() && ui.button("no colour").clicked() {
                 s.color = None;
@@ -245,15 +207,7 @@ fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
                 )
                 .clicked()
             {
-                if let Some(p) = rfd::FileDialog::new()
-                    .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
-                    .pick_file()
-                {
-                    s.roughness = Some(p);
-                    reload = true;
-                } else {
-                    no_dialog = true;
-                }
+                app.out.push(Action::PickRoughnessMap);
             }
             if s.roughness.is_some() {
                 let mut ch = s.roughness_channel;
@@ -284,12 +238,6 @@ fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
                     reload = true;
                 }
             }
-        });
-    }
-    if no_dialog {
-        app.out.push(Action::Status {
-            text: "no colour map chosen (the file dialog needs a desktop portal)".into(),
-            error: false,
         });
     }
     if reload {

@@ -1,5 +1,8 @@
-//! The side panels: the controls, the lobe inspector and the error-versus-level plot.
+//! The panels: the shell (menu bar and toolbar), the controls, the lobe inspector, the
+//! error-versus-level plot and the dock of windows.
 
 pub mod controls;
+pub mod dock;
 pub mod inspector;
 pub mod plots;
+pub mod shell;

@@ -27,6 +27,7 @@ use crate::app::jobs::data::Source;
 use crate::app::panels::inspector::Selection;
 use crate::app::settings::{Settings, ViewMode};
 use crate::app::work::Work;
+use egui::emath::GuiRounding as _;
 use egui::{Color32, Rect, Sense, Vec2, pos2, vec2};
 use ndfscope_core::methods::METHODS;
 
@@ -252,7 +253,9 @@ fn show(
                         c as f32 * (pic.x + GAP),
                         r as f32 * (pic.y + LABEL_H + GAP) + LABEL_H,
                     );
-                let rect = Rect::from_min_size(top_left, pic);
+                // Rounded as egui rounds the rect it allocates: the picture is drawn,
+                // and a click mapped to a texel, in the rect the pointer hits.
+                let rect = Rect::from_min_size(top_left, pic).round_ui();
                 one_pane(app, ui, rect, sources[idx], ppp, &mut input, out);
             }
             ui.allocate_rect(Rect::from_min_size(start, avail), Sense::hover());

@@ -4,6 +4,7 @@
 
 mod colour;
 mod environment;
+mod menu;
 mod perspective;
 mod shadows;
 

@@ -29,13 +29,36 @@ pub const BRICK_COLOR: &str = concat!(
     "/assets/maps/materialx_brick_base_gray_2k.jpg"
 );
 
-const LIMITATION: &str = "Every method filters the albedo on its own (R_k albedo) and the \
-shading on its own, then multiplies them. Where colour follows the relief (a mortar darker \
-or lighter than the bricks, on the walls of the joints) the mean of the product is not the \
-product of the means: the difference is the footprint's covariance of colour and shading, \
-and no method that filters colour separately can remove it, however exact its shading (the \
-independent floor). The methods that carry colour with the normals keep it per lobe \
-(vmf-colour), per direction in bands 0..2 (sh-colour) or per slope (lean-colour).";
+/// What no method that filters colour on its own can remove; how the colour carriers keep
+/// the colour is read from their declarations ([`ColorInfo::carries`]).
+fn limitation() -> String {
+    let carriers: Vec<String> = METHODS
+        .iter()
+        .filter_map(|e| {
+            e.info
+                .color
+                .map(|c| format!("{} ({})", c.carries, e.info.id))
+        })
+        .collect();
+    format!(
+        "Every method filters the albedo on its own (R_k albedo) and the shading on its own, \
+then multiplies them. Where colour follows the relief (a mortar darker or lighter than the \
+bricks, on the walls of the joints) the mean of the product is not the product of the means: \
+the difference is the footprint's covariance of colour and shading, and no method that \
+filters colour separately can remove it, however exact its shading (the independent floor). \
+The methods that carry colour with the normals keep it {}.",
+        join_or(&carriers)
+    )
+}
+
+/// "a", "a or b", "a, b or c".
+fn join_or(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [rest @ .., last] => format!("{} or {last}", rest.join(", ")),
+    }
+}
 
 /// What the figures depend on.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,7 +94,7 @@ pub struct ColourOutcome {
 pub fn slide_methods() -> Vec<&'static MethodEntry> {
     let mut v = Vec::new();
     for m in METHODS.iter().filter(|m| m.info.color.is_some()) {
-        if let Some(b) = m.info.color.and_then(|c| by_id(c.base)) {
+        if let Some(b) = m.info.color.and_then(|c| by_id(c.base.id)) {
             v.push(b);
         }
         v.push(m);
@@ -142,7 +165,7 @@ fn run(q: ColourRequest, token: &Token) -> Option<Result<ColourOutcome, String>>
                 &floor,
                 exposure,
                 "independent floor",
-                LIMITATION,
+                limitation(),
             ));
         }
         for ((m, b), row) in methods.iter().zip(&bakes).zip(&mut rows[1..]) {
@@ -276,79 +299,71 @@ impl ColourState {
         });
     }
 
-    /// The window; returns a map to open (the brick map with its colour) when asked.
-    /// `timings`: show how long the figures took (off in snapshots).
+    /// The window's contents (in the dock, while open); returns a map to open (the
+    /// brick map with its colour) when asked. `timings`: show how long the figures took
+    /// (off in snapshots).
     pub fn ui(
         &mut self,
-        ctx: &egui::Context,
+        ui: &mut egui::Ui,
         loaded: Option<&Loaded>,
         levels: usize,
         timings: bool,
     ) -> Option<ndfscope_core::map::MapSpec> {
-        if !self.open {
-            return None;
-        }
-        let mut open = self.open;
         let mut want = None;
-        egui::Window::new("Colour that follows the normals")
-            .open(&mut open)
-            .default_size([760.0, 560.0])
-            .max_width(780.0)
-            .default_pos(egui::pos2(280.0, 40.0))
-            .show(ctx, |ui| {
-                ui.label(RichText::new(LIMITATION).small());
-                let has_colour = loaded.is_some_and(|l| l.prepared.albedo.is_some());
-                if !has_colour {
-                    ui.label(
-                        "This map has no colour map: open one with its colour (the \
-                              Map section's colour map), or the shipped brick map with its \
-                              grey base colour, whose mortar is lighter than its bricks.",
-                    );
-                    if ui
-                        .button("Open the brick map with its grey base colour")
-                        .clicked()
-                    {
-                        let mut spec = ndfscope_core::map::MapSpec::new(BRICK_NORMAL);
-                        spec.color = Some(BRICK_COLOR.into());
-                        // A DirectX (-Y) map, as its source says.
-                        spec.options.directx = true;
-                        want = Some(spec);
-                    }
-                    return;
-                }
-                ui.horizontal(|ui| {
-                    ui.checkbox(
-                        &mut self.full_shading,
-                        "the app's shading (with its specular)",
-                    )
-                    .on_hover_text(
-                        "off: the diffuse term alone, kd 1 and ks 0 at the app's \
-                                        light, where colour acts",
-                    );
-                    let mut lv = self.level.is_some();
-                    if ui.checkbox(&mut lv, "own level").changed() {
-                        self.level = lv.then_some(1);
-                    }
-                    if let Some(k) = &mut self.level {
-                        ui.add(egui::Slider::new(k, 0..=levels.saturating_sub(1)).text("level"));
-                    }
-                    if self.busy() {
-                        ui.spinner();
-                        let (t, f) = self.progress.get();
-                        ui.weak(format!("{t} ({:.0}%)", f * 100.0));
-                    }
-                });
-                match &self.result {
-                    None => {
-                        ui.label("computing…");
-                    }
-                    Some(Err(e)) => {
-                        ui.colored_label(egui::Color32::RED, e);
-                    }
-                    Some(Ok(o)) => outcome(ui, &mut self.textures, o, timings),
-                }
-            });
-        self.open = open;
+        let has_colour = loaded.is_some_and(|l| l.prepared.albedo.is_some());
+        if !has_colour {
+            // The offer first, where it is seen: the one click this window needs here.
+            if ui
+                .button("Open the brick map with its grey base colour")
+                .clicked()
+            {
+                let mut spec = ndfscope_core::map::MapSpec::new(BRICK_NORMAL);
+                spec.color = Some(BRICK_COLOR.into());
+                // A DirectX (-Y) map, as its source says.
+                spec.options.directx = true;
+                want = Some(spec);
+            }
+            ui.label(
+                "This map has no colour map: open one with its colour (the \
+                      Map section's colour map), or the shipped brick map with its \
+                      grey base colour, whose mortar is lighter than its bricks.",
+            );
+        }
+        ui.label(RichText::new(limitation()).small());
+        if !has_colour {
+            return want;
+        }
+        ui.horizontal(|ui| {
+            ui.checkbox(
+                &mut self.full_shading,
+                "the app's shading (with its specular)",
+            )
+            .on_hover_text(
+                "off: the diffuse term alone, kd 1 and ks 0 at the app's \
+                                    light, where colour acts",
+            );
+            let mut lv = self.level.is_some();
+            if ui.checkbox(&mut lv, "own level").changed() {
+                self.level = lv.then_some(1);
+            }
+            if let Some(k) = &mut self.level {
+                ui.add(egui::Slider::new(k, 0..=levels.saturating_sub(1)).text("level"));
+            }
+            if self.busy() {
+                ui.spinner();
+                let (t, f) = self.progress.get();
+                ui.weak(format!("{t} ({:.0}%)", f * 100.0));
+            }
+        });
+        match &self.result {
+            None => {
+                ui.label("computing…");
+            }
+            Some(Err(e)) => {
+                ui.colored_label(egui::Color32::RED, e);
+            }
+            Some(Ok(o)) => outcome(ui, &mut self.textures, o, timings),
+        }
         want
     }
 }

@@ -337,21 +337,24 @@ impl CostCurveWindow {
         });
     }
 
-    /// The window. `camera`: the perspective view's camera at its render size.
+    /// Take a measurement that came (whether or not the window is open).
+    pub fn poll(&mut self) {
+        if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
+            self.result = Some(r);
+        }
+    }
+
+    /// The window's contents (in the dock, while open). `camera`: the perspective
+    /// view's camera at its render size.
     pub fn ui(
         &mut self,
-        ctx: &egui::Context,
+        ui: &mut egui::Ui,
         loaded: Option<&Loaded>,
         shading: Shading,
         camera: Perspective,
         gpu: Option<GpuDevice>,
     ) {
-        if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
-            self.result = Some(r);
-        }
-        if !self.open {
-            return;
-        }
+        let ctx = ui.ctx().clone();
         let key = loaded.map(|l| CostKey {
             data: l.data_key(),
             shading,
@@ -366,19 +369,11 @@ impl CostCurveWindow {
         if let (Some(k), Some(l)) = (&key, ready)
             && self.submitted.is_none()
         {
-            self.submit(ctx, k.clone(), l, gpu.clone());
+            self.submit(&ctx, k.clone(), l, gpu.clone());
         }
-        let mut open = self.open;
-        let mut again = false;
-        egui::Window::new("Cost curve")
-            .open(&mut open)
-            .default_size([640.0, 560.0])
-            .show(ctx, |ui| {
-                again = self.contents(ui, key.as_ref());
-            });
-        self.open = open;
+        let again = self.contents(ui, key.as_ref());
         if again && let (Some(k), Some(l)) = (key, ready) {
-            self.submit(ctx, k, l, gpu);
+            self.submit(&ctx, k, l, gpu);
         }
         if self.busy() {
             // Only the progress bar moves: a slow redraw leaves the cores to the

@@ -175,162 +175,150 @@ impl ExportDialog {
         })
     }
 
-    /// The window; `map` is the loaded map (None while none is).
+    /// The window's contents (in the dock, while open; the app polls the outcome every
+    /// frame); `map` is the loaded map (None while none is).
     pub fn ui(
         &mut self,
-        ctx: &egui::Context,
+        ui: &mut egui::Ui,
         map: Option<Arc<NormalMap>>,
         inputs: Vec<PathBuf>,
         flip_y: bool,
     ) -> Option<Action> {
-        let mut action = self.poll();
-        if !self.open {
-            return action;
-        }
-        let mut open = self.open;
-        egui::Window::new("Export for engine")
-            .open(&mut open)
-            .resizable(false)
-            .show(ctx, |ui| {
-                egui::Grid::new("export-grid")
-                    .num_columns(2)
-                    .show(ui, |ui| {
-                        ui.label("Rule");
-                        egui::ComboBox::from_id_salt("export-rule")
-                            .selected_text(self.rule.id())
-                            .show_ui(ui, |ui| {
-                                for id in ChainRule::ids() {
-                                    let r = ChainRule::from_id(id).expect("listed");
-                                    ui.selectable_value(&mut self.rule, r, id);
-                                }
-                            });
-                        ui.end_row();
-                        ui.label("Format");
-                        ui.horizontal(|ui| {
-                            for c in Container::ALL {
-                                ui.radio_value(&mut self.container, c, c.id());
-                            }
-                        });
-                        ui.end_row();
-                        ui.label("Normals");
-                        ui.horizontal(|ui| {
-                            for c in NormalChannels::ALL {
-                                ui.radio_value(&mut self.normal_channels, c, c.id())
-                                    .on_hover_text(match c {
-                                        NormalChannels::Rgba => "x, y, z and A = 1 (PNG: RGB)",
-                                        NormalChannels::Rg => {
-                                            "x and y only, z rebuilt by the shader (DDS and KTX2)"
-                                        }
-                                    });
-                            }
-                        });
-                        ui.end_row();
-                        ui.label("Channels");
-                        ui.horizontal(|ui| {
-                            ui.checkbox(&mut self.bits16, "16-bit")
-                                .on_hover_text("KTX2: half floats; DDS and PNG: 16-bit UNORM");
-                            ui.checkbox(&mut self.bc, "BC4/BC5")
-                                .on_hover_text("DDS and KTX2, 8-bit");
-                            ui.checkbox(&mut self.orm, "ORM")
-                                .on_hover_text("roughness in the green channel of glTF's ORM");
-                        });
-                        ui.end_row();
-                        ui.label("Roughness");
-                        ui.horizontal(|ui| {
-                            if self.roughness_map.is_none() {
-                                ui.add(egui::Slider::new(&mut self.roughness, 0.0..=1.0));
-                            }
-                            if ui.button("Map...").clicked()
-                                && let Some(p) = rfd::FileDialog::new()
-                                    .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
-                                    .pick_file()
-                            {
-                                self.roughness_map = Some(p);
-                            }
-                            if self.roughness_map.is_some() && ui.button("Constant").clicked() {
-                                self.roughness_map = None;
-                            }
-                        });
-                        ui.end_row();
-                        if let Some(p) = &self.roughness_map {
-                            ui.label("");
-                            ui.vertical(|ui| {
-                                ui.label(p.display().to_string());
-                                ui.horizontal(|ui| {
-                                    egui::ComboBox::from_id_salt("export-channel")
-                                        .selected_text(self.channel.map_or("default", |c| c.name()))
-                                        .show_ui(ui, |ui| {
-                                            ui.selectable_value(&mut self.channel, None, "default")
-                                                .on_hover_text("G of RGB(A), grey of a grey image");
-                                            for c in RoughnessChannel::ALL {
-                                                ui.selectable_value(
-                                                    &mut self.channel,
-                                                    Some(c),
-                                                    c.name(),
-                                                );
-                                            }
-                                        });
-                                    ui.checkbox(&mut self.gloss, "gloss (1 - r)");
-                                });
-                            });
-                            ui.end_row();
+        let ctx = &ui.ctx().clone();
+        let mut action = None;
+        egui::Grid::new("export-grid")
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.label("Rule");
+                egui::ComboBox::from_id_salt("export-rule")
+                    .selected_text(self.rule.id())
+                    .show_ui(ui, |ui| {
+                        for id in ChainRule::ids() {
+                            let r = ChainRule::from_id(id).expect("listed");
+                            ui.selectable_value(&mut self.rule, r, id);
                         }
-                        ui.label("Output");
-                        ui.horizontal(|ui| {
-                            let shown = self
-                                .out
-                                .as_ref()
-                                .map(|p| p.display().to_string())
-                                .unwrap_or_else(|| "(not chosen)".into());
-                            ui.label(shown);
-                            if ui.button("Choose...").clicked()
-                                && let Some(p) = rfd::FileDialog::new()
-                                    .set_file_name(format!("export.{}", self.container.id()))
-                                    .save_file()
-                            {
-                                self.out = Some(p);
-                            }
-                        });
-                        ui.end_row();
                     });
-                if let Some(base) = &self.out {
-                    let n = map
-                        .as_ref()
-                        .map(|m| ndfscope_core::pyramid::level_count(m.width, m.height))
-                        .unwrap_or(1);
-                    let files = self.export(flip_y).outputs(base, n);
-                    ui.weak(format!(
-                        "writes {}{}",
-                        files[0].display(),
-                        if files.len() > 1 {
-                            format!(" and {} more", files.len() - 1)
-                        } else {
-                            String::new()
-                        }
-                    ));
-                }
-                if let Err(e) = self.export(flip_y).check() {
-                    ui.colored_label(ui.visuals().warn_fg_color, e.to_string());
-                }
+                ui.end_row();
+                ui.label("Format");
                 ui.horizontal(|ui| {
-                    let busy = self.busy();
-                    let can = map.is_some() && !busy;
-                    if ui.add_enabled(can, egui::Button::new("Export")).clicked()
-                        && let Some(m) = map.clone()
-                        && let Err(e) = self.start(ctx, m, inputs.clone(), flip_y)
-                    {
-                        action = Some(Action::Status {
-                            text: e,
-                            error: true,
-                        });
-                    }
-                    if busy {
-                        let f = f32::from_bits(self.progress.load(Ordering::Relaxed));
-                        ui.add(egui::ProgressBar::new(f).show_percentage());
+                    for c in Container::ALL {
+                        ui.radio_value(&mut self.container, c, c.id());
                     }
                 });
+                ui.end_row();
+                ui.label("Normals");
+                ui.horizontal(|ui| {
+                    for c in NormalChannels::ALL {
+                        ui.radio_value(&mut self.normal_channels, c, c.id())
+                            .on_hover_text(match c {
+                                NormalChannels::Rgba => "x, y, z and A = 1 (PNG: RGB)",
+                                NormalChannels::Rg => {
+                                    "x and y only, z rebuilt by the shader (DDS and KTX2)"
+                                }
+                            });
+                    }
+                });
+                ui.end_row();
+                ui.label("Channels");
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut self.bits16, "16-bit")
+                        .on_hover_text("KTX2: half floats; DDS and PNG: 16-bit UNORM");
+                    ui.checkbox(&mut self.bc, "BC4/BC5")
+                        .on_hover_text("DDS and KTX2, 8-bit");
+                    ui.checkbox(&mut self.orm, "ORM")
+                        .on_hover_text("roughness in the green channel of glTF's ORM");
+                });
+                ui.end_row();
+                ui.label("Roughness");
+                ui.horizontal(|ui| {
+                    if self.roughness_map.is_none() {
+                        ui.add(egui::Slider::new(&mut self.roughness, 0.0..=1.0));
+                    }
+                    if ui.button("Map...").clicked()
+                        && let Some(p) = rfd::FileDialog::new()
+                            .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
+                            .pick_file()
+                    {
+                        self.roughness_map = Some(p);
+                    }
+                    if self.roughness_map.is_some() && ui.button("Constant").clicked() {
+                        self.roughness_map = None;
+                    }
+                });
+                ui.end_row();
+                if let Some(p) = &self.roughness_map {
+                    ui.label("");
+                    ui.vertical(|ui| {
+                        ui.label(p.display().to_string());
+                        ui.horizontal(|ui| {
+                            egui::ComboBox::from_id_salt("export-channel")
+                                .selected_text(self.channel.map_or("default", |c| c.name()))
+                                .show_ui(ui, |ui| {
+                                    ui.selectable_value(&mut self.channel, None, "default")
+                                        .on_hover_text("G of RGB(A), grey of a grey image");
+                                    for c in RoughnessChannel::ALL {
+                                        ui.selectable_value(&mut self.channel, Some(c), c.name());
+                                    }
+                                });
+                            ui.checkbox(&mut self.gloss, "gloss (1 - r)");
+                        });
+                    });
+                    ui.end_row();
+                }
+                ui.label("Output");
+                ui.horizontal(|ui| {
+                    let shown = self
+                        .out
+                        .as_ref()
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_else(|| "(not chosen)".into());
+                    ui.label(shown);
+                    if ui.button("Choose...").clicked()
+                        && let Some(p) = rfd::FileDialog::new()
+                            .set_file_name(format!("export.{}", self.container.id()))
+                            .save_file()
+                    {
+                        self.out = Some(p);
+                    }
+                });
+                ui.end_row();
             });
-        self.open = open;
+        if let Some(base) = &self.out {
+            let n = map
+                .as_ref()
+                .map(|m| ndfscope_core::pyramid::level_count(m.width, m.height))
+                .unwrap_or(1);
+            let files = self.export(flip_y).outputs(base, n);
+            ui.weak(format!(
+                "writes {}{}",
+                files[0].display(),
+                if files.len() > 1 {
+                    format!(" and {} more", files.len() - 1)
+                } else {
+                    String::new()
+                }
+            ));
+        }
+        if let Err(e) = self.export(flip_y).check() {
+            ui.colored_label(ui.visuals().warn_fg_color, e.to_string());
+        }
+        ui.horizontal(|ui| {
+            let busy = self.busy();
+            let can = map.is_some() && !busy;
+            if ui.add_enabled(can, egui::Button::new("Export")).clicked()
+                && let Some(m) = map.clone()
+                && let Err(e) = self.start(ctx, m, inputs.clone(), flip_y)
+            {
+                action = Some(Action::Status {
+                    text: e,
+                    error: true,
+                });
+            }
+            if busy {
+                let f = f32::from_bits(self.progress.load(Ordering::Relaxed));
+                ui.add(egui::ProgressBar::new(f).show_percentage());
+            }
+        });
         action
     }
 }

@@ -14,7 +14,7 @@ use egui::RichText;
 use ndfscope_core::lighting::{Environment, Lighting};
 use ndfscope_core::lobes::Shading;
 use ndfscope_core::measure::metrics;
-use ndfscope_core::methods::{Base, METHODS, MethodSettings};
+use ndfscope_core::methods::{Base, EnvRead, METHODS, MethodSettings};
 use ndfscope_core::render::Prepared;
 use ndfscope_core::render::{ground_truth_env_texel_aligned, method_env_texel_aligned};
 use std::sync::Arc;
@@ -25,18 +25,28 @@ pub const PARK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/rooitou_
 /// The resolutions offered for the truth's quadrature.
 const SIZES: [(usize, usize); 4] = [(32, 16), (64, 32), (128, 64), (256, 128)];
 
-const TEACHING: &str = "The light is the environment above the surface's horizon, not one \
-direction. The ground truth sums each texel's exact shading over every texel of the \
-environment (its cost is map texels times environment texels: the reason engines \
-prefilter). The methods read it their own way, in one lookup or a few: a method whose lobe \
-is one or more Blinn-Phong or GGX lobes (linear, toksvig, vmf, the engines' rules, fit) \
-moves each lobe to the reflection direction and reads the environment prefiltered at its \
-concentration: right for round lobes seen from above, wrong for a lobe stretched at grazing \
-views (the warp is exact only for a delta) and for lobes near the horizon, where the clip \
-cuts them. sh multiplies its coefficients with the environment's (Han et al. 2007): exact \
-for what it stores, limited by the order as under one light. gaussian and lean have no \
-one-lookup form: their own lobe is summed over the environment. The diffuse term of every \
-method is its own D_A summed over the environment (sh and sh-colour: one SH product).";
+/// What the window teaches; which method reads the light which way is read from each
+/// method's declaration ([`EnvRead`]).
+fn teaching() -> String {
+    let ids = |e: EnvRead| e.ids().join(", ");
+    format!(
+        "The light is the environment above the surface's horizon, not one direction. The \
+ground truth sums each texel's exact shading over every texel of the environment (its cost \
+is map texels times environment texels: the reason engines prefilter). The methods read it \
+their own way, in one lookup or a few: a method whose lobe is one or more Blinn-Phong or \
+GGX lobes ({}) moves each lobe to the reflection direction and reads the environment \
+prefiltered at its concentration: right for round lobes seen from above, wrong for a lobe \
+stretched at grazing views (the warp is exact only for a delta) and for lobes near the \
+horizon, where the clip cuts them. {} multiply their coefficients with the environment's \
+(Han et al. 2007): exact for what they store, limited by the order as under one light. {} \
+have no one-lookup form: their own lobe is summed over the environment. The diffuse term of \
+every method is its own D_A summed over the environment ({}: one SH product).",
+        ids(EnvRead::Lobes),
+        ids(EnvRead::ShProduct),
+        ids(EnvRead::Quadrature),
+        ids(EnvRead::ShProduct),
+    )
+}
 
 /// What the figures depend on.
 #[derive(Clone, Debug, PartialEq)]
@@ -266,24 +276,14 @@ impl EnvState {
         });
     }
 
-    /// The window. `timings`: show how long the truth took (off in snapshots).
-    pub fn ui(&mut self, ctx: &egui::Context, timings: bool) {
-        if !self.open {
-            return;
-        }
-        let mut open = self.open;
-        egui::Window::new("Environment light")
-            .open(&mut open)
-            .default_size([760.0, (ctx.content_rect().height() - 80.0).max(400.0)])
-            .max_width(780.0)
-            .default_pos(egui::pos2(300.0, 60.0))
-            .vscroll(true)
-            .show(ctx, |ui| self.contents(ui, timings));
-        self.open = open;
+    /// The window's contents (in the dock, while open). `timings`: show how long the
+    /// truth took (off in snapshots).
+    pub fn ui(&mut self, ui: &mut egui::Ui, timings: bool) {
+        self.contents(ui, timings);
     }
 
     fn contents(&mut self, ui: &mut egui::Ui, timings: bool) {
-        ui.label(RichText::new(TEACHING).small());
+        ui.label(RichText::new(teaching()).small());
         ui.horizontal(|ui| {
             if ui.button("builtin sky").clicked() {
                 self.choice.spec = "builtin:sky".into();

@@ -1,23 +1,8 @@
-//! The small windows: keyboard shortcuts (help) and a method's full explanation.
+//! The small windows: keyboard shortcuts (help) and a method's full explanation, both
+//! shown in the dock.
 
+use crate::app::panels::shell::{SHORTCUTS, shortcut_text};
 use ndfscope_core::methods::METHODS;
-
-pub const SHORTCUTS: &[(&str, &str)] = &[
-    ("Ctrl+O", "open a normal map"),
-    ("Ctrl+S", "save the panes as PNG"),
-    ("Ctrl+E", "save the panes' float values as EXR"),
-    ("] / PageDown", "next (coarser) MIP level"),
-    ("[ / PageUp", "previous (finer) MIP level"),
-    ("V", "toggle texel-aligned / perspective view"),
-    ("H", "toggle error heatmaps"),
-    ("I", "show or hide the lobe inspector"),
-    ("P", "show or hide the error-versus-level plot"),
-    (
-        "C",
-        "show or hide supersampling's cost curve (perspective view)",
-    ),
-    ("F1", "this help"),
-];
 
 /// The help window: the shortcuts, how to navigate, and continuous redraw.
 #[derive(Default)]
@@ -28,33 +13,27 @@ pub struct HelpWindow {
 }
 
 impl HelpWindow {
-    pub fn ui(&mut self, ctx: &egui::Context) {
-        let mut open = self.open;
-        egui::Window::new("Keyboard shortcuts")
-            .open(&mut open)
-            .resizable(false)
-            .show(ctx, |ui| {
-                egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
-                    for (k, what) in SHORTCUTS {
-                        ui.monospace(*k);
-                        ui.label(*what);
-                        ui.end_row();
-                    }
-                });
-                ui.separator();
-                ui.label(
-                    "Scroll on a pane to zoom, drag to pan (all panes together); click a \
-                     pane to inspect the texel under the pointer. Drop a file on the window \
-                     to open it.",
-                );
-                ui.checkbox(&mut self.continuous, "redraw every frame")
-                    .on_hover_text("to measure the frame rate: see the interval in the status bar");
-            });
-        self.open = open;
+    /// The window's contents (in the dock, while open).
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+            for (keys, what) in SHORTCUTS {
+                let keys: Vec<String> = keys.iter().map(|k| shortcut_text(ui.ctx(), k)).collect();
+                ui.monospace(keys.join(" / "));
+                ui.label(*what);
+                ui.end_row();
+            }
+        });
+        ui.separator();
+        ui.label(
+            "Scroll on a pane to zoom, drag to pan (all panes together); click a pane to \
+             inspect the texel under the pointer. Drop a file on the window to open it.",
+        );
+        ui.checkbox(&mut self.continuous, "redraw every frame")
+            .on_hover_text("to measure the frame rate: see the interval in the status bar");
     }
 }
 
-/// A method's explanation, opened by a click on its pane's label.
+/// A method's explanation, opened by a click on its pane's label or from the Help menu.
 #[derive(Default)]
 pub struct MethodInfoWindow {
     /// Index into METHODS of the method shown.
@@ -62,26 +41,34 @@ pub struct MethodInfoWindow {
 }
 
 impl MethodInfoWindow {
-    pub fn ui(&mut self, ctx: &egui::Context) {
+    /// The window's contents (in the dock, while a method is chosen).
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
         let Some(i) = self.method else { return };
         let Some(m) = METHODS.get(i) else {
             self.method = None;
             return;
         };
-        let mut open = true;
-        egui::Window::new(m.info.name)
-            .id(egui::Id::unique("method-info"))
-            .open(&mut open)
-            .default_width(460.0)
-            .show(ctx, |ui| {
-                egui::ScrollArea::vertical()
-                    .max_height(480.0)
-                    .show(ui, |ui| {
-                        ui.label(m.info.doc());
-                    });
-            });
-        if !open {
-            self.method = None;
-        }
+        ui.label(reflow(&m.info.doc()));
     }
+}
+
+/// A method's explanation with its paragraphs' lines joined, so that they wrap at the
+/// dock's width (a line that starts a list item or is indented stays a line).
+fn reflow(doc: &str) -> String {
+    let mut out = String::new();
+    let mut after_break = true;
+    for line in doc.lines() {
+        if line.trim().is_empty() {
+            out.push_str("\n\n");
+            after_break = true;
+            continue;
+        }
+        if !after_break {
+            let own_line = line.starts_with([' ', '-', '*', '|']);
+            out.push(if own_line { '\n' } else { ' ' });
+        }
+        out.push_str(line);
+        after_break = false;
+    }
+    out.trim().to_string()
 }

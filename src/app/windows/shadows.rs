@@ -38,36 +38,30 @@ fn with_elevation(l: glam::Vec3, e: f32) -> glam::Vec3 {
 }
 
 impl ShadowsState {
-    /// The window. `shading`: its light's elevation is the slider's; `panes`: the
-    /// METHODS indices of the shown panes; `level_view`: the panes are texel-aligned.
+    /// The window's contents (in the dock, while open). `shading`: its light's
+    /// elevation is the slider's; `panes`: the METHODS indices of the shown panes;
+    /// `level_view`: the panes are texel-aligned. The first time it is shown, a light
+    /// still at the default shading's (too high to shadow anything) is lowered to
+    /// `start_elevation`, keeping its azimuth.
     pub fn ui(
         &mut self,
-        ctx: &egui::Context,
+        ui: &mut egui::Ui,
         shading: &mut Shading,
         fk: Option<&FigureKey>,
         panes: &[usize],
         level_view: bool,
         timings: bool,
     ) {
-        if !self.open {
-            return;
+        if !self.started {
+            self.started = true;
+            if shading.light == Shading::default().light {
+                self.lowered_from = Some(shading.light);
+                shading.light = with_elevation(shading.light, self.start_elevation);
+            }
         }
-        let mut open = self.open;
-        egui::Window::new("Shadows")
-            .open(&mut open)
-            .default_size([760.0, (ctx.content_rect().height() - 60.0).max(400.0)])
-            .max_width(780.0)
-            .default_pos(egui::pos2(
-                (ctx.content_rect().right() - 790.0).max(0.0),
-                30.0,
-            ))
-            .vscroll(true)
-            .show(ctx, |ui| {
-                self.controls(ui, shading, panes, level_view);
-                ui.separator();
-                self.contents(ui, fk, timings);
-            });
-        self.open = open;
+        self.controls(ui, shading, panes, level_view);
+        ui.separator();
+        self.contents(ui, fk, timings);
     }
 
     fn controls(
@@ -98,13 +92,35 @@ impl ShadowsState {
         let mut e = l.z.clamp(-1.0, 1.0).asin().to_degrees();
         let slider = egui::Slider::new(&mut e, 1.0..=89.0)
             .text("light elevation, degrees")
-            .step_by(0.5);
+            .step_by(0.5)
+            // Rounded to the step only when moved: shown, the light stays as it is.
+            .clamping(egui::SliderClamping::Edits);
         if ui
             .add(slider)
             .on_hover_text("Sweeps the shadows across the surface (the light keeps its azimuth)")
             .changed()
         {
             shading.light = with_elevation(l, e);
+        }
+        if let Some(before) = self.lowered_from {
+            let was = before.z.clamp(-1.0, 1.0).asin().to_degrees();
+            ui.horizontal_wrapped(|ui| {
+                ui.weak(format!(
+                    "The light was lowered from {was:.0}° to {:.0}° when this window opened, \
+                     so that the relief shadows itself; the panes are lit by it too.",
+                    self.start_elevation
+                ));
+                if ui.small_button(format!("back to {was:.0}°")).clicked() {
+                    shading.light = before;
+                    self.lowered_from = None;
+                }
+            });
+            if shading.light != before
+                && shading.light != with_elevation(before, self.start_elevation)
+            {
+                // The user moved the light: nothing to go back to.
+                self.lowered_from = None;
+            }
         }
         if self.on && !level_view {
             ui.label(
@@ -243,7 +259,10 @@ fn pictures(
         *textures = Some((o.id, tex));
     }
     let Some((_, tex)) = &*textures else { return };
-    let side = ((ui.available_width() - 24.0) / 6.0).clamp(72.0, 160.0);
+    // Six cells and the five gaps between them in the width there is (wider, the dock
+    // would grow to fit them).
+    let gap = ui.spacing().item_spacing.x;
+    let side = ((ui.available_width() - 5.0 * gap) / 6.0 - 1.0).clamp(72.0, 160.0);
     let f = &o.figures;
     ui.strong("Lit fraction at the level (white: lit), the truth and each method's");
     let cell =

@@ -37,27 +37,44 @@ pub enum ChainRule {
 }
 
 impl ChainRule {
-    /// `none`, the ids of [`engine_rules::RULES`], and `fit`.
+    /// `none`, the ids of the methods that declare an engine's rule
+    /// ([`methods::engine_rules`]), and the `fit` method's.
     pub fn ids() -> Vec<&'static str> {
         std::iter::once("none")
-            .chain(engine_rules::RULES.iter().map(|r| r.id))
-            .chain(std::iter::once("fit"))
+            .chain(methods::engine_rules().map(|(m, _)| m.id))
+            .chain(std::iter::once(methods::fit::INFO.id))
             .collect()
     }
 
     pub fn from_id(id: &str) -> Option<ChainRule> {
         match id {
             "none" => Some(ChainRule::None),
-            "fit" => Some(ChainRule::Fit),
-            _ => Rule::from_id(id).map(ChainRule::Engine),
+            _ if id == methods::fit::INFO.id => Some(ChainRule::Fit),
+            _ => methods::engine_rules()
+                .find(|(m, _)| m.id == id)
+                .map(|(_, r)| ChainRule::Engine(r.rule)),
         }
     }
 
     pub fn id(self) -> &'static str {
         match self {
             ChainRule::None => "none",
-            ChainRule::Engine(r) => r.id(),
-            ChainRule::Fit => "fit",
+            ChainRule::Engine(r) => methods::engine_rules()
+                .find(|(_, i)| i.rule == r)
+                .map(|(m, _)| m.id)
+                .expect("every rule is declared by its method"),
+            ChainRule::Fit => methods::fit::INFO.id,
+        }
+    }
+
+    /// The method whose chain this is (None for `none`): its explanation is the rule's.
+    pub fn method(self) -> Option<&'static methods::MethodInfo> {
+        match self {
+            ChainRule::None => None,
+            ChainRule::Engine(r) => methods::engine_rules()
+                .find(|(_, i)| i.rule == r)
+                .map(|(m, _)| m),
+            ChainRule::Fit => Some(&methods::fit::INFO),
         }
     }
 
@@ -206,7 +223,7 @@ fn fit_levels(
             })),
         ),
     };
-    let method = methods::by_id("fit").expect("fit is a method").build_for(
+    let method = methods::fit::ENTRY.build_for(
         &MethodSettings::with(&methods::fit::FIT_AXIS, 0),
         Base::Ggx {
             roughness: constant,

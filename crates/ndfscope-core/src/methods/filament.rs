@@ -34,13 +34,29 @@
 
 use super::rule::{self, RuleMethod};
 use super::{MethodEntry, MethodInfo, MethodSettings};
-use crate::rules::engine_rules::Rule;
+use crate::rules::engine_rules::{self, Param, Rule, RuleInfo, Space};
+
+/// The rule as its source computes it, with the engine's defaults.
+pub static RULE: RuleInfo = RuleInfo {
+    rule: Rule::Filament,
+    source: "google/filament tools/roughness-prefilter/src/main.cpp normalFiltering \
+             and solveVMF, lines 193-195 and 216-229 at 28fc69f (the rule of 841f76f, \
+             May 2019)",
+    space: Space::Perceptual,
+    formula: "v = 0.25 / kappa; p'^2 = p^2 + min(2 v, 0.2^2)",
+    defaults: &[Param {
+        name: "threshold",
+        value: engine_rules::FILAMENT_THRESHOLD,
+        what: "cap on the added p^2 is threshold^2",
+    }],
+};
 
 pub static INFO: MethodInfo = rule::info(
     "filament",
     "Filament roughness-prefilter (engine rule)",
     include_str!("filament.rs"),
     concat!(include_str!("rule.wgsl"), include_str!("filament.wgsl")),
+    &RULE,
 );
 
 pub const ENTRY: MethodEntry = MethodEntry {

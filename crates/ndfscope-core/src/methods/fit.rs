@@ -39,13 +39,12 @@
 use super::linear::{GgxTexel, LinearTexel};
 use super::rule::{ggx_of_power, power_of_ggx};
 use super::{
-    BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting,
-    Source, Stat, Texel, VGroove,
+    BakeKey, Base, EnvRead, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings,
+    Setting, Source, Stat, TableRow, Texel, VGroove,
 };
 use crate::lobes::ggx::{self, ALPHA_MIN};
 use crate::planes::Planes;
 use crate::pyramid::{Footprints, clamp_range, level_size};
-use crate::rules::engine_rules::Rule;
 use crate::rules::ggx_fit::{self, Sample};
 use glam::Vec3;
 use rayon::prelude::*;
@@ -66,6 +65,13 @@ pub static INFO: MethodInfo = MethodInfo {
         vgroove: VGroove::OnePeakBetween,
         filters_the_ndf: true,
     },
+    table: TableRow {
+        stores: "n' and alpha' (4): per texel the GGX alpha' at the mean normal n_A closest in L2 to the footprint's exact lobe (`--fit-axis 1`: the axis n' fitted too)",
+        right: "the floor of every roughness map over the linear normal MIP (`--fit-axis 1`: of every single-lobe map): at most every rule's lobe error in every texel",
+        wrong: "one round lobe per texel; a slower bake (about 40 evaluations of a sum over the footprint per texel for alpha', with the free axis about 110 more on at most 64 of its texels)",
+    },
+    env: EnvRead::Lobes,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {
@@ -130,7 +136,9 @@ impl Fit {
             Base::BlinnPhong => ALPHA_MIN,
             Base::Ggx { .. } => ggx::alpha_from_roughness(p / total.max(1e-30)),
         };
-        let cands: Vec<f32> = Rule::ALL.iter().map(|r| r.alpha_prime(a, len)).collect();
+        let cands: Vec<f32> = super::engine_rules()
+            .map(|(_, r)| r.rule.alpha_prime(a, len))
+            .collect();
         let mut f = ggx_fit::fit(&samples, &cands);
         if self.free_axis {
             f = ggx_fit::refine_axis(&samples, f);

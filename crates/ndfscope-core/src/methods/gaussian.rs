@@ -63,8 +63,8 @@
 
 use super::Base;
 use super::{
-    Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel,
-    VGroove,
+    EnvRead, Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings, Stat,
+    TableRow, Texel, VGroove,
 };
 use crate::numerics::laplace::ln_z;
 use crate::numerics::sym3;
@@ -86,6 +86,13 @@ pub static INFO: MethodInfo = MethodInfo {
         vgroove: VGroove::TwoPeaks,
         filters_the_ndf: true,
     },
+    table: TableRow {
+        stores: "E[n], E[nn^T] (9)",
+        right: "anisotropy; a V-groove shows two peaks on the sphere",
+        wrong: "one Gaussian; vMF, not Blinn-Phong, at level 0 (11% off at alpha 8); the normalisation Z is a contour integral per lobe (about 0.6 µs on the CPU)",
+    },
+    env: EnvRead::Quadrature,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -21,13 +21,28 @@
 
 use super::rule::{self, RuleMethod};
 use super::{MethodEntry, MethodInfo, MethodSettings};
-use crate::rules::engine_rules::Rule;
+use crate::rules::engine_rules::{self, Param, Rule, RuleInfo, Space};
+
+/// The rule as its source computes it, with the engine's defaults.
+pub static RULE: RuleInfo = RuleInfo {
+    rule: Rule::Godot,
+    source: "godotengine/godot core/io/image.cpp generate_mipmap_roughness, lines \
+             2093-2101 (4.x, November 2025)",
+    space: Space::Perceptual,
+    formula: "p'^2 = p^2 + min(3 * 0.25 / kappa, 0.4^2)",
+    defaults: &[Param {
+        name: "threshold",
+        value: engine_rules::GODOT_THRESHOLD,
+        what: "cap on the added p^2 is threshold^2",
+    }],
+};
 
 pub static INFO: MethodInfo = rule::info(
     "godot",
     "Godot generate_mipmap_roughness (engine rule)",
     include_str!("godot.rs"),
     concat!(include_str!("rule.wgsl"), include_str!("godot.wgsl")),
+    &RULE,
 );
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -24,13 +24,36 @@
 
 use super::rule::{self, RuleMethod};
 use super::{MethodEntry, MethodInfo, MethodSettings};
-use crate::rules::engine_rules::Rule;
+use crate::rules::engine_rules::{self, Param, Rule, RuleInfo, Space};
+
+/// The rule as its source computes it, with the engine's defaults.
+pub static RULE: RuleInfo = RuleInfo {
+    rule: Rule::Hdrp,
+    source: "Unity-Technologies/Graphics HDRP Editor/AssetProcessors/\
+             NormalMapFilteringTexturePostprocessor.cs lines 106-179 (17.1.0); core \
+             ShaderLibrary/CommonMaterial.hlsl lines 175-190 (12.1.6)",
+    space: Space::Alpha,
+    formula: "v = min(1 / (4 kappa), 0.03125); alpha'^2 = min(1, alpha^2 + min(2 v, t^2))",
+    defaults: &[
+        Param {
+            name: "threshold",
+            value: engine_rules::HDRP_THRESHOLD,
+            what: "t: cap on the added alpha^2 is t^2 (material property, default 0.2)",
+        },
+        Param {
+            name: "highest_variance",
+            value: engine_rules::HDRP_HIGHEST_VARIANCE,
+            what: "importer cap on the stored variance (0.25^2 / 2)",
+        },
+    ],
+};
 
 pub static INFO: MethodInfo = rule::info(
     "hdrp",
     "Unity HDRP normal map filtering (engine rule)",
     include_str!("hdrp.rs"),
     concat!(include_str!("rule.wgsl"), include_str!("hdrp.wgsl")),
+    &RULE,
 );
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -30,7 +30,8 @@
 
 use super::Base;
 use super::{
-    Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel, VGroove,
+    EnvRead, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, TableRow,
+    Texel, VGroove,
 };
 use crate::lobes::brdf::lambert;
 use crate::lobes::ggx;
@@ -48,6 +49,13 @@ pub static INFO: MethodInfo = MethodInfo {
     default_pane: false,
     color: None,
     expect: EXPECT,
+    table: TableRow {
+        stores: "slopes B, and Bx^2, By^2, BxBy (5)",
+        right: "anisotropy (scratches), hardware-filterable",
+        wrong: "one Gaussian of slopes: a V-groove merges into one elongated lobe; slopes blow up at grazing normals",
+    },
+    env: EnvRead::Quadrature,
+    rule: None,
 };
 
 /// What the shared tests hold lean to (its colour carrier shares it).

@@ -29,7 +29,7 @@
 
 use super::colored::{ColorPart, Colored};
 use super::lean::{Lean, MIN_NZ};
-use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Stat};
+use super::{ColorInfo, EnvRead, MethodEntry, MethodInfo, MethodSettings, Stat, TableRow};
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::Arc;
@@ -46,12 +46,20 @@ pub static INFO: MethodInfo = MethodInfo {
     settings: &[],
     default_pane: false,
     color: Some(ColorInfo {
-        base: "lean",
+        base: &super::lean::INFO,
+        carries: "per slope",
         floats: 9,
         exact_at_level0: true,
         below_base: false,
     }),
     expect: super::lean::EXPECT,
+    table: TableRow {
+        stores: "lean's moments, E[c], E[c B] (5 + 9 = 14)",
+        right: "colour correlated with the slope, linearly; exact at level 0",
+        wrong: "colour correlated with the slope's size (grooves, both walls dark) is missed; n.z varying over the footprint weighs steep walls by 1/n.z: worse than lean on the brick map",
+    },
+    env: EnvRead::Quadrature,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -19,8 +19,8 @@
 
 use super::Base;
 use super::{
-    Evaluator, Expect, GgxLobe, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel,
-    VGroove, blurred_delta,
+    EnvRead, Evaluator, Expect, GgxLobe, Method, MethodEntry, MethodInfo, MethodSettings, Stat,
+    TableRow, Texel, VGroove, blurred_delta,
 };
 use crate::lobes::brdf::{blinn_phong, lambert};
 use crate::lobes::ggx;
@@ -41,6 +41,13 @@ pub static INFO: MethodInfo = MethodInfo {
         vgroove: VGroove::OnePeakBetween,
         filters_the_ndf: false,
     },
+    table: TableRow {
+        stores: "n (3)",
+        right: "exact at level 0; what every MIP chain does",
+        wrong: "the spread is lost: highlights too sharp, too bright, shimmering",
+    },
+    env: EnvRead::Lobes,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -12,6 +12,7 @@
 use crate::map::NormalMap;
 use crate::planes::Planes;
 use crate::pyramid::{self, Footprints};
+use crate::rules::engine_rules::RuleInfo;
 use glam::Vec3;
 use std::ops::RangeInclusive;
 use std::sync::Arc;
@@ -60,6 +61,13 @@ pub static METHODS: &[MethodEntry] = &[
     #[cfg(feature = "test-method")]
     probe::ENTRY,
 ];
+
+/// The engines' roughness rules: each method that declares one, in [`METHODS`]' order.
+pub fn engine_rules() -> impl Iterator<Item = (&'static MethodInfo, &'static RuleInfo)> {
+    METHODS
+        .iter()
+        .filter_map(|e| e.info.rule.map(|r| (e.info, r)))
+}
 
 /// One integer setting a method reads: the command line's flag (`--` + the key with
 /// `-` for `_`), the app's slider, the JSON key and the range are all made from this.
@@ -213,6 +221,7 @@ pub enum VGroove {
 }
 
 /// What a method is, for lists, labels and teaching text.
+#[derive(Debug)]
 pub struct MethodInfo {
     /// Short id used in files, the command line and JSON: "linear", "sh", ...
     pub id: &'static str,
@@ -233,14 +242,70 @@ pub struct MethodInfo {
     pub color: Option<ColorInfo>,
     /// What the tests hold it to.
     pub expect: Expect,
+    /// Some: it is an engine's roughness rule (its source, formula and defaults), which the
+    /// engine export offers by the method's id.
+    pub rule: Option<&'static RuleInfo>,
+    /// Its row of the methods table (README.md and docs/guide.md, made by `ndfscope info
+    /// --list --markdown`).
+    pub table: TableRow,
+    /// How it reads light from an environment (MATH.md, "Light from an environment").
+    pub env: EnvRead,
+}
+
+/// A method's row of the methods table, in plain text.
+#[derive(Clone, Copy, Debug)]
+pub struct TableRow {
+    /// What a texel stores, with the float count.
+    pub stores: &'static str,
+    pub right: &'static str,
+    pub wrong: &'static str,
+}
+
+/// How a method reads an environment: what [`Texel::env_specular`] does with its texel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EnvRead {
+    /// One or more Blinn-Phong or GGX lobes, each moved to the reflection direction and
+    /// read from the environment prefiltered at its concentration.
+    Lobes,
+    /// Its SH coefficients multiplied with the environment's (Han et al. 2007).
+    ShProduct,
+    /// No one-lookup form: its own lobe summed over the environment's texels.
+    Quadrature,
+}
+
+impl EnvRead {
+    pub const ALL: [EnvRead; 3] = [EnvRead::Lobes, EnvRead::ShProduct, EnvRead::Quadrature];
+
+    /// What it does, for the Environment window and report.json.
+    pub fn describe(self) -> &'static str {
+        match self {
+            EnvRead::Lobes => {
+                "Blinn-Phong or GGX lobes moved to the reflection direction and read from the \
+                 environment prefiltered at their concentration"
+            }
+            EnvRead::ShProduct => "SH inner products with the environment's coefficients",
+            EnvRead::Quadrature => "quadrature of their own lobe over the environment",
+        }
+    }
+
+    /// The ids of the methods that read an environment this way, in METHODS' order.
+    pub fn ids(self) -> Vec<&'static str> {
+        METHODS
+            .iter()
+            .filter(|e| e.info.env == self)
+            .map(|e| e.info.id)
+            .collect()
+    }
 }
 
 /// What a method that carries colour with the normals declares.
 #[derive(Clone, Copy, Debug)]
 pub struct ColorInfo {
-    /// The id of the method it extends, which filters the albedo on its own: the same
-    /// specular term, so the two differ by the colour alone.
-    pub base: &'static str,
+    /// The method it extends, which filters the albedo on its own: the same specular
+    /// term, so the two differ by the colour alone.
+    pub base: &'static MethodInfo,
+    /// How it keeps the colour, for the Colour window: "per lobe", ...
+    pub carries: &'static str,
     /// Floats its colour adds per texel (at its default settings).
     pub floats: usize,
     /// Equal to the coupled ground truth's diffuse term at level 0 (up to f32 rounding

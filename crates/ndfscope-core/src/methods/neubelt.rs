@@ -21,13 +21,29 @@
 
 use super::rule::{self, RuleMethod};
 use super::{MethodEntry, MethodInfo, MethodSettings};
-use crate::rules::engine_rules::Rule;
+use crate::rules::engine_rules::{self, Param, Rule, RuleInfo, Space};
+
+/// The rule as its source computes it, with the engine's defaults.
+pub static RULE: RuleInfo = RuleInfo {
+    rule: Rule::Neubelt,
+    source: "The Order: 1886 course notes (SIGGRAPH 2013), ComputeRoughness listing; \
+             electronicarts/texturesets TextureOperatorNormalToRoughness.cpp lines \
+             95-102 at edaad82",
+    space: Space::Alpha,
+    formula: "alpha'^2 = alpha^2 + 1 / kappa",
+    defaults: &[Param {
+        name: "kappa_at_unit_length",
+        value: engine_rules::SOURCE_KAPPA_AT_UNIT_LENGTH,
+        what: "kappa where r >= 1 in the course notes (EA TextureSets adds 0; infinite here)",
+    }],
+};
 
 pub static INFO: MethodInfo = rule::info(
     "neubelt",
     "Neubelt & Pettineo / EA TextureSets (engine rule)",
     include_str!("neubelt.rs"),
     concat!(include_str!("rule.wgsl"), include_str!("neubelt.wgsl")),
+    &RULE,
 );
 
 pub const ENTRY: MethodEntry = MethodEntry {

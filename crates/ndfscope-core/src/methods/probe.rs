@@ -18,8 +18,8 @@
 use super::Base;
 use super::linear::{GgxTexel, LinearTexel, mean_normal};
 use super::{
-    Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting, Stat, Texel,
-    VGroove,
+    EnvRead, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting, Stat,
+    TableRow, Texel, VGroove,
 };
 use glam::Vec3;
 use std::sync::Arc;
@@ -39,6 +39,13 @@ pub static INFO: MethodInfo = MethodInfo {
         vgroove: VGroove::OnePeakBetween,
         filters_the_ndf: false,
     },
+    table: TableRow {
+        stores: "n (3)",
+        right: "nothing: it exists to test the list of methods (tests/registry.rs)",
+        wrong: "linear MIP with a gain on the exponent",
+    },
+    env: EnvRead::Lobes,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

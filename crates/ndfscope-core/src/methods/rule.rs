@@ -20,9 +20,9 @@
 //! (an engine interpolates its stored roughness instead; at texel centres the two agree).
 
 use super::linear::{GgxTexel, LinearTexel, mean_normal};
-use super::{Base, Evaluator, Expect, Method, MethodInfo, Stat, Texel, VGroove};
+use super::{Base, EnvRead, Evaluator, Expect, Method, MethodInfo, Stat, TableRow, Texel, VGroove};
 use crate::lobes::ggx;
-use crate::rules::engine_rules::{Rule, inv_kappa_from_length};
+use crate::rules::engine_rules::{Rule, RuleInfo, inv_kappa_from_length};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -33,12 +33,21 @@ pub const fn info(
     name: &'static str,
     source: &'static str,
     wgsl: &'static str,
+    rule: &'static RuleInfo,
 ) -> MethodInfo {
     MethodInfo {
         id,
         name,
         source,
         wgsl,
+        rule: Some(rule),
+        table: TableRow {
+            stores: "n (3), and under GGX the perceptual roughness (4): one linear normal MIP and a roughness MIP widened by the engine's rule of r = |R n|",
+            right: "what the engines ship, exactly as their sources compute it (cited by file and line in each method's file)",
+            wrong: "one round lobe at the mean normal, widened by a rule of thumb; see docs/engine-rules.md",
+        },
+        env: EnvRead::Lobes,
+
         settings: &[],
         default_pane: false,
         color: None,

@@ -53,8 +53,8 @@
 pub mod ggx;
 
 use super::{
-    BakeKey, Base, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Setting,
-    Stat, Texel, VGroove,
+    BakeKey, Base, EnvRead, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings,
+    Setting, Stat, TableRow, Texel, VGroove,
 };
 use crate::lobes::brdf::{diffuse_lambdas, specular_lambdas};
 use crate::lobes::sh::{self, MAX_COEFFS, coeff_count};
@@ -71,6 +71,13 @@ pub static INFO: MethodInfo = MethodInfo {
     default_pane: true,
     color: None,
     expect: EXPECT,
+    table: TableRow {
+        stores: "Y_lm(n), (L+1)^2 (64 at L = 7)",
+        right: "any smooth distribution, exactly filtered; multi-modal",
+        wrong: "sharp lobes: at L = 7 the lobe's L2 error is 4% at alpha 10, 21% at 20, 53% at 50; ringing",
+    },
+    env: EnvRead::ShProduct,
+    rule: None,
 };
 
 /// What the shared tests hold sh to (its colour carrier shares it).

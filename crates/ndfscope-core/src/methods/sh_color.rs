@@ -31,7 +31,7 @@
 
 use super::colored::{ColorPart, Colored};
 use super::sh::{SH_ORDER, Sh};
-use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Stat};
+use super::{ColorInfo, EnvRead, MethodEntry, MethodInfo, MethodSettings, Stat, TableRow};
 use crate::lobes::brdf::diffuse_lambdas;
 use crate::lobes::sh;
 use glam::Vec3;
@@ -54,12 +54,20 @@ pub static INFO: MethodInfo = MethodInfo {
     settings: &[&SH_ORDER],
     default_pane: false,
     color: Some(ColorInfo {
-        base: "sh",
+        base: &super::sh::INFO,
+        carries: "per direction in bands 0..2",
         floats: 3 * COLOR_COEFFS,
         exact_at_level0: false,
         below_base: true,
     }),
     expect: super::sh::EXPECT,
+    table: TableRow {
+        stores: "sh's coefficients and colour-weighted bands 0..2, albedo Y_lm(n) (64 + 27 = 91)",
+        right: "any correlation of colour with direction, exactly linear, nothing fitted; below independent filtering at levels 1 to 7 of the brick map; one SH product per channel under an environment",
+        wrong: "its diffuse term is the band-2 clamped cosine: 6% high straight on, 3.9% RMSE at level 0 of the bricks, where independence is exact, and 0.7% at the top levels",
+    },
+    env: EnvRead::ShProduct,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

@@ -25,8 +25,8 @@
 
 use super::Base;
 use super::{
-    Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, Texel, VGroove,
-    blurred_delta,
+    EnvRead, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings, Stat, TableRow,
+    Texel, VGroove, blurred_delta,
 };
 use crate::lobes::brdf::blinn_phong;
 use crate::lobes::ggx;
@@ -48,6 +48,13 @@ pub static INFO: MethodInfo = MethodInfo {
         vgroove: VGroove::OnePeakBetween,
         filters_the_ndf: true,
     },
+    table: TableRow {
+        stores: "n (3): the shortening r = |R n| gives alpha' = alpha r/(r + alpha(1-r))",
+        right: "energy of round, unimodal footprints; cheap",
+        wrong: "round lobe only: no anisotropy, one lobe for a V-groove; heavy tails (a few bumps on a flat field) come out far too bright at grazing angles",
+    },
+    env: EnvRead::Lobes,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

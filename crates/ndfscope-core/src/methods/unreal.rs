@@ -25,13 +25,36 @@
 
 use super::rule::{self, RuleMethod};
 use super::{MethodEntry, MethodInfo, MethodSettings};
-use crate::rules::engine_rules::Rule;
+use crate::rules::engine_rules::{self, Param, Rule, RuleInfo, Space};
+
+/// The rule as its source computes it, with the engine's defaults.
+pub static RULE: RuleInfo = RuleInfo {
+    rule: Rule::Unreal,
+    source: "EpicGames UnrealEngine Engine/Source/Developer/TextureCompressor/Private/\
+             TextureCompressorModule.cpp ApplyCompositeTexture (public copies)",
+    space: Space::Perceptual,
+    formula: "V = max(0, (1 - r) / r - 0.00004) * power; \
+              alpha'^2 = (alpha^2 + 2 V (1 - alpha^2)) / (1 + 2 V (1 - alpha^2))",
+    defaults: &[
+        Param {
+            name: "composite_power",
+            value: engine_rules::UNREAL_COMPOSITE_POWER,
+            what: "CompositePower: scales the variance",
+        },
+        Param {
+            name: "variance_bias",
+            value: engine_rules::UNREAL_VARIANCE_BIAS,
+            what: "subtracted from the Toksvig variance",
+        },
+    ],
+};
 
 pub static INFO: MethodInfo = rule::info(
     "unreal",
     "Unreal composite roughness (engine rule)",
     include_str!("unreal.rs"),
     concat!(include_str!("rule.wgsl"), include_str!("unreal.wgsl")),
+    &RULE,
 );
 
 pub const ENTRY: MethodEntry = MethodEntry {

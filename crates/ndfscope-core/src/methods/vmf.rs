@@ -80,8 +80,8 @@
 //! the unit hypersphere using von Mises-Fisher distributions", JMLR 2005.
 
 use super::{
-    BakeKey, Base, Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo, MethodSettings,
-    Setting, Stat, Texel, VGroove,
+    BakeKey, Base, EnvRead, Evaluator, Expect, KAPPA_CAP, Method, MethodEntry, MethodInfo,
+    MethodSettings, Setting, Stat, TableRow, Texel, VGroove,
 };
 use crate::lobes::brdf::{blinn_phong, vmf_density};
 use crate::lobes::ggx;
@@ -107,6 +107,13 @@ pub static INFO: MethodInfo = MethodInfo {
     default_pane: false,
     color: None,
     expect: EXPECT,
+    table: TableRow {
+        stores: "K vMF lobes (5K: 30 at the default K = 6) fitted by EM per level",
+        right: "several facet directions (V-grooves give two lobes); best energy on the real maps here",
+        wrong: "round lobes; EM is a local optimum; baking is the slowest; parameters don't filter linearly (evaluated lobes are blended instead)",
+    },
+    env: EnvRead::Lobes,
+    rule: None,
 };
 
 /// What the shared tests hold vmf to (its colour carrier shares it).

@@ -33,7 +33,7 @@
 
 use super::colored::{ColorPart, Colored, rgb_names};
 use super::vmf::{DEFAULT_LOBES, LOBE_CHANNELS, VMF_LOBES, Vmf, log_norm, mean_length};
-use super::{ColorInfo, MethodEntry, MethodInfo, MethodSettings, Source, Stat};
+use super::{ColorInfo, EnvRead, MethodEntry, MethodInfo, MethodSettings, Source, Stat, TableRow};
 use crate::planes::Planes;
 use crate::pyramid::{Footprints, level_size};
 use glam::{DVec3, Vec3};
@@ -53,12 +53,20 @@ pub static INFO: MethodInfo = MethodInfo {
     settings: &[&VMF_LOBES],
     default_pane: false,
     color: Some(ColorInfo {
-        base: "vmf",
+        base: &super::vmf::INFO,
+        carries: "per lobe",
         floats: 3 * DEFAULT_LOBES,
         exact_at_level0: true,
         below_base: true,
     }),
     expect: super::vmf::EXPECT,
+    table: TableRow {
+        stores: "vmf's lobes and one RGB albedo per lobe (5K + 3K: 48 at the default K = 6, 32 at K = 4)",
+        right: "colour that follows the facets: exact at level 0, below independent filtering at levels 1 to 7 of the brick map with its colour",
+        wrong: "colour varying within one lobe; above level 7 there, worse than vmf (each lobe's colour multiplies its own diffuse error); everything vmf gets wrong",
+    },
+    env: EnvRead::Lobes,
+    rule: None,
 };
 
 pub const ENTRY: MethodEntry = MethodEntry {

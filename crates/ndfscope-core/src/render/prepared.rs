@@ -197,7 +197,8 @@ impl Prepared {
             .min()
             .unwrap_or(usize::MAX);
         if lo == usize::MAX {
-            1..=0
+            // No level: an empty range (1..=0 on purpose).
+            std::ops::RangeInclusive::new(1, 0)
         } else {
             lo..=levels - 1
         }

@@ -250,12 +250,11 @@ pub struct Param {
     pub what: &'static str,
 }
 
-/// One rule: its id, its source and the engine's defaults.
+/// One rule: its source and the engine's defaults, declared by its method's file (whose
+/// id and name are the rule's).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RuleInfo {
     pub rule: Rule,
-    pub id: &'static str,
-    pub name: &'static str,
     /// Repository, file and lines (docs/engine-rules.md quotes them).
     pub source: &'static str,
     pub space: Space,
@@ -264,124 +263,7 @@ pub struct RuleInfo {
     pub defaults: &'static [Param],
 }
 
-/// Every rule, in the order MATH.md lists them.
-pub const RULES: &[RuleInfo] = &[
-    RuleInfo {
-        rule: Rule::Filament,
-        id: "filament",
-        name: "Filament roughness-prefilter",
-        source: "google/filament tools/roughness-prefilter/src/main.cpp normalFiltering \
-                 and solveVMF, lines 193-195 and 216-229 at 28fc69f (the rule of 841f76f, \
-                 May 2019)",
-        space: Space::Perceptual,
-        formula: "v = 0.25 / kappa; p'^2 = p^2 + min(2 v, 0.2^2)",
-        defaults: &[Param {
-            name: "threshold",
-            value: FILAMENT_THRESHOLD,
-            what: "cap on the added p^2 is threshold^2",
-        }],
-    },
-    RuleInfo {
-        rule: Rule::Neubelt,
-        id: "neubelt",
-        name: "Neubelt & Pettineo 2013 / EA TextureSets",
-        source: "The Order: 1886 course notes (SIGGRAPH 2013), ComputeRoughness listing; \
-                 electronicarts/texturesets TextureOperatorNormalToRoughness.cpp lines \
-                 95-102 at edaad82",
-        space: Space::Alpha,
-        formula: "alpha'^2 = alpha^2 + 1 / kappa",
-        defaults: &[Param {
-            name: "kappa_at_unit_length",
-            value: SOURCE_KAPPA_AT_UNIT_LENGTH,
-            what: "kappa where r >= 1 in the course notes (EA TextureSets adds 0; infinite here)",
-        }],
-    },
-    RuleInfo {
-        rule: Rule::Hdrp,
-        id: "hdrp",
-        name: "Unity HDRP normal map filtering",
-        source: "Unity-Technologies/Graphics HDRP Editor/AssetProcessors/\
-                 NormalMapFilteringTexturePostprocessor.cs lines 106-179 (17.1.0); core \
-                 ShaderLibrary/CommonMaterial.hlsl lines 175-190 (12.1.6)",
-        space: Space::Alpha,
-        formula: "v = min(1 / (4 kappa), 0.03125); alpha'^2 = min(1, alpha^2 + min(2 v, t^2))",
-        defaults: &[
-            Param {
-                name: "threshold",
-                value: HDRP_THRESHOLD,
-                what: "t: cap on the added alpha^2 is t^2 (material property, default 0.2)",
-            },
-            Param {
-                name: "highest_variance",
-                value: HDRP_HIGHEST_VARIANCE,
-                what: "importer cap on the stored variance (0.25^2 / 2)",
-            },
-        ],
-    },
-    RuleInfo {
-        rule: Rule::Godot,
-        id: "godot",
-        name: "Godot Image::generate_mipmap_roughness",
-        source: "godotengine/godot core/io/image.cpp generate_mipmap_roughness, lines \
-                 2093-2101 (4.x, November 2025)",
-        space: Space::Perceptual,
-        formula: "p'^2 = p^2 + min(3 * 0.25 / kappa, 0.4^2)",
-        defaults: &[Param {
-            name: "threshold",
-            value: GODOT_THRESHOLD,
-            what: "cap on the added p^2 is threshold^2",
-        }],
-    },
-    RuleInfo {
-        rule: Rule::Unreal,
-        id: "unreal",
-        name: "Unreal composite roughness (Toksvig)",
-        source: "EpicGames UnrealEngine Engine/Source/Developer/TextureCompressor/Private/\
-                 TextureCompressorModule.cpp ApplyCompositeTexture (public copies)",
-        space: Space::Perceptual,
-        formula: "V = max(0, (1 - r) / r - 0.00004) * power; \
-                  alpha'^2 = (alpha^2 + 2 V (1 - alpha^2)) / (1 + 2 V (1 - alpha^2))",
-        defaults: &[
-            Param {
-                name: "composite_power",
-                value: UNREAL_COMPOSITE_POWER,
-                what: "CompositePower: scales the variance",
-            },
-            Param {
-                name: "variance_bias",
-                value: UNREAL_VARIANCE_BIAS,
-                what: "subtracted from the Toksvig variance",
-            },
-        ],
-    },
-];
-
 impl Rule {
-    /// Every rule, in [`RULES`]' order.
-    pub const ALL: [Rule; 5] = [
-        Rule::Filament,
-        Rule::Neubelt,
-        Rule::Hdrp,
-        Rule::Godot,
-        Rule::Unreal,
-    ];
-
-    pub fn info(self) -> &'static RuleInfo {
-        RULES
-            .iter()
-            .find(|i| i.rule == self)
-            .expect("every rule is listed in RULES")
-    }
-
-    pub fn id(self) -> &'static str {
-        self.info().id
-    }
-
-    /// The rule of an id (`filament`, `neubelt`, `hdrp`, `godot`, `unreal`).
-    pub fn from_id(id: &str) -> Option<Rule> {
-        RULES.iter().find(|i| i.id == id).map(|i| i.rule)
-    }
-
     /// alpha' from the texel's filtered alpha and r = |R_k n|, with the engine's defaults,
     /// in [ALPHA_MIN, 1]. Perceptual rules go through p = sqrt(alpha) and back.
     pub fn alpha_prime(self, alpha: f32, r: f32) -> f32 {
@@ -400,6 +282,15 @@ impl Rule {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The five rules, for the tests of their formulas.
+    const ALL: [Rule; 5] = [
+        Rule::Filament,
+        Rule::Neubelt,
+        Rule::Hdrp,
+        Rule::Godot,
+        Rule::Unreal,
+    ];
 
     /// Relative closeness; the rules run in f64 and return f32, so 1e-6 is a few f32 ulps.
     fn close(a: f32, b: f32, rel: f32) -> bool {
@@ -566,7 +457,7 @@ mod tests {
 
     #[test]
     fn unit_length_leaves_every_rule_unchanged() {
-        for rule in Rule::ALL {
+        for rule in ALL {
             for &alpha in &[ALPHA_MIN, 0.01, 0.1, 0.25, 0.5, 0.9, 1.0] {
                 let out = rule.alpha_prime(alpha, 1.0);
                 assert!(close(out, alpha, 1e-6), "{rule:?} alpha {alpha}: {out}");
@@ -607,7 +498,7 @@ mod tests {
 
     #[test]
     fn every_rule_widens_and_is_monotone_in_length() {
-        for rule in Rule::ALL {
+        for rule in ALL {
             for &alpha in &[ALPHA_MIN, 0.05, 0.25, 0.6, 1.0] {
                 let mut prev = f32::INFINITY;
                 for i in 0..=1000 {
@@ -631,7 +522,7 @@ mod tests {
     #[test]
     fn bad_inputs_give_finite_results() {
         let bad = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -3.0, 7.0, 0.0];
-        for rule in Rule::ALL {
+        for rule in ALL {
             for &a in &bad {
                 for &r in &bad {
                     let out = rule.alpha_prime(a, r);
@@ -653,15 +544,18 @@ mod tests {
 
     #[test]
     fn the_list_of_rules() {
-        let ids: Vec<&str> = RULES.iter().map(|i| i.id).collect();
+        // Declared by the methods' own files, in METHODS' order.
+        let rules: Vec<_> = crate::methods::engine_rules().collect();
+        let ids: Vec<&str> = rules.iter().map(|(m, _)| m.id).collect();
         assert_eq!(ids, ["filament", "neubelt", "hdrp", "godot", "unreal"]);
-        for rule in Rule::ALL {
-            assert_eq!(Rule::from_id(rule.id()), Some(rule));
-            assert!(!rule.info().source.is_empty() && !rule.info().defaults.is_empty());
+        assert_eq!(rules.iter().map(|(_, r)| r.rule).collect::<Vec<_>>(), ALL);
+        for (_, r) in &rules {
+            assert!(!r.source.is_empty() && !r.defaults.is_empty());
         }
-        assert_eq!(Rule::from_id("toksvig"), None);
+        assert!(!rules.iter().any(|(m, _)| m.id == "toksvig"));
+        let info = |rule: Rule| rules.iter().find(|(_, r)| r.rule == rule).unwrap().1;
         let value = |rule: Rule, name: &str| {
-            rule.info()
+            info(rule)
                 .defaults
                 .iter()
                 .find(|p| p.name == name)
@@ -673,7 +567,7 @@ mod tests {
         assert_eq!(value(Rule::Unreal, "composite_power"), Some(1.0));
         assert_eq!(value(Rule::Filament, "threshold"), Some(0.2));
         assert_eq!(value(Rule::Neubelt, "kappa_at_unit_length"), Some(10000.0));
-        assert_eq!(Rule::Filament.info().space, Space::Perceptual);
-        assert_eq!(Rule::Neubelt.info().space, Space::Alpha);
+        assert_eq!(info(Rule::Filament).space, Space::Perceptual);
+        assert_eq!(info(Rule::Neubelt).space, Space::Alpha);
     }
 }

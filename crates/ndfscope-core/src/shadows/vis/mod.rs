@@ -211,6 +211,10 @@ pub static VIS_METHODS: &[&VisMethod] = &[
     &msm::METHOD,
 ];
 
+/// The family's default: the visibility method the app and the command line start with
+/// (the closest of the horizon maps to the true visibility in docs/shadows.md's table).
+pub static DEFAULT_VIS: &VisMethod = &horizon_table::METHOD;
+
 /// The method of id `id`.
 pub fn vis_by_id(id: &str) -> Option<&'static VisMethod> {
     VIS_METHODS.iter().copied().find(|m| m.id == id)
