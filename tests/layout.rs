@@ -294,6 +294,33 @@ fn app_module(rel: &Path) -> Vec<String> {
     m
 }
 
+/// The lowercase segments (modules) of every path that starts with `prefix` where a path
+/// can start (not after an identifier or `::`).
+fn module_paths_after(code: &str, prefix: &str) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    let mut from = 0;
+    while let Some(k) = code[from..].find(prefix) {
+        let start = from + k;
+        from = start + prefix.len();
+        let before = code[..start].chars().last();
+        if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == ':') {
+            continue;
+        }
+        out.push(
+            code[from..]
+                .split("::")
+                .map(|s| {
+                    s.chars()
+                        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                        .collect::<String>()
+                })
+                .take_while(|s| s.chars().next().is_some_and(|c| c.is_ascii_lowercase()))
+                .collect(),
+        );
+    }
+    out
+}
+
 #[test]
 fn the_app_files_form_no_circle() {
     let app = root().join("src/app");
@@ -319,23 +346,7 @@ fn the_app_files_form_no_circle() {
         let mut targets: Vec<(Vec<String>, bool)> = Vec::new();
         let parent: Vec<String> = m[..m.len().saturating_sub(1)].to_vec();
         for (prefix, base) in [("super::", parent.clone()), ("crate::app::", Vec::new())] {
-            let mut from = 0;
-            while let Some(k) = code[from..].find(prefix) {
-                let start = from + k;
-                from = start + prefix.len();
-                let before = code[..start].chars().last();
-                if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == ':') {
-                    continue;
-                }
-                let mut segs: Vec<String> = code[from..]
-                    .split("::")
-                    .map(|s| {
-                        s.chars()
-                            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                            .collect::<String>()
-                    })
-                    .take_while(|s| s.chars().next().is_some_and(|c| c.is_ascii_lowercase()))
-                    .collect();
+            for mut segs in module_paths_after(&code, prefix) {
                 let mut p = base.clone();
                 // super::super:: climbs once more for each repetition.
                 while segs.first().is_some_and(|s| s == "super") {
@@ -359,24 +370,7 @@ fn the_app_files_form_no_circle() {
             })
             .collect();
         for child in &declared {
-            let prefix = format!("{child}::");
-            let mut from = 0;
-            while let Some(k) = code[from..].find(&prefix) {
-                let start = from + k;
-                from = start + prefix.len();
-                let before = code[..start].chars().last();
-                if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == ':') {
-                    continue;
-                }
-                let segs: Vec<String> = code[from..]
-                    .split("::")
-                    .map(|s| {
-                        s.chars()
-                            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                            .collect::<String>()
-                    })
-                    .take_while(|s| s.chars().next().is_some_and(|c| c.is_ascii_lowercase()))
-                    .collect();
+            for segs in module_paths_after(&code, &format!("{child}::")) {
                 let mut p = m.clone();
                 p.push(child.clone());
                 p.extend(segs);
