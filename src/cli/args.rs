@@ -392,7 +392,7 @@ pub fn method_list(a: &MethodArgs) -> Result<(Vec<&'static MethodEntry>, MethodS
 
 /// Bake the levels `levels` of one method for the base lobe `base`, with progress on
 /// stderr: (bake, seconds).
-fn bake_one(
+pub fn bake_one(
     prepared: &Prepared,
     e: &'static MethodEntry,
     settings: &MethodSettings,

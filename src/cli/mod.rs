@@ -9,6 +9,7 @@ mod environment;
 mod export;
 mod info;
 mod lobe;
+mod motion;
 pub mod output;
 mod render;
 mod render_gpu;

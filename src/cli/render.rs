@@ -93,6 +93,26 @@ pub struct RenderArgs {
         requires = "shadows"
     )]
     pub pane_visibility: String,
+    /// Render every frame of a camera path: pan, subpixel, dolly or orbit (see
+    /// docs/motion.md). Writes each pane as an animated PNG, the flicker maps and report.json's
+    /// "temporal" block.
+    #[arg(long, value_name = "PATH")]
+    pub path: Option<String>,
+    /// With --path: the frame count (default: one loop of the path: pan 32, subpixel 8,
+    /// dolly 32, orbit 72).
+    #[arg(long, value_name = "F", requires = "path")]
+    pub frames: Option<usize>,
+    /// With --path: the speed (1: pan one tile a loop, subpixel one pixel, dolly 2^(1/8) a
+    /// frame, orbit 5 degrees a frame).
+    #[arg(long, value_name = "S", default_value_t = 1.0, requires = "path")]
+    pub speed: f32,
+    /// With --path: also write every frame as OpenEXR (frames/): the reference's two halves,
+    /// each method's image, and the pixels counted (omega.png).
+    #[arg(long, requires = "path")]
+    pub frames_exr: bool,
+    /// With --path: frames a second of the animated PNGs.
+    #[arg(long, default_value_t = 10, requires = "path")]
+    pub fps: u16,
     #[command(flatten)]
     pub env: super::environment::EnvArgs,
     /// Output folder (created if missing).
@@ -108,6 +128,11 @@ fn parse_aniso(s: &str) -> std::result::Result<u32, String> {
 }
 
 pub fn render_cmd(a: &RenderArgs) -> Result<()> {
+    // A bad path is refused before any work.
+    let path = match &a.path {
+        Some(name) => Some(super::motion::camera_path(a, name)?),
+        None => None,
+    };
     let (surface, inputs) = load_surface(&a.map)?;
     let s = shading(&a.shading)?;
     let (list, settings) = method_list(&a.methods)?;
@@ -147,6 +172,9 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     }
     if a.shadows.shadows && a.env.env.is_some() {
         bail!("--shadows and --env: shadows are cast by one light direction (--light)");
+    }
+    if let Some(path) = path {
+        return super::motion::render_motion(a, path, surface, &inputs, &s, &list, &settings, cam);
     }
     let env = a.env.setup()?;
     let (prepared, shadows) = if a.shadows.shadows {

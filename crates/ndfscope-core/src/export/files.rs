@@ -77,6 +77,34 @@ pub fn write_png_rgb8(path: &Path, width: usize, height: usize, rgb: &[u8]) -> R
     })
 }
 
+/// RGB8 frames of one size to an animated PNG (APNG: browsers play it, and a viewer that
+/// knows only PNG shows the first frame), looping forever, `fps` frames a second.
+pub fn write_apng_rgb8(
+    path: &Path,
+    width: usize,
+    height: usize,
+    frames: &[Vec<u8>],
+    fps: u16,
+) -> Result<()> {
+    assert!(!frames.is_empty() && fps > 0);
+    for f in frames {
+        assert_eq!(f.len(), width * height * 3);
+    }
+    let enc_err = |e: png::EncodingError| Error::bad_file(path, format!("cannot encode APNG: {e}"));
+    write_atomic(path, |f| {
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(f), width as u32, height as u32);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_animated(frames.len() as u32, 0).map_err(enc_err)?;
+        enc.set_frame_delay(1, fps).map_err(enc_err)?;
+        let mut w = enc.write_header().map_err(enc_err)?;
+        for frame in frames {
+            w.write_image_data(frame).map_err(enc_err)?;
+        }
+        w.finish().map_err(enc_err)
+    })
+}
+
 /// A 3-channel image as linear float RGB OpenEXR.
 pub fn write_exr_rgb(path: &Path, img: &Planes) -> Result<()> {
     assert_eq!(img.channels, 3);

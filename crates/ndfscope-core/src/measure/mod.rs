@@ -1,4 +1,4 @@
-//! Measuring methods against the truth: metrics, the supersampled reference and its noise, the footprint/NDF split, the cost curve, lobe errors, colour correlation, one texel inspected, and the shadow figures. Uses: every folder above it (error .. render).
+//! Measuring methods against the truth: metrics, the supersampled reference and its noise, the footprint/NDF split, the cost curve, lobe errors, colour correlation, one texel inspected, the shadow figures and shimmer (temporal). Uses: every folder above it (error .. render).
 
 pub mod correlation;
 pub mod cost_curve;
@@ -10,3 +10,4 @@ pub mod reference;
 pub mod shadow_figures;
 pub mod shadow_inspect;
 pub mod split;
+pub mod temporal;

@@ -58,6 +58,33 @@ pub fn pixel_reference(
     spp: usize,
     seed: u64,
 ) -> PixelReference {
+    let h = pixel_reference_halves(p, s, cam, spp, seed);
+    PixelReference {
+        image: Noisy::from_halves(&h.a, &h.b),
+        horizon: h.horizon,
+        spp: h.spp,
+    }
+}
+
+/// The two independent stratified halves of a pixel reference (what the temporal figures'
+/// standard error needs: [`crate::measure::temporal`]).
+#[derive(Clone, Debug)]
+pub struct Halves {
+    pub a: Planes,
+    pub b: Planes,
+    pub horizon: Vec<bool>,
+    /// Samples per pixel, both halves.
+    pub spp: usize,
+}
+
+/// [`pixel_reference`]'s halves, before they are combined.
+pub fn pixel_reference_halves(
+    p: &Prepared,
+    s: &Shading,
+    cam: &Perspective,
+    spp: usize,
+    seed: u64,
+) -> Halves {
     let half = spp.div_ceil(2).max(1);
     let (mw, mh) = (p.map.width, p.map.height);
     let frame = cam.frame();
@@ -87,8 +114,9 @@ pub fn pixel_reference(
                 rh[px] = missed;
             }
         });
-    PixelReference {
-        image: Noisy::from_halves(&a, &b),
+    Halves {
+        a,
+        b,
         horizon,
         spp: 2 * half,
     }

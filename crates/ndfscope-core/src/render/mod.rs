@@ -1,4 +1,4 @@
-//! Rendering the surface: the camera and views, a surface made ready (prepared), the exact ground truth, the CPU renderer, anisotropic probes and EWA, the environment's truth and the shadowed perspective surface. Uses: every folder above it (error .. shadows).
+//! Rendering the surface: the camera and views, a surface made ready (prepared), the exact ground truth, the CPU renderer, anisotropic probes and EWA, the environment's truth, the shadowed perspective surface and camera paths. Uses: every folder above it (error .. shadows).
 
 pub mod aniso;
 pub mod camera;
@@ -6,6 +6,7 @@ pub mod cpu;
 pub mod env_truth;
 pub mod ewa;
 pub mod ground_truth;
+pub mod paths;
 pub mod prepared;
 pub mod shadowed;
 
