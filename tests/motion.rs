@@ -132,8 +132,7 @@ fn tde_from_frames(dir: &Path, id: &str, frames: usize, omega: &[bool]) -> f64 {
         .filter(|&i| omega[i])
         .flat_map(|i| (0..3).map(move |c| i * 3 + c))
         .collect();
-    let (r, v) =
-        |t: usize, j: usize| ((a[t][j] + b[t][j]) / 2.0, (a[t][j] - b[t][j]).powi(2) / 4.0);
+    let r = |t: usize, j: usize| ((a[t][j] + b[t][j]) / 2.0, (a[t][j] - b[t][j]).powi(2) / 4.0);
     let q: f64 = (0..frames)
         .flat_map(|t| kept.iter().map(move |&j| (t, j)))
         .map(|(t, j)| r(t, j).0.powi(2) - r(t, j).1)
@@ -310,4 +309,78 @@ fn bad_paths_are_refused_before_any_work() {
         "--shadows",
     );
     assert!(!out.join("report.json").exists());
+}
+
+/// Long work says what it costs before it starts: the example (every sample sums
+/// eight million environment texels: hours) stops at once with one line asking for
+/// --force, and so does a compare whose truth would take hours; a small job runs and
+/// says its estimate.
+#[test]
+fn long_work_asks_for_force_before_it_starts() {
+    let out = tmp("motion", "budget");
+    let o = s(&out);
+    let t = std::time::Instant::now();
+    let err = fails(
+        &[
+            "render",
+            "--map",
+            "builtin:bumps",
+            "--env",
+            "builtin:sky",
+            "--env-size",
+            "4096x2048",
+            "--size",
+            "64x48",
+            "--spp",
+            "4",
+            "--out",
+            o,
+        ],
+        "--force",
+    );
+    assert!(
+        err.contains("would take about") && err.contains(" h "),
+        "{err}"
+    );
+    fails(
+        &[
+            "compare",
+            "--map",
+            "builtin:bumps@1024x1024",
+            "--env",
+            "builtin:sky",
+            "--env-size",
+            "2048x1024",
+            "--level",
+            "2",
+            "--methods",
+            "linear",
+            "--out",
+            o,
+        ],
+        "--force",
+    );
+    // Both refusals come from probes, not the work: well under a minute together (the
+    // work itself is hours).
+    assert!(t.elapsed().as_secs() < 60, "{:?}", t.elapsed());
+    assert!(!out.join("report.json").exists());
+    let run = run::bin()
+        .args([
+            "render",
+            "--map",
+            "builtin:bumps@64x64",
+            "--size",
+            "16x12",
+            "--spp",
+            "4",
+        ])
+        .args(["--footprint-spp", "4", "--methods", "linear", "--out", o])
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("about") && err.contains("on this machine"),
+        "{err}"
+    );
 }

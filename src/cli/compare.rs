@@ -34,6 +34,9 @@ pub struct CompareArgs {
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
+    /// Run even when the estimated time is past the budget (10 minutes).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn compare(a: &CompareArgs) -> Result<()> {
@@ -50,6 +53,38 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     }
     let prepared = Prepared::new(surface);
     prepared.check_level(a.level)?;
+    let [p0, p1] = super::budget::PROBE_ENVS;
+    if let (Some(l0), Some(l1)) = (a.env.probe(p0.0, p0.1)?, a.env.probe(p1.0, p1.1)?) {
+        // The truth under an environment sums every environment texel for every level-0
+        // texel (and so do the methods that read it by quadrature, at the level): said
+        // before it starts, and before a large environment is prefiltered, from probes of
+        // 16 x 16 texels under two small versions of it, linear in its texel count.
+        let probe = Prepared::new(ndfscope_core::map::procedural::builtin("tiles", 16, 16)?);
+        let time = |l: &ndfscope_core::lighting::Lighting| {
+            (0..2)
+                .map(|_| {
+                    let t = Instant::now();
+                    std::hint::black_box(ground_truth_env_texel_aligned(&probe, &s, l, 0, &|_| {}));
+                    t.elapsed().as_secs_f64() / 256.0
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (t0, t1) = (time(&l0), time(&l1));
+        let (n0, n1) = ((p0.0 * p0.1) as f64, (p1.0 * p1.1) as f64);
+        let (ew, eh) = a.env.env_size;
+        let per_texel = t1 + ((t1 - t0) / (n1 - n0)).max(0.0) * ((ew * eh) as f64 - n1).max(0.0);
+        let (w, h) = prepared.level_size(a.level);
+        let quadrature = list
+            .iter()
+            .filter(|m| m.info.env == ndfscope_core::methods::EnvRead::Quadrature)
+            .count();
+        let texels = (prepared.map.width * prepared.map.height + quadrature * w * h) as f64;
+        super::budget::check(
+            &format!("the truth under a {ew}x{eh} environment ({texels} texels)"),
+            per_texel * texels,
+            a.force,
+        )?;
+    }
     let env = a.env.setup()?;
     out_dir(&a.out, &inputs)?;
     if let Some(e) = &env {
@@ -57,7 +92,22 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     }
     let t = Instant::now();
     let gt = match &env {
-        Some(e) => ground_truth_env_texel_aligned(&prepared, &s, &e.lighting, a.level, &|_| {}),
+        Some(e) => {
+            let started = Instant::now();
+            let shown = std::sync::atomic::AtomicU32::new(0);
+            ground_truth_env_texel_aligned(&prepared, &s, &e.lighting, a.level, &|f| {
+                // A line every tenth, with the time left.
+                let tenth = (f * 10.0).floor() as u32;
+                if tenth > shown.fetch_max(tenth, std::sync::atomic::Ordering::Relaxed) && f < 1.0 {
+                    let el = started.elapsed().as_secs_f64();
+                    eprintln!(
+                        "truth under the environment {:.0}% ({} left)",
+                        f * 100.0,
+                        super::budget::duration(el / f.max(1e-6) as f64 * (1.0 - f as f64))
+                    );
+                }
+            })
+        }
         None => render::ground_truth_texel_aligned(&prepared, &s, a.level),
     };
     let gt_secs = t.elapsed().as_secs_f64();

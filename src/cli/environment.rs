@@ -38,6 +38,17 @@ pub struct EnvSetup {
 }
 
 impl EnvArgs {
+    /// The environment read and resampled to `w` x `h` for a probe of the work's cost
+    /// (None without --env).
+    pub fn probe(&self, w: usize, h: usize) -> Result<Option<std::sync::Arc<Lighting>>> {
+        let Some(spec) = &self.env else {
+            return Ok(None);
+        };
+        let env = Environment::from_spec(spec).with_context(|| format!("--env {spec}"))?;
+        let env = env.rotated(self.env_rotate).resized(w, h)?;
+        Ok(Some(std::sync::Arc::new(Lighting::new(&env, &|_| {}))))
+    }
+
     /// The environment, read, turned, resampled and prefiltered (None without --env).
     pub fn setup(&self) -> Result<Option<EnvSetup>> {
         let Some(spec) = &self.env else {
@@ -55,7 +66,23 @@ impl EnvArgs {
         } else {
             env.source.clone()
         };
-        let lighting = std::sync::Arc::new(Lighting::new(&env, &|_| {}));
+        // The prefilter ladder: up to minutes for a large environment, said as it goes.
+        let started = Instant::now();
+        let shown = std::sync::atomic::AtomicU32::new(0);
+        let lighting = std::sync::Arc::new(Lighting::new(&env, &|f| {
+            let tenth = (f * 10.0).floor() as u32;
+            let el = started.elapsed().as_secs_f64();
+            if el > 2.0
+                && f < 1.0
+                && tenth > shown.fetch_max(tenth, std::sync::atomic::Ordering::Relaxed)
+            {
+                eprintln!(
+                    "prefiltering the environment {:.0}% ({} left)",
+                    f * 100.0,
+                    super::budget::duration(el / f.max(1e-6) as f64 * (1.0 - f as f64))
+                );
+            }
+        }));
         Ok(Some(EnvSetup {
             env,
             lighting,

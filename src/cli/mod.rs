@@ -3,6 +3,7 @@
 
 pub mod args;
 mod bake;
+mod budget;
 mod colour;
 mod compare;
 mod environment;

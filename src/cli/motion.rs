@@ -53,16 +53,7 @@ pub fn camera_path(a: &RenderArgs, name: &str) -> Result<CameraPath> {
     Ok(path)
 }
 
-/// "12 s" or "3 min" or "1.2 h".
-fn duration(secs: f64) -> String {
-    if secs < 90.0 {
-        format!("{secs:.0} s")
-    } else if secs < 5400.0 {
-        format!("{:.0} min", secs / 60.0)
-    } else {
-        format!("{:.1} h", secs / 3600.0)
-    }
-}
+use super::budget::duration;
 
 /// A progress line with the time left, from the work done so far.
 fn progress(what: &str, done: usize, total: usize, started: Instant) {
@@ -112,14 +103,19 @@ pub fn render_motion(
     // check), supersampling's curve (fresh and fixed, N = 1, 2, ... below --spp: about
     // twice --spp), each a sample per pixel per frame.
     let samples = f as f64 * px as f64 * (4.0 * a.spp as f64);
-    eprintln!(
-        "{} path, {f} frames of {}x{}: about {:.2e} reference samples and {} method renders",
-        path.kind.name(),
-        base.width,
-        base.height,
-        samples,
-        f * list.len()
-    );
+    let per_sample = super::budget::seconds_per_sample(&prepared, s, &base);
+    super::budget::check(
+        &format!(
+            "{} path, {f} frames of {}x{} ({:.2e} reference samples, {} method renders)",
+            path.kind.name(),
+            base.width,
+            base.height,
+            samples,
+            f * list.len()
+        ),
+        per_sample * samples,
+        a.force,
+    )?;
     out_dir(&a.out, inputs)?;
     let t0 = Instant::now();
     let started = Instant::now();

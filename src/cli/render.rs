@@ -113,6 +113,9 @@ pub struct RenderArgs {
     /// With --path: frames a second of the animated PNGs.
     #[arg(long, default_value_t = 10, requires = "path")]
     pub fps: u16,
+    /// Run even when the estimated time is past the budget (10 minutes).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub env: super::environment::EnvArgs,
     /// Output folder (created if missing).
@@ -176,22 +179,45 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     if let Some(path) = path {
         return super::motion::render_motion(a, path, surface, &inputs, &s, &list, &settings, cam);
     }
+    // What the references will cost, said before they start (and before a large
+    // environment is prefiltered): the pixel reference (at most --spp samples a pixel),
+    // the footprint-matched one and supersampling's curve (under --spp in all), each
+    // sample probed on this view with its light.
+    let surface = Prepared::new(surface);
+    let per_sample = match (
+        a.env.probe(
+            super::budget::PROBE_ENVS[0].0,
+            super::budget::PROBE_ENVS[0].1,
+        )?,
+        a.env.probe(
+            super::budget::PROBE_ENVS[1].0,
+            super::budget::PROBE_ENVS[1].1,
+        )?,
+    ) {
+        (Some(l0), Some(l1)) => {
+            super::budget::seconds_per_sample_lit(&surface, &s, &cam, &[l0, l1], a.env.env_size)
+        }
+        _ => super::budget::seconds_per_sample(&surface, &s, &cam),
+    };
+    let samples = (cam.width * cam.height) as f64 * (2 * a.spp + a.footprint_spp) as f64;
+    super::budget::check(
+        &format!(
+            "the references ({}x{} pixels, up to {} + {} samples a pixel)",
+            cam.width, cam.height, a.spp, a.footprint_spp
+        ),
+        per_sample * samples,
+        a.force,
+    )?;
     let env = a.env.setup()?;
     let (prepared, shadows) = if a.shadows.shadows {
-        let (p, ps) = super::shadows::perspective_setup(
-            &a.map,
-            &a.shadows,
-            &a.pane_visibility,
-            Prepared::new(surface),
-            &s,
-        )?;
+        let (p, ps) =
+            super::shadows::perspective_setup(&a.map, &a.shadows, &a.pane_visibility, surface, &s)?;
         (p, Some(ps))
     } else {
-        let p = Prepared::new(surface);
         match &env {
             // Every reference and method reads the environment from the surface.
-            Some(e) => (p.lit_by(e.lighting.clone()), None),
-            None => (p, None),
+            Some(e) => (surface.lit_by(e.lighting.clone()), None),
+            None => (surface, None),
         }
     };
     out_dir(&a.out, &inputs)?;
