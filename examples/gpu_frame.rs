@@ -8,7 +8,7 @@
 use ndfscope_core::methods::{METHODS, MethodSettings};
 use ndfscope_core::render::Prepared;
 use ndfscope_core::{lobes::Shading, render::Perspective};
-use ndfscope_gpu::{Display, GpuContext, GpuRenderer, PaneDesc, PaneSource, View};
+use ndfscope_gpu::{Display, GpuContext, GpuRenderer, Light, PaneDesc, PaneSource, View};
 use std::time::Instant;
 
 fn main() -> anyhow::Result<()> {
@@ -43,6 +43,7 @@ fn main() -> anyhow::Result<()> {
             display: Display::Radiance,
             width: 512,
             height: 512,
+            light: Light::Direction,
         });
     }
     let names: Vec<_> = panes.iter().map(|d| format!("{:?}", d.source)).collect();

@@ -18,7 +18,7 @@ use ndfscope_core::methods::{Base, METHODS, MethodSettings, all_settings};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared, Rng};
 use ndfscope_core::{lobes::Shading, render::Lookup, render::Perspective, render::PixelFilter};
-use ndfscope_gpu::{Display, GpuContext, GpuRenderer, PaneDesc, PaneSource, View};
+use ndfscope_gpu::{Display, GpuContext, GpuRenderer, Light, PaneDesc, PaneSource, View};
 
 /// A Vulkan device, or None (skip) with NDFSCOPE_SKIP_GPU=1; fails otherwise.
 fn context() -> Option<GpuContext> {
@@ -121,6 +121,7 @@ fn desc(source: PaneSource, view: View, w: usize, h: usize) -> PaneDesc {
         display: Display::Radiance,
         width: w as u32,
         height: h as u32,
+        light: Light::Direction,
     }
 }
 
@@ -593,4 +594,438 @@ fn visibility_methods_match_the_cpu() {
             );
         }
     }
+}
+
+/// max |GPU - CPU| <= 1e-3 * peak + 1e-4 and relative RMSE < 1e-3 (the methods'
+/// tolerances above), with a lit reference, on all but a fraction `far` of the values
+/// (0: all); prints the figures and returns (max error over the others, rel RMSE, peak).
+fn assert_method_close(what: &str, got: &Planes, want: &Planes, far: f64) -> (f32, f64, f32) {
+    let (max_err, rel, peak) = compare(got, want);
+    let bound = 1e-3 * peak + 1e-4;
+    let diffs = got.data.iter().zip(&want.data).map(|(a, b)| (a - b).abs());
+    let beyond = diffs.clone().filter(|d| *d > bound).count();
+    let within = diffs.filter(|d| *d <= bound).fold(0.0f32, f32::max);
+    println!(
+        "{what}: max abs error {max_err:.3e} (peak {peak:.3}), rel RMSE {rel:.3e}, {beyond} of {} values beyond the bound",
+        got.data.len()
+    );
+    assert!(peak > 0.0, "{what}: black reference");
+    assert!(
+        beyond as f64 <= far * got.data.len() as f64,
+        "{what}: {beyond} values beyond 1e-3 * {peak} + 1e-4 (max abs error {max_err})"
+    );
+    assert!(rel < 1e-3, "{what}: relative RMSE {rel}");
+    (within, rel, peak)
+}
+
+/// A bumpy height field of 64x64 texels (sines of a few scales, strength 6) and the
+/// surface of its normals with a colour map: a relief that shadows itself.
+fn relief() -> (ndfscope_core::shadows::Heights, Prepared) {
+    let (w, h) = (64usize, 64usize);
+    let tau = std::f32::consts::TAU;
+    let mut rng = Rng::new(13);
+    let raw: Vec<f32> = (0..w * h)
+        .map(|i| {
+            let (x, r) = ((i % w) as f32 / w as f32, (i / w) as f32 / h as f32);
+            ((tau * 3.0 * x).sin() * (tau * 2.0 * r).cos()).max(0.0)
+                + 0.3 * (tau * (5.0 * x + 4.0 * r)).sin()
+                + 0.05 * rng.next_f32()
+        })
+        .collect();
+    let heights = ndfscope_core::shadows::Heights::from_height_map(w, h, &raw, 6.0, false);
+    let colors = (0..w * h)
+        .map(|i| {
+            let (u, v) = ((i % w) as f32 / w as f32, (i / w) as f32 / h as f32);
+            Vec3::new(0.5 + 0.4 * u, 0.8 - 0.3 * v, 0.3 + 0.5 * rng.next_f32())
+        })
+        .collect();
+    let p = Prepared::new(Surface {
+        normals: NormalMap::from_normals(w, h, heights.normals(), "relief", "test"),
+        albedo: Some(ColorMap {
+            width: w,
+            height: h,
+            texels: colors,
+        }),
+        roughness: None,
+    });
+    (heights, p)
+}
+
+/// With shadows, every visibility method's V^ pyramid on the panes of a method whose
+/// parameters filter linearly (linear) and of one that blends evaluated taps (vmf), in
+/// the texel-aligned view (levels 0 and 2) and the perspective view (isotropic probes,
+/// 16 probes, EWA), and every method under the default visibility method in the
+/// perspective view, against the CPU renderer on the shadowed surface
+/// (`Prepared::with_shadowing`), with the methods' tolerances (with EWA on all but 0.5%
+/// of the values, [`ewa_allowance`]): the V^ the GPU multiplies
+/// by are the CPU's own numbers, read at the same taps with the same weights, so the
+/// product adds one rounding to the unshadowed pane's. The shadowed ground truth, every
+/// level, to 1e-4 * peak + 1e-5 (it sums the same weights in the same order), and the
+/// supersampled one statistically (as above). The shadows must matter: each reference
+/// departs from the unshadowed one by more than ten times the relative tolerance.
+#[test]
+fn shadows_match_the_cpu_renderer() {
+    use ndfscope_core::render::shadowed::{Shadowing, visibility_pyramid};
+    use ndfscope_core::shadows::vis::{
+        DEFAULT_VIS, HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map,
+    };
+    let Some(ctx) = context() else { return };
+    let (heights, p) = relief();
+    let e = 20f32.to_radians();
+    let s = Shading {
+        light: Vec3::new(0.8 * e.cos(), 0.6 * e.cos(), e.sin()),
+        kd: 0.8,
+        ks: 0.3,
+        alpha: 24.0,
+        ..Shading::default()
+    };
+    let hs = HorizonSettings::default();
+    let ss = ShadowMapSettings::default();
+    let horizon = horizon_map(&heights, &hs);
+    let truth = ndfscope_core::shadows::horizon::visibility(&heights, s.l(), hs.radius).data;
+    let lit = truth.iter().filter(|v| **v > 0.5).count();
+    assert!(
+        lit > truth.len() / 4 && lit < truth.len(),
+        "{lit} lit texels"
+    );
+    let mut r = GpuRenderer::new(&ctx.device, wgpu::TextureFormat::Rgba8Unorm);
+    r.set_surface(&ctx.device, &ctx.queue, &p);
+    r.set_shadows(&ctx.device, &ctx.queue, &truth);
+    let mut surfaces = Vec::new();
+    for m in VIS_METHODS {
+        let pyr = visibility_pyramid(m, &hs, &ss, &heights, &p.map.normals, Some(&horizon), s.l())
+            .unwrap();
+        r.set_visibility(&ctx.device, &ctx.queue, m.id, 0, &pyr);
+        let sh = Shadowing {
+            truth: truth.clone(),
+            panes: Some((m.id, pyr)),
+            visibility_only: false,
+        };
+        surfaces.push((m.id, p.without_shadowing().with_shadowing(sh)));
+    }
+    let shadowed = |id: &str| &surfaces.iter().find(|(i, _)| *i == id).unwrap().1;
+    let with = |d: PaneDesc, vis| PaneDesc {
+        shading: s,
+        light: Light::Shadowed { vis },
+        ..d
+    };
+    let cams =
+        [(1, Lookup::Probes), (16, Lookup::Probes), (16, Lookup::Ewa)].map(|(aniso, lookup)| {
+            Perspective {
+                width: 64,
+                height: 48,
+                aniso,
+                lookup,
+                ..Perspective::default()
+            }
+        });
+    let mut worst = (0.0f32, 0.0f64);
+    let mut track = |w: (f32, f64, f32)| {
+        worst.0 = worst.0.max(w.0 / (1e-3 * w.2 + 1e-4));
+        worst.1 = worst.1.max(w.1);
+    };
+    // Every visibility method on linear and on the first method that blends evaluated
+    // taps; the default one on every other method.
+    let blend = METHODS
+        .iter()
+        .find(|e| !(e.make)(&MethodSettings::default()).linear())
+        .expect("a method that blends its taps")
+        .id();
+    for entry in METHODS {
+        let id = entry.id();
+        let baked = p.bake(
+            entry.build_for(&MethodSettings::default(), Base::of(&s)),
+            &|_| {},
+        );
+        r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+        let full = id == METHODS[0].id() || id == blend;
+        let vis_list: Vec<&'static str> = if full {
+            VIS_METHODS.iter().map(|m| m.id).collect()
+        } else {
+            vec![DEFAULT_VIS.id]
+        };
+        for vis in vis_list {
+            let sp = shadowed(vis);
+            let mut cases = Vec::new();
+            let levels: &[usize] = if full { &[0, 2] } else { &[2] };
+            for &k in levels {
+                let (view, w, h) = texel_view(&p, k);
+                cases.push((
+                    format!("level {k}"),
+                    with(desc(PaneSource::Method(id), view, w, h), vis),
+                    render::method_texel_aligned(sp, &baked, &s, k),
+                    render::method_texel_aligned(&p, &baked, &s, k),
+                ));
+            }
+            for cam in cams.iter().filter(|c| full || c.aniso == 16) {
+                let view = View::Perspective(*cam);
+                cases.push((
+                    format!("perspective {} aniso {}", cam.lookup.name(), cam.aniso),
+                    with(
+                        desc(PaneSource::Method(id), view, cam.width, cam.height),
+                        vis,
+                    ),
+                    render::method_perspective(sp, &baked, &s, cam),
+                    render::method_perspective(&p, &baked, &s, cam),
+                ));
+            }
+            let mut apart = 0.0f64;
+            for (name, d, want, plain) in cases {
+                let got = draw(&ctx, &mut r, 0, &d);
+                let what = format!("{id} under {vis} {name}");
+                let far = ewa_allowance(&d);
+                let r = assert_method_close(&what, &got, &want, far);
+                if far == 0.0 {
+                    track(r);
+                }
+                apart = apart.max(compare(&plain, &want).1);
+            }
+            // (smith at level 0 is [n . l > 0], which the shading has already.)
+            assert!(
+                apart > 0.01,
+                "{id} under {vis}: the shadows change the pane by {apart} only"
+            );
+        }
+    }
+    println!(
+        "shadowed panes: worst max error {:.3} of the bound, worst rel RMSE {:.2e}",
+        worst.0, worst.1
+    );
+    // The shadowed ground truth: texel-aligned, every level; supersampled statistically.
+    let sp = shadowed(DEFAULT_VIS.id);
+    for k in 0..p.level_count() {
+        let (view, w, h) = texel_view(&p, k);
+        let d = with(desc(PaneSource::GroundTruth, view, w, h), DEFAULT_VIS.id);
+        let got = draw(&ctx, &mut r, 1, &d);
+        let want = render::ground_truth_texel_aligned(sp, &s, k);
+        let (max_err, _, peak) = compare(&got, &want);
+        println!("shadowed ground truth level {k}: max abs error {max_err:.3e} (peak {peak:.3})");
+        assert!(
+            max_err <= 1e-4 * peak + 1e-5,
+            "level {k}: {max_err} (peak {peak})"
+        );
+        if k <= 2 {
+            let plain = render::ground_truth_texel_aligned(&p, &s, k);
+            let (_, apart, _) = compare(&plain, &want);
+            assert!(
+                apart > 0.01,
+                "level {k}: the shadows change the truth by {apart} only"
+            );
+        }
+    }
+    let cam = Perspective {
+        width: 64,
+        height: 48,
+        ..Perspective::default()
+    };
+    let d = with(
+        desc(
+            PaneSource::GroundTruth,
+            View::Perspective(cam),
+            cam.width,
+            cam.height,
+        ),
+        DEFAULT_VIS.id,
+    );
+    let got = draw(&ctx, &mut r, 1, &d);
+    let reference = render::supersampled_perspective(sp, &s, &cam, 1024, 99);
+    let cpu256 = render::supersampled_perspective(sp, &s, &cam, 256, 5);
+    let plain = render::supersampled_perspective(&p, &s, &cam, 1024, 99);
+    let (_, gpu_rel, _) = compare(&got, &reference);
+    let (_, cpu_rel, _) = compare(&cpu256, &reference);
+    let (_, apart, _) = compare(&plain, &reference);
+    println!(
+        "shadowed supersampled 256 spp vs CPU 1024 spp: GPU rel RMSE {gpu_rel:.4}, CPU {cpu_rel:.4}, unshadowed {apart:.4}"
+    );
+    assert!(
+        gpu_rel < 0.05 && gpu_rel <= 1.5 * cpu_rel + 1e-3,
+        "GPU {gpu_rel} vs CPU {cpu_rel}"
+    );
+    assert!(
+        apart > 4.0 * gpu_rel,
+        "the shadows change the reference by {apart} only"
+    );
+    // Without the data a shadowed pane is not drawn.
+    r.clear_shadows();
+    let (view, w, h) = texel_view(&p, 0);
+    let d = with(desc(PaneSource::GroundTruth, view, w, h), DEFAULT_VIS.id);
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    assert!(!r.render_radiance(&ctx.device, &ctx.queue, &mut enc, 0, &d, None));
+}
+
+/// The fraction of a pane's values that may be beyond the methods' bound: 0.5% with EWA
+/// lookups, else none. EWA's kernel is cut at r^2 = 1, where its weight is still e^-2
+/// of the peak's, so a tap that the GPU's f32 r^2 and the CPU's put on either side of 1
+/// moves a pixel by a few percent of its value. The directional tests' bound hides it
+/// under their bright peaks (the same pixel of their camera is 1% off there); under a
+/// dimmer light or a shadow it shows: seen on lavapipe, at most 6 of 9216 values (two
+/// pixels), up to 3% of their value, the relative RMSE still under 7e-4.
+fn ewa_allowance(d: &PaneDesc) -> f64 {
+    match d.view {
+        View::Perspective(c) if c.lookup == Lookup::Ewa => 0.005,
+        _ => 0.0,
+    }
+}
+
+/// The built-in sky (its sun at the default light's direction) at 32x16, rotated so that
+/// no symmetry of the surface hides a wrong axis, made ready as the CPU reads it.
+fn small_sky() -> std::sync::Arc<ndfscope_core::lighting::Lighting> {
+    let env = ndfscope_core::lighting::Environment::sky(32, 16, true).rotated(37.0);
+    std::sync::Arc::new(ndfscope_core::lighting::Lighting::new(&env, &|_| {}))
+}
+
+/// Under an environment, every method under Blinn-Phong and GGX, in the texel-aligned
+/// view (levels 0 and 2) and the perspective view (4 probes; and EWA under
+/// Blinn-Phong), against the CPU renderer on the surface lit by it (`Prepared::lit_by`),
+/// each reading the light its own way (its `EnvRead`: prefiltered lookups of its lobes,
+/// its SH series against the environment's, or the quadrature of its own lobe; the
+/// diffuse term by the quadrature of its D_A or its SH product). Tolerances: the
+/// methods' (max |GPU - CPU| <= 1e-3 * peak + 1e-4, relative RMSE < 1e-3; with EWA on
+/// all but 0.5% of the values, [`ewa_allowance`]). The GPU
+/// evaluates the same f32 formulas with these differences, each far inside them: the
+/// ladder's lookups find their texel by f32 atan2 where the CPU has f64 (a position
+/// off by about 1e-5 texel, times the gradient of the prefiltered light); sh's specular
+/// term is the sum over the environment's texels of its series (the CPU's f64
+/// half-vector projection, summed the other way round); GGX's mean cosine is a series
+/// in f32 where the CPU has f64; sums over a few hundred texels round in another order.
+/// The ground truth: every texel-aligned level to 1e-4 * peak + 1e-5 (the same sums in
+/// the same order), and the supersampled one statistically (as above). The environment
+/// must matter: each reference is far from the same method under the directional light.
+#[test]
+fn environment_matches_the_cpu_renderer() {
+    let Some(ctx) = context() else { return };
+    let lighting = small_sky();
+    let mut worst = (0.0f32, 0.0f64);
+    let blend = METHODS
+        .iter()
+        .find(|e| !(e.make)(&MethodSettings::default()).linear())
+        .expect("a method that blends its taps")
+        .id();
+    for lobe in [
+        ndfscope_core::lobes::Lobe::BlinnPhong,
+        ndfscope_core::lobes::Lobe::Ggx,
+    ] {
+        let p = surface_with(lobe == ndfscope_core::lobes::Lobe::Ggx);
+        let lit = p.lit_by(lighting.clone());
+        let s = Shading {
+            lobe,
+            alpha: 32.0,
+            ..shading()
+        };
+        let mut r = GpuRenderer::new(&ctx.device, wgpu::TextureFormat::Rgba8Unorm);
+        r.set_surface(&ctx.device, &ctx.queue, &p);
+        r.set_environment(&ctx.device, &lighting).unwrap();
+        let with = |d: PaneDesc| PaneDesc {
+            shading: s,
+            light: Light::Environment,
+            ..d
+        };
+        let probes = Perspective {
+            width: 48,
+            height: 32,
+            aniso: 4,
+            ..Perspective::default()
+        };
+        let ewa = Perspective {
+            aniso: 16,
+            lookup: Lookup::Ewa,
+            ..probes
+        };
+        for entry in METHODS {
+            let id = entry.id();
+            let baked = p.bake(
+                entry.build_for(&MethodSettings::default(), Base::of(&s)),
+                &|_| {},
+            );
+            r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+            let mut cases = Vec::new();
+            for k in [0usize, 2] {
+                let (view, w, h) = texel_view(&p, k);
+                cases.push((
+                    format!("level {k}"),
+                    with(desc(PaneSource::Method(id), view, w, h)),
+                    render::method_texel_aligned(&lit, &baked, &s, k),
+                    render::method_texel_aligned(&p, &baked, &s, k),
+                ));
+            }
+            // EWA (whose taps the directional tests hold) on linear and on the first
+            // method that blends evaluated taps, the others' environment reads being the
+            // same whatever the lookup.
+            let mut cams = vec![probes];
+            if lobe == ndfscope_core::lobes::Lobe::BlinnPhong
+                && (id == METHODS[0].id() || id == blend)
+            {
+                cams.push(ewa);
+            }
+            for cam in &cams {
+                let view = View::Perspective(*cam);
+                cases.push((
+                    format!("perspective {} aniso {}", cam.lookup.name(), cam.aniso),
+                    with(desc(PaneSource::Method(id), view, cam.width, cam.height)),
+                    render::method_perspective(&lit, &baked, &s, cam),
+                    render::method_perspective(&p, &baked, &s, cam),
+                ));
+            }
+            for (name, d, want, plain) in cases {
+                let got = draw(&ctx, &mut r, 0, &d);
+                let what = format!("{lobe:?} {id} under the sky {name}");
+                let far = ewa_allowance(&d);
+                let (e, rel, peak) = assert_method_close(&what, &got, &want, far);
+                if far == 0.0 {
+                    worst.0 = worst.0.max(e / (1e-3 * peak + 1e-4));
+                    worst.1 = worst.1.max(rel);
+                }
+                let (_, apart, _) = compare(&plain, &want);
+                assert!(
+                    apart > 0.05,
+                    "{what}: the environment changes the pane by {apart} only"
+                );
+            }
+        }
+        for k in [0, 1, 3] {
+            let (view, w, h) = texel_view(&p, k);
+            let got = draw(
+                &ctx,
+                &mut r,
+                1,
+                &with(desc(PaneSource::GroundTruth, view, w, h)),
+            );
+            let want = render::ground_truth_texel_aligned(&lit, &s, k);
+            let (max_err, _, peak) = compare(&got, &want);
+            println!(
+                "{lobe:?} ground truth under the sky, level {k}: max abs error {max_err:.3e} (peak {peak:.3})"
+            );
+            assert!(
+                max_err <= 1e-4 * peak + 1e-5,
+                "level {k}: {max_err} (peak {peak})"
+            );
+        }
+        let cam = Perspective {
+            width: 32,
+            height: 24,
+            ..Perspective::default()
+        };
+        let d = with(desc(
+            PaneSource::GroundTruth,
+            View::Perspective(cam),
+            cam.width,
+            cam.height,
+        ));
+        let got = draw(&ctx, &mut r, 1, &d);
+        let reference = render::supersampled_perspective(&lit, &s, &cam, 1024, 99);
+        let cpu256 = render::supersampled_perspective(&lit, &s, &cam, 256, 5);
+        let (_, gpu_rel, _) = compare(&got, &reference);
+        let (_, cpu_rel, _) = compare(&cpu256, &reference);
+        println!(
+            "{lobe:?} supersampled under the sky, 256 spp vs CPU 1024 spp: GPU rel RMSE {gpu_rel:.4}, CPU {cpu_rel:.4}"
+        );
+        assert!(
+            gpu_rel < 0.05 && gpu_rel <= 1.5 * cpu_rel + 1e-3,
+            "GPU {gpu_rel} vs CPU {cpu_rel}"
+        );
+    }
+    println!(
+        "panes under the sky (EWA aside): worst max error {:.3} of the bound, worst rel RMSE {:.2e}",
+        worst.0, worst.1
+    );
 }

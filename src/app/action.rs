@@ -39,6 +39,8 @@ pub enum Action {
     },
     /// Show this method's explanation (index into METHODS).
     MethodInfo(usize),
+    /// Go to this step of the lessons (windows/lessons.rs).
+    Lesson(usize),
     /// Pan and zoom the panes (screen points, `ppp` pixels per point).
     Navigate {
         drag: egui::Vec2,

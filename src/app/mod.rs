@@ -5,9 +5,10 @@
 //! with a `ui` method: the shell (panels/shell.rs: the menu bar, the toolbar of window
 //! toggles and the keyboard shortcuts both show), the control panel (controls.rs), the
 //! panes (panes/), the inspector (inspector.rs), the plot (plots.rs), the status bar and
-//! its error modal (status.rs), and the windows (windows/: help and method
-//! explanations, cost curve, shadows, colour, environment, engine export), which open
-//! in the dock beside the panes (panels/dock.rs). The background work and its results
+//! its error modal (status.rs), the perspective view's transport bar (panels/motion.rs:
+//! play the camera path, every pane in step), and the windows (windows/: help and method
+//! explanations, cost curve, shadows, colour, environment, engine export, shimmer), which
+//! open in the dock beside the panes (panels/dock.rs). The background work and its results
 //! live in `Work` (work.rs) and jobs/. `NdfApp` composes them: it holds the settings,
 //! runs the frame loop, handles the shortcuts, and carries out the actions that a part
 //! asks for but cannot do alone (open a map, re-bake, save, select a texel).
@@ -53,6 +54,11 @@ pub struct NdfApp {
     pub method_info: windows::help::MethodInfoWindow,
     pub status: StatusBar,
     pub export_dialog: windows::engine_export::ExportDialog,
+    pub shimmer: windows::shimmer::ShimmerWindow,
+    /// The lesson step shown, if any (Lessons menu).
+    pub lessons: windows::lessons::Lessons,
+    /// The frames shown while the camera path plays (for the rate the bar shows).
+    pub playback: panels::motion::Playback,
     /// Which windows are open in the dock beside the panes, and in what order.
     pub dock: Dock,
     /// The wgpu renderer of the panes, when eframe's device can run it.
@@ -84,6 +90,9 @@ impl NdfApp {
             method_info: Default::default(),
             status: Default::default(),
             export_dialog: Default::default(),
+            shimmer: Default::default(),
+            lessons: Default::default(),
+            playback: Default::default(),
             dock: Default::default(),
             gpu: None,
             start_note: None,
@@ -114,12 +123,10 @@ impl NdfApp {
 
     /// Panes are drawn by the GPU renderer (else from the CPU renders).
     pub fn gpu_drawn(&self) -> bool {
-        self.gpu.as_ref().is_some_and(|g| g.ready)
-            && self.settings.gpu_panes
-            && !self.shadows_on_panes()
+        self.gpu.as_ref().is_some_and(|g| g.ready) && self.settings.gpu_panes
     }
 
-    /// The panes show shadows (they are drawn on the CPU then).
+    /// The panes show shadows.
     pub fn shadows_on_panes(&self) -> bool {
         self.shadows.on
     }
@@ -207,6 +214,7 @@ impl NdfApp {
             || self.shadows.busy()
             || self.colour.busy()
             || self.env.busy()
+            || self.shimmer.busy()
             || self.panes.pending.click.is_some()
     }
 
@@ -308,6 +316,7 @@ impl NdfApp {
             Action::Status { text, error } => self.status.set(text, error),
             Action::Select { pos, level } => self.select(pos, level),
             Action::MethodInfo(i) => self.method_info.method = Some(i),
+            Action::Lesson(i) => self.lesson(i),
             Action::Navigate { drag, scroll, ppp } => panes::navigate(
                 &mut self.settings,
                 self.work.loaded.as_ref(),
@@ -403,10 +412,15 @@ impl NdfApp {
                 .shadow_figure_key()
                 .filter(|_| self.shadows_on_panes())
                 .and_then(|k| self.shadows.pane_shadows(&k)),
+            play: panes::play_reference(s),
         };
         self.work.submit(&self.settings, want);
-        let perspective = (self.shadows.on && self.settings.view == ViewMode::Perspective)
-            .then_some(self.shadows.method);
+        let perspective =
+            (self.shadows.on && self.settings.view == ViewMode::Perspective).then(|| {
+                let panes = self.settings.pane_sources();
+                self.shadows
+                    .methods_of(panes.iter().filter_map(|p| p.method()))
+            });
         let key = self
             .shadow_figure_key()
             .map(|figures| jobs::shadows::ShadowKey {
@@ -434,13 +448,16 @@ impl NdfApp {
             return;
         }
         // Ctrl+Shift+E before Ctrl+E: a shortcut matches with extra Shift.
-        let (open, save, export, exr, quit) = ui.input_mut(|i| {
+        // Space is taken here, before any widget: a focused button would take it as a
+        // click too.
+        let (open, save, export, exr, quit, play) = ui.input_mut(|i| {
             (
                 i.consume_shortcut(&sc::SC_OPEN),
                 i.consume_shortcut(&sc::SC_SAVE),
                 i.consume_shortcut(&sc::SC_EXPORT),
                 i.consume_shortcut(&sc::SC_EXR),
                 i.consume_shortcut(&sc::SC_QUIT),
+                i.consume_key(egui::Modifiers::NONE, sc::SC_PLAY.logical_key),
             )
         });
         // The keys without modifiers.
@@ -477,6 +494,15 @@ impl NdfApp {
         if pressed(&sc::SC_HEAT) {
             self.settings.heatmap = !self.settings.heatmap;
         }
+        if play {
+            self.toggle_play();
+        }
+        for (k, d) in [(sc::SC_FRAME_PREV, -1), (sc::SC_FRAME_NEXT, 1)] {
+            if pressed(&k) && self.settings.view == ViewMode::Perspective {
+                self.settings.motion.playing = false;
+                self.settings.motion.step(d);
+            }
+        }
         for (k, open) in [
             (sc::SC_INSPECTOR, &mut self.inspector.open),
             (sc::SC_PLOT, &mut self.plot.open),
@@ -484,6 +510,7 @@ impl NdfApp {
             (sc::SC_SHADOWS, &mut self.shadows.open),
             (sc::SC_COLOUR, &mut self.colour.open),
             (sc::SC_ENV, &mut self.env.open),
+            (sc::SC_SHIMMER, &mut self.shimmer.open),
             (sc::SC_HELP, &mut self.help.open),
         ] {
             if pressed(&k) {
@@ -501,7 +528,73 @@ impl NdfApp {
             shadows: &mut self.shadows.open,
             colour: &mut self.colour.open,
             env: &mut self.env.open,
+            shimmer: &mut self.shimmer.open,
             help: &mut self.help.open,
+        }
+    }
+
+    /// Play or pause the perspective view's camera path (in the texel-aligned view the
+    /// status line says why not).
+    pub fn toggle_play(&mut self) {
+        if self.settings.view == ViewMode::Perspective {
+            let m = &mut self.settings.motion;
+            m.playing = !m.playing;
+        } else {
+            self.status.set(
+                "play moves the perspective view's camera along its path: switch to the \
+                 perspective view first (V)",
+                false,
+            );
+        }
+    }
+
+    /// While the camera path plays, on to the next frame once every pane shows this one:
+    /// the GPU panes draw it in this frame (so they move at the display's rate where the
+    /// GPU keeps up), the CPU's once their render of it has come (so every pane shows the
+    /// same frame). Once per displayed frame: not in a pass that egui discards. A pause
+    /// ends the run; its rate goes to stderr.
+    fn advance_frame(&mut self, ctx: &egui::Context) {
+        if self.settings.view != ViewMode::Perspective {
+            self.settings.motion.playing = false;
+        }
+        let playing = self.settings.motion.playing;
+        let was = self.playback.last;
+        self.playback.track(playing);
+        if let Some((n, secs)) = self.playback.last
+            && self.playback.last != was
+            && n > 0
+        {
+            let panes = if self.gpu_drawn() {
+                format!(
+                    "GPU panes on {}",
+                    self.gpu.as_ref().map_or("?", |g| g.adapter.as_str())
+                )
+            } else {
+                "CPU panes".into()
+            };
+            eprintln!(
+                "ndfscope: played {n} frames in {secs:.1} s: {:.1} frames a second ({panes}, \
+                 {} panes, window {:.0}x{:.0})",
+                n as f64 / secs.max(1e-9),
+                self.settings.pane_sources().len(),
+                ctx.content_rect().width(),
+                ctx.content_rect().height(),
+            );
+        }
+        if !playing {
+            return;
+        }
+        let shown = self.gpu_drawn()
+            || self
+                .work
+                .rendered
+                .as_ref()
+                .is_some_and(|r| r.view == self.view_key());
+        // A pass egui discards (to lay out again) is not displayed: its frame stays.
+        if shown && !ctx.will_discard() {
+            self.playback.shown();
+            self.settings.motion.step(1);
+            ctx.request_repaint();
         }
     }
 
@@ -515,6 +608,7 @@ impl NdfApp {
             Tool::Shortcuts => self.help.open,
             Tool::Method => self.method_info.method.is_some(),
             Tool::Export => self.export_dialog.open,
+            Tool::Shimmer => self.shimmer.open,
         }
     }
 
@@ -527,6 +621,7 @@ impl NdfApp {
             Tool::Shortcuts => self.help.open = false,
             Tool::Method => self.method_info.method = None,
             Tool::Export => self.export_dialog.open = false,
+            Tool::Shimmer => self.shimmer.open = false,
         }
     }
 
@@ -622,6 +717,18 @@ impl NdfApp {
                 }
             }
             Tool::Environment => self.env.ui(ui, timings),
+            Tool::Shimmer => {
+                let s = &self.settings;
+                let inputs = windows::shimmer::ShimmerInputs {
+                    loaded: self.work.loaded.as_ref(),
+                    shading: s.shading,
+                    camera: s.sized(s.camera, self.shimmer.width),
+                    path: s.motion.path(),
+                    methods: s.pane_sources().iter().filter_map(|p| p.method()).collect(),
+                    timings,
+                };
+                self.shimmer.ui(ui, inputs);
+            }
             Tool::Shortcuts => self.help.ui(ui),
             Tool::Method => self.method_info.ui(ui),
             Tool::Export => {
@@ -662,6 +769,18 @@ impl NdfApp {
         if let (Some(g), Some(l)) = (&mut self.gpu, &self.work.loaded) {
             g.sync(l);
         }
+        if self.gpu.is_some() {
+            // The GPU panes' shadows: those the CPU's panes are drawn with.
+            let shadows = self
+                .shadow_figure_key()
+                .filter(|_| self.shadows_on_panes())
+                .and_then(|k| self.shadows.pane_shadows(&k));
+            let level =
+                (self.settings.view == ViewMode::TexelAligned).then_some(self.settings.level);
+            if let Some(g) = &mut self.gpu {
+                g.sync_shadows(shadows.as_deref(), level);
+            }
+        }
         self.shortcuts(ui);
         self.handle_drops(ui);
 
@@ -679,6 +798,7 @@ impl NdfApp {
                     shadows: &mut self.shadows.open,
                     colour: &mut self.colour.open,
                     env: &mut self.env.open,
+                    shimmer: &mut self.shimmer.open,
                     help: &mut self.help.open,
                 },
                 out: &mut actions,
@@ -688,6 +808,7 @@ impl NdfApp {
         egui::Panel::top("toolbar").show(ui, |ui| {
             panels::shell::toolbar(ui, self.toggles());
         });
+        windows::lessons::strip(self, ui);
         egui::Panel::bottom("status").show(ui, |ui| self.status.ui(ui, &self.work));
         egui::Panel::left("controls")
             .resizable(true)
@@ -706,6 +827,7 @@ impl NdfApp {
             });
         // Polled whether or not their windows are open.
         self.cost.poll();
+        self.shimmer.poll();
         if let Some(a) = self.export_dialog.poll() {
             actions.push(a);
         }
@@ -743,7 +865,16 @@ impl NdfApp {
                 });
         }
         let gpu_drawn = self.gpu_drawn();
+        let bar = panels::motion::BarInfo {
+            rate: self.playback.rate(),
+            gpu: gpu_drawn,
+            timings: self.status.show_timings,
+        };
         egui::CentralPanel::default_margins().show(ui, |ui| {
+            if self.settings.view == ViewMode::Perspective {
+                panels::motion::bar(ui, &mut self.settings.motion, &bar);
+                ui.add_space(2.0);
+            }
             self.panes.ui(
                 ui,
                 &self.settings,
@@ -773,6 +904,7 @@ impl NdfApp {
             self.apply(a);
         }
         self.status.modal(&ctx);
+        self.advance_frame(&ctx);
         self.submit_jobs(&ctx);
         if self.help.continuous {
             ctx.request_repaint();

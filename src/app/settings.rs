@@ -3,6 +3,7 @@
 use crate::app::jobs::data::Source;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::{METHODS, MethodEntry, MethodSettings};
+use ndfscope_core::render::paths::{CameraPath, PathKind};
 use ndfscope_core::{lobes::Shading, render::Perspective};
 
 /// The methods whose panes show when the app first starts (with the ground truth), as
@@ -107,6 +108,80 @@ impl Aspect {
 /// The most samples per pixel the perspective view's reference may take.
 pub const REFERENCE_CAP_MAX: usize = 16384;
 
+/// The reference pane's samples per pixel in each frame while playing (the choices).
+pub const PLAY_SPP: [u32; 4] = [1, 4, 16, 64];
+
+/// The perspective view's camera path (MATH.md, "Motion: shimmer, measured") and its
+/// playback: frame t shows every pane at `path().camera(&camera, t)`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Motion {
+    pub path: PathKind,
+    /// Frames of one loop (F).
+    pub frames: usize,
+    /// The path's speed S (1: the path's own step).
+    pub speed: f32,
+    /// Samples per pixel of the reference pane in each frame while playing (fresh
+    /// samples every frame, so the pane is noisy); paused, it converges as ever.
+    pub play_spp: u32,
+    /// Playing (not kept between runs: the app starts paused).
+    #[serde(skip)]
+    pub playing: bool,
+    /// The frame shown, 0..frames (not kept between runs: frame 0 is the camera itself).
+    #[serde(skip)]
+    pub frame: usize,
+}
+
+impl Default for Motion {
+    fn default() -> Self {
+        Motion {
+            path: PathKind::Pan,
+            frames: PathKind::Pan.default_frames(),
+            speed: 1.0,
+            play_spp: 16,
+            playing: false,
+            frame: 0,
+        }
+    }
+}
+
+impl Motion {
+    /// The camera path; an invalid one (a restored setting) is the kind's default.
+    pub fn path(&self) -> CameraPath {
+        CameraPath::new(self.path, self.frames, self.speed).unwrap_or(CameraPath {
+            kind: self.path,
+            frames: self.path.default_frames(),
+            speed: 1.0,
+        })
+    }
+
+    /// Another kind of path, at its own frame count, from frame 0.
+    pub fn set_kind(&mut self, kind: PathKind) {
+        if kind != self.path {
+            self.path = kind;
+            self.frames = kind.default_frames();
+            self.frame = 0;
+        }
+    }
+
+    /// Frames and speed that make a valid path (else the defaults); the frame inside it.
+    pub fn sanitize(&mut self) {
+        let p = self.path();
+        self.frames = p.frames;
+        self.speed = p.speed;
+        if !PLAY_SPP.contains(&self.play_spp) {
+            self.play_spp = 16;
+        }
+        self.frame %= self.frames;
+    }
+
+    /// Step `d` frames (negative: back), around the loop.
+    pub fn step(&mut self, d: isize) {
+        let f = self.path().frames as isize;
+        self.frame = (self.frame as isize + d).rem_euclid(f) as usize;
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct Settings {
@@ -147,6 +222,8 @@ pub struct Settings {
     pub heat_scale: f32,
     /// Draw the panes with the GPU renderer where there is one.
     pub gpu_panes: bool,
+    /// The perspective view's camera path and its playback.
+    pub motion: Motion,
 }
 
 impl Default for Settings {
@@ -177,6 +254,7 @@ impl Default for Settings {
             heatmap: false,
             heat_scale: 0.25,
             gpu_panes: true,
+            motion: Motion::default(),
         }
     }
 }
@@ -214,6 +292,7 @@ impl Settings {
         {
             self.center = None;
         }
+        self.motion.sanitize();
         if !self.exposure.is_finite() {
             self.exposure = 0.0;
         }
@@ -230,15 +309,26 @@ impl Settings {
         }
     }
 
-    /// The perspective camera the view is rendered and measured with: the settings'
-    /// camera at the fixed render size (never the panes' size on screen).
+    /// The perspective camera the view is rendered and measured with: the camera of the
+    /// path's current frame at the fixed render size (never the panes' size on screen).
     pub fn render_camera(&self) -> Perspective {
+        self.sized(self.frame_camera(), self.perspective_resolution)
+    }
+
+    /// The camera of the path's current frame (frame 0: the settings' camera itself),
+    /// at the settings' camera's size: what every pane shows, CPU and GPU alike.
+    pub fn frame_camera(&self) -> Perspective {
+        self.motion.path().camera(&self.camera, self.motion.frame)
+    }
+
+    /// `cam` at `width` pixels across, its height from the panes' aspect.
+    pub fn sized(&self, cam: Perspective, width: usize) -> Perspective {
         let (aw, ah) = self.aspect.ratio();
-        let w = self.perspective_resolution.clamp(8, 8192);
+        let w = width.clamp(8, 8192);
         Perspective {
             width: w,
             height: (w * ah).div_ceil(aw).max(8),
-            ..self.camera
+            ..cam
         }
     }
 

@@ -33,6 +33,8 @@ struct RenderKey {
     base: bool,
     /// The shadows the panes show (their figures' identity).
     shadows: Option<DataId>,
+    /// The camera path plays: the reference pane's spp and seed of the frame.
+    play: Option<(u32, u64)>,
 }
 
 /// What a request to the converging job was made for (not sent again while it runs or
@@ -96,6 +98,10 @@ pub struct Wanted {
     pub pictures: bool,
     /// The texel-aligned panes show these shadows.
     pub shadows: Option<Arc<crate::app::jobs::data::PaneShadows>>,
+    /// The perspective view's camera path plays: the reference pane is supersampled
+    /// with these samples per pixel and this seed in each frame (rendered with the
+    /// methods), and the converging reference and the figures wait for a pause.
+    pub play: Option<(u32, u64)>,
 }
 
 impl Wanted {
@@ -411,7 +417,7 @@ impl Work {
     /// Submit whatever is wanted and not computed or running yet.
     pub fn submit(&mut self, s: &Settings, want: Wanted) {
         self.shadowed = want.shadows.as_ref().and_then(|p| p.perspective.clone());
-        self.submit_reference(s, &want.view);
+        self.submit_reference(s, &want.view, want.play.is_some());
         self.submit_bakes(&want.bakes());
         let Some(l) = &self.loaded else { return };
         let data = l.data_key();
@@ -433,8 +439,9 @@ impl Work {
             spp: s.spp,
             exposure: s.exposure,
             heat_scale: s.heat_scale,
-            base: want.pictures,
+            base: want.pictures && want.play.is_none(),
             shadows: want.shadows.as_ref().map(|p| p.id),
+            play: want.play,
         };
         // With GPU panes the CPU render only feeds the labels' errors: wait until the
         // settings rest for a moment, so that it does not take the cores from the
@@ -469,8 +476,9 @@ impl Work {
                 spp: s.spp,
                 exposure: s.exposure,
                 heat_scale: s.heat_scale,
-                base: want.pictures,
+                base: want.pictures && want.play.is_none(),
                 shadows: want.shadows,
+                play: want.play,
             });
         }
         // The plot has a curve for every method: it waits for every bake.
@@ -542,9 +550,10 @@ impl Work {
 impl Work {
     /// Perspective view: the next batch of the reference, or its figures measured again
     /// (new method images, exposure or heatmap scale), or nothing when it is done or a
-    /// request runs. A restart waits until the view has rested for a moment.
-    fn submit_reference(&mut self, s: &Settings, view: &ViewKey) {
-        let (Some(_), ViewKey::Perspective(cam)) = (&self.loaded, view) else {
+    /// request runs. A restart waits until the view has rested for a moment; nothing
+    /// while the camera path plays (`playing`).
+    fn submit_reference(&mut self, s: &Settings, view: &ViewKey, playing: bool) {
+        let (Some(_), ViewKey::Perspective(cam), false) = (&self.loaded, view, playing) else {
             self.converging = false;
             return;
         };

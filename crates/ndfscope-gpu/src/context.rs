@@ -7,6 +7,9 @@
 const MAX_ARRAY_LAYERS: u32 = 2048;
 /// Largest 2D texture asked for: maps up to `map::MAX_SIDE` texels wide.
 const MAX_SIDE: u32 = 16384;
+/// Largest storage buffer asked for: an environment's prefilter ladder (1 GiB holds
+/// that of a 4096 x 2048 environment; wgpu's default, 128 MiB, of about 1024 x 512).
+const MAX_STORAGE: u64 = 1 << 30;
 
 /// Errors of the GPU renderer.
 #[derive(Debug, thiserror::Error)]
@@ -27,13 +30,18 @@ pub fn required_features() -> wgpu::Features {
 }
 
 /// Limits the renderer needs from `adapter`: the defaults, with as many texture array
-/// layers (up to 2048) and as large 2D textures (up to 16384) as the adapter offers.
+/// layers (up to 2048), as large 2D textures (up to 16384) and storage buffers (up to
+/// 1 GiB, not below the defaults) as the adapter offers.
 pub fn required_limits(adapter: &wgpu::Adapter) -> wgpu::Limits {
     let a = adapter.limits();
+    let d = wgpu::Limits::default();
+    let storage = a.max_storage_buffer_binding_size.min(MAX_STORAGE);
     wgpu::Limits {
         max_texture_array_layers: a.max_texture_array_layers.min(MAX_ARRAY_LAYERS),
         max_texture_dimension_2d: a.max_texture_dimension_2d.min(MAX_SIDE),
-        ..wgpu::Limits::default()
+        max_storage_buffer_binding_size: storage.max(d.max_storage_buffer_binding_size),
+        max_buffer_size: a.max_buffer_size.min(MAX_STORAGE).max(d.max_buffer_size),
+        ..d
     }
 }
 

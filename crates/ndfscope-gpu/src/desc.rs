@@ -27,6 +27,30 @@ pub enum View {
     Perspective(Perspective),
 }
 
+/// How the pane is lit: as [`Prepared`](ndfscope_core::render::Prepared) says on the
+/// CPU (its `shadowing` and `environment`), with the data uploaded to the renderer
+/// beforehand. A pane whose data is not there is not drawn (black, `render_radiance`
+/// false).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Light {
+    /// The shading's light, unshadowed.
+    #[default]
+    Direction,
+    /// The shading's light with shadows (`render::shadowed`): the ground truth shades
+    /// each level-0 texel with its true visibility V_x
+    /// ([`GpuRenderer::set_shadows`](crate::GpuRenderer::set_shadows)); a method's pane
+    /// multiplies its shading by visibility method `vis`'s V^ pyramid
+    /// ([`GpuRenderer::set_visibility`](crate::GpuRenderer::set_visibility)), at level k
+    /// in the texel-aligned view, at the method's own taps in the perspective view.
+    Shadowed { vis: &'static str },
+    /// The environment of
+    /// [`GpuRenderer::set_environment`](crate::GpuRenderer::set_environment) instead of
+    /// the shading's light (`Prepared::lit_by`): the ground truth sums each texel's
+    /// shading over the environment's texels, a method reads it its own way
+    /// (`Texel::env_radiance`, as its `EnvRead` declares).
+    Environment,
+}
+
 /// What colours the pane shows.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Display {
@@ -49,4 +73,6 @@ pub struct PaneDesc {
     pub display: Display,
     pub width: u32,
     pub height: u32,
+    /// How the pane is lit.
+    pub light: Light,
 }

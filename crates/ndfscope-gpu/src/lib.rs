@@ -7,11 +7,15 @@
 //! Split the way rerun's re_renderer is: resources are owned by renderers, panes only
 //! describe what to draw.
 //! - `context`: the device (headless creation, required features and limits, errors);
-//! - `desc`: what a pane draws ([`PaneDesc`], [`PaneSource`], [`View`], [`Display`]);
+//! - `desc`: what a pane draws ([`PaneDesc`], [`PaneSource`], [`View`], [`Display`],
+//!   [`Light`]);
 //! - `pyramids`: the pyramids on the GPU (the surface's normals and albedo, each
 //!   method's parameter array);
 //! - `renderers`: one renderer per kind of pass (method panes; the ground truth with its
 //!   reduction passes; the display and the blit);
+//! - `lights`: what a pane is lit with besides the shading's light: the shadows (V_x and
+//!   visibility methods' V^ pyramids) and an environment (its texels, SH coefficients
+//!   and prefilter ladder in storage buffers);
 //! - `panes`: a pane's offscreen images and uniform buffers;
 //! - `uniforms`: the uniform blocks as named structs mirrored field for field in WGSL
 //!   (tested against the WGSL);
@@ -28,11 +32,22 @@
 //! method_diffuse(p, l)`) + `pane.wgsl` (bindings and the entry point, both views); the
 //! ground truth is `common.wgsl` + `supersampled.wgsl`; the reduction step is
 //! `reduce.wgsl`; the display and the blit are `common.wgsl` + `display.wgsl` /
-//! `blit.wgsl`. A new method needs its WGSL file beside its Rust file
-//! (`MethodInfo::wgsl`) and its line in `METHODS`. Perspective panes compute the level of
-//! detail from the analytic hits of the neighbouring pixels (as `render::lod_at`, no
-//! hardware derivatives) and interpolate with 8 explicit `textureLoad`s (as
-//! `render::trilinear_taps`; hardware filtering weights have too few bits on real GPUs).
+//! `blit.wgsl`. The method passes and the ground truth come in three lights, each its own
+//! pipeline ([`Light`]; the shading's made at once, the others when first drawn): the
+//! method pass ends with `pane_light.wgsl`, `pane_shadowed.wgsl` (the shading times the
+//! pane's V^, at level k or at the kernel's taps, as `render::shadowed`) or `env.wgsl` +
+//! `pane_env.wgsl` + the method's reads of the environment (composed from its
+//! `EnvRead`: its lobes' prefiltered lookups through `fn method_lobe`, its SH series
+//! summed over the texels, or the quadrature of its own lobe), and the ground truth with
+//! `gt_light.wgsl`, `gt_shadowed.wgsl` (V_x) or `gt_env.wgsl` (the sum over the
+//! environment's texels). Under an environment every sum over its texels is cut into
+//! passes of a chunk each, added up in a storage buffer: lavapipe silently ends an
+//! invocation's loops after 65535 iterations in all. A new method needs its WGSL file
+//! beside its Rust file (`MethodInfo::wgsl`) and its line in `METHODS`. Perspective
+//! panes compute the level of detail from the analytic hits of the neighbouring pixels
+//! (as `render::lod_at`, no hardware derivatives) and interpolate with 8 explicit
+//! `textureLoad`s (as `render::trilinear_taps`; hardware filtering weights have too few
+//! bits on real GPUs).
 //! Methods whose parameters filter linearly are evaluated once on the interpolated
 //! parameters, the others (vmf) per tap and blended. The camera frame is computed on the
 //! CPU by `Perspective::frame` and passed in, and the camera's size is the pane's.
@@ -47,7 +62,11 @@
 //! `1e-3` against the CPU (texel-aligned levels 0 and 2, and a perspective view); the
 //! texel-aligned ground truth to `1e-4 * peak + 1e-5`; the supersampled ground truth (a
 //! different random pattern) statistically, against a 1024-spp CPU estimate. Measured on
-//! lavapipe: at most 1.6e-4 absolute for peaks near 10, relative RMSE at most 7e-6.
+//! lavapipe: at most 1.6e-4 absolute for peaks near 10, relative RMSE at most 7e-6. With
+//! shadows and under an environment the same tolerances hold (tests/gpu.rs; EWA's
+//! kernel, cut at r^2 = 1, lets a tap fall on either side of the cut: 0.5% of the values
+//! may be beyond them there): measured on lavapipe at most 1.6% (shadows) and 0.6%
+//! (environment) of the bound, relative RMSE at most 5e-6 (EWA aside).
 //!
 //! # Display
 //! A texel-aligned pane wraps around the map like the perspective view tiles it. An
@@ -57,6 +76,7 @@
 
 mod context;
 mod desc;
+mod lights;
 mod measure;
 mod panes;
 mod pipelines;
@@ -70,7 +90,7 @@ mod uniforms;
 mod vis;
 
 pub use context::{GpuContext, GpuError, required_features, required_limits};
-pub use desc::{Display, PaneDesc, PaneSource, View};
+pub use desc::{Display, Light, PaneDesc, PaneSource, View};
 pub use measure::{GpuMeasure, GpuPane, NotDrawn, departure, one_clock};
 pub use renderer::GpuRenderer;
 pub use shaders::{COMMON_WGSL, method_shader_source};

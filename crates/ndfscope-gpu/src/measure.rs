@@ -3,7 +3,7 @@
 //! CPU's references (`render --renderer gpu` and the app's cost-curve window).
 
 use crate::timing::{PassTime, clock_of};
-use crate::{Display, GpuRenderer, PaneDesc, PaneSource, View};
+use crate::{Display, GpuRenderer, Light, PaneDesc, PaneSource, View};
 use ndfscope_core::measure::cost_curve::CostPoint;
 use ndfscope_core::measure::noisy::{Noisy, debiased_rel_rmse};
 use ndfscope_core::measure::reference::PixelReference;
@@ -12,12 +12,17 @@ use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::{lobes::Shading, render::Lookup, render::Perspective};
 
-/// A renderer of its own on a device, with the surface uploaded.
+/// A renderer of its own on a device, with the surface uploaded, lit as the surface
+/// is: with its shadows (`Prepared::shadowing`, the panes' visibility method on every
+/// method) or its environment (`Prepared::environment`).
 pub struct GpuMeasure {
     device: wgpu::Device,
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
     r: GpuRenderer,
+    light: Light,
+    /// Why the surface cannot be drawn as the CPU draws it, if it cannot.
+    refused: Option<String>,
 }
 
 /// The GPU renderer drew nothing (it has no pipeline for the method).
@@ -43,11 +48,30 @@ impl GpuMeasure {
     ) -> GpuMeasure {
         let mut r = GpuRenderer::new(&device, wgpu::TextureFormat::Rgba8Unorm);
         r.set_surface(&device, &queue, prepared);
+        let mut light = Light::Direction;
+        let mut refused = None;
+        if let Some(sh) = &prepared.shadowing {
+            match r.set_shadowing(&device, &queue, sh) {
+                Some(vis) if !sh.visibility_only => light = Light::Shadowed { vis },
+                _ => {
+                    refused =
+                        Some("a shadowed surface without a visibility method on its panes".into())
+                }
+            }
+        }
+        if let Some(env) = &prepared.environment {
+            match r.set_environment(&device, env) {
+                Ok(()) => light = Light::Environment,
+                Err(e) => refused = Some(e),
+            }
+        }
         GpuMeasure {
             device,
             queue,
             info,
             r,
+            light,
+            refused,
         }
     }
 
@@ -80,7 +104,14 @@ impl GpuMeasure {
         )
     }
 
-    fn desc(source: PaneSource, s: &Shading, cam: &Perspective, spp: usize, seed: u64) -> PaneDesc {
+    fn desc(
+        &self,
+        source: PaneSource,
+        s: &Shading,
+        cam: &Perspective,
+        spp: usize,
+        seed: u64,
+    ) -> PaneDesc {
         PaneDesc {
             source,
             view: View::Perspective(*cam),
@@ -91,11 +122,15 @@ impl GpuMeasure {
             display: Display::Radiance,
             width: cam.width as u32,
             height: cam.height as u32,
+            light: self.light,
         }
     }
 
     /// Draw pane 0 as `d` once and read it back (not timed).
     fn draw(&mut self, d: &PaneDesc) -> Result<Planes, NotDrawn> {
+        if let Some(why) = &self.refused {
+            return Err(NotDrawn(why.clone()));
+        }
         let (dev, q) = (&self.device, &self.queue);
         let mut enc = dev.create_command_encoder(&Default::default());
         if !self.r.render_radiance(dev, q, &mut enc, 0, d, None) {
@@ -107,6 +142,9 @@ impl GpuMeasure {
 
     /// Draw pane 0 as `d`, time its radiance pass, and read it back.
     fn draw_timed(&mut self, d: &PaneDesc) -> Result<(Planes, PassTime), NotDrawn> {
+        if let Some(why) = &self.refused {
+            return Err(NotDrawn(why.clone()));
+        }
         let (dev, q) = (&self.device, &self.queue);
         let time = self
             .r
@@ -130,7 +168,7 @@ impl GpuMeasure {
         let mut n = 1;
         while n < pixel.spp {
             progress(&format!("GPU supersampling at {n} spp"));
-            let d = Self::desc(
+            let d = self.desc(
                 PaneSource::GroundTruth,
                 s,
                 cam,
@@ -164,14 +202,15 @@ impl GpuMeasure {
         let (dev, q) = (&self.device, &self.queue);
         self.r.set_bake(dev, q, prepared, baked);
         let id = baked.method.info().id;
-        let d = Self::desc(PaneSource::Method(id), s, cam, 1, 1);
+        let d = self.desc(PaneSource::Method(id), s, cam, 1, 1);
         let (image, time) = self.draw_timed(&d)?;
         let rule_image = if cam.lookup == Lookup::Hardware && baked.method.linear() {
             let rule = Perspective {
                 lookup: Lookup::Probes,
                 ..*cam
             };
-            Some(self.draw(&Self::desc(PaneSource::Method(id), s, &rule, 1, 1))?)
+            let d = self.desc(PaneSource::Method(id), s, &rule, 1, 1);
+            Some(self.draw(&d)?)
         } else {
             None
         };

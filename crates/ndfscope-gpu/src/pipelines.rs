@@ -220,6 +220,35 @@ pub(crate) fn dispatch_8x8_timed(
     pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
 }
 
+/// [`dispatch_8x8_timed`] once per dynamic offset of `offsets` (the group's one dynamic
+/// binding), in one compute pass; once without an offset when `offsets` is empty.
+pub(crate) fn dispatch_8x8_passes(
+    encoder: &mut wgpu::CommandEncoder,
+    pipeline: &wgpu::ComputePipeline,
+    group: &wgpu::BindGroup,
+    (w, h): (u32, u32),
+    stamps: Option<&wgpu::QuerySet>,
+    offsets: &[u32],
+) {
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: None,
+        timestamp_writes: stamps.map(|q| wgpu::ComputePassTimestampWrites {
+            query_set: q,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: Some(1),
+        }),
+    });
+    pass.set_pipeline(pipeline);
+    if offsets.is_empty() {
+        pass.set_bind_group(0, group, &[]);
+        pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+    }
+    for &o in offsets {
+        pass.set_bind_group(0, group, &[o]);
+        pass.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
+    }
+}
+
 /// A render pass into one colour target, cleared to black first.
 pub(crate) fn cleared_pass<'e>(
     encoder: &'e mut wgpu::CommandEncoder,
@@ -242,4 +271,18 @@ pub(crate) fn cleared_pass<'e>(
         occlusion_query_set: None,
         multiview_mask: None,
     })
+}
+
+/// A read-only storage buffer (compute stage).
+pub(crate) fn read_storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
 }

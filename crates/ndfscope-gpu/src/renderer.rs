@@ -1,17 +1,21 @@
 //! [`GpuRenderer`]: the facade the app and the tests use. It holds the pyramids on the
-//! GPU, one renderer per kind of pass and the panes' images, and routes each pane to
-//! its renderers.
+//! GPU, the shadows and the environment, one renderer per kind of pass and the panes'
+//! images, and routes each pane to its renderers.
 
-use crate::desc::{Display, PaneDesc, PaneSource};
+use crate::desc::{Display, Light, PaneDesc, PaneSource};
+use crate::lights::{GpuEnvironment, GpuShadows, Lit};
 use crate::panes::PaneTargets;
 use crate::pyramids::GpuPyramids;
 use crate::renderers::display::DisplayRenderer;
 use crate::renderers::ground_truth::GroundTruthRenderer;
 use crate::renderers::method::MethodRenderer;
+use crate::shaders::LightKind;
 use crate::textures::read_texture;
+use ndfscope_core::lighting::Lighting;
 use ndfscope_core::methods::Baked;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
+use ndfscope_core::render::shadowed::Shadowing;
 
 /// The renderer: the surface's and the methods' textures, the pipelines, and the panes.
 pub struct GpuRenderer {
@@ -21,6 +25,8 @@ pub struct GpuRenderer {
     ground_truth: GroundTruthRenderer,
     display: DisplayRenderer,
     panes: Vec<Option<PaneTargets>>,
+    shadows: GpuShadows,
+    environment: Option<GpuEnvironment>,
 }
 
 impl GpuRenderer {
@@ -33,6 +39,8 @@ impl GpuRenderer {
             ground_truth: GroundTruthRenderer::new(device),
             display: DisplayRenderer::new(device, output_format),
             panes: Vec::new(),
+            shadows: GpuShadows::default(),
+            environment: None,
         }
     }
 
@@ -42,10 +50,90 @@ impl GpuRenderer {
     }
 
     /// Upload the surface: level-0 normals and the albedo pyramid. Drops the methods'
-    /// pyramids (they belong to the old surface) and the ground truth levels.
+    /// pyramids, the shadows (they belong to the old surface) and the ground truth
+    /// levels; keeps the environment.
     pub fn set_surface(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, prepared: &Prepared) {
         self.pyramids.set_surface(device, queue, prepared);
+        self.shadows = GpuShadows::default();
         self.ground_truth.forget_levels();
+    }
+
+    /// Upload the shadows' truth: V_x of every level-0 texel under the light (row-major,
+    /// of the surface's size; `Shadowing::truth`), which a ground-truth pane lit as
+    /// [`Light::Shadowed`] shades with. Panics without a surface or at another size.
+    pub fn set_shadows(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, truth: &[f32]) {
+        let s = self
+            .pyramids
+            .surface()
+            .expect("a surface before its shadows");
+        self.shadows
+            .set_truth(device, queue, (s.map_w, s.map_h), truth);
+    }
+
+    /// Upload visibility method `vis`'s V^ (one channel a level): `levels[i]` is level
+    /// `first + i` of the surface's pyramid (the whole pyramid, level 0 first, for the
+    /// perspective view; level k alone serves the texel-aligned view at k), replacing
+    /// the one of the same id. A method's pane lit as `Light::Shadowed { vis }`
+    /// multiplies by it. Panics without a surface, or for a level of another size.
+    pub fn set_visibility(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        vis: &'static str,
+        first: usize,
+        levels: &[Planes],
+    ) {
+        let s = self
+            .pyramids
+            .surface()
+            .expect("a surface before its shadows");
+        let size = (s.map_w, s.map_h);
+        self.shadows
+            .set_vis(device, queue, vis, size, s.levels as u32, first, levels);
+    }
+
+    /// Upload a shadowed surface's shadows (`Prepared::shadowing`): its truth, and its
+    /// panes' visibility method's pyramid where it has one; the method's id, which a
+    /// pane names in `Light::Shadowed` to be drawn as the CPU draws that surface.
+    pub fn set_shadowing(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        sh: &Shadowing,
+    ) -> Option<&'static str> {
+        self.set_shadows(device, queue, &sh.truth);
+        let (id, levels) = sh.panes.as_ref()?;
+        self.set_visibility(device, queue, id, 0, levels);
+        Some(id)
+    }
+
+    /// Forget the shadows (the panes lit as `Light::Shadowed` are not drawn).
+    pub fn clear_shadows(&mut self) {
+        self.shadows = GpuShadows::default();
+    }
+
+    /// Whether the shadows' truth is uploaded, and visibility method `vis`'s V^ when
+    /// given.
+    pub fn has_shadows(&self, vis: Option<&str>) -> bool {
+        self.shadows.truth.is_some() && vis.is_none_or(|v| self.shadows.vis.contains_key(v))
+    }
+
+    /// Upload an environment (`Prepared::environment`), replacing the last one: panes
+    /// lit as [`Light::Environment`] read it. An error when its prefilter ladder is
+    /// larger than a storage buffer may bind on this device.
+    pub fn set_environment(&mut self, device: &wgpu::Device, env: &Lighting) -> Result<(), String> {
+        self.environment = Some(GpuEnvironment::new(device, env)?);
+        Ok(())
+    }
+
+    /// Forget the environment.
+    pub fn clear_environment(&mut self) {
+        self.environment = None;
+    }
+
+    /// Whether an environment is uploaded.
+    pub fn has_environment(&self) -> bool {
+        self.environment.is_some()
     }
 
     /// Upload one method's pyramid, replacing the one of the same id.
@@ -109,7 +197,8 @@ impl GpuRenderer {
 
     /// Record pane `pane`'s radiance pass alone (what the cost curve times), writing
     /// timestamps 0 and 1 of `stamps` at its beginning and end when given; false when
-    /// nothing was drawn (no surface, or a method without a pyramid).
+    /// nothing was drawn (no surface, a method without a pyramid, or a light whose data
+    /// is not uploaded).
     pub fn render_radiance(
         &mut self,
         device: &wgpu::Device,
@@ -125,14 +214,49 @@ impl GpuRenderer {
         let Some(s) = self.pyramids.surface() else {
             return false;
         };
+        let is_gt = desc.source == PaneSource::GroundTruth;
+        // The light's pipelines, its bindings and its data's generation.
+        let mut env = None;
+        let (kind, resources, generation) = match desc.light {
+            Light::Direction => (LightKind::Direction, Vec::new(), 0),
+            Light::Shadowed { vis } => {
+                let view = if is_gt {
+                    self.shadows.truth.as_ref()
+                } else {
+                    self.shadows.vis.get(vis)
+                };
+                let Some(view) = view else {
+                    return false;
+                };
+                let binding = if is_gt { 6 } else { 5 };
+                (
+                    LightKind::Shadowed,
+                    vec![(binding, wgpu::BindingResource::TextureView(view))],
+                    self.shadows.generation,
+                )
+            }
+            Light::Environment => {
+                let Some(e) = &self.environment else {
+                    return false;
+                };
+                env = Some(e);
+                (LightKind::Environment, e.resources().to_vec(), e.generation)
+            }
+        };
+        let lit = Lit {
+            kind,
+            generation,
+            resources,
+            env,
+        };
         match desc.source {
             PaneSource::Method(id) => self.pyramids.method(id).is_some_and(|py| {
                 self.methods
-                    .render(device, queue, encoder, id, desc, s, py, p, stamps)
+                    .render(device, queue, encoder, id, desc, s, py, p, stamps, &lit)
             }),
             PaneSource::GroundTruth => {
                 self.ground_truth
-                    .render(device, queue, encoder, desc, s, p, stamps);
+                    .render(device, queue, encoder, desc, s, p, stamps, &lit);
                 true
             }
         }

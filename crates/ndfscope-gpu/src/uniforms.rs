@@ -1,8 +1,8 @@
 //! The uniform blocks, as Rust structs that mirror their WGSL structs field for field
 //! (same names, same order, same types, no implicit padding on either side): the pane
 //! block of the radiance passes (common.wgsl's `PaneUniforms`), the display block
-//! (display.wgsl's `DisplayUniforms`) and the visibility passes' block
-//! (vis_bindings.wgsl's `VisUniform`). The tests below parse the WGSL and compare names,
+//! (display.wgsl's `DisplayUniforms`), the environment's block (env.wgsl's
+//! `EnvUniforms`) and the visibility passes' block (vis_bindings.wgsl's `VisUniform`). The tests below parse the WGSL and compare names,
 //! order, offsets, types and size. Flags are `u32` (WGSL has no host-shareable bool).
 
 use crate::desc::{Display, PaneDesc, View};
@@ -220,6 +220,33 @@ uniform_struct! {
         vsm_bleeding: f32,
         pad0: u32,
         pad1: u32,
+    }
+}
+
+uniform_struct! {
+    /// An environment's sizes (src/env.rs).
+    pub(crate) struct EnvUniforms {
+        /// The clipped texels with non-zero power.
+        texels: u32,
+        /// The prefilter ladder's levels (E' itself after them).
+        levels: u32,
+        /// The top level's kappa.
+        top_kappa: f32,
+        pad0: u32,
+    }
+}
+
+uniform_struct! {
+    /// One pass of a pane lit by an environment (src/lights.rs): its chunk of the
+    /// environment's texels.
+    pub(crate) struct EnvPass {
+        /// The texels of this pass: first .. end.
+        first: u32,
+        end: u32,
+        /// The pass's index.
+        chunk: u32,
+        /// The last pass writes the radiance.
+        last: u32,
     }
 }
 

@@ -203,6 +203,9 @@ pub struct RenderRequest {
     /// Texel-aligned view at the shadows' level: each method's radiance times its
     /// visibility, the reference the shadowed ground truth.
     pub shadows: Option<Arc<crate::app::jobs::data::PaneShadows>>,
+    /// Perspective view while its camera path plays: the reference pane is rendered
+    /// here too, supersampled with these samples per pixel and this seed (the frame's).
+    pub play: Option<(u32, u64)>,
 }
 
 #[derive(Clone)]
@@ -237,6 +240,7 @@ struct CacheKey {
     view: ViewKey,
     spp: u32,
     shadows: Option<DataId>,
+    play: Option<(u32, u64)>,
 }
 
 /// Cached float images: radiance depends on the content key, not on exposure.
@@ -279,13 +283,16 @@ fn render_one_unshadowed(q: &RenderRequest, src: Source) -> Result<Planes, Strin
         (Source::GroundTruth, ViewKey::TexelAligned { level }) => {
             Ok(render::ground_truth_texel_aligned(p, &q.shading, level))
         }
-        (Source::GroundTruth, ViewKey::Perspective(cam)) => Ok(render::supersampled_perspective(
-            p,
-            &q.shading,
-            &cam,
-            q.spp as usize,
-            0x5eed,
-        )),
+        (Source::GroundTruth, ViewKey::Perspective(cam)) => {
+            let (spp, seed) = q.play.unwrap_or((q.spp, 0x5eed));
+            Ok(render::supersampled_perspective(
+                p,
+                &q.shading,
+                &cam,
+                spp as usize,
+                seed,
+            ))
+        }
         (Source::Method(i), view) => {
             let b = match &q.bakes[i] {
                 Some(b) => b.as_ref().map_err(Clone::clone)?,
@@ -295,7 +302,12 @@ fn render_one_unshadowed(q: &RenderRequest, src: Source) -> Result<Planes, Strin
                 ViewKey::TexelAligned { level } => {
                     render::method_texel_aligned(p, b, &q.shading, level)
                 }
-                ViewKey::Perspective(cam) => render::method_perspective(p, b, &q.shading, &cam),
+                ViewKey::Perspective(cam) => {
+                    // A shadowed surface: the one of the pane's own visibility method.
+                    let own = q.shadows.as_ref().and_then(|s| s.surface_of(i));
+                    let p = own.filter(|_| p.shadowing.is_some()).unwrap_or(p);
+                    render::method_perspective(p, b, &q.shading, &cam)
+                }
             })
         }
     }
@@ -319,6 +331,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         view: q.view,
         spp: q.spp,
         shadows: q.shadows.as_ref().map(|s| s.id),
+        play: q.play,
     };
     if cache.key.as_ref() != Some(&key) {
         cache.key = Some(key);
@@ -329,7 +342,9 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         ViewKey::Perspective(cam) => Some(cam),
         ViewKey::TexelAligned { .. } => None,
     };
-    let mut order = if perspective.is_some() {
+    // (While the camera path plays the perspective view's reference pane is a frame's
+    // supersampling, rendered here with the methods.)
+    let mut order = if perspective.is_some() && q.play.is_none() {
         Vec::new()
     } else {
         vec![Source::GroundTruth]

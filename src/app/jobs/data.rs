@@ -79,4 +79,19 @@ pub struct PaneShadows {
     pub vis_ids: Vec<&'static str>,
     /// The perspective view's shadowed surface (every pane with the every-pane method).
     pub perspective: Option<(DataId, Arc<Prepared>)>,
+    /// V_x of every level-0 texel under the light (row-major), which the GPU's ground
+    /// truth shades with.
+    pub visibility: Arc<Vec<f32>>,
+    /// The perspective view's shadowed surface of each visibility method its panes use
+    /// (the every-pane one first): a pane renders the one of its own method.
+    pub surfaces: Vec<(&'static str, DataId, Arc<Prepared>)>,
+}
+
+impl PaneShadows {
+    /// The perspective view's shadowed surface of the pane of METHODS index `i` (its own
+    /// visibility method's), when it is made.
+    pub fn surface_of(&self, i: usize) -> Option<&Arc<Prepared>> {
+        let id = self.vis_ids.get(i)?;
+        self.surfaces.iter().find(|s| s.0 == *id).map(|s| &s.2)
+    }
 }

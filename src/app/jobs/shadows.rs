@@ -6,7 +6,7 @@
 //! (`shadows::inspect`). The window (shadows_view.rs) draws the result; with shadows
 //! on, the texel-aligned panes show each method's shading times its visibility and the
 //! reference the shadowed ground truth, and the perspective view renders the shadowed
-//! surface ([`PaneShadows`]).
+//! surface of each pane's visibility method ([`PaneShadows`]), on the CPU or the GPU.
 
 use crate::app::jobs::compute::Loaded;
 use crate::app::jobs::data::PaneShadows;
@@ -21,7 +21,7 @@ use ndfscope_core::methods::METHODS;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::render::ground_truth_texel_aligned;
-use ndfscope_core::render::shadowed::Shadowing;
+use ndfscope_core::render::shadowed::{Shadowing, visibility_pyramid};
 use ndfscope_core::shadows::Heights;
 use ndfscope_core::shadows::vis::{
     HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map, vis_by_id,
@@ -39,12 +39,13 @@ pub struct FigureKey {
 }
 
 /// What one request asks for: the figures, the texel inspected (level, texel), and the
-/// shadowed surface of the perspective view with this visibility method on its panes.
+/// shadowed surfaces of the perspective view with these visibility methods on its panes
+/// (the every-pane one first).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShadowKey {
     pub figures: FigureKey,
     pub texel: Option<(usize, [usize; 2])>,
-    pub perspective: Option<&'static str>,
+    pub perspective: Option<Vec<&'static str>>,
 }
 
 pub struct ShadowRequest {
@@ -76,8 +77,13 @@ pub struct ShadowOutcome {
     /// The figures' measurement (the truth, the ground truth and every method).
     pub seconds: f64,
     /// The perspective view's shadowed surface (V_x on its references' texels, the
-    /// visibility method's V^ on its panes) and its identity, when asked for.
+    /// every-pane visibility method's V^ on its panes) and its identity, when asked for.
     pub perspective: Option<(DataId, Arc<Prepared>)>,
+    /// The shadowed surface of each visibility method asked for (the every-pane one
+    /// first), with its identity.
+    pub surfaces: Vec<(&'static str, DataId, Arc<Prepared>)>,
+    /// V_x of every level-0 texel under the light (row-major).
+    pub visibility: Arc<Vec<f32>>,
 }
 
 /// A one-channel plane in [0, 1] as a grey picture.
@@ -94,8 +100,10 @@ struct JobCache {
     map: Option<MapShadows>,
     /// The figures, their identity, pictures and the seconds they took.
     figures: Option<(FigureKey, DataId, Arc<ShadowFigures>, Vec<ColorImage>, f64)>,
-    /// The perspective view's shadowed surface: for (map, shading, method).
-    shadowed: Option<((DataId, Shading, &'static str), DataId, Arc<Prepared>)>,
+    /// V_x under the light: for (map, shading).
+    visibility: Option<((DataId, Shading), Arc<Vec<f32>>)>,
+    /// The perspective view's shadowed surfaces: for (map, shading, method).
+    shadowed: Vec<((DataId, Shading, &'static str), DataId, Arc<Prepared>)>,
 }
 
 fn run(
@@ -164,6 +172,17 @@ fn run(
         cache.figures = Some((fk.clone(), DataId::fresh(), f, images, took));
     }
     let (_, id, figures, images, took) = cache.figures.as_ref().expect("made above");
+    let lit = (fk.map, fk.shading);
+    if cache.visibility.as_ref().map(|v| &v.0) != Some(&lit) {
+        let made = guarded("visibility", || {
+            ndfscope_core::shadows::horizon::visibility(&ms.heights, fk.shading.l(), hs.radius).data
+        });
+        match made {
+            Ok(v) => cache.visibility = Some((lit, Arc::new(v))),
+            Err(e) => return Some(Err(e)),
+        }
+    }
+    let visibility = cache.visibility.as_ref().expect("made above").1.clone();
     let texel = q.key.texel.map(|(k, [i, j])| {
         guarded("texel shadows", || {
             texel_shadows(
@@ -180,25 +199,30 @@ fn run(
         })
         .and_then(|r| r.map_err(|e| e.to_string()))
     });
-    let perspective = match q.key.perspective {
-        Some(id) => {
-            let want = (fk.map, fk.shading, id);
-            if cache.shadowed.as_ref().map(|c| &c.0) != Some(&want) {
-                q.progress
-                    .set("the perspective view's shadowed surface", 0.9);
-                let made = guarded("shadowed surface", || {
-                    shadowed_surface(p, ms, &hs, &fk.shading, id)
-                });
-                match made {
-                    Ok(Ok(sp)) => cache.shadowed = Some((want, DataId::fresh(), Arc::new(sp))),
-                    Ok(Err(e)) => return Some(Err(e.to_string())),
-                    Err(e) => return Some(Err(e)),
-                }
-            }
-            cache.shadowed.as_ref().map(|(_, i, sp)| (*i, sp.clone()))
+    // The surfaces asked for, kept (or made) in the order asked.
+    let mut surfaces = Vec::new();
+    for &vis in q.key.perspective.iter().flatten() {
+        let want = (fk.map, fk.shading, vis);
+        if let Some(c) = cache.shadowed.iter().find(|c| c.0 == want) {
+            surfaces.push((vis, c.1, c.2.clone()));
+            continue;
         }
-        None => None,
-    };
+        q.progress
+            .set("the perspective view's shadowed surface", 0.9);
+        let made = guarded("shadowed surface", || {
+            shadowed_surface(p, ms, &hs, &visibility, &fk.shading, vis)
+        });
+        match made {
+            Ok(Ok(sp)) => surfaces.push((vis, DataId::fresh(), Arc::new(sp))),
+            Ok(Err(e)) => return Some(Err(e.to_string())),
+            Err(e) => return Some(Err(e)),
+        }
+    }
+    cache.shadowed = surfaces
+        .iter()
+        .map(|(v, i, sp)| ((fk.map, fk.shading, *v), *i, sp.clone()))
+        .collect();
+    let perspective = surfaces.first().map(|(_, i, sp)| (*i, sp.clone()));
     q.progress.set("done", 1.0);
     Some(Ok(ShadowOutcome {
         key: q.key.clone(),
@@ -211,20 +235,23 @@ fn run(
         texel,
         seconds: *took,
         perspective,
+        surfaces,
+        visibility,
     }))
 }
 
-/// The surface `p` shadowed under the shading's light: V_x on every reference's texel,
-/// visibility method `id`'s V^ pyramid on the methods' renders.
+/// The surface `p` shadowed under the shading's light: V_x (`truth`) on every
+/// reference's texel, visibility method `id`'s V^ pyramid on the methods' renders.
 fn shadowed_surface(
     p: &Prepared,
     ms: &MapShadows,
     hs: &HorizonSettings,
+    truth: &[f32],
     s: &Shading,
     id: &'static str,
 ) -> ndfscope_core::Result<Prepared> {
     let m = vis_by_id(id).expect("a listed method");
-    let sh = Shadowing::with_panes(
+    let pyramid = visibility_pyramid(
         m,
         hs,
         &ShadowMapSettings::default(),
@@ -233,6 +260,11 @@ fn shadowed_surface(
         Some(&ms.horizon),
         s.l(),
     )?;
+    let sh = Shadowing {
+        truth: truth.to_vec(),
+        panes: Some((m.id, pyramid)),
+        visibility_only: false,
+    };
     Ok(p.without_shadowing().with_shadowing(sh))
 }
 
@@ -314,6 +346,19 @@ impl ShadowsState {
             .unwrap_or(self.method)
     }
 
+    /// The visibility methods of the panes of METHODS indices `panes`, the every-pane
+    /// one first, each once: the perspective view's shadowed surfaces.
+    pub fn methods_of(&self, panes: impl IntoIterator<Item = usize>) -> Vec<&'static str> {
+        let mut out = vec![self.method];
+        for i in panes {
+            let m = self.method_of(i);
+            if !out.contains(&m) {
+                out.push(m);
+            }
+        }
+        out
+    }
+
     /// Take a result that came.
     pub fn poll(&mut self) {
         if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
@@ -369,11 +414,11 @@ impl ShadowsState {
         }
         let ids: Vec<&'static str> = (0..METHODS.len()).map(|i| self.method_of(i)).collect();
         let o = self.outcome_for(fk)?;
-        let surface = o.perspective.as_ref().map(|(i, _)| *i);
+        let surfaces: Vec<DataId> = o.surfaces.iter().map(|s| s.1).collect();
         if let Some((id, chosen, p)) = &self.panes
             && *id == o.id
             && *chosen == ids
-            && p.perspective.as_ref().map(|(i, _)| *i) == surface
+            && p.surfaces.iter().map(|s| s.1).eq(surfaces.iter().copied())
         {
             return Some(p.clone());
         }
@@ -394,6 +439,8 @@ impl ShadowsState {
             vis,
             vis_ids: ids.clone(),
             perspective: o.perspective.clone(),
+            visibility: o.visibility.clone(),
+            surfaces: o.surfaces.clone(),
         });
         self.panes = Some((o.id, ids, p.clone()));
         Some(p)

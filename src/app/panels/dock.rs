@@ -1,8 +1,8 @@
 //! The dock: the app's windows (cost curve, shadows, colour, environment, the shortcuts,
-//! a method's explanation, the engine export) open in a side panel beside the panes, as
-//! the inspector does, so that no window covers the panes or their labels. Several open
-//! at once stack in it, the one opened last on top, each under a header with its title
-//! and a close button.
+//! a method's explanation, the engine export, shimmer) open in a side panel beside the
+//! panes, as the inspector does, so that no window covers the panes or their labels.
+//! Several open at once stack in it, the one opened last on top, each under a header
+//! with its title and a close button.
 
 /// A window of the dock.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -14,10 +14,11 @@ pub enum Tool {
     Shortcuts,
     Method,
     Export,
+    Shimmer,
 }
 
 impl Tool {
-    pub const ALL: [Tool; 7] = [
+    pub const ALL: [Tool; 8] = [
         Tool::Cost,
         Tool::Shadows,
         Tool::Colour,
@@ -25,6 +26,7 @@ impl Tool {
         Tool::Shortcuts,
         Tool::Method,
         Tool::Export,
+        Tool::Shimmer,
     ];
 
     /// The title of its header (a method's explanation is titled by its method).
@@ -37,6 +39,7 @@ impl Tool {
             Tool::Shortcuts => "Keyboard shortcuts",
             Tool::Method => "Method",
             Tool::Export => "Export for engine",
+            Tool::Shimmer => "Shimmer",
         }
     }
 }

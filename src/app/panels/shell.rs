@@ -31,6 +31,11 @@ pub const SC_SHADOWS: KeyboardShortcut = key(Key::L);
 pub const SC_COLOUR: KeyboardShortcut = key(Key::A);
 pub const SC_ENV: KeyboardShortcut = key(Key::E);
 pub const SC_HELP: KeyboardShortcut = key(Key::F1);
+pub const SC_SHIMMER: KeyboardShortcut = key(Key::M);
+/// Play and pause the perspective view's camera path; step a frame either way.
+pub const SC_PLAY: KeyboardShortcut = key(Key::Space);
+pub const SC_FRAME_PREV: KeyboardShortcut = key(Key::Comma);
+pub const SC_FRAME_NEXT: KeyboardShortcut = key(Key::Period);
 
 /// A shortcut as the menus and the help show it: egui's `format_shortcut` (Ctrl or ⌘
 /// as the platform has it), with the brackets as the keys read.
@@ -51,6 +56,12 @@ pub const SHORTCUTS: &[(&[KeyboardShortcut], &str)] = &[
     (&[SC_PREV, SC_PREV_ALT], "previous (finer) MIP level"),
     (&[SC_VIEW], "toggle texel-aligned / perspective view"),
     (&[SC_HEAT], "toggle error heatmaps"),
+    (
+        &[SC_PLAY],
+        "play or pause the perspective view's camera path",
+    ),
+    (&[SC_FRAME_PREV], "the path's previous frame"),
+    (&[SC_FRAME_NEXT], "the path's next frame"),
     (&[SC_INSPECTOR], "show or hide the lobe inspector"),
     (&[SC_PLOT], "show or hide the error-versus-level plot"),
     (
@@ -60,6 +71,10 @@ pub const SHORTCUTS: &[(&[KeyboardShortcut], &str)] = &[
     (&[SC_SHADOWS], "show or hide the shadows"),
     (&[SC_COLOUR], "show or hide colour that follows the normals"),
     (&[SC_ENV], "show or hide the environment light"),
+    (
+        &[SC_SHIMMER],
+        "show or hide the shimmer of the camera path, measured",
+    ),
     (&[SC_HELP], "the keyboard shortcuts"),
 ];
 
@@ -71,6 +86,7 @@ pub struct Toggles<'a> {
     pub shadows: &'a mut bool,
     pub colour: &'a mut bool,
     pub env: &'a mut bool,
+    pub shimmer: &'a mut bool,
     pub help: &'a mut bool,
 }
 
@@ -84,7 +100,7 @@ struct WindowToggle<'a> {
 
 impl Toggles<'_> {
     /// The windows of the Windows menu and of the toolbar, in their order.
-    fn windows(&mut self) -> [WindowToggle<'_>; 6] {
+    fn windows(&mut self) -> [WindowToggle<'_>; 7] {
         [
             WindowToggle {
                 label: "Inspector",
@@ -126,6 +142,13 @@ impl Toggles<'_> {
                 tip: "light from an environment (a sky, a park, your own HDR): its quadrature \
                       ground truth and every method's one-lookup answer",
                 open: self.env,
+            },
+            WindowToggle {
+                label: "Shimmer",
+                shortcut: SC_SHIMMER,
+                tip: "the camera path's frames measured: every method's temporal-difference \
+                      error against supersampling's, fresh and fixed, and a flicker map",
+                open: self.shimmer,
             },
         ]
     }
@@ -172,6 +195,15 @@ impl Shell<'_> {
             ui.menu_button("Windows", |ui| {
                 for w in self.toggles.windows() {
                     check_item(ui, w.open, w.label, &w.shortcut);
+                }
+            });
+            ui.menu_button("Lessons", |ui| {
+                // The argument of the survey, one step at a time (windows/lessons.rs).
+                for (i, s) in crate::app::windows::lessons::STEPS.iter().enumerate() {
+                    if ui.button(s.title).clicked() {
+                        self.out.push(Action::Lesson(i));
+                        ui.close();
+                    }
                 }
             });
             ui.menu_button("Help", |ui| self.help_menu(ui));
@@ -255,6 +287,9 @@ impl Shell<'_> {
             self.out.push(Action::StepLevel(-1));
         }
         ui.separator();
+        self.motion_items(ui);
+        ui.separator();
+        let s = &mut *self.settings;
         check_item(ui, &mut s.heatmap, "Error heatmaps", &SC_HEAT);
         ui.menu_button("Aspect", |ui| {
             for a in Aspect::ALL {
@@ -276,6 +311,59 @@ impl Shell<'_> {
                 s.gpu_panes = !s.gpu_panes;
                 ui.close();
             }
+        });
+    }
+
+    /// The View menu's playback: play or pause, a step either way, the path and its
+    /// speed (the perspective view's; the transport bar above its panes has the same).
+    fn motion_items(&mut self, ui: &mut egui::Ui) {
+        let s = &mut *self.settings;
+        let perspective = s.view == ViewMode::Perspective;
+        let why = "the camera path moves the perspective view's camera: switch to it (V)";
+        ui.add_enabled_ui(perspective, |ui| {
+            let m = &mut s.motion;
+            let text = if m.playing { "Pause" } else { "Play" };
+            let b = Button::selectable(m.playing, text)
+                .shortcut_text(shortcut_text(ui.ctx(), &SC_PLAY));
+            if ui.add(b).on_disabled_hover_text(why).clicked() {
+                m.playing = !m.playing;
+                ui.close();
+            }
+            for (text, sc, d) in [
+                ("Previous frame", &SC_FRAME_PREV, -1),
+                ("Next frame", &SC_FRAME_NEXT, 1),
+            ] {
+                let b = Button::new(text).shortcut_text(shortcut_text(ui.ctx(), sc));
+                if ui.add(b).on_disabled_hover_text(why).clicked() {
+                    m.playing = false;
+                    m.step(d);
+                    ui.close();
+                }
+            }
+            ui.menu_button("Camera path", |ui| {
+                for k in ndfscope_core::render::paths::PathKind::ALL {
+                    let b = Button::selectable(m.path == k, k.name());
+                    if ui.add(b).on_hover_text(k.describe()).clicked() {
+                        m.set_kind(k);
+                        ui.close();
+                    }
+                }
+                ui.separator();
+                let mut speed = m.speed;
+                if ui
+                    .add(
+                        egui::Slider::new(&mut speed, 0.25..=4.0)
+                            .logarithmic(true)
+                            .text("speed"),
+                    )
+                    .changed()
+                {
+                    m.speed = speed;
+                    m.sanitize();
+                }
+            })
+            .response
+            .on_disabled_hover_text(why);
         });
     }
 

@@ -1,13 +1,16 @@
 //! Panes drawn by the wgpu renderer (`ndfscope_gpu`) through egui paint callbacks: the
 //! renderer lives in eframe's `callback_resources`; each pane adds one callback whose
 //! `prepare` records the pane's passes and whose `paint` blits its image. Pane indices
-//! are stable: the position in METHODS, and METHODS.len() for the ground truth.
+//! are stable: the position in METHODS, and METHODS.len() for the ground truth. With
+//! shadows on, the panes' shadows (the CPU panes' own: V_x, and each pane's visibility
+//! method's V^ at the level shown, or its whole pyramid in the perspective view) are
+//! uploaded once per set, and each pane is drawn lit with them ([`PaneLights`]).
 
 use crate::app::jobs::compute::Loaded;
-use crate::app::jobs::data::{DataId, Source};
+use crate::app::jobs::data::{DataId, PaneShadows, Source};
 use egui_wgpu::wgpu;
 use ndfscope_core::methods::METHODS;
-use ndfscope_gpu::{self as gpu, Display, GpuRenderer, PaneDesc, PaneSource};
+use ndfscope_gpu::{self as gpu, Display, GpuRenderer, Light, PaneDesc, PaneSource};
 use std::sync::Arc;
 
 /// What the app keeps to drive the GPU panes.
@@ -16,6 +19,9 @@ pub struct GpuPanes {
     /// Identities of the uploaded surface and bakes (the app's typed ids).
     surface: Option<DataId>,
     bakes: Vec<Option<DataId>>,
+    /// The shadows uploaded: their identity and the level they are of (None: the
+    /// perspective view's pyramids).
+    shadows: Option<(DataId, Option<usize>)>,
     pub adapter: String,
     /// The renderer while its pipelines are built.
     building: Option<std::sync::mpsc::Receiver<Result<GpuRenderer, String>>>,
@@ -83,6 +89,7 @@ impl GpuPanes {
             state: state.clone(),
             surface: None,
             bakes: Vec::new(),
+            shadows: None,
             building: None,
             started: false,
             ready: false,
@@ -144,9 +151,15 @@ impl GpuPanes {
             return;
         };
         if sid != self.surface {
+            // (The old surface's shadows go with it.)
             r.set_surface(device, queue, prepared);
             self.bakes.clear();
+            self.shadows = None;
+            w.callback_resources.insert(PaneLights::default());
         }
+        let Some(r) = w.callback_resources.get_mut::<GpuRenderer>() else {
+            return;
+        };
         for (i, b) in bakes.iter().enumerate() {
             if let Some(Ok(b)) = b
                 && self.bakes.get(i) != Some(&ids[i])
@@ -156,17 +169,107 @@ impl GpuPanes {
         }
         self.surface = sid;
         self.bakes = ids;
-        match w.callback_resources.get_mut::<Rendered>() {
-            Some(r) => r.generation += 1,
-            None => {
-                w.callback_resources.insert(Rendered {
-                    generation: 1,
-                    ..Default::default()
-                });
+        new_generation(&mut w.callback_resources);
+    }
+
+    /// Upload the panes' shadows when they changed (`shadows`, None: no shadows), for
+    /// the texel-aligned view at `level` or the perspective view (None), once the
+    /// renderer is ready and has the surface; each pane is then lit as the CPU draws it:
+    /// its shading times its own visibility method's V^, the reference shaded with V_x.
+    /// Shadows of another level than the view's are not drawn (as on the CPU).
+    pub fn sync_shadows(&mut self, shadows: Option<&PaneShadows>, level: Option<usize>) {
+        if !self.ready || self.surface.is_none() {
+            return;
+        }
+        let key = shadows.map(|s| (s.id, level));
+        if key == self.shadows {
+            return;
+        }
+        self.shadows = key;
+        let (device, queue) = (&self.state.device, &self.state.queue);
+        let mut w = self.state.renderer.write();
+        let Some(r) = w.callback_resources.get_mut::<GpuRenderer>() else {
+            return;
+        };
+        r.clear_shadows();
+        let mut lights = PaneLights::default();
+        if let Some(ps) = shadows {
+            r.set_shadows(device, queue, &ps.visibility);
+            let drawn = match level {
+                Some(k) if k == ps.level => {
+                    for (i, &vis) in ps.vis_ids.iter().enumerate() {
+                        if !r.has_shadows(Some(vis)) {
+                            r.set_visibility(
+                                device,
+                                queue,
+                                vis,
+                                k,
+                                std::slice::from_ref(&*ps.vis[i]),
+                            );
+                        }
+                    }
+                    true
+                }
+                Some(_) => false,
+                None => {
+                    for (vis, _, sp) in &ps.surfaces {
+                        if let Some((_, pyramid)) =
+                            sp.shadowing.as_ref().and_then(|s| s.panes.as_ref())
+                        {
+                            r.set_visibility(device, queue, vis, 0, pyramid);
+                        }
+                    }
+                    !ps.surfaces.is_empty()
+                }
+            };
+            if drawn {
+                let every = ps.surfaces.first().map_or(ps.vis_ids[0], |s| s.0);
+                for (i, &vis) in ps.vis_ids.iter().enumerate() {
+                    // A pane whose own surface is not made yet: the every-pane one's.
+                    let vis = if r.has_shadows(Some(vis)) { vis } else { every };
+                    lights.0.insert(i, Light::Shadowed { vis });
+                }
+                lights
+                    .0
+                    .insert(METHODS.len(), Light::Shadowed { vis: every });
             }
+        }
+        w.callback_resources.insert(lights);
+        new_generation(&mut w.callback_resources);
+    }
+}
+
+#[cfg(test)]
+impl GpuPanes {
+    /// What pane `pane` was last drawn with, and its radiance read back (blocking).
+    pub fn last_drawn(&self, pane: usize) -> Option<(PaneDesc, ndfscope_core::planes::Planes)> {
+        let w = self.state.renderer.read();
+        let desc = w.callback_resources.get::<Rendered>()?.panes.get(&pane)?.0;
+        let r = w.callback_resources.get::<GpuRenderer>()?;
+        Some((
+            desc,
+            r.read_radiance(&self.state.device, &self.state.queue, pane),
+        ))
+    }
+}
+
+/// Every pane is rendered again (the data changed).
+fn new_generation(resources: &mut egui_wgpu::CallbackResources) {
+    match resources.get_mut::<Rendered>() {
+        Some(r) => r.generation += 1,
+        None => {
+            resources.insert(Rendered {
+                generation: 1,
+                ..Default::default()
+            });
         }
     }
 }
+
+/// How each pane is lit, by pane index (absent: the shading's light), beside the
+/// renderer in eframe's resources.
+#[derive(Default)]
+struct PaneLights(std::collections::HashMap<usize, Light>);
 
 /// What each pane was last rendered with, and the upload generation it saw: a pane
 /// whose description and data did not change is not rendered again (its image stays).
@@ -194,20 +297,28 @@ impl egui_wgpu::CallbackTrait for PaneCallback {
         if resources.get::<Rendered>().is_none() {
             resources.insert(Rendered::default());
         }
+        let mut desc = self.desc;
+        if let Some(l) = resources
+            .get::<PaneLights>()
+            .and_then(|l| l.0.get(&self.index))
+        {
+            desc.light = *l;
+        }
+        let desc = &desc;
         let generation = resources.get::<Rendered>().map_or(0, |r| r.generation);
         let last = resources
             .get::<Rendered>()
             .and_then(|r| r.panes.get(&self.index).copied());
         // An error display reads the reference pane: render it whenever that one is.
         let depends = matches!(self.desc.display, Display::ErrorAgainst { .. });
-        if last == Some((self.desc, generation)) && !depends {
+        if last == Some((*desc, generation)) && !depends {
             return Vec::new();
         }
         if let Some(r) = resources.get_mut::<GpuRenderer>() {
-            r.render(device, queue, encoder, self.index, &self.desc);
+            r.render(device, queue, encoder, self.index, desc);
         }
         if let Some(r) = resources.get_mut::<Rendered>() {
-            r.panes.insert(self.index, (self.desc, generation));
+            r.panes.insert(self.index, (*desc, generation));
         }
         Vec::new()
     }

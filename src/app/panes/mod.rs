@@ -451,8 +451,17 @@ fn metrics_note(app: &AppView) -> String {
     }
 }
 
-/// A pane's picture in `rect`, drawn only inside `clip`.
+/// A pane's picture in `rect`, drawn only inside `clip`; while the camera path plays,
+/// the reference pane's caption says that it is a few samples a frame.
 fn draw_pane(app: &AppView, ui: &egui::Ui, rect: Rect, clip: Rect, src: Source, ppp: f32) {
+    draw_picture(app, ui, rect, clip, src, ppp);
+    if app.playing() && src == Source::GroundTruth {
+        let image = fit(rect, &app.settings.render_camera());
+        crate::app::panes::perspective::playing_caption(app, &ui.painter_at(clip), image);
+    }
+}
+
+fn draw_picture(app: &AppView, ui: &egui::Ui, rect: Rect, clip: Rect, src: Source, ppp: f32) {
     let painter = ui.painter_at(clip);
     painter.rect_filled(clip, 0.0, Color32::from_gray(12));
     let note = |text: &str| {
@@ -471,7 +480,12 @@ fn draw_pane(app: &AppView, ui: &egui::Ui, rect: Rect, clip: Rect, src: Source, 
             Some(Ok(_)) => {}
         }
     }
-    if app.perspective() && crate::app::panes::perspective::draw(app, &painter, rect, src) {
+    // While playing, the reference pane and the heatmaps are the frame's own renders
+    // (drawn as in the other view); paused, the converging reference's.
+    if app.perspective()
+        && !app.playing()
+        && crate::app::panes::perspective::draw(app, &painter, rect, src)
+    {
         return;
     }
     if app.gpu_drawn() && app.loaded.is_some() {
@@ -638,35 +652,8 @@ fn screen_to_texel(
 /// A pane as a paint callback of the GPU renderer.
 fn gpu_pane(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source, ppp: f32) {
     use crate::app::panes::gpu as g;
-    let s = &app.settings;
-    let (view, target) = match s.view {
-        ViewMode::TexelAligned => (
-            ndfscope_gpu::View::TexelAligned {
-                level: s.level,
-                center: glam::Vec2::from(app.center()),
-                zoom: s.zoom,
-            },
-            rect,
-        ),
-        ViewMode::Perspective => {
-            // The render camera's shape; the GPU renders it at the pane's pixels.
-            let target = fit(rect, &s.render_camera());
-            (ndfscope_gpu::View::Perspective(s.camera), target)
-        }
-    };
     let peak = app.rendered.as_ref().map(|r| r.peak).unwrap_or(1.0);
-    let heat = s.heatmap && src != Source::GroundTruth;
-    let desc = ndfscope_gpu::PaneDesc {
-        source: g::source_of(src),
-        view,
-        shading: s.shading,
-        spp: s.spp,
-        seed: 0x5eed,
-        exposure: s.exposure,
-        display: g::display(heat, s.heat_scale, peak),
-        width: (target.width() * ppp).round().max(1.0) as u32,
-        height: (target.height() * ppp).round().max(1.0) as u32,
-    };
+    let (desc, target) = gpu_desc(app.settings, app.center(), src, rect, ppp, peak);
     painter.add(egui_wgpu::Callback::new_paint_callback(
         target,
         g::PaneCallback {
@@ -674,4 +661,63 @@ fn gpu_pane(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source, ppp
             desc,
         },
     ));
+}
+
+/// What a GPU pane draws in `rect` (`center`: the texel-aligned view's centre, `peak`:
+/// the reference's, for the heatmaps), and where. In the perspective view every pane
+/// takes the camera of the path's current frame; while it plays, the reference pane is
+/// supersampled with the play's samples a frame, fresh in every frame.
+pub fn gpu_desc(
+    s: &Settings,
+    center: [f32; 2],
+    src: Source,
+    rect: Rect,
+    ppp: f32,
+    peak: f32,
+) -> (ndfscope_gpu::PaneDesc, Rect) {
+    use crate::app::panes::gpu as g;
+    let (view, target) = match s.view {
+        ViewMode::TexelAligned => (
+            ndfscope_gpu::View::TexelAligned {
+                level: s.level,
+                center: glam::Vec2::from(center),
+                zoom: s.zoom,
+            },
+            rect,
+        ),
+        ViewMode::Perspective => {
+            // The render camera's shape; the GPU renders it at the pane's pixels.
+            let target = fit(rect, &s.render_camera());
+            (ndfscope_gpu::View::Perspective(s.frame_camera()), target)
+        }
+    };
+    let (spp, seed) = match play_reference(s) {
+        Some((spp, seed)) => (spp, seed as u32),
+        None => (s.spp, 0x5eed),
+    };
+    let heat = s.heatmap && src != Source::GroundTruth;
+    let desc = ndfscope_gpu::PaneDesc {
+        source: g::source_of(src),
+        view,
+        shading: s.shading,
+        spp,
+        seed,
+        exposure: s.exposure,
+        display: g::display(heat, s.heat_scale, peak),
+        width: (target.width() * ppp).round().max(1.0) as u32,
+        height: (target.height() * ppp).round().max(1.0) as u32,
+        light: ndfscope_gpu::Light::Direction,
+    };
+    (desc, target)
+}
+
+/// While the perspective view's camera path plays: the reference pane's samples per
+/// pixel and the seed of the current frame (fresh samples every frame).
+pub fn play_reference(s: &Settings) -> Option<(u32, u64)> {
+    (s.view == ViewMode::Perspective && s.motion.playing).then(|| {
+        (
+            s.motion.play_spp,
+            ndfscope_core::measure::temporal::frame_seed(0x5eed, s.motion.frame),
+        )
+    })
 }

@@ -24,8 +24,36 @@ pub fn percent(x: f64) -> String {
     }
 }
 
-/// The label's figures of a pane: "total 41% · NDF 8%", "reference 1024 spp ±0.9%".
+/// The reference pane's line while the camera path plays: "playing: 16 spp a frame,
+/// noisy".
+pub fn playing_text(app: &AppView) -> String {
+    format!(
+        "playing: {} spp a frame, noisy",
+        app.settings.motion.play_spp
+    )
+}
+
+/// A method pane's line while the camera path plays: "playing · frame 3 of 32".
+fn playing_method_text(app: &AppView) -> String {
+    let m = &app.settings.motion;
+    format!("playing · frame {} of {}", m.frame, m.path().frames)
+}
+
+/// The caption of the reference pane's picture while the camera path plays.
+pub fn playing_caption(app: &AppView, painter: &egui::Painter, image: Rect) {
+    caption(painter, image, &playing_text(app));
+}
+
+/// The label's figures of a pane: "total 41% · NDF 8%", "reference 1024 spp ±0.9%";
+/// while the camera path plays, what the pane shows instead (the figures come back on a
+/// pause).
 pub fn figures_text(app: &AppView, src: Source) -> String {
+    if app.playing() {
+        return match src {
+            Source::GroundTruth => playing_text(app),
+            Source::Method(_) => playing_method_text(app),
+        };
+    }
     let unavailable = app
         .rendered
         .and_then(|r| r.panes.iter().find(|p| p.source == src))
@@ -66,6 +94,38 @@ pub fn label_tooltip(
 ) {
     let cam = app.settings.render_camera();
     let size = format!("{}x{}", cam.width, cam.height);
+    if app.playing() {
+        let m = &app.settings.motion;
+        let path = m.path();
+        let what = match src {
+            Source::GroundTruth => format!(
+                "While the camera path plays, the reference pane is supersampled with {}                  fresh samples per pixel in every frame: noisy, unlike the converged                  reference of a paused view. Pause (Space) and it converges at the frame                  shown.",
+                m.play_spp
+            ),
+            Source::Method(_) => "While the camera path plays the figures wait: pause                  (Space) and the reference converges at the frame shown, or measure the                  whole loop in the Shimmer window (M)."
+                .to_string(),
+        };
+        let path_line = format!(
+            "{} path, frame {} of {}, speed {}: {}.",
+            path.kind.name(),
+            m.frame,
+            path.frames,
+            path.speed,
+            path.kind.describe()
+        );
+        let resp = resp.on_hover_ui(|ui| {
+            ui.set_max_width(460.0);
+            ui.strong(format!("{} — {fig}", src.name()));
+            ui.label(what);
+            ui.label(path_line);
+        });
+        if resp.clicked()
+            && let Source::Method(i) = src
+        {
+            out.push(Action::MethodInfo(i));
+        }
+        return;
+    }
     let resp = match src {
         Source::Method(i) => resp.on_hover_ui(|ui| {
             ui.set_max_width(460.0);

@@ -109,7 +109,7 @@ impl AppView<'_> {
     pub fn has_picture(&self, src: Source) -> bool {
         let Some(l) = self.loaded else { return false };
         match src {
-            Source::GroundTruth if self.perspective() => {
+            Source::GroundTruth if self.perspective() && !self.playing() => {
                 self.shown.is_some() && self.reference.radiance.is_some()
             }
             Source::GroundTruth => self.gpu || self.textures.get(src, false).is_some(),
@@ -137,6 +137,12 @@ impl AppView<'_> {
 
     pub fn perspective(&self) -> bool {
         self.settings.view == ViewMode::Perspective
+    }
+
+    /// The perspective view's camera path plays: every pane shows the frame's own
+    /// render (the reference pane a few samples a frame), the figures wait for a pause.
+    pub fn playing(&self) -> bool {
+        self.perspective() && self.settings.motion.playing
     }
 }
 

@@ -6,7 +6,7 @@
 use crate::app::NdfApp;
 use crate::app::jobs::data::Source;
 use crate::app::jobs::shadows::START_ELEVATION;
-use crate::app::panels::shell::{SC_COLOUR, SC_COST, SC_ENV, SC_HEAT, SC_SHADOWS};
+use crate::app::panels::shell::{SC_COLOUR, SC_COST, SC_ENV, SC_HEAT, SC_SHADOWS, SC_SHIMMER};
 use crate::app::settings::Settings;
 use crate::app::tests::{
     TestApp, harness, label_text, picture_harness, settle, sized_harness, small_settings,
@@ -32,6 +32,7 @@ fn toolbar_windows() -> Vec<(&'static str, IsOpen)> {
         ("Shadows", |a| a.shadows.open),
         ("Colour", |a| a.colour.open),
         ("Environment", |a| a.env.open),
+        ("Shimmer", |a| a.shimmer.open),
         ("Shortcuts", |a| a.help.open),
     ]
 }
@@ -135,6 +136,10 @@ fn each_menu_lists_its_items() {
                 ("Perspective", Some(sc::SC_VIEW)),
                 ("Coarser MIP level", Some(sc::SC_NEXT)),
                 ("Finer MIP level", Some(sc::SC_PREV)),
+                ("Play", Some(sc::SC_PLAY)),
+                ("Previous frame", Some(sc::SC_FRAME_PREV)),
+                ("Next frame", Some(sc::SC_FRAME_NEXT)),
+                ("Camera path", None),
                 ("Error heatmaps", Some(sc::SC_HEAT)),
                 ("Aspect", None),
                 ("Draw panes on the GPU", None),
@@ -149,6 +154,7 @@ fn each_menu_lists_its_items() {
                 ("Shadows", Some(sc::SC_SHADOWS)),
                 ("Colour", Some(sc::SC_COLOUR)),
                 ("Environment", Some(sc::SC_ENV)),
+                ("Shimmer", Some(sc::SC_SHIMMER)),
             ],
         ),
         ("Help", vec![("Shortcuts", Some(sc::SC_HELP))]),
@@ -202,11 +208,12 @@ fn each_menu_lists_its_items() {
 fn the_shortcuts_the_menus_show_work() {
     let mut h = harness(small_settings());
     settle(&mut h);
-    let windows: [(&str, egui::KeyboardShortcut, IsOpen); 4] = [
+    let windows: [(&str, egui::KeyboardShortcut, IsOpen); 5] = [
         ("Cost curve", SC_COST, |a| a.cost.open),
         ("Shadows", SC_SHADOWS, |a| a.shadows.open),
         ("Colour", SC_COLOUR, |a| a.colour.open),
         ("Environment", SC_ENV, |a| a.env.open),
+        ("Shimmer", SC_SHIMMER, |a| a.shimmer.open),
     ];
     for (text, sc, open) in windows {
         open_menu(&mut h, "Windows");

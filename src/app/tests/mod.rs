@@ -4,7 +4,9 @@
 
 mod colour;
 mod environment;
+mod lessons;
 mod menu;
+mod motion;
 mod perspective;
 mod shadows;
 

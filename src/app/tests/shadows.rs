@@ -199,3 +199,166 @@ fn snapshot_of_the_shadows_window() {
     h.step();
     h.snapshot("app_shadows");
 }
+
+/// The GPU panes with shadows on (lavapipe, the app's own device request): in the level
+/// view each method's pane is drawn lit with its own visibility method (vsm for the
+/// linear pane, the every-pane method for the others), the reference with V_x, and each
+/// pane's radiance is the CPU's shadowed picture, texel for texel, to tests/gpu.rs's
+/// tolerance (1e-3 peak + 1e-4).
+#[test]
+fn the_gpu_panes_draw_the_shadows() {
+    use crate::app::panes::gpu::{GpuPanes, pane_index, wgpu_options};
+    use std::time::{Duration, Instant};
+    let rs = vulkan_setup().and_then(|_| {
+        let egui_wgpu::WgpuSetup::CreateNew(mut setup) = wgpu_options().wgpu_setup else {
+            return None;
+        };
+        setup.instance_descriptor.backends = egui_wgpu::wgpu::Backends::VULKAN;
+        Some(egui_kittest::wgpu::create_render_state(
+            egui_wgpu::WgpuSetup::CreateNew(setup),
+            egui_wgpu::RendererOptions::PREDICTABLE,
+        ))
+    });
+    let Some(rs) = rs else {
+        ndfscope_core::skip::skip("no software Vulkan adapter (lavapipe) for the GPU panes");
+        return;
+    };
+    let b = egui_kittest::Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .with_max_steps(1000)
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(
+            rs.clone(),
+        ));
+    let settings = shadow_settings();
+    let mut h = crate::app::tests::build_app(b, move |ctx| {
+        let mut app = crate::app::NdfApp::new(ctx, settings);
+        app.status.show_timings = false;
+        app.gpu = GpuPanes::new(Some(&rs));
+        app.shadows.open = true;
+        app.shadows.on = true;
+        app.shadows.per_pane.insert(METHODS[0].id().into(), "vsm");
+        app
+    });
+    settle(&mut h);
+    let start = Instant::now();
+    while !h.state().gpu_drawn() {
+        h.step();
+        h.render().expect("a frame");
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "no GPU pipelines"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    settle(&mut h);
+    h.render().expect("a frame");
+    h.step();
+    h.render().expect("a frame");
+    let app = h.state();
+    let r = app.work.rendered.as_ref().expect("rendered");
+    assert!(r.shadows.is_some(), "the CPU's panes show the shadows");
+    let g = app.gpu.as_ref().expect("GPU panes");
+    let (mw, mh) = (128.0f32, 128.0f32);
+    for src in app.settings.pane_sources() {
+        let (desc, got) = g.last_drawn(pane_index(src)).expect("drawn on the GPU");
+        let want_vis = src.method().map(|i| app.shadows.method_of(i));
+        match (desc.light, want_vis) {
+            (ndfscope_gpu::Light::Shadowed { vis }, Some(w)) => assert_eq!(vis, w),
+            (ndfscope_gpu::Light::Shadowed { .. }, None) => {}
+            (l, _) => panic!("{}: lit as {l:?}", src.name()),
+        }
+        let cpu = r
+            .panes
+            .iter()
+            .find(|p| p.source == src)
+            .and_then(|p| p.planes.clone())
+            .expect("a CPU picture");
+        let ndfscope_gpu::View::TexelAligned {
+            level: 1,
+            center,
+            zoom,
+        } = desc.view
+        else {
+            panic!("the level view at level 1: {:?}", desc.view);
+        };
+        let (kw, kh) = (cpu.width as f32, cpu.height as f32);
+        let c = glam::Vec2::new(center.x * kw / mw, center.y * kh / mh);
+        let half = glam::Vec2::new(got.width as f32, got.height as f32) * 0.5;
+        let (mut worst, mut peak) = (0.0f32, 0.0f32);
+        for py in 0..got.height {
+            for px in 0..got.width {
+                let t = c + (glam::Vec2::new(px as f32, py as f32) + 0.5 - half) / zoom;
+                let x = (t.x.floor() as i64).rem_euclid(cpu.width as i64) as usize;
+                let y = (t.y.floor() as i64).rem_euclid(cpu.height as i64) as usize;
+                let want = cpu.texel(x, y);
+                for ch in 0..3 {
+                    let a = got.data[(py * got.width + px) * 3 + ch];
+                    worst = worst.max((a - want[ch]).abs());
+                    peak = peak.max(want[ch].abs());
+                }
+            }
+        }
+        println!(
+            "{} on the GPU under shadows: max abs error {worst:.3e} against the CPU (peak {peak:.3})",
+            src.name()
+        );
+        assert!(
+            peak > 0.0 && worst <= 1e-3 * peak + 1e-4,
+            "{}: {worst}",
+            src.name()
+        );
+    }
+    // The perspective view: each method's pane is its own visibility method's shadowed
+    // surface, as the CPU renders it at the pane's camera.
+    h.state_mut().settings.view = ViewMode::Perspective;
+    settle(&mut h);
+    for _ in 0..3 {
+        h.render().expect("a frame");
+        h.step();
+    }
+    settle(&mut h);
+    h.render().expect("a frame");
+    let ps = {
+        let app = h.state_mut();
+        let fk = app.shadow_figure_key().expect("a map");
+        app.shadows.pane_shadows(&fk).expect("shadows on the panes")
+    };
+    let app = h.state();
+    let l = app.work.loaded.as_ref().unwrap();
+    let g = app.gpu.as_ref().expect("GPU panes");
+    for i in app
+        .settings
+        .pane_sources()
+        .iter()
+        .filter_map(|s| s.method())
+    {
+        let (desc, got) = g.last_drawn(i).expect("drawn on the GPU");
+        assert_eq!(
+            desc.light,
+            ndfscope_gpu::Light::Shadowed {
+                vis: app.shadows.method_of(i)
+            }
+        );
+        let ndfscope_gpu::View::Perspective(cam) = desc.view else {
+            panic!("the perspective view: {:?}", desc.view);
+        };
+        let cam = render::Perspective {
+            width: got.width,
+            height: got.height,
+            ..cam
+        };
+        let surface = ps.surface_of(i).expect("the pane's shadowed surface");
+        let want = render::method_perspective(surface, l.baked(i).unwrap(), &desc.shading, &cam);
+        let (mut worst, mut peak) = (0.0f32, 0.0f32);
+        for (a, b) in got.data.iter().zip(&want.data) {
+            worst = worst.max((a - b).abs());
+            peak = peak.max(b.abs());
+        }
+        println!(
+            "{} on the GPU under {} (perspective): max abs error {worst:.3e} (peak {peak:.3})",
+            METHODS[i].info.name,
+            app.shadows.method_of(i)
+        );
+        assert!(peak > 0.0 && worst <= 1e-3 * peak + 1e-4, "{i}: {worst}");
+    }
+}

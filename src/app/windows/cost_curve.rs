@@ -267,7 +267,7 @@ fn method_color(i: usize) -> Color32 {
 }
 
 /// 10^v for a label, in plain decimals where they are short.
-fn pow10(v: f64) -> String {
+pub fn pow10(v: f64) -> String {
     let x = 10f64.powf(v);
     if (1e-3..1e4).contains(&x) {
         let digits = (-v.floor()).max(0.0) as usize;
@@ -278,7 +278,7 @@ fn pow10(v: f64) -> String {
 }
 
 /// Grid marks of a log10 axis: every decade, and 2 and 5 times it when few decades show.
-fn log_marks(input: GridInput) -> Vec<GridMark> {
+pub fn log_marks(input: GridInput) -> Vec<GridMark> {
     let (lo, hi) = input.bounds;
     if !(lo.is_finite() && hi.is_finite()) || hi <= lo {
         return Vec::new();
@@ -304,7 +304,8 @@ fn log_marks(input: GridInput) -> Vec<GridMark> {
     marks
 }
 
-fn axis_label(m: GridMark, _: &RangeInclusive<f64>) -> String {
+/// A log10 axis's mark as its value.
+pub fn axis_label(m: GridMark, _: &RangeInclusive<f64>) -> String {
     pow10(m.value)
 }
 

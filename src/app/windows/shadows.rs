@@ -75,8 +75,8 @@ impl ShadowsState {
             ui.checkbox(&mut self.on, "Shadows on the panes")
                 .on_hover_text(
                     "Each method's pane shows its shading times its visibility method's lit \
-                     fraction; the reference shows the shadowed ground truth (the panes are \
-                     drawn on the CPU then)",
+                     fraction; the reference shows the shadowed ground truth (on the GPU \
+                     panes as on the CPU's)",
                 );
             egui::ComboBox::from_label("visibility (every pane)")
                 .selected_text(self.method)
@@ -125,8 +125,8 @@ impl ShadowsState {
         if self.on && !level_view {
             ui.label(
                 "Perspective view: the reference shades each sample's texel with its true \
-                 visibility, and every pane is its shading times the every-pane visibility \
-                 method at its taps (the per-pane choice is the level view's).",
+                 visibility, and every pane is its shading times its visibility method (the \
+                 every-pane one, or its own below) at its taps.",
             );
         }
         if self.on && !panes.is_empty() {

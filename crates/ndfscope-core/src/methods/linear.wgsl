@@ -18,3 +18,18 @@ fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
 fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
     return lambert(dot(linear_mean_normal(p), l));
 }
+
+// Under an environment (EnvRead::Lobes, read by the GPU renderer's environment pass):
+// Texel::phong_lobes / ggx_lobes, one lobe at the mean normal.
+
+fn method_lobe_count(p: ptr<function, Params>) -> u32 {
+    return 1u;
+}
+
+/// The lobe: axis, Blinn-Phong exponent (or GGX alpha under GGX), weight.
+fn method_lobe(p: ptr<function, Params>, j: u32) -> EnvLobe {
+    if ggx() {
+        return EnvLobe(linear_mean_normal(p), ggx_alpha_from_roughness((*p)[0].w), 1.0);
+    }
+    return EnvLobe(linear_mean_normal(p), alpha(), 1.0);
+}

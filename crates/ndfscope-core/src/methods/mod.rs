@@ -231,7 +231,9 @@ pub struct MethodInfo {
     pub source: &'static str,
     /// The method's WGSL (its file beside the Rust file): `const MAX_LAYERS`,
     /// `fn method_specular(p, h)`, `fn method_diffuse(p, l)`, on the shared code of the
-    /// GPU renderer (ndfscope-gpu's common.wgsl).
+    /// GPU renderer (ndfscope-gpu's common.wgsl); under an environment, as `env` says:
+    /// `fn method_lobe_count(p)` and `fn method_lobe(p, j) -> EnvLobe` (Lobes), or
+    /// `fn method_specular_unclamped(p, h)` and `fn method_env_diffuse(p)` (ShProduct).
     pub wgsl: &'static str,
     /// The settings it reads (its bake depends on them).
     pub settings: &'static [&'static Setting],

@@ -38,3 +38,20 @@ fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
 fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
     return lambert(dot(normalize_or_z((*p)[0].xyz), l));
 }
+
+// Under an environment (EnvRead::Lobes, read by the GPU renderer's environment pass):
+// Texel::phong_lobes / ggx_lobes, the rule's one lobe at the mean normal.
+
+fn method_lobe_count(p: ptr<function, Params>) -> u32 {
+    return 1u;
+}
+
+/// The lobe: axis, Blinn-Phong exponent power' (or GGX alpha' under GGX), weight.
+fn method_lobe(p: ptr<function, Params>, j: u32) -> EnvLobe {
+    let a = max(rule_lobe_alpha(p), GGX_ALPHA_MIN);
+    let n = normalize_or_z((*p)[0].xyz);
+    if ggx() {
+        return EnvLobe(n, a, 1.0);
+    }
+    return EnvLobe(n, max(2.0 / (a * a) - 2.0, 0.0), 1.0);
+}

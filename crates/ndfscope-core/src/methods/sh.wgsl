@@ -102,3 +102,51 @@ fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
     }
     return max(sh_series(p, l, 1.0, sh_order(), 0u), 0.0);
 }
+
+// Under an environment (EnvRead::ShProduct, read by the GPU renderer's environment pass,
+// which defines env_sh(i), the clipped environment's coefficient e_i = Lighting::sh()).
+
+/// The specular series before the clamp (ShEval::specular_unclamped; under GGX
+/// ShGgxEval's). Summed over the environment's texels at h = normalize(omega_j + v),
+/// times E_j dOmega_j, it is sum_lm lambda_l p_lm g_lm(v), the SH product with the
+/// environment's half-vector projection (Lighting::half_sh) that Texel::env_specular
+/// takes, then clamps at 0.
+fn method_specular_unclamped(p: ptr<function, Params>, h: vec3f) -> f32 {
+    if ggx() {
+        return sh_series(p, h, -1.0, sh_order(), 0u);
+    }
+    return sh_series(p, h, alpha(), sh_order(), 0u);
+}
+
+/// sum_i lambda_l(a) p_(off + i) e_i over the coefficients of bands 0..=order, in index
+/// order (ShEval::env_series).
+fn sh_env_series(p: ptr<function, Params>, a: f32, order: u32, off: u32) -> vec3f {
+    var s = vec3f(0.0);
+    var lam2 = 1.0;
+    var lam1 = 1.0;
+    for (var l = 0u; l <= order; l++) {
+        var lam = 1.0;
+        if l == 1u {
+            lam = (a + 1.0) / (a + 2.0);
+        } else if l >= 2u {
+            let lf = f32(l);
+            lam = lam2 * (a - lf + 2.0) / (a + lf + 1.0);
+        }
+        for (var i = l * l; i < (l + 1u) * (l + 1u); i++) {
+            s += env_sh(i) * (lam * par(p, off + i));
+        }
+        lam2 = lam1;
+        lam1 = lam;
+    }
+    return s;
+}
+
+/// Texel::env_diffuse: the clamped cosine's series against the environment's
+/// coefficients (Ramamoorthi & Hanrahan 2001), clamped at 0.
+fn method_env_diffuse(p: ptr<function, Params>) -> vec3f {
+    if ggx() {
+        let nc = (sh_order() + 1u) * (sh_order() + 1u);
+        return max(sh_env_series(p, 1.0, 2u, nc), vec3f(0.0));
+    }
+    return max(sh_env_series(p, 1.0, sh_order(), 0u), vec3f(0.0));
+}

@@ -11,3 +11,24 @@ fn method_diffuse_albedo(p: ptr<function, Params>, l: vec3f, albedo: vec3f) -> v
         sh_series(p, l, 1.0, 2u, o + 18u),
     );
 }
+
+/// Under an environment (ColorBands::env_diffuse): one SH product per channel,
+/// sum_lm lambda_l g_lm e_lm with the environment's coefficients, not clamped.
+fn method_env_diffuse_albedo(p: ptr<function, Params>, albedo: vec3f) -> vec3f {
+    let o = channels();
+    var d = vec3f(0.0);
+    for (var c = 0u; c < 3u; c++) {
+        var s = 0.0;
+        for (var i = 0u; i < 9u; i++) {
+            var lam = 1.0;
+            if i >= 4u {
+                lam = 0.25;
+            } else if i >= 1u {
+                lam = 2.0 / 3.0;
+            }
+            s += par(p, o + 9u * c + i) * lam * env_sh(i)[c];
+        }
+        d[c] = s;
+    }
+    return d;
+}

@@ -36,3 +36,20 @@ fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
 fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
     return max(dot((*p)[0].xyz, l), 0.0) / PI;
 }
+
+// Under an environment (EnvRead::Lobes, read by the GPU renderer's environment pass):
+// Texel::phong_lobes / ggx_lobes, one lobe of alpha' at the mean normal.
+
+fn method_lobe_count(p: ptr<function, Params>) -> u32 {
+    return 1u;
+}
+
+/// The lobe: axis, Blinn-Phong exponent alpha' (or GGX alpha' under GGX), weight.
+fn method_lobe(p: ptr<function, Params>, j: u32) -> EnvLobe {
+    let m = (*p)[0].xyz;
+    let r = min(length(m), 1.0);
+    if ggx() {
+        return EnvLobe(normalize_or_z(m), toksvig_ggx_alpha((*p)[0].w, r), 1.0);
+    }
+    return EnvLobe(normalize_or_z(m), toksvig_alpha(alpha(), r), 1.0);
+}

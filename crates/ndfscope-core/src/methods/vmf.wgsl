@@ -68,3 +68,21 @@ fn method_diffuse(p: ptr<function, Params>, l: vec3f) -> f32 {
     }
     return s / PI;
 }
+
+// Under an environment (EnvRead::Lobes, read by the GPU renderer's environment pass):
+// Texel::phong_lobes / ggx_lobes, the K lobes (those of weight 0 are not read).
+
+fn method_lobe_count(p: ptr<function, Params>) -> u32 {
+    return channels() / 5u;
+}
+
+/// Lobe j: mean mu_j, Blinn-Phong exponent alpha_j' (or GGX alpha_j' under GGX),
+/// weight a_j.
+fn method_lobe(p: ptr<function, Params>, j: u32) -> EnvLobe {
+    let mu = vec3f(par(p, 5u * j + 1u), par(p, 5u * j + 2u), par(p, 5u * j + 3u));
+    let kappa = par(p, 5u * j + 4u);
+    if ggx() {
+        return EnvLobe(mu, vmf_ggx_alpha(par(p, channels() - 1u), kappa), par(p, 5u * j));
+    }
+    return EnvLobe(mu, vmf_convolved_alpha(kappa, alpha()), par(p, 5u * j));
+}

@@ -1,25 +1,28 @@
-//! The radiance pass of method panes: common.wgsl + the method's WGSL + pane.wgsl, one
-//! compute pipeline per method of `METHODS`, reading the method's parameter array and
-//! the albedo pyramid, and the sampler of the hardware lookup.
+//! The radiance pass of method panes: common.wgsl + the method's WGSL + pane.wgsl + the
+//! light's file, one compute pipeline per method of `METHODS` and light (the shading's
+//! light made at once, the shadowed and the environment's when first drawn), reading the
+//! method's parameter array and the albedo pyramid, the sampler of the hardware lookup,
+//! and the light's own bindings (a V^ pyramid, or an environment).
 
 use crate::desc::PaneDesc;
+use crate::lights::{Lit, env_entries, vis_entry};
 use crate::panes::PaneTargets;
 use crate::pipelines::{
-    bind_group, compute_pipeline, dispatch_8x8_timed, filterable_texture_entry, layouts,
+    bind_group, compute_pipeline, dispatch_8x8_passes, filterable_texture_entry, layouts,
     sampler_entry, storage_entry, uniform_entry,
 };
 use crate::pyramids::{MethodPyramid, SurfaceTextures};
-use crate::shaders::method_shader_source;
+use crate::shaders::{LightKind, method_source};
 use crate::uniforms::{PaneUniforms, SourceShape};
-use ndfscope_core::methods::METHODS;
+use ndfscope_core::methods::{EnvRead, METHODS};
 use ndfscope_core::render::aniso::ANISO_LEVELS;
 use std::collections::HashMap;
 use wgpu::{BindingResource::TextureView as Tv, TextureViewDimension as Dim};
 
 /// The pipelines of every method's radiance pass.
 pub(crate) struct MethodRenderer {
-    layout: wgpu::BindGroupLayout,
-    pipelines: HashMap<&'static str, wgpu::ComputePipeline>,
+    layouts: HashMap<LightKind, (wgpu::BindGroupLayout, wgpu::PipelineLayout)>,
+    pipelines: HashMap<(&'static str, LightKind), wgpu::ComputePipeline>,
     /// The hardware lookup's sampler per anisotropy level.
     samplers: HashMap<u32, wgpu::Sampler>,
 }
@@ -43,47 +46,79 @@ fn hardware_sampler(device: &wgpu::Device, aniso: u32) -> wgpu::Sampler {
 impl MethodRenderer {
     pub fn new(device: &wgpu::Device) -> MethodRenderer {
         // pane.wgsl: uniforms, the radiance written, the parameters, the albedo, the
-        // sampler of the hardware lookup.
-        let (layout, pipeline_layout) = layouts(
-            device,
-            "method pane",
-            &[
-                uniform_entry(0),
-                storage_entry(1),
-                filterable_texture_entry(2, Dim::D2Array),
-                filterable_texture_entry(3, Dim::D2),
-                sampler_entry(4),
-            ],
-        );
+        // sampler of the hardware lookup; pane_shadowed.wgsl the V^ pyramid,
+        // env.wgsl the environment.
+        let base = [
+            uniform_entry(0),
+            storage_entry(1),
+            filterable_texture_entry(2, Dim::D2Array),
+            filterable_texture_entry(3, Dim::D2),
+            sampler_entry(4),
+        ];
+        let light_layouts = LightKind::ALL
+            .iter()
+            .map(|&light| {
+                let mut entries = base.to_vec();
+                match light {
+                    LightKind::Direction => {}
+                    LightKind::Shadowed => entries.push(vis_entry(5)),
+                    LightKind::Environment => entries.extend(env_entries()),
+                }
+                (light, layouts(device, "method pane", &entries))
+            })
+            .collect();
         let samplers = ANISO_LEVELS
             .iter()
             .map(|&n| (n, hardware_sampler(device, n)))
             .collect();
-        let pipelines = METHODS
-            .iter()
-            .map(|e| {
-                let src = method_shader_source(e.info);
-                let p = compute_pipeline(device, &pipeline_layout, &src, "pane_main", e.id());
-                (e.id(), p)
-            })
-            .collect();
-        MethodRenderer {
-            layout,
-            pipelines,
+        let mut r = MethodRenderer {
+            layouts: light_layouts,
+            pipelines: HashMap::new(),
             samplers,
+        };
+        for e in METHODS {
+            r.ensure_pipeline(device, e.id(), LightKind::Direction);
         }
+        r
+    }
+
+    /// Make method `id`'s pipeline for `light` if it is not made yet: its id as METHODS
+    /// has it, None when it is not there.
+    fn ensure_pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        id: &str,
+        light: LightKind,
+    ) -> Option<&'static str> {
+        let e = METHODS.iter().find(|e| e.id() == id)?;
+        if !self.pipelines.contains_key(&(e.id(), light)) {
+            let src = method_source(e.info, light);
+            let layout = &self.layouts[&light].1;
+            let label = format!("{} {light:?}", e.id());
+            let entry = match light {
+                LightKind::Environment => "pane_env_main",
+                _ => "pane_main",
+            };
+            let p = compute_pipeline(device, layout, &src, entry, &label);
+            self.pipelines.insert((e.id(), light), p);
+        }
+        Some(e.id())
     }
 
     /// Whether method `id` has a pipeline here.
     pub fn has_pipeline(&self, id: &str) -> bool {
-        self.pipelines.contains_key(id)
+        METHODS.iter().any(|e| e.id() == id)
     }
 
     /// Record the radiance pass of pane `desc` (of the pane's size) showing method `id`
-    /// with pyramid `pyramid`; false (nothing recorded) when the method has no pipeline.
+    /// with pyramid `pyramid`, lit as `lit` says (under an environment, in passes over
+    /// chunks of its texels: [`env_chunk`]); false (nothing recorded) when the method has
+    /// no pipeline, or reads an environment by an SH product with parameters that do not
+    /// filter linearly (its clamp is of the whole sum, which its passes add up per pixel,
+    /// not per tap).
     #[allow(clippy::too_many_arguments)]
     pub fn render(
-        &self,
+        &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
@@ -93,10 +128,19 @@ impl MethodRenderer {
         pyramid: &MethodPyramid,
         target: &PaneTargets,
         stamps: Option<&wgpu::QuerySet>,
+        lit: &Lit,
     ) -> bool {
-        let Some(pipeline) = self.pipelines.get(id) else {
+        let light = lit.kind;
+        let Some(id) = self.ensure_pipeline(device, id, light) else {
             return false;
         };
+        let sh_product = METHODS
+            .iter()
+            .any(|e| e.id() == id && e.info.env == EnvRead::ShProduct);
+        if lit.env.is_some() && sh_product && !pyramid.linear {
+            return false;
+        }
+        let pipeline = &self.pipelines[&(id, light)];
         let shape = SourceShape {
             levels: pyramid.levels,
             channels: pyramid.channels,
@@ -106,25 +150,52 @@ impl MethodRenderer {
         let u = PaneUniforms::new(desc, surface, shape);
         let sampler = &self.samplers[&u.max_aniso.clamp(1, 16).next_power_of_two()];
         queue.write_buffer(&target.uniforms, 0, bytemuck::bytes_of(&u));
-        let group = bind_group(
-            device,
-            "method pane",
-            &self.layout,
-            &[
-                (0, target.uniforms.as_entire_binding()),
-                (1, Tv(&target.radiance_view)),
-                (2, Tv(&pyramid.texture)),
-                (3, Tv(&surface.albedo)),
-                (4, wgpu::BindingResource::Sampler(sampler)),
-            ],
-        );
-        dispatch_8x8_timed(
+        let mut resources = vec![
+            (0, target.uniforms.as_entire_binding()),
+            (1, Tv(&target.radiance_view)),
+            (2, Tv(&pyramid.texture)),
+            (3, Tv(&surface.albedo)),
+            (4, wgpu::BindingResource::Sampler(sampler)),
+        ];
+        resources.extend(lit.resources.iter().cloned());
+        let passes = lit.env.map(|e| {
+            let chunk = env_chunk(desc, pyramid.linear);
+            e.passes(device, target.width * target.height, chunk)
+        });
+        if let Some(p) = &passes {
+            resources.extend(p.resources());
+        }
+        let group = bind_group(device, "method pane", &self.layouts[&light].0, &resources);
+        let offsets = passes.as_ref().map_or(&[][..], |p| &p.offsets[..]);
+        dispatch_8x8_passes(
             encoder,
             pipeline,
             &group,
             (target.width, target.height),
             stamps,
+            offsets,
         );
         true
+    }
+}
+
+/// The environment's texels one pass of pane `desc` sums over, so that no invocation
+/// runs its loops more than about 32768 times in all (lavapipe stops them at 65535,
+/// env.wgsl): an evaluation once per pixel or texel takes up to about 300 loop
+/// iterations per environment texel (gaussian's lobe, made anew for each), one per tap
+/// (parameters that do not filter linearly) up to 16 (vmf's lobes, twice) times the
+/// kernel's taps (at most 8 per probe; EWA's ellipse, cut at eccentricity `aniso`, at
+/// most about 16 aniso + 16).
+pub(crate) fn env_chunk(desc: &PaneDesc, linear: bool) -> u32 {
+    match desc.view {
+        crate::desc::View::Perspective(cam) if !linear => {
+            let aniso = cam.aniso.max(1);
+            let taps = match cam.lookup {
+                ndfscope_core::render::Lookup::Ewa => 16 * aniso + 16,
+                _ => 8 * aniso,
+            };
+            (2048 / taps).max(1)
+        }
+        _ => 64,
     }
 }

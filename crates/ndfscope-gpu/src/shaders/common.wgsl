@@ -314,3 +314,12 @@ fn fullscreen(@builtin(vertex_index) i: u32) -> VsOut {
     o.uv = uv;
     return o;
 }
+
+/// One lobe of a method that reads an environment by prefiltered lookups
+/// (`EnvRead::Lobes`; a method's `fn method_lobe(p, j)`): Texel::phong_lobes' axis,
+/// exponent and weight, or under GGX Texel::ggx_lobes' axis, alpha and weight.
+struct EnvLobe {
+    axis: vec3f,
+    sharpness: f32,
+    w: f32,
+}

@@ -1,5 +1,6 @@
 // The radiance pass of a method's pane: common.wgsl + the method's file + this file +
-// kernels.wgsl.
+// the light's file (pane_light.wgsl, pane_shadowed.wgsl or pane_env.wgsl: how the pane is
+// lit, through the `lit_*` functions and `vis_tap` this file calls) + kernels.wgsl.
 // The method's file defines `const MAX_LAYERS: u32`, `fn method_specular(p, h)` and
 // `fn method_diffuse(p, l)`, with `p: ptr<function, Params>` the texel's parameters
 // (channel c at p[c / 4][c % 4]); it reads `alpha()`, `ggx()` and `channels()` from
@@ -81,16 +82,17 @@ fn texel_aligned(px: u32, py: u32) -> vec3f {
     let xy = texel_aligned_texel(U, px, py, k);
     var p: Params;
     load_params(k, xy, &p);
-    return radiance(&p, albedo_at(k, xy), U.light_dir, U.half_dir);
+    return lit_texel(&p, albedo_at(k, xy), k, xy);
 }
 
 // What `visit` does with one tap of a kernel (kernels.wgsl walks them).
 const ADD_ALBEDO: u32 = 0u;
 const ADD_PARAMS: u32 = 1u;
 const ADD_RADIANCE: u32 = 2u;
+const ADD_VISIBILITY: u32 = 3u;
 
-/// One tap (level k, texel xy, weight w): add its albedo, its parameters, or its
-/// evaluated radiance at the albedo already filtered.
+/// One tap (level k, texel xy, weight w): add its albedo, its parameters, its
+/// visibility (into v.x), or its evaluated radiance at the albedo already filtered.
 fn visit(
     mode: u32,
     k: u32,
@@ -106,10 +108,12 @@ fn visit(
         *albedo += albedo_at(k, xy) * w;
     } else if mode == ADD_PARAMS {
         add_params(k, xy, w, p);
+    } else if mode == ADD_VISIBILITY {
+        (*v).x += w * vis_tap(k, xy);
     } else {
         var q: Params;
         load_params(k, xy, &q);
-        *v += radiance(&q, *albedo, l, h) * w;
+        *v += lit_radiance(&q, *albedo, l, h) * w;
     }
 }
 
@@ -149,7 +153,7 @@ fn perspective(px: u32, py: u32) -> vec3f {
     }
     let d = derivs_at(U, c, fx, fy);
     let l = U.light_dir;
-    let h = half_vector(l, c.to_eye);
+    let h = lit_h(l, c.to_eye);
     var acc: Params;
     var v = vec3f(0.0);
     var albedo = vec3f(1.0);
@@ -165,11 +169,11 @@ fn perspective(px: u32, py: u32) -> vec3f {
         if U.lookup != 2u {
             kernel_walk(ADD_PARAMS, c, d, l, h, &acc, &v, &albedo);
         }
-        return radiance(&acc, albedo, l, h);
+        return lit_kernel(lit_radiance(&acc, albedo, l, h), c, d, l, h);
     }
     // Otherwise blend the evaluated taps (shading is linear in the NDF).
     kernel_walk(ADD_RADIANCE, c, d, l, h, &acc, &v, &albedo);
-    return v;
+    return lit_kernel(v, c, d, l, h);
 }
 
 @compute @workgroup_size(8, 8)

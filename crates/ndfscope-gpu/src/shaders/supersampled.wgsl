@@ -1,4 +1,5 @@
-// The ground truth: common.wgsl + this file.
+// The ground truth: common.wgsl + this file + the light's file (gt_light.wgsl,
+// gt_shadowed.wgsl or gt_env.wgsl: `gt_texel`, a level-0 texel's radiance).
 //
 // `gt_shade` shades every level-0 texel (render::shade_texel: Blinn-Phong, or GGX of the
 // texel's own roughness) into a map-sized image;
@@ -57,7 +58,7 @@ fn gt_shade(@builtin(global_invocation_id) gid: vec3u) {
     if gid.x >= U.map_size.x || gid.y >= U.map_size.y {
         return;
     }
-    let c = shade_texel(vec2i(gid.xy), U.light_dir, U.half_dir, U.lobe == 1u);
+    let c = gt_texel(vec2i(gid.xy), U.light_dir, U.half_dir, U.lobe == 1u);
     textureStore(out_radiance, gid.xy, vec4f(c, 1.0));
 }
 
@@ -100,7 +101,7 @@ fn supersampled_with(px: u32, py: u32, ggx: bool, gauss: bool) -> vec3f {
         }
         let xy = wrap(vec2i(floor(hit.texel)), mw);
         let h = half_vector(l, hit.to_eye);
-        acc += shade_texel(xy, l, h, ggx);
+        acc += gt_texel(xy, l, h, ggx);
     }
     return acc / f32(n);
 }

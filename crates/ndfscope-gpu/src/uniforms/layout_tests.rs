@@ -2,7 +2,7 @@
 //! uniform address space: the same fields in the same order, at the same offsets, of the
 //! same types, and the same total size (so `bytes_of` fills the block exactly).
 
-use super::{DisplayUniforms, PaneUniforms, VisUniform};
+use super::{DisplayUniforms, EnvPass, EnvUniforms, PaneUniforms, VisUniform};
 use crate::shaders;
 use wgpu::naga;
 
@@ -101,6 +101,26 @@ fn vis_uniforms_mirror_vis_bindings_wgsl() {
         VisUniform::FIELDS,
         std::mem::size_of::<VisUniform>(),
         &crate::vis::vis_shader_source(ndfscope_core::shadows::vis::VIS_METHODS[0]),
+    );
+}
+
+#[test]
+fn env_uniforms_mirror_env_wgsl() {
+    assert_mirrors(
+        "EnvUniforms",
+        EnvUniforms::FIELDS,
+        std::mem::size_of::<EnvUniforms>(),
+        &shaders::ground_truth_source(shaders::LightKind::Environment),
+    );
+}
+
+#[test]
+fn env_pass_mirrors_env_wgsl() {
+    assert_mirrors(
+        "EnvPass",
+        EnvPass::FIELDS,
+        std::mem::size_of::<EnvPass>(),
+        &shaders::ground_truth_source(shaders::LightKind::Environment),
     );
 }
 

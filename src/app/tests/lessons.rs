@@ -1,0 +1,170 @@
+//! The lessons: every step applies its state and shows its text; the menu, Next and Back
+//! reach them.
+
+use crate::app::NdfApp;
+use crate::app::settings::{Settings, ViewMode};
+use crate::app::tests::{TestApp, harness, settle};
+use crate::app::windows::lessons::STEPS;
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT, Queryable};
+use ndfscope_core::methods::{gaussian, linear, sh};
+use ndfscope_core::render::paths::PathKind;
+
+/// A few frames (a playing step keeps the app busy, so no settling).
+fn frames(h: &mut Harness<'_, TestApp>, n: usize) {
+    for _ in 0..n {
+        h.step();
+    }
+}
+
+/// Wait for the map that a step asked for, with everything it needs.
+fn loaded(h: &mut Harness<'_, TestApp>, spec_contains: &str) {
+    let start = std::time::Instant::now();
+    loop {
+        h.step();
+        let app = h.state();
+        let ok = app
+            .work
+            .loaded
+            .as_ref()
+            .is_some_and(|l| l.spec.spec.contains(spec_contains))
+            && !app.busy();
+        if ok {
+            break;
+        }
+        assert!(
+            start.elapsed().as_secs() < 300,
+            "the map {spec_contains} did not load"
+        );
+    }
+}
+
+fn shown(app: &NdfApp) -> Vec<&str> {
+    app.settings.shown.iter().map(|s| s.as_str()).collect()
+}
+
+#[test]
+fn every_lesson_step_applies() {
+    let settings = Settings {
+        reference_cap: 64,
+        perspective_resolution: 64,
+        ..Default::default()
+    };
+    let mut h = harness(settings);
+    settle(&mut h);
+    // Step 1 from the Lessons menu.
+    h.get_by_label("Lessons").click();
+    frames(&mut h, 2);
+    h.get_by_label(STEPS[0].title).click();
+    frames(&mut h, 3);
+    {
+        let app = h.state();
+        assert_eq!(app.lessons.step, Some(0));
+        assert_eq!(app.settings.view, ViewMode::Perspective);
+        assert_eq!(shown(app), [linear::INFO.id]);
+        assert!(app.settings.motion.playing);
+        assert_eq!(app.settings.motion.path, PathKind::Pan);
+    }
+    h.get_by_label(STEPS[0].title);
+    // Every other step by Next.
+    for i in 1..STEPS.len() {
+        h.get_by_label("Next").click();
+        frames(&mut h, 2);
+        assert_eq!(h.state().lessons.step, Some(i), "Next from step {i}");
+        h.get_by_label(STEPS[i].title);
+        let app = h.state();
+        assert!(!app.settings.motion.playing, "step {i} is still");
+        match i {
+            1 => assert!(app.cost.open),
+            2 => {
+                assert_eq!(app.settings.view, ViewMode::TexelAligned);
+                assert_eq!(app.settings.level, 3);
+                assert_eq!(
+                    (app.settings.shading.kd, app.settings.shading.ks),
+                    (1.0, 0.0)
+                );
+                assert_eq!(shown(app), [linear::INFO.id]);
+                loaded(&mut h, "materialx_brick_normal_2k");
+                assert!(
+                    h.state()
+                        .work
+                        .loaded
+                        .as_ref()
+                        .unwrap()
+                        .prepared
+                        .albedo
+                        .is_some()
+                );
+            }
+            3 => {
+                assert_eq!(app.settings.level, 5);
+                assert!(app.inspector.open);
+                loaded(&mut h, "vgrooves");
+                frames(&mut h, 2);
+                let sel = h.state().inspector.selection.expect("a texel inspected");
+                assert_eq!(sel.level, 5);
+            }
+            4 => assert!(app.plot.open && app.inspector.selection.is_some()),
+            5 => assert_eq!(shown(app), [linear::INFO.id, gaussian::INFO.id]),
+            6 => {
+                assert_eq!(app.settings.view, ViewMode::Perspective);
+                assert_eq!(shown(app), [gaussian::INFO.id, sh::INFO.id]);
+            }
+            7 => {
+                assert!(app.colour.open && !app.inspector.open);
+                loaded(&mut h, "materialx_brick_normal_2k");
+            }
+            8 => {
+                assert!(app.shadows.open);
+                frames(&mut h, 3);
+                // The Shadows window lowers the default light to a grazing one.
+                let e = h
+                    .state()
+                    .settings
+                    .shading
+                    .light
+                    .normalize()
+                    .z
+                    .asin()
+                    .to_degrees();
+                assert!(e < 30.0, "light elevation {e}");
+            }
+            9 => assert_eq!(app.settings.camera.elevation_deg, 8.0),
+            _ => unreachable!(),
+        }
+    }
+    assert!(
+        !h.query_all_by_label("Next")
+            .any(|n| !n.accesskit_node().is_disabled()),
+        "no Next after the last step"
+    );
+    h.get_by_label("Back").click();
+    frames(&mut h, 2);
+    assert_eq!(h.state().lessons.step, Some(STEPS.len() - 2));
+    h.get_by_label("Close").click();
+    frames(&mut h, 2);
+    assert_eq!(h.state().lessons.step, None);
+}
+
+/// One step as a person sees it (docs/lesson.png is this snapshot): "Normal MIPs are not",
+/// the V-grooves at level 5 with the inspector on a texel.
+#[test]
+fn snapshot_of_a_lesson_step() {
+    let Some(setup) = crate::app::tests::vulkan_setup() else {
+        ndfscope_core::skip::skip("no software Vulkan adapter (lavapipe) for the snapshot");
+        return;
+    };
+    let settings = Settings {
+        reference_cap: 64,
+        ..Default::default()
+    };
+    let mut h =
+        crate::app::tests::picture_harness(settings, egui::vec2(1280.0, 800.0), Some(setup));
+    settle(&mut h);
+    h.state_mut().lesson(3);
+    loaded(&mut h, "vgrooves");
+    settle(&mut h);
+    h.remove_cursor();
+    h.step();
+    h.snapshot("app_lesson_step4");
+}
