@@ -65,7 +65,7 @@
 //! lavapipe: at most 1.6e-4 absolute for peaks near 10, relative RMSE at most 7e-6. With
 //! shadows and under an environment the same tolerances hold (tests/gpu.rs; EWA's
 //! kernel, cut at r^2 = 1, lets a tap fall on either side of the cut: 0.5% of the values
-//! may be beyond them there): measured on lavapipe at most 1.6% (shadows) and 0.6%
+//! may be beyond them there): measured on lavapipe at most 1.1% (shadows) and 0.6%
 //! (environment) of the bound, relative RMSE at most 5e-6 (EWA aside).
 //!
 //! # Display

@@ -94,6 +94,12 @@ fn grey(v: &Planes) -> ColorImage {
     )
 }
 
+/// What V_x and a shadowed surface are of: the map and the shading (the light).
+type LitKey = (DataId, Shading);
+
+/// A shadowed surface kept: for (map, shading, visibility method), its identity.
+type KeptSurface = ((DataId, Shading, &'static str), DataId, Arc<Prepared>);
+
 /// The job's state: the last map's heights and horizon map, and the last figures.
 #[derive(Default)]
 struct JobCache {
@@ -101,9 +107,9 @@ struct JobCache {
     /// The figures, their identity, pictures and the seconds they took.
     figures: Option<(FigureKey, DataId, Arc<ShadowFigures>, Vec<ColorImage>, f64)>,
     /// V_x under the light: for (map, shading).
-    visibility: Option<((DataId, Shading), Arc<Vec<f32>>)>,
+    visibility: Option<(LitKey, Arc<Vec<f32>>)>,
     /// The perspective view's shadowed surfaces: for (map, shading, method).
-    shadowed: Vec<((DataId, Shading, &'static str), DataId, Arc<Prepared>)>,
+    shadowed: Vec<KeptSurface>,
 }
 
 fn run(

@@ -291,10 +291,10 @@ fn the_gpu_panes_draw_the_shadows() {
                 let x = (t.x.floor() as i64).rem_euclid(cpu.width as i64) as usize;
                 let y = (t.y.floor() as i64).rem_euclid(cpu.height as i64) as usize;
                 let want = cpu.texel(x, y);
-                for ch in 0..3 {
+                for (ch, w) in want.iter().enumerate() {
                     let a = got.data[(py * got.width + px) * 3 + ch];
-                    worst = worst.max((a - want[ch]).abs());
-                    peak = peak.max(want[ch].abs());
+                    worst = worst.max((a - w).abs());
+                    peak = peak.max(w.abs());
                 }
             }
         }
