@@ -15,6 +15,7 @@
 
 mod action;
 mod jobs;
+mod lessons;
 mod panels;
 mod panes;
 mod settings;
@@ -56,7 +57,7 @@ pub struct NdfApp {
     pub export_dialog: windows::engine_export::ExportDialog,
     pub shimmer: windows::shimmer::ShimmerWindow,
     /// The lesson step shown, if any (Lessons menu).
-    pub lessons: windows::lessons::Lessons,
+    pub lessons: lessons::Lessons,
     /// The frames shown while the camera path plays (for the rate the bar shows).
     pub playback: panels::motion::Playback,
     /// Which windows are open in the dock beside the panes, and in what order.
@@ -808,7 +809,7 @@ impl NdfApp {
         egui::Panel::top("toolbar").show(ui, |ui| {
             panels::shell::toolbar(ui, self.toggles());
         });
-        windows::lessons::strip(self, ui);
+        lessons::strip(self, ui);
         egui::Panel::bottom("status").show(ui, |ui| self.status.ui(ui, &self.work));
         egui::Panel::left("controls")
             .resizable(true)

@@ -199,7 +199,7 @@ impl Shell<'_> {
             });
             ui.menu_button("Lessons", |ui| {
                 // The argument of the survey, one step at a time (windows/lessons.rs).
-                for (i, s) in crate::app::windows::lessons::STEPS.iter().enumerate() {
+                for (i, s) in crate::app::lessons::STEPS.iter().enumerate() {
                     if ui.button(s.title).clicked() {
                         self.out.push(Action::Lesson(i));
                         ui.close();

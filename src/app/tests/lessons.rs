@@ -4,7 +4,7 @@
 use crate::app::NdfApp;
 use crate::app::settings::{Settings, ViewMode};
 use crate::app::tests::{TestApp, harness, settle};
-use crate::app::windows::lessons::STEPS;
+use crate::app::lessons::STEPS;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ndfscope_core::methods::{gaussian, linear, sh};

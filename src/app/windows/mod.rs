@@ -6,6 +6,5 @@ pub mod cost_curve;
 pub mod engine_export;
 pub mod environment;
 pub mod help;
-pub mod lessons;
 pub mod shadows;
 pub mod shimmer;

@@ -1,8 +1,8 @@
-//! Lessons: the argument of the survey this tool follows, one step at a time. Each step
+//! Lessons (a part of the app itself: each step sets NdfApp's state): the argument of the survey this tool follows, one step at a time. Each step
 //! sets the app's state (map, view, panes, windows, playback, light) and shows a short
 //! text that says what to look at, with Back and Next, in a strip above the panes.
 
-use crate::app::NdfApp;
+use super::NdfApp;
 use crate::app::settings::ViewMode;
 use crate::app::windows::colour::{BRICK_COLOR, BRICK_NORMAL};
 use egui::RichText;
