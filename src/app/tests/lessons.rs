@@ -2,9 +2,9 @@
 //! reach them.
 
 use crate::app::NdfApp;
+use crate::app::lessons::STEPS;
 use crate::app::settings::{Settings, ViewMode};
 use crate::app::tests::{TestApp, harness, settle};
-use crate::app::lessons::STEPS;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ndfscope_core::methods::{gaussian, linear, sh};
