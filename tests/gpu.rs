@@ -1,6 +1,10 @@
 //! The GPU renderer against the CPU reference renderer, on a Vulkan device (lavapipe in
 //! CI). Without one these tests fail, unless NDFSCOPE_SKIP_GPU=1.
 //!
+//! (Over 800 lines on purpose: one idea, the GPU held to the CPU, with one set of helpers
+//! and one device; a second file would be a second test binary linking wgpu again, which
+//! costs the 2-core CI more than it saves.)
+//!
 //! Tolerances. The GPU evaluates the same f32 formulas (the CPU uses f64 for the SH basis
 //! and the Funk-Hecke factors); `pow`, `exp`, `sqrt` and fused multiply-adds differ in the
 //! last bits, and a lobe of exponent alpha turns a relative error e of n.h into alpha e.

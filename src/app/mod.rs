@@ -1,6 +1,11 @@
 //! The desktop app: panes of every method next to the ground truth, the controls, the
 //! lobe inspector and the error-versus-level plot.
 //!
+//! (Over 800 lines on purpose: this file is one idea, NdfApp's frame loop and the carrying
+//! out of actions that need every part at once. Each part lives in its own folder; what
+//! stays here borrows several of them together, and moving it to a part would make that
+//! part import the app back, the circle tests/layout.rs forbids.)
+//!
 //! As in egui's demo app, each part is a struct that owns its state and draws itself
 //! with a `ui` method: the shell (panels/shell.rs: the menu bar, the toolbar of window
 //! toggles and the keyboard shortcuts both show), the control panel (controls.rs), the

@@ -54,7 +54,9 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     let prepared = Prepared::new(surface);
     prepared.check_level(a.level)?;
     let [p0, p1] = super::budget::PROBE_ENVS;
-    if let (Some(l0), Some(l1)) = (a.env.probe(p0.0, p0.1)?, a.env.probe(p1.0, p1.1)?) {
+    let source = a.env.read()?;
+    if let Some(src) = &source {
+        let [l0, l1] = super::environment::EnvArgs::probes(src)?;
         // The truth under an environment sums every environment texel for every level-0
         // texel (and so do the methods that read it by quadrature, at the level): said
         // before it starts, and before a large environment is prefiltered, from probes of
@@ -85,7 +87,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             a.force,
         )?;
     }
-    let env = a.env.setup()?;
+    let env = a.env.setup(source)?;
     out_dir(&a.out, &inputs)?;
     if let Some(e) = &env {
         e.write(&a.out, &inputs)?;

@@ -38,27 +38,37 @@ pub struct EnvSetup {
 }
 
 impl EnvArgs {
-    /// The environment read and resampled to `w` x `h` for a probe of the work's cost
-    /// (None without --env).
-    pub fn probe(&self, w: usize, h: usize) -> Result<Option<std::sync::Arc<Lighting>>> {
+    /// The environment file (or builtin) read and turned, once for the probes and the
+    /// setup (None without --env).
+    pub fn read(&self) -> Result<Option<Environment>> {
         let Some(spec) = &self.env else {
             return Ok(None);
         };
         let env = Environment::from_spec(spec).with_context(|| format!("--env {spec}"))?;
-        let env = env.rotated(self.env_rotate).resized(w, h)?;
-        Ok(Some(std::sync::Arc::new(Lighting::new(&env, &|_| {}))))
+        Ok(Some(env.rotated(self.env_rotate)))
     }
 
-    /// The environment, read, turned, resampled and prefiltered (None without --env).
-    pub fn setup(&self) -> Result<Option<EnvSetup>> {
-        let Some(spec) = &self.env else {
+    /// Small versions of `env` at [`super::budget::PROBE_ENVS`], for a probe of the work's
+    /// cost before the real one is prefiltered.
+    pub fn probes(env: &Environment) -> Result<[std::sync::Arc<Lighting>; 2]> {
+        let [a, b] = super::budget::PROBE_ENVS;
+        let lit = |(w, h): (usize, usize)| -> Result<std::sync::Arc<Lighting>> {
+            Ok(std::sync::Arc::new(Lighting::new(
+                &env.resized(w, h)?,
+                &|_| {},
+            )))
+        };
+        Ok([lit(a)?, lit(b)?])
+    }
+
+    /// The environment [`EnvArgs::read`], resampled and prefiltered (None without --env).
+    pub fn setup(&self, env: Option<Environment>) -> Result<Option<EnvSetup>> {
+        let Some(env) = env else {
             return Ok(None);
         };
         let t = Instant::now();
-        let env = Environment::from_spec(spec).with_context(|| format!("--env {spec}"))?;
         let (w, h) = self.env_size;
         let env = env
-            .rotated(self.env_rotate)
             .resized(w, h)
             .with_context(|| format!("--env-size {w}x{h}"))?;
         let source = if self.env_rotate != 0.0 {

@@ -184,20 +184,16 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     // the footprint-matched one and supersampling's curve (under --spp in all), each
     // sample probed on this view with its light.
     let surface = Prepared::new(surface);
-    let per_sample = match (
-        a.env.probe(
-            super::budget::PROBE_ENVS[0].0,
-            super::budget::PROBE_ENVS[0].1,
-        )?,
-        a.env.probe(
-            super::budget::PROBE_ENVS[1].0,
-            super::budget::PROBE_ENVS[1].1,
-        )?,
-    ) {
-        (Some(l0), Some(l1)) => {
-            super::budget::seconds_per_sample_lit(&surface, &s, &cam, &[l0, l1], a.env.env_size)
-        }
-        _ => super::budget::seconds_per_sample(&surface, &s, &cam),
+    let source = a.env.read()?;
+    let per_sample = match &source {
+        Some(env) => super::budget::seconds_per_sample_lit(
+            &surface,
+            &s,
+            &cam,
+            &super::environment::EnvArgs::probes(env)?,
+            a.env.env_size,
+        ),
+        None => super::budget::seconds_per_sample(&surface, &s, &cam),
     };
     let samples = (cam.width * cam.height) as f64 * (2 * a.spp + a.footprint_spp) as f64;
     super::budget::check(
@@ -208,7 +204,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         per_sample * samples,
         a.force,
     )?;
-    let env = a.env.setup()?;
+    let env = a.env.setup(source)?;
     let (prepared, shadows) = if a.shadows.shadows {
         let (p, ps) =
             super::shadows::perspective_setup(&a.map, &a.shadows, &a.pane_visibility, surface, &s)?;
