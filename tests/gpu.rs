@@ -655,15 +655,25 @@ fn relief() -> (ndfscope_core::shadows::Heights, Prepared) {
     (heights, p)
 }
 
-/// With shadows, every visibility method's V^ pyramid on the panes of a method whose
-/// parameters filter linearly (linear) and of one that blends evaluated taps (vmf), in
-/// the texel-aligned view (levels 0 and 2) and the perspective view (isotropic probes,
-/// 16 probes, EWA), and every method under the default visibility method in the
+/// With shadows, every visibility method on the panes of a method whose parameters
+/// filter linearly (linear) and of one that blends evaluated taps (vmf), in the
+/// texel-aligned view (levels 0 and 2) and the perspective view (isotropic probes, 16
+/// probes, EWA), and every method under the default visibility method in the
 /// perspective view, against the CPU renderer on the shadowed surface
 /// (`Prepared::with_shadowing`), with the methods' tolerances (with EWA on all but 0.5%
-/// of the values, [`ewa_allowance`]): the V^ the GPU multiplies
-/// by are the CPU's own numbers, read at the same taps with the same weights, so the
-/// product adds one rounding to the unshadowed pane's. The shadowed ground truth, every
+/// of the values, [`ewa_allowance`]). A horizon-map method's panes evaluate V^ at the
+/// taps with its own WGSL from its stored values (`set_vis_store`), a shadow-map
+/// method's read the V^ pyramid made on the CPU (`set_visibility`). Either way the
+/// tolerance is the unshadowed panes': the pyramid holds the CPU's own numbers, and the
+/// stored values are the CPU's own bits too (`vis::stored_levels`, the levels
+/// `visibility_pyramid` evaluates), so the GPU's V^ differs from the CPU's only by the
+/// rounding of the WGSL's `sin`, `tan`, `exp` and erfc (smith's CPU evaluation is in
+/// f64), within 3.6e-5 ([`visibility_methods_match_the_cpu`]): times a shading at most
+/// the peak, a thirtieth of the bound 1e-3 * peak. (horizon-linear's hard test of the
+/// light against the mean horizon could flip where the two are within those bits; it
+/// was not seen.) The horizon-map methods' panes then follow a light moved to
+/// another azimuth and elevation with nothing uploaded again, against the CPU under
+/// that light, to the same tolerances. The shadowed ground truth, every
 /// level, to 1e-4 * peak + 1e-5 (it sums the same weights in the same order), and the
 /// supersampled one statistically (as above). The shadows must matter: each reference
 /// departs from the unshadowed one by more than ten times the relative tolerance.
@@ -671,7 +681,7 @@ fn relief() -> (ndfscope_core::shadows::Heights, Prepared) {
 fn shadows_match_the_cpu_renderer() {
     use ndfscope_core::render::shadowed::{Shadowing, visibility_pyramid};
     use ndfscope_core::shadows::vis::{
-        DEFAULT_VIS, HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map,
+        DEFAULT_VIS, HorizonSettings, ShadowMapSettings, VIS_METHODS, horizon_map, vis_by_id,
     };
     let Some(ctx) = context() else { return };
     let (heights, p) = relief();
@@ -700,6 +710,24 @@ fn shadows_match_the_cpu_renderer() {
         let pyr = visibility_pyramid(m, &hs, &ss, &heights, &p.map.normals, Some(&horizon), s.l())
             .unwrap();
         r.set_visibility(&ctx.device, &ctx.queue, m.id, 0, &pyr);
+        // The horizon-map methods' stored values, preferred to their pyramid; a
+        // shadow-map method's are refused (its V^ needs a shadow map of each light).
+        let stored = r.set_vis_store(
+            &ctx.device,
+            &ctx.queue,
+            m,
+            &hs,
+            &heights,
+            &p.map.normals,
+            Some(&horizon),
+        );
+        assert_eq!(
+            stored.is_ok(),
+            m.horizon().is_some(),
+            "{}: {stored:?}",
+            m.id
+        );
+        assert_eq!(r.has_vis_store(m.id), m.horizon().is_some());
         let sh = Shadowing {
             truth: truth.clone(),
             panes: Some((m.id, pyr)),
@@ -724,9 +752,15 @@ fn shadows_match_the_cpu_renderer() {
             }
         });
     let mut worst = (0.0f32, 0.0f64);
-    let mut track = |w: (f32, f64, f32)| {
-        worst.0 = worst.0.max(w.0 / (1e-3 * w.2 + 1e-4));
+    // Per visibility method: the worst max error over the bound, the worst rel RMSE.
+    let mut per_vis: Vec<(&str, f32, f64)> = VIS_METHODS.iter().map(|m| (m.id, 0.0, 0.0)).collect();
+    let mut track = |vis: &str, w: (f32, f64, f32)| {
+        let f = w.0 / (1e-3 * w.2 + 1e-4);
+        worst.0 = worst.0.max(f);
         worst.1 = worst.1.max(w.1);
+        let e = per_vis.iter_mut().find(|e| e.0 == vis).unwrap();
+        e.1 = e.1.max(f);
+        e.2 = e.2.max(w.1);
     };
     // Every visibility method on linear and on the first method that blends evaluated
     // taps; the default one on every other method.
@@ -780,7 +814,7 @@ fn shadows_match_the_cpu_renderer() {
                 let far = ewa_allowance(&d);
                 let r = assert_method_close(&what, &got, &want, far);
                 if far == 0.0 {
-                    track(r);
+                    track(vis, r);
                 }
                 apart = apart.max(compare(&plain, &want).1);
             }
@@ -790,6 +824,93 @@ fn shadows_match_the_cpu_renderer() {
                 "{id} under {vis}: the shadows change the pane by {apart} only"
             );
         }
+    }
+    // A light at another azimuth and elevation: the horizon-map methods' panes follow
+    // it with nothing uploaded again (only the pane's uniforms change).
+    let e2 = 28f32.to_radians();
+    let (c2, s2) = (200f32.to_radians().cos(), 200f32.to_radians().sin());
+    let moved = Shading {
+        light: Vec3::new(c2 * e2.cos(), s2 * e2.cos(), e2.sin()),
+        ..s
+    };
+    let linear_baked = p.bake(
+        METHODS[0].build_for(&MethodSettings::default(), Base::of(&moved)),
+        &|_| {},
+    );
+    r.set_bake(&ctx.device, &ctx.queue, &p, &linear_baked);
+    for m in VIS_METHODS.iter().filter(|m| m.horizon().is_some()) {
+        let pyr = visibility_pyramid(
+            m,
+            &hs,
+            &ss,
+            &heights,
+            &p.map.normals,
+            Some(&horizon),
+            moved.l(),
+        )
+        .unwrap();
+        let sp = p.without_shadowing().with_shadowing(Shadowing {
+            truth: truth.clone(),
+            panes: Some((m.id, pyr)),
+            visibility_only: false,
+        });
+        let lit_by = |d: PaneDesc| PaneDesc {
+            shading: moved,
+            ..with(d, m.id)
+        };
+        let id = METHODS[0].id();
+        let mut apart = 0.0f64;
+        let (view, w, h) = texel_view(&p, 2);
+        let cam = cams[1];
+        for (name, d, want, old) in [
+            (
+                "level 2",
+                lit_by(desc(PaneSource::Method(id), view, w, h)),
+                render::method_texel_aligned(&sp, &linear_baked, &moved, 2),
+                render::method_texel_aligned(shadowed(m.id), &linear_baked, &moved, 2),
+            ),
+            (
+                "perspective probes aniso 16",
+                lit_by(desc(
+                    PaneSource::Method(id),
+                    View::Perspective(cam),
+                    cam.width,
+                    cam.height,
+                )),
+                render::method_perspective(&sp, &linear_baked, &moved, &cam),
+                render::method_perspective(shadowed(m.id), &linear_baked, &moved, &cam),
+            ),
+        ] {
+            let got = draw(&ctx, &mut r, 0, &d);
+            let what = format!("{id} under {} with the light moved, {name}", m.id);
+            track(m.id, assert_method_close(&what, &got, &want, 0.0));
+            apart = apart.max(compare(&old, &want).1);
+        }
+        // The old light's V^ would not do (smith's least: it sees the facets alone).
+        assert!(
+            apart > 0.01,
+            "{}: the light's move changes V^ by {apart} only",
+            m.id
+        );
+    }
+    r.set_bake(
+        &ctx.device,
+        &ctx.queue,
+        &p,
+        &p.bake(
+            METHODS[0].build_for(&MethodSettings::default(), Base::of(&s)),
+            &|_| {},
+        ),
+    );
+    for (vis, f, rel) in &per_vis {
+        let how = if vis_by_id(vis).unwrap().horizon().is_some() {
+            "its WGSL at the taps"
+        } else {
+            "the CPU's V^ pyramid"
+        };
+        println!(
+            "shadowed panes under {vis} ({how}): worst max error {f:.4} of the bound, worst rel RMSE {rel:.2e}"
+        );
     }
     println!(
         "shadowed panes: worst max error {:.3} of the bound, worst rel RMSE {:.2e}",
@@ -849,12 +970,41 @@ fn shadows_match_the_cpu_renderer() {
         apart > 4.0 * gpu_rel,
         "the shadows change the reference by {apart} only"
     );
-    // Without the data a shadowed pane is not drawn.
+    // Without the data a shadowed pane is not drawn: the light's (the truth, the V^
+    // pyramids) goes with clear_shadows, the stored values of every light with
+    // clear_vis_stores.
     r.clear_shadows();
     let (view, w, h) = texel_view(&p, 0);
     let d = with(desc(PaneSource::GroundTruth, view, w, h), DEFAULT_VIS.id);
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     assert!(!r.render_radiance(&ctx.device, &ctx.queue, &mut enc, 0, &d, None));
+    let pane = |vis| with(desc(PaneSource::Method(METHODS[0].id()), view, w, h), vis);
+    let shadow_map = VIS_METHODS.iter().find(|m| m.horizon().is_none()).unwrap();
+    assert!(r.render_radiance(
+        &ctx.device,
+        &ctx.queue,
+        &mut enc,
+        0,
+        &pane(DEFAULT_VIS.id),
+        None
+    ));
+    assert!(!r.render_radiance(
+        &ctx.device,
+        &ctx.queue,
+        &mut enc,
+        0,
+        &pane(shadow_map.id),
+        None
+    ));
+    r.clear_vis_stores();
+    assert!(!r.render_radiance(
+        &ctx.device,
+        &ctx.queue,
+        &mut enc,
+        0,
+        &pane(DEFAULT_VIS.id),
+        None
+    ));
 }
 
 /// The fraction of a pane's values that may be beyond the methods' bound: 0.5% with EWA

@@ -33,6 +33,8 @@ pub mod rules;
 pub mod methods;
 // Heights, horizons, shadow maps and VIS_METHODS.
 pub mod shadows;
+// The surfaces a map is put on: plane, sphere, cylinder, torus.
+pub mod shapes;
 // Views, the exact ground truth and the CPU renderer.
 pub mod render;
 // Metrics, references, the split, the cost curve, inspection.

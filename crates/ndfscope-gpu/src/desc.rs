@@ -39,9 +39,12 @@ pub enum Light {
     /// The shading's light with shadows (`render::shadowed`): the ground truth shades
     /// each level-0 texel with its true visibility V_x
     /// ([`GpuRenderer::set_shadows`](crate::GpuRenderer::set_shadows)); a method's pane
-    /// multiplies its shading by visibility method `vis`'s V^ pyramid
-    /// ([`GpuRenderer::set_visibility`](crate::GpuRenderer::set_visibility)), at level k
-    /// in the texel-aligned view, at the method's own taps in the perspective view.
+    /// multiplies its shading by visibility method `vis`'s V^, at level k in the
+    /// texel-aligned view, at the method's own taps in the perspective view: evaluated
+    /// there by a horizon-map method's own WGSL for the pane's light from its stored
+    /// values ([`GpuRenderer::set_vis_store`](crate::GpuRenderer::set_vis_store)), else
+    /// read from its V^ pyramid for one light
+    /// ([`GpuRenderer::set_visibility`](crate::GpuRenderer::set_visibility)).
     Shadowed { vis: &'static str },
     /// The environment of
     /// [`GpuRenderer::set_environment`](crate::GpuRenderer::set_environment) instead of

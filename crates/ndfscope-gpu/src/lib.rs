@@ -16,6 +16,8 @@
 //! - `lights`: what a pane is lit with besides the shading's light: the shadows (V_x and
 //!   visibility methods' V^ pyramids) and an environment (its texels, SH coefficients
 //!   and prefilter ladder in storage buffers);
+//! - `vis_store`: a horizon-map visibility method's stored values at every level, for
+//!   every light, which the shadowed method panes evaluate with the method's own WGSL;
 //! - `panes`: a pane's offscreen images and uniform buffers;
 //! - `uniforms`: the uniform blocks as named structs mirrored field for field in WGSL
 //!   (tested against the WGSL);
@@ -23,7 +25,8 @@
 //! - `pipelines`, `textures`: helpers for pipelines, bind groups, textures, uploads and
 //!   read-backs;
 //! - `renderer`: the [`GpuRenderer`] facade;
-//! - `vis`: the visibility methods' WGSL evaluated over a batch ([`evaluate_vis`]).
+//! - `vis`: the visibility methods' WGSL evaluated over a batch ([`evaluate_vis`]), the
+//!   check of that WGSL against the CPU's `eval`.
 //!
 //! # Passes
 //! The shaders are composed at pipeline creation: `common.wgsl` (the pane uniform block,
@@ -35,7 +38,12 @@
 //! `blit.wgsl`. The method passes and the ground truth come in three lights, each its own
 //! pipeline ([`Light`]; the shading's made at once, the others when first drawn): the
 //! method pass ends with `pane_light.wgsl`, `pane_shadowed.wgsl` (the shading times the
-//! pane's V^, at level k or at the kernel's taps, as `render::shadowed`) or `env.wgsl` +
+//! pane's V^, at level k or at the kernel's taps, as `render::shadowed`; a tap's V^ from
+//! `pane_vis_eval.wgsl` + the core's `VIS_COMMON_WGSL` + a horizon-map method's own WGSL
+//! over its stored values for the pane's light, one pipeline per method and visibility
+//! method, or from `pane_vis_texture.wgsl`, a V^ pyramid made on the CPU for one light:
+//! the shadow-map methods, whose V^ needs a shadow map of each light, and any store
+//! refused as too large) or `env.wgsl` +
 //! `pane_env.wgsl` + the method's reads of the environment (composed from its
 //! `EnvRead`: its lobes' prefiltered lookups through `fn method_lobe`, its SH series
 //! summed over the texels, or the quadrature of its own lobe), and the ground truth with
@@ -66,7 +74,10 @@
 //! shadows and under an environment the same tolerances hold (tests/gpu.rs; EWA's
 //! kernel, cut at r^2 = 1, lets a tap fall on either side of the cut: 0.5% of the values
 //! may be beyond them there): measured on lavapipe at most 1.1% (shadows) and 0.6%
-//! (environment) of the bound, relative RMSE at most 5e-6 (EWA aside).
+//! (environment) of the bound, relative RMSE at most 5e-6 (EWA aside). With shadows a
+//! horizon-map method's V^ evaluated on the GPU from the CPU's own stored values
+//! differs from the CPU's by the rounding of its WGSL (within 3.6e-5), under its light
+//! and under a light moved with nothing uploaded again: at most 1.1% of the bound too.
 //!
 //! # Display
 //! A texel-aligned pane wraps around the map like the perspective view tiles it. An
@@ -88,6 +99,7 @@ mod textures;
 mod timing;
 mod uniforms;
 mod vis;
+mod vis_store;
 
 pub use context::{GpuContext, GpuError, required_features, required_limits};
 pub use desc::{Display, Light, PaneDesc, PaneSource, View};
@@ -96,3 +108,4 @@ pub use renderer::GpuRenderer;
 pub use shaders::{COMMON_WGSL, method_shader_source};
 pub use timing::{Clock, PassTime, clock_of, timing_features};
 pub use vis::{evaluate_vis, vis_shader_source};
+pub use vis_store::VIS_STORE_LIMIT;

@@ -1,6 +1,7 @@
 //! What a pane is lit with besides the shading's light, on the GPU: the shadows (the
 //! true visibility V_x of every level-0 texel, and visibility methods' V^ pyramids by
-//! id, as `render::shadowed::Shadowing` holds them) and an environment (the clipped
+//! id, as `render::shadowed::Shadowing` holds them, or a horizon-map method's stored
+//! values for every light, src/vis_store.rs) and an environment (the clipped
 //! texels, the SH coefficients and the prefilter ladder of a `lighting::Lighting`, in
 //! storage buffers read by env.wgsl). Each upload takes a fresh generation, which the
 //! ground truth's kept levels are keyed by.
@@ -8,6 +9,7 @@
 use crate::pipelines::{read_storage_entry, texture_entry, uniform_entry};
 use crate::shaders::LightKind;
 use crate::uniforms::{EnvPass, EnvUniforms};
+use crate::vis_store::GpuVisStore;
 use ndfscope_core::lighting::Lighting;
 use ndfscope_core::planes::Planes;
 use std::collections::HashMap;
@@ -59,13 +61,17 @@ fn write_r32(queue: &wgpu::Queue, tex: &wgpu::Texture, mip: u32, (w, h): (u32, u
     );
 }
 
-/// The shadows of the surface under the shading's light.
+/// The shadows of the surface under the shading's light (the truth and the V^
+/// pyramids), and the horizon-map methods' stored values for every light.
 #[derive(Default)]
 pub(crate) struct GpuShadows {
     /// V_x of every level-0 texel (the ground truth's).
     pub truth: Option<wgpu::TextureView>,
     /// Each visibility method's V^ pyramid: mip k is level k.
     pub vis: HashMap<&'static str, wgpu::TextureView>,
+    /// Horizon-map methods' stored values, for every light (src/vis_store.rs): a pane
+    /// shadowed by one of these evaluates its V^ itself, before any pyramid of `vis`.
+    pub stores: HashMap<&'static str, GpuVisStore>,
     /// Of the truth: the ground truth's kept levels are keyed by it.
     pub generation: u64,
 }
@@ -172,6 +178,9 @@ pub(crate) struct Lit<'a> {
     pub generation: u64,
     pub resources: Vec<(u32, wgpu::BindingResource<'a>)>,
     pub env: Option<&'a GpuEnvironment>,
+    /// A method pane's horizon-map visibility method evaluated in the pass (its
+    /// bindings are in `resources`).
+    pub store: Option<&'a GpuVisStore>,
 }
 
 /// The passes of one environment pass over `texels` texels (a pane's pixels or the map's
@@ -200,10 +209,15 @@ impl EnvPasses {
     }
 }
 
-/// The layout entry of pane_shadowed.wgsl's V^ (binding 5) or gt_shadowed.wgsl's V_x
-/// (binding 6).
+/// The layout entry of pane_vis_texture.wgsl's V^ (binding 5) or gt_shadowed.wgsl's
+/// V_x (binding 6).
 pub(crate) fn vis_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     texture_entry(binding, wgpu::TextureViewDimension::D2)
+}
+
+/// The layout entries of pane_vis_eval.wgsl's stored values (5) and table (6).
+pub(crate) fn vis_store_entries() -> [wgpu::BindGroupLayoutEntry; 2] {
+    [read_storage_entry(5), read_storage_entry(6)]
 }
 
 impl GpuEnvironment {

@@ -11,11 +11,14 @@ use crate::renderers::ground_truth::GroundTruthRenderer;
 use crate::renderers::method::MethodRenderer;
 use crate::shaders::LightKind;
 use crate::textures::read_texture;
+use crate::vis_store::GpuVisStore;
 use ndfscope_core::lighting::Lighting;
 use ndfscope_core::methods::Baked;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::render::shadowed::Shadowing;
+use ndfscope_core::shadows::heights::Heights;
+use ndfscope_core::shadows::vis::{HorizonSettings, ShadowMapSettings, VisMethod};
 
 /// The renderer: the surface's and the methods' textures, the pipelines, and the panes.
 pub struct GpuRenderer {
@@ -50,8 +53,8 @@ impl GpuRenderer {
     }
 
     /// Upload the surface: level-0 normals and the albedo pyramid. Drops the methods'
-    /// pyramids, the shadows (they belong to the old surface) and the ground truth
-    /// levels; keeps the environment.
+    /// pyramids, the shadows and the visibility methods' stored values (they belong to
+    /// the old surface) and the ground truth levels; keeps the environment.
     pub fn set_surface(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, prepared: &Prepared) {
         self.pyramids.set_surface(device, queue, prepared);
         self.shadows = GpuShadows::default();
@@ -92,6 +95,56 @@ impl GpuRenderer {
             .set_vis(device, queue, vis, size, s.levels as u32, first, levels);
     }
 
+    /// Upload horizon-map visibility method `vis`'s stored values at every level of the
+    /// surface's map (`vis::stored_levels`, from the surface's `heights`, its `normals`
+    /// and the horizon map of `hs`, made here when None), replacing the ones of the same
+    /// id: a method's pane lit as `Light::Shadowed { vis }` then evaluates V^ at its taps
+    /// with the method's own WGSL for the pane's own light, so that a light change needs
+    /// no V^ made again on the CPU (and it is preferred to a V^ pyramid of `vis` from
+    /// [`set_visibility`](Self::set_visibility)). The ground truth's V_x is still the
+    /// light's ([`set_shadows`](Self::set_shadows)). An error, with nothing uploaded, for
+    /// a shadow-map method (its V^ needs a shadow map made for each light: upload that
+    /// pyramid with `set_visibility`), or for stored values larger than
+    /// [`VIS_STORE_LIMIT`](crate::VIS_STORE_LIMIT) or than the device binds, checked
+    /// before anything is made (then upload the light's V^ with `set_visibility`).
+    /// Panics without a surface, or for heights of another size.
+    #[allow(clippy::too_many_arguments)]
+    pub fn set_vis_store(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        vis: &'static VisMethod,
+        hs: &HorizonSettings,
+        heights: &Heights,
+        normals: &[glam::Vec3],
+        horizon: Option<&Planes>,
+    ) -> Result<(), String> {
+        let s = self
+            .pyramids
+            .surface()
+            .expect("a surface before its shadows");
+        assert_eq!(
+            (heights.width as u32, heights.height as u32),
+            (s.map_w, s.map_h),
+            "heights of the surface's size"
+        );
+        let ss = ShadowMapSettings::default();
+        let st = GpuVisStore::new(device, queue, vis, hs, &ss, heights, normals, horizon)?;
+        self.shadows.stores.insert(vis.id, st);
+        Ok(())
+    }
+
+    /// Whether horizon-map method `vis`'s stored values are uploaded (its panes
+    /// evaluate V^ for any light).
+    pub fn has_vis_store(&self, vis: &str) -> bool {
+        self.shadows.stores.contains_key(vis)
+    }
+
+    /// Forget the horizon-map methods' stored values (also forgotten with the surface).
+    pub fn clear_vis_stores(&mut self) {
+        self.shadows.stores.clear();
+    }
+
     /// Upload a shadowed surface's shadows (`Prepared::shadowing`): its truth, and its
     /// panes' visibility method's pyramid where it has one; the method's id, which a
     /// pane names in `Light::Shadowed` to be drawn as the CPU draws that surface.
@@ -107,15 +160,25 @@ impl GpuRenderer {
         Some(id)
     }
 
-    /// Forget the shadows (the panes lit as `Light::Shadowed` are not drawn).
+    /// Forget the shadows of the light: the truth and the V^ pyramids (the ground truth
+    /// and the methods' panes lit as `Light::Shadowed` are not drawn, but those of a
+    /// visibility method whose stored values are uploaded, which are of every light:
+    /// [`clear_vis_stores`](Self::clear_vis_stores) forgets them).
     pub fn clear_shadows(&mut self) {
-        self.shadows = GpuShadows::default();
+        let stores = std::mem::take(&mut self.shadows.stores);
+        self.shadows = GpuShadows {
+            stores,
+            ..GpuShadows::default()
+        };
     }
 
-    /// Whether the shadows' truth is uploaded, and visibility method `vis`'s V^ when
-    /// given.
+    /// Whether the shadows' truth is uploaded, and visibility method `vis`'s V^ (a
+    /// pyramid or its stored values) when given.
     pub fn has_shadows(&self, vis: Option<&str>) -> bool {
-        self.shadows.truth.is_some() && vis.is_none_or(|v| self.shadows.vis.contains_key(v))
+        self.shadows.truth.is_some()
+            && vis.is_none_or(|v| {
+                self.shadows.vis.contains_key(v) || self.shadows.stores.contains_key(v)
+            })
     }
 
     /// Upload an environment (`Prepared::environment`), replacing the last one: panes
@@ -217,8 +280,20 @@ impl GpuRenderer {
         let is_gt = desc.source == PaneSource::GroundTruth;
         // The light's pipelines, its bindings and its data's generation.
         let mut env = None;
+        let mut store = None;
         let (kind, resources, generation) = match desc.light {
             Light::Direction => (LightKind::Direction, Vec::new(), 0),
+            // A method's pane: the horizon-map method's stored values, evaluated for the
+            // pane's own light, else the V^ pyramid uploaded for one light.
+            Light::Shadowed { vis } if !is_gt && self.shadows.stores.contains_key(vis) => {
+                let st = &self.shadows.stores[vis];
+                store = Some(st);
+                (
+                    LightKind::Shadowed,
+                    st.resources().to_vec(),
+                    self.shadows.generation,
+                )
+            }
             Light::Shadowed { vis } => {
                 let view = if is_gt {
                     self.shadows.truth.as_ref()
@@ -248,6 +323,7 @@ impl GpuRenderer {
             generation,
             resources,
             env,
+            store,
         };
         match desc.source {
             PaneSource::Method(id) => self.pyramids.method(id).is_some_and(|py| {

@@ -3,9 +3,13 @@
 //! derivatives and probes, lobes, tone mapping; no bindings) is prepended to every pass but the
 //! reduction step. The method panes and the ground truth come in three lights
 //! ([`LightKind`]): the shading's light as before, with shadows, and under an environment;
-//! each is its own pipeline, made when first drawn.
+//! each is its own pipeline, made when first drawn. A method pane with shadows reads its
+//! V^ from a pyramid made on the CPU, or evaluates it with a horizon-map visibility
+//! method's own WGSL ([`method_source_vis`]: one pipeline per method and visibility
+//! method).
 
 use ndfscope_core::methods::{EnvRead, MethodInfo};
+use ndfscope_core::shadows::vis::{VIS_COMMON_WGSL, VisMethod};
 
 /// Shared WGSL (no bindings), prepended to every pass.
 pub const COMMON_WGSL: &str = include_str!("shaders/common.wgsl");
@@ -17,6 +21,8 @@ const DISPLAY_WGSL: &str = include_str!("shaders/display.wgsl");
 const BLIT_WGSL: &str = include_str!("shaders/blit.wgsl");
 const PANE_LIGHT_WGSL: &str = include_str!("shaders/pane_light.wgsl");
 const PANE_SHADOWED_WGSL: &str = include_str!("shaders/pane_shadowed.wgsl");
+const PANE_VIS_TEXTURE_WGSL: &str = include_str!("shaders/pane_vis_texture.wgsl");
+const PANE_VIS_EVAL_WGSL: &str = include_str!("shaders/pane_vis_eval.wgsl");
 const PANE_ENV_WGSL: &str = include_str!("shaders/pane_env.wgsl");
 const ENV_WGSL: &str = include_str!("shaders/env.wgsl");
 const GT_LIGHT_WGSL: &str = include_str!("shaders/gt_light.wgsl");
@@ -53,6 +59,19 @@ pub fn method_shader_source(info: &MethodInfo) -> String {
 /// the pane entry + the light's file (for an environment: env.wgsl and the method's
 /// reads of it, [`env_reads`]) + the lookup kernels.
 pub(crate) fn method_source(info: &MethodInfo, light: LightKind) -> String {
+    method_source_lit(info, light, None)
+}
+
+/// The WGSL of a method's radiance pass with shadows whose V^ horizon-map method `vis`
+/// evaluates at the taps with its own WGSL (`VisMethod::wgsl`): common + the method's
+/// WGSL + the pane entry + pane_shadowed.wgsl + pane_vis_eval.wgsl (`vis_load` over the
+/// stored values, `vis_tap`) + the core's `VIS_COMMON_WGSL` + `vis`'s WGSL + the lookup
+/// kernels.
+pub(crate) fn method_source_vis(info: &MethodInfo, vis: &VisMethod) -> String {
+    method_source_lit(info, LightKind::Shadowed, Some(vis))
+}
+
+fn method_source_lit(info: &MethodInfo, light: LightKind, vis: Option<&VisMethod>) -> String {
     let albedo = if carries_colour(info) {
         ""
     } else {
@@ -60,7 +79,13 @@ pub(crate) fn method_source(info: &MethodInfo, light: LightKind) -> String {
     };
     let lit = match light {
         LightKind::Direction => PANE_LIGHT_WGSL.to_string(),
-        LightKind::Shadowed => PANE_SHADOWED_WGSL.to_string(),
+        LightKind::Shadowed => match vis {
+            Some(m) => format!(
+                "{PANE_SHADOWED_WGSL}\n{PANE_VIS_EVAL_WGSL}\n{VIS_COMMON_WGSL}\n{}",
+                m.wgsl
+            ),
+            None => format!("{PANE_SHADOWED_WGSL}\n{PANE_VIS_TEXTURE_WGSL}"),
+        },
         LightKind::Environment => format!("{ENV_WGSL}\n{PANE_ENV_WGSL}\n{}", env_reads(info)),
     };
     format!(
@@ -261,6 +286,14 @@ mod tests {
         }
         for m in ndfscope_core::shadows::vis::VIS_METHODS {
             sources.push((m.id.to_string(), crate::vis::vis_shader_source(m)));
+            if m.horizon().is_some() {
+                for e in METHODS {
+                    sources.push((
+                        format!("{} shadowed by {}", e.id(), m.id),
+                        method_source_vis(e.info, m),
+                    ));
+                }
+            }
         }
         for (name, src) in sources {
             let module = naga::front::wgsl::parse_str(&src)

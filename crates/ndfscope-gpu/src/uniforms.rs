@@ -98,8 +98,11 @@ uniform_struct! {
         lookup: u32,
         /// The reference's pixel filter (scene::PixelFilter): 0 box, 1 Gaussian.
         pixel_filter: u32,
-        pad0: u32,
-        pad1: u32,
+        /// A method pane shadowed by a horizon-map method's own `vis_eval`
+        /// (pane_vis_eval.wgsl, src/vis_store.rs): the light's elevation and fractional
+        /// azimuth index (`vis::light_index` of the method's settings); 0 otherwise.
+        vis_elevation: f32,
+        vis_azimuth: f32,
     }
 }
 

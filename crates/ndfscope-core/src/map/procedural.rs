@@ -40,6 +40,12 @@ pub static BUILTINS: &[BuiltinInfo] = &[
         has_color: false,
     },
     BuiltinInfo {
+        name: "flat",
+        description: "a flat map, every normal (0, 0, 1): on a curved shape the plain case, \
+                      where curvature alone spreads a pixel's normals",
+        has_color: false,
+    },
+    BuiltinInfo {
         name: "bumps",
         description: "round bumps and dimples of random size and steepness (25-50 degrees), \
                       one per cell on an 8x8 grid",
@@ -82,6 +88,7 @@ pub fn builtin(name: &str, width: usize, height: usize) -> Result<Surface> {
     let (slopes, color) = match name {
         "vgrooves" => (vgrooves(&g), None),
         "bumps" => (bumps(&g), None),
+        "flat" => (vec![Vec2::ZERO; width * height], None),
         "scratches" => (scratches(&g), None),
         "flakes" => return Ok(finish(name, &g, flakes(&g), None)),
         "tiles" => {

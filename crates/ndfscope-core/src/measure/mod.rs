@@ -2,6 +2,7 @@
 
 pub mod correlation;
 pub mod cost_curve;
+pub mod curved;
 pub mod inspect;
 pub mod lobe_error;
 pub mod metrics;

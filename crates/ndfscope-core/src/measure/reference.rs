@@ -187,35 +187,51 @@ pub fn footprint_reference(
     spp: usize,
     seed: u64,
 ) -> Noisy {
-    let half = spp.div_ceil(2).max(1);
     let l = s.l();
     let (mw, mh) = (p.map.width, p.map.height);
     let levels = p.level_count();
+    footprint_reference_with(p, s, (cam.width, cam.height), spp, seed, |px, py| {
+        let kern = pixel_kernel(
+            cam,
+            px as f32 + 0.5,
+            py as f32 + 0.5,
+            mw,
+            mh,
+            levels,
+            max_aniso,
+        )?;
+        Some((kern.taps, l, half_vector(l, kern.to_eye)))
+    })
+}
+
+/// [`footprint_reference`] of any kernel: `kernel(px, py)` gives pixel (px, py)'s taps
+/// with the light and half vector its texels are shaded at (None: black, as a pixel
+/// whose ray misses), on an image of `width` x `height`.
+pub fn footprint_reference_with(
+    p: &Prepared,
+    s: &Shading,
+    (width, height): (usize, usize),
+    spp: usize,
+    seed: u64,
+    kernel: impl Fn(usize, usize) -> Option<(Vec<Tap>, Vec3, Vec3)> + Sync,
+) -> Noisy {
+    let half = spp.div_ceil(2).max(1);
     let fp = &p.footprints;
-    let mut a = Planes::new(cam.width, cam.height, 3);
-    let mut b = Planes::new(cam.width, cam.height, 3);
+    let mut a = Planes::new(width, height, 3);
+    let mut b = Planes::new(width, height, 3);
     a.data
-        .par_chunks_mut(cam.width * 3)
-        .zip(b.data.par_chunks_mut(cam.width * 3))
+        .par_chunks_mut(width * 3)
+        .zip(b.data.par_chunks_mut(width * 3))
         .enumerate()
         .for_each(|(py, (ra, rb))| {
             let mut sampled: Vec<Tap> = Vec::new();
-            for px in 0..cam.width {
-                let Some(kern) = pixel_kernel(
-                    cam,
-                    px as f32 + 0.5,
-                    py as f32 + 0.5,
-                    mw,
-                    mh,
-                    levels,
-                    max_aniso,
-                ) else {
+            for px in 0..width {
+                let Some((taps, l, h)) = kernel(px, py) else {
                     continue;
                 };
-                let h = half_vector(l, kern.to_eye);
                 let mut exact = Vec3::ZERO;
                 sampled.clear();
-                for &(k, x, y, w) in &kern.taps {
+                for &(k, x, y, w) in &taps {
                     if fp.count(k, x, y) <= EXACT_FOOTPRINT {
                         exact += tap_exact(p, s, l, h, &(k, x, y, w));
                     } else {

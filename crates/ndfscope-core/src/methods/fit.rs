@@ -256,6 +256,7 @@ impl Evaluator for FitEval {
             None => Box::new(GgxTexel {
                 n,
                 alpha: p[3].clamp(ALPHA_MIN, 1.0),
+                rule: None,
             }),
         }
     }

@@ -117,6 +117,8 @@ struct LinearGgxEval;
 pub(super) struct GgxTexel {
     pub n: Vec3,
     pub alpha: f32,
+    /// The engine's texture rule that widened alpha (the rule methods).
+    pub rule: Option<crate::rules::gsaa::TextureRule>,
 }
 
 impl Texel for GgxTexel {
@@ -136,6 +138,9 @@ impl Texel for GgxTexel {
             w: 1.0,
         }])
     }
+    fn texture_rule(&self) -> Option<crate::rules::gsaa::TextureRule> {
+        self.rule
+    }
 }
 
 impl Evaluator for LinearGgxEval {
@@ -143,6 +148,7 @@ impl Evaluator for LinearGgxEval {
         Box::new(GgxTexel {
             n: mean_normal(p),
             alpha: ggx::alpha_from_roughness(p[3]),
+            rule: None,
         })
     }
     fn stats(&self, p: &[f32]) -> Vec<Stat> {

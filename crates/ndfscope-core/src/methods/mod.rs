@@ -216,6 +216,15 @@ impl MethodEntry {
 }
 
 /// The method with this id.
+/// The method a geometric AA rule pairs with by default: the one of its engine's
+/// texture rule, or fit.
+pub fn gsaa_pairing(r: &crate::rules::gsaa::GsaaRule) -> &'static MethodEntry {
+    METHODS
+        .iter()
+        .find(|e| r.pairs_with.is_some() && e.info.rule.map(|i| i.rule) == r.pairs_with)
+        .unwrap_or(&fit::ENTRY)
+}
+
 pub fn by_id(id: &str) -> Option<&'static MethodEntry> {
     METHODS.iter().find(|m| m.info.id == id)
 }
@@ -423,6 +432,12 @@ pub trait Texel {
     /// (a GGX base lobe at one or more axes): its L2 distance to the exact footprint lobe
     /// is then computed exactly ([`crate::measure::lobe_error`]). None for other lobes.
     fn ggx_lobes(&self) -> Option<Vec<GgxLobe>> {
+        None
+    }
+    /// The engine's texture rule that made this texel's alpha, with the alpha before it
+    /// and the mean normal's length r (the engines' rule methods): what HDRP's geometric
+    /// AA reads ([`crate::rules::gsaa`]). None for other methods.
+    fn texture_rule(&self) -> Option<crate::rules::gsaa::TextureRule> {
         None
     }
 

@@ -133,6 +133,7 @@ impl Evaluator for ProbeEval {
             return Box::new(GgxTexel {
                 n: mean_normal(p),
                 alpha: crate::lobes::ggx::alpha_from_roughness(p[4]) / p[3].max(1.0),
+                rule: None,
             });
         }
         // Linear MIP's texel, with the exponent times the stored gain.

@@ -23,6 +23,7 @@ use super::linear::{GgxTexel, LinearTexel, mean_normal};
 use super::{Base, EnvRead, Evaluator, Expect, Method, MethodInfo, Stat, TableRow, Texel, VGroove};
 use crate::lobes::ggx;
 use crate::rules::engine_rules::{Rule, RuleInfo, inv_kappa_from_length};
+use crate::rules::gsaa::TextureRule;
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -148,13 +149,21 @@ impl RuleEval {
 
 impl Evaluator for RuleEval {
     fn prepare<'a>(&'a self, p: &'a [f32]) -> Box<dyn Texel + 'a> {
-        let (n, _, _, a) = self.lobe(p);
+        let (n, r, a0, a) = self.lobe(p);
         match self.power {
             Some(_) => Box::new(LinearTexel {
                 n,
                 alpha: power_of_ggx(a),
             }),
-            None => Box::new(GgxTexel { n, alpha: a }),
+            None => Box::new(GgxTexel {
+                n,
+                alpha: a,
+                rule: Some(TextureRule {
+                    rule: self.rule,
+                    alpha_mip: a0,
+                    r,
+                }),
+            }),
         }
     }
     fn stats(&self, p: &[f32]) -> Vec<Stat> {

@@ -235,6 +235,17 @@ impl Perspective {
         self.hit_with(eye, right, up, forward, px, py, map_w, map_h)
     }
 
+    /// The unit direction of the ray through image point (px, py) (pixels, y down,
+    /// continuous) in the camera frame (right, up, forward) of [`Perspective::frame`].
+    #[inline]
+    pub fn ray_dir(&self, right: Vec3, up: Vec3, forward: Vec3, px: f32, py: f32) -> Vec3 {
+        let t = (self.fov_y_deg.to_radians() * 0.5).tan();
+        let aspect = self.width as f32 / self.height as f32;
+        let sx = (2.0 * px / self.width as f32 - 1.0) * t * aspect;
+        let sy = (1.0 - 2.0 * py / self.height as f32) * t;
+        (forward + right * sx + up * sy).normalize()
+    }
+
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub fn hit_with(
@@ -248,11 +259,7 @@ impl Perspective {
         map_w: usize,
         map_h: usize,
     ) -> Option<Hit> {
-        let t = (self.fov_y_deg.to_radians() * 0.5).tan();
-        let aspect = self.width as f32 / self.height as f32;
-        let sx = (2.0 * px / self.width as f32 - 1.0) * t * aspect;
-        let sy = (1.0 - 2.0 * py / self.height as f32) * t;
-        let dir = (forward + right * sx + up * sy).normalize();
+        let dir = self.ray_dir(right, up, forward, px, py);
         if dir.z > -1e-6 {
             return None;
         }

@@ -222,9 +222,39 @@ pub fn pixel_kernel(
     let dy = diff(cam.hit(px, py + 1.0, map_w, map_h));
     let bounded = dx.is_finite() && dy.is_finite();
     let mut taps = Vec::new();
-    match cam.lookup {
+    kernel_taps(
+        cam.lookup,
+        (map_w, map_h, levels),
+        c.texel,
+        dx,
+        dy,
+        max_aniso,
+        &mut taps,
+    );
+    Some(Kernel {
+        taps,
+        texel: c.texel,
+        to_eye: c.to_eye,
+        bounded,
+    })
+}
+
+/// The taps of `lookup` at level-0 texel coordinates `texel` with one-pixel differences
+/// `dx`, `dy` (in level-0 texels; infinite where a neighbour's ray misses: one probe at
+/// the pyramid's top), anisotropy up to `max_aniso`, over a map of `map_w` x `map_h`
+/// with `levels` levels, appended to `taps`.
+pub fn kernel_taps(
+    lookup: Lookup,
+    (map_w, map_h, levels): (usize, usize, usize),
+    texel: Vec2,
+    dx: Vec2,
+    dy: Vec2,
+    max_aniso: u32,
+    taps: &mut Vec<Tap>,
+) {
+    match lookup {
         Lookup::Ewa => {
-            crate::render::ewa::taps(map_w, map_h, levels, c.texel, dx, dy, max_aniso, &mut taps)
+            crate::render::ewa::taps(map_w, map_h, levels, texel, dx, dy, max_aniso, taps)
         }
         // The hardware's taps are its own: the rule it approximates stands for them.
         Lookup::Probes | Lookup::Hardware => {
@@ -233,17 +263,11 @@ pub fn pixel_kernel(
             let share = 1.0 / probes.count as f32;
             for i in 0..probes.count {
                 let (t, n) =
-                    trilinear_taps(map_w, map_h, levels, c.texel + probes.offset(i), probes.lod);
+                    trilinear_taps(map_w, map_h, levels, texel + probes.offset(i), probes.lod);
                 taps.extend(t[..n].iter().map(|&(k, x, y, w)| (k, x, y, w * share)));
             }
         }
     }
-    Some(Kernel {
-        taps,
-        texel: c.texel,
-        to_eye: c.to_eye,
-        bounded,
-    })
 }
 
 /// An RGB image of `cam` whose pixel is `f` of its kernel (anisotropy up to
@@ -279,7 +303,6 @@ pub fn method_perspective(p: &Prepared, baked: &Baked, s: &Shading, cam: &Perspe
     let (mw, mh) = (p.map.width, p.map.height);
     let levels = baked.level_count();
     let c = baked.channels();
-    let linear = baked.method.linear();
     let mut out = Planes::new(cam.width, cam.height, 3);
     out.data
         .par_chunks_mut(cam.width * 3)
@@ -299,39 +322,61 @@ pub fn method_perspective(p: &Prepared, baked: &Baked, s: &Shading, cam: &Perspe
                 ) else {
                     continue;
                 };
-                let h = half_vector(l, kern.to_eye);
-                let taps = &kern.taps;
-                let mut albedo = Vec3::ZERO;
-                for &(k, x, y, w) in taps {
-                    albedo += p.albedo_at(k, x, y) * w;
-                }
-                let v = if linear {
-                    acc.iter_mut().for_each(|a| *a = 0.0);
-                    for &(k, x, y, w) in taps {
-                        baked.params(k, x, y, &mut par);
-                        for (a, q) in acc.iter_mut().zip(&par) {
-                            *a += w * q;
-                        }
-                    }
-                    let t = eval.prepare(&acc);
-                    lit_radiance(p, t.as_ref(), albedo, l, h, kern.to_eye, s)
-                } else {
-                    // Parameters that do not filter linearly: blend evaluated lobes
-                    // (shading is linear in the NDF); the albedo is filtered on its own.
-                    let mut v = Vec3::ZERO;
-                    for &(k, x, y, w) in taps {
-                        baked.params(k, x, y, &mut par);
-                        let t = eval.prepare(&par);
-                        v += lit_radiance(p, t.as_ref(), albedo, l, h, kern.to_eye, s) * w;
-                    }
-                    v
-                };
+                let v = radiance_at_taps(
+                    p,
+                    baked,
+                    eval.as_ref(),
+                    s,
+                    &kern.taps,
+                    (l, kern.to_eye),
+                    (&mut par, &mut acc),
+                );
                 let v = match &p.shadowing {
-                    Some(sh) => v * sh.at_taps(taps),
+                    Some(sh) => v * sh.at_taps(&kern.taps),
                     None => v,
                 };
                 row[px * 3..px * 3 + 3].copy_from_slice(&v.to_array());
             }
         });
     out
+}
+
+/// A method's radiance read through `taps` towards the light `l` from the viewer `v`
+/// (unit, from the surface to the eye), before shadows: the taps' parameters filtered
+/// and evaluated once where they filter linearly, else each tap evaluated and the
+/// results blended (shading is linear in the NDF); the albedo filtered on its own.
+/// `scratch` holds two buffers of the method's channel count.
+pub fn radiance_at_taps(
+    p: &Prepared,
+    baked: &Baked,
+    eval: &dyn Evaluator,
+    s: &Shading,
+    taps: &[Tap],
+    (l, v): (Vec3, Vec3),
+    (par, acc): (&mut [f32], &mut [f32]),
+) -> Vec3 {
+    let h = half_vector(l, v);
+    let mut albedo = Vec3::ZERO;
+    for &(k, x, y, w) in taps {
+        albedo += p.albedo_at(k, x, y) * w;
+    }
+    if baked.method.linear() {
+        acc.iter_mut().for_each(|a| *a = 0.0);
+        for &(k, x, y, w) in taps {
+            baked.params(k, x, y, par);
+            for (a, q) in acc.iter_mut().zip(par.iter()) {
+                *a += w * q;
+            }
+        }
+        let t = eval.prepare(acc);
+        lit_radiance(p, t.as_ref(), albedo, l, h, v, s)
+    } else {
+        let mut out = Vec3::ZERO;
+        for &(k, x, y, w) in taps {
+            baked.params(k, x, y, par);
+            let t = eval.prepare(par);
+            out += lit_radiance(p, t.as_ref(), albedo, l, h, v, s) * w;
+        }
+        out
+    }
 }

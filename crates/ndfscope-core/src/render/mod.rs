@@ -3,6 +3,7 @@
 pub mod aniso;
 pub mod camera;
 pub mod cpu;
+pub mod curved;
 pub mod env_truth;
 pub mod ewa;
 pub mod ground_truth;

@@ -1,4 +1,5 @@
-//! How single-lobe engines widen roughness: the engines' rules and the fitted floor (fit). Uses: error, planes, pyramid, numerics, lobes, map.
+//! How single-lobe engines widen roughness: the engines' rules, the fitted floor (fit) and the geometric specular antialiasing rules (gsaa). Uses: error, planes, pyramid, numerics, lobes, map.
 
 pub mod engine_rules;
 pub mod ggx_fit;
+pub mod gsaa;

@@ -2,30 +2,39 @@
 //! light's file, one compute pipeline per method of `METHODS` and light (the shading's
 //! light made at once, the shadowed and the environment's when first drawn), reading the
 //! method's parameter array and the albedo pyramid, the sampler of the hardware lookup,
-//! and the light's own bindings (a V^ pyramid, or an environment).
+//! and the light's own bindings (a V^ pyramid, a horizon-map visibility method's
+//! stored values with its WGSL composed in, one pipeline per pair, or an environment).
 
 use crate::desc::PaneDesc;
-use crate::lights::{Lit, env_entries, vis_entry};
+use crate::lights::{Lit, env_entries, vis_entry, vis_store_entries};
 use crate::panes::PaneTargets;
 use crate::pipelines::{
     bind_group, compute_pipeline, dispatch_8x8_passes, filterable_texture_entry, layouts,
     sampler_entry, storage_entry, uniform_entry,
 };
 use crate::pyramids::{MethodPyramid, SurfaceTextures};
-use crate::shaders::{LightKind, method_source};
+use crate::shaders::{LightKind, method_source, method_source_vis};
 use crate::uniforms::{PaneUniforms, SourceShape};
 use ndfscope_core::methods::{EnvRead, METHODS};
 use ndfscope_core::render::aniso::ANISO_LEVELS;
+use ndfscope_core::shadows::vis::VisMethod;
 use std::collections::HashMap;
 use wgpu::{BindingResource::TextureView as Tv, TextureViewDimension as Dim};
 
 /// The pipelines of every method's radiance pass.
 pub(crate) struct MethodRenderer {
     layouts: HashMap<LightKind, (wgpu::BindGroupLayout, wgpu::PipelineLayout)>,
-    pipelines: HashMap<(&'static str, LightKind), wgpu::ComputePipeline>,
+    /// With shadows whose V^ a horizon-map method evaluates in the pass.
+    vis_eval_layout: (wgpu::BindGroupLayout, wgpu::PipelineLayout),
+    /// By method, light, and the horizon-map method evaluated in the pass (None: a V^
+    /// pyramid read, or no shadows).
+    pipelines: HashMap<PipelineKey, wgpu::ComputePipeline>,
     /// The hardware lookup's sampler per anisotropy level.
     samplers: HashMap<u32, wgpu::Sampler>,
 }
+
+/// A method pass's pipeline: the method, the light, the visibility method evaluated.
+type PipelineKey = (&'static str, LightKind, Option<&'static str>);
 
 /// Trilinear (linear within and between mip levels), repeating, with the GPU's
 /// anisotropic filtering clamped to `aniso` (1: off).
@@ -67,42 +76,58 @@ impl MethodRenderer {
                 (light, layouts(device, "method pane", &entries))
             })
             .collect();
+        let mut entries = base.to_vec();
+        entries.extend(vis_store_entries());
+        let vis_eval_layout = layouts(device, "method pane vis eval", &entries);
         let samplers = ANISO_LEVELS
             .iter()
             .map(|&n| (n, hardware_sampler(device, n)))
             .collect();
         let mut r = MethodRenderer {
             layouts: light_layouts,
+            vis_eval_layout,
             pipelines: HashMap::new(),
             samplers,
         };
         for e in METHODS {
-            r.ensure_pipeline(device, e.id(), LightKind::Direction);
+            r.ensure_pipeline(device, e.id(), LightKind::Direction, None);
         }
         r
     }
 
-    /// Make method `id`'s pipeline for `light` if it is not made yet: its id as METHODS
-    /// has it, None when it is not there.
+    /// Make method `id`'s pipeline for `light` (with shadows whose V^ horizon-map method
+    /// `vis` evaluates, when given) if it is not made yet: its key, None when the method
+    /// is not in METHODS.
     fn ensure_pipeline(
         &mut self,
         device: &wgpu::Device,
         id: &str,
         light: LightKind,
-    ) -> Option<&'static str> {
+        vis: Option<&'static VisMethod>,
+    ) -> Option<PipelineKey> {
         let e = METHODS.iter().find(|e| e.id() == id)?;
-        if !self.pipelines.contains_key(&(e.id(), light)) {
-            let src = method_source(e.info, light);
-            let layout = &self.layouts[&light].1;
-            let label = format!("{} {light:?}", e.id());
+        let key = (e.id(), light, vis.map(|m| m.id));
+        if !self.pipelines.contains_key(&key) {
+            let (src, layout, label) = match vis {
+                Some(m) => (
+                    method_source_vis(e.info, m),
+                    &self.vis_eval_layout.1,
+                    format!("{} shadowed by {}", e.id(), m.id),
+                ),
+                None => (
+                    method_source(e.info, light),
+                    &self.layouts[&light].1,
+                    format!("{} {light:?}", e.id()),
+                ),
+            };
             let entry = match light {
                 LightKind::Environment => "pane_env_main",
                 _ => "pane_main",
             };
             let p = compute_pipeline(device, layout, &src, entry, &label);
-            self.pipelines.insert((e.id(), light), p);
+            self.pipelines.insert(key, p);
         }
-        Some(e.id())
+        Some(key)
     }
 
     /// Whether method `id` has a pipeline here.
@@ -131,23 +156,29 @@ impl MethodRenderer {
         lit: &Lit,
     ) -> bool {
         let light = lit.kind;
-        let Some(id) = self.ensure_pipeline(device, id, light) else {
+        let vis = lit.store.map(|st| st.method);
+        let Some(key) = self.ensure_pipeline(device, id, light, vis) else {
             return false;
         };
+        let id = key.0;
         let sh_product = METHODS
             .iter()
             .any(|e| e.id() == id && e.info.env == EnvRead::ShProduct);
         if lit.env.is_some() && sh_product && !pyramid.linear {
             return false;
         }
-        let pipeline = &self.pipelines[&(id, light)];
+        let pipeline = &self.pipelines[&key];
         let shape = SourceShape {
             levels: pyramid.levels,
             channels: pyramid.channels,
             color_channels: pyramid.color_channels,
             linear: pyramid.linear,
         };
-        let u = PaneUniforms::new(desc, surface, shape);
+        let mut u = PaneUniforms::new(desc, surface, shape);
+        if let Some(st) = lit.store {
+            // The light's arguments of vis_eval: all a light change rewrites.
+            (u.vis_elevation, u.vis_azimuth) = st.args(desc.shading.l());
+        }
         let sampler = &self.samplers[&u.max_aniso.clamp(1, 16).next_power_of_two()];
         queue.write_buffer(&target.uniforms, 0, bytemuck::bytes_of(&u));
         let mut resources = vec![
@@ -165,7 +196,11 @@ impl MethodRenderer {
         if let Some(p) = &passes {
             resources.extend(p.resources());
         }
-        let group = bind_group(device, "method pane", &self.layouts[&light].0, &resources);
+        let group_layout = match vis {
+            Some(_) => &self.vis_eval_layout.0,
+            None => &self.layouts[&light].0,
+        };
+        let group = bind_group(device, "method pane", group_layout, &resources);
         let offsets = passes.as_ref().map_or(&[][..], |p| &p.offsets[..]);
         dispatch_8x8_passes(
             encoder,

@@ -64,8 +64,11 @@ struct PaneUniforms {
     // Gaussian).
     lookup: u32,
     pixel_filter: u32,
-    pad0: u32,
-    pad1: u32,
+    // A method pane shadowed by a horizon-map method's own vis_eval
+    // (pane_vis_eval.wgsl): the light's elevation and fractional azimuth index
+    // (vis::light_index); 0 otherwise.
+    vis_elevation: f32,
+    vis_azimuth: f32,
 }
 
 /// glam's `normalize_or(Vec3::Z)`.

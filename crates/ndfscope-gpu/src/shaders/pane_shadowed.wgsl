@@ -3,15 +3,11 @@
 // visibility method's V^, of texel k, xy in the texel-aligned view
 // (Shadowing::at_level), and in the perspective view the V^ at the pixel's taps with
 // the taps' weights (Shadowing::at_taps: the kernel of the methods' lookup; the
-// probes under the sampler's own filtering).
-
-/// V^_k, mip k of the texture level k of the visibility method's pyramid.
-@group(0) @binding(5) var vis_levels: texture_2d<f32>;
-
-fn vis_tap(k: u32, xy: vec2i) -> f32 {
-    let kk = min(k, textureNumLevels(vis_levels) - 1u);
-    return textureLoad(vis_levels, xy, i32(kk)).x;
-}
+// probes under the sampler's own filtering). A tap's V^ is `vis_tap(k, xy)`, which the
+// file after this one defines: pane_vis_eval.wgsl (a horizon-map method's own
+// `vis_eval` over its stored values, for the pane's light) or pane_vis_texture.wgsl (a
+// V^ pyramid made on the CPU for one light: the shadow-map methods, or a store too
+// large to upload).
 
 fn lit_texel(p: ptr<function, Params>, albedo: vec3f, k: u32, xy: vec2i) -> vec3f {
     return radiance(p, albedo, U.light_dir, U.half_dir) * vis_tap(k, xy);

@@ -314,6 +314,44 @@ pub fn encode_level0(
     p
 }
 
+/// Bytes of horizon-map method `m`'s stored pyramid of a `w` x `h` map in f32, every
+/// level (level 0 alone is `floats` x w x h x 4): what a renderer that evaluates V^
+/// itself from [`stored_levels`] holds, for every light at once.
+pub fn stored_bytes(m: &HorizonMethod, s: &HorizonSettings, (w, h): (usize, usize)) -> u64 {
+    let texels: u64 = (0..crate::pyramid::level_count(w, h))
+        .map(|k| {
+            let (a, b) = crate::pyramid::level_size(w, h, k);
+            (a * b) as u64
+        })
+        .sum();
+    texels * (m.floats)(s) as u64 * 4
+}
+
+/// Horizon-map method `m`'s stored, light-independent values at every level of the
+/// map, level 0 first, handed to `f(k, level)` as each is made: level 0 encoded from
+/// the horizon map (of `s`) and the normals ([`encode_level0`], what [`horizon_fetch`]
+/// gives texel by texel), each level above reduced from the one before
+/// (`pyramid::reduce`). These are the levels
+/// [`visibility_pyramid`](crate::render::shadowed::visibility_pyramid) evaluates under
+/// a light (the same sums in the same order: the same bits), so that [`evaluate`] of
+/// level k under any light is its V^_k. At most two levels are held at a time; level 0
+/// is stored whole ([`stored_bytes`]).
+pub fn stored_levels(
+    m: &HorizonMethod,
+    s: &HorizonSettings,
+    horizon: &Planes,
+    normals: &[Vec3],
+    mut f: impl FnMut(usize, &Planes),
+) {
+    let n = crate::pyramid::level_count(horizon.width, horizon.height);
+    let mut level = encode_level0(m, s, horizon, normals);
+    f(0, &level);
+    for k in 1..n {
+        level = crate::pyramid::reduce(&level);
+        f(k, &level);
+    }
+}
+
 /// V^ of every texel of a stored level under `light`: one channel.
 pub fn evaluate(m: &HorizonMethod, s: &HorizonSettings, level: &Planes, light: Vec3) -> Planes {
     let (e, a) = light_index(s, light);

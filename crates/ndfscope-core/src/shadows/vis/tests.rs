@@ -256,3 +256,42 @@ fn the_list_declares_storage_and_ids() {
         assert!(!m.teaching.is_empty() && !m.name.is_empty());
     }
 }
+
+/// The stored levels evaluated under a light are the V^ pyramid the panes are shadowed
+/// with, bit for bit (a renderer evaluating V^ itself from them draws the CPU's
+/// shadows), and their size is `stored_bytes`.
+#[test]
+fn the_stored_levels_evaluate_to_the_visibility_pyramid() {
+    let h = field();
+    let s = HorizonSettings::default();
+    let horizon = horizon_map(&h, &s);
+    let normals = h.normals();
+    let light = light_at(&s, 3, 0.3) + Vec3::new(0.05, -0.02, 0.0);
+    for m in VIS_METHODS.iter().filter(|m| m.horizon().is_some()) {
+        let want = crate::render::shadowed::visibility_pyramid(
+            m,
+            &s,
+            &Default::default(),
+            &h,
+            &normals,
+            Some(&horizon),
+            light.normalize(),
+        )
+        .unwrap();
+        let mut bytes = 0u64;
+        let mut count = 0;
+        stored_levels(hm(m), &s, &horizon, &normals, |k, level| {
+            bytes += (level.data.len() * 4) as u64;
+            count += 1;
+            let got = evaluate(hm(m), &s, level, light.normalize());
+            assert_eq!(got.data, want[k].data, "{} level {k}", m.id);
+        });
+        assert_eq!(count, want.len(), "{}", m.id);
+        assert_eq!(
+            bytes,
+            stored_bytes(hm(m), &s, (h.width, h.height)),
+            "{}",
+            m.id
+        );
+    }
+}
