@@ -15,7 +15,7 @@ SECONDS_EACH=${1:-180}
 shift || true
 TARGETS=("$@")
 if [ ${#TARGETS[@]} -eq 0 ]; then
-    TARGETS=(png8 png16 jpeg tga exr height color parse builtin env)
+    TARGETS=(png8 png16 jpeg tga exr height color parse builtin env mesh)
 fi
 MAPS=${MAPS:-../../shared/maps}
 [ -d "$MAPS" ] || MAPS=../shared/maps

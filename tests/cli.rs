@@ -541,7 +541,7 @@ fn render_and_lobe() {
 /// adapter and the clock in report.json, supersampling's curve timed on the GPU (N = 1
 /// to 16 below the reference's 32 spp), every method's pane timed, the hardware lookup's
 /// departure from the software rule for parameters that filter linearly (not vmf's);
-/// and the combinations that cannot be are refused.
+/// and the combinations that cannot be are refused (a motion render is the CPU's).
 #[test]
 fn render_lookups_and_the_gpu_renderer() {
     let base = |d: &Path| {
@@ -584,8 +584,8 @@ fn render_lookups_and_the_gpu_renderer() {
         |v: Vec<String>, what: &str| fails(&v.iter().map(String::as_str).collect::<Vec<_>>(), what);
     no(args(&base(&d), &["--lookup", "hardware"]), "--renderer gpu");
     no(
-        args(&base(&d), &["--renderer", "gpu", "--shadows"]),
-        "--renderer gpu",
+        args(&base(&d), &["--renderer", "gpu", "--path", "pan"]),
+        "drop --renderer gpu",
     );
     let skip = std::env::var("NDFSCOPE_SKIP_GPU").is_ok_and(|v| v == "1");
     if let Err(e) = ndfscope_gpu::GpuContext::headless() {
@@ -624,6 +624,111 @@ fn render_lookups_and_the_gpu_renderer() {
     let dep = m["linear"]["gpu"]["rule_rel_rmse"].as_f64().unwrap();
     assert!(dep.is_finite() && dep >= 0.0);
     assert!(m["vmf"]["gpu"]["rule_rel_rmse"].is_null());
+}
+
+/// `render --renderer gpu --shadows` and `--renderer gpu --env builtin:sky` on a tiny map:
+/// the GPU draws supersampling's curve and every method's pane lit as the CPU's are (the
+/// panes' visibility method on every method, or the environment read as each method
+/// declares), so report.json has the same blocks as the CPU's render of the same options
+/// (the shadows' figures and the references are the CPU's, the same numbers; the
+/// methods' figures within a percent of relative RMSE of the CPU's), timed on the GPU.
+#[test]
+fn render_on_the_gpu_with_shadows_and_under_an_environment() {
+    let skip = std::env::var("NDFSCOPE_SKIP_GPU").is_ok_and(|v| v == "1");
+    if let Err(e) = ndfscope_gpu::GpuContext::headless() {
+        assert!(
+            skip,
+            "{e} (set NDFSCOPE_SKIP_GPU=1 to skip the GPU renderer)"
+        );
+        ndfscope_core::skip::skip(&format!(
+            "no Vulkan device for render --renderer gpu --shadows / --env: {e}"
+        ));
+        return;
+    }
+    let base = [
+        "render",
+        "--map",
+        "builtin:bumps@32x32",
+        "--size",
+        "24x16",
+        "--spp",
+        "8",
+        "--footprint-spp",
+        "8",
+        "--methods",
+        "linear,vmf",
+        "--kd",
+        "0.5",
+    ];
+    let lights: [(&str, &[&str]); 2] = [
+        ("shadows", &["--shadows", "--light", "0.8,0.2,0.5"]),
+        (
+            "environment",
+            &["--env", "builtin:sky", "--env-size", "8x4"],
+        ),
+    ];
+    for (block, light) in lights {
+        let reports: Vec<Value> = ["cpu", "gpu"]
+            .iter()
+            .map(|renderer| {
+                let d = tmp(&format!("render-{renderer}-{block}"));
+                let mut v: Vec<&str> = base.to_vec();
+                v.extend(light);
+                v.extend(["--renderer", renderer, "--out", d.to_str().unwrap()]);
+                ok(&v);
+                assert!(d.join("supersampled.exr").is_file(), "{renderer} {block}");
+                report(&d)
+            })
+            .collect();
+        let (cpu, gpu) = (&reports[0], &reports[1]);
+        assert_eq!(gpu["renderer"], "gpu");
+        assert!(!gpu["gpu"]["adapter"].as_str().unwrap().is_empty());
+        let spp: Vec<u64> = gpu["supersampling"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["spp"].as_u64().unwrap())
+            .collect();
+        assert_eq!(spp, [1, 2, 4], "{block}");
+        // The block of the light, as the CPU's render writes it.
+        let (c, g) = (&cpu[block], &gpu[block]);
+        assert!(g.is_object(), "{block}: {gpu}");
+        match block {
+            "shadows" => {
+                assert_eq!(g["panes_visibility"], c["panes_visibility"]);
+                assert_eq!(g["lit_fraction"], c["lit_fraction"]);
+                assert_eq!(g["independence_floor"], c["independence_floor"]);
+                assert_eq!(
+                    g["methods"].as_object().unwrap().len(),
+                    c["methods"].as_object().unwrap().len()
+                );
+            }
+            _ => {
+                assert_eq!(g["size"], serde_json::json!([8, 4]));
+                assert_eq!(g["source"], c["source"]);
+            }
+        }
+        // The same reference; every method drawn and timed on the GPU, its figures the
+        // CPU's.
+        assert_eq!(gpu["reference"]["spp"], cpu["reference"]["spp"]);
+        assert_eq!(
+            gpu["reference"]["rel_std_error"],
+            cpu["reference"]["rel_std_error"]
+        );
+        for id in ["linear", "vmf"] {
+            let (mg, mc) = (&gpu["methods"][id], &cpu["methods"][id]);
+            assert!(mg["render_seconds"].as_f64().unwrap() > 0.0, "{block} {id}");
+            assert!(
+                mg["gpu"]["time"]["runs"].as_u64().unwrap() >= 1,
+                "{block} {id}"
+            );
+            let (eg, ec) = (
+                mg["rel_rmse_raw"].as_f64().unwrap(),
+                mc["rel_rmse_raw"].as_f64().unwrap(),
+            );
+            assert!((eg - ec).abs() < 0.01, "{block} {id}: GPU {eg}, CPU {ec}");
+        }
+    }
 }
 
 /// `ndfscope MAP` opens MAP in the app: the positional map parses (without a display the

@@ -3,7 +3,8 @@
 //!
 //! (Over 800 lines on purpose: one idea, the GPU held to the CPU, with one set of helpers
 //! and one device; a second file would be a second test binary linking wgpu again, which
-//! costs the 2-core CI more than it saves.)
+//! costs the 2-core CI more than it saves. The panes on shapes are in gpu/shapes.rs, a
+//! module of this binary.)
 //!
 //! Tolerances. The GPU evaluates the same f32 formulas (the CPU uses f64 for the SH basis
 //! and the Funk-Hecke factors); `pow`, `exp`, `sqrt` and fused multiply-adds differ in the
@@ -23,6 +24,10 @@ use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared, Rng};
 use ndfscope_core::{lobes::Shading, render::Lookup, render::Perspective, render::PixelFilter};
 use ndfscope_gpu::{Display, GpuContext, GpuRenderer, Light, PaneDesc, PaneSource, View};
+
+/// The panes on shapes (`View::Shape`), in a file of their own in this binary.
+#[path = "gpu/shapes.rs"]
+mod shapes;
 
 /// A Vulkan device, or None (skip) with NDFSCOPE_SKIP_GPU=1; fails otherwise.
 fn context() -> Option<GpuContext> {
@@ -1015,8 +1020,8 @@ fn shadows_match_the_cpu_renderer() {
 /// dimmer light or a shadow it shows: seen on lavapipe, at most 6 of 9216 values (two
 /// pixels), up to 3% of their value, the relative RMSE still under 7e-4.
 fn ewa_allowance(d: &PaneDesc) -> f64 {
-    match d.view {
-        View::Perspective(c) if c.lookup == Lookup::Ewa => 0.005,
+    match d.view.camera() {
+        Some(c) if c.lookup == Lookup::Ewa => 0.005,
         _ => 0.0,
     }
 }

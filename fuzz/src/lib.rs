@@ -113,3 +113,46 @@ pub fn run_env(data: &[u8]) {
         check(&small);
     }
 }
+
+/// The glTF mesh loader on bytes in memory (named as a .glb in a folder that does not
+/// exist, so that no URI reaches a file), and its promises about a mesh it accepts:
+/// within the triangle limit, finite positions and texcoords, unit (or zero) normals and
+/// tangents with w = +-1; rays at its box meet it with finite hits and surfaces.
+pub fn run_mesh(data: &[u8]) {
+    use ndfscope_core::shapes::mesh::{MAX_TRIANGLES, Mesh};
+    let Ok(m) = Mesh::from_bytes(Path::new("/nonexistent-fuzz-dir/fuzz.glb"), data) else {
+        return;
+    };
+    let n = m.triangle_count();
+    assert!((1..=MAX_TRIANGLES).contains(&n), "{n} triangles accepted");
+    let unit_or_zero = |l: f32| l == 0.0 || (l - 1.0).abs() < 1e-4;
+    for t in 0..n as u32 {
+        for p in m.triangle(t) {
+            assert!(p.is_finite(), "position {p}");
+        }
+        for c in m.triangle_texcoords(t) {
+            assert!(c.is_finite(), "texcoord {c}");
+        }
+        for v in m.triangle_normals(t) {
+            assert!(unit_or_zero(v.length()), "normal {v}");
+        }
+        for v in m.triangle_tangents(t) {
+            assert!(unit_or_zero(v.truncate().length()), "tangent {v}");
+            assert!(v.w == 1.0 || v.w == -1.0, "tangent w {}", v.w);
+        }
+    }
+    let (lo, hi) = m.bounds();
+    let c = (lo + hi) * 0.5;
+    let r = (hi - lo).length().max(1e-3);
+    for k in 0..16 {
+        let a = k as f32 * 0.7;
+        let o = c + glam::Vec3::new(a.cos(), a.sin(), 0.5 * (k as f32 - 8.0) / 8.0) * 2.0 * r;
+        let Some(h) = m.nearest(o, c - o) else {
+            continue;
+        };
+        assert!(h.t.is_finite() && h.b.is_finite(), "{h:?}");
+        let s = m.surface(&h);
+        assert!(s.point.p.is_finite() && s.tc.is_finite(), "{s:?}");
+        assert!(s.point.n.is_finite() && s.point.t.is_finite() && s.point.b.is_finite());
+    }
+}

@@ -53,28 +53,17 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     }
     let prepared = Prepared::new(surface);
     prepared.check_level(a.level)?;
-    let [p0, p1] = super::budget::PROBE_ENVS;
     let source = a.env.read()?;
     if let Some(src) = &source {
-        let [l0, l1] = super::environment::EnvArgs::probes(src)?;
+        let probes = super::environment::EnvArgs::probes(src)?;
         // The truth under an environment sums every environment texel for every level-0
         // texel (and so do the methods that read it by quadrature, at the level): said
         // before it starts, and before a large environment is prefiltered, from probes of
-        // 16 x 16 texels under two small versions of it, linear in its texel count.
-        let probe = Prepared::new(ndfscope_core::map::procedural::builtin("tiles", 16, 16)?);
-        let time = |l: &ndfscope_core::lighting::Lighting| {
-            (0..2)
-                .map(|_| {
-                    let t = Instant::now();
-                    std::hint::black_box(ground_truth_env_texel_aligned(&probe, &s, l, 0, &|_| {}));
-                    t.elapsed().as_secs_f64() / 256.0
-                })
-                .fold(f64::INFINITY, f64::min)
-        };
-        let (t0, t1) = (time(&l0), time(&l1));
-        let (n0, n1) = ((p0.0 * p0.1) as f64, (p1.0 * p1.1) as f64);
+        // 16 x 16 texels under two small versions of it, linear in its texel count; the
+        // prefilter itself from the probes' own.
         let (ew, eh) = a.env.env_size;
-        let per_texel = t1 + ((t1 - t0) / (n1 - n0)).max(0.0) * ((ew * eh) as f64 - n1).max(0.0);
+        let per_texel = super::budget::seconds_per_env_texel(&s, &probes.lit, (ew, eh));
+        let prefilter = super::budget::prefilter_seconds(&probes, (ew, eh));
         let (w, h) = prepared.level_size(a.level);
         let quadrature = list
             .iter()
@@ -83,7 +72,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         let texels = (prepared.map.width * prepared.map.height + quadrature * w * h) as f64;
         super::budget::check(
             &format!("the truth under a {ew}x{eh} environment ({texels} texels)"),
-            per_texel * texels,
+            prefilter + per_texel * texels,
             a.force,
         )?;
     }

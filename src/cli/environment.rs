@@ -48,17 +48,10 @@ impl EnvArgs {
         Ok(Some(env.rotated(self.env_rotate)))
     }
 
-    /// Small versions of `env` at [`super::budget::PROBE_ENVS`], for a probe of the work's
+    /// Small versions of `env` at [`ndfscope_core::measure::budget::PROBE_ENVS`], for a probe of the work's
     /// cost before the real one is prefiltered.
-    pub fn probes(env: &Environment) -> Result<[std::sync::Arc<Lighting>; 2]> {
-        let [a, b] = super::budget::PROBE_ENVS;
-        let lit = |(w, h): (usize, usize)| -> Result<std::sync::Arc<Lighting>> {
-            Ok(std::sync::Arc::new(Lighting::new(
-                &env.resized(w, h)?,
-                &|_| {},
-            )))
-        };
-        Ok([lit(a)?, lit(b)?])
+    pub fn probes(env: &Environment) -> Result<ndfscope_core::measure::budget::EnvProbes> {
+        Ok(ndfscope_core::measure::budget::env_probes(env)?)
     }
 
     /// The environment [`EnvArgs::read`], resampled and prefiltered (None without --env).

@@ -15,6 +15,7 @@ pub mod output;
 mod render;
 mod render_gpu;
 mod shadows;
+mod shape;
 
 use clap::{Parser, Subcommand};
 

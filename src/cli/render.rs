@@ -8,8 +8,8 @@ use super::args::{
 };
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use super::render_gpu::{gpu_json, gpu_measure};
-use anyhow::Result;
 use anyhow::bail;
+use anyhow::{Context, Result};
 use clap::Args;
 use glam::Vec2;
 use ndfscope_core::measure::noisy::debiased_rel_rmse;
@@ -118,6 +118,8 @@ pub struct RenderArgs {
     pub force: bool,
     #[command(flatten)]
     pub env: super::environment::EnvArgs,
+    #[command(flatten)]
+    pub shape: super::shape::ShapeArgs,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -170,11 +172,36 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     if a.lookup == Lookup::Hardware && a.renderer != "gpu" {
         bail!("--lookup hardware is the GPU sampler's own filtering: it needs --renderer gpu");
     }
-    if a.renderer == "gpu" && (a.shadows.shadows || a.env.env.is_some()) {
-        bail!("--renderer gpu draws neither shadows nor an environment (drop --shadows / --env)");
-    }
     if a.shadows.shadows && a.env.env.is_some() {
         bail!("--shadows and --env: shadows are cast by one light direction (--light)");
+    }
+    if let Some((view, rules)) = a.shape.view(cam)? {
+        // A shape other than the plane is lit by one light, unshadowed, seen still, on
+        // the CPU (MATH.md: shadows and the environment stay on the plane).
+        let other = [
+            (a.shadows.shadows, "--shadows"),
+            (a.env.env.is_some(), "--env"),
+            (a.path.is_some(), "--path"),
+            (a.renderer == "gpu", "--renderer gpu"),
+            (a.converge.is_some(), "--converge"),
+        ];
+        if let Some((_, flag)) = other.iter().find(|(on, _)| *on) {
+            bail!(
+                "--shape {} does not take {flag} (shadows, environments and camera paths are on the plane; the shapes render on the CPU)",
+                view.shape.info.id
+            );
+        }
+        let run = super::shape::ShapeRun {
+            map: &a.map,
+            methods: &a.methods,
+            spp: a.spp,
+            footprint_spp: a.footprint_spp,
+            seed: a.seed,
+            force: a.force,
+            exposure: a.shading.exposure,
+            out: &a.out,
+        };
+        return super::shape::render_shape(&run, view, rules, surface, &inputs, &s, &list, &settings);
     }
     if let Some(path) = path {
         return super::motion::render_motion(a, path, surface, &inputs, &s, &list, &settings, cam);
@@ -185,15 +212,21 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     // sample probed on this view with its light.
     let surface = Prepared::new(surface);
     let source = a.env.read()?;
-    let per_sample = match &source {
-        Some(env) => super::budget::seconds_per_sample_lit(
-            &surface,
-            &s,
-            &cam,
-            &super::environment::EnvArgs::probes(env)?,
-            a.env.env_size,
-        ),
-        None => super::budget::seconds_per_sample(&surface, &s, &cam),
+    let (per_sample, prefilter) = match &source {
+        Some(env) => {
+            let probes = super::environment::EnvArgs::probes(env)?;
+            (
+                super::budget::seconds_per_sample_lit(
+                    &surface,
+                    &s,
+                    &cam,
+                    &probes.lit,
+                    a.env.env_size,
+                ),
+                super::budget::prefilter_seconds(&probes, a.env.env_size),
+            )
+        }
+        None => (super::budget::seconds_per_sample(&surface, &s, &cam), 0.0),
     };
     let samples = (cam.width * cam.height) as f64 * (2 * a.spp + a.footprint_spp) as f64;
     super::budget::check(
@@ -201,7 +234,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             "the references ({}x{} pixels, up to {} + {} samples a pixel)",
             cam.width, cam.height, a.spp, a.footprint_spp
         ),
-        per_sample * samples,
+        prefilter + per_sample * samples,
         a.force,
     )?;
     let env = a.env.setup(source)?;
@@ -249,13 +282,25 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         a.seed ^ 0xF00D,
     );
     let footprint = debiased_rel_rmse(&fp, &pixel.image, Some(&mask));
+    // The GPU measurer lights the surface as the CPU does: with its shadows (the panes'
+    // visibility method on every method) or its environment; what it cannot draw is
+    // refused naming the option.
+    let light = if a.shadows.shadows {
+        format!(" with --shadows (--pane-visibility {})", a.pane_visibility)
+    } else if let Some(e) = &a.env.env {
+        format!(" with --env {e}")
+    } else {
+        String::new()
+    };
+    let gpu_failed = || format!("--renderer gpu{light}");
     let mut gpu = match a.renderer.as_str() {
         "gpu" => Some(gpu_measure(&prepared)?),
         _ => None,
     };
     let (curve, curve_times) = match &mut gpu {
         Some(g) => g
-            .supersampling_curve(&s, &cam, &pixel, a.seed, &note)?
+            .supersampling_curve(&s, &cam, &pixel, a.seed, &note)
+            .with_context(gpu_failed)?
             .into_iter()
             .map(|(c, t)| (c, Some(t)))
             .unzip::<_, _, Vec<_>, Vec<_>>(),
@@ -302,7 +347,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         img
     });
     if let Some(e) = gpu_error {
-        return Err(e);
+        return Err(e.context(gpu_failed()));
     }
     let mut curve = curve;
     let curve_times: Vec<_> = curve_times.into_iter().flatten().collect();

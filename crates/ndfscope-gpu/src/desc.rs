@@ -2,6 +2,7 @@
 //! [`GpuRenderer::render`](crate::GpuRenderer::render). Panes only describe; the
 //! renderers own the resources.
 
+use ndfscope_core::render::curved::ShapeView;
 use ndfscope_core::{lobes::Shading, render::Perspective};
 
 /// What a pane shows.
@@ -25,6 +26,43 @@ pub enum View {
     },
     /// The tiled plane through a pinhole camera (its size is replaced by the pane's).
     Perspective(Perspective),
+    /// The map on a shape through the view's camera (its size replaced by the pane's), as
+    /// `render::curved::method_on_shape` draws it: each pixel's centre ray cast at the
+    /// shape, the kernel from the differential rays on the tangent plane there, the
+    /// light and the viewer in the frame at the hit. With `gsaa`, a geometric specular
+    /// AA rule's id ("gsaa-filament", ...), the method's GGX lobes are widened by it from
+    /// the view's dN/dx and dN/dy, as `measure::curved::widened_image` draws them.
+    /// Method panes lit by [`Light::Direction`] only (shadows and environments are the
+    /// plane's, as on the CPU), no ground truth (the curved references are the CPU's,
+    /// `measure::curved`); what else is refused, [`PaneDesc::check`] says. On the plane
+    /// without a rule it is `Perspective(view.cam)`, today's pane (the plane's tile is
+    /// the camera's, as `ShapeView::plane` makes it).
+    Shape {
+        view: ShapeView,
+        gsaa: Option<&'static str>,
+    },
+}
+
+impl View {
+    /// The perspective camera of a perspective or shape view.
+    pub fn camera(&self) -> Option<Perspective> {
+        match self {
+            View::TexelAligned { .. } => None,
+            View::Perspective(c) => Some(*c),
+            View::Shape { view, .. } => Some(view.cam),
+        }
+    }
+
+    /// The view as the renderer draws it: a shape view of the plane is the perspective
+    /// view of its camera.
+    pub(crate) fn resolved(&self) -> View {
+        match self {
+            View::Shape { view, gsaa: None } if view.shape.is_plane() => {
+                View::Perspective(view.cam)
+            }
+            other => *other,
+        }
+    }
 }
 
 /// How the pane is lit: as [`Prepared`](ndfscope_core::render::Prepared) says on the
@@ -78,4 +116,91 @@ pub struct PaneDesc {
     pub height: u32,
     /// How the pane is lit.
     pub light: Light,
+}
+
+impl PaneDesc {
+    /// Whether the renderer draws this pane as the CPU does: an error naming the
+    /// problem for a combination neither draws (a shape view other than today's plane
+    /// with shadows, under an environment, or showing the ground truth; a shape's bad
+    /// settings or one not in `SHAPES`), or that the GPU does not draw (a geometric AA
+    /// rule not in `GSAA_RULES`, under Blinn-Phong, on a method whose WGSL gives no
+    /// GGX lobes, or gsaa-godot, below). The renderer draws nothing for such a pane
+    /// (`render_radiance` false, the pane black), and never panics on one.
+    ///
+    /// gsaa-godot differentiates the method's own shading normal between neighbouring
+    /// pixels (S_n): a fragment shader's dFdx, which the panes' compute passes do not
+    /// have (and a 2x2 quad's difference is not the CPU's one-pixel difference either);
+    /// the neighbours' whole kernels would have to be evaluated again. It is the CPU's
+    /// only (`measure::curved`).
+    pub fn check(&self) -> Result<(), String> {
+        let View::Shape { view: v, gsaa } = self.view.resolved() else {
+            return Ok(());
+        };
+        // (Only a rule brings the plane here.)
+        let name = if v.shape.is_plane() {
+            "plane with a geometric AA rule"
+        } else {
+            v.shape.info.name
+        };
+        if let Some(id) = gsaa {
+            check_gsaa(id, self)?;
+        }
+        v.validate().map_err(|e| e.to_string())?;
+        if v.shape.info.wgsl.is_empty() {
+            return Err(format!("the {name} has no WGSL: the GPU does not draw it"));
+        }
+        if crate::uniforms::shape_index(&v.shape).is_none() {
+            return Err(format!(
+                "the shape {} is not in ndfscope_core::shapes::SHAPES",
+                v.shape.info.id
+            ));
+        }
+        match (self.source, self.light) {
+            (PaneSource::GroundTruth, _) => Err(format!(
+                "the ground truth on the {name} is the CPU's (measure::curved); the GPU draws it on the plane only"
+            )),
+            (_, Light::Shadowed { .. }) => {
+                Err(format!("shadows are on the plane only, not on the {name}"))
+            }
+            (_, Light::Environment) => Err(format!(
+                "environment light is on the plane only, not on the {name}"
+            )),
+            (PaneSource::Method(_), Light::Direction) => Ok(()),
+        }
+    }
+}
+
+/// A geometric AA rule `id` on pane `d` (a method pane on a shape).
+fn check_gsaa(id: &str, d: &PaneDesc) -> Result<(), String> {
+    use ndfscope_core::rules::gsaa::{GSAA_RULES, gsaa_by_id};
+    if gsaa_by_id(id).is_none() {
+        let ids: Vec<_> = GSAA_RULES.iter().map(|r| r.id).collect();
+        return Err(format!(
+            "unknown geometric AA rule '{id}' ({})",
+            ids.join(", ")
+        ));
+    }
+    if id == "gsaa-godot" {
+        return Err(
+            "gsaa-godot differentiates the method's shading normal between neighbouring pixels, which the GPU's compute panes do not have (no dpdx): it is the CPU's only (measure::curved)"
+                .into(),
+        );
+    }
+    if d.shading.lobe != ndfscope_core::lobes::Lobe::Ggx {
+        return Err(format!(
+            "{id} widens GGX lobes: the shading's lobe is not GGX"
+        ));
+    }
+    if let PaneSource::Method(m) = d.source {
+        let info = ndfscope_core::methods::METHODS
+            .iter()
+            .find(|e| e.id() == m)
+            .map(|e| e.info);
+        if info.is_some_and(|i| !crate::shaders::has_lobes(i)) {
+            return Err(format!(
+                "{id} widens a method's GGX lobes: {m}'s WGSL gives none (method_lobe)"
+            ));
+        }
+    }
+    Ok(())
 }

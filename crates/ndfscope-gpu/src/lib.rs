@@ -59,6 +59,21 @@
 //! Methods whose parameters filter linearly are evaluated once on the interpolated
 //! parameters, the others (vmf) per tap and blended. The camera frame is computed on the
 //! CPU by `Perspective::frame` and passed in, and the camera's size is the pane's.
+//! Where the perspective pixel's centre is comes from the view's file: `pane_plane.wgsl`
+//! (the tiled plane, today's pane) or, for [`View::Shape`] (a shape other than the plane,
+//! its own pipeline per method, made when first drawn), the core's shapes' WGSL
+//! (`SHAPES_COMMON_WGSL` and each `ShapeInfo::wgsl`, dispatched on the shape's index in
+//! `SHAPES`) + `pane_shape.wgsl`: the centre ray cast at the shape (the torus marched,
+//! at most 10^4 steps, under lavapipe's loop limit), the differential rays met on the
+//! tangent plane, (du, dv) per pixel, the texel differences, then the plane's kernels and
+//! the method with the light and the viewer in the frame at the hit
+//! (`render::curved::method_on_shape`). With a geometric specular AA rule the method's
+//! GGX lobes (`method_lobe`) are widened by the rule's own WGSL (`GSAA_COMMON_WGSL`, each
+//! `GsaaRule::wgsl`, `pane_gsaa.wgsl`) from the analytic dN/dx, dN/dy or N's one-pixel
+//! differences at the neighbours' hits (`measure::curved::widened_image`); gsaa-godot,
+//! which differentiates the mapped shading normal (a fragment shader's dFdx, absent from
+//! compute passes), is the CPU's only. What a shape view cannot draw (shadows, an
+//! environment, the ground truth) [`PaneDesc::check`] names.
 //!
 //! # Agreement with the CPU
 //! The GPU evaluates in f32 what the CPU evaluates in f32 (in f64 for the SH basis, the
@@ -78,6 +93,16 @@
 //! horizon-map method's V^ evaluated on the GPU from the CPU's own stored values
 //! differs from the CPU's by the rounding of its WGSL (within 3.6e-5), under its light
 //! and under a light moved with nothing uploaded again: at most 1.1% of the bound too.
+//! On the shapes (tests/gpu/shapes.rs: linear, gaussian, sh, vmf, lean, fit and filament
+//! under Blinn-Phong and GGX, isotropic, 16 probes and EWA) the same tolerances hold,
+//! silhouette pixels (a CPU hit, or bounded footprint, unlike a neighbour's) allowed 1%
+//! beyond them: measured on lavapipe, none beyond; with the probes at most 1.2e-4 of the
+//! peak, relative RMSE at most 7.3e-5 (plane 2.9e-5 and 8.1e-6, sphere 7.3e-5 and
+//! 5.0e-5, cylinder 1.2e-4 and 7.3e-5, torus 1.1e-4 and 4.9e-5); with EWA at most 9.0e-4
+//! of the peak, relative RMSE at most 4.3e-4, and up to one pixel a pane beyond the
+//! bound (its cut at r^2 = 1, as on the plane). The geometric AA rules but godot on the
+//! sphere (both derivatives) and the plane: at most 4.0e-5 of the peak, relative RMSE
+//! at most 3.4e-5.
 //!
 //! # Display
 //! A texel-aligned pane wraps around the map like the perspective view tiles it. An

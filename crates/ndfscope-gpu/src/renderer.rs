@@ -260,8 +260,8 @@ impl GpuRenderer {
 
     /// Record pane `pane`'s radiance pass alone (what the cost curve times), writing
     /// timestamps 0 and 1 of `stamps` at its beginning and end when given; false when
-    /// nothing was drawn (no surface, a method without a pyramid, or a light whose data
-    /// is not uploaded).
+    /// nothing was drawn (no surface, a method without a pyramid, a light whose data is
+    /// not uploaded, or a pane [`PaneDesc::check`] refuses).
     pub fn render_radiance(
         &mut self,
         device: &wgpu::Device,
@@ -271,8 +271,14 @@ impl GpuRenderer {
         desc: &PaneDesc,
         stamps: Option<&wgpu::QuerySet>,
     ) -> bool {
-        let desc = &Self::sized(desc);
+        let desc = &PaneDesc {
+            view: desc.view.resolved(),
+            ..Self::sized(desc)
+        };
         self.ensure_pane(device, pane, desc.width, desc.height);
+        if desc.check().is_err() {
+            return false;
+        }
         let p = self.panes[pane].as_ref().expect("made above");
         let Some(s) = self.pyramids.surface() else {
             return false;

@@ -6,10 +6,15 @@
 //! each is its own pipeline, made when first drawn. A method pane with shadows reads its
 //! V^ from a pyramid made on the CPU, or evaluates it with a horizon-map visibility
 //! method's own WGSL ([`method_source_vis`]: one pipeline per method and visibility
-//! method).
+//! method). The method passes end with the view's file: pane_plane.wgsl (the tiled
+//! plane), or on a shape the shapes' and the geometric AA rules' WGSL, composed from the
+//! core's files ([`method_source_shape`]: one pipeline per method).
 
 use ndfscope_core::methods::{EnvRead, MethodInfo};
+use ndfscope_core::rules::engine_rules::Rule;
+use ndfscope_core::rules::gsaa::{GSAA_COMMON_WGSL, GSAA_RULES};
 use ndfscope_core::shadows::vis::{VIS_COMMON_WGSL, VisMethod};
+use ndfscope_core::shapes::{SHAPES, SHAPES_COMMON_WGSL};
 
 /// Shared WGSL (no bindings), prepended to every pass.
 pub const COMMON_WGSL: &str = include_str!("shaders/common.wgsl");
@@ -28,6 +33,9 @@ const ENV_WGSL: &str = include_str!("shaders/env.wgsl");
 const GT_LIGHT_WGSL: &str = include_str!("shaders/gt_light.wgsl");
 const GT_SHADOWED_WGSL: &str = include_str!("shaders/gt_shadowed.wgsl");
 const GT_ENV_WGSL: &str = include_str!("shaders/gt_env.wgsl");
+const PANE_PLANE_WGSL: &str = include_str!("shaders/pane_plane.wgsl");
+const PANE_SHAPE_WGSL: &str = include_str!("shaders/pane_shape.wgsl");
+const PANE_GSAA_WGSL: &str = include_str!("shaders/pane_gsaa.wgsl");
 
 /// How a pass is lit: which light file it is composed with (and which bindings it has).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -49,7 +57,8 @@ impl LightKind {
 }
 
 /// The WGSL of a method's radiance pass: common + the method's own WGSL (declared in
-/// its `MethodInfo`) + the pane entry + the lookup kernels. A method that does not carry colour gets the
+/// its `MethodInfo`) + the pane entry + the light's file + the plane's view file + the
+/// lookup kernels. A method that does not carry colour gets the
 /// diffuse term with the albedo filtered on its own ([`DIFFUSE_ALBEDO_WGSL`]).
 pub fn method_shader_source(info: &MethodInfo) -> String {
     method_source(info, LightKind::Direction)
@@ -57,9 +66,117 @@ pub fn method_shader_source(info: &MethodInfo) -> String {
 
 /// The WGSL of a method's radiance pass lit as `light`: common + the method's WGSL +
 /// the pane entry + the light's file (for an environment: env.wgsl and the method's
-/// reads of it, [`env_reads`]) + the lookup kernels.
+/// reads of it, [`env_reads`]) + pane_plane.wgsl + the lookup kernels.
 pub(crate) fn method_source(info: &MethodInfo, light: LightKind) -> String {
-    method_source_lit(info, light, None)
+    method_source_lit(info, light, None, PANE_PLANE_WGSL)
+}
+
+/// The WGSL of a method's radiance pass on a shape (`View::Shape`), lit by the shading's
+/// light: common + the method's WGSL + the pane entry + pane_light.wgsl + the shapes'
+/// WGSL ([`shapes_source`]) + the geometric AA rules' ([`gsaa_source`]) + the lookup
+/// kernels.
+pub(crate) fn method_source_shape(info: &MethodInfo) -> String {
+    let view = format!("{}\n{}", shapes_source(), gsaa_source(info));
+    method_source_lit(info, LightKind::Direction, None, &view)
+}
+
+/// Whether the method's WGSL gives its GGX lobes (`method_lobe`, Texel::ggx_lobes): the
+/// geometric AA rules widen them.
+pub(crate) fn has_lobes(info: &MethodInfo) -> bool {
+    info.wgsl.contains("fn method_lobe(")
+}
+
+/// The specular term of a method's pane on a shape (`view_specular`): for a method that
+/// gives its GGX lobes, the core's `GSAA_COMMON_WGSL`, every rule's own WGSL
+/// (`GsaaRule::wgsl`), their dispatch on `U.gsaa` (the index in `GSAA_RULES` plus 1), the
+/// method's texture rule where it is HDRP's (`method_texture_rule`, which HDRP's rules
+/// read) and pane_gsaa.wgsl; for the others the method's own term (a rule is refused
+/// there: `PaneDesc::check`). A new rule needs its WGSL file and its line in
+/// `GSAA_RULES`, nothing here.
+pub(crate) fn gsaa_source(info: &MethodInfo) -> String {
+    if !has_lobes(info) {
+        return "fn view_specular(p: ptr<function, Params>, h: vec3f) -> f32 {\n    \
+                return method_specular(p, h);\n}\n"
+            .to_string();
+    }
+    let mut own = String::new();
+    let mut dispatch = String::from("fn gsaa_alpha(g: GsaaIn) -> f32 {\n");
+    for (i, rule) in GSAA_RULES.iter().enumerate() {
+        own.push_str(rule.wgsl);
+        own.push('\n');
+        let name = rule.id.replace('-', "_");
+        dispatch.push_str(&format!(
+            "    if U.gsaa == {}u {{\n        return {name}(g);\n    }}\n",
+            i + 1
+        ));
+    }
+    dispatch.push_str("    return g.alpha;\n}\n");
+    let texture = if info.rule.is_some_and(|r| r.rule == Rule::Hdrp) {
+        "let t = method_texture_rule(p);\n    return vec3f(1.0, t.x, t.y);"
+    } else {
+        "return vec3f(0.0);"
+    };
+    format!(
+        "{GSAA_COMMON_WGSL}\n{own}\n// The rules of GSAA_RULES by U.gsaa.\n{dispatch}\n\
+         /// The texture rule under the lobes' alpha: (1, alpha_mip, r) where it is HDRP's.\n\
+         fn gsaa_texture(p: ptr<function, Params>) -> vec3f {{\n    {texture}\n}}\n\
+         {PANE_GSAA_WGSL}"
+    )
+}
+
+/// Where a pixel's centre is on a shape: the core's `SHAPES_COMMON_WGSL`, every shape's
+/// own WGSL (`ShapeInfo::wgsl`), their dispatch on `U.shape` (the index in `SHAPES`) and
+/// pane_shape.wgsl. A new shape needs its WGSL file beside its Rust file and its line in
+/// `SHAPES`, nothing here (one whose `wgsl` is empty is not drawn on the GPU).
+pub(crate) fn shapes_source() -> String {
+    let mut own = String::new();
+    // (name, arguments, type, argument names, what a shape without WGSL gives).
+    let mut dispatch = [
+        (
+            "intersect",
+            "o: vec3f, d: vec3f",
+            "f32",
+            "o, d",
+            "return SHAPE_MISS;",
+        ),
+        ("uv", "p: vec3f", "vec2f", "p", "return vec2f(0.0);"),
+        (
+            "surface",
+            "u: f32, v: f32",
+            "ShapeSurface",
+            "u, v",
+            "var out: ShapeSurface;\n    return out;",
+        ),
+    ]
+    .map(|(f, args, ty, names, none)| {
+        (
+            format!("fn shape_{f}(s: ShapeSettings, {args}) -> {ty} {{\n"),
+            f,
+            names,
+            none,
+        )
+    });
+    for (i, shape) in SHAPES.iter().enumerate() {
+        // A shape without WGSL is refused (PaneDesc::check).
+        if shape.wgsl.is_empty() {
+            continue;
+        }
+        own.push_str(shape.wgsl);
+        own.push('\n');
+        for (text, f, names, _) in &mut dispatch {
+            text.push_str(&format!(
+                "    if U.shape == {i}u {{\n        return {}_{f}(s, {names});\n    }}\n",
+                shape.id
+            ));
+        }
+    }
+    let dispatch: String = dispatch
+        .iter()
+        .map(|(t, _, _, none)| format!("{t}    {none}\n}}\n"))
+        .collect();
+    format!(
+        "{SHAPES_COMMON_WGSL}\n{own}\n// The shapes of SHAPES by U.shape.\n{dispatch}\n{PANE_SHAPE_WGSL}"
+    )
 }
 
 /// The WGSL of a method's radiance pass with shadows whose V^ horizon-map method `vis`
@@ -68,10 +185,17 @@ pub(crate) fn method_source(info: &MethodInfo, light: LightKind) -> String {
 /// stored values, `vis_tap`) + the core's `VIS_COMMON_WGSL` + `vis`'s WGSL + the lookup
 /// kernels.
 pub(crate) fn method_source_vis(info: &MethodInfo, vis: &VisMethod) -> String {
-    method_source_lit(info, LightKind::Shadowed, Some(vis))
+    method_source_lit(info, LightKind::Shadowed, Some(vis), PANE_PLANE_WGSL)
 }
 
-fn method_source_lit(info: &MethodInfo, light: LightKind, vis: Option<&VisMethod>) -> String {
+/// The method pass lit as `light` (`vis` evaluating the shadows' V^ when given) with
+/// `view`, the view's file (`view_pixel`).
+fn method_source_lit(
+    info: &MethodInfo,
+    light: LightKind,
+    vis: Option<&VisMethod>,
+    view: &str,
+) -> String {
     let albedo = if carries_colour(info) {
         ""
     } else {
@@ -89,7 +213,7 @@ fn method_source_lit(info: &MethodInfo, light: LightKind, vis: Option<&VisMethod
         LightKind::Environment => format!("{ENV_WGSL}\n{PANE_ENV_WGSL}\n{}", env_reads(info)),
     };
     format!(
-        "{COMMON_WGSL}\n{}\n{albedo}\n{PANE_WGSL}\n{lit}\n{KERNELS_WGSL}",
+        "{COMMON_WGSL}\n{}\n{albedo}\n{PANE_WGSL}\n{lit}\n{view}\n{KERNELS_WGSL}",
         info.wgsl
     )
 }
@@ -283,6 +407,12 @@ mod tests {
                     method_source(e.info, light),
                 ));
             }
+        }
+        for e in METHODS {
+            sources.push((
+                format!("{} on a shape", e.id()),
+                method_source_shape(e.info),
+            ));
         }
         for m in ndfscope_core::shadows::vis::VIS_METHODS {
             sources.push((m.id.to_string(), crate::vis::vis_shader_source(m)));

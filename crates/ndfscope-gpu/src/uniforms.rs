@@ -7,7 +7,9 @@
 
 use crate::desc::{Display, PaneDesc, View};
 use crate::pyramids::SurfaceTextures;
-use ndfscope_core::{render::Lookup, render::PixelFilter};
+use ndfscope_core::render::curved::NormalDerivative;
+use ndfscope_core::rules::gsaa::GSAA_RULES;
+use ndfscope_core::{render::Lookup, render::Perspective, render::PixelFilter};
 
 /// Declares a `#[repr(C)]` uniform struct and, for the layout tests, its fields as
 /// (name, offset, Rust type as written).
@@ -103,7 +105,31 @@ uniform_struct! {
         /// azimuth index (`vis::light_index` of the method's settings); 0 otherwise.
         vis_elevation: f32,
         vis_azimuth: f32,
+        /// A shape view (pane_shape.wgsl): level-0 texels per unit of (u, v),
+        /// `Shape::texels_per_uv`.
+        shape_per_uv: [f32; 2],
+        /// The shape, its index in `shapes::SHAPES` (the plane's: the perspective pane of
+        /// the plane, pane_plane.wgsl).
+        shape: u32,
+        /// Its settings: radius (the torus's R), the cylinder's height, the torus's tube.
+        shape_radius: f32,
+        shape_height: f32,
+        shape_tube: f32,
+        /// The geometric specular AA rule on the pane's GGX lobes: 0 none, else its index
+        /// in `rules::gsaa::GSAA_RULES` plus 1.
+        gsaa: u32,
+        /// How its dN/dx is taken (`render::curved::NormalDerivative`): 0 analytic, 1
+        /// one-pixel differences of N at the neighbours' hits.
+        gsaa_dn: u32,
     }
+}
+
+/// The index of `shape` in `shapes::SHAPES`.
+pub(crate) fn shape_index(shape: &ndfscope_core::shapes::Shape) -> Option<u32> {
+    ndfscope_core::shapes::SHAPES
+        .iter()
+        .position(|s| std::ptr::eq(*s, shape.info))
+        .map(|i| i as u32)
 }
 
 uniform_struct! {
@@ -176,33 +202,54 @@ impl PaneUniforms {
                 ];
                 u.zoom = if zoom > 0.0 { zoom } else { 1.0 };
             }
-            View::Perspective(cam) => {
-                let mut cam = cam;
-                cam.width = desc.width as usize;
-                cam.height = desc.height as usize;
-                let (eye, right, up, forward) = cam.frame();
-                u.view_kind = 1;
-                u.level = 0;
-                u.eye = eye.to_array();
-                u.right = right.to_array();
-                u.up = up.to_array();
-                u.forward = forward.to_array();
-                u.tan_half_fov_y = (cam.fov_y_deg.to_radians() * 0.5).tan();
-                u.aspect = cam.width as f32 / cam.height as f32;
-                u.tile = cam.tile;
-                u.max_aniso = cam.aniso.max(1);
-                u.lookup = match cam.lookup {
-                    Lookup::Probes => 0,
-                    Lookup::Ewa => 1,
-                    Lookup::Hardware => 2,
-                };
-                u.pixel_filter = match cam.pixel_filter {
-                    PixelFilter::Box => 0,
-                    PixelFilter::Gaussian => 1,
+            View::Perspective(cam) => u.perspective(desc, cam),
+            View::Shape { view, gsaa } => {
+                u.perspective(desc, view.cam);
+                let sh = &view.shape;
+                u.tile = sh.tile;
+                u.gsaa = gsaa
+                    .and_then(|id| GSAA_RULES.iter().position(|r| r.id == id))
+                    .map_or(0, |i| i as u32 + 1);
+                let per_uv = sh.texels_per_uv(s.map_w as usize, s.map_h as usize);
+                u.shape_per_uv = per_uv.to_array();
+                u.shape = shape_index(sh).unwrap_or(0);
+                u.shape_radius = sh.radius;
+                u.shape_height = sh.height;
+                u.shape_tube = sh.tube;
+                u.gsaa_dn = match view.dn {
+                    NormalDerivative::Analytic => 0,
+                    NormalDerivative::PixelDifference => 1,
                 };
             }
         }
         u
+    }
+
+    /// The perspective camera `cam` of pane `desc` (its size the pane's).
+    fn perspective(&mut self, desc: &PaneDesc, cam: Perspective) {
+        let mut cam = cam;
+        cam.width = desc.width as usize;
+        cam.height = desc.height as usize;
+        let (eye, right, up, forward) = cam.frame();
+        self.view_kind = 1;
+        self.level = 0;
+        self.eye = eye.to_array();
+        self.right = right.to_array();
+        self.up = up.to_array();
+        self.forward = forward.to_array();
+        self.tan_half_fov_y = (cam.fov_y_deg.to_radians() * 0.5).tan();
+        self.aspect = cam.width as f32 / cam.height as f32;
+        self.tile = cam.tile;
+        self.max_aniso = cam.aniso.max(1);
+        self.lookup = match cam.lookup {
+            Lookup::Probes => 0,
+            Lookup::Ewa => 1,
+            Lookup::Hardware => 2,
+        };
+        self.pixel_filter = match cam.pixel_filter {
+            PixelFilter::Box => 0,
+            PixelFilter::Gaussian => 1,
+        };
     }
 }
 

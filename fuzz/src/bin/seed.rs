@@ -400,6 +400,7 @@ fn main() {
         }
     }
     crafted(&mut seeds);
+    meshes(&mut seeds);
     println!("{} seed files in {}", seeds.count, seeds.out.display());
 }
 
@@ -428,4 +429,80 @@ fn seed_exr(seeds: &mut Seeds, stem: &str, path: &Path) {
     }
     let names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
     write_exr_variants(seeds, stem, cw, ch, &names, &planes);
+}
+
+fn base64(b: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in b.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            s.push(if k <= c.len() { A[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
+        }
+    }
+    s
+}
+
+/// glTF seeds for the mesh target: a quad (positions, normals, texcoords, tangents,
+/// u16 indices) as an embedded .gltf and as a .glb, without tangents, without normals,
+/// with a node transform, as lines, cut short, and a sparse accessor.
+fn meshes(seeds: &mut Seeds) {
+    let mut bin = Vec::new();
+    let f = |bin: &mut Vec<u8>, v: &[f32]| v.iter().for_each(|x| bin.extend(x.to_le_bytes()));
+    f(&mut bin, &[0., 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.]); // 0: 48
+    f(&mut bin, &[0., 0., 1., 0., 0., 1., 0., 0., 1., 0., 0., 1.]); // 48: 48
+    f(&mut bin, &[0., 1., 1., 1., 1., 0., 0., 0.]); // 96: 32
+    f(&mut bin, &[1., 0., 0., 1., 1., 0., 0., 1., 1., 0., 0., 1., 1., 0., 0., 1.]); // 128: 64
+    [0u16, 1, 2, 0, 2, 3].iter().for_each(|i| bin.extend(i.to_le_bytes())); // 192: 12
+    let views = r#""bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":48},{"buffer":0,"byteOffset":96,"byteLength":32},{"buffer":0,"byteOffset":128,"byteLength":64},{"buffer":0,"byteOffset":192,"byteLength":12}]"#;
+    let accessors = r#""accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"},{"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},{"bufferView":2,"componentType":5126,"count":4,"type":"VEC2"},{"bufferView":3,"componentType":5126,"count":4,"type":"VEC4"},{"bufferView":4,"componentType":5123,"count":6,"type":"SCALAR"}]"#;
+    let json = |attrs: &str, mode: u32, node: &str, buffer: &str| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0{node}}}],"meshes":[{{"primitives":[{{"attributes":{{{attrs}}},"indices":4,"mode":{mode},"material":0}}]}}],"materials":[{{"normalTexture":{{"index":0}}}}],"textures":[{{"source":0}}],"images":[{{"uri":"n.png"}}],{accessors},{views},"buffers":[{buffer}]}}"#
+        )
+    };
+    let embedded = format!(
+        r#"{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}"#,
+        bin.len(),
+        base64(&bin)
+    );
+    let glb_buffer = format!(r#"{{"byteLength":{}}}"#, bin.len());
+    let all = r#""POSITION":0,"NORMAL":1,"TEXCOORD_0":2,"TANGENT":3"#;
+    let glb = |json: String| {
+        let mut j = json.into_bytes();
+        while j.len() % 4 != 0 {
+            j.push(b' ');
+        }
+        let total = 12 + 8 + j.len() + 8 + bin.len();
+        let mut out = Vec::new();
+        out.extend(b"glTF");
+        out.extend(2u32.to_le_bytes());
+        out.extend((total as u32).to_le_bytes());
+        out.extend((j.len() as u32).to_le_bytes());
+        out.extend(b"JSON");
+        out.extend(j);
+        out.extend((bin.len() as u32).to_le_bytes());
+        out.extend(b"BIN\0");
+        out.extend(&bin);
+        out
+    };
+    seeds.put("mesh", "quad.gltf", json(all, 4, "", &embedded).as_bytes());
+    let quad = glb(json(all, 4, "", &glb_buffer));
+    seeds.put("mesh", "quad.glb", &quad);
+    seeds.put("mesh", "cut.glb", &quad[..quad.len() - 40]);
+    let no_tangent = r#""POSITION":0,"NORMAL":1,"TEXCOORD_0":2"#;
+    seeds.put("mesh", "no-tangent.glb", &glb(json(no_tangent, 4, "", &glb_buffer)));
+    let no_normal = r#""POSITION":0,"TEXCOORD_0":2"#;
+    seeds.put("mesh", "no-normal.glb", &glb(json(no_normal, 4, "", &glb_buffer)));
+    let node = r#","translation":[1,2,3],"rotation":[0,0,0.7071068,0.7071068],"scale":[-2,1,1]"#;
+    seeds.put("mesh", "node.glb", &glb(json(all, 4, node, &glb_buffer)));
+    seeds.put("mesh", "lines.glb", &glb(json(all, 1, "", &glb_buffer)));
+    // POSITION without a buffer view: zeros, vertices 1 and 2 set by sparse values.
+    let sparse = json(all, 4, "", &embedded).replace(
+        r#"{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"}"#,
+        r#"{"componentType":5126,"count":4,"type":"VEC3","sparse":{"count":2,"indices":{"bufferView":4,"componentType":5123},"values":{"bufferView":0,"byteOffset":12}}}"#,
+    );
+    seeds.put("mesh", "sparse.gltf", sparse.as_bytes());
 }

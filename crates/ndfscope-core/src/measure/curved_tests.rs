@@ -230,3 +230,36 @@ fn the_floor_is_at_most_every_rules_error_on_the_plain_sphere() {
         "curvature spreads the normals: {geometric:?}"
     );
 }
+
+/// The method's own image made from its lobes is its render on the shape
+/// ([`crate::render::curved::method_on_shape`]) to f32 rounding (the same taps, the
+/// terms summed in another order), on the plane and on a sphere, for a method whose
+/// parameters filter linearly and one that blends evaluated lobes.
+#[test]
+fn the_lobes_give_the_methods_own_image() {
+    let p = prepared("builtin:bumps@64x64");
+    let s = ggx(0.3);
+    let c = Perspective {
+        width: 48,
+        height: 32,
+        elevation_deg: 25.0,
+        ..Perspective::default()
+    };
+    for view in [ShapeView::plane(c), sphere_view(48, 32, 24.0)] {
+        for entry in [
+            &crate::methods::linear::ENTRY,
+            &crate::methods::vmf::ENTRY,
+            &crate::methods::fit::ENTRY,
+        ] {
+            let m = (entry.make)(&Default::default())
+                .with_base(crate::methods::Base::Ggx { roughness: 0.3 });
+            let baked = Baked::new(m, p.map.clone(), &p.footprints, usize::MAX, &|_| {});
+            let lobes = method_lobes(&p, &baked, &s, &view);
+            let own = own_image(&lobes, (48, 32));
+            let render = crate::render::curved::method_on_shape(&p, &baked, &s, &view);
+            let peak = render.data.iter().fold(0.0f32, |a, b| a.max(*b));
+            let d = crate::measure::metrics::max_abs_error(&render, &own);
+            assert!(d <= 1e-5 * peak.max(1.0), "{} on {}: {d} (peak {peak})", entry.info.id, view.shape.info.id);
+        }
+    }
+}

@@ -1,5 +1,6 @@
-//! Measuring methods against the truth: metrics, the supersampled reference and its noise, the footprint/NDF split, the cost curve, lobe errors, colour correlation, one texel inspected, the shadow figures and shimmer (temporal). Uses: every folder above it (error .. render).
+//! Measuring methods against the truth: metrics, the supersampled reference and its noise, the footprint/NDF split, the cost curve, lobe errors, colour correlation, one texel inspected, the shadow figures and shimmer (temporal), and what long work will cost (budget). Uses: every folder above it (error .. render).
 
+pub mod budget;
 pub mod correlation;
 pub mod cost_curve;
 pub mod curved;

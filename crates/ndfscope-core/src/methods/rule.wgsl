@@ -55,3 +55,10 @@ fn method_lobe(p: ptr<function, Params>, j: u32) -> EnvLobe {
     }
     return EnvLobe(n, max(2.0 / (a * a) - 2.0, 0.0), 1.0);
 }
+
+// On a shape with a geometric specular AA rule (the GPU renderer's pane_gsaa.wgsl): the
+// texel's texture rule (Texel::texture_rule under GGX), alpha before the rule and r.
+
+fn method_texture_rule(p: ptr<function, Params>) -> vec2f {
+    return vec2f(ggx_alpha_from_roughness((*p)[0].w), min(length((*p)[0].xyz), 1.0));
+}

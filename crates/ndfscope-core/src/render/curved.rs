@@ -62,7 +62,7 @@ crate::parse::named_enum_parse!(NormalDerivative, "normal derivative");
 pub const POLE_DEG: f32 = 2.0;
 
 /// A camera looking at a shape.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShapeView {
     pub shape: Shape,
     /// The camera: its target is the shape's centre (the origin) on a shape that is not

@@ -5,6 +5,7 @@
 //! its tangent frame with the frame's derivatives. Uses: error.
 
 pub mod cylinder;
+pub mod mesh;
 pub mod plane;
 pub mod sphere;
 pub mod torus;
@@ -40,7 +41,15 @@ pub struct ShapeInfo {
     /// Whether the point at (u, v) lies within `delta` radians of a pole (the sphere's,
     /// where the frame twists; false elsewhere).
     pub near_pole: fn(&Shape, f32, f32, f32) -> bool,
+    /// Its WGSL, in the file beside its Rust file (`ID_intersect`, `ID_uv`,
+    /// `ID_surface`, as [`SHAPES_COMMON_WGSL`] describes them): the GPU renderer's pane
+    /// on the shape.
+    pub wgsl: &'static str,
 }
+
+/// The WGSL every shape's own calls and the GPU renderer composes before them: the
+/// settings and surface point structs, the stable quadratic, the turn.
+pub const SHAPES_COMMON_WGSL: &str = include_str!("common.wgsl");
 
 /// A shape with its settings. Lengths are world units; the plane reads `tile` alone.
 #[derive(Clone, Copy)]
@@ -58,6 +67,25 @@ pub struct Shape {
     pub tiles_u: u32,
     /// n_v; None: the shape's default for square texels.
     pub tiles_v: Option<f32>,
+}
+
+impl std::fmt::Debug for ShapeInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.id)
+    }
+}
+
+/// The same shape (the same [`ShapeInfo`]) with the same settings.
+impl PartialEq for Shape {
+    fn eq(&self, o: &Shape) -> bool {
+        std::ptr::eq(self.info, o.info)
+            && self.tile == o.tile
+            && self.radius == o.radius
+            && self.height == o.height
+            && self.tube == o.tube
+            && self.tiles_u == o.tiles_u
+            && self.tiles_v == o.tiles_v
+    }
 }
 
 impl std::fmt::Debug for Shape {
@@ -176,6 +204,16 @@ impl Shape {
         }
     }
 
+    /// n_u: tiles per revolution; 1 on the plane, whose tile is `tile` (its mapping is
+    /// today's whatever `tiles_u` says).
+    pub fn n_u(&self) -> f32 {
+        if self.is_plane() {
+            1.0
+        } else {
+            self.tiles_u as f32
+        }
+    }
+
     /// n_v for a map of `w` x `h` texels.
     pub fn tiles_v(&self, w: usize, h: usize) -> f32 {
         self.tiles_v
@@ -195,17 +233,14 @@ impl Shape {
     /// wrapped): x = W n_u u, y = -H n_v v.
     pub fn texel(&self, u: f32, v: f32, w: usize, h: usize) -> glam::Vec2 {
         glam::Vec2::new(
-            w as f32 * self.tiles_u as f32 * u,
+            w as f32 * self.n_u() * u,
             -(h as f32) * self.tiles_v(w, h) * v,
         )
     }
 
     /// (du, dv) in level-0 texels per unit of u and of v: (W n_u, -H n_v).
     pub fn texels_per_uv(&self, w: usize, h: usize) -> glam::Vec2 {
-        glam::Vec2::new(
-            w as f32 * self.tiles_u as f32,
-            -(h as f32) * self.tiles_v(w, h),
-        )
+        glam::Vec2::new(w as f32 * self.n_u(), -(h as f32) * self.tiles_v(w, h))
     }
 }
 

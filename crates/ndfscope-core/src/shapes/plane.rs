@@ -23,6 +23,7 @@ pub static INFO: ShapeInfo = ShapeInfo {
     uv,
     default_tiles_v,
     near_pole,
+    wgsl: include_str!("plane.wgsl"),
 };
 
 fn intersect(_: &Shape, o: Vec3, d: Vec3) -> Intersection {

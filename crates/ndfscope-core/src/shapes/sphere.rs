@@ -38,6 +38,7 @@ pub static INFO: ShapeInfo = ShapeInfo {
     uv,
     default_tiles_v,
     near_pole,
+    wgsl: include_str!("sphere.wgsl"),
 };
 
 fn intersect(s: &Shape, o: Vec3, d: Vec3) -> Intersection {

@@ -739,3 +739,15 @@ fn the_list_of_shapes() {
     assert!(shape_by_id("cube").is_none());
     assert!(Shape::new(&plane::INFO).is_plane() && !Shape::new(&torus::INFO).is_plane());
 }
+
+/// The plane's texels are today's whatever tiles_u says: n_u is 1 there (the CLI's
+/// --tiles-u is the curved shapes').
+#[test]
+fn the_plane_ignores_tiles_per_revolution() {
+    let mut s = Shape::plane(0.5);
+    s.tiles_u = 4;
+    assert_eq!(s.n_u(), 1.0);
+    assert_eq!(s.texel(0.25, 0.5, 64, 32), glam::Vec2::new(16.0, -16.0));
+    let t = Shape::new(&sphere::INFO);
+    assert_eq!(t.n_u(), 4.0);
+}

@@ -44,6 +44,7 @@ pub static INFO: ShapeInfo = ShapeInfo {
     uv,
     default_tiles_v,
     near_pole,
+    wgsl: include_str!("torus.wgsl"),
 };
 
 /// The most steps of the march.

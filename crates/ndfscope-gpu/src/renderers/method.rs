@@ -13,7 +13,7 @@ use crate::pipelines::{
     sampler_entry, storage_entry, uniform_entry,
 };
 use crate::pyramids::{MethodPyramid, SurfaceTextures};
-use crate::shaders::{LightKind, method_source, method_source_vis};
+use crate::shaders::{LightKind, method_source, method_source_shape, method_source_vis};
 use crate::uniforms::{PaneUniforms, SourceShape};
 use ndfscope_core::methods::{EnvRead, METHODS};
 use ndfscope_core::render::aniso::ANISO_LEVELS;
@@ -33,8 +33,9 @@ pub(crate) struct MethodRenderer {
     samplers: HashMap<u32, wgpu::Sampler>,
 }
 
-/// A method pass's pipeline: the method, the light, the visibility method evaluated.
-type PipelineKey = (&'static str, LightKind, Option<&'static str>);
+/// A method pass's pipeline: the method, the light, the visibility method evaluated,
+/// on a shape (`View::Shape` of a shape that is not the plane) or not.
+type PipelineKey = (&'static str, LightKind, Option<&'static str>, bool);
 
 /// Trilinear (linear within and between mip levels), repeating, with the GPU's
 /// anisotropic filtering clamped to `aniso` (1: off).
@@ -90,25 +91,32 @@ impl MethodRenderer {
             samplers,
         };
         for e in METHODS {
-            r.ensure_pipeline(device, e.id(), LightKind::Direction, None);
+            r.ensure_pipeline(device, e.id(), LightKind::Direction, None, false);
         }
         r
     }
 
     /// Make method `id`'s pipeline for `light` (with shadows whose V^ horizon-map method
-    /// `vis` evaluates, when given) if it is not made yet: its key, None when the method
-    /// is not in METHODS.
+    /// `vis` evaluates, when given; on a shape when `shape`, made when first drawn) if it
+    /// is not made yet: its key, None when the method is not in METHODS.
     fn ensure_pipeline(
         &mut self,
         device: &wgpu::Device,
         id: &str,
         light: LightKind,
         vis: Option<&'static VisMethod>,
+        shape: bool,
     ) -> Option<PipelineKey> {
         let e = METHODS.iter().find(|e| e.id() == id)?;
-        let key = (e.id(), light, vis.map(|m| m.id));
+        let key = (e.id(), light, vis.map(|m| m.id), shape);
         if !self.pipelines.contains_key(&key) {
             let (src, layout, label) = match vis {
+                // (PaneDesc::check keeps shapes to the shading's light.)
+                None if shape => (
+                    method_source_shape(e.info),
+                    &self.layouts[&LightKind::Direction].1,
+                    format!("{} on a shape", e.id()),
+                ),
                 Some(m) => (
                     method_source_vis(e.info, m),
                     &self.vis_eval_layout.1,
@@ -157,7 +165,8 @@ impl MethodRenderer {
     ) -> bool {
         let light = lit.kind;
         let vis = lit.store.map(|st| st.method);
-        let Some(key) = self.ensure_pipeline(device, id, light, vis) else {
+        let shape = matches!(desc.view, crate::desc::View::Shape { .. });
+        let Some(key) = self.ensure_pipeline(device, id, light, vis, shape) else {
             return false;
         };
         let id = key.0;

@@ -69,6 +69,17 @@ struct PaneUniforms {
     // (vis::light_index); 0 otherwise.
     vis_elevation: f32,
     vis_azimuth: f32,
+    // A shape view (pane_shape.wgsl): level-0 texels per unit of (u, v), the shape's
+    // index in shapes::SHAPES and its radius, height and tube; the geometric specular AA
+    // rule (0 none, else its index in GSAA_RULES plus 1) and how its dN/dx is taken (0
+    // analytic, 1 one-pixel differences).
+    shape_per_uv: vec2f,
+    shape: u32,
+    shape_radius: f32,
+    shape_height: f32,
+    shape_tube: f32,
+    gsaa: u32,
+    gsaa_dn: u32,
 }
 
 /// glam's `normalize_or(Vec3::Z)`.

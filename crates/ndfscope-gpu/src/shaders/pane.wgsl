@@ -1,6 +1,8 @@
 // The radiance pass of a method's pane: common.wgsl + the method's file + this file +
 // the light's file (pane_light.wgsl, pane_shadowed.wgsl or pane_env.wgsl: how the pane is
-// lit, through the `lit_*` functions and `vis_tap` this file calls) + kernels.wgsl.
+// lit, through the `lit_*` functions and `vis_tap` this file calls) + the view's file
+// (pane_plane.wgsl, or the shapes' WGSL and pane_shape.wgsl: `view_pixel`, where a
+// perspective pixel's centre is) + kernels.wgsl.
 // The method's file defines `const MAX_LAYERS: u32`, `fn method_specular(p, h)` and
 // `fn method_diffuse(p, l)`, with `p: ptr<function, Params>` the texel's parameters
 // (channel c at p[c / 4][c % 4]); it reads `alpha()`, `ggx()` and `channels()` from
@@ -62,7 +64,8 @@ fn albedo_at(k: u32, xy: vec2i) -> vec3f {
     return textureLoad(albedo_tex, xy, i32(k)).xyz;
 }
 
-/// render::radiance: kd * albedo * D_A(l) + ks * f_A(h).
+/// render::radiance: kd * albedo * D_A(l) + ks * f_A(h) (f_A the view's file's
+/// `view_specular`: the method's own, or on a shape widened by a geometric AA rule).
 fn radiance(p: ptr<function, Params>, albedo: vec3f, l: vec3f, h: vec3f) -> vec3f {
     var v = vec3f(0.0);
     let kd = U.kd;
@@ -71,7 +74,7 @@ fn radiance(p: ptr<function, Params>, albedo: vec3f, l: vec3f, h: vec3f) -> vec3
         v += kd * method_diffuse_albedo(p, l, albedo);
     }
     if ks != 0.0 {
-        v += vec3f(ks * method_specular(p, h));
+        v += vec3f(ks * view_specular(p, h));
     }
     return v;
 }
@@ -143,16 +146,18 @@ fn hardware_fetch(c: Hit, d: Derivs, p: ptr<function, Params>, albedo: ptr<funct
 }
 
 /// render::method_perspective for one pixel: the taps of the kernel
-/// (render::pixel_kernel: probes or EWA, kernels.wgsl), or the sampler's own filtering.
+/// (render::pixel_kernel: probes or EWA, kernels.wgsl), or the sampler's own filtering,
+/// at the pixel's centre as the view's file finds it (`view_pixel`: pane_plane.wgsl, or
+/// pane_shape.wgsl for render::curved::method_on_shape), the light and the viewer in
+/// the frame the method evaluates in.
 fn perspective(px: u32, py: u32) -> vec3f {
-    let fx = f32(px) + 0.5;
-    let fy = f32(py) + 0.5;
-    let c = ray_hit(U, fx, fy);
+    let vp = view_pixel(f32(px) + 0.5, f32(py) + 0.5);
+    let c = vp.c;
     if !c.ok {
         return vec3f(0.0);
     }
-    let d = derivs_at(U, c, fx, fy);
-    let l = U.light_dir;
+    let d = vp.d;
+    let l = vp.l;
     let h = lit_h(l, c.to_eye);
     var acc: Params;
     var v = vec3f(0.0);

@@ -60,4 +60,5 @@ pub static RULE: GsaaRule = GsaaRule {
     ],
     pairs_with: Some(Rule::Filament),
     apply,
+    wgsl: include_str!("filament.wgsl"),
 };

@@ -62,4 +62,5 @@ pub static RULE: GsaaRule = GsaaRule {
     ],
     pairs_with: Some(Rule::Godot),
     apply,
+    wgsl: include_str!("godot.wgsl"),
 };

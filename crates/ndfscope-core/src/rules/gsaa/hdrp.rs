@@ -97,4 +97,5 @@ pub static RULE: GsaaRule = GsaaRule {
     ],
     pairs_with: Some(Rule::Hdrp),
     apply,
+    wgsl: include_str!("hdrp.wgsl"),
 };

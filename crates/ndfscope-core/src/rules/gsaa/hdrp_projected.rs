@@ -67,4 +67,5 @@ pub static RULE: GsaaRule = GsaaRule {
     ],
     pairs_with: Some(Rule::Hdrp),
     apply,
+    wgsl: include_str!("hdrp_projected.wgsl"),
 };

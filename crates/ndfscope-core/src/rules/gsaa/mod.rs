@@ -105,7 +105,15 @@ pub struct GsaaRule {
     pub pairs_with: Option<Rule>,
     /// alpha' from the pixel's input, in [ALPHA_MIN, 1].
     pub apply: fn(&GsaaInput) -> f32,
+    /// `apply` in WGSL, in the file beside the rule's Rust file (`fn gsaa_ID(g: GsaaIn)
+    /// -> f32`, as [`GSAA_COMMON_WGSL`] describes it): the GPU renderer's panes on a
+    /// shape.
+    pub wgsl: &'static str,
 }
+
+/// The WGSL every rule's own calls and the GPU renderer composes before them: the
+/// input struct and the helpers the rules share.
+pub const GSAA_COMMON_WGSL: &str = include_str!("common.wgsl");
 
 /// The family's form: alpha' = sqrt(alpha^2 + c S), without any rule's cap or saturate
 /// (GGX's D stays normalised above alpha = 1), floored at [`ALPHA_MIN`]. A negative sum

@@ -54,4 +54,5 @@ pub static RULE: GsaaRule = GsaaRule {
     ],
     pairs_with: None,
     apply,
+    wgsl: include_str!("tokuyoshi19.wgsl"),
 };

@@ -69,4 +69,5 @@ pub static RULE: GsaaRule = GsaaRule {
     ],
     pairs_with: Some(Rule::Unreal),
     apply,
+    wgsl: include_str!("unreal.wgsl"),
 };
