@@ -3,12 +3,15 @@
 //! text that says what to look at, with Back and Next, in a strip above the panes.
 
 use super::NdfApp;
-use crate::app::settings::ViewMode;
+use crate::app::settings::{Orbit, ShapeSettings, ViewMode};
 use crate::app::windows::colour::{BRICK_COLOR, BRICK_NORMAL};
 use egui::RichText;
+use ndfscope_core::lobes::{Lobe, Shading};
 use ndfscope_core::map::MapSpec;
-use ndfscope_core::methods::{gaussian, linear, sh};
+use ndfscope_core::methods::{Base, fit, gaussian, linear, sh};
 use ndfscope_core::render::paths::PathKind;
+use ndfscope_core::rules::gsaa::tokuyoshi21;
+use ndfscope_core::shapes::sphere;
 
 /// One step: its title, its text, and what it sets.
 pub struct Step {
@@ -43,13 +46,33 @@ fn coloured_bricks(app: &mut NdfApp) {
     }
 }
 
+/// The builtin flat map: every normal the surface's own (the plain case of a shape).
+fn flat(app: &mut NdfApp) {
+    let spec = MapSpec::new("builtin:flat@256x256");
+    if app.settings.map.spec != spec.spec {
+        app.open_spec(spec);
+    }
+}
+
+/// Set the shading's lobe and roughness, re-baking what they change.
+fn lobe(app: &mut NdfApp, lobe: Lobe, roughness: f32) {
+    let s = &mut app.settings.shading;
+    if (s.lobe, s.roughness) != (lobe, roughness) {
+        s.lobe = lobe;
+        s.roughness = roughness;
+        let base = Base::of(&app.settings.shading);
+        app.work.rebake(&app.settings.methods, base);
+    }
+}
+
 /// Show these methods' panes (and the reference's), no other.
 fn panes(app: &mut NdfApp, ids: &[&str]) {
     app.settings.shown = ids.iter().map(|s| s.to_string()).collect();
     app.settings.show_ground_truth = true;
 }
 
-/// Close every window, pause, and put the light and the specular back where they start.
+/// Close every window, pause, put the light, the specular and the lobe back where they
+/// start, and the perspective view back on the plane.
 fn reset(app: &mut NdfApp) {
     app.inspector.open = false;
     app.plot.open = false;
@@ -60,14 +83,16 @@ fn reset(app: &mut NdfApp) {
     app.shimmer.open = false;
     app.settings.motion.playing = false;
     app.settings.motion.frame = 0;
-    let d = ndfscope_core::lobes::Shading::default();
+    let d = Shading::default();
     app.settings.shading.light = d.light;
     app.settings.shading.kd = d.kd;
     app.settings.shading.ks = d.ks;
+    lobe(app, d.lobe, d.roughness);
+    app.settings.shape = ShapeSettings::default();
 }
 
 /// The steps, in the order of the argument.
-pub static STEPS: [Step; 10] = [
+pub static STEPS: [Step; 11] = [
     Step {
         title: "1. Aliasing in motion",
         text: "The brick wall slides under the camera. Look at linear MIP (averaged \
@@ -203,7 +228,29 @@ pub static STEPS: [Step; 10] = [
         },
     },
     Step {
-        title: "10. What is left: parallax",
+        title: "10. Curvature's share",
+        text: "A flat map on a sphere under a GGX light: every texel's normal is the \
+               surface's own, so no MIP changes anything, yet each pixel sees a patch whose \
+               normal turns, and its highlight spreads. That is the geometric part (the \
+               reference's tooltip: the same samples shaded in the frame at the pixel's \
+               centre, against the truth). Engines widen the roughness for it from screen \
+               derivatives of the normal (geometric specular AA): Fit's pane has \
+               gsaa-tokuyoshi21 (alpha'^2 = alpha^2 + S / 2 pi), linear MIP none; compare \
+               their total errors, and try the other rules in the side panel.",
+        apply: |app| {
+            reset(app);
+            lobe(app, Lobe::Ggx, 0.2);
+            flat(app);
+            crate::app::panels::shape::choose(&mut app.settings, &sphere::INFO);
+            app.settings.shape.orbit = Orbit::default();
+            panes(app, &[linear::INFO.id, fit::INFO.id]);
+            app.settings
+                .shape
+                .set_rule_of(fit::INFO.id, Some(Some(tokuyoshi21::RULE.id.into())));
+        },
+    },
+    Step {
+        title: "11. What is left: parallax",
         text: "Seen at a grazing angle a real relief hides its own far side and the \
                texture slides with the height. Every method here shades the flat base \
                plane with the NDF of its area: masking towards the viewer and parallax \

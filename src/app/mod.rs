@@ -71,6 +71,9 @@ pub struct NdfApp {
     pub gpu: Option<panes::gpu::GpuPanes>,
     /// Said with the first map's summary (the shipped map is missing).
     start_note: Option<String>,
+    /// The time a window's job may take (estimated before it starts) before the app asks
+    /// in a dialog, seconds: `measure::budget::BUDGET_SECONDS`, the command line's.
+    pub budget_seconds: f64,
     /// When the app started, and how long after it every pane of the first view was
     /// drawn (seconds).
     started: Instant,
@@ -102,6 +105,7 @@ impl NdfApp {
             dock: Default::default(),
             gpu: None,
             start_note: None,
+            budget_seconds: ndfscope_core::measure::budget::BUDGET_SECONDS,
             started: Instant::now(),
             first_view: None,
         };
@@ -390,7 +394,10 @@ impl NdfApp {
         let s = &self.settings;
         match s.view {
             ViewMode::TexelAligned => ViewKey::TexelAligned { level: s.level },
-            ViewMode::Perspective => ViewKey::Perspective(s.render_camera()),
+            ViewMode::Perspective => match s.shape_view() {
+                Some(v) => ViewKey::Shape(v),
+                None => ViewKey::Perspective(s.render_camera()),
+            },
         }
     }
 
@@ -444,7 +451,8 @@ impl NdfApp {
             let key = self.colour.key(l, &s.shading, s.level, &s.methods);
             self.colour.request(ctx, key, l);
             self.env.poll();
-            self.env.request(ctx, l, &s.shading, s.level, &s.methods);
+            self.env
+                .request(ctx, l, &s.shading, s.level, &s.methods, self.budget_seconds);
         }
     }
 
@@ -542,7 +550,13 @@ impl NdfApp {
     /// Play or pause the perspective view's camera path (in the texel-aligned view the
     /// status line says why not).
     pub fn toggle_play(&mut self) {
-        if self.settings.view == ViewMode::Perspective {
+        if self.settings.on_shape() {
+            self.status.set(
+                "camera paths are the plane's: a shape turns under its orbit camera (View > \
+                 Shape > Plane for the paths)",
+                false,
+            );
+        } else if self.settings.view == ViewMode::Perspective {
             let m = &mut self.settings.motion;
             m.playing = !m.playing;
         } else {
@@ -560,7 +574,7 @@ impl NdfApp {
     /// same frame). Once per displayed frame: not in a pass that egui discards. A pause
     /// ends the run; its rate goes to stderr.
     fn advance_frame(&mut self, ctx: &egui::Context) {
-        if self.settings.view != ViewMode::Perspective {
+        if self.settings.view != ViewMode::Perspective || self.settings.on_shape() {
             self.settings.motion.playing = false;
         }
         let playing = self.settings.motion.playing;
@@ -682,7 +696,9 @@ impl NdfApp {
         let timings = self.status.show_timings;
         match t {
             Tool::Cost => {
-                let camera = self.settings.render_camera();
+                // (The plane's camera on a shape too: the cost curve is the plane's.)
+                let s = &self.settings;
+                let camera = s.sized(s.frame_camera(), s.perspective_resolution);
                 let gpu = self
                     .gpu
                     .as_ref()
@@ -694,9 +710,11 @@ impl NdfApp {
                     self.settings.shading,
                     camera,
                     gpu,
+                    self.budget_seconds,
                 );
             }
             Tool::Shadows => {
+                self.shadows.on_shape = self.settings.shape().map(|s| s.info.name);
                 let fk = self.shadow_figure_key();
                 let shown: Vec<usize> = self
                     .settings
@@ -732,6 +750,7 @@ impl NdfApp {
                     path: s.motion.path(),
                     methods: s.pane_sources().iter().filter_map(|p| p.method()).collect(),
                     timings,
+                    budget: self.budget_seconds,
                 };
                 self.shimmer.ui(ui, inputs);
             }
@@ -877,7 +896,10 @@ impl NdfApp {
             timings: self.status.show_timings,
         };
         egui::CentralPanel::default_margins().show(ui, |ui| {
-            if self.settings.view == ViewMode::Perspective {
+            if let Some(shape) = self.settings.shape() {
+                panes::shape::orbit_line(ui, shape.info.name);
+                ui.add_space(2.0);
+            } else if self.settings.view == ViewMode::Perspective {
                 panels::motion::bar(ui, &mut self.settings.motion, &bar);
                 ui.add_space(2.0);
             }

@@ -3,8 +3,11 @@
 use crate::app::jobs::data::Source;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::{METHODS, MethodEntry, MethodSettings};
+use ndfscope_core::render::curved::{NormalDerivative, POLE_DEG, ShapeView};
 use ndfscope_core::render::paths::{CameraPath, PathKind};
-use ndfscope_core::{lobes::Shading, render::Perspective};
+use ndfscope_core::rules::gsaa::{GsaaRule, gsaa_by_id};
+use ndfscope_core::shapes::{Shape, shape_by_id};
+use ndfscope_core::{lobes::Lobe, lobes::Shading, render::Perspective};
 
 /// The methods whose panes show when the app first starts (with the ground truth), as
 /// each declares (`MethodInfo::default_pane`); every method can be switched on or off.
@@ -182,6 +185,120 @@ impl Motion {
     }
 }
 
+/// The orbit camera of a shape: about the shape's centre (the origin), its own, so that
+/// the plane's camera stays as it was.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Orbit {
+    /// Degrees above the shape's equator (1 to 89).
+    pub elevation_deg: f32,
+    /// Degrees round the shape's axis.
+    pub azimuth_deg: f32,
+    /// From the eye to the centre, world units (the shapes are about 1 across).
+    pub distance: f32,
+}
+
+impl Default for Orbit {
+    fn default() -> Self {
+        // The command line's camera (docs/curved.md's picture).
+        Orbit {
+            elevation_deg: 20.0,
+            azimuth_deg: 0.0,
+            distance: 4.0,
+        }
+    }
+}
+
+/// The farthest an orbit camera may be from the shape.
+pub const ORBIT_MAX_DISTANCE: f32 = 40.0;
+
+/// What the perspective view puts the map on (docs/curved.md): the plane (today's view,
+/// the first one) or a shape, with its orbit camera and the geometric specular AA rules
+/// of its method panes.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ShapeSettings {
+    /// The shape's id in `ndfscope_core::shapes::SHAPES` ("plane": today's view).
+    pub id: String,
+    /// n_u: the map's tiles per revolution (1 to 16).
+    pub tiles_u: u32,
+    /// The torus's tube radius r (its major radius, and every other radius, is 1).
+    pub tube: f32,
+    pub orbit: Orbit,
+    /// The geometric AA rule of every method pane (a gsaa id; None: no rule).
+    pub gsaa: Option<String>,
+    /// Panes with a rule of their own: (method id, gsaa id or None for no rule), over
+    /// `gsaa`.
+    pub gsaa_panes: Vec<(String, Option<String>)>,
+    /// How the rules' dN/dx is taken.
+    pub dn: NormalDerivative,
+}
+
+impl Default for ShapeSettings {
+    fn default() -> Self {
+        ShapeSettings {
+            id: ndfscope_core::shapes::plane::INFO.id.to_string(),
+            tiles_u: 4,
+            tube: 0.4,
+            orbit: Orbit::default(),
+            gsaa: None,
+            gsaa_panes: Vec::new(),
+            dn: NormalDerivative::Analytic,
+        }
+    }
+}
+
+impl ShapeSettings {
+    /// Keep restored values inside what the controls allow.
+    pub fn sanitize(&mut self) {
+        if shape_by_id(&self.id).is_none() {
+            self.id = ShapeSettings::default().id;
+        }
+        self.tiles_u = self.tiles_u.clamp(1, 16);
+        self.tube = if self.tube.is_finite() {
+            self.tube.clamp(0.05, 0.9)
+        } else {
+            0.4
+        };
+        let known = |r: &Option<String>| r.as_deref().is_none_or(|id| gsaa_by_id(id).is_some());
+        if !known(&self.gsaa) {
+            self.gsaa = None;
+        }
+        self.gsaa_panes
+            .retain(|(m, r)| METHODS.iter().any(|e| e.info.id == m) && known(r));
+        let o = &mut self.orbit;
+        if !(o.elevation_deg.is_finite() && o.azimuth_deg.is_finite() && o.distance.is_finite()) {
+            *o = Orbit::default();
+        }
+        o.elevation_deg = o.elevation_deg.clamp(1.0, 89.0);
+        o.azimuth_deg = wrap_degrees(o.azimuth_deg);
+        o.distance = o.distance.clamp(0.1, ORBIT_MAX_DISTANCE);
+    }
+
+    /// The rule id of the pane of method `id`: its own, else every pane's.
+    pub fn rule_id_of(&self, id: &str) -> Option<&str> {
+        match self.gsaa_panes.iter().find(|(m, _)| m == id) {
+            Some((_, r)) => r.as_deref(),
+            None => self.gsaa.as_deref(),
+        }
+    }
+
+    /// Give the pane of method `id` its own rule (`Some(None)`: no rule), or let it take
+    /// every pane's (`None`).
+    pub fn set_rule_of(&mut self, id: &str, rule: Option<Option<String>>) {
+        self.gsaa_panes.retain(|(m, _)| m != id);
+        if let Some(r) = rule {
+            self.gsaa_panes.push((id.to_string(), r));
+        }
+    }
+}
+
+/// Degrees in (-180, 180].
+pub fn wrap_degrees(d: f32) -> f32 {
+    let w = (d + 180.0).rem_euclid(360.0) - 180.0;
+    if w == -180.0 { 180.0 } else { w }
+}
+
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct Settings {
@@ -224,6 +341,8 @@ pub struct Settings {
     pub gpu_panes: bool,
     /// The perspective view's camera path and its playback.
     pub motion: Motion,
+    /// The surface of the perspective view: the plane or a shape.
+    pub shape: ShapeSettings,
 }
 
 impl Default for Settings {
@@ -255,6 +374,7 @@ impl Default for Settings {
             heat_scale: 0.25,
             gpu_panes: true,
             motion: Motion::default(),
+            shape: ShapeSettings::default(),
         }
     }
 }
@@ -293,6 +413,9 @@ impl Settings {
             self.center = None;
         }
         self.motion.sanitize();
+        self.shape.sanitize();
+        let min = self.orbit_min_distance();
+        self.shape.orbit.distance = self.shape.orbit.distance.max(min);
         if !self.exposure.is_finite() {
             self.exposure = 0.0;
         }
@@ -312,7 +435,86 @@ impl Settings {
     /// The perspective camera the view is rendered and measured with: the camera of the
     /// path's current frame at the fixed render size (never the panes' size on screen).
     pub fn render_camera(&self) -> Perspective {
-        self.sized(self.frame_camera(), self.perspective_resolution)
+        match self.shape() {
+            // On a shape: its orbit camera about the centre (no camera path: paths are the
+            // plane's).
+            Some(_) => {
+                let o = self.shape.orbit;
+                Perspective {
+                    elevation_deg: o.elevation_deg,
+                    azimuth_deg: o.azimuth_deg,
+                    distance: o.distance,
+                    target: glam::Vec2::ZERO,
+                    ..self.sized(self.camera, self.perspective_resolution)
+                }
+            }
+            None => self.sized(self.frame_camera(), self.perspective_resolution),
+        }
+    }
+
+    /// The shape the perspective view shows, None on the plane (today's view) and in the
+    /// texel-aligned view.
+    pub fn shape(&self) -> Option<Shape> {
+        if self.view != ViewMode::Perspective {
+            return None;
+        }
+        let info = shape_by_id(&self.shape.id)?;
+        let shape = Shape {
+            tile: self.camera.tile,
+            tiles_u: self.shape.tiles_u,
+            tube: self.shape.tube,
+            ..Shape::new(info)
+        };
+        (!shape.is_plane()).then_some(shape)
+    }
+
+    /// The perspective view is on a shape (not the plane).
+    pub fn on_shape(&self) -> bool {
+        self.shape().is_some()
+    }
+
+    /// The view of the shape through the render camera, None on the plane.
+    pub fn shape_view(&self) -> Option<ShapeView> {
+        Some(ShapeView {
+            shape: self.shape()?,
+            cam: self.render_camera(),
+            pole_deg: POLE_DEG,
+            dn: self.shape.dn,
+        })
+    }
+
+    /// The closest the orbit camera comes: 1.2 times the farthest point of the chosen
+    /// shape from its centre (the eye stays outside it).
+    pub fn orbit_min_distance(&self) -> f32 {
+        let Some(info) = shape_by_id(&self.shape.id) else {
+            return 0.1;
+        };
+        let shape = Shape {
+            tiles_u: self.shape.tiles_u,
+            tube: self.shape.tube,
+            ..Shape::new(info)
+        };
+        if shape.is_plane() {
+            return 0.1;
+        }
+        let n = 32;
+        let mut far = 0.0f32;
+        for i in 0..=n {
+            for j in 0..=n {
+                let p = (info.position)(&shape, i as f32 / n as f32, j as f32 / n as f32);
+                far = far.max(p.length());
+            }
+        }
+        1.2 * far
+    }
+
+    /// The geometric AA rule of the pane of METHODS[i] on a shape: its own or every
+    /// pane's; None on the plane and under Blinn-Phong (the rules widen GGX lobes).
+    pub fn gsaa_of(&self, i: usize) -> Option<&'static GsaaRule> {
+        if !self.on_shape() || self.shading.lobe != Lobe::Ggx {
+            return None;
+        }
+        gsaa_by_id(self.shape.rule_id_of(METHODS.get(i)?.info.id)?)
     }
 
     /// The camera of the path's current frame (frame 0: the settings' camera itself),

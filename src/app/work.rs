@@ -35,6 +35,8 @@ struct RenderKey {
     shadows: Option<DataId>,
     /// The camera path plays: the reference pane's spp and seed of the frame.
     play: Option<(u32, u64)>,
+    /// On a shape: each method's geometric AA rule.
+    gsaa: Vec<Option<&'static str>>,
 }
 
 /// What a request to the converging job was made for (not sent again while it runs or
@@ -416,6 +418,19 @@ impl Work {
 
     /// Submit whatever is wanted and not computed or running yet.
     pub fn submit(&mut self, s: &Settings, want: Wanted) {
+        let on_shape = matches!(want.view, ViewKey::Shape(_));
+        // Shadows are the plane's: a shape's panes and reference are unshadowed, and its
+        // panes are the CPU's.
+        let want = if on_shape {
+            Wanted {
+                shadows: None,
+                gpu_drawn: false,
+                play: None,
+                ..want
+            }
+        } else {
+            want
+        };
         self.shadowed = want.shadows.as_ref().and_then(|p| p.perspective.clone());
         self.submit_reference(s, &want.view, want.play.is_some());
         self.submit_bakes(&want.bakes());
@@ -431,6 +446,9 @@ impl Work {
         };
         let pane_methods: Vec<usize> = want.panes.iter().filter_map(|p| p.method()).collect();
         let pane_data = only(&pane_methods);
+        let gsaa: Vec<Option<&'static str>> = (0..METHODS.len())
+            .map(|i| s.gsaa_of(i).map(|r| r.id))
+            .collect();
         let key = RenderKey {
             data: pane_data.clone(),
             panes: want.panes.clone(),
@@ -442,6 +460,7 @@ impl Work {
             base: want.pictures && want.play.is_none(),
             shadows: want.shadows.as_ref().map(|p| p.id),
             play: want.play,
+            gsaa: gsaa.clone(),
         };
         // With GPU panes the CPU render only feeds the labels' errors: wait until the
         // settings rest for a moment, so that it does not take the cores from the
@@ -479,6 +498,7 @@ impl Work {
                 base: want.pictures && want.play.is_none(),
                 shadows: want.shadows,
                 play: want.play,
+                gsaa,
             });
         }
         // The plot has a curve for every method: it waits for every bake.
@@ -553,12 +573,14 @@ impl Work {
     /// request runs. A restart waits until the view has rested for a moment; nothing
     /// while the camera path plays (`playing`).
     fn submit_reference(&mut self, s: &Settings, view: &ViewKey, playing: bool) {
-        let (Some(_), ViewKey::Perspective(cam), false) = (&self.loaded, view, playing) else {
+        let (Some(_), Some(_), false) = (&self.loaded, view.camera(), playing) else {
             self.converging = false;
             return;
         };
         let (surface, prepared) = self.surface().expect("a map is loaded");
-        let key = RefKey::new(surface, s.shading, *cam);
+        let key = view
+            .ref_key(surface, s.shading)
+            .expect("a perspective view");
         let look = Look {
             exposure: s.exposure,
             heat_scale: s.heat_scale,
@@ -642,14 +664,14 @@ impl Work {
     /// chosen; the texel-aligned view's render as it is.
     pub fn for_export(&self, s: &Settings, view: &ViewKey) -> Option<Rendered> {
         let r = self.rendered.as_ref()?;
-        let (ViewKey::Perspective(cam), Some(_)) = (view, &self.loaded) else {
+        let (Some(_), Some(_)) = (view.camera(), &self.loaded) else {
             return Some(r.clone());
         };
         if r.view != *view {
             return Some(r.clone());
         }
         let mut out = r.clone();
-        let shown = self.shown_for(&RefKey::new(self.surface_id()?, s.shading, *cam));
+        let shown = self.shown_for(&view.ref_key(self.surface_id()?, s.shading)?);
         for p in &mut out.panes {
             match (p.source, shown) {
                 (Source::GroundTruth, Some(sh)) => {

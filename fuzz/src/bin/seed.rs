@@ -439,7 +439,11 @@ fn base64(b: &[u8]) -> String {
             | (*c.get(1).unwrap_or(&0) as u32) << 8
             | *c.get(2).unwrap_or(&0) as u32;
         for k in 0..4 {
-            s.push(if k <= c.len() { A[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
+            s.push(if k <= c.len() {
+                A[(n >> (18 - 6 * k) & 63) as usize] as char
+            } else {
+                '='
+            });
         }
     }
     s
@@ -454,8 +458,15 @@ fn meshes(seeds: &mut Seeds) {
     f(&mut bin, &[0., 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.]); // 0: 48
     f(&mut bin, &[0., 0., 1., 0., 0., 1., 0., 0., 1., 0., 0., 1.]); // 48: 48
     f(&mut bin, &[0., 1., 1., 1., 1., 0., 0., 0.]); // 96: 32
-    f(&mut bin, &[1., 0., 0., 1., 1., 0., 0., 1., 1., 0., 0., 1., 1., 0., 0., 1.]); // 128: 64
-    [0u16, 1, 2, 0, 2, 3].iter().for_each(|i| bin.extend(i.to_le_bytes())); // 192: 12
+    f(
+        &mut bin,
+        &[
+            1., 0., 0., 1., 1., 0., 0., 1., 1., 0., 0., 1., 1., 0., 0., 1.,
+        ],
+    ); // 128: 64
+    [0u16, 1, 2, 0, 2, 3]
+        .iter()
+        .for_each(|i| bin.extend(i.to_le_bytes())); // 192: 12
     let views = r#""bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":48},{"buffer":0,"byteOffset":96,"byteLength":32},{"buffer":0,"byteOffset":128,"byteLength":64},{"buffer":0,"byteOffset":192,"byteLength":12}]"#;
     let accessors = r#""accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"},{"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},{"bufferView":2,"componentType":5126,"count":4,"type":"VEC2"},{"bufferView":3,"componentType":5126,"count":4,"type":"VEC4"},{"bufferView":4,"componentType":5123,"count":6,"type":"SCALAR"}]"#;
     let json = |attrs: &str, mode: u32, node: &str, buffer: &str| {
@@ -472,7 +483,7 @@ fn meshes(seeds: &mut Seeds) {
     let all = r#""POSITION":0,"NORMAL":1,"TEXCOORD_0":2,"TANGENT":3"#;
     let glb = |json: String| {
         let mut j = json.into_bytes();
-        while j.len() % 4 != 0 {
+        while !j.len().is_multiple_of(4) {
             j.push(b' ');
         }
         let total = 12 + 8 + j.len() + 8 + bin.len();
@@ -493,9 +504,17 @@ fn meshes(seeds: &mut Seeds) {
     seeds.put("mesh", "quad.glb", &quad);
     seeds.put("mesh", "cut.glb", &quad[..quad.len() - 40]);
     let no_tangent = r#""POSITION":0,"NORMAL":1,"TEXCOORD_0":2"#;
-    seeds.put("mesh", "no-tangent.glb", &glb(json(no_tangent, 4, "", &glb_buffer)));
+    seeds.put(
+        "mesh",
+        "no-tangent.glb",
+        &glb(json(no_tangent, 4, "", &glb_buffer)),
+    );
     let no_normal = r#""POSITION":0,"TEXCOORD_0":2"#;
-    seeds.put("mesh", "no-normal.glb", &glb(json(no_normal, 4, "", &glb_buffer)));
+    seeds.put(
+        "mesh",
+        "no-normal.glb",
+        &glb(json(no_normal, 4, "", &glb_buffer)),
+    );
     let node = r#","translation":[1,2,3],"rotation":[0,0,0.7071068,0.7071068],"scale":[-2,1,1]"#;
     seeds.put("mesh", "node.glb", &glb(json(all, 4, node, &glb_buffer)));
     seeds.put("mesh", "lines.glb", &glb(json(all, 1, "", &glb_buffer)));

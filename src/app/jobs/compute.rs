@@ -2,6 +2,7 @@
 //! current view (CPU reference renderer), the error-versus-level curves, the inspection
 //! of one texel. Everything here is plain data in, plain data out; no UI.
 
+use crate::app::jobs::converge::RefKey;
 use crate::app::jobs::data::{DataId, Progress, Source};
 use crate::app::jobs::{Token, guarded};
 use egui::ColorImage;
@@ -10,6 +11,7 @@ use ndfscope_core::measure::metrics::{self, Metrics};
 use ndfscope_core::methods::Base;
 use ndfscope_core::methods::{BakeKey, Baked, METHODS, MethodSettings};
 use ndfscope_core::planes::Planes;
+use ndfscope_core::render::curved::ShapeView;
 use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::collections::HashMap;
@@ -180,8 +182,34 @@ pub fn thumbnail(p: &Prepared, max: usize) -> ColorImage {
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ViewKey {
-    TexelAligned { level: usize },
+    TexelAligned {
+        level: usize,
+    },
     Perspective(Perspective),
+    /// The perspective view of the map on a shape that is not the plane (docs/curved.md):
+    /// its camera is the render camera, as `Perspective`'s.
+    Shape(ShapeView),
+}
+
+impl ViewKey {
+    /// The perspective camera of the perspective view, on the plane or on a shape.
+    pub fn camera(&self) -> Option<Perspective> {
+        match self {
+            ViewKey::TexelAligned { .. } => None,
+            ViewKey::Perspective(c) => Some(*c),
+            ViewKey::Shape(v) => Some(v.cam),
+        }
+    }
+
+    /// The key of the perspective view's pixel reference of the surface `map` (None in
+    /// the texel-aligned view).
+    pub fn ref_key(&self, map: DataId, shading: Shading) -> Option<RefKey> {
+        let key = RefKey::new(map, shading, self.camera()?);
+        Some(match self {
+            ViewKey::Shape(v) => key.on(Some(v.shape)),
+            _ => key,
+        })
+    }
 }
 
 #[derive(Clone)]
@@ -206,6 +234,9 @@ pub struct RenderRequest {
     /// Perspective view while its camera path plays: the reference pane is rendered
     /// here too, supersampled with these samples per pixel and this seed (the frame's).
     pub play: Option<(u32, u64)>,
+    /// On a shape: per entry of METHODS, the id of the geometric AA rule its pane takes
+    /// (None: none; GGX only, as the settings give it).
+    pub gsaa: Vec<Option<&'static str>>,
 }
 
 #[derive(Clone)]
@@ -216,6 +247,9 @@ pub struct PaneImage {
     pub planes: Option<Arc<Planes>>,
     pub metrics: Option<Metrics>,
     pub error: Option<String>,
+    /// On a shape: the geometric AA rule its image has (None: none, or one asked for
+    /// that does not apply: its texels declare no GGX lobes).
+    pub gsaa: Option<&'static str>,
 }
 
 #[derive(Clone)]
@@ -241,6 +275,7 @@ struct CacheKey {
     spp: u32,
     shadows: Option<DataId>,
     play: Option<(u32, u64)>,
+    gsaa: Vec<Option<&'static str>>,
 }
 
 /// Cached float images: radiance depends on the content key, not on exposure.
@@ -283,6 +318,18 @@ fn render_one_unshadowed(q: &RenderRequest, src: Source) -> Result<Planes, Strin
         (Source::GroundTruth, ViewKey::TexelAligned { level }) => {
             Ok(render::ground_truth_texel_aligned(p, &q.shading, level))
         }
+        (Source::GroundTruth, ViewKey::Shape(view)) => {
+            let (spp, seed) = q.play.unwrap_or((q.spp, 0x5eed));
+            Ok(ndfscope_core::measure::curved::shape_reference(
+                p,
+                &q.shading,
+                &view,
+                spp as usize,
+                seed,
+            )
+            .image
+            .mean)
+        }
         (Source::GroundTruth, ViewKey::Perspective(cam)) => {
             let (spp, seed) = q.play.unwrap_or((q.spp, 0x5eed));
             Ok(render::supersampled_perspective(
@@ -308,6 +355,10 @@ fn render_one_unshadowed(q: &RenderRequest, src: Source) -> Result<Planes, Strin
                     let p = own.filter(|_| p.shadowing.is_some()).unwrap_or(p);
                     render::method_perspective(p, b, &q.shading, &cam)
                 }
+                ViewKey::Shape(view) => {
+                    let rule = q.gsaa.get(i).copied().flatten();
+                    crate::app::jobs::shape::method_image(p, b, &q.shading, &view, rule)
+                }
             })
         }
     }
@@ -332,16 +383,14 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         spp: q.spp,
         shadows: q.shadows.as_ref().map(|s| s.id),
         play: q.play,
+        gsaa: q.gsaa.clone(),
     };
     if cache.key.as_ref() != Some(&key) {
         cache.key = Some(key);
         cache.planes.clear();
         cache.base = None;
     }
-    let perspective = match q.view {
-        ViewKey::Perspective(cam) => Some(cam),
-        ViewKey::TexelAligned { .. } => None,
-    };
+    let perspective = q.view.camera();
     // (While the camera path plays the perspective view's reference pane is a frame's
     // supersampling, rendered here with the methods.)
     let mut order = if perspective.is_some() && q.play.is_none() {
@@ -375,8 +424,11 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         Some(_) if !q.base => cache.base.clone(),
         Some(cam) => {
             if cache.base.is_none() {
-                let b = guarded("footprint-matched reference", || {
-                    crate::app::jobs::converge::view_base(&q.prepared, &q.shading, &cam)
+                let b = guarded("footprint-matched reference", || match q.view {
+                    ViewKey::Shape(view) => {
+                        crate::app::jobs::converge::shape_view_base(&q.prepared, &q.shading, &view)
+                    }
+                    _ => crate::app::jobs::converge::view_base(&q.prepared, &q.shading, &cam),
                 });
                 cache.base = b.ok().map(Arc::new);
             }
@@ -407,6 +459,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
                 planes: None,
                 metrics: None,
                 error: None,
+                gsaa: None,
             });
             continue;
         };
@@ -417,7 +470,16 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
             planes: None,
             metrics: None,
             error: None,
+            gsaa: None,
         };
+        if let (ViewKey::Shape(_), Source::Method(i)) = (q.view, src)
+            && let Some(Ok(b)) = &q.bakes[i]
+        {
+            let takes = guarded("rule", || {
+                crate::app::jobs::shape::takes_rules(b, &q.shading)
+            });
+            pane.gsaa = q.gsaa[i].filter(|_| takes == Ok(true));
+        }
         match r {
             Err(e) => pane.error = Some(e.clone()),
             Ok(img) => {

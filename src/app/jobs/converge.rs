@@ -14,13 +14,21 @@
 //! pixels off the horizon) are computed with each batch from the methods' CPU images
 //! and the footprint-matched reference of their kernel ([`ViewBase`], made by the
 //! render job at the same camera). Everything is at the view's own render size.
+//!
+//! On a shape (docs/curved.md) the batches are the shape's reference (jobs/shape.rs) on
+//! the same schedule, P and P0 (the same samples shaded in the frame at the pixel's
+//! centre) together, so that the geometric part, curvature's share, is known at every
+//! step; its edge pixels (background, silhouettes, poles) are left out as the plane's
+//! horizon is, the union over the batches.
 
 use crate::app::jobs::data::{DataId, Source};
 use crate::app::jobs::{Token, guarded};
 use egui::ColorImage;
 use ndfscope_core::measure::noisy::{Noisy, debiased_rel_rmse};
 use ndfscope_core::planes::Planes;
+use ndfscope_core::render::curved::{NormalDerivative, POLE_DEG, ShapeView};
 use ndfscope_core::render::{self, Prepared, kernel_bounded};
+use ndfscope_core::shapes::Shape;
 use ndfscope_core::{export::color, measure::metrics, measure::split};
 use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::sync::Arc;
@@ -46,15 +54,38 @@ pub struct RefKey {
     /// The render camera without its lookup and anisotropy (they do not change the
     /// reference: `Perspective::reference_camera`).
     pub cam: Perspective,
+    /// The shape the map is on; None on the plane (today's reference).
+    pub shape: Option<Shape>,
 }
 
 impl RefKey {
+    /// The plane's reference.
     pub fn new(map: DataId, shading: Shading, cam: Perspective) -> RefKey {
         RefKey {
             map,
             shading,
             cam: cam.reference_camera(),
+            shape: None,
         }
+    }
+
+    /// The same camera on `shape` (None or the plane: the plane's reference).
+    pub fn on(self, shape: Option<Shape>) -> RefKey {
+        RefKey {
+            shape: shape.filter(|s| !s.is_plane()),
+            ..self
+        }
+    }
+
+    /// The view of the shape the reference is of, None on the plane (the normal
+    /// derivative does not change the reference).
+    pub fn view(&self) -> Option<ShapeView> {
+        Some(ShapeView {
+            shape: self.shape?,
+            cam: self.cam,
+            pole_deg: POLE_DEG,
+            dn: NormalDerivative::Analytic,
+        })
     }
 }
 
@@ -100,6 +131,11 @@ pub struct Accum {
     pub mask: Vec<bool>,
     /// Relative standard error of G over the pixels off the horizon.
     pub rel_std_error: f64,
+    /// On a shape: the sums of P0's halves, as `sum_a` and `sum_b`.
+    sum0: Option<(Planes, Planes)>,
+    /// On a shape: the geometric part, rel_rmse(P0 vs P) debiased, over the pixels
+    /// counted.
+    pub geometric: Option<f64>,
     /// Time spent on the batches so far.
     pub seconds: f64,
     pub last_batch_seconds: f64,
@@ -147,13 +183,24 @@ pub fn add_batch(prev: Option<&Accum>, p: &Prepared, key: &RefKey, cap: usize) -
     let cam = &key.cam;
     let k = prev.map_or(0, |a| a.batches);
     let done = prev.map_or(0, |a| a.half);
-    let h = batch_half(k, cam.width * cam.height, done, cap);
+    let mut h = batch_half(k, cam.width * cam.height, done, cap);
     let seed = |part: u64| {
         SEED ^ (u64::from(k) + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
             ^ (part + 1).wrapping_mul(0xD1B5_4A32_D192_ED03)
     };
-    let a = render::supersampled_perspective(p, &key.shading, cam, h, seed(0));
-    let b = render::supersampled_perspective(p, &key.shading, cam, h, seed(1));
+    let (a, b, centred, edge) = match key.view() {
+        None => (
+            render::supersampled_perspective(p, &key.shading, cam, h, seed(0)),
+            render::supersampled_perspective(p, &key.shading, cam, h, seed(1)),
+            None,
+            None,
+        ),
+        Some(view) => {
+            h = crate::app::jobs::shape::batch_samples(h);
+            let s = crate::app::jobs::shape::batch(p, &key.shading, &view, h, (seed(0), seed(1)));
+            (s.a, s.b, Some((s.a0, s.b0)), Some(s.edge))
+        }
+    };
     let add = |sum: Option<&Planes>, x: &Planes| {
         let mut s = sum
             .cloned()
@@ -172,12 +219,28 @@ pub fn add_batch(prev: Option<&Accum>, p: &Prepared, key: &RefKey, cap: usize) -
         m
     };
     let image = Noisy::from_halves(&mean(&sum_a), &mean(&sum_b));
-    let horizon = match prev {
-        Some(a) => a.horizon.clone(),
-        None => horizon(cam, p),
+    let horizon = match (prev, edge) {
+        // On a shape: an edge pixel in any batch stays one.
+        (Some(a), Some(e)) => a.horizon.iter().zip(&e).map(|(x, y)| *x || *y).collect(),
+        (None, Some(e)) => e,
+        (Some(a), None) => a.horizon.clone(),
+        (None, None) => horizon(cam, p),
     };
     let mask: Vec<bool> = horizon.iter().map(|h| !h).collect();
     let rel_std_error = image.rel_std_error(Some(&mask));
+    let sum0 = centred.map(|(a0, b0)| {
+        let prev0 = prev.and_then(|a| a.sum0.as_ref());
+        (add(prev0.map(|s| &s.0), &a0), add(prev0.map(|s| &s.1), &b0))
+    });
+    let geometric = sum0.as_ref().map(|(s0a, s0b)| {
+        crate::app::jobs::shape::geometric_part(
+            &mean(&sum_a),
+            &mean(&sum_b),
+            &mean(s0a),
+            &mean(s0b),
+            &mask,
+        )
+    });
     let secs = t.elapsed().as_secs_f64();
     Accum {
         key: *key,
@@ -189,6 +252,8 @@ pub fn add_batch(prev: Option<&Accum>, p: &Prepared, key: &RefKey, cap: usize) -
         horizon,
         mask,
         rel_std_error,
+        sum0,
+        geometric,
         seconds: prev.map_or(0.0, |a| a.seconds) + secs,
         last_batch_seconds: secs,
     }
@@ -199,6 +264,8 @@ pub fn add_batch(prev: Option<&Accum>, p: &Prepared, key: &RefKey, cap: usize) -
 pub struct ViewBase {
     /// The render camera, with its anisotropy.
     pub cam: Perspective,
+    /// The shape it is of (None: the plane).
+    pub shape: Option<Shape>,
     pub footprint: Noisy,
     pub seconds: f64,
 }
@@ -215,6 +282,21 @@ pub fn view_base(p: &Prepared, s: &Shading, cam: &Perspective) -> ViewBase {
     );
     ViewBase {
         cam: *cam,
+        shape: None,
+        footprint,
+        seconds: t.elapsed().as_secs_f64(),
+    }
+}
+
+/// [`view_base`] on a shape: the footprint-matched reference of the methods' kernel at
+/// each pixel's centre hit, in the frame there.
+pub fn shape_view_base(p: &Prepared, s: &Shading, view: &ShapeView) -> ViewBase {
+    let t = Instant::now();
+    let footprint =
+        ndfscope_core::measure::curved::shape_footprint_reference(p, s, view, FOOTPRINT_SPP, SEED);
+    ViewBase {
+        cam: view.cam,
+        shape: Some(view.shape),
         footprint,
         seconds: t.elapsed().as_secs_f64(),
     }
@@ -320,6 +402,7 @@ pub fn converge(q: ConvergeRequest, token: &Token) -> Option<Result<Shown, Strin
         && base.cam.width == cam.width
         && base.cam.height == cam.height
         && base.cam.reference_camera() == *cam
+        && base.shape == q.key.shape
     {
         let mask = &accum.mask;
         let fp = &base.footprint;

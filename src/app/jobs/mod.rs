@@ -7,6 +7,7 @@ pub mod compute;
 pub mod converge;
 pub mod data;
 pub mod shadows;
+pub mod shape;
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};

@@ -299,6 +299,9 @@ pub struct ShadowsState {
     pub started: bool,
     /// The light before the window lowered it, to go back to.
     pub lowered_from: Option<glam::Vec3>,
+    /// The perspective view's shape while it is not the plane (its name): shadows are
+    /// the plane's, and the window says so.
+    pub on_shape: Option<&'static str>,
 }
 
 /// The light's elevation the Shadows window opens at: grazing enough that the relief
@@ -326,6 +329,7 @@ impl Default for ShadowsState {
             start_elevation: START_ELEVATION,
             started: false,
             lowered_from: None,
+            on_shape: None,
         }
     }
 }

@@ -422,19 +422,24 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
             }
         }
         ViewMode::Perspective => {
+            // The plane or a shape; a shape has its own orbit camera and settings.
+            crate::app::panels::shape::controls(ui, s);
+            if !s.on_shape() {
+                let c = &mut s.camera;
+                ui.add(
+                    Slider::new(&mut c.distance, 0.1..=100.0)
+                        .logarithmic(true)
+                        .text("distance"),
+                );
+                ui.add(Slider::new(&mut c.elevation_deg, 2.0..=90.0).text("elevation °"));
+                ui.add(Slider::new(&mut c.azimuth_deg, -180.0..=180.0).text("azimuth °"));
+                ui.add(
+                    Slider::new(&mut c.tile, 0.05..=10.0)
+                        .logarithmic(true)
+                        .text("tile size"),
+                );
+            }
             let c = &mut s.camera;
-            ui.add(
-                Slider::new(&mut c.distance, 0.1..=100.0)
-                    .logarithmic(true)
-                    .text("distance"),
-            );
-            ui.add(Slider::new(&mut c.elevation_deg, 2.0..=90.0).text("elevation °"));
-            ui.add(Slider::new(&mut c.azimuth_deg, -180.0..=180.0).text("azimuth °"));
-            ui.add(
-                Slider::new(&mut c.tile, 0.05..=10.0)
-                    .logarithmic(true)
-                    .text("tile size"),
-            );
             ui.add(Slider::new(&mut s.perspective_resolution, 64..=768).text("render size"))
                 .on_hover_text(
                     "width of the CPU render, in pixels (its height follows from the aspect): \

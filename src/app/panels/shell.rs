@@ -1,7 +1,7 @@
-//! The app's shell: the menu bar (File, View, Windows, Help), the one-row toolbar of
-//! window toggles below it, and the keyboard shortcuts both show. The shortcuts are
-//! handled where the app handles keys (mod.rs), from the same constants, so what a menu
-//! item shows is what the key does.
+//! The app's shell: the menu bar (File, View with its Shape, Windows, Lessons, Help),
+//! the one-row toolbar of window toggles below it, and the keyboard shortcuts both show.
+//! The shortcuts are handled where the app handles keys (mod.rs), from the same
+//! constants, so what a menu item shows is what the key does.
 
 use crate::app::action::Action;
 use crate::app::settings::{Aspect, Settings, ViewMode};
@@ -280,6 +280,7 @@ impl Shell<'_> {
                 ui.close();
             }
         }
+        crate::app::panels::shape::menu(ui, s);
         if item(ui, "Coarser MIP level", Some(&SC_NEXT)) {
             self.out.push(Action::StepLevel(1));
         }
@@ -318,8 +319,13 @@ impl Shell<'_> {
     /// speed (the perspective view's; the transport bar above its panes has the same).
     fn motion_items(&mut self, ui: &mut egui::Ui) {
         let s = &mut *self.settings;
-        let perspective = s.view == ViewMode::Perspective;
-        let why = "the camera path moves the perspective view's camera: switch to it (V)";
+        let perspective = s.view == ViewMode::Perspective && !s.on_shape();
+        let why = if s.on_shape() {
+            "camera paths are the plane's: a shape turns under its orbit camera (View > Shape > \
+             Plane for the paths)"
+        } else {
+            "the camera path moves the perspective view's camera: switch to it (V)"
+        };
         ui.add_enabled_ui(perspective, |ui| {
             let m = &mut s.motion;
             let text = if m.playing { "Pause" } else { "Play" };

@@ -11,6 +11,7 @@
 pub mod gpu;
 pub mod perspective;
 pub mod saving;
+pub mod shape;
 pub mod view;
 
 use view::{AppView, ReferenceTextures, Textures, fit};
@@ -30,6 +31,7 @@ use crate::app::work::Work;
 use egui::emath::GuiRounding as _;
 use egui::{Color32, Rect, Sense, Vec2, pos2, vec2};
 use ndfscope_core::methods::METHODS;
+use ndfscope_core::render::curved::ShapeView;
 
 /// The panes' part of the app: textures of the latest CPU render and the pane size.
 pub struct PanesView {
@@ -87,9 +89,9 @@ impl PanesView {
                 self.reference.update(ui.ctx(), s);
             }
         }
-        let key = work
-            .surface_id()
-            .map(|id| RefKey::new(id, settings.shading, settings.render_camera()));
+        let key = work.surface_id().map(|id| {
+            RefKey::new(id, settings.shading, settings.render_camera()).on(settings.shape())
+        });
         let app = AppView {
             settings,
             loaded: work.loaded.as_ref(),
@@ -98,7 +100,8 @@ impl PanesView {
             any_shown: work.shown.is_some(),
             reference_error: work.reference_error.as_deref(),
             selection,
-            gpu: gpu_drawn,
+            // A shape's panes are the CPU's (the GPU draws the plane).
+            gpu: gpu_drawn && !settings.on_shape(),
             textures: &self.textures,
             reference: &self.reference,
         };
@@ -337,18 +340,24 @@ fn figures(app: &AppView, src: Source) -> String {
     }
 }
 
-/// The pane's name, or its method's id where the name is wider than the pane.
-fn fitting_name(ui: &egui::Ui, src: Source, width: f32) -> String {
-    let full = src.name();
+/// The pane's name, or its method's id where the name is wider than the pane; on a
+/// shape with a geometric AA rule, the rule after it ("Fit + tokuyoshi21").
+fn fitting_name(ui: &egui::Ui, app: &AppView, src: Source, width: f32) -> String {
+    let rule = app.rule_of(src).map(shape::rule_short);
+    let with = |n: &str| match rule {
+        Some(r) => format!("{n} + {r}"),
+        None => n.to_string(),
+    };
+    let full = with(src.name());
     let font = egui::TextStyle::Body.resolve(ui.style());
     let w = ui.ctx().fonts_mut(|f| {
-        f.layout_no_wrap(full.to_string(), font, Color32::WHITE)
+        f.layout_no_wrap(full.clone(), font, Color32::WHITE)
             .size()
             .x
     });
     match src {
-        _ if w <= width => full.to_string(),
-        Source::Method(i) => METHODS[i].info.id.to_string(),
+        _ if w <= width => full,
+        Source::Method(i) => with(METHODS[i].info.id),
         Source::GroundTruth => "reference".to_string(),
     }
 }
@@ -365,9 +374,11 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
     child.spacing_mut().item_spacing.y = 0.0;
     let resp = child
         .add(
-            egui::Label::new(egui::RichText::new(fitting_name(ui, src, rect.width())).strong())
-                .truncate()
-                .sense(Sense::click()),
+            egui::Label::new(
+                egui::RichText::new(fitting_name(ui, app, src, rect.width())).strong(),
+            )
+            .truncate()
+            .sense(Sense::click()),
         )
         .union(
             child.add(
@@ -377,7 +388,15 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
             ),
         );
     resp.widget_info(|| {
-        egui::WidgetInfo::labeled(egui::Role::Label, true, format!("{fig} — {}", src.name()))
+        // (On a shape the rule follows the name, as the pane's name line shows it.)
+        let rule = app
+            .rule_of(src)
+            .map(|r| format!(" + {}", shape::rule_short(r)));
+        egui::WidgetInfo::labeled(
+            egui::Role::Label,
+            true,
+            format!("{fig} — {}{}", src.name(), rule.unwrap_or_default()),
+        )
     });
     if app.perspective() {
         return crate::app::panes::perspective::label_tooltip(app, resp, src, &fig, out);
@@ -428,6 +447,13 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
 
 fn metrics_note(app: &AppView) -> String {
     match app.rendered.as_ref().map(|r| r.view) {
+        Some(ViewKey::Shape(v)) => format!(
+            "Errors over the pixels of the {} that are not edge pixels, computed at {}x{} \
+             pixels, against the supersampled reference on the shape.",
+            v.shape.info.name.to_lowercase(),
+            v.cam.width,
+            v.cam.height
+        ),
         Some(ViewKey::Perspective(cam)) => format!(
             "Errors over the whole perspective image, computed at {}x{} pixels (reduced \
              resolution; the pane shows that image scaled), against the supersampled \
@@ -542,7 +568,7 @@ fn pane_draw(app: &AppView, r: &Rendered, rect: Rect, ppp: f32) -> PaneDraw {
                 ),
             }
         }
-        ViewKey::Perspective(cam) => PaneDraw::Fit {
+        ViewKey::Perspective(cam) | ViewKey::Shape(ShapeView { cam, .. }) => PaneDraw::Fit {
             image: fit(rect, &cam),
         },
     }
@@ -555,6 +581,11 @@ pub fn navigate(s: &mut Settings, loaded: Option<&Loaded>, drag: Vec2, scroll: f
         return;
     }
     let Some(l) = loaded else { return };
+    if s.on_shape() {
+        // A shape turns under an orbit camera.
+        let min = s.orbit_min_distance();
+        return shape::orbit(&mut s.shape.orbit, drag, scroll, min);
+    }
     match s.view {
         ViewMode::TexelAligned => {
             let (w, _) = l.prepared.level_size(s.level);
@@ -629,14 +660,15 @@ fn screen_to_texel(
             ))
         }
         PaneDraw::Fit { image } => {
-            let ViewKey::Perspective(cam) = r.view else {
-                return None;
-            };
+            let cam = r.view.camera()?;
             if !image.contains(p) {
                 return None;
             }
             let px = (p.x - image.min.x) / image.width() * cam.width as f32;
             let py = (p.y - image.min.y) / image.height() * cam.height as f32;
+            if let ViewKey::Shape(view) = r.view {
+                return shape::texel_at(&view, &l.prepared, px, py);
+            }
             let (t, _, lod) = ndfscope_core::render::lod_at(&cam, px, py, mw, mh)?;
             let level = lod
                 .round()
@@ -714,7 +746,7 @@ pub fn gpu_desc(
 /// While the perspective view's camera path plays: the reference pane's samples per
 /// pixel and the seed of the current frame (fresh samples every frame).
 pub fn play_reference(s: &Settings) -> Option<(u32, u64)> {
-    (s.view == ViewMode::Perspective && s.motion.playing).then(|| {
+    (s.view == ViewMode::Perspective && s.motion.playing && !s.on_shape()).then(|| {
         (
             s.motion.play_spp,
             ndfscope_core::measure::temporal::frame_seed(0x5eed, s.motion.frame),

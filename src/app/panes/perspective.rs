@@ -131,6 +131,7 @@ pub fn label_tooltip(
             ui.set_max_width(460.0);
             ui.strong(format!("{} — {fig}", src.name()));
             method_tooltip(app, ui, src, &size);
+            crate::app::panes::shape::method_lines(app, ui, i);
             if cam.lookup == Lookup::Hardware {
                 ui.label(
                     "The hardware lookup is the GPU sampler's own filtering, which the CPU \
@@ -234,6 +235,7 @@ fn reference_tooltip(app: &AppView, ui: &mut egui::Ui, size: &str) {
             s.accum.horizon.iter().filter(|h| **h).count()
         ));
     }
+    crate::app::panes::shape::reference_lines(app, ui);
     ui.weak(format!(
         "Computed on the CPU at the view's render size, {size}, and drawn scaled; the \
          method panes' figures come from it."
@@ -296,15 +298,33 @@ pub fn draw(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source) -> 
 
 /// A line of text at the bottom of the picture, on a dark band.
 fn caption(painter: &egui::Painter, image: Rect, text: &str) {
+    caption_fitting(painter, image, &[text]);
+}
+
+/// The first of `texts` (longest first) that fits on the picture's bottom band, on a
+/// dark band; the last one cut with "…" where none does (a small pane).
+fn caption_fitting(painter: &egui::Painter, image: Rect, texts: &[&str]) {
     let band = Rect::from_min_max(pos2(image.min.x, image.max.y - 18.0), image.max);
     painter.rect_filled(band, 0.0, Color32::from_black_alpha(150));
-    painter.text(
-        band.left_center() + vec2(6.0, 0.0),
-        egui::Align2::LEFT_CENTER,
-        text,
-        egui::FontId::proportional(12.0),
-        Color32::from_gray(220),
+    let font = egui::FontId::proportional(12.0);
+    let colour = Color32::from_gray(220);
+    let room = (band.width() - 12.0).max(1.0);
+    let fits = texts.iter().find(|t| {
+        painter
+            .layout_no_wrap(t.to_string(), font.clone(), colour)
+            .size()
+            .x
+            <= room
+    });
+    let mut job = egui::text::LayoutJob::simple_singleline(
+        fits.or(texts.last()).unwrap_or(&"").to_string(),
+        font,
+        colour,
     );
+    job.wrap = egui::text::TextWrapping::truncate_at_width(room);
+    let galley = painter.layout_job(job);
+    let at = band.left_center() + vec2(6.0, -galley.size().y / 2.0);
+    painter.galley(at, galley, colour);
 }
 
 /// The reference's progress: a thin bar towards its target and a line of text.
@@ -317,19 +337,27 @@ fn progress_line(app: &AppView, painter: &egui::Painter, image: Rect) {
     };
     let a = &s.accum;
     let f = a.progress(target, cap);
-    let text = if !a.done(target, cap) {
-        format!(
-            "converging: {} spp, ±{} (target {})",
-            a.spp(),
-            percent(a.rel_std_error),
-            percent(target)
-        )
+    let (spp, se) = (a.spp(), percent(a.rel_std_error));
+    // The whole line, and shorter ones for a narrow pane.
+    let texts = if !a.done(target, cap) {
+        vec![
+            format!("converging: {spp} spp, ±{se} (target {})", percent(target)),
+            format!("converging: {spp} spp, ±{se}"),
+            format!("{spp} spp, ±{se}"),
+        ]
     } else if a.spp() >= cap && a.rel_std_error > target {
-        format!("at the cap: {} spp, ±{}", a.spp(), percent(a.rel_std_error))
+        vec![
+            format!("at the cap: {spp} spp, ±{se}"),
+            format!("{spp} spp, ±{se}"),
+        ]
     } else {
-        format!("converged: {} spp, ±{}", a.spp(), percent(a.rel_std_error))
+        vec![
+            format!("converged: {spp} spp, ±{se}"),
+            format!("{spp} spp, ±{se}"),
+        ]
     };
-    caption(painter, image, &text);
+    let texts: Vec<&str> = texts.iter().map(String::as_str).collect();
+    caption_fitting(painter, image, &texts);
     let bar = Rect::from_min_size(
         pos2(image.min.x, image.max.y - 3.0),
         vec2(image.width() * f, 3.0),

@@ -21,7 +21,7 @@ impl Textures {
             minification: egui::TextureFilter::Linear,
             wrap_mode: match r.view {
                 ViewKey::TexelAligned { .. } => egui::TextureWrapMode::Repeat,
-                ViewKey::Perspective(_) => egui::TextureWrapMode::ClampToEdge,
+                ViewKey::Perspective(_) | ViewKey::Shape(_) => egui::TextureWrapMode::ClampToEdge,
             },
             mipmap_mode: None,
         };
@@ -142,7 +142,22 @@ impl AppView<'_> {
     /// The perspective view's camera path plays: every pane shows the frame's own
     /// render (the reference pane a few samples a frame), the figures wait for a pause.
     pub fn playing(&self) -> bool {
-        self.perspective() && self.settings.motion.playing
+        self.perspective() && self.settings.motion.playing && !self.on_shape()
+    }
+
+    /// The perspective view is on a shape (not the plane).
+    pub fn on_shape(&self) -> bool {
+        self.settings.on_shape()
+    }
+
+    /// On a shape: the geometric AA rule the pane's picture has (the render's: none
+    /// where the pane's texels declare no GGX lobes).
+    pub fn rule_of(&self, src: Source) -> Option<&'static ndfscope_core::rules::gsaa::GsaaRule> {
+        let r = self
+            .rendered
+            .filter(|r| matches!(r.view, ViewKey::Shape(_)))?;
+        let id = r.panes.iter().find(|p| p.source == src)?.gsaa?;
+        ndfscope_core::rules::gsaa::gsaa_by_id(id)
     }
 }
 

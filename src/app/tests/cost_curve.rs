@@ -8,6 +8,7 @@ use crate::app::jobs::Token;
 use crate::app::panes::gpu::GpuDevice;
 use crate::app::settings::{Settings, ViewMode};
 use crate::app::tests::{TestApp, build_app};
+use crate::app::widgets::budget::Gated;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use ndfscope_core::map::MapSpec;
@@ -170,10 +171,12 @@ fn on_the_gpu_renderer_the_curve_is_timed_on_the_gpu() {
             queue: gpu.queue.clone(),
             info: gpu.info.clone(),
         }),
+        budget: None,
     };
-    let m = measure(q, &Token::fresh())
-        .expect("not superseded")
-        .unwrap();
+    let Some(Gated::Done(m)) = measure(q, &Token::fresh()) else {
+        panic!("superseded, or past no budget")
+    };
+    let m = m.unwrap();
     assert!(m.timed_on.contains("the GPU renderer on"), "{}", m.timed_on);
     let spp: Vec<usize> = m.curve.iter().map(|c| c.spp).collect();
     assert_eq!(spp, [1, 2, 4, 8, 16]);

@@ -7,8 +7,10 @@ use crate::app::settings::{Settings, ViewMode};
 use crate::app::tests::{TestApp, harness, settle};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
-use ndfscope_core::methods::{gaussian, linear, sh};
+use ndfscope_core::lobes::Lobe;
+use ndfscope_core::methods::{METHODS, fit, gaussian, linear, sh};
 use ndfscope_core::render::paths::PathKind;
+use ndfscope_core::rules::gsaa::tokuyoshi21;
 
 /// A few frames (a playing step keeps the app busy, so no settling).
 fn frames(h: &mut Harness<'_, TestApp>, n: usize) {
@@ -129,7 +131,27 @@ fn every_lesson_step_applies() {
                     .to_degrees();
                 assert!(e < 30.0, "light elevation {e}");
             }
-            9 => assert_eq!(app.settings.camera.elevation_deg, 8.0),
+            9 => {
+                // Curvature's share: a flat map on the sphere, GGX, Fit with a rule.
+                assert_eq!(app.settings.shape().map(|s| s.info.id), Some("sphere"));
+                assert_eq!(app.settings.shading.lobe, Lobe::Ggx);
+                assert_eq!(shown(app), [linear::INFO.id, fit::INFO.id]);
+                let fit_i = METHODS.iter().position(|m| m.info.id == fit::INFO.id);
+                assert_eq!(
+                    app.settings.gsaa_of(fit_i.unwrap()).map(|r| r.id),
+                    Some(tokuyoshi21::RULE.id)
+                );
+                assert!(app.settings.gsaa_of(0).is_none());
+                loaded(&mut h, "builtin:flat");
+                let app = h.state();
+                let g = app.work.shown.as_ref().and_then(|s| s.accum.geometric);
+                assert!(g.is_some_and(|g| g > 0.0), "the geometric part: {g:?}");
+            }
+            10 => {
+                assert_eq!(app.settings.camera.elevation_deg, 8.0);
+                assert!(!app.settings.on_shape(), "back on the plane");
+                assert_eq!(app.settings.shading.lobe, Lobe::BlinnPhong);
+            }
             _ => unreachable!(),
         }
     }

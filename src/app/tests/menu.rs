@@ -134,6 +134,7 @@ fn each_menu_lists_its_items() {
             vec![
                 ("Texel-aligned", Some(sc::SC_VIEW)),
                 ("Perspective", Some(sc::SC_VIEW)),
+                ("Shape", None),
                 ("Coarser MIP level", Some(sc::SC_NEXT)),
                 ("Finer MIP level", Some(sc::SC_PREV)),
                 ("Play", Some(sc::SC_PLAY)),

@@ -2,6 +2,7 @@
 //! texel, a corrupt file refused (through the drop path), a level change, settings; the
 //! perspective view's own tests are in perspective_tests.rs.
 
+mod budget;
 mod colour;
 mod environment;
 mod lessons;
@@ -9,6 +10,7 @@ mod menu;
 mod motion;
 mod perspective;
 mod shadows;
+mod shapes;
 
 use crate::app::NdfApp;
 use crate::app::jobs::compute::ViewKey;

@@ -1,6 +1,8 @@
 //! Small painted widgets: a direction picker on the hemisphere, a density image on the
-//! inspector's hemisphere grid, and a rotatable 3D view of a lobe.
+//! inspector's hemisphere grid, and a rotatable 3D view of a lobe; the budget's dialog
+//! (budget.rs) and the pictures' rows (pictures.rs).
 
+pub mod budget;
 pub mod pictures;
 
 use egui::{Color32, Pos2, Sense, Stroke, vec2};

@@ -7,14 +7,18 @@
 //! panes: the CPU renderer, or, when the GPU draws them, the GPU renderer on the same
 //! device (its passes timed by timestamp queries where they are plausible, else by the
 //! wall time of submitted-and-waited passes; the same renderer and clock time
-//! supersampling and the methods); the window only draws the result.
+//! supersampling and the methods); the window only draws the result. Before it starts,
+//! the job estimates its time from a probe of the view (widgets/budget.rs): past the
+//! app's budget the window asks first.
 
 use crate::app::jobs::compute::{DataKey, Loaded};
 use crate::app::jobs::data::Progress;
 use crate::app::jobs::{Token, Worker, guarded};
 use crate::app::panes::gpu::GpuDevice;
+use crate::app::widgets::budget::{self, Answer, Estimate, Gated};
 use egui::Color32;
 use egui_plot::{GridInput, GridMark, HoverPosition, Line, LineStyle, Plot, Points, Text};
+use ndfscope_core::measure::budget::seconds_per_sample;
 use ndfscope_core::measure::cost_curve::CostPoint;
 use ndfscope_core::measure::noisy::debiased_rel_rmse;
 use ndfscope_core::measure::reference;
@@ -54,6 +58,9 @@ pub struct CostRequest {
     bakes: Vec<(usize, Arc<Baked>)>,
     progress: Arc<Progress>,
     gpu: Option<GpuDevice>,
+    /// Past this many seconds (estimated) the job does not start but says so (None: the
+    /// user said start anyway).
+    budget: Option<f64>,
 }
 
 /// Everything one measurement found.
@@ -114,11 +121,31 @@ impl Measured {
 }
 
 /// Run one measurement; None when a newer request superseded it.
-fn measure(q: CostRequest, token: &Token) -> Option<Result<Measured, String>> {
-    match guarded("cost curve", || measure_in(&q, token)) {
-        Ok(r) => r,
-        Err(e) => Some(Err(e)),
+fn measure(q: CostRequest, token: &Token) -> Option<Gated<Result<Measured, String>>> {
+    let (p, s, cam, cap) = (&*q.prepared, &q.key.shading, &q.key.camera, q.key.cap);
+    q.progress.set("estimating the cost", 0.0);
+    if let Some(e) = budget::over_budget(q.budget, || {
+        // In samples a pixel on the CPU: the reference (at most 2 cap), the
+        // footprint-matched one, supersampling's curve (1 + 2 + ... below 2 cap: on the
+        // GPU when it draws the panes, not counted), and about one a method.
+        let curve = if q.gpu.is_some() { 0 } else { 2 * cap };
+        let samples = (2 * cap + FOOTPRINT_SPP + curve + q.bakes.len()) as f64;
+        (
+            format!(
+                "the cost curve ({}x{} pixels, up to {} spp)",
+                cam.width, cam.height, cap
+            ),
+            seconds_per_sample(p, s, cam) * (cam.width * cam.height) as f64 * samples,
+        )
+    }) {
+        return Some(Gated::Over(e));
     }
+    Some(Gated::Done(
+        match guarded("cost curve", || measure_in(&q, token)) {
+            Ok(r) => r?,
+            Err(e) => Err(e),
+        },
+    ))
 }
 
 fn measure_in(q: &CostRequest, token: &Token) -> Option<Result<Measured, String>> {
@@ -239,11 +266,15 @@ pub struct CostCurveWindow {
     pub open: bool,
     /// Largest N of the curve.
     pub cap: usize,
-    worker: Option<Worker<CostRequest, Result<Measured, String>>>,
+    worker: Option<Worker<CostRequest, Gated<Result<Measured, String>>>>,
     progress: Arc<Progress>,
     /// The key of the running or last submitted measurement.
     submitted: Option<CostKey>,
     pub result: Option<Result<Measured, String>>,
+    /// A measurement past the budget, not started: the dialog asks (its key with it).
+    pub asking: Option<(Estimate, CostKey)>,
+    /// The last one the user declined (said under the button until the next).
+    declined: Option<Estimate>,
 }
 
 impl Default for CostCurveWindow {
@@ -255,6 +286,8 @@ impl Default for CostCurveWindow {
             progress: Arc::new(Progress::default()),
             submitted: None,
             result: None,
+            asking: None,
+            declined: None,
         }
     }
 }
@@ -315,8 +348,16 @@ impl CostCurveWindow {
         self.worker.as_ref().is_some_and(|w| w.busy())
     }
 
-    /// Start measuring `key` (a running measurement of another key is superseded).
-    fn submit(&mut self, ctx: &egui::Context, key: CostKey, l: &Loaded, gpu: Option<GpuDevice>) {
+    /// Start measuring `key` (a running measurement of another key is superseded); past
+    /// `budget` (estimated) it asks first (None: it starts).
+    fn submit(
+        &mut self,
+        ctx: &egui::Context,
+        key: CostKey,
+        l: &Loaded,
+        gpu: Option<GpuDevice>,
+        budget: Option<f64>,
+    ) {
         let worker = self.worker.get_or_insert_with(|| {
             let c = ctx.clone();
             Worker::new("cost-curve", measure, move || c.request_repaint())
@@ -329,24 +370,35 @@ impl CostCurveWindow {
             .collect();
         self.progress.set("starting", 0.0);
         self.submitted = Some(key.clone());
+        self.declined = None;
         worker.submit(CostRequest {
             key,
             prepared: l.prepared.clone(),
             bakes,
             progress: self.progress.clone(),
             gpu,
+            budget,
         });
     }
 
     /// Take a measurement that came (whether or not the window is open).
     pub fn poll(&mut self) {
-        if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
-            self.result = Some(r);
+        match self.worker.as_mut().and_then(|w| w.poll()) {
+            Some(Gated::Done(r)) => self.result = Some(r),
+            Some(Gated::Over(e)) => self.asking = self.submitted.clone().map(|k| (e, k)),
+            None => {}
+        }
+        if !self.open
+            && let Some((e, _)) = self.asking.take()
+        {
+            // Closed while it asked: as Cancel.
+            self.declined = Some(e);
         }
     }
 
     /// The window's contents (in the dock, while open). `camera`: the perspective
-    /// view's camera at its render size.
+    /// view's camera at its render size; `budget`: the app's, seconds (a measurement
+    /// estimated past it asks first).
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
@@ -354,6 +406,7 @@ impl CostCurveWindow {
         shading: Shading,
         camera: Perspective,
         gpu: Option<GpuDevice>,
+        budget: f64,
     ) {
         let ctx = ui.ctx().clone();
         let key = loaded.map(|l| CostKey {
@@ -370,11 +423,27 @@ impl CostCurveWindow {
         if let (Some(k), Some(l)) = (&key, ready)
             && self.submitted.is_none()
         {
-            self.submit(&ctx, k.clone(), l, gpu.clone());
+            self.submit(&ctx, k.clone(), l, gpu.clone(), Some(budget));
+        }
+        // Past the budget: Start anyway measures what was asked, Cancel keeps what shows.
+        if let Some((e, k)) = self.asking.clone() {
+            match budget::dialog(&ctx, "cost-curve", &e) {
+                Some(Answer::Start) => {
+                    self.asking = None;
+                    if let Some(l) = ready {
+                        self.submit(&ctx, k, l, gpu.clone(), None);
+                    }
+                }
+                Some(Answer::Cancel) => {
+                    self.asking = None;
+                    self.declined = Some(e);
+                }
+                None => {}
+            }
         }
         let again = self.contents(ui, key.as_ref());
         if again && let (Some(k), Some(l)) = (key, ready) {
-            self.submit(&ctx, k, l, gpu);
+            self.submit(&ctx, k, l, gpu, Some(budget));
         }
         if self.busy() {
             // Only the progress bar moves: a slow redraw leaves the cores to the
@@ -412,12 +481,17 @@ impl CostCurveWindow {
                 ui.add(egui::ProgressBar::new(f).desired_width(200.0).text(text));
             }
         });
+        if let Some(e) = &self.declined {
+            ui.weak(format!("Not measured: {} Measure asks again.", e.line()));
+        }
         let Some(result) = &self.result else {
-            ui.label(if key.is_some() {
-                "measuring…"
-            } else {
-                "no map loaded"
-            });
+            if self.declined.is_none() {
+                ui.label(if key.is_some() {
+                    "measuring…"
+                } else {
+                    "no map loaded"
+                });
+            }
             return again;
         };
         let m = match result {

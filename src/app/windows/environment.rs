@@ -4,15 +4,22 @@
 //! truth integrates at; the window shows it as a strip, the quadrature ground truth at
 //! the panes' level, every method's environment path beside it and a table of their
 //! errors. Computed in the background on the CPU renderer; a file that cannot be read
-//! is named with the reason, and the last environment stays.
+//! is named with the reason, and the last environment stays. Before the truth starts,
+//! the job estimates its time from probes under two small versions of the environment
+//! (widgets/budget.rs): past the app's budget the window asks first, and Cancel puts the
+//! environment shown back.
 
 use crate::app::jobs::compute::Loaded;
 use crate::app::jobs::data::{DataId, Progress};
 use crate::app::jobs::{Token, Worker, guarded};
+use crate::app::widgets::budget::{self, Answer, Estimate, Gated};
 use crate::app::widgets::pictures::{Picture, Textures, auto_exposure};
 use egui::RichText;
 use ndfscope_core::lighting::{Environment, Lighting};
 use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::budget::{
+    EnvProbes, env_probes, prefilter_seconds, seconds_per_env_texel,
+};
 use ndfscope_core::measure::metrics;
 use ndfscope_core::methods::{Base, EnvRead, METHODS, MethodSettings};
 use ndfscope_core::render::Prepared;
@@ -22,8 +29,18 @@ use std::sync::Arc;
 /// The shipped environment (Poly Haven's Rooitou Park, CC0; assets/env/SOURCES.md).
 pub const PARK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/rooitou_park.exr");
 
-/// The resolutions offered for the truth's quadrature.
-const SIZES: [(usize, usize); 4] = [(32, 16), (64, 32), (128, 64), (256, 128)];
+/// The resolutions offered for the truth's quadrature (the larger ones take minutes to
+/// hours: the window asks before they start).
+const SIZES: [(usize, usize); 8] = [
+    (32, 16),
+    (64, 32),
+    (128, 64),
+    (256, 128),
+    (512, 256),
+    (1024, 512),
+    (2048, 1024),
+    (4096, 2048),
+];
 
 /// What the window teaches; which method reads the light which way is read from each
 /// method's declaration ([`EnvRead`]).
@@ -81,6 +98,9 @@ pub struct EnvRequest {
     key: EnvKey,
     prepared: Arc<Prepared>,
     progress: Arc<Progress>,
+    /// Past this many seconds (estimated) the job does not start but says so (None: the
+    /// user said start anyway).
+    budget: Option<f64>,
 }
 
 pub struct EnvOutcome {
@@ -97,24 +117,105 @@ pub struct EnvOutcome {
     pub truth_seconds: f64,
 }
 
-/// The job's state: the last environment made ready.
+/// The job's state: the last environment made ready, the last one read, and the probes
+/// of its cost.
 #[derive(Default)]
 struct JobCache {
     lit: Option<(EnvChoice, Arc<Lighting>, Picture)>,
+    /// The environment read and turned, before it is resampled, of (spec, turn).
+    read: Option<((String, f32), Environment)>,
+    /// Small versions of it prefiltered, of its spec (turned, it costs the same).
+    probes: Option<(String, EnvProbes)>,
 }
 
-fn run(q: EnvRequest, cache: &mut JobCache, token: &Token) -> Option<Result<EnvOutcome, String>> {
+impl JobCache {
+    /// The environment of `c` read and turned (once per file and turn).
+    fn read(&mut self, c: &EnvChoice) -> Result<&Environment, String> {
+        let want = (c.spec.clone(), c.rotate);
+        if self.read.as_ref().map(|s| &s.0) != Some(&want) {
+            let made = guarded("environment", || {
+                Ok::<_, ndfscope_core::Error>(
+                    Environment::from_spec(&c.spec)?.rotated(c.rotate as f64),
+                )
+            });
+            self.read = Some((want, made?.map_err(|e| e.to_string())?));
+        }
+        Ok(&self.read.as_ref().expect("read above").1)
+    }
+
+    /// The probes of `c`'s cost (once per file).
+    fn probes(&mut self, c: &EnvChoice) -> Result<&EnvProbes, String> {
+        if self.probes.as_ref().map(|p| &p.0) != Some(&c.spec) {
+            let env = self.read(c)?;
+            let made = guarded("environment", || env_probes(env))?.map_err(|e| e.to_string())?;
+            self.probes = Some((c.spec.clone(), made));
+        }
+        Ok(&self.probes.as_ref().expect("made above").1)
+    }
+}
+
+/// What the job would cost: the prefilter of the environment unless it is made, and the
+/// truth, which sums every environment texel for every level-0 texel (as does each
+/// method that reads the environment by quadrature, at its level).
+fn estimate(p: &Prepared, key: &EnvKey, probes: &EnvProbes, made: bool) -> (String, f64) {
+    let (ew, eh) = key.env.size;
+    let per_texel = seconds_per_env_texel(&key.shading, &probes.lit, (ew, eh));
+    let prefilter = if made {
+        0.0
+    } else {
+        prefilter_seconds(probes, (ew, eh))
+    };
+    let (w, h) = p.level_size(key.level.min(p.level_count() - 1));
+    let quadrature = METHODS
+        .iter()
+        .filter(|m| m.info.env == EnvRead::Quadrature)
+        .count();
+    let texels = p.map.width * p.map.height + quadrature * w * h;
+    (
+        format!(
+            "the truth and the methods under a {ew}x{eh} environment ({}x{} texels)",
+            p.map.width, p.map.height
+        ),
+        prefilter + per_texel * texels as f64,
+    )
+}
+
+fn run(
+    q: EnvRequest,
+    cache: &mut JobCache,
+    token: &Token,
+) -> Option<Gated<Result<EnvOutcome, String>>> {
+    let p = &*q.prepared;
+    let key = &q.key;
+    if q.budget.is_some() {
+        q.progress.set("reading the environment", 0.0);
+        let made = cache.lit.as_ref().is_some_and(|c| c.0 == key.env);
+        let probes = match cache.probes(&key.env) {
+            Ok(s) => s,
+            Err(e) => return Some(Gated::Done(Err(e))),
+        };
+        q.progress.set("estimating the cost", 0.02);
+        if let Some(e) = budget::over_budget(q.budget, || estimate(p, key, probes, made)) {
+            return Some(Gated::Over(e));
+        }
+    }
+    Some(Gated::Done(measure(&q, cache, token)?))
+}
+
+fn measure(
+    q: &EnvRequest,
+    cache: &mut JobCache,
+    token: &Token,
+) -> Option<Result<EnvOutcome, String>> {
     let p = &*q.prepared;
     let key = &q.key;
     if cache.lit.as_ref().map(|c| &c.0) != Some(&key.env) {
-        q.progress.set("reading the environment", 0.0);
-        let made = guarded("environment", || {
-            let env = Environment::from_spec(&key.env.spec)?;
-            let env = env
-                .rotated(key.env.rotate as f64)
-                .resized(key.env.size.0, key.env.size.1)?;
-            Ok::<_, ndfscope_core::Error>(env)
-        });
+        let made = match cache.read(&key.env) {
+            Ok(env) => guarded("environment", || {
+                env.resized(key.env.size.0, key.env.size.1)
+            }),
+            Err(e) => return Some(Err(e)),
+        };
         let env = match made {
             Ok(Ok(e)) => e,
             Ok(Err(e)) => return Some(Err(e.to_string())),
@@ -203,8 +304,17 @@ pub struct EnvState {
     pub choice: EnvChoice,
     /// The path typed in the window.
     typed: String,
-    worker: Option<Worker<EnvRequest, Result<EnvOutcome, String>>>,
+    worker: Option<Worker<EnvRequest, Gated<Result<EnvOutcome, String>>>>,
     submitted: Option<EnvKey>,
+    /// A request past the budget, not started: the dialog asks (its key with it).
+    pub asking: Option<(Estimate, EnvKey)>,
+    /// The user said Start anyway to this one.
+    forced: Option<EnvKey>,
+    /// The user said Cancel: the next request is taken as done without running (the
+    /// environment shown stays, and the dialog does not come back at once).
+    hold: bool,
+    /// The last request the user declined (said in the window until the next).
+    declined: Option<Estimate>,
     /// The last environment that could be made, and the last error (a file that could
     /// not be read: the last good one stays).
     pub result: Option<EnvOutcome>,
@@ -220,12 +330,19 @@ impl EnvState {
     }
 
     pub fn poll(&mut self) {
+        if !self.open && self.asking.is_some() {
+            // Closed while it asked: as Cancel.
+            self.answer(Answer::Cancel);
+        }
         match self.worker.as_mut().and_then(|w| w.poll()) {
-            Some(Ok(o)) => {
+            Some(Gated::Over(e)) => {
+                self.asking = self.submitted.clone().map(|k| (e, k));
+            }
+            Some(Gated::Done(Ok(o))) => {
                 self.result = Some(o);
                 self.error = None;
             }
-            Some(Err(e)) => {
+            Some(Gated::Done(Err(e))) => {
                 // Back to the environment shown, so that the same bad file is not read
                 // again and again.
                 self.error = Some(e);
@@ -238,8 +355,29 @@ impl EnvState {
         }
     }
 
+    /// The dialog's answer: Start anyway runs the request asked about; Cancel puts the
+    /// environment shown back in the controls and starts nothing.
+    fn answer(&mut self, a: Answer) {
+        let Some((e, key)) = self.asking.take() else {
+            return;
+        };
+        self.declined = (a == Answer::Cancel).then_some(e);
+        match a {
+            Answer::Start => {
+                self.forced = Some(key);
+                self.submitted = None;
+            }
+            Answer::Cancel => {
+                if let Some(o) = &self.result {
+                    self.choice = o.key.env.clone();
+                }
+                self.hold = true;
+            }
+        }
+    }
+
     /// Ask for the figures of the loaded map at the app's shading and level while the
-    /// window is open.
+    /// window is open; past `budget` seconds (estimated) the window asks first.
     pub fn request(
         &mut self,
         ctx: &egui::Context,
@@ -247,6 +385,7 @@ impl EnvState {
         shading: &Shading,
         level: usize,
         settings: &MethodSettings,
+        budget: f64,
     ) {
         let key = EnvKey {
             map: l.map_id,
@@ -255,9 +394,17 @@ impl EnvState {
             settings: settings.clone(),
             env: self.choice.clone(),
         };
-        if !self.open || self.submitted.as_ref() == Some(&key) {
+        if !self.open || self.asking.is_some() || self.submitted.as_ref() == Some(&key) {
             return;
         }
+        if std::mem::take(&mut self.hold) {
+            self.submitted = Some(key);
+            return;
+        }
+        let budget = match self.forced.take() {
+            Some(f) if f == key => None,
+            _ => Some(budget),
+        };
         let worker = self.worker.get_or_insert_with(|| {
             let c = ctx.clone();
             let mut cache = JobCache::default();
@@ -269,16 +416,23 @@ impl EnvState {
         });
         self.progress.set("starting", 0.0);
         self.submitted = Some(key.clone());
+        self.declined = None;
         worker.submit(EnvRequest {
             key,
             prepared: l.prepared.clone(),
             progress: self.progress.clone(),
+            budget,
         });
     }
 
     /// The window's contents (in the dock, while open). `timings`: show how long the
     /// truth took (off in snapshots).
     pub fn ui(&mut self, ui: &mut egui::Ui, timings: bool) {
+        if let Some((e, _)) = &self.asking
+            && let Some(a) = budget::dialog(ui.ctx(), "environment", e)
+        {
+            self.answer(a);
+        }
         self.contents(ui, timings);
     }
 
@@ -325,8 +479,13 @@ impl EnvState {
         if let Some(e) = &self.error {
             ui.colored_label(egui::Color32::RED, e);
         }
+        if let Some(e) = &self.declined {
+            ui.weak(format!("Not computed: {}", e.line()));
+        }
         let Some(o) = &self.result else {
-            ui.label("computing…");
+            if self.declined.is_none() {
+                ui.label("computing…");
+            }
             return;
         };
         ui.label(format!("{}; level {}", o.source, o.key.level));

@@ -71,13 +71,21 @@ impl ShadowsState {
         panes: &[usize],
         level_view: bool,
     ) {
+        let shape = self.on_shape;
         ui.horizontal_wrapped(|ui| {
-            ui.checkbox(&mut self.on, "Shadows on the panes")
-                .on_hover_text(
-                    "Each method's pane shows its shading times its visibility method's lit \
-                     fraction; the reference shows the shadowed ground truth (on the GPU \
-                     panes as on the CPU's)",
-                );
+            ui.add_enabled(
+                shape.is_none(),
+                egui::Checkbox::new(&mut self.on, "Shadows on the panes"),
+            )
+            .on_hover_text(
+                "Each method's pane shows its shading times its visibility method's lit \
+                 fraction; the reference shows the shadowed ground truth (on the GPU \
+                 panes as on the CPU's)",
+            )
+            .on_disabled_hover_text(format!(
+                "shadows are on the plane only, not on the {}: View > Shape > Plane",
+                shape.unwrap_or("shape").to_lowercase()
+            ));
             egui::ComboBox::from_label("visibility (every pane)")
                 .selected_text(self.method)
                 .show_ui(ui, |ui| {
@@ -122,7 +130,14 @@ impl ShadowsState {
                 self.lowered_from = None;
             }
         }
-        if self.on && !level_view {
+        if let Some(name) = shape {
+            ui.weak(format!(
+                "The perspective view is on the {}: its panes are unshadowed (shadows are the \
+                 plane's); the figures below are the plane's, texel-aligned.",
+                name.to_lowercase()
+            ));
+        }
+        if self.on && !level_view && shape.is_none() {
             ui.label(
                 "Perspective view: the reference shades each sample's texel with its true \
                  visibility, and every pane is its shading times its visibility method (the \

@@ -7,15 +7,15 @@
 //! drawn as TDE against spp on log-log axes with each method a horizontal line; below,
 //! the flicker map of one method. The core computes every figure
 //! (`ndfscope_core::measure::temporal`, as `ndfscope render --path` does); the window
-//! only draws the result.
+//! only draws the result. Before it starts, the job estimates its time from a probe of
+//! the view (widgets/budget.rs): past the app's budget the window asks first.
 
 use crate::app::jobs::compute::{DataKey, Loaded};
 use crate::app::jobs::data::{DataId, Progress};
 use crate::app::jobs::{Token, Worker, guarded};
-use crate::app::windows::cost_curve::{axis_label, log_marks, pow10};
-use egui::Color32;
-use egui_plot::{HoverPosition, Line, LineStyle, Plot, Points, Polygon, Text};
+use crate::app::widgets::budget::{self, Answer, Estimate, Gated};
 use ndfscope_core::export::color::sequential;
+use ndfscope_core::measure::budget::{duration, seconds_per_sample};
 use ndfscope_core::measure::cost_curve::Equivalent;
 use ndfscope_core::measure::temporal::{
     self, MethodFrames, Pattern, ReferenceFrames, TemporalFigures, TemporalPoint,
@@ -25,8 +25,11 @@ use ndfscope_core::planes::Planes;
 use ndfscope_core::render::paths::CameraPath;
 use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::{lobes::Shading, render::Perspective};
+use plot::{method_lines, plot};
 use std::sync::Arc;
 use std::time::Instant;
+
+mod plot;
 
 /// The widths the window renders at (the height follows from the panes' aspect).
 pub const WIDTHS: [usize; 5] = [64, 96, 128, 192, 256];
@@ -58,6 +61,9 @@ pub struct ShimmerRequest {
     prepared: Arc<Prepared>,
     bakes: Vec<(usize, Arc<Baked>)>,
     progress: Arc<Progress>,
+    /// Past this many seconds (estimated) the job does not start but says so (None: the
+    /// user said start anyway).
+    budget: Option<f64>,
 }
 
 /// One method's figures over the path.
@@ -96,11 +102,20 @@ pub struct Measured {
     pub seconds: f64,
 }
 
-fn measure(q: ShimmerRequest, token: &Token) -> Option<Result<Measured, String>> {
+fn measure(q: ShimmerRequest, token: &Token) -> Option<Gated<Result<Measured, String>>> {
     match guarded("shimmer", || measure_in(&q, token)) {
         Ok(r) => r,
-        Err(e) => Some(Err(e)),
+        Err(e) => Some(Gated::Done(Err(e))),
     }
+}
+
+/// The measurement's work in samples per pixel of one frame: the reference's frames, the
+/// methods' (each frame counted as [`METHOD_UNITS`]) and supersampling's curve with fresh
+/// and fixed samples (each N = 1, 2, 4, ... below the reference's spp, every frame).
+fn work_units(key: &ShimmerKey, methods: usize) -> f64 {
+    let f = key.path.frames as f64;
+    let curve: f64 = curve_spps(key.spp).iter().map(|&n| n as f64).sum();
+    f * (key.spp as f64 + METHOD_UNITS * methods as f64 + 2.0 * curve)
 }
 
 /// The curve's sample counts: N = 1, 2, 4, ... below `spp` (as the core runs them).
@@ -110,13 +125,13 @@ fn curve_spps(spp: usize) -> Vec<usize> {
         .collect()
 }
 
-fn measure_in(q: &ShimmerRequest, token: &Token) -> Option<Result<Measured, String>> {
+fn measure_in(q: &ShimmerRequest, token: &Token) -> Option<Gated<Result<Measured, String>>> {
     let start = Instant::now();
     let (p, s, key) = (&*q.prepared, &q.key.shading, &q.key);
     let cams = key.path.cameras(&key.camera);
     for c in &cams {
         if let Err(e) = c.validate() {
-            return Some(Err(format!("a frame's camera: {e}")));
+            return Some(Gated::Done(Err(format!("a frame's camera: {e}"))));
         }
     }
     let f = cams.len() as f64;
@@ -125,11 +140,26 @@ fn measure_in(q: &ShimmerRequest, token: &Token) -> Option<Result<Measured, Stri
     let methods_units = f * METHOD_UNITS * q.bakes.len() as f64;
     let ns = curve_spps(key.spp);
     let per_pattern: f64 = ns.iter().map(|&n| n as f64 * f).sum();
-    let total = reference + methods_units + 2.0 * per_pattern;
+    let total = work_units(key, q.bakes.len());
     let set = |text: &str, done: f64| {
         q.progress
             .set(text, (done / total.max(1.0)).clamp(0.0, 1.0) as f32)
     };
+    set("estimating the cost", 0.0);
+    let (w, h) = (key.camera.width, key.camera.height);
+    if let Some(e) = budget::over_budget(q.budget, || {
+        let per_pixel_sample = seconds_per_sample(p, s, &key.camera);
+        (
+            format!(
+                "the shimmer measurement ({} frames of {w}x{h} pixels, {} spp a frame)",
+                cams.len(),
+                key.spp
+            ),
+            per_pixel_sample * (w * h) as f64 * total,
+        )
+    }) {
+        return Some(Gated::Over(e));
+    }
     set("reference frames", 0.0);
     let refs = ReferenceFrames::render(p, s, &cams, key.spp, SEED, key.path.loops(), &|t| {
         set(
@@ -212,7 +242,7 @@ fn measure_in(q: &ShimmerRequest, token: &Token) -> Option<Result<Measured, Stri
         .unwrap_or(1.0)
         .max(1e-6);
     set("done", total);
-    Some(Ok(Measured {
+    Some(Gated::Done(Ok(Measured {
         key: key.clone(),
         id: DataId::fresh(),
         reference_rel_std_error: refs.rel_std_error(),
@@ -225,7 +255,7 @@ fn measure_in(q: &ShimmerRequest, token: &Token) -> Option<Result<Measured, Stri
         scale,
         failed,
         seconds: start.elapsed().as_secs_f64(),
-    }))
+    })))
 }
 
 /// The window, its background job and the last measurement.
@@ -237,11 +267,15 @@ pub struct ShimmerWindow {
     pub spp: usize,
     /// The method whose flicker map shows (METHODS index).
     pub selected: Option<usize>,
-    worker: Option<Worker<ShimmerRequest, Result<Measured, String>>>,
+    worker: Option<Worker<ShimmerRequest, Gated<Result<Measured, String>>>>,
     progress: Arc<Progress>,
     /// The key of the running or last submitted measurement, and when it started.
     submitted: Option<(ShimmerKey, Instant)>,
     pub result: Option<Result<Arc<Measured>, String>>,
+    /// A measurement past the budget, not started: the dialog asks (its key with it).
+    pub asking: Option<(Estimate, ShimmerKey)>,
+    /// The last one the user declined (said under the button until the next).
+    declined: Option<Estimate>,
     /// The flicker map's and the noise map's textures, of (measurement, method).
     textures: Option<((DataId, usize), [egui::TextureHandle; 2])>,
 }
@@ -257,20 +291,10 @@ impl Default for ShimmerWindow {
             progress: Arc::new(Progress::default()),
             submitted: None,
             result: None,
+            asking: None,
+            declined: None,
             textures: None,
         }
-    }
-}
-
-const FRESH: Color32 = Color32::from_rgb(150, 150, 150);
-const FIXED: Color32 = Color32::from_rgb(200, 170, 110);
-
-/// "12 s" or "3 min".
-fn duration(secs: f64) -> String {
-    if secs < 90.0 {
-        format!("{secs:.0} s")
-    } else {
-        format!("{:.0} min", secs / 60.0)
     }
 }
 
@@ -285,6 +309,8 @@ pub struct ShimmerInputs<'a> {
     pub methods: Vec<usize>,
     /// Show the times (off for reproducible pictures).
     pub timings: bool,
+    /// The app's budget, seconds: a measurement estimated past it asks first.
+    pub budget: f64,
 }
 
 impl ShimmerWindow {
@@ -302,7 +328,22 @@ impl ShimmerWindow {
             self.submitted = None;
             return;
         }
-        if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
+        if !self.open
+            && let Some((e, _)) = self.asking.take()
+        {
+            // Closed while it asked: as Cancel.
+            self.declined = Some(e);
+        }
+        let r = match self.worker.as_mut().and_then(|w| w.poll()) {
+            Some(Gated::Over(e)) => {
+                let key = self.submitted.as_ref().map(|s| s.0.clone());
+                self.asking = key.map(|k| (e, k));
+                None
+            }
+            Some(Gated::Done(r)) => Some(r),
+            None => None,
+        };
+        if let Some(r) = r {
             if let Ok(m) = &r
                 && !self
                     .selected
@@ -343,7 +384,8 @@ impl ShimmerWindow {
         })
     }
 
-    fn submit(&mut self, ctx: &egui::Context, key: ShimmerKey, l: &Loaded) {
+    /// Start measuring `key`; past `budget` (estimated) it asks first (None: it starts).
+    fn submit(&mut self, ctx: &egui::Context, key: ShimmerKey, l: &Loaded, budget: Option<f64>) {
         let worker = self.worker.get_or_insert_with(|| {
             let c = ctx.clone();
             Worker::new("shimmer", measure, move || c.request_repaint())
@@ -355,11 +397,13 @@ impl ShimmerWindow {
             .collect();
         self.progress.set("starting", 0.0);
         self.submitted = Some((key.clone(), Instant::now()));
+        self.declined = None;
         worker.submit(ShimmerRequest {
             key,
             prepared: l.prepared.clone(),
             bakes,
             progress: self.progress.clone(),
+            budget,
         });
     }
 
@@ -369,12 +413,29 @@ impl ShimmerWindow {
         let key = self.key(&inp);
         // Measured once when the window opens (and the panes' methods are baked); again
         // only when asked: it takes seconds of every core.
+        let budget = Some(inp.budget);
         if let (Some(k), Some(l), None) = (&key, inp.loaded, &self.submitted) {
-            self.submit(&ctx, k.clone(), l);
+            self.submit(&ctx, k.clone(), l, budget);
+        }
+        // Past the budget: Start anyway measures what was asked, Cancel keeps what shows.
+        if let Some((e, k)) = self.asking.clone() {
+            match budget::dialog(&ctx, "shimmer", &e) {
+                Some(Answer::Start) => {
+                    self.asking = None;
+                    if let Some(l) = inp.loaded {
+                        self.submit(&ctx, k, l, None);
+                    }
+                }
+                Some(Answer::Cancel) => {
+                    self.asking = None;
+                    self.declined = Some(e);
+                }
+                None => {}
+            }
         }
         let again = self.contents(ui, key.as_ref(), inp.timings);
         if again && let (Some(k), Some(l)) = (key, inp.loaded) {
-            self.submit(&ctx, k, l);
+            self.submit(&ctx, k, l, budget);
         }
         if self.busy() {
             // Only the progress bar moves: a slow redraw leaves the cores to the job.
@@ -398,7 +459,7 @@ impl ShimmerWindow {
         ui.spinner();
         ui.add(
             egui::ProgressBar::new(f)
-                .desired_width(260.0)
+                .desired_width(ui.available_width())
                 .text(format!("{text}{left}")),
         );
     }
@@ -446,16 +507,22 @@ impl ShimmerWindow {
                 .add_enabled(!self.busy() && key.is_some(), egui::Button::new("Measure"))
                 .on_hover_text("measure again at the current path, view, shading and size")
                 .clicked();
-            if self.busy() {
-                self.progress_bar(ui);
-            }
         });
+        if self.busy() {
+            // On a line of its own: the stage and the time left are whole.
+            ui.horizontal(|ui| self.progress_bar(ui));
+        }
+        if let Some(e) = &self.declined {
+            ui.weak(format!("Not measured: {} Measure asks again.", e.line()));
+        }
         let Some(result) = &self.result else {
-            ui.label(if key.is_some() || self.busy() {
-                "measuring…"
-            } else {
-                "waiting for the map and the panes' methods"
-            });
+            if self.declined.is_none() {
+                ui.label(if key.is_some() || self.busy() {
+                    "measuring…"
+                } else {
+                    "waiting for the map and the panes' methods"
+                });
+            }
             return again;
         };
         // (An Arc: the window draws it while it changes its own state.)
@@ -586,187 +653,5 @@ impl ShimmerWindow {
              method's map); grey: pixels not counted (the horizon).",
             m.scale
         ));
-    }
-}
-
-fn method_color(i: usize) -> Color32 {
-    crate::app::widgets::series_color(i)
-}
-
-/// The plot: supersampling's fresh and fixed curves, each method a horizontal line at its
-/// TDE with a band of ±2 standard errors. Returns the points left out (TDE 0).
-fn plot(ui: &mut egui::Ui, m: &Measured) -> usize {
-    let mut left_out = 0;
-    let curve = |pat: Pattern, left_out: &mut usize| -> Vec<(usize, [f64; 2])> {
-        m.curve
-            .iter()
-            .filter(|p| p.pattern == pat)
-            .filter_map(|p| {
-                let q = [(p.spp as f64).log10(), p.tde.log10()];
-                let ok = q[1].is_finite();
-                if !ok {
-                    *left_out += 1;
-                }
-                ok.then_some((p.spp, q))
-            })
-            .collect()
-    };
-    let fresh = curve(Pattern::Fresh, &mut left_out);
-    let fixed = curve(Pattern::Fixed, &mut left_out);
-    let x_hi = m
-        .curve
-        .iter()
-        .map(|p| (p.spp as f64).log10())
-        .fold(0.0f64, f64::max)
-        .max(0.5);
-    let lines: Vec<(usize, f64, Option<[f64; 2]>)> = m
-        .methods
-        .iter()
-        .filter_map(|x| {
-            let y = x.figures.tde.log10();
-            if !y.is_finite() {
-                left_out += 1;
-                return None;
-            }
-            let (lo, hi) = (x.figures.tde_low.log10(), x.figures.tde_high.log10());
-            Some((
-                x.index,
-                y,
-                (lo.is_finite() && hi.is_finite()).then_some([lo, hi]),
-            ))
-        })
-        .collect();
-    let fmt = |h: &HoverPosition<'_>| {
-        let p = match h {
-            HoverPosition::NearDataPoint { position, .. } => position,
-            HoverPosition::Elsewhere { position } => position,
-        };
-        Some(format!("{} spp\nTDE {}", pow10(p.x), pow10(p.y)))
-    };
-    Plot::new("shimmer")
-        .height(300.0)
-        .legend(egui_plot::Legend::default().position(egui_plot::Corner::RightTop))
-        .x_axis_label("supersampling's samples per pixel (log scale)")
-        .y_axis_label("TDE, debiased (log scale)")
-        .x_grid_spacer(log_marks)
-        .y_grid_spacer(log_marks)
-        .x_axis_formatter(axis_label)
-        .y_axis_formatter(axis_label)
-        .label_formatter(fmt)
-        .allow_scroll(false)
-        .show(ui, |p| {
-            for (name, pts, col, style) in [
-                (
-                    "supersampling, fresh samples",
-                    &fresh,
-                    FRESH,
-                    LineStyle::Solid,
-                ),
-                (
-                    "supersampling, fixed samples",
-                    &fixed,
-                    FIXED,
-                    LineStyle::dashed_loose(),
-                ),
-            ] {
-                let v: Vec<[f64; 2]> = pts.iter().map(|c| c.1).collect();
-                p.line(
-                    Line::new(name, v.clone())
-                        .color(col)
-                        .width(2.0)
-                        .style(style),
-                );
-                p.points(Points::new(name, v).color(col).radius(3.0));
-            }
-            for (n, q) in &fresh {
-                p.text(
-                    Text::new("", (*q).into(), format!("{n}"))
-                        .color(FRESH)
-                        .anchor(egui::Align2::LEFT_BOTTOM),
-                );
-            }
-            for (i, y, band) in &lines {
-                let info = &METHODS[*i].info;
-                let col = method_color(*i);
-                if let Some([lo, hi]) = band {
-                    p.polygon(
-                        Polygon::new("", vec![[0.0, *lo], [x_hi, *lo], [x_hi, *hi], [0.0, *hi]])
-                            .fill_color(col.gamma_multiply(0.15))
-                            .stroke(egui::Stroke::NONE),
-                    );
-                }
-                p.line(
-                    Line::new(info.name, vec![[0.0, *y], [x_hi, *y]])
-                        .color(col)
-                        .width(2.0),
-                );
-                p.text(
-                    Text::new("", [x_hi, *y].into(), format!("{} ", info.id))
-                        .color(col)
-                        .anchor(egui::Align2::RIGHT_BOTTOM),
-                );
-            }
-        });
-    left_out
-}
-
-/// One line per method: TDE ± its standard error, the still error, static and shimmer
-/// where defined, and its temporal equivalent spp on each curve.
-fn method_lines(ui: &mut egui::Ui, m: &Measured, timings: bool) {
-    let eq = |q: &Option<Equivalent>, what: &str| match q {
-        Some(q) => format!(
-            "{:.1} spp {what}{}",
-            q.equivalent_spp,
-            if q.extrapolated {
-                " (extrapolated)"
-            } else {
-                ""
-            }
-        ),
-        None => format!("no {what} equivalent"),
-    };
-    for x in &m.methods {
-        let f = &x.figures;
-        let info = &METHODS[x.index].info;
-        let split = match (f.static_, f.shimmer) {
-            (Some(st), Some(sh)) => format!(
-                ", static {st:.3} · shimmer {sh:.3}{}",
-                if f.split_clamped {
-                    " (a clamp acted)"
-                } else {
-                    ""
-                }
-            ),
-            _ => String::new(),
-        };
-        let time = if timings {
-            format!(", {:.1} ms a frame", x.seconds_per_frame * 1e3)
-        } else {
-            String::new()
-        };
-        ui.colored_label(
-            method_color(x.index),
-            format!(
-                "{}: TDE {:.3} ± {:.3} (2 SE: {:.3} to {:.3}), still {:.3}{split}{time}; \
-                 shimmers like {} and {} supersampling",
-                info.name,
-                f.tde,
-                f.tde_std_error,
-                f.tde_low,
-                f.tde_high,
-                f.still_rel_rmse_mean,
-                eq(&x.fresh, "fresh"),
-                eq(&x.fixed, "fixed"),
-            ),
-        );
-    }
-    for e in &m.failed {
-        ui.colored_label(ui.visuals().error_fg_color, format!("not rendered: {e}"));
-    }
-    if !temporal::falls_monotonically(&m.curve, Pattern::Fixed) {
-        ui.weak(
-            "The fixed pattern's TDE does not fall at every N (a fixed pattern's aliasing \
-             need not): its equivalent is the first crossing.",
-        );
     }
 }

@@ -20,7 +20,10 @@ const MAX_VERTICES: usize = 4 * MAX_TRIANGLES;
 /// The most nodes visited (instances included) and the deepest node hierarchy.
 const MAX_NODE_VISITS: usize = 1 << 20;
 const MAX_DEPTH: usize = 1024;
-/// The required extensions this loader honours (the rest refuse the file).
+/// The required extensions this loader honours (the rest refuse the file): quantized
+/// attributes, and material extensions, which do not touch geometry. Not
+/// KHR_texture_transform: required, it would move the normal texture's texcoords,
+/// which the loader does not apply.
 const SUPPORTED_REQUIRED: &[&str] = &[
     "KHR_mesh_quantization",
     "KHR_materials_emissive_strength",
@@ -34,7 +37,6 @@ const SUPPORTED_REQUIRED: &[&str] = &[
     "KHR_materials_iridescence",
     "KHR_materials_anisotropy",
     "KHR_materials_dispersion",
-    "KHR_texture_transform",
 ];
 
 /// What the loader hands to [`super::Mesh`].
@@ -292,6 +294,21 @@ pub(super) fn read_gltf(path: &Path, bytes: &[u8]) -> Result<Loaded> {
             path,
             format!("{} bytes, over the limit of {MAX_FILE_BYTES}", bytes.len()),
         ));
+    }
+    // The crate subtracts the header's 12 bytes from the length it declares unchecked
+    // (an overflow, a panic where overflow checks are on): checked first.
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes
+            .get(8..12)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        if declared.is_none_or(|n| n < 12) {
+            return Err(bad(
+                path,
+                format!(
+                    "not a valid GLB file: its header declares {declared:?} bytes in all, under its own 12"
+                ),
+            ));
+        }
     }
     let gltf::Gltf { document, blob } = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| bad(path, format!("not a valid glTF 2.0 file: {e}")))?;

@@ -389,12 +389,22 @@ fn bad_files_are_refused_with_their_name() {
     let _ = std::fs::remove_file(at("big.glb"));
 }
 
-/// Found by fuzzing (fuzz/fuzz_targets/mesh.rs): two panics inside the `gltf` crates,
+/// Found by fuzzing (fuzz/fuzz_targets/mesh.rs): three panics inside the `gltf` crates,
 /// now checked before them. gltf-json's check of POSITION's min and max indexed the
 /// accessors with POSITION's own index before that was checked; gltf's Image::source
-/// unwraps the URI of an image without a buffer view (and the MIME type of one with).
+/// unwraps the URI of an image without a buffer view (and the MIME type of one with);
+/// its GLB reader subtracts 12 from the header's declared length unchecked.
 #[test]
 fn inputs_that_panicked_inside_the_gltf_crates_are_refused_or_noted() {
+    let mut glb = TestGltf::single(quad()).glb();
+    for n in [0u32, 11] {
+        glb[8..12].copy_from_slice(&n.to_le_bytes());
+        let m = refused(
+            Mesh::from_bytes(Path::new("length.glb"), &glb),
+            "length.glb",
+        );
+        assert!(m.contains("under its own 12"), "{m}");
+    }
     let q = TestGltf::single(quad());
     let m = refused(
         edited(&q, "position-index.gltf", |s| {
