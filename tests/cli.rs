@@ -1,6 +1,10 @@
 //! The command line end to end: built-in maps, the real maps shipped in assets/maps and
 //! those only in ../shared/maps, and bad inputs (each refused with a non-zero exit and
 //! one line naming the file).
+//!
+//! (Over 800 lines on purpose: every command's end-to-end tests in one binary; a second
+//! test file would be a second binary linked against the whole app, which costs the
+//! 2-core CI more than a long file costs its reader. Each test runs the real binary.)
 
 use ndfscope_core::export::read_exr_layers;
 use ndfscope_core::methods::METHODS;

@@ -316,3 +316,50 @@ fn snapshot_of_the_sphere_with_four_panes() {
     h.step();
     h.snapshot("app_sphere_four_panes");
 }
+
+/// The shape's settings survive a round trip and are brought back into what the controls
+/// allow; the default is the plane, on which nothing of the view changes.
+#[test]
+fn shape_settings_are_sanitised_and_the_default_is_the_plane() {
+    let d = Settings::default();
+    assert!(!d.on_shape() && d.shape_view().is_none());
+    assert_eq!(
+        d.render_camera(),
+        d.sized(d.frame_camera(), d.perspective_resolution)
+    );
+    let mut s = d.clone();
+    s.shape.id = "no-such-shape".into();
+    s.shape.gsaa = Some("gsaa-none-such".into());
+    s.shape.gsaa_panes = vec![
+        ("no-such-method".into(), None),
+        (fit::INFO.id.into(), Some(tokuyoshi21::RULE.id.into())),
+    ];
+    s.shape.orbit.elevation_deg = 120.0;
+    s.shape.orbit.azimuth_deg = 540.0;
+    s.shape.tiles_u = 0;
+    let json = serde_json::to_string(&s).unwrap();
+    let mut back: Settings = serde_json::from_str(&json).unwrap();
+    back.sanitize();
+    assert_eq!(back.shape.id, "plane");
+    assert_eq!(back.shape.gsaa, None);
+    assert_eq!(
+        back.shape.gsaa_panes,
+        [(
+            fit::INFO.id.to_string(),
+            Some(tokuyoshi21::RULE.id.to_string())
+        )]
+    );
+    assert_eq!(back.shape.orbit.elevation_deg, 89.0);
+    assert_eq!(back.shape.orbit.azimuth_deg, 180.0);
+    assert_eq!(back.shape.tiles_u, 1);
+    // On the torus the orbit stays outside its outer rim (R + r = 1.4).
+    back.shape.id = "torus".into();
+    back.shape.orbit.distance = 0.5;
+    back.sanitize();
+    assert!((back.shape.orbit.distance - 1.2 * 1.4).abs() < 1e-3);
+    let cam = back.render_camera();
+    assert_eq!(
+        (cam.target, cam.distance),
+        (glam::Vec2::ZERO, back.shape.orbit.distance)
+    );
+}
