@@ -273,6 +273,8 @@ fn random_streams_are_unchanged() {
     let want = [
         ("tiles", 0xc22a_1835_4269_fd4d),
         ("vgrooves", 0x5002_8c05_9153_6325),
+        // Added after the others: every normal (0, 0, 1), so no random stream.
+        ("flat", 0xe674_2acf_24ec_a325),
         ("bumps", 0x5238_3a4e_403d_09ad),
         ("scratches", 0x4a2c_01e0_c491_b5cd),
         ("flakes", 0xaf95_d728_e711_e724),

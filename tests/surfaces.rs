@@ -135,8 +135,13 @@ fn builtins_are_deterministic_unit_and_work_at_any_size() {
                 if let (Some(a), Some(c)) = (&s.albedo, &again.albedo) {
                     assert_eq!(bits(&a.texels), bits(&c.texels));
                 }
-                // Not flat: every builtin has detail.
-                assert!(n.normals.iter().any(|v| v.z < 0.97), "{}", b.name);
+                // Not flat: every builtin has detail, but the flat one (the curved
+                // shapes' plain case), whose every normal is (0, 0, 1).
+                if b.name == "flat" {
+                    assert!(n.normals.iter().all(|v| *v == Vec3::Z));
+                } else {
+                    assert!(n.normals.iter().any(|v| v.z < 0.97), "{}", b.name);
+                }
             }
         }
         assert!(!b.description.is_empty());
