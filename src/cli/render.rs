@@ -201,7 +201,9 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             exposure: a.shading.exposure,
             out: &a.out,
         };
-        return super::shape::render_shape(&run, view, rules, surface, &inputs, &s, &list, &settings);
+        return super::shape::render_shape(
+            &run, view, rules, surface, &inputs, &s, &list, &settings,
+        );
     }
     if let Some(path) = path {
         return super::motion::render_motion(a, path, surface, &inputs, &s, &list, &settings, cam);

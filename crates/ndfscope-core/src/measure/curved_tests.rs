@@ -259,7 +259,12 @@ fn the_lobes_give_the_methods_own_image() {
             let render = crate::render::curved::method_on_shape(&p, &baked, &s, &view);
             let peak = render.data.iter().fold(0.0f32, |a, b| a.max(*b));
             let d = crate::measure::metrics::max_abs_error(&render, &own);
-            assert!(d <= 1e-5 * peak.max(1.0), "{} on {}: {d} (peak {peak})", entry.info.id, view.shape.info.id);
+            assert!(
+                d <= 1e-5 * peak.max(1.0),
+                "{} on {}: {d} (peak {peak})",
+                entry.info.id,
+                view.shape.info.id
+            );
         }
     }
 }
