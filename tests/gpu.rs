@@ -380,7 +380,7 @@ fn display_matches_color_tonemap() {
         let gt = PaneDesc {
             source: PaneSource::GroundTruth,
             spp: 16,
-            ..base
+            ..base.clone()
         };
         let err = PaneDesc {
             display: Display::ErrorAgainst {
@@ -925,7 +925,10 @@ fn shadows_match_the_cpu_renderer() {
     let sp = shadowed(DEFAULT_VIS.id);
     for k in 0..p.level_count() {
         let (view, w, h) = texel_view(&p, k);
-        let d = with(desc(PaneSource::GroundTruth, view, w, h), DEFAULT_VIS.id);
+        let d = with(
+            desc(PaneSource::GroundTruth, view.clone(), w, h),
+            DEFAULT_VIS.id,
+        );
         let got = draw(&ctx, &mut r, 1, &d);
         let want = render::ground_truth_texel_aligned(sp, &s, k);
         let (max_err, _, peak) = compare(&got, &want);
@@ -980,10 +983,18 @@ fn shadows_match_the_cpu_renderer() {
     // clear_vis_stores.
     r.clear_shadows();
     let (view, w, h) = texel_view(&p, 0);
-    let d = with(desc(PaneSource::GroundTruth, view, w, h), DEFAULT_VIS.id);
+    let d = with(
+        desc(PaneSource::GroundTruth, view.clone(), w, h),
+        DEFAULT_VIS.id,
+    );
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     assert!(!r.render_radiance(&ctx.device, &ctx.queue, &mut enc, 0, &d, None));
-    let pane = |vis| with(desc(PaneSource::Method(METHODS[0].id()), view, w, h), vis);
+    let pane = |vis| {
+        with(
+            desc(PaneSource::Method(METHODS[0].id()), view.clone(), w, h),
+            vis,
+        )
+    };
     let shadow_map = VIS_METHODS.iter().find(|m| m.horizon().is_none()).unwrap();
     assert!(r.render_radiance(
         &ctx.device,

@@ -453,7 +453,7 @@ impl Work {
             data: pane_data.clone(),
             panes: want.panes.clone(),
             shading: s.shading,
-            view: want.view,
+            view: want.view.clone(),
             spp: s.spp,
             exposure: s.exposure,
             heat_scale: s.heat_scale,
@@ -604,7 +604,7 @@ impl Work {
         let add = current.is_none_or(|sh| !sh.accum.done(target, cap));
         self.converging = add;
         let want = ConvergeKey {
-            key,
+            key: key.clone(),
             batches: current.map_or(0, |sh| sh.accum.batches),
             base_generation: base.as_ref().map(|b| b.0),
             look,
@@ -637,7 +637,7 @@ impl Work {
             let rested = match &self.converge_wait {
                 Some((k, t)) if *k == key => now.duration_since(*t).as_millis() >= 150,
                 _ => {
-                    self.converge_wait = Some((key, now));
+                    self.converge_wait = Some((key.clone(), now));
                     false
                 }
             };

@@ -86,6 +86,7 @@ impl ShapeArgs {
             tube: self.tube,
             tiles_u: self.tiles_u,
             tiles_v: self.tiles_v,
+            mesh: None,
         };
         let mut cam = cam;
         if !shape.is_plane() {

@@ -190,14 +190,17 @@ fn methods_on_shapes_match_the_cpu() {
                             lookup,
                             ..view.cam
                         },
-                        ..*view
+                        ..view.clone()
                     };
                     let s = &lit(&view, s);
                     let d = PaneDesc {
                         shading: *s,
                         ..desc(
                             PaneSource::Method(id),
-                            View::Shape { view, gsaa: None },
+                            View::Shape {
+                                view: view.clone(),
+                                gsaa: None,
+                            },
                             view.cam.width,
                             view.cam.height,
                         )
@@ -259,7 +262,7 @@ fn shape_panes_on_the_plane_and_refused() {
         &desc(
             PaneSource::Method("vmf"),
             View::Shape {
-                view: plane,
+                view: plane.clone(),
                 gsaa: None,
             },
             w,
@@ -278,11 +281,11 @@ fn shape_panes_on_the_plane_and_refused() {
         &edge,
         0.0,
     );
-    let sphere = views()[1];
+    let sphere = views()[1].clone();
     let method = desc(
         PaneSource::Method("vmf"),
         View::Shape {
-            view: sphere,
+            view: sphere.clone(),
             gsaa: None,
         },
         w,
@@ -292,14 +295,14 @@ fn shape_panes_on_the_plane_and_refused() {
         (
             PaneDesc {
                 light: Light::Shadowed { vis: "horizon" },
-                ..method
+                ..method.clone()
             },
             "shadows",
         ),
         (
             PaneDesc {
                 light: Light::Environment,
-                ..method
+                ..method.clone()
             },
             "environment",
         ),
@@ -307,7 +310,7 @@ fn shape_panes_on_the_plane_and_refused() {
             desc(
                 PaneSource::GroundTruth,
                 View::Shape {
-                    view: sphere,
+                    view: sphere.clone(),
                     gsaa: None,
                 },
                 w,
@@ -321,13 +324,13 @@ fn shape_panes_on_the_plane_and_refused() {
                     view: ShapeView {
                         shape: Shape {
                             radius: -1.0,
-                            ..sphere.shape
+                            ..sphere.shape.clone()
                         },
-                        ..sphere
+                        ..sphere.clone()
                     },
                     gsaa: None,
                 },
-                ..method
+                ..method.clone()
             },
             "radius",
         ),
@@ -373,15 +376,15 @@ fn geometric_aa_rules_match_the_cpu() {
             distance: 7.0,
             ..views()[1].cam
         },
-        ..views()[1]
+        ..views()[1].clone()
     };
     let views = [
-        ("sphere analytic", far),
+        ("sphere analytic", far.clone()),
         (
             "sphere pixel-difference",
             ShapeView {
                 dn: NormalDerivative::PixelDifference,
-                ..far
+                ..far.clone()
             },
         ),
         ("plane", ShapeView::plane(camera())),
@@ -395,7 +398,7 @@ fn geometric_aa_rules_match_the_cpu() {
             let d = PaneDesc {
                 shading: s,
                 view: View::Shape {
-                    view: far,
+                    view: far.clone(),
                     gsaa: Some(rule.id),
                 },
                 ..d0
@@ -421,7 +424,7 @@ fn geometric_aa_rules_match_the_cpu() {
                 let d = PaneDesc {
                     shading: s,
                     view: View::Shape {
-                        view: *view,
+                        view: view.clone(),
                         gsaa: Some(rule.id),
                     },
                     ..desc(PaneSource::Method(id), View::Perspective(camera()), w, h)
@@ -446,7 +449,10 @@ fn geometric_aa_rules_match_the_cpu() {
     // Refused: a rule under Blinn-Phong, on a method that gives no GGX lobes, unknown.
     let on = |id, shading, gsaa| PaneDesc {
         shading,
-        view: View::Shape { view: far, gsaa },
+        view: View::Shape {
+            view: far.clone(),
+            gsaa,
+        },
         ..desc(PaneSource::Method(id), View::Perspective(camera()), w, h)
     };
     for (d, word) in [

@@ -15,7 +15,7 @@ pub enum PaneSource {
 }
 
 /// How the pane looks at the surface.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum View {
     /// One level-`level` texel per `zoom` screen pixels; `center` is in level-0 texel
     /// coordinates at the pane centre.
@@ -60,7 +60,7 @@ impl View {
             View::Shape { view, gsaa: None } if view.shape.is_plane() => {
                 View::Perspective(view.cam)
             }
-            other => *other,
+            other => other.clone(),
         }
     }
 }
@@ -102,7 +102,7 @@ pub enum Display {
 }
 
 /// Everything one pane draws.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PaneDesc {
     pub source: PaneSource,
     pub view: View,

@@ -254,7 +254,7 @@ impl GpuRenderer {
         PaneDesc {
             width: desc.width.max(1),
             height: desc.height.max(1),
-            ..*desc
+            ..desc.clone()
         }
     }
 

@@ -185,7 +185,7 @@ impl PaneUniforms {
             roughness: sh.roughness,
             ..Default::default()
         };
-        match desc.view {
+        match desc.view.clone() {
             View::TexelAligned {
                 level,
                 center,

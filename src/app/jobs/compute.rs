@@ -180,7 +180,7 @@ pub fn thumbnail(p: &Prepared, max: usize) -> ColorImage {
     ColorImage::from_rgb([w, h], &rgb)
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum ViewKey {
     TexelAligned {
         level: usize,
@@ -206,7 +206,7 @@ impl ViewKey {
     pub fn ref_key(&self, map: DataId, shading: Shading) -> Option<RefKey> {
         let key = RefKey::new(map, shading, self.camera()?);
         Some(match self {
-            ViewKey::Shape(v) => key.on(Some(v.shape)),
+            ViewKey::Shape(v) => key.on(Some(v.shape.clone())),
             _ => key,
         })
     }
@@ -290,8 +290,8 @@ pub struct RenderCache {
 /// [`render_one_unshadowed`], with the shadows where the request has them for its
 /// level: the shadowed ground truth, or a method's radiance times its visibility.
 fn render_one(q: &RenderRequest, src: Source) -> Result<Planes, String> {
-    let shadows = match (&q.shadows, q.view) {
-        (Some(s), ViewKey::TexelAligned { level }) if s.level == level => Some(s),
+    let shadows = match (&q.shadows, &q.view) {
+        (Some(s), ViewKey::TexelAligned { level }) if s.level == *level => Some(s),
         _ => None,
     };
     match (shadows, src) {
@@ -314,7 +314,7 @@ fn render_one(q: &RenderRequest, src: Source) -> Result<Planes, String> {
 
 fn render_one_unshadowed(q: &RenderRequest, src: Source) -> Result<Planes, String> {
     let p = &q.prepared;
-    match (src, q.view) {
+    match (src, q.view.clone()) {
         (Source::GroundTruth, ViewKey::TexelAligned { level }) => {
             Ok(render::ground_truth_texel_aligned(p, &q.shading, level))
         }
@@ -379,7 +379,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
     let key = CacheKey {
         map: q.data.map,
         shading: q.shading,
-        view: q.view,
+        view: q.view.clone(),
         spp: q.spp,
         shadows: q.shadows.as_ref().map(|s| s.id),
         play: q.play,
@@ -424,7 +424,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         Some(_) if !q.base => cache.base.clone(),
         Some(cam) => {
             if cache.base.is_none() {
-                let b = guarded("footprint-matched reference", || match q.view {
+                let b = guarded("footprint-matched reference", || match &q.view {
                     ViewKey::Shape(view) => {
                         crate::app::jobs::converge::shape_view_base(&q.prepared, &q.shading, &view)
                     }
@@ -472,7 +472,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
             error: None,
             gsaa: None,
         };
-        if let (ViewKey::Shape(_), Source::Method(i)) = (q.view, src)
+        if let (ViewKey::Shape(_), Source::Method(i)) = (&q.view, src)
             && let Some(Ok(b)) = &q.bakes[i]
         {
             let takes = guarded("rule", || {
@@ -498,13 +498,13 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         panes.push(pane);
     }
     Some(Rendered {
-        view: q.view,
+        view: q.view.clone(),
         panes,
         base,
         seconds: start.elapsed().as_secs_f32(),
         peak,
-        shadows: match (&q.shadows, q.view) {
-            (Some(s), ViewKey::TexelAligned { level }) if s.level == level => Some(s.clone()),
+        shadows: match (&q.shadows, &q.view) {
+            (Some(s), ViewKey::TexelAligned { level }) if s.level == *level => Some(s.clone()),
             _ => None,
         },
     })

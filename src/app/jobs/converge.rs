@@ -47,7 +47,7 @@ pub const FOOTPRINT_SPP: usize = 256;
 const SEED: u64 = 0x5eed_2026;
 
 /// What the pixel reference depends on.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RefKey {
     pub map: DataId,
     pub shading: Shading,
@@ -81,7 +81,7 @@ impl RefKey {
     /// derivative does not change the reference).
     pub fn view(&self) -> Option<ShapeView> {
         Some(ShapeView {
-            shape: self.shape?,
+            shape: self.shape.clone()?,
             cam: self.cam,
             pole_deg: POLE_DEG,
             dn: NormalDerivative::Analytic,
@@ -243,7 +243,7 @@ pub fn add_batch(prev: Option<&Accum>, p: &Prepared, key: &RefKey, cap: usize) -
     });
     let secs = t.elapsed().as_secs_f64();
     Accum {
-        key: *key,
+        key: key.clone(),
         sum_a,
         sum_b,
         half,
@@ -296,7 +296,7 @@ pub fn shape_view_base(p: &Prepared, s: &Shading, view: &ShapeView) -> ViewBase 
         ndfscope_core::measure::curved::shape_footprint_reference(p, s, view, FOOTPRINT_SPP, SEED);
     ViewBase {
         cam: view.cam,
-        shape: Some(view.shape),
+        shape: Some(view.shape.clone()),
         footprint,
         seconds: t.elapsed().as_secs_f64(),
     }

@@ -244,7 +244,13 @@ impl GpuPanes {
     /// What pane `pane` was last drawn with, and its radiance read back (blocking).
     pub fn last_drawn(&self, pane: usize) -> Option<(PaneDesc, ndfscope_core::planes::Planes)> {
         let w = self.state.renderer.read();
-        let desc = w.callback_resources.get::<Rendered>()?.panes.get(&pane)?.0;
+        let desc = w
+            .callback_resources
+            .get::<Rendered>()?
+            .panes
+            .get(&pane)?
+            .0
+            .clone();
         let r = w.callback_resources.get::<GpuRenderer>()?;
         Some((
             desc,
@@ -297,7 +303,7 @@ impl egui_wgpu::CallbackTrait for PaneCallback {
         if resources.get::<Rendered>().is_none() {
             resources.insert(Rendered::default());
         }
-        let mut desc = self.desc;
+        let mut desc = self.desc.clone();
         if let Some(l) = resources
             .get::<PaneLights>()
             .and_then(|l| l.0.get(&self.index))
@@ -308,17 +314,21 @@ impl egui_wgpu::CallbackTrait for PaneCallback {
         let generation = resources.get::<Rendered>().map_or(0, |r| r.generation);
         let last = resources
             .get::<Rendered>()
-            .and_then(|r| r.panes.get(&self.index).copied());
+            .and_then(|r| r.panes.get(&self.index).cloned());
         // An error display reads the reference pane: render it whenever that one is.
         let depends = matches!(self.desc.display, Display::ErrorAgainst { .. });
-        if last == Some((*desc, generation)) && !depends {
+        if last
+            .as_ref()
+            .is_some_and(|(d, g)| d == desc && *g == generation)
+            && !depends
+        {
             return Vec::new();
         }
         if let Some(r) = resources.get_mut::<GpuRenderer>() {
             r.render(device, queue, encoder, self.index, desc);
         }
         if let Some(r) = resources.get_mut::<Rendered>() {
-            r.panes.insert(self.index, (*desc, generation));
+            r.panes.insert(self.index, (desc.clone(), generation));
         }
         Vec::new()
     }

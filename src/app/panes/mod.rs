@@ -446,7 +446,7 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
 }
 
 fn metrics_note(app: &AppView) -> String {
-    match app.rendered.as_ref().map(|r| r.view) {
+    match app.rendered.as_ref().map(|r| r.view.clone()) {
         Some(ViewKey::Shape(v)) => format!(
             "Errors over the pixels of the {} that are not edge pixels, computed at {}x{} \
              pixels, against the supersampled reference on the shape.",
@@ -666,7 +666,7 @@ fn screen_to_texel(
             }
             let px = (p.x - image.min.x) / image.width() * cam.width as f32;
             let py = (p.y - image.min.y) / image.height() * cam.height as f32;
-            if let ViewKey::Shape(view) = r.view {
+            if let ViewKey::Shape(view) = &r.view {
                 return shape::texel_at(&view, &l.prepared, px, py);
             }
             let (t, _, lod) = ndfscope_core::render::lod_at(&cam, px, py, mw, mh)?;

@@ -88,9 +88,12 @@ fn the_sphere_renders_four_panes_unlike_the_planes() {
     let app = h.state();
     assert_eq!(app.settings.shape().map(|s| s.info.id), Some("sphere"));
     let r = app.work.rendered.as_ref().unwrap();
-    assert!(matches!(r.view, ViewKey::Shape(v) if v.shape.info.id == "sphere"));
+    assert!(matches!(&r.view, ViewKey::Shape(v) if v.shape.info.id == "sphere"));
     let sh = app.work.shown.as_ref().unwrap();
-    assert_eq!(sh.accum.key.shape.map(|s| s.info.id), Some("sphere"));
+    assert_eq!(
+        sh.accum.key.shape.as_ref().map(|s| s.info.id),
+        Some("sphere")
+    );
     assert_eq!(sh.accum.spp(), 256);
     let sphere = pane_images(app);
     assert_eq!(sphere.len(), 4, "the reference and three methods");
@@ -194,7 +197,7 @@ fn a_drag_turns_the_orbit_and_a_scroll_brings_it_closer() {
     // The new view renders.
     settle(&mut h);
     assert!(matches!(
-        h.state().work.rendered.as_ref().unwrap().view,
+        &h.state().work.rendered.as_ref().unwrap().view,
         ViewKey::Shape(v) if v.cam.distance == h.state().settings.shape.orbit.distance
     ));
 }

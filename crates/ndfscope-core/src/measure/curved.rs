@@ -580,5 +580,8 @@ pub fn method_figures(
 }
 
 #[cfg(test)]
+#[path = "curved_mesh_tests.rs"]
+mod mesh_tests;
+#[cfg(test)]
 #[path = "curved_tests.rs"]
 mod tests;

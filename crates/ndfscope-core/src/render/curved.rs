@@ -22,6 +22,7 @@ use crate::methods::Baked;
 use crate::planes::Planes;
 use crate::render::cpu::{kernel_taps, radiance_at_taps};
 use crate::render::{Perspective, Prepared, Tap};
+use crate::shapes::mesh::{Mesh, MeshSurface};
 use crate::shapes::{Intersection, Shape, SurfacePoint};
 use crate::{Error, Result, lobes::Shading};
 
@@ -62,7 +63,7 @@ crate::parse::named_enum_parse!(NormalDerivative, "normal derivative");
 pub const POLE_DEG: f32 = 2.0;
 
 /// A camera looking at a shape.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ShapeView {
     pub shape: Shape,
     /// The camera: its target is the shape's centre (the origin) on a shape that is not
@@ -184,9 +185,12 @@ impl ShapeView {
     }
 
     /// The ray's first front-face hit: the point (o + d t, as the plane's hit computes
-    /// it) and the surface there.
+    /// it) and the surface there (on a mesh, the surface of the triangle it met).
     #[inline]
     pub fn trace(&self, o: Vec3, d: Vec3) -> Option<(Vec3, SurfacePoint)> {
+        if let Some(m) = &self.shape.mesh {
+            return self.trace_mesh(m, o, d).map(|(x, s)| (x, s.point));
+        }
         match self.shape.intersect(o, d) {
             Intersection::Hit(t) => {
                 let x = o + d * t;
@@ -194,6 +198,14 @@ impl ShapeView {
             }
             Intersection::Miss | Intersection::Culled => None,
         }
+    }
+
+    /// A mesh's first front-face hit and its surface (MATH.md: "mesh (glTF 2.0)").
+    #[inline]
+    fn trace_mesh(&self, m: &Mesh, o: Vec3, d: Vec3) -> Option<(Vec3, MeshSurface)> {
+        let h = m.intersect(o, d).hit()?;
+        let s = m.surface(&h);
+        Some((o + d * h.t, s))
     }
 
     /// Whether (u, v) lies within delta_pole of a pole.
@@ -212,6 +224,9 @@ impl ShapeView {
         py: f32,
     ) -> Option<CurvedPixel> {
         let (o, d) = self.ray(f, px, py);
+        if let Some(m) = &self.shape.mesh {
+            return self.mesh_pixel(m, f, (mw, mh), (px, py), (o, d));
+        }
         let (xc, c) = self.trace(o, d)?;
         let texel = self.shape.texel(c.u, c.v, mw, mh);
         let to_eye = (o - xc).normalize();
@@ -260,20 +275,8 @@ impl ShapeView {
             )
         };
         let analytic = |uv: Vec2| c.dndu * uv.x + c.dndv * uv.y;
-        let (mut dndx, mut dndy) = (analytic(duvx), analytic(duvy));
-        if self.dn == NormalDerivative::PixelDifference {
-            let n_at = |qx: f32, qy: f32| {
-                let (o2, d2) = self.ray(f, qx, qy);
-                self.trace(o2, d2).map(|(_, s)| s.n)
-            };
-            let diff = |fwd: Option<Vec3>, back: Option<Vec3>, fallback: Vec3| match (fwd, back) {
-                (Some(n), _) => n - c.n,
-                (None, Some(n)) => c.n - n,
-                (None, None) => fallback,
-            };
-            dndx = diff(n_at(px + 1.0, py), n_at(px - 1.0, py), dndx);
-            dndy = diff(n_at(px, py + 1.0), n_at(px, py - 1.0), dndy);
-        }
+        let (dndx, dndy) =
+            self.normal_derivative(f, &c, (px, py), (analytic(duvx), analytic(duvy)));
         Some(CurvedPixel {
             centre: c,
             texel,
@@ -286,6 +289,74 @@ impl ShapeView {
             dndy,
             bounded,
             pole: self.near_pole(&c),
+        })
+    }
+
+    /// dN/dx and dN/dy as the view's [`NormalDerivative`] takes them, `analytic` the
+    /// first-order ones.
+    fn normal_derivative(
+        &self,
+        f: &Frame,
+        c: &SurfacePoint,
+        (px, py): (f32, f32),
+        analytic: (Vec3, Vec3),
+    ) -> (Vec3, Vec3) {
+        if self.dn != NormalDerivative::PixelDifference {
+            return analytic;
+        }
+        let n_at = |qx: f32, qy: f32| {
+            let (o2, d2) = self.ray(f, qx, qy);
+            self.trace(o2, d2).map(|(_, s)| s.n)
+        };
+        let diff = |fwd: Option<Vec3>, back: Option<Vec3>, fallback: Vec3| match (fwd, back) {
+            (Some(n), _) => n - c.n,
+            (None, Some(n)) => c.n - n,
+            (None, None) => fallback,
+        };
+        (
+            diff(n_at(px + 1.0, py), n_at(px - 1.0, py), analytic.0),
+            diff(n_at(px, py + 1.0), n_at(px, py - 1.0), analytic.1),
+        )
+    }
+
+    /// [`ShapeView::pixel`] on a mesh (MATH.md): the differential rays meet the plane of
+    /// the triangle the centre ray hit (its own normal), and the barycentrics of those
+    /// points give db/dx, hence dtc/dx (the texels (W dtc.x/dx, H dtc.y/dx)) and dN/dx.
+    fn mesh_pixel(
+        &self,
+        m: &Mesh,
+        f: &Frame,
+        (mw, mh): (usize, usize),
+        (px, py): (f32, f32),
+        (o, d): (Vec3, Vec3),
+    ) -> Option<CurvedPixel> {
+        let (xc, ms) = self.trace_mesh(m, o, d)?;
+        let c = ms.point;
+        let per_uv = self.shape.texels_per_uv(mw, mh);
+        let differential = |qx: f32, qy: f32| -> Option<(Vec3, Vec2, Vec3)> {
+            let (o2, d2) = self.ray(f, qx, qy);
+            let q = ms.plane_hit(o2, d2)?;
+            let (_, dtc, dn) = ms.differentials(q);
+            Some((q - c.p, dtc * per_uv, dn))
+        };
+        let rx = differential(px + 1.0, py);
+        let ry = differential(px, py + 1.0);
+        let inf = Vec2::splat(f32::INFINITY);
+        let (dpdx, dx, ndx) = rx.unwrap_or((Vec3::ZERO, inf, Vec3::ZERO));
+        let (dpdy, dy, ndy) = ry.unwrap_or((Vec3::ZERO, inf, Vec3::ZERO));
+        let (dndx, dndy) = self.normal_derivative(f, &c, (px, py), (ndx, ndy));
+        Some(CurvedPixel {
+            centre: c,
+            texel: self.shape.texel(c.u, c.v, mw, mh),
+            to_eye: (o - xc).normalize(),
+            dpdx,
+            dpdy,
+            dx,
+            dy,
+            dndx,
+            dndy,
+            bounded: rx.is_some() && ry.is_some(),
+            pole: false,
         })
     }
 

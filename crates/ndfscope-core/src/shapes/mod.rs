@@ -51,8 +51,9 @@ pub struct ShapeInfo {
 /// settings and surface point structs, the stable quadratic, the turn.
 pub const SHAPES_COMMON_WGSL: &str = include_str!("common.wgsl");
 
-/// A shape with its settings. Lengths are world units; the plane reads `tile` alone.
-#[derive(Clone, Copy)]
+/// A shape with its settings. Lengths are world units; the plane reads `tile` alone, a
+/// mesh its `mesh` alone.
+#[derive(Clone)]
 pub struct Shape {
     pub info: &'static ShapeInfo,
     /// The plane's tile L (world units per repetition of the map).
@@ -67,6 +68,8 @@ pub struct Shape {
     pub tiles_u: u32,
     /// n_v; None: the shape's default for square texels.
     pub tiles_v: Option<f32>,
+    /// The mesh of [`mesh::info::INFO`] (None on the analytic shapes).
+    pub mesh: Option<std::sync::Arc<mesh::Mesh>>,
 }
 
 impl std::fmt::Debug for ShapeInfo {
@@ -85,6 +88,11 @@ impl PartialEq for Shape {
             && self.tube == o.tube
             && self.tiles_u == o.tiles_u
             && self.tiles_v == o.tiles_v
+            && match (&self.mesh, &o.mesh) {
+                (None, None) => true,
+                (Some(a), Some(b)) => std::sync::Arc::ptr_eq(a, b),
+                _ => false,
+            }
     }
 }
 
@@ -98,6 +106,10 @@ impl std::fmt::Debug for Shape {
             .field("tube", &self.tube)
             .field("tiles_u", &self.tiles_u)
             .field("tiles_v", &self.tiles_v)
+            .field(
+                "mesh",
+                &self.mesh.as_ref().map(|m| m.path.display().to_string()),
+            )
             .finish()
     }
 }
@@ -164,7 +176,23 @@ impl Shape {
             tube: 0.4,
             tiles_u: 1,
             tiles_v: None,
+            mesh: None,
         }
+    }
+
+    /// A mesh (glTF), as [`mesh::info`] describes it: the camera's target is the
+    /// origin, so the mesh is usually [normalised](mesh::Mesh::normalise) first.
+    pub fn mesh(m: std::sync::Arc<mesh::Mesh>) -> Shape {
+        Shape {
+            info: &mesh::info::INFO,
+            tiles_u: 1,
+            mesh: Some(m),
+            ..Shape::plane(1.0)
+        }
+    }
+
+    pub fn is_mesh(&self) -> bool {
+        self.mesh.is_some()
     }
 
     /// `info` with the default settings (radius 1, cylinder height 2, torus 1 and 0.4,
@@ -193,9 +221,14 @@ impl Shape {
             && pos(self.tube)
             && (!std::ptr::eq(self.info, &torus::INFO) || self.tube < self.radius)
             && (1..=1024).contains(&self.tiles_u)
-            && self.tiles_v.is_none_or(|v| pos(v) && v <= 1024.0);
+            && self.tiles_v.is_none_or(|v| pos(v) && v <= 1024.0)
+            && (self.mesh.is_some() == std::ptr::eq(self.info, &mesh::info::INFO));
         if ok {
             Ok(())
+        } else if std::ptr::eq(self.info, &mesh::info::INFO) != self.mesh.is_some() {
+            Err(crate::Error::invalid(
+                "a mesh shape needs its mesh, and only the mesh shape has one".to_string(),
+            ))
         } else {
             Err(crate::Error::invalid(format!(
                 "bad {} settings: radius {} and height {} and tube {} must be > 0 (tube < radius on the torus), tiles per revolution {} in 1..=1024, tiles along v {:?} in (0, 1024]",
@@ -205,9 +238,9 @@ impl Shape {
     }
 
     /// n_u: tiles per revolution; 1 on the plane, whose tile is `tile` (its mapping is
-    /// today's whatever `tiles_u` says).
+    /// today's whatever `tiles_u` says), and on a mesh (its texcoords are the map's).
     pub fn n_u(&self) -> f32 {
-        if self.is_plane() {
+        if self.is_plane() || self.is_mesh() {
             1.0
         } else {
             self.tiles_u as f32
@@ -230,16 +263,18 @@ impl Shape {
     }
 
     /// Level-0 texel coordinates of (u, v) on a map of `w` x `h` (continuous, not
-    /// wrapped): x = W n_u u, y = -H n_v v.
+    /// wrapped): x = W n_u u, y = -H n_v v; on a mesh, whose (u, v) is glTF's texcoord
+    /// (y the row), x = W u, y = H v.
     pub fn texel(&self, u: f32, v: f32, w: usize, h: usize) -> glam::Vec2 {
-        glam::Vec2::new(
-            w as f32 * self.n_u() * u,
-            -(h as f32) * self.tiles_v(w, h) * v,
-        )
+        glam::Vec2::new(u, v) * self.texels_per_uv(w, h)
     }
 
-    /// (du, dv) in level-0 texels per unit of u and of v: (W n_u, -H n_v).
+    /// (dx, dy) in level-0 texels per unit of u and of v: (W n_u, -H n_v); a mesh's
+    /// (W, H).
     pub fn texels_per_uv(&self, w: usize, h: usize) -> glam::Vec2 {
+        if self.is_mesh() {
+            return glam::Vec2::new(w as f32, h as f32);
+        }
         glam::Vec2::new(w as f32 * self.n_u(), -(h as f32) * self.tiles_v(w, h))
     }
 }

@@ -351,7 +351,7 @@ fn rays_through_the_torus_hole_agree_with_the_brute_force() {
 #[test]
 fn back_faces_are_culled() {
     let shapes = test_shapes();
-    let by = |id: &str| *shapes.iter().find(|s| s.info.id == id).unwrap();
+    let by = |id: &str| shapes.iter().find(|s| s.info.id == id).unwrap().clone();
     let (cyl, sphere, plane) = (by("cylinder"), by("sphere"), by("plane"));
     let (r, h) = (cyl.radius, cyl.height);
     let mut rng = Rng::new(0x5eed_0004);

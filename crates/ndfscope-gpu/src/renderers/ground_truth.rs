@@ -315,7 +315,7 @@ impl GroundTruthRenderer {
             pixels,
         );
         let passes = &self.passes[&lit.kind];
-        let pipeline = match (&passes.env_main, desc.view) {
+        let pipeline = match (&passes.env_main, &desc.view) {
             (Some(p), View::Perspective(_)) => p,
             _ => {
                 // The texel-aligned view reads a level: one pass.

@@ -60,6 +60,7 @@
 
 mod buffers;
 mod bvh;
+pub mod info;
 mod load;
 mod tangents;
 
@@ -91,6 +92,8 @@ pub struct Mesh {
     /// What was skipped or computed, in words ("mesh 0 primitive 1: mode LINES, skipped",
     /// "mesh 0 primitive 0: no TANGENT, MikkTSpace tangents").
     pub notes: Vec<String>,
+    /// (centre, scale) of [`Mesh::normalise`], once it ran.
+    placed: Option<(Vec3, f32)>,
 }
 
 /// A material's normal texture (glTF `normalTexture`).
@@ -284,7 +287,53 @@ impl Mesh {
             bvh,
             normal_texture: d.normal_texture,
             notes: d.notes,
+            placed: None,
         }
+    }
+
+    /// The mesh moved and scaled into the shapes' frame: its box's centre at the origin
+    /// (the camera's target) and its farthest vertex at distance 1 from there (the
+    /// sphere's default radius), so that one `--distance` frames a mesh as it frames the
+    /// sphere. Texcoords, normals and tangents are unchanged (a uniform scale and a
+    /// translation turn no direction), and so is every texel a ray meets. Returns the
+    /// centre and the scale applied (world = centre + local / scale).
+    pub fn normalise(&mut self) -> (Vec3, f32) {
+        let (lo, hi) = self
+            .positions
+            .iter()
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(a, b), p| {
+                (a.min(*p), b.max(*p))
+            });
+        let centre = (lo + hi) * 0.5;
+        let r = self
+            .positions
+            .iter()
+            .map(|p| (*p - centre).length())
+            .fold(0.0f32, f32::max);
+        let scale = if r > 0.0 && r.is_finite() {
+            1.0 / r
+        } else {
+            1.0
+        };
+        for p in &mut self.positions {
+            *p = (*p - centre) * scale;
+        }
+        let boxes: Vec<(Vec3, Vec3)> = self
+            .tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.positions[i as usize]);
+                (a.min(b).min(c), a.max(b).max(c))
+            })
+            .collect();
+        self.bvh = bvh::Bvh::build(&boxes);
+        self.placed = Some((centre, scale));
+        (centre, scale)
+    }
+
+    /// What [`Mesh::normalise`] applied, if it ran: (centre, scale).
+    pub fn placement(&self) -> Option<(Vec3, f32)> {
+        self.placed
     }
 
     /// The number of triangles.
@@ -454,6 +503,6 @@ fn bad(path: &Path, reason: impl Into<String>) -> Error {
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
-mod tests_gltf;
+pub(crate) mod tests_gltf;
 #[cfg(test)]
 mod tests_load;

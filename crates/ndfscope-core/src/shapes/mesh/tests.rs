@@ -446,3 +446,54 @@ fn mikktspace_tangents_follow_the_texcoords_on_gltf_top_left_origin() {
     // Mirrored in y (the top row at the south pole): T east, B south, w = -1.
     check_mikktspace(Vec2::new, -1.0, |e, n| (e, -n), "mikk-mirror-y");
 }
+
+/// `normalise` puts the box's centre at the origin and the farthest vertex at 1, moves
+/// every hit with it (a ray moved and scaled the same way meets the same triangle at the
+/// same barycentrics, with the same normal and texcoords), and the rebuilt BVH still
+/// finds the brute-force nearest hit.
+#[test]
+fn normalise_centres_and_scales_and_keeps_the_hits() {
+    let p = uv_sphere(32, 16, 3.0, equirect);
+    let shifted = super::tests_gltf::TestPrim {
+        positions: p
+            .positions
+            .iter()
+            .map(|q| *q + Vec3::new(5.0, -2.0, 1.0))
+            .collect(),
+        ..p
+    };
+    let g = TestGltf::single(shifted);
+    let before = load_embedded(&g, "normalise-a").unwrap();
+    let mut after = load_embedded(&g, "normalise-b").unwrap();
+    assert_eq!(after.placement(), None);
+    let (c, s) = after.normalise();
+    assert_eq!(after.placement(), Some((c, s)));
+    assert!((c - Vec3::new(5.0, -2.0, 1.0)).length() < 1e-4, "{c}");
+    assert!((s - 1.0 / 3.0).abs() < 1e-5, "{s}");
+    let (lo, hi) = after.bounds();
+    assert!(((lo + hi) * 0.5).length() < 1e-3 && (hi - lo).max_element() <= 2.0 + 1e-3);
+    let far = (0..after.triangle_count() as u32)
+        .flat_map(|t| after.triangle(t))
+        .map(|q| q.length())
+        .fold(0f32, f32::max);
+    assert!((far - 1.0).abs() < 1e-5, "{far}");
+    let mut rng = Rng::new(3);
+    let rays: Vec<(Vec3, Vec3)> = (0..4000)
+        .map(|_| {
+            let o = unit(&mut rng) * rng.range(1.5, 4.0);
+            let target = unit(&mut rng) * rng.range(0.0, 1.2);
+            (o, (target - o).normalize())
+        })
+        .collect();
+    let (n, hits) = compare(&after, rays.iter().copied());
+    assert!(hits > n / 3, "{hits} of {n}");
+    for (o, d) in rays {
+        let (Some(a), Some(b)) = (before.nearest(c + o / s, d), after.nearest(o, d)) else {
+            continue;
+        };
+        assert_eq!(a.tri, b.tri);
+        assert!((a.b - b.b).abs().max_element() < 1e-3, "{} {}", a.b, b.b);
+        let (sa, sb) = (before.surface(&a), after.surface(&b));
+        assert!((sa.point.n - sb.point.n).length() < 1e-4 && (sa.tc - sb.tc).length() < 1e-4);
+    }
+}
