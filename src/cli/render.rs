@@ -3,8 +3,8 @@
 //! debiased for the references' noise, and supersampling's cost curve.
 
 use super::args::{
-    MapArgs, MethodArgs, ShadingArgs, ShadowArgs, bake_and_render_each, load_surface, method_list,
-    shading, shading_json,
+    MapArgs, MethodArgs, ShadingArgs, ShadowArgs, bake_and_render_each, method_list, shading,
+    shading_json,
 };
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json};
 use super::render_gpu::{gpu_json, gpu_measure};
@@ -24,7 +24,9 @@ use serde_json::{Value, json};
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// --map may be left out with --mesh (its own normal texture): it reads "" then.
 #[derive(Args, Debug)]
+#[command(mut_arg("map", |a| a.required(false).default_value("")))]
 pub struct RenderArgs {
     #[command(flatten)]
     pub map: MapArgs,
@@ -138,7 +140,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         Some(name) => Some(super::motion::camera_path(a, name)?),
         None => None,
     };
-    let (surface, inputs) = load_surface(&a.map)?;
+    let mesh = a.shape.load_mesh()?;
+    let (surface, inputs) = super::shape::load_surface_or_mesh_texture(&a.map, mesh.as_deref())?;
     let s = shading(&a.shading)?;
     let (list, settings) = method_list(&a.methods)?;
     if a.spp < 2 || a.spp > 65536 {
@@ -175,7 +178,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     if a.shadows.shadows && a.env.env.is_some() {
         bail!("--shadows and --env: shadows are cast by one light direction (--light)");
     }
-    if let Some((view, rules)) = a.shape.view(cam)? {
+    if let Some((view, rules)) = a.shape.view(cam, mesh)? {
         // A shape other than the plane is lit by one light, unshadowed, seen still, on
         // the CPU (MATH.md: shadows and the environment stay on the plane).
         let other = [

@@ -5,7 +5,7 @@
 //! family's fitted floor, and the same figures with a flat map (the plain case, where
 //! curvature alone spreads the normals).
 
-use super::args::{MapArgs, MethodArgs, bake_one, shading_json};
+use super::args::{MapArgs, MethodArgs, bake_one, load_surface, shading_json};
 use super::output::{map_json, out_dir, print_table, write_comparison, write_json, write_radiance};
 use anyhow::{Result, bail};
 use clap::Args;
@@ -21,9 +21,11 @@ use ndfscope_core::planes::Planes;
 use ndfscope_core::render::curved::{NormalDerivative, POLE_DEG, ShapeView};
 use ndfscope_core::render::{Perspective, Prepared};
 use ndfscope_core::rules::gsaa::GsaaRule;
+use ndfscope_core::shapes::mesh::Mesh;
 use ndfscope_core::shapes::{SHAPES, Shape, ShapeInfo, shape_by_id};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The shape's flags of `render`.
@@ -31,8 +33,19 @@ use std::time::Instant;
 pub struct ShapeArgs {
     /// The surface the map is put on: plane (today's view), sphere, cylinder or torus
     /// (docs/curved.md). Its centre is the camera's target.
-    #[arg(long, value_name = "SHAPE", value_parser = parse_shape)]
+    #[arg(long, value_name = "SHAPE", value_parser = parse_shape, group = "on_shape")]
     pub shape: Option<&'static ShapeInfo>,
+    /// A glTF 2.0 mesh (.gltf or .glb) to put the map on, in place of --shape: centred
+    /// and scaled to a farthest point 1 from the camera's target, mapped by its first
+    /// texture coordinates; without --map its material's own normal texture is the map
+    /// (docs/curved.md, "Meshes"). The --radius, --tube and --tiles flags do not apply.
+    #[arg(
+        long,
+        value_name = "PATH",
+        group = "on_shape",
+        conflicts_with = "shape"
+    )]
+    pub mesh: Option<PathBuf>,
     /// The sphere's and the cylinder's radius, the torus's major radius R.
     #[arg(long, default_value_t = 1.0)]
     pub radius: f32,
@@ -52,14 +65,19 @@ pub struct ShapeArgs {
     /// gsaa-hdrp, gsaa-hdrp-projected, gsaa-godot, gsaa-unreal, gsaa-tokuyoshi19,
     /// gsaa-tokuyoshi21); every rule on every method, with the family's fitted floor and
     /// the plain case (a flat map). GGX only.
-    #[arg(long, value_name = "LIST", default_value = "none", requires = "shape")]
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "none",
+        requires = "on_shape"
+    )]
     pub geometric_aa: String,
     /// How the rules' dN/dx is taken: analytic (the shape's own derivative), or
     /// pixel-difference (N's one-pixel difference at the neighbours' hits, as a GPU's ddx).
-    #[arg(long, default_value = "analytic", requires = "shape")]
+    #[arg(long, default_value = "analytic", requires = "on_shape")]
     pub normal_derivative: NormalDerivative,
     /// A pixel with a hit this close to a pole of the sphere, degrees, is left out.
-    #[arg(long, default_value_t = POLE_DEG, requires = "shape")]
+    #[arg(long, default_value_t = POLE_DEG, requires = "on_shape")]
     pub pole_margin: f32,
 }
 
@@ -71,23 +89,50 @@ fn parse_shape(s: &str) -> std::result::Result<&'static ShapeInfo, String> {
 }
 
 impl ShapeArgs {
-    /// The shape and the view of `cam`, checked; None for today's plane (no --shape, or
-    /// --shape plane without rules).
-    pub fn view(&self, cam: Perspective) -> Result<Option<(ShapeView, Vec<&'static GsaaRule>)>> {
-        let Some(info) = self.shape else {
+    /// The --mesh file read, centred and scaled ([`Mesh::normalise`]), its notes said on
+    /// stderr; None without --mesh. A bad file is refused naming it.
+    pub fn load_mesh(&self) -> Result<Option<Arc<Mesh>>> {
+        let Some(path) = &self.mesh else {
             return Ok(None);
         };
-        let rules = curved::parse_rules(&self.geometric_aa)?;
-        let shape = Shape {
-            info,
-            tile: cam.tile,
-            radius: self.radius,
-            height: self.shape_height,
-            tube: self.tube,
-            tiles_u: self.tiles_u,
-            tiles_v: self.tiles_v,
-            mesh: None,
+        let t = Instant::now();
+        let mut m = Mesh::load(path)?;
+        m.normalise();
+        eprintln!(
+            "{}: {} triangles, {} vertices ({:.2} s)",
+            path.display(),
+            m.triangle_count(),
+            m.vertex_count(),
+            t.elapsed().as_secs_f64()
+        );
+        for n in &m.notes {
+            eprintln!("  {n}");
+        }
+        Ok(Some(Arc::new(m)))
+    }
+
+    /// The shape and the view of `cam`, checked; None for today's plane (no --shape nor
+    /// --mesh, or --shape plane without rules). `mesh`: [`ShapeArgs::load_mesh`]'s.
+    pub fn view(
+        &self,
+        cam: Perspective,
+        mesh: Option<Arc<Mesh>>,
+    ) -> Result<Option<(ShapeView, Vec<&'static GsaaRule>)>> {
+        let shape = match (self.shape, mesh) {
+            (_, Some(m)) => Shape::mesh(m),
+            (Some(info), None) => Shape {
+                info,
+                tile: cam.tile,
+                radius: self.radius,
+                height: self.shape_height,
+                tube: self.tube,
+                tiles_u: self.tiles_u,
+                tiles_v: self.tiles_v,
+                mesh: None,
+            },
+            (None, None) => return Ok(None),
         };
+        let rules = curved::parse_rules(&self.geometric_aa)?;
         let mut cam = cam;
         if !shape.is_plane() {
             // The camera looks at the shape's centre.
@@ -102,6 +147,39 @@ impl ShapeArgs {
         view.validate()?;
         Ok(Some((view, rules)))
     }
+}
+
+/// The surface `render` draws: --map's, or without it the --mesh's own normal texture
+/// (the texture's file, or the mesh's, among the inputs that are never overwritten).
+pub fn load_surface_or_mesh_texture(
+    map: &MapArgs,
+    mesh: Option<&Mesh>,
+) -> Result<(Surface, Vec<PathBuf>)> {
+    let mut inputs: Vec<PathBuf> = mesh.map(|m| m.path.clone()).into_iter().collect();
+    if !map.map.is_empty() {
+        let (s, i) = load_surface(map)?;
+        inputs.extend(i);
+        return Ok((s, inputs));
+    }
+    let Some(m) = mesh else {
+        bail!(
+            "--map is needed (a normal map file or builtin:NAME), or --mesh with a normal texture of its own"
+        );
+    };
+    let Some(tex) = &m.normal_texture else {
+        bail!(
+            "{}: its material has no normal texture; give the map with --map",
+            m.path.display()
+        );
+    };
+    let surface = tex.open(&m.path)?;
+    eprintln!(
+        "the map: {}'s own normal texture, {}",
+        m.path.display(),
+        tex.label(&m.path).display()
+    );
+    inputs.push(tex.label(&m.path));
+    Ok((surface, inputs))
 }
 
 /// What `render --shape` reads of `render`'s flags.
@@ -351,16 +429,7 @@ pub fn render_shape(
     let mut report_json = json!({
         "view": "perspective",
         "camera": view.cam,
-        "shape": {
-            "id": view.shape.info.id,
-            "radius": view.shape.radius,
-            "height": view.shape.height,
-            "tube": view.shape.tube,
-            "tiles_u": view.shape.tiles_u,
-            "tiles_v": view.shape.tiles_v(prepared.map.width, prepared.map.height),
-            "pole_margin_deg": view.pole_deg,
-            "normal_derivative": view.dn.name(),
-        },
+        "shape": shape_json(&view, &prepared),
         "figures": figures_json(&main),
         "geometric_aa_rules": rules.iter().map(|g| json!({
             "id": g.id, "name": g.name, "source": g.source, "formula": g.formula,
@@ -379,7 +448,7 @@ pub fn render_shape(
     write_json(&r.out.join("report.json"), &report_json)?;
     println!(
         "{} on the {}: reference {} spp, geometric part {:.4}, {} pixels counted",
-        r.map.map,
+        prepared.map.report.source,
         view.shape.info.name,
         main.reference.spp,
         main.geometric.rel_rmse,
@@ -393,6 +462,40 @@ pub fn render_shape(
     eprintln!("wrote {}", r.out.display());
     let _ = r.methods;
     Ok(())
+}
+
+/// report.json's shape: its id and settings (a mesh's file and placement instead of
+/// radii and tiles).
+fn shape_json(view: &ShapeView, prepared: &Prepared) -> Value {
+    let sh = &view.shape;
+    let mut v = match &sh.mesh {
+        Some(m) => json!({ "id": sh.info.id, "mesh": mesh_json(m) }),
+        None => json!({
+            "id": sh.info.id,
+            "radius": sh.radius,
+            "height": sh.height,
+            "tube": sh.tube,
+            "tiles_u": sh.tiles_u,
+            "tiles_v": sh.tiles_v(prepared.map.width, prepared.map.height),
+        }),
+    };
+    v["pole_margin_deg"] = json!(view.pole_deg);
+    v["normal_derivative"] = json!(view.dn.name());
+    v
+}
+
+/// report.json's account of a mesh: its file, size, placement, notes and normal texture.
+fn mesh_json(m: &Mesh) -> Value {
+    let (centre, scale) = m.placement().unwrap_or((glam::Vec3::ZERO, 1.0));
+    json!({
+        "file": m.path.display().to_string(),
+        "triangles": m.triangle_count(),
+        "vertices": m.vertex_count(),
+        "centre": centre.to_array(),
+        "scale": scale,
+        "notes": m.notes,
+        "normal_texture": m.normal_texture.as_ref().map(|t| t.label(&m.path).display().to_string()),
+    })
 }
 
 /// The rules' total errors, a row a method.

@@ -63,6 +63,7 @@ mod bvh;
 pub mod info;
 mod load;
 mod tangents;
+mod texture;
 
 use std::path::{Path, PathBuf};
 
@@ -239,6 +240,12 @@ impl MeshSurface {
     }
 }
 
+/// glTF's axes to the shapes': (x, y, z) -> (x, -z, y) (+Y up becomes +Z up, the
+/// front +Z becomes -y, towards the camera at azimuth 0).
+pub fn y_up_to_z_up(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, -v.z, v.y)
+}
+
 /// The barycentrics of p projected onto the plane of triangle `c`.
 fn barycentrics(c: [Vec3; 3], p: Vec3) -> Vec3 {
     let (e1, e2) = (c[1] - c[0], c[2] - c[0]);
@@ -291,12 +298,15 @@ impl Mesh {
         }
     }
 
-    /// The mesh moved and scaled into the shapes' frame: its box's centre at the origin
-    /// (the camera's target) and its farthest vertex at distance 1 from there (the
-    /// sphere's default radius), so that one `--distance` frames a mesh as it frames the
-    /// sphere. Texcoords, normals and tangents are unchanged (a uniform scale and a
-    /// translation turn no direction), and so is every texel a ray meets. Returns the
-    /// centre and the scale applied (world = centre + local / scale).
+    /// The mesh placed in the shapes' frame: its box's centre at the origin (the
+    /// camera's target), its farthest vertex at distance 1 from there (the sphere's
+    /// default radius), so that one `--distance` frames a mesh as it frames the sphere,
+    /// and turned from glTF's axes (+Y up, the asset's front towards +Z) to the shapes'
+    /// (+Z up; the camera at azimuth 0 looks along +y, so the front goes to -y):
+    /// (x, y, z) -> (x, -z, y), a rotation, as Blender's importer turns it. Normals and
+    /// tangents turn with it (w is kept: a rotation mirrors nothing); texcoords are
+    /// unchanged, and so is every texel a ray meets. Returns the centre (in glTF's axes)
+    /// and the scale applied: p = Y_UP_TO_Z_UP (p_gltf - centre) scale.
     pub fn normalise(&mut self) -> (Vec3, f32) {
         let (lo, hi) = self
             .positions
@@ -316,7 +326,13 @@ impl Mesh {
             1.0
         };
         for p in &mut self.positions {
-            *p = (*p - centre) * scale;
+            *p = y_up_to_z_up((*p - centre) * scale);
+        }
+        for n in &mut self.normals {
+            *n = y_up_to_z_up(*n);
+        }
+        for t in &mut self.tangents {
+            *t = y_up_to_z_up(t.truncate()).extend(t.w);
         }
         let boxes: Vec<(Vec3, Vec3)> = self
             .tris

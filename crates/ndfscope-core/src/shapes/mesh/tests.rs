@@ -447,10 +447,11 @@ fn mikktspace_tangents_follow_the_texcoords_on_gltf_top_left_origin() {
     check_mikktspace(Vec2::new, -1.0, |e, n| (e, -n), "mikk-mirror-y");
 }
 
-/// `normalise` puts the box's centre at the origin and the farthest vertex at 1, moves
-/// every hit with it (a ray moved and scaled the same way meets the same triangle at the
-/// same barycentrics, with the same normal and texcoords), and the rebuilt BVH still
-/// finds the brute-force nearest hit.
+/// `normalise` puts the box's centre at the origin and the farthest vertex at 1, turns
+/// glTF's +Y up to +Z (and its front +Z to -y), moves every hit with it (a ray moved,
+/// scaled and turned the same way meets the same triangle at the same barycentrics,
+/// with the normal turned and the same texcoords), and the rebuilt BVH still finds the
+/// brute-force nearest hit.
 #[test]
 fn normalise_centres_and_scales_and_keeps_the_hits() {
     let p = uv_sphere(32, 16, 3.0, equirect);
@@ -487,13 +488,30 @@ fn normalise_centres_and_scales_and_keeps_the_hits() {
         .collect();
     let (n, hits) = compare(&after, rays.iter().copied());
     assert!(hits > n / 3, "{hits} of {n}");
+    // The inverse turn: (x, y, z) -> (x, z, -y).
+    let back = |v: Vec3| Vec3::new(v.x, v.z, -v.y);
+    assert_eq!(
+        back(super::y_up_to_z_up(Vec3::new(1.0, 2.0, 3.0))),
+        Vec3::new(1.0, 2.0, 3.0)
+    );
+    assert_eq!(super::y_up_to_z_up(Vec3::Y), Vec3::Z, "glTF's up is +z");
+    assert_eq!(
+        super::y_up_to_z_up(Vec3::Z),
+        -Vec3::Y,
+        "glTF's front faces -y"
+    );
     for (o, d) in rays {
-        let (Some(a), Some(b)) = (before.nearest(c + o / s, d), after.nearest(o, d)) else {
+        let (Some(a), Some(b)) = (
+            before.nearest(c + back(o) / s, back(d)),
+            after.nearest(o, d),
+        ) else {
             continue;
         };
         assert_eq!(a.tri, b.tri);
         assert!((a.b - b.b).abs().max_element() < 1e-3, "{} {}", a.b, b.b);
         let (sa, sb) = (before.surface(&a), after.surface(&b));
-        assert!((sa.point.n - sb.point.n).length() < 1e-4 && (sa.tc - sb.tc).length() < 1e-4);
+        assert!((super::y_up_to_z_up(sa.point.n) - sb.point.n).length() < 1e-4);
+        assert!((super::y_up_to_z_up(sa.point.t) - sb.point.t).length() < 1e-4);
+        assert!((sa.tc - sb.tc).length() < 1e-4);
     }
 }
