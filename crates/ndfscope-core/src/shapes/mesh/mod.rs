@@ -1,7 +1,8 @@
 //! A triangle mesh read from glTF 2.0 (MATH.md, "Curved surfaces and geometric specular
 //! antialiasing": "mesh (glTF 2.0)"): the triangles of every primitive under their node
-//! transforms, a BVH over them (SAH), the nearest hit by a watertight ray/triangle test
-//! and the surface there with what the ray differentials need. Uses: error, shapes.
+//! transforms, a BVH over them (the `obvhs` crate's BVH2), the nearest hit by a
+//! watertight ray/triangle test and the surface there with what the ray differentials
+//! need. Uses: error, shapes.
 //!
 //! Loading ([`Mesh::load`], [`Mesh::from_bytes`]; `load.rs`):
 //! - .gltf (its buffers in .bin files beside it or in `data:` URIs) and .glb, found by
@@ -41,8 +42,9 @@
 //!
 //! Intersection ([`Mesh::intersect`]): the nearest t > 0 over both faces of every
 //! triangle (Woop, Benthin & Wald 2013's watertight test, its edge functions redone in
-//! f64 where one is 0, in a BVH with conservative boxes); a hit whose triangle's own
-//! counter-clockwise normal N_tri has N_tri.d >= 0 is culled (the ray sees the inside),
+//! f64 where one is 0, in obvhs's BVH over boxes widened by a few ulps); a hit whose
+//! triangle's own counter-clockwise normal N_tri has N_tri.d >= 0 is culled (the ray
+//! sees the inside),
 //! as the analytic shapes' [`Intersection::Culled`](super::Intersection).
 //!
 //! Surface ([`Mesh::surface`], [`MeshSurface`]) at barycentrics b: N = normalize(sum b_i

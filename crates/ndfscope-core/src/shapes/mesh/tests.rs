@@ -108,7 +108,9 @@ fn the_bvh_finds_the_brute_force_nearest_hit_in_a_triangle_soup() {
     p.texcoords = Some(pos.iter().map(|q| q.truncate()).collect());
     p.positions = pos;
     let m = load_embedded(&TestGltf::single(p), "soup").unwrap();
-    assert!(m.bvh.depth() < 64, "depth {}", m.bvh.depth());
+    // 500 coincident triangles make a deep tree: its traversal stack is as deep.
+    let (depth, stack) = m.bvh.depth();
+    assert!(stack > depth, "depth {depth}, stack {stack}");
     let rays = (0..5000).map(|_| {
         let o = unit(&mut rng) * 3.0;
         let t = Vec3::new(
