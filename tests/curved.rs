@@ -169,8 +169,8 @@ fn the_plane_through_the_shapes_path_is_todays_render() {
     }
 }
 
-/// A glTF file of a UV sphere (radius 2 about (3, 0, 1), `nu` x `nv` quads, normals,
-/// texcoords (2 s, 1 - t)) in `dir`, its material's normal texture `texture` (a URI
+/// A glTF file of a UV sphere (radius 2 about (3, 0, 1), its poles on glTF's up axis
+/// +Y, `nu` x `nv` quads, normals, texcoords (2 s, 1 - t)) in `dir`, its material's normal texture `texture` (a URI
 /// beside it) if given, its buffer embedded as base64.
 fn write_sphere_gltf(dir: &Path, name: &str, texture: Option<&str>) -> PathBuf {
     let (nu, nv) = (24usize, 12usize);
@@ -179,7 +179,9 @@ fn write_sphere_gltf(dir: &Path, name: &str, texture: Option<&str>) -> PathBuf {
         for i in 0..=nu {
             let (s, t) = (i as f32 / nu as f32, j as f32 / nv as f32);
             let (ph, th) = (std::f32::consts::TAU * s, std::f32::consts::PI * (t - 0.5));
-            let n = [th.cos() * ph.cos(), th.cos() * ph.sin(), th.sin()];
+            // glTF's axes (+Y up): ndfscope's (cos th cos ph, cos th sin ph, sin th)
+            // once the loader turns +Y up to +Z.
+            let n = [th.cos() * ph.cos(), th.sin(), -th.cos() * ph.sin()];
             pos.extend([3.0 + 2.0 * n[0], 2.0 * n[1], 1.0 + 2.0 * n[2]]);
             nrm.extend(n);
             uv.extend([2.0 * s, 1.0 - t]);
@@ -412,6 +414,17 @@ fn bad_meshes_are_refused_naming_the_file() {
             "absent.glb",
         ),
         (vec![], "--map is needed"),
+        (
+            vec![
+                "--mesh",
+                good.to_str().unwrap(),
+                "--map",
+                "builtin:flat@16x16",
+                "--renderer",
+                "gpu",
+            ],
+            "--mesh does not take --renderer gpu",
+        ),
     ] {
         let mut all = vec!["render", "--size", "16x8"];
         all.extend(args.iter().copied());

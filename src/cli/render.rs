@@ -189,9 +189,13 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             (a.converge.is_some(), "--converge"),
         ];
         if let Some((_, flag)) = other.iter().find(|(on, _)| *on) {
+            let what = if view.shape.is_mesh() {
+                "--mesh".to_string()
+            } else {
+                format!("--shape {}", view.shape.info.id)
+            };
             bail!(
-                "--shape {} does not take {flag} (shadows, environments and camera paths are on the plane; the shapes render on the CPU)",
-                view.shape.info.id
+                "{what} does not take {flag} (shadows, environments and camera paths are on the plane; the shapes and meshes render on the CPU)"
             );
         }
         let run = super::shape::ShapeRun {
