@@ -242,6 +242,18 @@ impl MeshSurface {
     }
 }
 
+/// The BVH over the triangles' boxes.
+fn build_bvh(positions: &[Vec3], tris: &[[u32; 3]]) -> bvh::Bvh {
+    let boxes: Vec<(Vec3, Vec3)> = tris
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            (a.min(b).min(c), a.max(b).max(c))
+        })
+        .collect();
+    bvh::Bvh::build(&boxes)
+}
+
 /// glTF's axes to the shapes': (x, y, z) -> (x, -z, y) (+Y up becomes +Z up, the
 /// front +Z becomes -y, towards the camera at azimuth 0).
 pub fn y_up_to_z_up(v: Vec3) -> Vec3 {
@@ -277,15 +289,7 @@ impl Mesh {
     }
 
     fn from_parts(path: &Path, d: load::Loaded) -> Mesh {
-        let boxes: Vec<(Vec3, Vec3)> = d
-            .tris
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| d.positions[i as usize]);
-                (a.min(b).min(c), a.max(b).max(c))
-            })
-            .collect();
-        let bvh = bvh::Bvh::build(&boxes);
+        let bvh = build_bvh(&d.positions, &d.tris);
         Mesh {
             path: path.to_path_buf(),
             positions: d.positions,
@@ -336,15 +340,7 @@ impl Mesh {
         for t in &mut self.tangents {
             *t = y_up_to_z_up(t.truncate()).extend(t.w);
         }
-        let boxes: Vec<(Vec3, Vec3)> = self
-            .tris
-            .iter()
-            .map(|t| {
-                let [a, b, c] = t.map(|i| self.positions[i as usize]);
-                (a.min(b).min(c), a.max(b).max(c))
-            })
-            .collect();
-        self.bvh = bvh::Bvh::build(&boxes);
+        self.bvh = build_bvh(&self.positions, &self.tris);
         self.placed = Some((centre, scale));
         (centre, scale)
     }
