@@ -185,6 +185,12 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         "repaired     {} invalid (NaN, infinite, zero) -> (0,0,1), {} back-facing -> n.z = 1e-3",
         r.repaired_invalid, r.repaired_back_facing
     );
+    if r.height_strength.is_some() || r.repaired_heights > 0 {
+        println!(
+            "             {} height(s) not finite (NaN, infinite) -> the mean height",
+            r.repaired_heights
+        );
+    }
     if surface.albedo.is_some() {
         println!("colour map   yes (built in)");
     }

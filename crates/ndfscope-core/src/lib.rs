@@ -33,6 +33,8 @@ pub mod rules;
 pub mod methods;
 // Heights, horizons, shadow maps and VIS_METHODS.
 pub mod shadows;
+// Parallax and masking towards the viewer: the point a ray from the eye sees.
+pub mod parallax;
 // The surfaces a map is put on: plane, sphere, cylinder, torus.
 pub mod shapes;
 // Views, the exact ground truth and the CPU renderer.

@@ -12,8 +12,8 @@ use super::{Convention, MapReport, NormalMap};
 /// n = normalize(-dh/dx, -dh/dy, 1) with central differences that wrap at the borders
 /// (textures tile). x grows with the column; y grows UP the image, so dh/dy is the
 /// derivative towards row 0: (h[row - 1] - h[row + 1]) / 2. The result is an OpenGL
-/// (+Y) map. A constant field gives flat normals; non-finite heights count as the
-/// lowest height.
+/// (+Y) map. A constant field gives flat normals; non-finite heights take the mean of
+/// the finite ones ([`scaled_heights`]), counted in the report's `repaired_heights`.
 ///
 /// Panics if `h.len() != width * height` (a caller's mistake, not a file's).
 pub fn height_to_normals(
@@ -47,6 +47,7 @@ pub fn height_to_normals(
         convention: Some(Convention::OpenGl),
         height_strength: Some(strength),
         depth,
+        repaired_heights: non_finite_heights(h),
         ..Default::default()
     };
     let normals = super::load::repair_all(normals, &mut report);
@@ -61,7 +62,14 @@ pub fn height_to_normals(
 
 /// The heights of a height map in texel units, as MATH.md scales them: t =
 /// (h - min) / (max - min) over the finite values (0 where the range is 0), 1 - t for a
-/// depth map, times `strength`; a non-finite height counts as the lowest.
+/// depth map, times `strength`.
+///
+/// A non-finite height (NaN or infinite: a hole in a float map) is repaired, and counted
+/// by [`non_finite_heights`] (the report's `repaired_heights`): it takes the mean of the
+/// finite heights, so that a hole sits on the surface's mean plane (the base plane of
+/// MATH.md's "Parallax and masking", which the repair leaves where it was) rather than
+/// at its lowest point, a pit that would cast and receive shadows and bend the normals
+/// around it. A map with no finite height is flat (every t = 0).
 pub fn scaled_heights(h: &[f32], strength: f32, depth: bool) -> Vec<f32> {
     let (min, max) = h
         .par_iter()
@@ -80,15 +88,43 @@ pub fn scaled_heights(h: &[f32], strength: f32, depth: bool) -> Vec<f32> {
     } else {
         0.0
     };
+    // The mean of the finite heights, as t (in [0, 1]: the mean lies in the range),
+    // summed in chunks of a fixed size so that it does not depend on the threads.
+    let fill = if non_finite_heights(h) > 0 {
+        let parts: Vec<(f64, usize)> = h
+            .par_chunks(4096)
+            .map(|c| {
+                c.iter()
+                    .filter(|v| v.is_finite())
+                    .fold((0.0, 0), |(s, n), &v| (s + v as f64, n + 1))
+            })
+            .collect();
+        let (sum, count) = parts
+            .iter()
+            .fold((0.0f64, 0usize), |a, b| (a.0 + b.0, a.1 + b.1));
+        if count > 0 {
+            (((sum / count as f64) as f32 - min) * inv_range).clamp(0.0, 1.0)
+        } else {
+            0.0
+        }
+    } else {
+        0.0
+    };
     // Scaled heights: s * t with t = (h - min) / (max - min), or s * (1 - t) for depth.
     h.par_iter()
         .map(|&v| {
             let t = if v.is_finite() {
                 (v - min) * inv_range
             } else {
-                0.0
+                fill
             };
             strength * if depth { 1.0 - t } else { t }
         })
         .collect()
+}
+
+/// How many heights of a height map are not finite (NaN or infinite): the ones
+/// [`scaled_heights`] repairs, reported as the map's `repaired_heights`.
+pub fn non_finite_heights(h: &[f32]) -> usize {
+    h.par_iter().filter(|v| !v.is_finite()).count()
 }

@@ -511,6 +511,55 @@ mod tests {
         assert_eq!(report.repaired_back_facing, serial.repaired_back_facing);
     }
 
+    /// A float height map (one-channel OpenEXR, 32x24) with 100 NaN and infinite
+    /// texels loads with 100 repaired heights (no longer "repaired 0", counted as the
+    /// lowest): its normals are finite, none of them repaired, and the holes take the
+    /// mean of the finite heights.
+    #[test]
+    fn non_finite_heights_are_repaired_and_counted() {
+        use exr::prelude::*;
+        let (w, h) = (32usize, 24usize);
+        let holes = |i: usize| i % 7 == 3 && i < 700;
+        let values: Vec<f32> = (0..w * h)
+            .map(|i| match (holes(i), i % 3) {
+                (true, 0) => f32::INFINITY,
+                (true, 1) => f32::NEG_INFINITY,
+                (true, _) => f32::NAN,
+                _ => ((i % w) as f32 * 0.3).sin() + (i / w) as f32 * 0.05,
+            })
+            .collect();
+        assert_eq!((0..w * h).filter(|&i| holes(i)).count(), 100);
+        let list: SmallVec<[AnyChannel<FlatSamples>; 4]> =
+            SmallVec::from_vec(vec![AnyChannel::new("Y", FlatSamples::F32(values.clone()))]);
+        let layer = Layer::new(
+            (w, h),
+            LayerAttributes::default(),
+            Encoding::SMALL_LOSSLESS,
+            AnyChannels::sort(list),
+        );
+        let mut bytes = Vec::new();
+        Image::from_layer(layer)
+            .write()
+            .to_buffered(Cursor::new(&mut bytes))
+            .unwrap();
+        let opts = LoadOptions {
+            height_strength: Some(4.0),
+            ..Default::default()
+        };
+        let map = load_normal_map_from_bytes(Path::new("holes.exr"), &bytes, &opts).unwrap();
+        assert_eq!(map.report.repaired_heights, 100);
+        assert_eq!(map.report.repaired_invalid, 0);
+        assert!(map.normals.iter().all(|n| n.is_finite() && n.z > 0.0));
+        // The heights the shadows and the parallax read: finite, the holes at the mean.
+        let hs = super::super::scaled_heights(&values, 4.0, false);
+        assert!(hs.iter().all(|v| v.is_finite()));
+        let finite: Vec<f32> = (0..w * h).filter(|&i| !holes(i)).map(|i| hs[i]).collect();
+        let mean = finite.iter().sum::<f32>() / finite.len() as f32;
+        let hole = hs[3];
+        assert!((hole - mean).abs() < 1e-4, "{hole} vs {mean}");
+        assert_eq!(super::super::non_finite_heights(&values), 100);
+    }
+
     #[test]
     fn normals_are_made_ready_from_png_and_jpeg_headers_only() {
         let rgb =

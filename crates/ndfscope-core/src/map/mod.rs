@@ -28,7 +28,7 @@ pub mod roughness;
 
 pub(crate) use convention::guess_convention_of;
 pub use convention::{guess_convention, guess_convention_as_stored};
-pub use height::{height_to_normals, scaled_heights};
+pub use height::{height_to_normals, non_finite_heights, scaled_heights};
 pub use load::{
     LoadOptions, MAX_SIDE, MAX_TEXELS, load_color_map, load_height_values, load_normal_map,
 };
@@ -109,6 +109,9 @@ pub struct MapReport {
     pub height_strength: Option<f32>,
     /// The height map was read as a depth map (1 - h).
     pub depth: bool,
+    /// Non-finite heights (NaN, infinite) of a height map, given the mean of the finite
+    /// heights before the normals were made ([`scaled_heights`]); 0 for a normal map.
+    pub repaired_heights: usize,
 }
 
 impl NormalMap {
