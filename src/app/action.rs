@@ -12,6 +12,10 @@ pub enum Action {
     /// Load a file with the current options (open dialog, drop, recent list).
     OpenPath(PathBuf),
     OpenDialog,
+    /// Choose a glTF mesh for the perspective view's shape (a file dialog).
+    OpenMeshDialog,
+    /// Open the shown mesh's own normal texture as the map.
+    UseMeshTexture,
     /// Choose a colour map for the current map file (a file dialog).
     PickColourMap,
     /// Choose a roughness map for the current map file (a file dialog).

@@ -88,7 +88,13 @@ fn reset(app: &mut NdfApp) {
     app.settings.shading.kd = d.kd;
     app.settings.shading.ks = d.ks;
     lobe(app, d.lobe, d.roughness);
-    app.settings.shape = ShapeSettings::default();
+    // (The mesh read, if any, stays for View > Shape.)
+    let sh = &mut app.settings.shape;
+    *sh = ShapeSettings {
+        mesh: sh.mesh.take(),
+        loaded: sh.loaded.take(),
+        ..ShapeSettings::default()
+    };
 }
 
 /// The steps, in the order of the argument.

@@ -16,7 +16,7 @@
 //! open in the dock beside the panes (panels/dock.rs). The background work and its results
 //! live in `Work` (work.rs) and jobs/. `NdfApp` composes them: it holds the settings,
 //! runs the frame loop, handles the shortcuts, and carries out the actions that a part
-//! asks for but cannot do alone (open a map, re-bake, save, select a texel).
+//! asks for but cannot do alone (open a map or a mesh, re-bake, save, select a texel).
 
 mod action;
 mod jobs;
@@ -67,6 +67,8 @@ pub struct NdfApp {
     pub playback: panels::motion::Playback,
     /// Which windows are open in the dock beside the panes, and in what order.
     pub dock: Dock,
+    /// The glTF mesh being read for the shape (View > Shape > Mesh (glTF)…).
+    pub mesh: jobs::mesh::MeshLoading,
     /// The wgpu renderer of the panes, when eframe's device can run it.
     pub gpu: Option<panes::gpu::GpuPanes>,
     /// Said with the first map's summary (the shipped map is missing).
@@ -103,6 +105,7 @@ impl NdfApp {
             lessons: Default::default(),
             playback: Default::default(),
             dock: Default::default(),
+            mesh: jobs::mesh::MeshLoading::new(ctx),
             gpu: None,
             start_note: None,
             budget_seconds: ndfscope_core::measure::budget::BUDGET_SECONDS,
@@ -117,6 +120,11 @@ impl NdfApp {
             app.start_note = Some(note);
         }
         app.open_spec(spec);
+        // The mesh shown when the app last closed: read again (the plane meanwhile).
+        if let Some(p) = panels::shape::mesh_to_restore(&mut app.settings) {
+            app.status.set(panels::shape::reading_mesh(&p), false);
+            app.mesh.read(&p, true);
+        }
         app
     }
 
@@ -156,14 +164,18 @@ impl NdfApp {
     pub fn open_spec(&mut self, spec: MapSpec) {
         self.work.open(
             spec,
+            self.settings.loaded_mesh().cloned(),
             &self.settings.methods,
             Base::of(&self.settings.shading),
         );
     }
 
     /// A file chosen in the open dialog, dropped on the window or picked from the
-    /// recent list: the same path for all three.
+    /// recent list: the same path for all three (a glTF file is the shape's mesh).
     pub fn open_path(&mut self, path: &Path) {
+        if jobs::mesh::is_mesh_file(path) {
+            return self.open_mesh_path(path);
+        }
         let spec = self.spec_of_path(path);
         self.open_spec(spec);
     }
@@ -225,6 +237,7 @@ impl NdfApp {
             || self.colour.busy()
             || self.env.busy()
             || self.shimmer.busy()
+            || self.mesh.busy()
             || self.panes.pending.click.is_some()
     }
 
@@ -291,11 +304,50 @@ impl NdfApp {
         }
     }
 
+    /// View > Shape > Mesh (glTF)…: the native dialog for a glTF file.
+    pub fn open_mesh_dialog(&mut self) {
+        match panels::shape::pick_mesh() {
+            Some(p) => self.open_mesh_path(&p),
+            None => self.status.set(panels::shape::NO_MESH_CHOSEN, false),
+        }
+    }
+
+    /// Start reading a glTF file (the dialog's choice, a dropped file) as the shape's
+    /// mesh: what is shown stays until it is read, and for good if it cannot be.
+    pub fn open_mesh_path(&mut self, path: &Path) {
+        self.status.set(panels::shape::reading_mesh(path), false);
+        self.mesh.read(path, false);
+    }
+
+    /// A mesh is read (it is the shape now, maybe with its own texture as the map), or
+    /// could not be.
+    fn on_mesh(&mut self, read: jobs::mesh::MeshRead) {
+        let map = self.work.loading().unwrap_or(&self.settings.map).clone();
+        let out = panels::shape::mesh_read(&mut self.settings, read, &map);
+        if out.shown {
+            self.inspector.selection = None;
+        }
+        self.status.set(out.text, out.error);
+        if let Some(spec) = out.open {
+            self.open_spec(spec);
+        }
+    }
+
+    /// The shown mesh's own normal texture as the map (the side panel's button).
+    pub fn use_mesh_texture(&mut self) {
+        match panels::shape::mesh_texture(&self.settings) {
+            Ok(spec) => self.open_spec(spec),
+            Err(text) => self.status.set(text, false),
+        }
+    }
+
     pub fn apply(&mut self, action: Action) {
         match action {
             Action::Open(spec) => self.open_spec(spec),
             Action::OpenPath(p) => self.open_path(&p),
             Action::OpenDialog => self.open_dialog(),
+            Action::OpenMeshDialog => self.open_mesh_dialog(),
+            Action::UseMeshTexture => self.use_mesh_texture(),
             Action::PickColourMap => {
                 if let Some(p) = self.pick_image("colour map") {
                     self.settings.map.color = Some(p);
@@ -790,6 +842,9 @@ impl NdfApp {
         let ctx = ui.ctx().clone();
         for outcome in self.work.poll() {
             self.on_bake(outcome);
+        }
+        if let Some(read) = self.mesh.poll() {
+            self.on_mesh(read);
         }
         if let (Some(g), Some(l)) = (&mut self.gpu, &self.work.loaded) {
             g.sync(l);

@@ -6,8 +6,11 @@ use ndfscope_core::methods::{METHODS, MethodEntry, MethodSettings};
 use ndfscope_core::render::curved::{NormalDerivative, POLE_DEG, ShapeView};
 use ndfscope_core::render::paths::{CameraPath, PathKind};
 use ndfscope_core::rules::gsaa::{GsaaRule, gsaa_by_id};
+use ndfscope_core::shapes::mesh::{self, Mesh};
 use ndfscope_core::shapes::{Shape, shape_by_id};
 use ndfscope_core::{lobes::Lobe, lobes::Shading, render::Perspective};
+use std::path::PathBuf;
+use std::sync::Arc;
 
 /// The methods whose panes show when the app first starts (with the ground truth), as
 /// each declares (`MethodInfo::default_pane`); every method can be switched on or off.
@@ -57,6 +60,12 @@ pub fn map_or_builtin(path: &str) -> (MapSpec, Option<String>) {
         let note = format!("{path} is missing: showing {} instead", spec.spec);
         (spec, Some(note))
     }
+}
+
+/// `spec` is the map the app starts with ([`default_map`]: the shipped map, or the
+/// builtin standing in for it) with nothing added, not a map the user chose.
+pub fn is_default_map(spec: &MapSpec) -> bool {
+    spec.spec == default_map().0.spec && spec.color.is_none() && spec.roughness.is_none()
 }
 
 /// A map's path as the app shows it: relative to the current directory when the file is
@@ -212,13 +221,35 @@ impl Default for Orbit {
 /// The farthest an orbit camera may be from the shape.
 pub const ORBIT_MAX_DISTANCE: f32 = 40.0;
 
+/// A glTF mesh read and [normalised](Mesh::normalise) (its farthest vertex at distance
+/// 1 from the origin): what the mesh shape shows. Not persisted (the settings keep its
+/// file, [`ShapeSettings::mesh`]); two are equal when they are the same mesh read once.
+#[derive(Clone)]
+pub struct LoadedMesh(pub Arc<Mesh>);
+
+impl PartialEq for LoadedMesh {
+    fn eq(&self, o: &LoadedMesh) -> bool {
+        Arc::ptr_eq(&self.0, &o.0)
+    }
+}
+
+impl std::fmt::Debug for LoadedMesh {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "LoadedMesh({})", self.0.path.display())
+    }
+}
+
+/// The id of the mesh shape (not one of `SHAPES`: it needs a file).
+pub const MESH_ID: &str = mesh::info::INFO.id;
+
 /// What the perspective view puts the map on (docs/curved.md): the plane (today's view,
 /// the first one) or a shape, with its orbit camera and the geometric specular AA rules
 /// of its method panes.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default)]
 pub struct ShapeSettings {
-    /// The shape's id in `ndfscope_core::shapes::SHAPES` ("plane": today's view).
+    /// The shape's id in `ndfscope_core::shapes::SHAPES` ("plane": today's view), or
+    /// [`MESH_ID`] for the mesh of `mesh`.
     pub id: String,
     /// n_u: the map's tiles per revolution (1 to 16).
     pub tiles_u: u32,
@@ -232,6 +263,12 @@ pub struct ShapeSettings {
     pub gsaa_panes: Vec<(String, Option<String>)>,
     /// How the rules' dN/dx is taken.
     pub dn: NormalDerivative,
+    /// The glTF file of the mesh last opened (View > Shape > Mesh (glTF)…), read again
+    /// at start-up when the mesh is the shape.
+    pub mesh: Option<PathBuf>,
+    /// That mesh, once read (None while it is read, or when it could not be).
+    #[serde(skip)]
+    pub loaded: Option<LoadedMesh>,
 }
 
 impl Default for ShapeSettings {
@@ -244,6 +281,8 @@ impl Default for ShapeSettings {
             gsaa: None,
             gsaa_panes: Vec::new(),
             dn: NormalDerivative::Analytic,
+            mesh: None,
+            loaded: None,
         }
     }
 }
@@ -251,7 +290,8 @@ impl Default for ShapeSettings {
 impl ShapeSettings {
     /// Keep restored values inside what the controls allow.
     pub fn sanitize(&mut self) {
-        if shape_by_id(&self.id).is_none() {
+        let mesh = self.id == MESH_ID && (self.mesh.is_some() || self.loaded.is_some());
+        if shape_by_id(&self.id).is_none() && !mesh {
             self.id = ShapeSettings::default().id;
         }
         self.tiles_u = self.tiles_u.clamp(1, 16);
@@ -458,6 +498,10 @@ impl Settings {
         if self.view != ViewMode::Perspective {
             return None;
         }
+        if self.shape.id == MESH_ID {
+            // The mesh once it is read (the plane meanwhile).
+            return Some(Shape::mesh(self.shape.loaded.as_ref()?.0.clone()));
+        }
         let info = shape_by_id(&self.shape.id)?;
         let shape = Shape {
             tile: self.camera.tile,
@@ -466,6 +510,11 @@ impl Settings {
             ..Shape::new(info)
         };
         (!shape.is_plane()).then_some(shape)
+    }
+
+    /// The mesh read for the mesh shape, whatever shape is shown.
+    pub fn loaded_mesh(&self) -> Option<&Arc<Mesh>> {
+        self.shape.loaded.as_ref().map(|l| &l.0)
     }
 
     /// The perspective view is on a shape (not the plane).
@@ -484,8 +533,11 @@ impl Settings {
     }
 
     /// The closest the orbit camera comes: 1.2 times the farthest point of the chosen
-    /// shape from its centre (the eye stays outside it).
+    /// shape from its centre (the eye stays outside it; a mesh's is at 1, normalised).
     pub fn orbit_min_distance(&self) -> f32 {
+        if self.shape.id == MESH_ID {
+            return 1.2;
+        }
         let Some(info) = shape_by_id(&self.shape.id) else {
             return 0.1;
         };

@@ -222,7 +222,14 @@ impl Work {
 
     /// Start loading a map; the current map stays until it is read, and stays for good
     /// if the new one is refused. Its methods bake once it is there, as they are needed.
-    pub fn open(&mut self, spec: MapSpec, methods: &MethodSettings, base: Base) {
+    /// `mesh`: the shape's mesh, whose own normal texture the spec may name.
+    pub fn open(
+        &mut self,
+        spec: MapSpec,
+        mesh: Option<Arc<ndfscope_core::shapes::mesh::Mesh>>,
+        methods: &MethodSettings,
+        base: Base,
+    ) {
         self.loading = Some(Loading {
             spec: spec.clone(),
             settings: methods.clone(),
@@ -230,6 +237,7 @@ impl Work {
         });
         self.loader.submit(LoadRequest {
             spec,
+            mesh,
             progress: self.load_progress.clone(),
         });
     }

@@ -103,13 +103,17 @@ pub struct LoadedMap {
 
 pub struct LoadRequest {
     pub spec: MapSpec,
+    /// The mesh read for the shape: where the spec names its own normal texture, the
+    /// texture is taken from it rather than from the file read again.
+    pub mesh: Option<Arc<ndfscope_core::shapes::mesh::Mesh>>,
     pub progress: Arc<Progress>,
 }
 
 /// Read and prepare a map. Err names the file and the reason.
 pub fn load(q: LoadRequest, _token: &Token) -> Option<Result<LoadedMap, String>> {
     q.progress.set(&format!("loading {}", q.spec.spec), 0.0);
-    let surface = match guarded("loading", || q.spec.open()) {
+    let open = || crate::app::jobs::mesh::open_map(&q.spec, q.mesh.as_ref());
+    let surface = match guarded("loading", open) {
         Ok(Ok(s)) => s,
         Ok(Err(e)) => return Some(Err(e.to_string())),
         Err(e) => return Some(Err(e)),
@@ -426,7 +430,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
             if cache.base.is_none() {
                 let b = guarded("footprint-matched reference", || match &q.view {
                     ViewKey::Shape(view) => {
-                        crate::app::jobs::converge::shape_view_base(&q.prepared, &q.shading, &view)
+                        crate::app::jobs::converge::shape_view_base(&q.prepared, &q.shading, view)
                     }
                     _ => crate::app::jobs::converge::view_base(&q.prepared, &q.shading, &cam),
                 });

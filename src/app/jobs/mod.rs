@@ -6,6 +6,7 @@
 pub mod compute;
 pub mod converge;
 pub mod data;
+pub mod mesh;
 pub mod shadows;
 pub mod shape;
 

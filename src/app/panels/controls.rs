@@ -157,7 +157,11 @@ fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
     }
     let mut reload = false;
     let s = &mut app.settings.map;
-    if !s.is_builtin() {
+    let mesh_texture = crate::app::jobs::mesh::mesh_of_texture(&s.spec).is_some();
+    if mesh_texture {
+        ui.weak("a glTF mesh's own normal texture (+Y up, its scale applied)");
+    }
+    if !s.is_builtin() && !mesh_texture {
         ui.horizontal(|ui| {
             ui.label("Green:");
             reload |= ui
@@ -189,6 +193,8 @@ fn map_section(panel: &mut ControlPanel, app: &mut Cx, ui: &mut egui::Ui) {
             // Re-read when a drag ends or a value is typed, not on every step of a drag.
             reload |= r.drag_stopped() || (r.changed() && !r.dragged());
         }
+    }
+    if !s.is_builtin() {
         ui.horizontal(|ui| {
             if ui.button("Colour map…").clicked() {
                 app.out.push(Action::PickColourMap);
@@ -423,7 +429,7 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
         }
         ViewMode::Perspective => {
             // The plane or a shape; a shape has its own orbit camera and settings.
-            crate::app::panels::shape::controls(ui, s);
+            crate::app::panels::shape::controls(ui, s, app.out);
             if !s.on_shape() {
                 let c = &mut s.camera;
                 ui.add(

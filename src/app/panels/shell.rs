@@ -280,7 +280,7 @@ impl Shell<'_> {
                 ui.close();
             }
         }
-        crate::app::panels::shape::menu(ui, s);
+        crate::app::panels::shape::menu(ui, s, self.out);
         if item(ui, "Coarser MIP level", Some(&SC_NEXT)) {
             self.out.push(Action::StepLevel(1));
         }

@@ -667,7 +667,7 @@ fn screen_to_texel(
             let px = (p.x - image.min.x) / image.width() * cam.width as f32;
             let py = (p.y - image.min.y) / image.height() * cam.height as f32;
             if let ViewKey::Shape(view) = &r.view {
-                return shape::texel_at(&view, &l.prepared, px, py);
+                return shape::texel_at(view, &l.prepared, px, py);
             }
             let (t, _, lod) = ndfscope_core::render::lod_at(&cam, px, py, mw, mh)?;
             let level = lod

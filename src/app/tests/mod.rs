@@ -7,6 +7,7 @@ mod colour;
 mod environment;
 mod lessons;
 mod menu;
+mod mesh;
 mod motion;
 mod perspective;
 mod shadows;
@@ -198,7 +199,7 @@ fn a_click_on_a_pane_selects_a_texel_for_the_inspector() {
 }
 
 #[derive(Debug)]
-struct Dropped(std::path::PathBuf);
+pub(super) struct Dropped(pub(super) std::path::PathBuf);
 
 impl egui::DroppedFile for Dropped {
     fn path(&self) -> &std::path::Path {

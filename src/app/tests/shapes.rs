@@ -20,7 +20,7 @@ use ndfscope_core::rules::gsaa::tokuyoshi21;
 use std::sync::Arc;
 
 /// Every pane's float image: the methods' renders and the converging reference's mean.
-fn pane_images(app: &NdfApp) -> Vec<(Source, Arc<Planes>)> {
+pub(super) fn pane_images(app: &NdfApp) -> Vec<(Source, Arc<Planes>)> {
     let r = app.work.rendered.as_ref().expect("a render");
     let mut v: Vec<(Source, Arc<Planes>)> = r
         .panes
@@ -33,7 +33,7 @@ fn pane_images(app: &NdfApp) -> Vec<(Source, Arc<Planes>)> {
 }
 
 /// The fraction of pixels brighter than a thousandth of the image's peak.
-fn lit(p: &Planes) -> f64 {
+pub(super) fn lit(p: &Planes) -> f64 {
     let peak = p.data.iter().fold(0.0f32, |m, &v| m.max(v));
     let n = p
         .data
@@ -48,7 +48,7 @@ fn lit(p: &Planes) -> f64 {
 }
 
 /// Click the menu bar's View, then its Shape, then `shape`.
-fn choose_shape(h: &mut Harness<'_, TestApp>, shape: &str) {
+pub(super) fn choose_shape(h: &mut Harness<'_, TestApp>, shape: &str) {
     h.query_all_by_label("View")
         .min_by(|a, b| a.rect().top().total_cmp(&b.rect().top()))
         .expect("the View menu")
