@@ -38,7 +38,8 @@ pub use render::{RenderArgs, render_cmd};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
-    /// Open this map in the app (a file or builtin:NAME[@WxH]) instead of the last one.
+    /// Open this map in the app (a file or builtin:NAME[@WxH]) instead of the last one; a
+    /// .gltf or .glb file opens as the mesh the map is put on (View > Shape).
     #[arg(value_name = "MAP")]
     pub map: Option<String>,
 }
