@@ -748,7 +748,9 @@ impl NdfApp {
         let timings = self.status.show_timings;
         match t {
             Tool::Cost => {
-                // (The plane's camera on a shape too: the cost curve is the plane's.)
+                // (The plane's camera on a shape too: the cost curve is the plane's, and
+                // the window says so.)
+                self.cost.on_shape = self.settings.shape().map(|s| s.info.name);
                 let s = &self.settings;
                 let camera = s.sized(s.frame_camera(), s.perspective_resolution);
                 let gpu = self

@@ -205,3 +205,36 @@ fn on_the_gpu_renderer_the_curve_is_timed_on_the_gpu() {
     assert!(text.contains("(timed on the GPU)"), "{text}");
     h.get_by_label_contains(&format!("timed on {timed_on}"));
 }
+
+/// On a shape the window says that its curve is the plane's (the camera's settings over
+/// the tiled plane), and on the plane it says nothing of the kind.
+#[test]
+fn on_a_shape_the_window_says_the_curve_is_the_planes() {
+    use ndfscope_core::lobes::Shading;
+    use ndfscope_core::render::Perspective;
+    for (shape, said) in [(Some("Sphere"), true), (None, false)] {
+        let w = CostCurveWindow {
+            open: true,
+            on_shape: shape,
+            ..Default::default()
+        };
+        let mut h = Harness::new_ui_state(
+            |ui, w: &mut CostCurveWindow| {
+                w.ui(
+                    ui,
+                    None,
+                    Shading::default(),
+                    Perspective::default(),
+                    None,
+                    60.0,
+                );
+            },
+            w,
+        );
+        h.run();
+        let found = h
+            .query_by_label_contains("Measured on the plane, not on the sphere")
+            .is_some();
+        assert_eq!(found, said, "{shape:?}");
+    }
+}

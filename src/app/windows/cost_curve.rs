@@ -275,6 +275,9 @@ pub struct CostCurveWindow {
     pub asking: Option<(Estimate, CostKey)>,
     /// The last one the user declined (said under the button until the next).
     declined: Option<Estimate>,
+    /// The shape the perspective view shows, when not the plane (the curve stays the
+    /// plane's, and the window says so).
+    pub on_shape: Option<&'static str>,
 }
 
 impl Default for CostCurveWindow {
@@ -288,6 +291,7 @@ impl Default for CostCurveWindow {
             result: None,
             asking: None,
             declined: None,
+            on_shape: None,
         }
     }
 }
@@ -463,6 +467,17 @@ impl CostCurveWindow {
              or the GPU's when it draws them), in this job (the bakes are not counted; \
              the app's other work shares the machine).",
         );
+        if let Some(shape) = self.on_shape {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!(
+                    "Measured on the plane, not on the {}: the perspective camera's \
+                     settings over the tiled plane (the shapes' figures are \
+                     `render --shape` or `render --mesh`'s, docs/curved.md).",
+                    shape.to_lowercase()
+                ),
+            );
+        }
         ui.horizontal(|ui| {
             egui::ComboBox::from_label("largest N")
                 .selected_text(format!("{} spp", self.cap))
