@@ -1,4 +1,8 @@
-//! Parallax and masking towards the viewer: the height field a ray from the eye sees, its visible point (marched and exact) and the march's texel changes. Uses: shadows.
+//! Parallax and masking towards the viewer: the height field a ray from the eye sees,
+//! its visible point (marched and exact), the march's texel changes, the texel-aligned
+//! truth with parallax and masking (A, the seen area, GT*), its split (GT^shift,
+//! GT^vis) and the perspective reference marched from the eye (P*). Uses: planes,
+//! pyramid, shadows.
 //!
 //! MATH.md, "Parallax and masking towards the viewer", "The surface and the truth": the
 //! heights H of "Shadows" (a height map's s h, or integrated from the normals:
@@ -9,6 +13,10 @@
 //! [`march()`] (samples Delta = 1/2 texel of travel apart, then bisection)
 //! and exactly by [`exact`] (the cells its ground track crosses, the
 //! first root of each cell's quadratic), the reference the march is tested against.
+//! From them, "Texel-aligned view, distant viewer" and "Seen area of texel": A(x, x'),
+//! the seen area and GT*_k = `R_k[q]` ([`truth`]); "The split (texel-aligned, from
+//! A)": GT^shift_k, GT^vis_k and their figures ([`split`](mod@split)); "Perspective":
+//! P* beside P, and P* - P per sample ([`perspective`]).
 //!
 //! Coordinates: a point of the tile is written in level-0 texels on the image, (column,
 //! row), texel (c, r) the square [c, c + 1) x [r, r + 1) with its height at its centre
@@ -17,9 +25,16 @@
 //! (d.x, -d.y) on the image. Heights are in the same texel units.
 
 pub mod march;
+pub mod perspective;
+pub mod split;
+pub mod truth;
 
 #[cfg(test)]
+mod perspective_tests;
+#[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod truth_tests;
 
 use glam::{DVec2, DVec3, Vec3};
 
@@ -29,6 +44,9 @@ pub use march::{
     DEFAULT_BISECTIONS, DEFAULT_DELTA, FINE_DELTA, Hit, MarchSettings, exact, march, min_clearance,
     ray_origins, texel_change_fraction,
 };
+pub use perspective::{EyeHalves, EyeSample, PixelSamples, TexelUnits, eye_halves};
+pub use split::{Split, SplitFigures, split};
+pub use truth::{CHECK_RAYS_PER_SIDE, DEFAULT_RAYS_PER_SIDE, Landing, truth_level};
 
 /// A tiled height field as the parallax reads it: heights in level-0 texel units with
 /// their mean over the tile removed (the base plane z = 0 is the mean plane), bilinear
