@@ -25,6 +25,10 @@
 //! (d.x, -d.y) on the image. Heights are in the same texel units.
 
 pub mod march;
+// Gaussian-slope masking towards the viewer: G, Lambda, Z_v, F_v, lean+mask's rho_v.
+pub mod masking;
+// Where a method reads its NDF under parallax: offset, offset-limited, pom.
+pub mod offset;
 pub mod perspective;
 pub mod split;
 pub mod truth;
