@@ -31,6 +31,8 @@ pub struct CompareArgs {
     pub shadows: ShadowArgs,
     #[command(flatten)]
     pub env: super::environment::EnvArgs,
+    #[command(flatten)]
+    pub parallax: super::parallax::ParallaxArgs,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -51,6 +53,8 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     if a.shadows.shadows && a.env.env.is_some() {
         anyhow::bail!("--shadows and --env: shadows are cast by one light direction (--light)");
     }
+    a.parallax
+        .check(&s, a.shadows.shadows, a.env.env.is_some())?;
     let prepared = Prepared::new(surface);
     prepared.check_level(a.level)?;
     let source = a.env.read()?;
@@ -77,6 +81,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         )?;
     }
     let env = a.env.setup(source)?;
+    let parallax = a.parallax.setup(&a.map, &prepared, &s, a.force)?;
     out_dir(&a.out, &inputs)?;
     if let Some(e) = &env {
         e.write(&a.out, &inputs)?;
@@ -151,6 +156,10 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     } else {
         None
     };
+    let parallax = match &parallax {
+        Some(px) => Some(px.compare(&prepared, &s, a.level, &results, &a.out, exposure, &inputs)?),
+        None => None,
+    };
     let order: Vec<_> = std::iter::once("ground_truth")
         .chain(results.iter().map(|r| r.0))
         .collect();
@@ -171,6 +180,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             "side_by_side_order": order,
             "map": map_json(&prepared),
             "shadows": shadows,
+            "parallax": parallax,
             "color": color,
             "environment": env.as_ref().map(|e| e.json(gt_secs)),
         }),

@@ -12,6 +12,7 @@ mod info;
 mod lobe;
 mod motion;
 pub mod output;
+mod parallax;
 mod render;
 mod render_gpu;
 mod shadows;

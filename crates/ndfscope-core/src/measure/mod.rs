@@ -8,6 +8,7 @@ pub mod inspect;
 pub mod lobe_error;
 pub mod metrics;
 pub mod noisy;
+pub mod parallax;
 pub mod reference;
 pub mod shadow_figures;
 pub mod shadow_inspect;

@@ -1,0 +1,266 @@
+//! `--parallax` of `compare` (the texel-aligned view): the truth with parallax and
+//! masking towards the viewer at the command's level and view (GT*_k, MATH.md's
+//! "Parallax and masking towards the viewer"), its split, and every method against it
+//! beside today's ground truth: report.json's "parallax" block, a table on stdout and
+//! GT*_k as OUT/ground_truth_parallax.exr (and .png, at the run's exposure).
+
+use super::args::MapArgs;
+use super::output::write_radiance;
+use anyhow::{Result, bail};
+use clap::Args;
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::parallax::{Relief, march_seconds, straight_down, texel_aligned};
+use ndfscope_core::parallax::{
+    DEFAULT_BISECTIONS, DEFAULT_DELTA, DEFAULT_RAYS_PER_SIDE, FINE_DELTA, MarchSettings,
+    texel_change_fraction,
+};
+use ndfscope_core::planes::Planes;
+use ndfscope_core::render::Prepared;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The file GT*_k is written to (with .exr and .png).
+const IMAGE: &str = "ground_truth_parallax";
+
+/// The most rays per side of a texel `--parallax-rays` takes.
+const MAX_RAYS_PER_SIDE: usize = 16;
+
+/// The parallax's flags (MATH.md, "Parallax and masking towards the viewer"): the
+/// truth with relief at compare's level and view, heights as the shadows read them.
+#[derive(Args, Debug, Clone)]
+pub struct ParallaxArgs {
+    /// Parallax and masking towards the viewer at --view: the truth where each ray from
+    /// the eye shades the texel it meets on the relief (GT*, written as
+    /// ground_truth_parallax.exr), its split (the base-plane floor GT vs GT*, where and
+    /// which) and every method's rel_rmse against GT* beside its rel_rmse against GT.
+    /// Heights as --shadows reads them: the height map's (--height), the one beside the
+    /// normal map, else integrated from the normals. Not yet with --shadows or --env.
+    #[arg(long)]
+    pub parallax: bool,
+    /// With --parallax: multiply the heights by this (>= 0; 0 is the base plane, where
+    /// GT* is today's GT and every figure today's).
+    #[arg(
+        long,
+        value_name = "F",
+        default_value_t = 1.0,
+        requires = "parallax",
+        allow_hyphen_values = true
+    )]
+    pub parallax_relief: f32,
+    /// With --parallax: S, the rays per side of a level-0 texel (S x S rays each), 1..=16.
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_RAYS_PER_SIDE, requires = "parallax")]
+    pub parallax_rays: usize,
+}
+
+/// What `compare --parallax` works with, made before any output: the relief and S.
+pub struct Parallax {
+    relief: Relief,
+    rays: usize,
+}
+
+impl ParallaxArgs {
+    /// Refuses in one line, before any work, values out of range and what --parallax
+    /// does not take (yet): shadows, an environment, a view not above the surface.
+    pub fn check(&self, s: &Shading, shadows: bool, env: bool) -> Result<()> {
+        if !self.parallax {
+            return Ok(());
+        }
+        if shadows {
+            bail!(
+                "--parallax and --shadows: not yet (the light's visibility at the point each \
+                 ray sees is not built); run them apart"
+            );
+        }
+        if env {
+            bail!(
+                "--parallax and --env: not yet (the truth with parallax is made under the \
+                 directional light, --light)"
+            );
+        }
+        if !(self.parallax_relief.is_finite() && self.parallax_relief >= 0.0) {
+            bail!(
+                "--parallax-relief {}: a factor >= 0 (0 is the base plane)",
+                self.parallax_relief
+            );
+        }
+        if !(1..=MAX_RAYS_PER_SIDE).contains(&self.parallax_rays) {
+            bail!(
+                "--parallax-rays {}: 1..={MAX_RAYS_PER_SIDE}",
+                self.parallax_rays
+            );
+        }
+        let v = s.v();
+        if v.z.is_nan() || v.z <= 0.0 {
+            bail!("--parallax needs a view above the surface (--view with z > 0)");
+        }
+        Ok(())
+    }
+
+    /// The relief of the map (`p` its surface) and the cost of the work said on stderr,
+    /// refused past the budget unless `force`; None without --parallax.
+    pub fn setup(
+        &self,
+        map: &MapArgs,
+        p: &Prepared,
+        s: &Shading,
+        force: bool,
+    ) -> Result<Option<Parallax>> {
+        if !self.parallax {
+            return Ok(None);
+        }
+        let spec = map.spec();
+        let relief = Relief::of_map(&spec.spec, &spec.options, &p.map, self.parallax_relief)?;
+        let (v, rays) = (s.v(), self.parallax_rays);
+        // A marches S^2 rays a texel; the texel changes march them again at Delta = 1/2
+        // and at 1/8.
+        let coarse = march_seconds(&relief.field, v, rays, &MarchSettings::default());
+        let fine = march_seconds(
+            &relief.field,
+            v,
+            rays,
+            &MarchSettings::with_delta(FINE_DELTA),
+        );
+        super::budget::check(
+            &format!(
+                "the parallax's rays ({rays} x {rays} a texel of {}x{}, marched three times)",
+                p.map.width, p.map.height
+            ),
+            2.0 * coarse + fine,
+            force,
+        )?;
+        Ok(Some(Parallax { relief, rays }))
+    }
+}
+
+impl Parallax {
+    /// The parallax at level `k` of `p` shaded by `s` (its view): writes GT*_k, prints
+    /// the figures and returns report.json's "parallax" block, with each of `results`
+    /// (the methods' level-k images, as compare made them) against GT*_k and GT_k.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compare(
+        &self,
+        p: &Prepared,
+        s: &Shading,
+        k: usize,
+        results: &[(&'static str, Planes, f64, f64)],
+        out: &Path,
+        exposure: f32,
+        inputs: &[PathBuf],
+    ) -> Result<Value> {
+        let started = Instant::now();
+        let (field, heights) = (&self.relief.field, &self.relief.heights);
+        let v = s.v();
+        let down = straight_down(v);
+        let t = texel_aligned(p, s, field, k, self.rays);
+        let changes_started = Instant::now();
+        let changes = if down {
+            0.0
+        } else {
+            texel_change_fraction(
+                field,
+                v,
+                self.rays,
+                &MarchSettings::default(),
+                &MarchSettings::with_delta(FINE_DELTA),
+            )
+        };
+        let changes_seconds = changes_started.elapsed().as_secs_f64();
+        let texels = p.map.width * p.map.height;
+        let rays = texels * self.rays * self.rays;
+        eprintln!(
+            "parallax: A of {}x{} texels at S = {} ({rays} rays) in {:.2} s, the march's \
+             texel changes in {changes_seconds:.2} s",
+            p.map.width, p.map.height, self.rays, t.landing_seconds
+        );
+        write_radiance(out, IMAGE, t.truth(), exposure, inputs)?;
+        let elevation = v.z.clamp(-1.0, 1.0).asin().to_degrees();
+        let f = &t.figures;
+        println!(
+            "parallax at level {k}, view elevation {elevation:.1} deg: heights {}; times {}: \
+             H_lo {:.2}, H_hi {:.2} texels",
+            heights.describe(),
+            self.relief.factor,
+            field.lo,
+            field.hi
+        );
+        if down {
+            println!(
+                "  the view looks straight down (v.z = 1): every ray lands at its own point, \
+                 so parallax and masking vanish (GT* = GT)"
+            );
+        }
+        println!(
+            "  S = {} ({rays} rays), {:.2} texels a row of A; the march's texel changes \
+             (Delta 1/2 against 1/8): {:.3}% of the rays",
+            self.rays,
+            t.landing.entries() as f64 / texels as f64,
+            100.0 * changes
+        );
+        println!(
+            "  floor (GT vs GT*) {:.4}; where (GT vs GT^shift) {:.4}, which (GT vs GT^vis) \
+             {:.4}; GT^shift vs GT* {:.4}, GT^vis vs GT* {:.4}; RMS offset {:.2} texels",
+            f.floor, f.where_only, f.which_only, f.shift_vs_truth, f.vis_vs_truth, f.rms_offset
+        );
+        println!(
+            "  seen area {:.3}..{:.3} (mean {:.3}); hidden: {:.2}% of the level-0 texels, {} \
+             of the level's {} texels wholly",
+            t.seen.min,
+            t.seen.max,
+            t.seen.mean,
+            100.0 * t.seen.hidden_fraction(),
+            f.all_hidden,
+            f.texels
+        );
+        println!("{:<12} {:>12} {:>12}", "method", "vs GT*", "vs GT");
+        let mut per = serde_json::Map::new();
+        for (id, img, ..) in results {
+            let m = t.method(img);
+            println!("{:<12} {:>12.4} {:>12.4}", id, m.rel_rmse, m.rel_rmse_vs_gt);
+            per.insert(id.to_string(), json!({ "none": m }));
+        }
+        Ok(json!({
+            "level": k,
+            "view": v.to_array(),
+            "view_elevation_deg": elevation,
+            "straight_down": down,
+            "height": {
+                "source": heights.source.label(),
+                "strength": heights.strength,
+                "residual": heights.residual,
+                "file": heights.companion.as_ref().map(|f| f.display().to_string()),
+                "relief": self.relief.factor,
+                "lo": field.lo,
+                "hi": field.hi,
+                "mean_removed": field.mean,
+            },
+            "rays_per_side": self.rays,
+            "rays": rays,
+            "march": {
+                "delta": DEFAULT_DELTA,
+                "bisections": DEFAULT_BISECTIONS,
+                "fine_delta": FINE_DELTA,
+                "texel_change_fraction": changes,
+                "sliver_bound": (!down).then(|| field.sliver_bound(v, DEFAULT_DELTA)),
+                "seconds": changes_seconds,
+            },
+            "landing": {
+                "seconds": t.landing_seconds,
+                "entries_per_texel": t.landing.entries() as f64 / texels as f64,
+            },
+            "split": f,
+            "floor_rmse": t.method(&t.gt).rmse,
+            "seen_area": {
+                "mean": t.seen.mean,
+                "min": t.seen.min,
+                "max": t.seen.max,
+                "hidden": t.seen.hidden,
+                "hidden_fraction": t.seen.hidden_fraction(),
+            },
+            "image": format!("{IMAGE}.exr"),
+            "methods": per,
+            "seconds": started.elapsed().as_secs_f64(),
+            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure). a vs b: a's relative RMSE against b",
+        }))
+    }
+}

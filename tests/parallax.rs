@@ -1,0 +1,222 @@
+//! `ndfscope compare --parallax` (MATH.md, "Parallax and masking towards the viewer"), end
+//! to end: report.json's parallax block on the bumps at a grazing view (a positive floor,
+//! every method against GT* within the triangle inequality's reach of its figure against
+//! GT, GT* written); at relief 0, on a flat map and looking straight down the floor is 0
+//! and every method's figure against GT* is today's; bad values and combinations refused
+//! in one line before any output folder is made.
+
+use ndfscope_core::export::read_exr_layers;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+#[path = "support/run.rs"]
+mod run;
+use run::{fails, ok, s};
+
+fn tmp(name: &str) -> PathBuf {
+    run::tmp("parallax", name)
+}
+
+fn report(out: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap()
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// A view of elevation 15 degrees at azimuth 30: grazing, the relief moves and hides.
+const GRAZING: &str = "0.8365,0.4830,0.2588";
+
+/// `compare --parallax` on `map` at level 2 with `extra` flags: stdout and report.json.
+fn compare(name: &str, map: &str, view: &str, extra: &[&str]) -> (String, Value, PathBuf) {
+    let out = tmp(name);
+    let mut args = vec![
+        "compare",
+        "--map",
+        map,
+        "--level",
+        "2",
+        "--view",
+        view,
+        "--kd",
+        "0.3",
+        "--parallax",
+        "--out",
+        s(&out),
+    ];
+    args.extend(extra);
+    let stdout = ok(&args);
+    let r = report(&out);
+    (stdout, r, out)
+}
+
+/// The RMSE of two images of the same size and channels, over every value.
+fn rmse(a: &Path, b: &Path) -> f64 {
+    let read = |p: &Path| read_exr_layers(p).unwrap().remove(0).1;
+    let (a, b) = (read(a), read(b));
+    assert_eq!(
+        (a.width, a.height, a.channels),
+        (b.width, b.height, b.channels)
+    );
+    let se: f64 = a
+        .data
+        .iter()
+        .zip(&b.data)
+        .map(|(x, y)| (*x as f64 - *y as f64).powi(2))
+        .sum();
+    (se / a.data.len() as f64).sqrt()
+}
+
+/// The bumps at 15 degrees: the block has the heights (integrated), S, the march's texel
+/// changes (a few in a hundred at most), the split with a positive floor, some texels
+/// hidden, the seen area averaging 1; every method of the run has its figures against
+/// GT*, finite, positive and at least what the triangle inequality leaves (|m - GT*| >=
+/// |GT - GT*| - |m - GT| in RMSE), and its figure against GT is compare's own; GT* is
+/// written, and its distance to ground_truth.exr is the floor's RMSE (within the files'
+/// rounding); stdout has the table.
+#[test]
+fn the_bumps_at_a_grazing_view_have_a_floor_and_every_method_against_the_truth() {
+    let (stdout, r, out) = compare("bumps", "builtin:bumps@64x64", GRAZING, &[]);
+    let p = &r["parallax"];
+    assert!(p.is_object(), "no parallax block: {r}");
+    assert_eq!(p["level"], 2);
+    assert_eq!(p["straight_down"], false);
+    assert_eq!(p["height"]["source"], "integrated from the normals");
+    assert!(num(&p["height"]["residual"]) >= 0.0);
+    assert_eq!(num(&p["height"]["relief"]), 1.0);
+    let (lo, hi) = (num(&p["height"]["lo"]), num(&p["height"]["hi"]));
+    assert!(lo < 0.0 && hi > 0.0, "{lo} {hi}");
+    assert_eq!(p["rays_per_side"], 4);
+    assert_eq!(p["rays"], 64 * 64 * 16);
+    let changes = num(&p["march"]["texel_change_fraction"]);
+    assert!((0.0..0.05).contains(&changes), "{changes}");
+    let split = &p["split"];
+    let floor = num(&split["floor"]);
+    assert!(floor > 0.05, "floor {floor}");
+    for k in ["where_only", "which_only", "shift_vs_truth", "vis_vs_truth"] {
+        assert!(
+            num(&split[k]).is_finite() && num(&split[k]) > 0.0,
+            "{k}: {split}"
+        );
+    }
+    assert!(num(&split["rms_offset"]) > 0.0);
+    assert_eq!(split["texels"], 16 * 16);
+    assert!(num(&p["seen_area"]["hidden"]) > 0.0);
+    assert!((num(&p["seen_area"]["mean"]) - 1.0).abs() < 1e-6);
+    assert_eq!(num(&p["seen_area"]["min"]), 0.0);
+    let floor_rmse = num(&p["floor_rmse"]);
+    let methods = r["methods"].as_object().unwrap();
+    assert!(methods.len() >= 10, "{} methods", methods.len());
+    for (id, today) in methods {
+        let m = &p["methods"][id]["none"];
+        let (star, star_rmse) = (num(&m["rel_rmse"]), num(&m["rmse"]));
+        assert!(star.is_finite() && star > 0.0, "{id}: {m}");
+        assert_eq!(num(&m["rel_rmse_vs_gt"]), num(&today["rel_rmse"]), "{id}");
+        let reach = floor_rmse - num(&today["rmse"]);
+        assert!(star_rmse >= reach - 1e-9, "{id}: {star_rmse} < {reach}");
+        assert!(
+            stdout.contains(&format!("\n{id} ")),
+            "{id} not in the table"
+        );
+    }
+    assert!(out.join("ground_truth_parallax.png").is_file());
+    let gt_star = out.join("ground_truth_parallax.exr");
+    let d = rmse(&gt_star, &out.join("ground_truth.exr"));
+    assert!(
+        (d - floor_rmse).abs() <= 1e-2 * floor_rmse,
+        "{d} against {floor_rmse}"
+    );
+    assert_eq!(p["image"], "ground_truth_parallax.exr");
+    assert!(stdout.contains("floor (GT vs GT*)"), "{stdout}");
+}
+
+/// At relief 0 (the bumps' heights times 0), on the flat map (its heights are 0) and
+/// looking straight down at the bumps (every ray lands at its own point, said on
+/// stdout) GT* is GT: the floor and its parts are 0, nothing is hidden, and every
+/// method's figure against GT* is its figure against GT, compare's own, exactly.
+#[test]
+fn without_relief_or_looking_down_every_figure_is_todays() {
+    for (name, map, view, extra) in [
+        (
+            "relief0",
+            "builtin:bumps@64x64",
+            GRAZING,
+            &["--parallax-relief", "0"][..],
+        ),
+        ("flat", "builtin:flat@64x64", GRAZING, &[][..]),
+        ("down", "builtin:bumps@64x64", "0,0,1", &[][..]),
+    ] {
+        let (stdout, r, out) = compare(
+            name,
+            map,
+            view,
+            &[extra, &["--methods", "linear,lean,vmf"]].concat(),
+        );
+        let p = &r["parallax"];
+        assert_eq!(p["straight_down"], name == "down", "{name}");
+        assert_eq!(stdout.contains("straight down"), name == "down", "{name}");
+        for k in ["floor", "which_only", "rms_offset", "all_hidden"] {
+            assert_eq!(num(&p["split"][k]), 0.0, "{name}: {k}");
+        }
+        assert!(num(&p["split"]["where_only"]) < 1e-6, "{name}");
+        assert_eq!(num(&p["seen_area"]["hidden"]), 0.0, "{name}");
+        assert_eq!(num(&p["march"]["texel_change_fraction"]), 0.0, "{name}");
+        for (id, today) in r["methods"].as_object().unwrap() {
+            let m = &p["methods"][id]["none"];
+            assert_eq!(m["rel_rmse"], today["rel_rmse"], "{name}: {id}");
+            assert_eq!(m["rel_rmse_vs_gt"], today["rel_rmse"], "{name}: {id}");
+        }
+        assert_eq!(
+            rmse(
+                &out.join("ground_truth_parallax.exr"),
+                &out.join("ground_truth.exr")
+            ),
+            0.0
+        );
+    }
+}
+
+/// Values out of range and the combinations not built yet are refused in one line
+/// naming the flag, before any work: no output folder is made.
+#[test]
+fn bad_values_and_combinations_are_refused_before_any_work() {
+    for (args, want) in [
+        (
+            &["--parallax", "--shadows"][..],
+            "--parallax and --shadows: not yet",
+        ),
+        (
+            &["--parallax", "--env", "builtin:sky"][..],
+            "--parallax and --env: not yet",
+        ),
+        (
+            &["--parallax", "--parallax-relief", "-1"][..],
+            "--parallax-relief -1",
+        ),
+        (
+            &["--parallax", "--parallax-relief", "nan"][..],
+            "--parallax-relief",
+        ),
+        (
+            &["--parallax", "--parallax-rays", "0"][..],
+            "--parallax-rays 0",
+        ),
+        (
+            &["--parallax", "--parallax-rays", "17"][..],
+            "--parallax-rays 17",
+        ),
+        (
+            &["--parallax", "--view", "1,0,0"][..],
+            "a view above the surface",
+        ),
+    ] {
+        let out =
+            std::env::temp_dir().join(format!("ndfscope-parallax-never-{}", std::process::id()));
+        let mut all = vec!["compare", "--map", "builtin:bumps@16x16"];
+        all.extend(args);
+        all.extend(["--out", s(&out)]);
+        fails(&all, want);
+        assert!(!out.exists(), "{args:?} made its output folder");
+    }
+}
