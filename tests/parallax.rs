@@ -1,8 +1,10 @@
 //! `ndfscope compare --parallax` (MATH.md, "Parallax and masking towards the viewer"), end
 //! to end: report.json's parallax block on the bumps at a grazing view (a positive floor,
 //! every method against GT* within the triangle inequality's reach of its figure against
-//! GT, GT* written); at relief 0, on a flat map and looking straight down the floor is 0
-//! and every method's figure against GT* is today's; bad values and combinations refused
+//! GT, with every parallax method's figures and coordinate error, pom's below none's, GT*
+//! written); at relief 0, on a flat map and looking straight down the floor is 0 and
+//! every method's figure against GT* is today's (and with every parallax
+//! method); bad values and combinations refused
 //! in one line before any output folder is made.
 
 use ndfscope_core::export::read_exr_layers;
@@ -120,6 +122,28 @@ fn the_bumps_at_a_grazing_view_have_a_floor_and_every_method_against_the_truth()
             "{id} not in the table"
         );
     }
+    for pid in ["none", "offset", "offset-limited", "pom"] {
+        let e = num(&p["parallax_methods"][pid]["coordinate_error"]);
+        assert!(e.is_finite() && e >= 0.0, "{pid}: {e}");
+        assert!(
+            stdout.contains(&format!("vs GT* {pid}")),
+            "{pid} not a column"
+        );
+        for id in methods.keys() {
+            let m = &p["methods"][id][pid];
+            for k in ["rel_rmse", "rmse", "rel_rmse_vs_gt"] {
+                assert!(
+                    num(&m[k]).is_finite() && num(&m[k]) > 0.0,
+                    "{id} {pid} {k}: {m}"
+                );
+            }
+        }
+    }
+    let error = |pid: &str| num(&p["parallax_methods"][pid]["coordinate_error"]);
+    assert!(error("pom") < error("none"), "{}", p["parallax_methods"]);
+    assert!((error("none") - num(&split["rms_offset"])).abs() < 1e-9);
+    assert!(num(&p["pom_steps"]) >= 8.0);
+    assert!(stdout.contains("coord. error"), "{stdout}");
     assert!(out.join("ground_truth_parallax.png").is_file());
     let gt_star = out.join("ground_truth_parallax.exr");
     let d = rmse(&gt_star, &out.join("ground_truth.exr"));
@@ -166,6 +190,14 @@ fn without_relief_or_looking_down_every_figure_is_todays() {
             let m = &p["methods"][id]["none"];
             assert_eq!(m["rel_rmse"], today["rel_rmse"], "{name}: {id}");
             assert_eq!(m["rel_rmse_vs_gt"], today["rel_rmse"], "{name}: {id}");
+            for pid in ["offset", "offset-limited", "pom"] {
+                assert_eq!(p["methods"][id][pid], *m, "{name}: {id} {pid}");
+                assert_eq!(
+                    num(&p["parallax_methods"][pid]["coordinate_error"]),
+                    0.0,
+                    "{name}: {pid}"
+                );
+            }
         }
         assert_eq!(
             rmse(

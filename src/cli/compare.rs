@@ -157,7 +157,9 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         None
     };
     let parallax = match &parallax {
-        Some(px) => Some(px.compare(&prepared, &s, a.level, &results, &a.out, exposure, &inputs)?),
+        Some(px) => Some(px.compare(
+            &prepared, &s, &settings, a.level, &results, &a.out, exposure, &inputs,
+        )?),
         None => None,
     };
     let order: Vec<_> = std::iter::once("ground_truth")

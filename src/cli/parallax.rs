@@ -1,15 +1,27 @@
 //! `--parallax` of `compare` (the texel-aligned view): the truth with parallax and
 //! masking towards the viewer at the command's level and view (GT*_k, MATH.md's
 //! "Parallax and masking towards the viewer"), its split, and every method against it
-//! beside today's ground truth: report.json's "parallax" block, a table on stdout and
-//! GT*_k as OUT/ground_truth_parallax.exr (and .png, at the run's exposure).
+//! beside today's ground truth, read at the base point (`none`) and at each parallax
+//! method's texture point uv' (offset, offset-limited, pom: "m + p", with p's coordinate
+//! error): report.json's "parallax" block, a table on stdout and GT*_k as
+//! OUT/ground_truth_parallax.exr (and .png, at the run's exposure).
+//!
+//! compare hands over the methods' images, not their bakes: each method is baked again
+//! here at the level alone with compare's settings, and its images with parallax are
+//! made only where that bake's `none` image is compare's bit for bit (a check: where it
+//! is not, the method's `parallax_skipped` says so).
 
-use super::args::MapArgs;
+use super::args::{MapArgs, bake_one};
 use super::output::write_radiance;
 use anyhow::{Result, bail};
 use clap::Args;
 use ndfscope_core::lobes::Shading;
-use ndfscope_core::measure::parallax::{Relief, march_seconds, straight_down, texel_aligned};
+use ndfscope_core::measure::parallax::{
+    Relief, TexelAligned, march_seconds, straight_down, texel_aligned,
+};
+use ndfscope_core::measure::parallax_methods::{ParallaxPoints, method_at};
+use ndfscope_core::methods::{self, Base, MethodSettings};
+use ndfscope_core::parallax::offset::{ParallaxSettings, pom_steps};
 use ndfscope_core::parallax::{
     DEFAULT_BISECTIONS, DEFAULT_DELTA, DEFAULT_RAYS_PER_SIDE, FINE_DELTA, MarchSettings,
     texel_change_fraction,
@@ -142,6 +154,7 @@ impl Parallax {
         &self,
         p: &Prepared,
         s: &Shading,
+        method_settings: &MethodSettings,
         k: usize,
         results: &[(&'static str, Planes, f64, f64)],
         out: &Path,
@@ -212,13 +225,41 @@ impl Parallax {
             f.all_hidden,
             f.texels
         );
-        println!("{:<12} {:>12} {:>12}", "method", "vs GT*", "vs GT");
+        let settings = ParallaxSettings::default();
+        let points = ParallaxPoints::all(field, k, v, &t.split.offsets, &settings);
+        print!("{:<12}", "rel_rmse");
+        for q in &points {
+            print!(" {:>14}", format!("vs GT* {}", q.method.id));
+        }
+        println!(" {:>12}", "none vs GT");
         let mut per = serde_json::Map::new();
         for (id, img, ..) in results {
-            let m = t.method(img);
-            println!("{:<12} {:>12.4} {:>12.4}", id, m.rel_rmse, m.rel_rmse_vs_gt);
-            per.insert(id.to_string(), json!({ "none": m }));
+            let (row, figures) = with_parallax(p, s, method_settings, k, &t, &points, id, img);
+            print!("{id:<12}");
+            for f in &row {
+                match f {
+                    Some(f) => print!(" {f:>14.4}"),
+                    None => print!(" {:>14}", "-"),
+                }
+            }
+            println!(" {:>12.4}", t.method(img).rel_rmse_vs_gt);
+            per.insert(id.to_string(), figures);
         }
+        print!("{:<12}", "coord. error");
+        for q in &points {
+            print!(" {:>14.3}", q.coordinate_error);
+        }
+        println!("   (RMS |uv' - (y + o_T)|, level-0 texels)");
+        let parallax_methods: serde_json::Map<_, _> = points
+            .iter()
+            .map(|q| {
+                let info = json!({
+                    "name": q.method.name,
+                    "coordinate_error": q.coordinate_error,
+                });
+                (q.method.id.to_string(), info)
+            })
+            .collect();
         Ok(json!({
             "level": k,
             "view": v.to_array(),
@@ -259,8 +300,55 @@ impl Parallax {
             },
             "image": format!("{IMAGE}.exr"),
             "methods": per,
+            "parallax_methods": parallax_methods,
+            "pom_steps": pom_steps(v, &settings),
             "seconds": started.elapsed().as_secs_f64(),
-            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure). a vs b: a's relative RMSE against b",
+            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p (offset, offset-limited, pom): the same figures of the method read at p's texture point uv' (its level-k kernel moved by uv' - y, bilinear at the level), baked again at the level with compare's settings (parallax_skipped where that bake's none image is not compare's bit for bit). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view. a vs b: a's relative RMSE against b",
         }))
     }
+}
+
+/// Method `id` (compare's level-`k` image `img`) read at each of `points`: its
+/// rel_rmse against GT*_k per parallax method (None where skipped) and its block of
+/// figures, `none`'s from `img` as before and the others' from a bake at the level
+/// with compare's settings, made only where that bake's `none` image is `img` bit
+/// for bit.
+#[allow(clippy::too_many_arguments)]
+fn with_parallax(
+    p: &Prepared,
+    s: &Shading,
+    settings: &MethodSettings,
+    k: usize,
+    t: &TexelAligned,
+    points: &[ParallaxPoints],
+    id: &str,
+    img: &Planes,
+) -> (Vec<Option<f64>>, Value) {
+    let none = t.method(img);
+    let mut figures = serde_json::Map::new();
+    figures.insert("none".into(), json!(none));
+    let bits = |p: &Planes| p.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    let baked = methods::by_id(id)
+        .map(|e| bake_one(p, e, settings, Base::of(s), k..=k).0)
+        .filter(|b| {
+            points[0].method.id == "none"
+                && bits(&method_at(p, b, s, k, &points[0].uv)) == bits(img)
+        });
+    let Some(b) = baked else {
+        figures.insert(
+            "parallax_skipped".into(),
+            json!("the level's bake does not give compare's image bit for bit"),
+        );
+        let row = points
+            .iter()
+            .map(|q| (q.method.id == "none").then_some(none.rel_rmse));
+        return (row.collect(), Value::Object(figures));
+    };
+    let mut row = vec![Some(none.rel_rmse)];
+    for q in &points[1..] {
+        let m = t.method(&method_at(p, &b, s, k, &q.uv));
+        row.push(Some(m.rel_rmse));
+        figures.insert(q.method.id.into(), json!(m));
+    }
+    (row, Value::Object(figures))
 }

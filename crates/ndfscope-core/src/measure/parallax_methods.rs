@@ -1,0 +1,157 @@
+//! The methods with parallax in the texel-aligned view, as MATH.md's "Parallax and
+//! masking towards the viewer", "The methods" defines them: "m + p", method m's NDF read
+//! at the texture point uv' of each parallax method p of [`PARALLAX_METHODS`], and p's
+//! coordinate error.
+//!
+//! - [`ParallaxPoints`]: for each level-k texel T (y its centre, level-0 texels on the
+//!   image), uv' = `p.at(H_k, y, v)` with H_k = R_k H ([`LevelHeights`]), and the
+//!   coordinate error RMS over T of |uv' - (y + o_T)|, o_T the split's offsets
+//!   ([`Split::offsets`](crate::parallax::Split::offsets)): the landing points'
+//!   centroid. uv' depends on the view and the heights only, so one set serves every
+//!   method.
+//! - [`method_at`]: m's level-k image with T's value read at uv': m's kernel moved by
+//!   uv' - y, bilinear at level k ([`trilinear_taps`] at lod k) and evaluated as the
+//!   perspective view reads a tap set ([`radiance_at_taps`]: the parameters filtered
+//!   where they filter linearly, else each tap evaluated and blended, as vmf's lobes).
+//!   At uv' = y (`none`) the read is T's own texel with weight 1, so the image is
+//!   [`method_texel_aligned`]'s bit for bit where y is a level-k texel centre exactly
+//!   (the map's sides halve exactly).
+//!
+//! [`method_texel_aligned`]: crate::render::method_texel_aligned
+
+use glam::{DVec2, Vec2, Vec3};
+use rayon::prelude::*;
+
+use crate::lobes::Shading;
+use crate::methods::Baked;
+use crate::parallax::HeightField;
+use crate::parallax::offset::{LevelHeights, PARALLAX_METHODS, ParallaxMethod, ParallaxSettings};
+use crate::planes::Planes;
+use crate::pyramid;
+use crate::render::{Prepared, radiance_at_taps, trilinear_taps};
+
+// The tests sit beside this file (measure/parallax_methods_tests.rs).
+#[cfg(test)]
+#[path = "parallax_methods_tests.rs"]
+mod tests;
+
+/// Where one parallax method reads the level-k texels, and how far that is from the
+/// truth's centroid shift.
+#[derive(Clone, Debug)]
+pub struct ParallaxPoints {
+    pub method: &'static ParallaxMethod,
+    pub level: usize,
+    /// uv' per level-k texel (row-major), level-0 texels on the image.
+    pub uv: Vec<DVec2>,
+    /// RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels.
+    pub coordinate_error: f64,
+}
+
+/// The centre y of level-k texel (x, y) of a `map_w` x `map_h` map, level-0 texels on
+/// the image: texel i covers [i s, (i + 1) s) along an axis, s = W / W_k.
+fn texel_centre(map_w: usize, map_h: usize, k: usize, x: usize, y: usize) -> DVec2 {
+    let (w, h) = pyramid::level_size(map_w, map_h, k);
+    DVec2::new(
+        (x as f64 + 0.5) * map_w as f64 / w as f64,
+        (y as f64 + 0.5) * map_h as f64 / h as f64,
+    )
+}
+
+impl ParallaxPoints {
+    /// `method`'s uv' at level `k` of `field` (level 0's heights, the map's size) towards
+    /// the distant viewer `v` with `settings`, and its coordinate error against
+    /// `offsets` (o_T per level-k texel, row-major).
+    ///
+    /// Panics unless v.z > 0 (for any method but `none`) and `offsets` has level k's
+    /// size.
+    pub fn new(
+        method: &'static ParallaxMethod,
+        heights: &LevelHeights,
+        field: &HeightField,
+        v: Vec3,
+        offsets: &[DVec2],
+        settings: &ParallaxSettings,
+    ) -> ParallaxPoints {
+        let (mw, mh) = (field.width, field.height);
+        let k = heights.level;
+        let (w, h) = pyramid::level_size(mw, mh, k);
+        assert_eq!(offsets.len(), w * h, "the offsets' size");
+        let uv: Vec<DVec2> = (0..w * h)
+            .into_par_iter()
+            .map(|i| method.at(heights, texel_centre(mw, mh, k, i % w, i / w), v, settings))
+            .collect();
+        let se: f64 = uv
+            .iter()
+            .zip(offsets)
+            .enumerate()
+            .map(|(i, (p, o))| {
+                let y = texel_centre(mw, mh, k, i % w, i / w);
+                (*p - (y + *o)).length_squared()
+            })
+            .sum();
+        ParallaxPoints {
+            method,
+            level: k,
+            uv,
+            coordinate_error: (se / (w * h).max(1) as f64).sqrt(),
+        }
+    }
+
+    /// Every method of [`PARALLAX_METHODS`] at level `k` of `field` ([`ParallaxPoints::new`]),
+    /// in its order.
+    pub fn all(
+        field: &HeightField,
+        k: usize,
+        v: Vec3,
+        offsets: &[DVec2],
+        settings: &ParallaxSettings,
+    ) -> Vec<ParallaxPoints> {
+        let heights = LevelHeights::new(field, k);
+        PARALLAX_METHODS
+            .iter()
+            .map(|m| ParallaxPoints::new(m, &heights, field, v, offsets, settings))
+            .collect()
+    }
+}
+
+/// `baked`'s level-`k` image of `p` shaded by `s` (its light and view), texel T read at
+/// `uv[T]` (level-0 texels, row-major over level k): bilinear at level k, wrapping, the
+/// taps evaluated by [`radiance_at_taps`], times the visibility method's V^_k at the same
+/// taps on a shadowed surface.
+///
+/// Panics unless `uv` has level k's size and `baked` holds level k.
+pub fn method_at(p: &Prepared, baked: &Baked, s: &Shading, k: usize, uv: &[DVec2]) -> Planes {
+    let (mw, mh) = (p.map.width, p.map.height);
+    let (w, h) = p.level_size(k);
+    assert_eq!(uv.len(), w * h, "uv's size");
+    let eval = baked.method.evaluator(s.alpha);
+    let (l, v) = (s.l(), s.v());
+    let c = baked.channels();
+    let levels = p.level_count();
+    let mut out = Planes::new(w, h, 3);
+    out.data
+        .par_chunks_mut(w * 3)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let (mut par, mut acc) = (vec![0.0f32; c], vec![0.0f32; c]);
+            for x in 0..w {
+                let t = uv[y * w + x].as_vec2();
+                let (taps, n) = trilinear_taps(mw, mh, levels, Vec2::new(t.x, t.y), k as f32);
+                let taps = &taps[..n];
+                let mut r = radiance_at_taps(
+                    p,
+                    baked,
+                    eval.as_ref(),
+                    s,
+                    taps,
+                    (l, v),
+                    (&mut par, &mut acc),
+                );
+                if let Some(sh) = &p.shadowing {
+                    r *= sh.at_taps(taps);
+                }
+                row[x * 3..x * 3 + 3].copy_from_slice(&r.to_array());
+            }
+        });
+    out
+}
