@@ -78,7 +78,7 @@ fn main() -> anyhow::Result<()> {
     }
     let gt = PaneDesc {
         source: PaneSource::GroundTruth,
-        ..panes[0]
+        ..panes[0].clone()
     };
     frame(&mut r, std::slice::from_ref(&gt));
     let t = Instant::now();
