@@ -67,22 +67,10 @@ const G_TAIL_TERMS: usize = 40;
 pub const MIN_DET: f64 = 1e-14;
 
 /// The complementary error function, Numerical Recipes' erfcc (fractional error below
-/// 1.2e-7 everywhere): the same as the smith shadowing method's (shadows/vis/smith.rs,
-/// private to that module), so that masking towards v and smith's shadowing towards l
-/// share one approximation.
+/// 1.2e-7 everywhere): the smith shadowing method's own (shadows/vis/smith.rs), so that
+/// masking towards v and smith's shadowing towards l share one approximation.
 pub fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.265_512_23
-        + t * (1.000_023_68
-            + t * (0.374_091_96
-                + t * (0.096_784_18
-                    + t * (-0.186_288_06
-                        + t * (0.278_868_07
-                            + t * (-1.135_203_98
-                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
-    let ans = t * poly.exp();
-    if x >= 0.0 { ans } else { 2.0 - ans }
+    crate::shadows::vis::erfc(x)
 }
 
 /// Phi(x), the standard normal's cdf: erfc(-x / sqrt(2)) / 2 (0 and 1 at -+infinity).

@@ -93,6 +93,13 @@ impl HeightField {
         // A plain sum in f64: exact for a constant field (so that it becomes 0 exactly).
         let mean = h.iter().map(|&v| v as f64).sum::<f64>() / h.len() as f64;
         let h: Vec<f32> = h.iter().map(|&v| (v as f64 - mean) as f32).collect();
+        HeightField::with_mean(width, height, h, mean)
+    }
+
+    /// The field of heights `h` as given (row-major; already centred, or not), `mean`
+    /// recorded as the mean removed: their extremes and the largest neighbouring
+    /// differences along x and y (wrapping) computed.
+    pub(crate) fn with_mean(width: usize, height: usize, h: Vec<f32>, mean: f64) -> HeightField {
         let lo = h.iter().copied().fold(f32::INFINITY, f32::min);
         let hi = h.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let (mut dx, mut dy) = (0.0f32, 0.0f32);

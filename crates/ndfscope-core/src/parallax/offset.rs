@@ -121,26 +121,7 @@ impl LevelHeights {
 
 /// The heights `h` (row-major) as a [`HeightField`] without removing their mean.
 fn as_given(width: usize, height: usize, h: Vec<f32>) -> HeightField {
-    let lo = h.iter().copied().fold(f32::INFINITY, f32::min);
-    let hi = h.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let (mut dx, mut dy) = (0.0f32, 0.0f32);
-    for r in 0..height {
-        for c in 0..width {
-            let v = h[r * width + c];
-            dx = dx.max((h[r * width + (c + 1) % width] - v).abs());
-            dy = dy.max((h[((r + 1) % height) * width + c] - v).abs());
-        }
-    }
-    HeightField {
-        width,
-        height,
-        h,
-        mean: 0.0,
-        lo,
-        hi,
-        dx,
-        dy,
-    }
+    HeightField::with_mean(width, height, h, 0.0)
 }
 
 /// v normalised in f64 (as [`Ray::new`] does).

@@ -25,6 +25,10 @@ mod shadow_pcf;
 mod smith;
 mod vsm;
 
+/// The complementary error function the smith method uses (also the parallax masking
+/// functions').
+pub use smith::erfc;
+
 use glam::Vec3;
 use rayon::prelude::*;
 
