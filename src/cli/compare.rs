@@ -111,6 +111,12 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     let truth = LobeTruth::new(&prepared, &s, a.level, MAX_TEXELS);
     let (w, h) = prepared.level_size(a.level);
     let mut lobe_errors = Vec::new();
+    // The truth with parallax before the bakes, so that each method is read at the
+    // parallax methods' points from the bake compare renders.
+    let px_view = parallax
+        .as_ref()
+        .map(|px| px.prepare(&prepared, &s, a.level));
+    let mut px_images = Vec::new();
     // Each method holds level `a.level` alone, and one method at a time.
     let results = bake_and_render_each(
         &prepared,
@@ -118,14 +124,19 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         &settings,
         Base::of(&s),
         a.level..=a.level,
-        |b| match &env {
-            Some(e) => {
-                lobe_errors.push(None);
-                method_env_texel_aligned(&prepared, b, &s, &e.lighting, a.level)
+        |b| {
+            if let Some(v) = &px_view {
+                px_images.push(v.images(&prepared, b, &s));
             }
-            None => {
-                lobe_errors.push(truth.as_ref().ok().and_then(|t| t.error(b, &s, w * h)));
-                render::method_texel_aligned(&prepared, b, &s, a.level)
+            match &env {
+                Some(e) => {
+                    lobe_errors.push(None);
+                    method_env_texel_aligned(&prepared, b, &s, &e.lighting, a.level)
+                }
+                None => {
+                    lobe_errors.push(truth.as_ref().ok().and_then(|t| t.error(b, &s, w * h)));
+                    render::method_texel_aligned(&prepared, b, &s, a.level)
+                }
             }
         },
     );
@@ -158,7 +169,14 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     };
     let parallax = match &parallax {
         Some(px) => Some(px.compare(
-            &prepared, &s, &settings, a.level, &results, &a.out, exposure, &inputs,
+            px_view.expect("prepared with the parallax"),
+            &prepared,
+            &s,
+            &results,
+            &px_images,
+            &a.out,
+            exposure,
+            &inputs,
         )?),
         None => None,
     };

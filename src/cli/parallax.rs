@@ -6,12 +6,11 @@
 //! error): report.json's "parallax" block, a table on stdout and GT*_k as
 //! OUT/ground_truth_parallax.exr (and .png, at the run's exposure).
 //!
-//! compare hands over the methods' images, not their bakes: each method is baked again
-//! here at the level alone with compare's settings, and its images with parallax are
-//! made only where that bake's `none` image is compare's bit for bit (a check: where it
-//! is not, the method's `parallax_skipped` says so).
+//! The truth and the parallax methods' texture points are made before compare bakes the
+//! methods ([`Parallax::prepare`]); each method's images at those points are read from
+//! its bake while compare holds it ([`ParallaxView::images`]).
 
-use super::args::{MapArgs, bake_one};
+use super::args::MapArgs;
 use super::output::write_radiance;
 use anyhow::{Result, bail};
 use clap::Args;
@@ -20,7 +19,7 @@ use ndfscope_core::measure::parallax::{
     Relief, TexelAligned, march_seconds, straight_down, texel_aligned,
 };
 use ndfscope_core::measure::parallax_methods::{ParallaxPoints, method_at};
-use ndfscope_core::methods::{self, Base, MethodSettings};
+use ndfscope_core::methods::Baked;
 use ndfscope_core::parallax::offset::{ParallaxSettings, pom_steps};
 use ndfscope_core::parallax::{
     DEFAULT_BISECTIONS, DEFAULT_DELTA, DEFAULT_RAYS_PER_SIDE, FINE_DELTA, MarchSettings,
@@ -145,27 +144,72 @@ impl ParallaxArgs {
     }
 }
 
+/// The truth at compare's level and view, made before the methods are baked, and the
+/// parallax methods' texture points: each method's images at those points are made from
+/// its bake while compare holds it ([`ParallaxView::images`]).
+pub struct ParallaxView {
+    started: Instant,
+    k: usize,
+    t: TexelAligned,
+    /// Every parallax method's uv' at each level-k texel, `none` first.
+    points: Vec<ParallaxPoints>,
+    settings: ParallaxSettings,
+}
+
+impl ParallaxView {
+    /// Baked method `b` read at every parallax method's texture point but `none`'s (its
+    /// image is compare's own), in `points`' order.
+    pub fn images(&self, p: &Prepared, b: &Baked, s: &Shading) -> Vec<Planes> {
+        self.points[1..]
+            .iter()
+            .map(|q| method_at(p, b, s, self.k, &q.uv))
+            .collect()
+    }
+}
+
 impl Parallax {
-    /// The parallax at level `k` of `p` shaded by `s` (its view): writes GT*_k, prints
-    /// the figures and returns report.json's "parallax" block, with each of `results`
-    /// (the methods' level-k images, as compare made them) against GT*_k and GT_k.
+    /// The truth at level `k` of `p` shaded by `s` (its view) and the parallax methods'
+    /// texture points there.
+    pub fn prepare(&self, p: &Prepared, s: &Shading, k: usize) -> ParallaxView {
+        let started = Instant::now();
+        let t = texel_aligned(p, s, &self.relief.field, k, self.rays);
+        let settings = ParallaxSettings::default();
+        let points = ParallaxPoints::all(&self.relief.field, k, s.v(), &t.split.offsets, &settings);
+        ParallaxView {
+            started,
+            k,
+            t,
+            points,
+            settings,
+        }
+    }
+
+    /// The parallax of `view`: writes GT*_k, prints the figures and returns report.json's
+    /// "parallax" block, with each of `results` (the methods' level-k images, as compare
+    /// made them) and its `images` at the parallax methods' points
+    /// ([`ParallaxView::images`], in `results`' order) against GT*_k and GT_k.
     #[allow(clippy::too_many_arguments)]
     pub fn compare(
         &self,
+        view: ParallaxView,
         p: &Prepared,
         s: &Shading,
-        method_settings: &MethodSettings,
-        k: usize,
         results: &[(&'static str, Planes, f64, f64)],
+        images: &[Vec<Planes>],
         out: &Path,
         exposure: f32,
         inputs: &[PathBuf],
     ) -> Result<Value> {
-        let started = Instant::now();
+        let ParallaxView {
+            started,
+            k,
+            t,
+            points,
+            settings,
+        } = view;
         let (field, heights) = (&self.relief.field, &self.relief.heights);
         let v = s.v();
         let down = straight_down(v);
-        let t = texel_aligned(p, s, field, k, self.rays);
         let changes_started = Instant::now();
         let changes = if down {
             0.0
@@ -225,22 +269,17 @@ impl Parallax {
             f.all_hidden,
             f.texels
         );
-        let settings = ParallaxSettings::default();
-        let points = ParallaxPoints::all(field, k, v, &t.split.offsets, &settings);
         print!("{:<12}", "rel_rmse");
         for q in &points {
             print!(" {:>14}", format!("vs GT* {}", q.method.id));
         }
         println!(" {:>12}", "none vs GT");
         let mut per = serde_json::Map::new();
-        for (id, img, ..) in results {
-            let (row, figures) = with_parallax(p, s, method_settings, k, &t, &points, id, img);
+        for ((id, img, ..), at) in results.iter().zip(images) {
+            let (row, figures) = with_parallax(&t, &points, img, at);
             print!("{id:<12}");
             for f in &row {
-                match f {
-                    Some(f) => print!(" {f:>14.4}"),
-                    None => print!(" {:>14}", "-"),
-                }
+                print!(" {f:>14.4}");
             }
             println!(" {:>12.4}", t.method(img).rel_rmse_vs_gt);
             per.insert(id.to_string(), figures);
@@ -303,51 +342,27 @@ impl Parallax {
             "parallax_methods": parallax_methods,
             "pom_steps": pom_steps(v, &settings),
             "seconds": started.elapsed().as_secs_f64(),
-            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p (offset, offset-limited, pom): the same figures of the method read at p's texture point uv' (its level-k kernel moved by uv' - y, bilinear at the level), baked again at the level with compare's settings (parallax_skipped where that bake's none image is not compare's bit for bit). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view. a vs b: a's relative RMSE against b",
+            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p (offset, offset-limited, pom): the same figures of the method read at p's texture point uv' (its level-k kernel moved by uv' - y, bilinear at the level), from the method's own bake (the one compare renders). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view. a vs b: a's relative RMSE against b",
         }))
     }
 }
 
-/// Method `id` (compare's level-`k` image `img`) read at each of `points`: its
-/// rel_rmse against GT*_k per parallax method (None where skipped) and its block of
-/// figures, `none`'s from `img` as before and the others' from a bake at the level
-/// with compare's settings, made only where that bake's `none` image is `img` bit
-/// for bit.
-#[allow(clippy::too_many_arguments)]
+/// A method's figures under parallax: `img`, compare's level-k image (read at the base
+/// point: `none`), and `at`, its images at the other parallax methods' points, each
+/// against GT*_k: its rel_rmse per parallax method (the table's row) and its block.
 fn with_parallax(
-    p: &Prepared,
-    s: &Shading,
-    settings: &MethodSettings,
-    k: usize,
     t: &TexelAligned,
     points: &[ParallaxPoints],
-    id: &str,
     img: &Planes,
-) -> (Vec<Option<f64>>, Value) {
+    at: &[Planes],
+) -> (Vec<f64>, Value) {
     let none = t.method(img);
     let mut figures = serde_json::Map::new();
     figures.insert("none".into(), json!(none));
-    let bits = |p: &Planes| p.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-    let baked = methods::by_id(id)
-        .map(|e| bake_one(p, e, settings, Base::of(s), k..=k).0)
-        .filter(|b| {
-            points[0].method.id == "none"
-                && bits(&method_at(p, b, s, k, &points[0].uv)) == bits(img)
-        });
-    let Some(b) = baked else {
-        figures.insert(
-            "parallax_skipped".into(),
-            json!("the level's bake does not give compare's image bit for bit"),
-        );
-        let row = points
-            .iter()
-            .map(|q| (q.method.id == "none").then_some(none.rel_rmse));
-        return (row.collect(), Value::Object(figures));
-    };
-    let mut row = vec![Some(none.rel_rmse)];
-    for q in &points[1..] {
-        let m = t.method(&method_at(p, &b, s, k, &q.uv));
-        row.push(Some(m.rel_rmse));
+    let mut row = vec![none.rel_rmse];
+    for (q, image) in points[1..].iter().zip(at) {
+        let m = t.method(image);
+        row.push(m.rel_rmse);
         figures.insert(q.method.id.into(), json!(m));
     }
     (row, Value::Object(figures))
