@@ -500,8 +500,10 @@ fn a_mesh_in_restored_settings_is_read_again_or_the_plane_shown() {
     h.state_mut().open_mesh_path(&broken);
     settle(&mut h);
     let app = h.state();
-    let (text, error) = status(app);
-    assert!(error && text.contains("broken.glb"), "{text}");
+    // The error's dialog (the status line below may already tell of the map read after
+    // it: the two reads race).
+    let text = app.status.modal.clone().unwrap_or_default();
+    assert!(text.contains("broken.glb"), "{text}");
     assert_eq!(
         app.settings.shape.id == "mesh",
         app.settings.loaded_mesh().is_some(),
