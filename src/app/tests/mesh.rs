@@ -509,7 +509,8 @@ fn a_mesh_in_restored_settings_is_read_again_or_the_plane_shown() {
         app.settings.loaded_mesh().is_some(),
         "{text}"
     );
-    // Its file gone: the plane, and a message naming it.
+    // Its file gone: the plane, and a message naming it, in the error's dialog (the
+    // status line may already tell of the map, read at the same time: a CI run saw it).
     let mut s = perspective_settings();
     s.shape.id = "mesh".into();
     s.shape.mesh = Some(dir.join("gone.glb"));
@@ -518,8 +519,8 @@ fn a_mesh_in_restored_settings_is_read_again_or_the_plane_shown() {
     let app = h.state();
     assert_eq!(app.settings.shape.id, "plane");
     assert!(!app.settings.on_shape());
-    let (text, error) = status(app);
-    assert!(error && text.contains("gone.glb"), "{text}");
+    let text = app.status.modal.clone().unwrap_or_default();
+    assert!(text.contains("gone.glb"), "{text}");
     assert!(text.contains("showing the plane"), "{text}");
     assert!(matches!(
         &app.work.rendered.as_ref().unwrap().view,
