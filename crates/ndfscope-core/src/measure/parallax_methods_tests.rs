@@ -8,6 +8,7 @@ use glam::{DVec3, Vec3};
 use super::*;
 use crate::map::{NormalMap, Surface};
 use crate::measure::parallax::{Relief, texel_aligned};
+use crate::parallax::methods::Mask;
 use crate::methods::{Base, MethodSettings};
 use crate::render::method_texel_aligned;
 use crate::shadows::Heights;
@@ -71,7 +72,7 @@ fn none_is_todays_texel_aligned_image_bit_for_bit() {
             let offsets = vec![DVec2::ZERO; w * h];
             let heights = LevelHeights::new(field, k);
             let none = ParallaxPoints::new(
-                &crate::parallax::offset::NONE,
+                &crate::parallax::methods::NONE,
                 &heights,
                 field,
                 s.v(),
@@ -157,7 +158,8 @@ fn on_the_bumps_pom_lands_nearer_the_truth_than_none() {
                 q.method.id
             );
             assert!(q.coordinate_error.is_finite());
-            if q.method.id != "none" {
+            // The texture points that move (the masking methods read at the base point).
+            if q.method.id != "none" && q.method.mask == Mask::None {
                 assert_ne!(bits(&img), bits(&none), "{}", q.method.id);
             }
         }

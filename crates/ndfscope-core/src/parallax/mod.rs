@@ -27,6 +27,8 @@
 pub mod march;
 // Gaussian-slope masking towards the viewer: G, Lambda, Z_v, F_v, lean+mask's rho_v.
 pub mod masking;
+// The parallax methods' list: where each reads and how it masks.
+pub mod methods;
 // Where a method reads its NDF under parallax: offset, offset-limited, pom.
 pub mod offset;
 pub mod perspective;

@@ -25,11 +25,8 @@
 //!   missed, e.g. a monotone crossing), |uv' - x*| = |z' - z*| |u| <= |u| (H_hi - H_lo)
 //!   / J ([`PomHit::bound`]).
 //!
-//! [`PARALLAX_METHODS`] lists them as data, one line a method (ids "none", "offset",
-//! "offset-limited", "pom"), as the crate's other method families do (`VIS_METHODS`,
-//! `GSAA_RULES`). It lives here for now: the masking methods (smith-slope,
-//! horizon-mask) will join the family later, and the list may then move to
-//! parallax/mod.rs.
+//! The family's list, with the masking methods, is parallax/methods.rs's
+//! [`PARALLAX_METHODS`](super::methods::PARALLAX_METHODS).
 //!
 //! Sources (MATH.md's, of the section): T. Kaneko et al., ICAT 2001 (uv + h v.xy / v.z
 //! as secondary sources give it); T. Welsh, Infiscape 2004; N. Tatarchuk, I3D 2006 (the
@@ -216,59 +213,4 @@ pub fn pom_hit(heights: &LevelHeights, y: DVec2, v: Vec3, settings: &ParallaxSet
 /// Panics unless v.z > 0.
 pub fn pom(heights: &LevelHeights, y: DVec2, v: Vec3, settings: &ParallaxSettings) -> DVec2 {
     pom_hit(heights, y, v, settings).uv
-}
-
-/// A parallax method: where a method's NDF is read for the ray through base point y
-/// towards v.
-#[derive(Debug)]
-pub struct ParallaxMethod {
-    /// The id the figures and the command line use.
-    pub id: &'static str,
-    pub name: &'static str,
-    /// uv' (level-0 texels, image) from the level's heights, y (image), v (tangent
-    /// frame, v.z > 0) and the settings.
-    pub uv: fn(&LevelHeights, DVec2, Vec3, &ParallaxSettings) -> DVec2,
-}
-
-impl ParallaxMethod {
-    /// uv' for base point `y` towards `v`.
-    pub fn at(
-        &self,
-        heights: &LevelHeights,
-        y: DVec2,
-        v: Vec3,
-        settings: &ParallaxSettings,
-    ) -> DVec2 {
-        (self.uv)(heights, y, v, settings)
-    }
-}
-
-pub static NONE: ParallaxMethod = ParallaxMethod {
-    id: "none",
-    name: "No parallax (the base point)",
-    uv: none,
-};
-pub static OFFSET: ParallaxMethod = ParallaxMethod {
-    id: "offset",
-    name: "Parallax offset (Kaneko et al. 2001)",
-    uv: offset,
-};
-pub static OFFSET_LIMITED: ParallaxMethod = ParallaxMethod {
-    id: "offset-limited",
-    name: "Parallax offset with offset limiting (Welsh 2004)",
-    uv: offset_limited,
-};
-pub static POM: ParallaxMethod = ParallaxMethod {
-    id: "pom",
-    name: "Parallax occlusion mapping (Tatarchuk 2006)",
-    uv: pom,
-};
-
-/// Every parallax method, in MATH.md's order (smith-slope and horizon-mask, the masking
-/// methods, join later).
-pub static PARALLAX_METHODS: &[&ParallaxMethod] = &[&NONE, &OFFSET, &OFFSET_LIMITED, &POM];
-
-/// The parallax method of id `id`.
-pub fn parallax_by_id(id: &str) -> Option<&'static ParallaxMethod> {
-    PARALLAX_METHODS.iter().copied().find(|m| m.id == id)
 }

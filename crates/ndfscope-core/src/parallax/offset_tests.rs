@@ -6,6 +6,7 @@ use glam::{DVec2, Vec3};
 
 use super::*;
 use crate::parallax::exact;
+use crate::parallax::methods::{Mask, PARALLAX_METHODS, parallax_by_id, parse_parallax_methods};
 
 /// The view direction of elevation `e_deg` degrees and azimuth `phi` (tangent frame).
 fn view(e_deg: f64, phi: f64) -> Vec3 {
@@ -39,17 +40,37 @@ fn plane_at(w: usize, h: usize, c: f32) -> HeightField {
 #[test]
 fn the_list_of_parallax_methods() {
     let ids: Vec<&str> = PARALLAX_METHODS.iter().map(|m| m.id).collect();
-    assert_eq!(ids, ["none", "offset", "offset-limited", "pom"]);
+    assert_eq!(
+        ids,
+        ["none", "offset", "offset-limited", "pom", "smith-slope", "horizon-mask"]
+    );
     for m in PARALLAX_METHODS {
         assert!(std::ptr::eq(parallax_by_id(m.id).unwrap(), *m));
-        assert!(!m.name.is_empty());
+        assert!(!m.name.is_empty() && !m.summary.is_empty());
+        assert_eq!(m.reads_the_method(), m.mask != Mask::Horizon);
     }
-    assert!(parallax_by_id("smith-slope").is_none());
+    assert!(parallax_by_id("smith").is_none());
     let s = ParallaxSettings::default();
     assert_eq!((s.pom_min_steps, s.pom_max_steps), (8, 32));
     assert_eq!(pom_steps(Vec3::Z, &s), 8);
     assert_eq!(pom_steps(view(30.0, 0.0), &s), 20);
     assert_eq!(pom_steps(Vec3::new(1.0, 0.0, 1e-6), &s), 32);
+}
+
+/// `--parallax-methods`' lists: none first and once, the list's order, "all", and an
+/// unknown id refused naming it and the ids known.
+#[test]
+fn parallax_method_lists_parse_or_are_refused() {
+    let ids = |s: &str| -> Vec<&str> {
+        parse_parallax_methods(s).unwrap().iter().map(|m| m.id).collect()
+    };
+    assert_eq!(ids("pom"), ["none", "pom"]);
+    assert_eq!(ids("smith-slope, pom,none,pom"), ["none", "pom", "smith-slope"]);
+    assert_eq!(ids("all").len(), PARALLAX_METHODS.len());
+    let e = parse_parallax_methods("pom,smith").unwrap_err();
+    assert!(e.contains("\"smith\"") && e.contains("horizon-mask"), "{e}");
+    assert!(!e.contains('\n'));
+    assert!(parse_parallax_methods("").is_err());
 }
 
 /// H_k = R_k H: level 1 of an 8x8 field is the 2x2 boxes' means, read at the level-1
