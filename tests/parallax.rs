@@ -53,6 +53,27 @@ fn compare(name: &str, map: &str, view: &str, extra: &[&str]) -> (String, Value,
     (stdout, r, out)
 }
 
+/// `compare --parallax` on `map` at `view`, level 3, compare's other defaults, with
+/// `extra` flags: stdout and report.json.
+fn compare_level3(name: &str, map: &str, view: &str, extra: &[&str]) -> (String, Value) {
+    let out = tmp(name);
+    let mut args = vec![
+        "compare",
+        "--map",
+        map,
+        "--level",
+        "3",
+        "--view",
+        view,
+        "--parallax",
+        "--out",
+    ];
+    args.push(s(&out));
+    args.extend(extra);
+    let stdout = ok(&args);
+    (stdout, report(&out))
+}
+
 /// The RMSE of two images of the same size and channels, over every value.
 fn rmse(a: &Path, b: &Path) -> f64 {
     let read = |p: &Path| read_exr_layers(p).unwrap().remove(0).1;
@@ -198,6 +219,16 @@ fn without_relief_or_looking_down_every_figure_is_todays() {
                     "{name}: {pid}"
                 );
             }
+            // The masking methods read the normals' slopes, not the heights: at relief 0
+            // the bumps' normals still mask. On the flat map (every slope 0) and looking
+            // straight down (v.xy = 0) they are none: smith-slope's rho_v = 1 exactly,
+            // horizon-mask's weights all equal (their reduction rounds: 1e-6).
+            if name != "relief0" {
+                for pid in ["smith-slope", "horizon-mask"] {
+                    let d = num(&p["methods"][id][pid]["rel_rmse"]) - num(&m["rel_rmse"]);
+                    assert!(d.abs() <= 1e-6, "{name}: {id} {pid}: {d}");
+                }
+            }
         }
         assert_eq!(
             rmse(
@@ -242,6 +273,11 @@ fn bad_values_and_combinations_are_refused_before_any_work() {
             &["--parallax", "--view", "1,0,0"][..],
             "a view above the surface",
         ),
+        (
+            &["--parallax", "--parallax-methods", "pom,smith"][..],
+            "--parallax-methods \"pom,smith\": unknown parallax method \"smith\" (known: none, \
+             offset, offset-limited, pom, smith-slope, horizon-mask, or all)",
+        ),
     ] {
         let out =
             std::env::temp_dir().join(format!("ndfscope-parallax-never-{}", std::process::id()));
@@ -251,4 +287,74 @@ fn bad_values_and_combinations_are_refused_before_any_work() {
         fails(&all, want);
         assert!(!out.exists(), "{args:?} made its output folder");
     }
+}
+
+/// The shipped bricks (their height map's strength as fitted, level 3, Blinn-Phong 64,
+/// compare's defaults), the issue's case: the parallax floor is reported, and from above
+/// (elevation 89 degrees) every parallax method's figure against GT* is none's within
+/// 1e-3 (no parallax and no masking from above; measured up to 3e-4).
+#[test]
+fn the_shipped_bricks_have_a_floor_and_from_above_every_method_is_none() {
+    let map = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/maps/adsk_bricks_10_normal_256.exr"
+    );
+    for (name, view) in [("bricks15", GRAZING), ("bricks89", "0.0151,0.0087,0.99985")] {
+        let (stdout, r) = compare_level3(
+            name,
+            map,
+            view,
+            &["--methods", "linear,gaussian,lean,vmf,sh"],
+        );
+        let p = &r["parallax"];
+        assert_eq!(num(&p["level"]), 3.0);
+        let floor = num(&p["split"]["floor"]);
+        assert!(stdout.contains("floor (GT vs GT*)"), "{stdout}");
+        if name == "bricks15" {
+            assert!(floor > 0.3, "{floor}");
+            // The height map beside the normal map, its strength fitted.
+            let h = &p["height"];
+            assert_eq!(h["source"], "height map", "{h}");
+            assert!(
+                h["file"]
+                    .as_str()
+                    .unwrap()
+                    .ends_with("adsk_bricks_10_height_256.exr")
+            );
+            assert!(num(&h["strength"]) > 1.0, "{h}");
+            continue;
+        }
+        assert!(floor < 1e-3, "{floor}");
+        for (id, m) in p["methods"].as_object().unwrap() {
+            let none = num(&m["none"]["rel_rmse"]);
+            for (pid, f) in m.as_object().unwrap() {
+                let d = (num(&f["rel_rmse"]) - none).abs();
+                assert!(d <= 1e-3, "{id} + {pid} at 89 deg: {d}");
+            }
+        }
+    }
+}
+
+/// On the bumps, whose heights are the normals' own integral (residual 0.01), at level 3
+/// and 15 degrees: pom and smith-slope lower gaussian's error against the truth relative
+/// to none (measured on this machine: 0.903 to 0.739 and 0.883); docs/parallax.md has
+/// the bricks, where they do not, and why.
+#[test]
+fn on_the_bumps_pom_and_smith_slope_lower_gaussians_error() {
+    let (_, r) = compare_level3(
+        "bumps256",
+        "builtin:bumps@256x256",
+        GRAZING,
+        &[
+            "--methods",
+            "gaussian",
+            "--parallax-methods",
+            "pom,smith-slope",
+        ],
+    );
+    let g = &r["parallax"]["methods"]["gaussian"];
+    let f = |pid: &str| num(&g[pid]["rel_rmse"]);
+    assert!(f("pom") < f("none") - 0.05, "{g}");
+    assert!(f("smith-slope") < f("none") - 0.005, "{g}");
+    assert!(g.get("offset").is_none(), "only the methods asked for: {g}");
 }

@@ -18,8 +18,9 @@ use ndfscope_core::lobes::Shading;
 use ndfscope_core::measure::parallax::{
     Relief, TexelAligned, march_seconds, straight_down, texel_aligned,
 };
-use ndfscope_core::measure::parallax_methods::{ParallaxPoints, method_at};
+use ndfscope_core::measure::parallax_methods::ParallaxReads;
 use ndfscope_core::methods::Baked;
+use ndfscope_core::parallax::methods::{ParallaxMethod, parse_parallax_methods};
 use ndfscope_core::parallax::offset::{ParallaxSettings, pom_steps};
 use ndfscope_core::parallax::{
     DEFAULT_BISECTIONS, DEFAULT_DELTA, DEFAULT_RAYS_PER_SIDE, FINE_DELTA, MarchSettings,
@@ -62,12 +63,23 @@ pub struct ParallaxArgs {
     /// With --parallax: S, the rays per side of a level-0 texel (S x S rays each), 1..=16.
     #[arg(long, value_name = "S", default_value_t = DEFAULT_RAYS_PER_SIDE, requires = "parallax")]
     pub parallax_rays: usize,
+    /// With --parallax: the parallax methods to read every method under, comma-separated
+    /// (none, offset, offset-limited, pom, smith-slope, horizon-mask, or all); none is
+    /// always read (the others are against it).
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "all",
+        requires = "parallax"
+    )]
+    pub parallax_methods: String,
 }
 
 /// What `compare --parallax` works with, made before any output: the relief and S.
 pub struct Parallax {
     relief: Relief,
     rays: usize,
+    methods: Vec<&'static ParallaxMethod>,
 }
 
 impl ParallaxArgs {
@@ -94,6 +106,9 @@ impl ParallaxArgs {
                 "--parallax-relief {}: a factor >= 0 (0 is the base plane)",
                 self.parallax_relief
             );
+        }
+        if let Err(e) = parse_parallax_methods(&self.parallax_methods) {
+            bail!("--parallax-methods {:?}: {e}", self.parallax_methods);
         }
         if !(1..=MAX_RAYS_PER_SIDE).contains(&self.parallax_rays) {
             bail!(
@@ -140,7 +155,12 @@ impl ParallaxArgs {
             2.0 * coarse + fine,
             force,
         )?;
-        Ok(Some(Parallax { relief, rays }))
+        let methods = parse_parallax_methods(&self.parallax_methods).map_err(anyhow::Error::msg)?;
+        Ok(Some(Parallax {
+            relief,
+            rays,
+            methods,
+        }))
     }
 }
 
@@ -151,18 +171,20 @@ pub struct ParallaxView {
     started: Instant,
     k: usize,
     t: TexelAligned,
-    /// Every parallax method's uv' at each level-k texel, `none` first.
-    points: Vec<ParallaxPoints>,
+    /// Every parallax method's reads at the level (texture points, masks).
+    reads: ParallaxReads,
+    /// The parallax methods asked for, `none` first.
+    methods: Vec<&'static ParallaxMethod>,
     settings: ParallaxSettings,
 }
 
 impl ParallaxView {
-    /// Baked method `b` read at every parallax method's texture point but `none`'s (its
-    /// image is compare's own), in `points`' order.
+    /// Baked method `b` under every parallax method asked for but `none` (its image is
+    /// compare's own), in their order.
     pub fn images(&self, p: &Prepared, b: &Baked, s: &Shading) -> Vec<Planes> {
-        self.points[1..]
+        self.methods[1..]
             .iter()
-            .map(|q| method_at(p, b, s, self.k, &q.uv))
+            .map(|m| self.reads.image(m, p, b, s))
             .collect()
     }
 }
@@ -174,12 +196,13 @@ impl Parallax {
         let started = Instant::now();
         let t = texel_aligned(p, s, &self.relief.field, k, self.rays);
         let settings = ParallaxSettings::default();
-        let points = ParallaxPoints::all(&self.relief.field, k, s.v(), &t.split.offsets, &settings);
+        let reads = ParallaxReads::new(p, &self.relief, s, k, &t.split.offsets, &settings);
         ParallaxView {
             started,
             k,
             t,
-            points,
+            reads,
+            methods: self.methods.clone(),
             settings,
         }
     }
@@ -204,7 +227,8 @@ impl Parallax {
             started,
             k,
             t,
-            points,
+            reads,
+            methods,
             settings,
         } = view;
         let (field, heights) = (&self.relief.field, &self.relief.heights);
@@ -270,13 +294,13 @@ impl Parallax {
             f.texels
         );
         print!("{:<12}", "rel_rmse");
-        for q in &points {
-            print!(" {:>14}", format!("vs GT* {}", q.method.id));
+        for m in &methods {
+            print!(" {:>14}", format!("vs GT* {}", m.id));
         }
         println!(" {:>12}", "none vs GT");
         let mut per = serde_json::Map::new();
         for ((id, img, ..), at) in results.iter().zip(images) {
-            let (row, figures) = with_parallax(&t, &points, img, at);
+            let (row, figures) = with_parallax(&t, &methods, img, at);
             print!("{id:<12}");
             for f in &row {
                 print!(" {f:>14.4}");
@@ -285,18 +309,29 @@ impl Parallax {
             per.insert(id.to_string(), figures);
         }
         print!("{:<12}", "coord. error");
-        for q in &points {
-            print!(" {:>14.3}", q.coordinate_error);
+        for m in &methods {
+            print!(" {:>14.3}", reads.points_of(m).coordinate_error);
         }
         println!("   (RMS |uv' - (y + o_T)|, level-0 texels)");
-        let parallax_methods: serde_json::Map<_, _> = points
+        let c = &reads.counts;
+        println!(
+            "  smith-slope: Z_v = 0 (unmasked kept) at {} and the diffuse guard at {} of \
+             the level's {} texels; horizon-mask: seen fraction F_v {:.3} (the horizon map \
+             towards the viewer), {} texels wholly hidden (the method's own value kept)",
+            c.faces_away,
+            c.diffuse_guarded,
+            c.texels,
+            reads.horizon.seen_fraction,
+            reads.horizon.all_hidden
+        );
+        let parallax_methods: serde_json::Map<_, _> = methods
             .iter()
-            .map(|q| {
+            .map(|m| {
                 let info = json!({
-                    "name": q.method.name,
-                    "coordinate_error": q.coordinate_error,
+                    "name": m.name,
+                    "coordinate_error": reads.points_of(m).coordinate_error,
                 });
-                (q.method.id.to_string(), info)
+                (m.id.to_string(), info)
             })
             .collect();
         Ok(json!({
@@ -340,9 +375,18 @@ impl Parallax {
             "image": format!("{IMAGE}.exr"),
             "methods": per,
             "parallax_methods": parallax_methods,
+            "smith_slope": {
+                "faces_away": c.faces_away,
+                "diffuse_guarded": c.diffuse_guarded,
+                "texels": c.texels,
+            },
+            "horizon_mask": {
+                "seen_fraction": reads.horizon.seen_fraction,
+                "all_hidden": reads.horizon.all_hidden,
+            },
             "pom_steps": pom_steps(v, &settings),
             "seconds": started.elapsed().as_secs_f64(),
-            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p (offset, offset-limited, pom): the same figures of the method read at p's texture point uv' (its level-k kernel moved by uv' - y, bilinear at the level), from the method's own bake (the one compare renders). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view. a vs b: a's relative RMSE against b",
+            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p asked for: the same figures of the method read at p's texture point uv' (offset, offset-limited, pom: its level-k kernel moved by uv' - y, bilinear at the level) or masked (smith-slope: the specular term times rho_v and the diffuse term times d(Bbar_v, l) / d(Bbar, l) from the footprint's slope moments; horizon-mask: the method's level-0 parameters over the footprint weighted by V_x(v) max(0, v.n_x) / n_x.z, or its level-0 shading so weighted where its parameters do not filter linearly (vmf)), from the method's own bake (the one compare renders). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view; smith_slope: the level's texels where Z_v = 0 (the unmasked lobe kept) and where the diffuse factor's guard (d(Bbar, l) < 0.01) kept D_A; horizon_mask.seen_fraction: F_v, the mean of R_k[V_x(v)]; all_hidden: texels with every W_x = 0 (the method's own value kept). a vs b: a's relative RMSE against b",
         }))
     }
 }
@@ -352,7 +396,7 @@ impl Parallax {
 /// against GT*_k: its rel_rmse per parallax method (the table's row) and its block.
 fn with_parallax(
     t: &TexelAligned,
-    points: &[ParallaxPoints],
+    methods: &[&'static ParallaxMethod],
     img: &Planes,
     at: &[Planes],
 ) -> (Vec<f64>, Value) {
@@ -360,10 +404,10 @@ fn with_parallax(
     let mut figures = serde_json::Map::new();
     figures.insert("none".into(), json!(none));
     let mut row = vec![none.rel_rmse];
-    for (q, image) in points[1..].iter().zip(at) {
+    for (p, image) in methods[1..].iter().zip(at) {
         let m = t.method(image);
         row.push(m.rel_rmse);
-        figures.insert(q.method.id.into(), json!(m));
+        figures.insert(p.id.into(), json!(m));
     }
     (row, Value::Object(figures))
 }

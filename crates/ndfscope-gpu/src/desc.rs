@@ -2,6 +2,7 @@
 //! [`GpuRenderer::render`](crate::GpuRenderer::render). Panes only describe; the
 //! renderers own the resources.
 
+use ndfscope_core::parallax::offset::ParallaxSettings;
 use ndfscope_core::render::curved::ShapeView;
 use ndfscope_core::{lobes::Shading, render::Perspective};
 
@@ -23,6 +24,19 @@ pub enum View {
         level: usize,
         center: glam::Vec2,
         zoom: f32,
+    },
+    /// [`View::TexelAligned`] with level-k texel T read where parallax method
+    /// `parallax.method` reads it (`measure::parallax_methods::method_at` at
+    /// `ParallaxPoints`' uv'), from the heights of
+    /// [`GpuRenderer::set_heights`](crate::GpuRenderer::set_heights). A method pane lit
+    /// by [`Light::Direction`] only; `none` is today's `TexelAligned` pane itself; what
+    /// the GPU does not draw (the masking methods, a ground-truth pane), [`PaneDesc::check`]
+    /// names.
+    TexelAlignedParallax {
+        level: usize,
+        center: glam::Vec2,
+        zoom: f32,
+        parallax: Parallax,
     },
     /// The tiled plane through a pinhole camera (its size is replaced by the pane's).
     Perspective(Perspective),
@@ -47,21 +61,56 @@ impl View {
     /// The perspective camera of a perspective or shape view.
     pub fn camera(&self) -> Option<Perspective> {
         match self {
-            View::TexelAligned { .. } => None,
+            View::TexelAligned { .. } | View::TexelAlignedParallax { .. } => None,
             View::Perspective(c) => Some(*c),
             View::Shape { view, .. } => Some(view.cam),
         }
     }
 
     /// The view as the renderer draws it: a shape view of the plane is the perspective
-    /// view of its camera.
+    /// view of its camera; a texel-aligned view with a parallax method that reads the
+    /// base point unmasked (`none`) is today's texel-aligned view.
     pub(crate) fn resolved(&self) -> View {
         match self {
+            View::TexelAlignedParallax {
+                level,
+                center,
+                zoom,
+                parallax,
+            } if parallax.reads_the_base_point() => View::TexelAligned {
+                level: *level,
+                center: *center,
+                zoom: *zoom,
+            },
             View::Shape { view, gsaa: None } if view.shape.is_plane() => {
                 View::Perspective(view.cam)
             }
             other => other.clone(),
         }
+    }
+}
+
+/// A parallax method's read of a texel-aligned pane (MATH.md, "Parallax and masking
+/// towards the viewer", "The methods"): the method by its id in
+/// `parallax::methods::PARALLAX_METHODS`, and pom's step counts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parallax {
+    pub method: &'static str,
+    pub settings: ParallaxSettings,
+}
+
+impl Parallax {
+    /// Parallax method `method` with the default settings.
+    pub fn new(method: &'static str) -> Parallax {
+        Parallax {
+            method,
+            settings: ParallaxSettings::default(),
+        }
+    }
+
+    /// Whether the method reads the base point unmasked (`none`): the pane is today's.
+    pub(crate) fn reads_the_base_point(&self) -> bool {
+        crate::parallax::kind_of_id(self.method) == Ok(crate::parallax::KIND_NONE)
     }
 }
 
@@ -132,7 +181,17 @@ impl PaneDesc {
     /// have (and a 2x2 quad's difference is not the CPU's one-pixel difference either);
     /// the neighbours' whole kernels would have to be evaluated again. It is the CPU's
     /// only (`measure::curved`).
+    ///
+    /// A [`View::TexelAlignedParallax`] pane is drawn for a method under the shading's
+    /// light from above the plane, with a parallax method whose `uv` pane_parallax.wgsl
+    /// computes and which masks nothing (src/parallax.rs derives the branch from the
+    /// list's `uv` and `mask`); the masking methods (smith-slope, horizon-mask), an
+    /// unknown id, the ground truth (GT* is the CPU's), shadows and environments are
+    /// refused, named.
     pub fn check(&self) -> Result<(), String> {
+        if let View::TexelAlignedParallax { parallax, .. } = self.view.resolved() {
+            return crate::parallax::check(&parallax, self);
+        }
         let View::Shape { view: v, gsaa } = self.view.resolved() else {
             return Ok(());
         };

@@ -103,6 +103,15 @@
 //! bound (its cut at r^2 = 1, as on the plane). The geometric AA rules but godot on the
 //! sphere (both derivatives) and the plane: at most 4.0e-5 of the peak, relative RMSE
 //! at most 3.4e-5.
+//! A texel-aligned pane with a parallax method (`View::TexelAlignedParallax`,
+//! pane_parallax.wgsl: offset, offset-limited, pom; the heights of
+//! `GpuRenderer::set_heights`) against `measure::parallax_methods::method_at` at
+//! `ParallaxPoints`' uv' (tests/gpu_parallax.rs: linear, gaussian, lean, vmf, filament,
+//! elevations 15 and 45 degrees, levels 2 and 3, the same tolerances, pom allowed 0.1% of
+//! its values beyond them for a march step its f32 comparison may end apart): measured
+//! on lavapipe at most 3.9e-6 of the peak, relative RMSE at most 1.4e-6, none beyond;
+//! `none` is today's pane itself, and straight down every point method draws it bit for
+//! bit.
 //!
 //! # Display
 //! A texel-aligned pane wraps around the map like the perspective view tiles it. An
@@ -115,6 +124,7 @@ mod desc;
 mod lights;
 mod measure;
 mod panes;
+mod parallax;
 mod pipelines;
 mod pyramids;
 mod renderer;
@@ -127,7 +137,7 @@ mod vis;
 mod vis_store;
 
 pub use context::{GpuContext, GpuError, required_features, required_limits};
-pub use desc::{Display, Light, PaneDesc, PaneSource, View};
+pub use desc::{Display, Light, PaneDesc, PaneSource, Parallax, View};
 pub use measure::{GpuMeasure, GpuPane, NotDrawn, departure, one_clock};
 pub use renderer::GpuRenderer;
 pub use shaders::{COMMON_WGSL, method_shader_source};

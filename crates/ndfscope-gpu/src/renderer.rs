@@ -2,18 +2,21 @@
 //! GPU, the shadows and the environment, one renderer per kind of pass and the panes'
 //! images, and routes each pane to its renderers.
 
-use crate::desc::{Display, Light, PaneDesc, PaneSource};
+use crate::desc::{Display, Light, PaneDesc, PaneSource, View};
 use crate::lights::{GpuEnvironment, GpuShadows, Lit};
 use crate::panes::PaneTargets;
+use crate::parallax::GpuHeights;
 use crate::pyramids::GpuPyramids;
 use crate::renderers::display::DisplayRenderer;
 use crate::renderers::ground_truth::GroundTruthRenderer;
 use crate::renderers::method::MethodRenderer;
+use crate::renderers::parallax::ParallaxRenderer;
 use crate::shaders::LightKind;
 use crate::textures::read_texture;
 use crate::vis_store::GpuVisStore;
 use ndfscope_core::lighting::Lighting;
 use ndfscope_core::methods::Baked;
+use ndfscope_core::parallax::HeightField;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::render::shadowed::Shadowing;
@@ -30,6 +33,9 @@ pub struct GpuRenderer {
     panes: Vec<Option<PaneTargets>>,
     shadows: GpuShadows,
     environment: Option<GpuEnvironment>,
+    parallax: ParallaxRenderer,
+    /// The level heights the parallax panes read (`set_heights`).
+    heights: Option<GpuHeights>,
 }
 
 impl GpuRenderer {
@@ -44,6 +50,8 @@ impl GpuRenderer {
             panes: Vec::new(),
             shadows: GpuShadows::default(),
             environment: None,
+            parallax: ParallaxRenderer::new(device),
+            heights: None,
         }
     }
 
@@ -53,12 +61,42 @@ impl GpuRenderer {
     }
 
     /// Upload the surface: level-0 normals and the albedo pyramid. Drops the methods'
-    /// pyramids, the shadows and the visibility methods' stored values (they belong to
-    /// the old surface) and the ground truth levels; keeps the environment.
+    /// pyramids, the shadows, the visibility methods' stored values and the parallax
+    /// heights (they belong to the old surface) and the ground truth levels; keeps the
+    /// environment.
     pub fn set_surface(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, prepared: &Prepared) {
         self.pyramids.set_surface(device, queue, prepared);
         self.shadows = GpuShadows::default();
+        self.heights = None;
         self.ground_truth.forget_levels();
+    }
+
+    /// Upload the heights the parallax panes read (`View::TexelAlignedParallax`): H_k =
+    /// R_k H of `field` (level 0's, its mean removed: `measure::parallax::Relief`'s
+    /// field) at every level of the surface's pyramid (`LevelHeights::new`), replacing
+    /// the last ones. Panics without a surface or at another size.
+    pub fn set_heights(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, field: &HeightField) {
+        let s = self
+            .pyramids
+            .surface()
+            .expect("a surface before its heights");
+        assert_eq!(
+            (field.width as u32, field.height as u32),
+            (s.map_w, s.map_h),
+            "heights of the surface's size"
+        );
+        self.heights = Some(GpuHeights::new(device, queue, field, s.levels));
+    }
+
+    /// Forget the parallax heights (also forgotten with the surface): the parallax panes
+    /// are not drawn.
+    pub fn clear_heights(&mut self) {
+        self.heights = None;
+    }
+
+    /// Whether the parallax heights are uploaded.
+    pub fn has_heights(&self) -> bool {
+        self.heights.is_some()
     }
 
     /// Upload the shadows' truth: V_x of every level-0 texel under the light (row-major,
@@ -261,7 +299,8 @@ impl GpuRenderer {
     /// Record pane `pane`'s radiance pass alone (what the cost curve times), writing
     /// timestamps 0 and 1 of `stamps` at its beginning and end when given; false when
     /// nothing was drawn (no surface, a method without a pyramid, a light whose data is
-    /// not uploaded, or a pane [`PaneDesc::check`] refuses).
+    /// not uploaded, a parallax pane without heights, or a pane [`PaneDesc::check`]
+    /// refuses).
     pub fn render_radiance(
         &mut self,
         device: &wgpu::Device,
@@ -283,6 +322,18 @@ impl GpuRenderer {
         let Some(s) = self.pyramids.surface() else {
             return false;
         };
+        if let (View::TexelAlignedParallax { .. }, PaneSource::Method(id)) =
+            (&desc.view, desc.source)
+        {
+            // (PaneDesc::check keeps these to a method under the shading's light.)
+            let (Some(py), Some(heights)) = (self.pyramids.method(id), self.heights.as_ref())
+            else {
+                return false;
+            };
+            return self
+                .parallax
+                .render(device, queue, encoder, id, desc, s, py, heights, p, stamps);
+        }
         let is_gt = desc.source == PaneSource::GroundTruth;
         // The light's pipelines, its bindings and its data's generation.
         let mut env = None;

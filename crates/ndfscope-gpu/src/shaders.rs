@@ -36,6 +36,7 @@ const GT_ENV_WGSL: &str = include_str!("shaders/gt_env.wgsl");
 const PANE_PLANE_WGSL: &str = include_str!("shaders/pane_plane.wgsl");
 const PANE_SHAPE_WGSL: &str = include_str!("shaders/pane_shape.wgsl");
 const PANE_GSAA_WGSL: &str = include_str!("shaders/pane_gsaa.wgsl");
+const PANE_PARALLAX_WGSL: &str = include_str!("shaders/pane_parallax.wgsl");
 
 /// How a pass is lit: which light file it is composed with (and which bindings it has).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -78,6 +79,17 @@ pub(crate) fn method_source(info: &MethodInfo, light: LightKind) -> String {
 pub(crate) fn method_source_shape(info: &MethodInfo) -> String {
     let view = format!("{}\n{}", shapes_source(), gsaa_source(info));
     method_source_lit(info, LightKind::Direction, None, &view)
+}
+
+/// The WGSL of a method's texel-aligned pane with a parallax method
+/// (`View::TexelAlignedParallax`), lit by the shading's light: the plane's method pass
+/// ([`method_source`]) + pane_parallax.wgsl (its bindings, uv' and the entry
+/// `pane_parallax_main`, which reads the method through the kernels' trilinear taps).
+pub(crate) fn method_source_parallax(info: &MethodInfo) -> String {
+    format!(
+        "{}\n{PANE_PARALLAX_WGSL}",
+        method_source(info, LightKind::Direction)
+    )
 }
 
 /// Whether the method's WGSL gives its GGX lobes (`method_lobe`, Texel::ggx_lobes): the

@@ -2,7 +2,8 @@
 //! (same names, same order, same types, no implicit padding on either side): the pane
 //! block of the radiance passes (common.wgsl's `PaneUniforms`), the display block
 //! (display.wgsl's `DisplayUniforms`), the environment's block (env.wgsl's
-//! `EnvUniforms`) and the visibility passes' block (vis_bindings.wgsl's `VisUniform`). The tests below parse the WGSL and compare names,
+//! `EnvUniforms`), the visibility passes' block (vis_bindings.wgsl's `VisUniform`) and
+//! the parallax block (pane_parallax.wgsl's `ParallaxUniforms`). The tests below parse the WGSL and compare names,
 //! order, offsets, types and size. Flags are `u32` (WGSL has no host-shareable bool).
 
 use crate::desc::{Display, PaneDesc, View};
@@ -190,6 +191,12 @@ impl PaneUniforms {
                 level,
                 center,
                 zoom,
+            }
+            | View::TexelAlignedParallax {
+                level,
+                center,
+                zoom,
+                ..
             } => {
                 let k = level.min(src.levels.saturating_sub(1));
                 let (kw, kh) =
@@ -270,6 +277,30 @@ uniform_struct! {
         vsm_bleeding: f32,
         pad0: u32,
         pad1: u32,
+    }
+}
+
+uniform_struct! {
+    /// A texel-aligned pane's parallax (pane_parallax.wgsl, src/parallax.rs): what the
+    /// parallax method reads besides the level's heights, computed on the CPU in f64 as
+    /// `parallax::offset` computes it.
+    pub(crate) struct ParallaxUniforms {
+        /// The method's WGSL branch (`parallax::KIND_*`).
+        kind: u32,
+        /// pom's J (`offset::pom_steps`).
+        steps: u32,
+        /// H_lo, H_hi of the heights read (`LevelHeights::range`).
+        h_lo: f32,
+        h_hi: f32,
+        /// u = v.xy / v.z on the image (`Ray::u`).
+        u: [f32; 2],
+        /// Unit v's (v.x, -v.y): offset-limited's shift per unit height.
+        vxy: [f32; 2],
+        /// (W_k / W, H_k / H): level-k texels per level-0 texel (`LevelHeights::scale`).
+        scale: [f32; 2],
+        /// pom's step in height, (H_hi - H_lo) / J.
+        dz: f32,
+        pad0: u32,
     }
 }
 

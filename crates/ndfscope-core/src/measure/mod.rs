@@ -9,6 +9,7 @@ pub mod lobe_error;
 pub mod metrics;
 pub mod noisy;
 pub mod parallax;
+pub mod parallax_masks;
 pub mod parallax_methods;
 pub mod reference;
 pub mod shadow_figures;

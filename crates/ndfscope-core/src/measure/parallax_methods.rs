@@ -23,9 +23,15 @@ use glam::{DVec2, Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::lobes::Shading;
+use crate::lobes::brdf::half_vector;
+use crate::measure::parallax::Relief;
+use crate::measure::parallax_masks::{
+    HorizonMask, MaskCounts, SlopeMoments, SmithFactors, base_variance, smith_at_taps,
+    smith_factors,
+};
 use crate::methods::Baked;
 use crate::parallax::HeightField;
-use crate::parallax::methods::{PARALLAX_METHODS, ParallaxMethod};
+use crate::parallax::methods::{Mask, NONE, PARALLAX_METHODS, ParallaxMethod};
 use crate::parallax::offset::{LevelHeights, ParallaxSettings};
 use crate::planes::Planes;
 use crate::pyramid;
@@ -155,4 +161,145 @@ pub fn method_at(p: &Prepared, baked: &Baked, s: &Shading, k: usize, uv: &[DVec2
             }
         });
     out
+}
+
+/// Every parallax method's read at one level and view, made once (the texture points,
+/// the footprints' slope moments, horizon-mask's image) and then applied to each baked
+/// method ([`ParallaxReads::image`]).
+#[derive(Clone, Debug)]
+pub struct ParallaxReads {
+    pub level: usize,
+    /// uv' of every method of [`PARALLAX_METHODS`], in its order.
+    pub points: Vec<ParallaxPoints>,
+    /// The level's slope moments (smith-slope).
+    pub moments: SlopeMoments,
+    /// smith-slope's factors at each level-k texel's base point (row-major), and how
+    /// often its guards were met.
+    pub smith: Vec<SmithFactors>,
+    pub counts: MaskCounts,
+    /// horizon-mask's weights and figures.
+    pub horizon: HorizonMask,
+}
+
+impl ParallaxReads {
+    /// The reads at level `k` of `p` (its map), heights `relief`, towards the shading's
+    /// view with `settings`; `offsets`: the truth's o_T per level-k texel (the
+    /// coordinate errors' reference).
+    ///
+    /// Panics unless v.z > 0 and `offsets` has level k's size.
+    pub fn new(
+        p: &Prepared,
+        relief: &Relief,
+        s: &Shading,
+        k: usize,
+        offsets: &[DVec2],
+        settings: &ParallaxSettings,
+    ) -> ParallaxReads {
+        let field = &relief.field;
+        let points = ParallaxPoints::all(field, k, s.v(), offsets, settings);
+        let moments = SlopeMoments::new(p, k);
+        let extra = base_variance(s);
+        let (l, v) = (s.l(), s.v());
+        let h = half_vector(l, v);
+        let smith: Vec<SmithFactors> = moments
+            .moments
+            .data
+            .par_chunks(5)
+            .map(|m| {
+                let m = [m[0], m[1], m[2], m[3], m[4]].map(f64::from);
+                smith_factors(m, extra, l, v, h)
+            })
+            .collect();
+        let counts = MaskCounts {
+            faces_away: smith.iter().filter(|f| f.faces_away).count(),
+            diffuse_guarded: smith.iter().filter(|f| f.diffuse_guarded).count(),
+            texels: smith.len(),
+        };
+        // The relief's heights (times its factor) in texel units for the horizon test.
+        let mut heights = relief.heights.clone();
+        heights.h.clone_from(&field.h);
+        let horizon = HorizonMask::new(p, s, &heights, k);
+        ParallaxReads {
+            level: k,
+            points,
+            moments,
+            smith,
+            counts,
+            horizon,
+        }
+    }
+
+    /// The texture points of parallax method `m`.
+    pub fn points_of(&self, m: &ParallaxMethod) -> &ParallaxPoints {
+        self.points
+            .iter()
+            .find(|q| std::ptr::eq(q.method, m))
+            .expect("every method of the list has its points")
+    }
+
+    /// `baked`'s level-k image shaded by `s` under parallax method `m`: read at m's uv'
+    /// ([`method_at`]) and masked as m declares (smith-slope: [`smith_at_taps`] with the
+    /// footprint's moments at the same taps; horizon-mask: [`HorizonMask::image`]).
+    pub fn image(
+        &self,
+        m: &'static ParallaxMethod,
+        p: &Prepared,
+        baked: &Baked,
+        s: &Shading,
+    ) -> Planes {
+        let uv = &self.points_of(m).uv;
+        match m.mask {
+            Mask::None => method_at(p, baked, s, self.level, uv),
+            Mask::SmithSlope => self.smith_image(p, baked, s, uv),
+            Mask::Horizon => {
+                let own = method_at(p, baked, s, self.level, &self.points_of(&NONE).uv);
+                self.horizon.image(p, baked, s, &own)
+            }
+        }
+    }
+
+    /// smith-slope's image read at `uv`: the factors at the base point where uv' = y
+    /// (the texel's own), else from the moments read at the same taps as the method.
+    fn smith_image(&self, p: &Prepared, baked: &Baked, s: &Shading, uv: &[DVec2]) -> Planes {
+        assert!(
+            p.environment.is_none(),
+            "smith-slope is made under the directional light"
+        );
+        let k = self.level;
+        let (mw, mh) = (p.map.width, p.map.height);
+        let (w, h) = p.level_size(k);
+        assert_eq!(uv.len(), w * h, "uv's size");
+        let eval = baked.method.evaluator(s.alpha);
+        let c = baked.channels();
+        let levels = p.level_count();
+        let (extra, l, v) = (base_variance(s), s.l(), s.v());
+        let hv = half_vector(l, v);
+        let mut out = Planes::new(w, h, 3);
+        out.data
+            .par_chunks_mut(w * 3)
+            .enumerate()
+            .for_each(|(y, row)| {
+                let (mut par, mut acc) = (vec![0.0f32; c], vec![0.0f32; c]);
+                for x in 0..w {
+                    let t = uv[y * w + x].as_vec2();
+                    let (taps, n) = trilinear_taps(mw, mh, levels, Vec2::new(t.x, t.y), k as f32);
+                    let taps = &taps[..n];
+                    let own = taps
+                        .iter()
+                        .all(|&(tk, tx, ty, tw)| tw == 0.0 || (tk == k && tx == x && ty == y));
+                    let f = if own {
+                        self.smith[y * w + x]
+                    } else {
+                        smith_factors(self.moments.at_taps(taps), extra, l, v, hv)
+                    };
+                    let mut r =
+                        smith_at_taps(p, baked, eval.as_ref(), s, taps, &f, (&mut par, &mut acc));
+                    if let Some(sh) = &p.shadowing {
+                        r *= sh.at_taps(taps);
+                    }
+                    row[x * 3..x * 3 + 3].copy_from_slice(&r.to_array());
+                }
+            });
+        out
+    }
 }

@@ -8,8 +8,8 @@ use glam::{DVec3, Vec3};
 use super::*;
 use crate::map::{NormalMap, Surface};
 use crate::measure::parallax::{Relief, texel_aligned};
-use crate::parallax::methods::Mask;
 use crate::methods::{Base, MethodSettings};
+use crate::parallax::methods::Mask;
 use crate::render::method_texel_aligned;
 use crate::shadows::Heights;
 

@@ -8,7 +8,8 @@
 //! - `smith-slope`: the base point, the visible-normal weighting with Smith's G1 from the
 //!   footprint's slope moments (lean+mask on lean, the factor rho_v on the others);
 //! - `horizon-mask`: the footprint's own texels weighted by the horizon map read towards
-//!   the viewer and their projected area (per texel, not through the method's NDF).
+//!   the viewer and their projected area, at the footprint's cost (the method's
+//!   parameters of the normals seen).
 //!
 //! The UI, the command line and the tests iterate over the list and read what a method
 //! declares (its id, name, summary, `uv` and `mask`).
@@ -27,7 +28,8 @@ pub enum Mask {
     /// rho_v with lean's own Sigma is lean+mask's lobe exactly).
     SmithSlope,
     /// The footprint's level-0 texels x weighted by w_x V_x(v) max(0, v.n_x) / n_x.z,
-    /// normalised, each shaded exactly (V_x(v) the horizon map towards the viewer).
+    /// normalised (V_x(v) the horizon map towards the viewer), read at the footprint's
+    /// cost (measure/parallax_masks.rs: how a method takes the weights).
     Horizon,
 }
 
@@ -56,12 +58,6 @@ impl ParallaxMethod {
         settings: &ParallaxSettings,
     ) -> DVec2 {
         (self.uv)(heights, y, v, settings)
-    }
-
-    /// Whether the method reads the method's NDF (all but `horizon-mask`, which shades
-    /// the footprint's texels itself: its image is the same for every method).
-    pub fn reads_the_method(&self) -> bool {
-        self.mask != Mask::Horizon
     }
 }
 
@@ -104,8 +100,8 @@ pub static SMITH_SLOPE: ParallaxMethod = ParallaxMethod {
 pub static HORIZON_MASK: ParallaxMethod = ParallaxMethod {
     id: "horizon-mask",
     name: "Masking by the horizon map towards the viewer",
-    summary: "the footprint's texels, each as much as the horizon map says it is seen, \
-              shaded exactly (not through the method's NDF)",
+    summary: "the footprint's texels, each as much as the horizon map says it is seen \
+              and by its projected area, read at the footprint's cost",
     uv: offset::none,
     mask: Mask::Horizon,
 };

@@ -6,7 +6,7 @@ use glam::{DVec2, Vec3};
 
 use super::*;
 use crate::parallax::exact;
-use crate::parallax::methods::{Mask, PARALLAX_METHODS, parallax_by_id, parse_parallax_methods};
+use crate::parallax::methods::{PARALLAX_METHODS, parallax_by_id, parse_parallax_methods};
 
 /// The view direction of elevation `e_deg` degrees and azimuth `phi` (tangent frame).
 fn view(e_deg: f64, phi: f64) -> Vec3 {
@@ -42,12 +42,18 @@ fn the_list_of_parallax_methods() {
     let ids: Vec<&str> = PARALLAX_METHODS.iter().map(|m| m.id).collect();
     assert_eq!(
         ids,
-        ["none", "offset", "offset-limited", "pom", "smith-slope", "horizon-mask"]
+        [
+            "none",
+            "offset",
+            "offset-limited",
+            "pom",
+            "smith-slope",
+            "horizon-mask"
+        ]
     );
     for m in PARALLAX_METHODS {
         assert!(std::ptr::eq(parallax_by_id(m.id).unwrap(), *m));
         assert!(!m.name.is_empty() && !m.summary.is_empty());
-        assert_eq!(m.reads_the_method(), m.mask != Mask::Horizon);
     }
     assert!(parallax_by_id("smith").is_none());
     let s = ParallaxSettings::default();
@@ -62,10 +68,17 @@ fn the_list_of_parallax_methods() {
 #[test]
 fn parallax_method_lists_parse_or_are_refused() {
     let ids = |s: &str| -> Vec<&str> {
-        parse_parallax_methods(s).unwrap().iter().map(|m| m.id).collect()
+        parse_parallax_methods(s)
+            .unwrap()
+            .iter()
+            .map(|m| m.id)
+            .collect()
     };
     assert_eq!(ids("pom"), ["none", "pom"]);
-    assert_eq!(ids("smith-slope, pom,none,pom"), ["none", "pom", "smith-slope"]);
+    assert_eq!(
+        ids("smith-slope, pom,none,pom"),
+        ["none", "pom", "smith-slope"]
+    );
     assert_eq!(ids("all").len(), PARALLAX_METHODS.len());
     let e = parse_parallax_methods("pom,smith").unwrap_err();
     assert!(e.contains("\"smith\"") && e.contains("horizon-mask"), "{e}");

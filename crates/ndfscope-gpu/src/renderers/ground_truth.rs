@@ -299,8 +299,9 @@ impl GroundTruthRenderer {
                 self.ensure_levels(device, queue, encoder, desc, s, k, lit);
                 self.levels.as_ref().map(|(_, _, lv)| &lv[k].view)
             }
-            // (A shape other than the plane is refused before: PaneDesc::check.)
-            View::Perspective(_) | View::Shape { .. } => None,
+            // (A shape other than the plane, and a parallax view, are refused before:
+            // PaneDesc::check.)
+            View::Perspective(_) | View::Shape { .. } | View::TexelAlignedParallax { .. } => None,
         };
         queue.write_buffer(&target.uniforms, 0, bytemuck::bytes_of(&u));
         let level = shown.unwrap_or(&self.dummy_level);

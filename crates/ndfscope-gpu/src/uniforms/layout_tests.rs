@@ -2,7 +2,7 @@
 //! uniform address space: the same fields in the same order, at the same offsets, of the
 //! same types, and the same total size (so `bytes_of` fills the block exactly).
 
-use super::{DisplayUniforms, EnvPass, EnvUniforms, PaneUniforms, VisUniform};
+use super::{DisplayUniforms, EnvPass, EnvUniforms, PaneUniforms, ParallaxUniforms, VisUniform};
 use crate::shaders;
 use wgpu::naga;
 
@@ -121,6 +121,17 @@ fn env_pass_mirrors_env_wgsl() {
         EnvPass::FIELDS,
         std::mem::size_of::<EnvPass>(),
         &shaders::ground_truth_source(shaders::LightKind::Environment),
+    );
+}
+
+#[test]
+fn parallax_uniforms_mirror_pane_parallax_wgsl() {
+    let info = ndfscope_core::methods::METHODS[0].info;
+    assert_mirrors(
+        "ParallaxUniforms",
+        ParallaxUniforms::FIELDS,
+        std::mem::size_of::<ParallaxUniforms>(),
+        &shaders::method_source_parallax(info),
     );
 }
 
