@@ -8,7 +8,7 @@ use crate::app::windows::colour::{BRICK_COLOR, BRICK_NORMAL};
 use egui::RichText;
 use ndfscope_core::lobes::{Lobe, Shading};
 use ndfscope_core::map::MapSpec;
-use ndfscope_core::methods::{Base, fit, gaussian, linear, sh};
+use ndfscope_core::methods::{Base, fit, gaussian, linear, sh, vmf};
 use ndfscope_core::render::paths::PathKind;
 use ndfscope_core::rules::gsaa::tokuyoshi21;
 use ndfscope_core::shapes::sphere;
@@ -78,6 +78,7 @@ fn reset(app: &mut NdfApp) {
     app.plot.open = false;
     app.cost.open = false;
     app.shadows.open = false;
+    app.parallax.open = false;
     app.colour.open = false;
     app.env.open = false;
     app.shimmer.open = false;
@@ -85,6 +86,8 @@ fn reset(app: &mut NdfApp) {
     app.settings.motion.frame = 0;
     let d = Shading::default();
     app.settings.shading.light = d.light;
+    app.settings.shading.view = d.view;
+    app.parallax.relief = crate::app::jobs::parallax::DEFAULT_RELIEF;
     app.settings.shading.kd = d.kd;
     app.settings.shading.ks = d.ks;
     lobe(app, d.lobe, d.roughness);
@@ -96,6 +99,10 @@ fn reset(app: &mut NdfApp) {
         ..ShapeSettings::default()
     };
 }
+
+/// The view's elevation of the parallax step, degrees: grazing, where the bricks'
+/// relief hides and shifts most of what a pixel shows (docs/parallax.md's 15 degrees).
+pub const LESSON_VIEW_ELEVATION: f32 = 15.0;
 
 /// The steps, in the order of the argument.
 pub static STEPS: [Step; 11] = [
@@ -256,17 +263,25 @@ pub static STEPS: [Step; 11] = [
         },
     },
     Step {
-        title: "11. What is left: parallax",
-        text: "Seen at a grazing angle a real relief hides its own far side and the \
-               texture slides with the height. Every method here shades the flat base \
-               plane with the NDF of its area: masking towards the viewer and parallax \
-               are not modelled yet, and no NDF can remove that part of the error.",
+        title: "11. Parallax: what no NDF removes",
+        text: "Seen at a grazing angle (here 15 degrees) a real relief hides its own far \
+               side and the texture slides with the height. Every method shades the flat \
+               base plane with the NDF of its area. The Parallax window marches each ray \
+               from the eye over the bricks' heights: its floor, GT against that truth, is \
+               the error of exact shading at the base points, and no NDF removes it. The \
+               parallax methods move the point read (their coordinate error falls) yet \
+               barely change the error: on the bricks masking (which) outweighs parallax \
+               (where). Sweep the view's elevation, or the relief down to 0 (today).",
         apply: |app| {
             reset(app);
             bricks(app);
-            app.settings.view = ViewMode::Perspective;
-            app.settings.camera.elevation_deg = 8.0;
-            panes(app, &[linear::INFO.id, gaussian::INFO.id]);
+            app.settings.view = ViewMode::TexelAligned;
+            app.settings.level = 3;
+            let v = app.settings.shading.view;
+            app.settings.shading.view =
+                crate::app::windows::parallax::with_elevation(v, LESSON_VIEW_ELEVATION);
+            panes(app, &[linear::INFO.id, gaussian::INFO.id, vmf::INFO.id]);
+            app.parallax.open = true;
         },
     },
 ];

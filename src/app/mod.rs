@@ -54,6 +54,8 @@ pub struct NdfApp {
     pub plot: panels::plots::PlotPanel,
     pub cost: windows::cost_curve::CostCurveWindow,
     pub shadows: jobs::shadows::ShadowsState,
+    /// The Parallax window (Windows > Parallax) and its job.
+    pub parallax: jobs::parallax::ParallaxState,
     pub colour: windows::colour::ColourState,
     pub env: windows::environment::EnvState,
     pub help: windows::help::HelpWindow,
@@ -95,6 +97,7 @@ impl NdfApp {
             plot: Default::default(),
             cost: Default::default(),
             shadows: Default::default(),
+            parallax: Default::default(),
             colour: Default::default(),
             env: Default::default(),
             help: Default::default(),
@@ -234,6 +237,7 @@ impl NdfApp {
         self.work.busy()
             || self.cost.busy()
             || self.shadows.busy()
+            || self.parallax.busy()
             || self.colour.busy()
             || self.env.busy()
             || self.shimmer.busy()
@@ -505,6 +509,10 @@ impl NdfApp {
             self.env.poll();
             self.env
                 .request(ctx, l, &s.shading, s.level, &s.methods, self.budget_seconds);
+            self.parallax.poll();
+            let panes: Vec<usize> = s.pane_sources().iter().filter_map(|p| p.method()).collect();
+            self.parallax
+                .request(ctx, l, &s.shading, s.level, &panes, self.budget_seconds);
         }
     }
 
@@ -574,6 +582,7 @@ impl NdfApp {
             (sc::SC_PLOT, &mut self.plot.open),
             (sc::SC_COST, &mut self.cost.open),
             (sc::SC_SHADOWS, &mut self.shadows.open),
+            (sc::SC_PARALLAX, &mut self.parallax.open),
             (sc::SC_COLOUR, &mut self.colour.open),
             (sc::SC_ENV, &mut self.env.open),
             (sc::SC_SHIMMER, &mut self.shimmer.open),
@@ -592,6 +601,7 @@ impl NdfApp {
             plot: &mut self.plot.open,
             cost: &mut self.cost.open,
             shadows: &mut self.shadows.open,
+            parallax: &mut self.parallax.open,
             colour: &mut self.colour.open,
             env: &mut self.env.open,
             shimmer: &mut self.shimmer.open,
@@ -675,6 +685,7 @@ impl NdfApp {
         match t {
             Tool::Cost => self.cost.open,
             Tool::Shadows => self.shadows.open,
+            Tool::Parallax => self.parallax.open,
             Tool::Colour => self.colour.open,
             Tool::Environment => self.env.open,
             Tool::Shortcuts => self.help.open,
@@ -688,6 +699,7 @@ impl NdfApp {
         match t {
             Tool::Cost => self.cost.open = false,
             Tool::Shadows => self.shadows.open = false,
+            Tool::Parallax => self.parallax.open = false,
             Tool::Colour => self.colour.open = false,
             Tool::Environment => self.env.open = false,
             Tool::Shortcuts => self.help.open = false,
@@ -785,6 +797,21 @@ impl NdfApp {
                     timings,
                 );
             }
+            Tool::Parallax => {
+                let s = &mut self.settings;
+                let (level_view, on_shape) = (
+                    s.view == ViewMode::TexelAligned,
+                    s.shape().map(|s| s.info.name),
+                );
+                self.parallax.ui(
+                    ui,
+                    &mut s.shading,
+                    level_view,
+                    self.shadows.on,
+                    on_shape,
+                    timings,
+                );
+            }
             Tool::Colour => {
                 let levels = self.work.level_count();
                 if let Some(spec) = self
@@ -878,6 +905,7 @@ impl NdfApp {
                     plot: &mut self.plot.open,
                     cost: &mut self.cost.open,
                     shadows: &mut self.shadows.open,
+                    parallax: &mut self.parallax.open,
                     colour: &mut self.colour.open,
                     env: &mut self.env.open,
                     shimmer: &mut self.shimmer.open,

@@ -15,6 +15,7 @@ pub mod output;
 mod parallax;
 mod render;
 mod render_gpu;
+mod render_parallax;
 mod shadows;
 mod shape;
 

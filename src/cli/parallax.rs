@@ -51,7 +51,8 @@ pub struct ParallaxArgs {
     #[arg(long)]
     pub parallax: bool,
     /// With --parallax: multiply the heights by this (>= 0; 0 is the base plane, where
-    /// GT* is today's GT and every figure today's).
+    /// GT* is today's GT and every figure today's but the masking methods', which read
+    /// the normals' slopes).
     #[arg(
         long,
         value_name = "F",

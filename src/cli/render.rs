@@ -122,6 +122,8 @@ pub struct RenderArgs {
     pub env: super::environment::EnvArgs,
     #[command(flatten)]
     pub shape: super::shape::ShapeArgs,
+    #[command(flatten)]
+    pub parallax: super::render_parallax::RenderParallaxArgs,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -178,6 +180,20 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     if a.shadows.shadows && a.env.env.is_some() {
         bail!("--shadows and --env: shadows are cast by one light direction (--light)");
     }
+    a.parallax.check(
+        &s,
+        &super::render_parallax::Others {
+            flags: vec![
+                (a.shadows.shadows, "--shadows"),
+                (a.env.env.is_some(), "--env"),
+                (a.path.is_some(), "--path"),
+                (a.converge.is_some(), "--converge"),
+                (a.shape.shape.is_some(), "--shape"),
+                (mesh.is_some(), "--mesh"),
+                (a.renderer == "gpu", "--renderer gpu"),
+            ],
+        },
+    )?;
     if let Some((view, rules)) = a.shape.view(cam, mesh)? {
         // A shape other than the plane is lit by one light, unshadowed, seen still, on
         // the CPU (MATH.md: shadows and the environment stay on the plane).
@@ -246,6 +262,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         prefilter + per_sample * samples,
         a.force,
     )?;
+    let parallax = a.parallax.setup(&a.map, &surface, &cam, a.spp, a.force)?;
     let env = a.env.setup(source)?;
     let (prepared, shadows) = if a.shadows.shadows {
         let (p, ps) =
@@ -398,6 +415,18 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             m["equivalent_extrapolated"] = json!(q.extrapolated);
         }
     }
+    let parallax_json = match &parallax {
+        Some(px) => {
+            let vs_p: Vec<f64> = results
+                .iter()
+                .map(|(id, ..)| report[*id]["rel_rmse"].as_f64().unwrap_or(f64::NAN))
+                .collect();
+            Some(px.figures(
+                &prepared, &s, &cam, &pixel, a.seed, &results, &vs_p, &a.out, exposure, &inputs,
+            )?)
+        }
+        None => None,
+    };
     let shadows_json = match &shadows {
         Some(ps) => Some(super::shadows::render_shadows(
             ps, &s, &cam, &pixel, a.seed, &a.out, &inputs,
@@ -431,6 +460,9 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     });
     if let Some(sh) = shadows_json {
         report_json["shadows"] = sh;
+    }
+    if let Some(px) = parallax_json {
+        report_json["parallax"] = px;
     }
     if let Some(e) = &env {
         // The reference's time is the truth's under this environment.

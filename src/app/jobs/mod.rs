@@ -7,6 +7,7 @@ pub mod compute;
 pub mod converge;
 pub mod data;
 pub mod mesh;
+pub mod parallax;
 pub mod shadows;
 pub mod shape;
 

@@ -1,4 +1,4 @@
-//! The dock: the app's windows (cost curve, shadows, colour, environment, the shortcuts,
+//! The dock: the app's windows (cost curve, shadows, parallax, colour, environment, the shortcuts,
 //! a method's explanation, the engine export, shimmer) open in a side panel beside the
 //! panes, as the inspector does, so that no window covers the panes or their labels.
 //! Several open at once stack in it, the one opened last on top, each under a header
@@ -9,6 +9,7 @@
 pub enum Tool {
     Cost,
     Shadows,
+    Parallax,
     Colour,
     Environment,
     Shortcuts,
@@ -18,9 +19,10 @@ pub enum Tool {
 }
 
 impl Tool {
-    pub const ALL: [Tool; 8] = [
+    pub const ALL: [Tool; 9] = [
         Tool::Cost,
         Tool::Shadows,
+        Tool::Parallax,
         Tool::Colour,
         Tool::Environment,
         Tool::Shortcuts,
@@ -34,6 +36,7 @@ impl Tool {
         match self {
             Tool::Cost => "Cost curve",
             Tool::Shadows => "Shadows",
+            Tool::Parallax => "Parallax and masking towards the viewer",
             Tool::Colour => "Colour that follows the normals",
             Tool::Environment => "Environment light",
             Tool::Shortcuts => "Keyboard shortcuts",

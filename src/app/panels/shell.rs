@@ -28,6 +28,8 @@ pub const SC_INSPECTOR: KeyboardShortcut = key(Key::I);
 pub const SC_PLOT: KeyboardShortcut = key(Key::P);
 pub const SC_COST: KeyboardShortcut = key(Key::C);
 pub const SC_SHADOWS: KeyboardShortcut = key(Key::L);
+/// The Parallax window (R: the relief).
+pub const SC_PARALLAX: KeyboardShortcut = key(Key::R);
 pub const SC_COLOUR: KeyboardShortcut = key(Key::A);
 pub const SC_ENV: KeyboardShortcut = key(Key::E);
 pub const SC_HELP: KeyboardShortcut = key(Key::F1);
@@ -69,6 +71,10 @@ pub const SHORTCUTS: &[(&[KeyboardShortcut], &str)] = &[
         "show or hide the cost curve (supersampling against every method)",
     ),
     (&[SC_SHADOWS], "show or hide the shadows"),
+    (
+        &[SC_PARALLAX],
+        "show or hide parallax and masking towards the viewer",
+    ),
     (&[SC_COLOUR], "show or hide colour that follows the normals"),
     (&[SC_ENV], "show or hide the environment light"),
     (
@@ -84,6 +90,8 @@ pub struct Toggles<'a> {
     pub plot: &'a mut bool,
     pub cost: &'a mut bool,
     pub shadows: &'a mut bool,
+    /// The Parallax window (in the Windows menu, not in the toolbar).
+    pub parallax: &'a mut bool,
     pub colour: &'a mut bool,
     pub env: &'a mut bool,
     pub shimmer: &'a mut bool,
@@ -196,6 +204,7 @@ impl Shell<'_> {
                 for w in self.toggles.windows() {
                     check_item(ui, w.open, w.label, &w.shortcut);
                 }
+                check_item(ui, self.toggles.parallax, "Parallax", &SC_PARALLAX);
             });
             ui.menu_button("Lessons", |ui| {
                 // The argument of the survey, one step at a time (windows/lessons.rs).

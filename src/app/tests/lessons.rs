@@ -2,7 +2,7 @@
 //! reach them.
 
 use crate::app::NdfApp;
-use crate::app::lessons::STEPS;
+use crate::app::lessons::{LESSON_VIEW_ELEVATION, STEPS};
 use crate::app::settings::{Settings, ViewMode};
 use crate::app::tests::{TestApp, harness, settle};
 use egui_kittest::Harness;
@@ -148,9 +148,16 @@ fn every_lesson_step_applies() {
                 assert!(g.is_some_and(|g| g > 0.0), "the geometric part: {g:?}");
             }
             10 => {
-                assert_eq!(app.settings.camera.elevation_deg, 8.0);
+                // Parallax: the bricks at a grazing view, the Parallax window open.
+                assert!(app.parallax.open);
+                assert_eq!(app.settings.view, ViewMode::TexelAligned);
                 assert!(!app.settings.on_shape(), "back on the plane");
                 assert_eq!(app.settings.shading.lobe, Lobe::BlinnPhong);
+                let e = app.settings.shading.view.normalize().z.asin().to_degrees();
+                assert!(
+                    (e - LESSON_VIEW_ELEVATION).abs() < 1e-3,
+                    "view elevation {e}"
+                );
             }
             _ => unreachable!(),
         }

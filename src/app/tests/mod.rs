@@ -9,6 +9,7 @@ mod lessons;
 mod menu;
 mod mesh;
 mod motion;
+mod parallax;
 mod perspective;
 mod shadows;
 mod shapes;
