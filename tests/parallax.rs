@@ -358,3 +358,129 @@ fn on_the_bumps_pom_and_smith_slope_lower_gaussians_error() {
     assert!(f("smith-slope") < f("none") - 0.005, "{g}");
     assert!(g.get("offset").is_none(), "only the methods asked for: {g}");
 }
+
+/// `render --parallax` on `map` (48x36 pixels, 16 spp, elevation 12) with `extra`.
+fn render(name: &str, map: &str, extra: &[&str]) -> (String, Value, PathBuf) {
+    let out = tmp(name);
+    let mut args = vec![
+        "render",
+        "--map",
+        map,
+        "--size",
+        "48x36",
+        "--elevation",
+        "12",
+        "--spp",
+        "16",
+        "--footprint-spp",
+        "8",
+        "--methods",
+        "gaussian,vmf",
+        "--parallax",
+        "--out",
+        s(&out),
+    ];
+    args.extend(extra);
+    let stdout = ok(&args);
+    let r = report(&out);
+    (stdout, r, out)
+}
+
+/// The perspective view: P* marched from the eye on the bumps at a grazing camera has a
+/// positive floor (P vs P*, debiased, below its raw figure: the correction removes
+/// noise), samples that land elsewhere, and every method against P* beside its figure
+/// against P; at relief 0 P* is P bit for bit, the floor 0 and each method's figure
+/// against P* its figure against P.
+#[test]
+fn render_parallax_measures_the_perspective_view_against_p_star() {
+    let (stdout, r, out) = render("render", "builtin:bumps@64x64", &[]);
+    let p = &r["parallax"];
+    let floor = &p["floor"];
+    assert!(num(&floor["rel_rmse"]) > 0.05, "{floor}");
+    assert!(
+        num(&floor["rel_rmse"]) <= num(&floor["rel_rmse_raw"]),
+        "{floor}"
+    );
+    assert!(num(&p["moved_fraction"]) > 0.05, "{p}");
+    assert!(num(&p["reference_rel_std_error"]) > 0.0);
+    assert_eq!(p["parallax_methods"], serde_json::json!(["none"]));
+    for id in ["gaussian", "vmf"] {
+        let m = &p["methods"][id];
+        assert!(num(&m["none"]["rel_rmse"]).is_finite(), "{m}");
+        assert_eq!(m["rel_rmse_vs_p"], r["methods"][id]["rel_rmse"], "{id}");
+    }
+    assert!(stdout.contains("floor (P vs P*)"), "{stdout}");
+    for f in [
+        "reference_parallax.exr",
+        "reference_parallax.png",
+        "parallax_change.exr",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let (_, r, out) = render(
+        "render0",
+        "builtin:bumps@64x64",
+        &["--parallax-relief", "0"],
+    );
+    let p = &r["parallax"];
+    assert_eq!(num(&p["floor"]["rel_rmse"]), 0.0);
+    assert_eq!(num(&p["moved_fraction"]), 0.0);
+    assert_eq!(
+        rmse(
+            &out.join("reference_parallax.exr"),
+            &out.join("supersampled.exr")
+        ),
+        0.0
+    );
+    for id in ["gaussian", "vmf"] {
+        let m = &p["methods"][id];
+        let d = num(&m["none"]["rel_rmse"]) - num(&m["rel_rmse_vs_p"]);
+        assert!(d.abs() < 1e-6, "{id}: {m}");
+    }
+}
+
+/// render --parallax refuses, in one line and before any output, what it does not take.
+#[test]
+fn render_parallax_refuses_what_it_does_not_take() {
+    for (args, want) in [
+        (
+            &["--shadows"][..],
+            "render --parallax does not take --shadows",
+        ),
+        (
+            &["--converge", "0.1"][..],
+            "render --parallax does not take --converge",
+        ),
+        (
+            &["--shape", "sphere"][..],
+            "render --parallax does not take --shape",
+        ),
+        (
+            &["--renderer", "gpu"][..],
+            "render --parallax does not take --renderer gpu",
+        ),
+        (
+            &["--path", "pan"][..],
+            "render --parallax does not take --path",
+        ),
+        (&["--parallax-relief", "-2"][..], "--parallax-relief -2"),
+        (
+            &["--parallax-methods", "pom"][..],
+            "--parallax-methods \"pom\": pom is measured in the texel-aligned view",
+        ),
+        (
+            &["--parallax-methods", "nope"][..],
+            "--parallax-methods \"nope\": unknown parallax method \"nope\"",
+        ),
+    ] {
+        let out = std::env::temp_dir().join(format!(
+            "ndfscope-render-parallax-never-{}",
+            std::process::id()
+        ));
+        let mut all = vec!["render", "--map", "builtin:bumps@16x16", "--parallax"];
+        all.extend(args);
+        all.extend(["--out", s(&out)]);
+        fails(&all, want);
+        assert!(!out.exists(), "{args:?} made its output folder");
+    }
+}
