@@ -14,17 +14,22 @@
 //! the values beyond the bound for pom (measured on lavapipe: none, see the report it
 //! prints).
 //!
+//! The masking methods (smith-slope, horizon-mask) against `ParallaxReads::image`: the
+//! same bound at every value, each test says why it holds in f32.
+//!
 //! (A test binary of its own, linking wgpu again, so that the parallax work does not touch
-//! tests/gpu.rs; its three tests run in about 20 s on lavapipe, 2 cores.)
+//! tests/gpu.rs; its five tests run in about 20 s on lavapipe, 2 cores.)
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use ndfscope_core::lobes::Shading;
 use ndfscope_core::map::{ColorMap, NormalMap, Surface};
 use ndfscope_core::measure::parallax::Relief;
-use ndfscope_core::measure::parallax_methods::{ParallaxPoints, method_at};
+use ndfscope_core::measure::parallax_methods::{ParallaxPoints, ParallaxReads, method_at};
 use ndfscope_core::methods::{Baked, Base, MethodSettings};
 use ndfscope_core::parallax::HeightField;
-use ndfscope_core::parallax::methods::{Mask, PARALLAX_METHODS, ParallaxMethod};
+use ndfscope_core::parallax::methods::{
+    HORIZON_MASK, Mask, PARALLAX_METHODS, ParallaxMethod, SMITH_SLOPE,
+};
 use ndfscope_core::parallax::offset::{LevelHeights, ParallaxSettings};
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{self, Prepared};
@@ -59,7 +64,11 @@ fn context() -> Option<GpuContext> {
 /// level-0 texels: a bump with ridges whose parallax at 15 degrees spans several level-2
 /// texels.
 fn heights() -> Heights {
-    let (w, h) = (128usize, 128usize);
+    heights_of(128, 128)
+}
+
+/// The same formula at `w` x `h`.
+fn heights_of(w: usize, h: usize) -> Heights {
     let tau = std::f32::consts::TAU;
     let raw: Vec<f32> = (0..w * h)
         .map(|i| {
@@ -217,9 +226,10 @@ fn cpu_image(
 /// Every point method of PARALLAX_METHODS (offset, offset-limited, pom; `none`, today's
 /// pane) on the GPU against the CPU's `method_at` at its uv', at elevations 15 and 45
 /// degrees, levels 2 and 3, for linear, gaussian, lean, vmf and filament's rule; pom also
-/// with its step counts moved (4, 64). The masking methods are refused by
-/// `PaneDesc::check`, named, and draw nothing. Each point method's image departs from
-/// none's by far more than the tolerance (the parallax reaches the GPU).
+/// with its step counts moved (4, 64). The masking methods are held by
+/// `smith_slope_matches_the_cpu` and `horizon_mask_matches_the_cpu` (skipped here). Each
+/// point method's image departs from none's by far more than the tolerance (the parallax
+/// reaches the GPU).
 #[test]
 fn parallax_methods_match_the_cpu() {
     let Some(ctx) = context() else { return };
@@ -234,7 +244,7 @@ fn parallax_methods_match_the_cpu() {
         pom_min_steps: 4,
         pom_max_steps: 64,
     };
-    let (mut compared, mut refused) = (0, 0);
+    let mut compared = 0;
     let mut worst_rel = 0.0f64;
     let mut worst_max = 0.0f32;
     for id in METHOD_IDS {
@@ -246,7 +256,7 @@ fn parallax_methods_match_the_cpu() {
             for k in [2usize, 3] {
                 let today = draw(&ctx, &mut r, &pane(&p, id, s, k, None)).expect("drawn");
                 let cpu_none = render::method_texel_aligned(&p, &baked, &s, k);
-                for m in PARALLAX_METHODS {
+                for m in PARALLAX_METHODS.iter().filter(|m| m.mask == Mask::None) {
                     let mut runs = vec![ParallaxSettings::default()];
                     if m.id == "pom" {
                         runs.push(moved);
@@ -261,13 +271,7 @@ fn parallax_methods_match_the_cpu() {
                             "{id} + {} (pom steps {}..{}) e {e} level {k}",
                             m.id, settings.pom_min_steps, settings.pom_max_steps
                         );
-                        if let Err(why) = d.check() {
-                            assert_ne!(m.mask, Mask::None, "{name}: a point method refused: {why}");
-                            assert!(why.contains(m.id), "{name}: {why}");
-                            assert!(draw(&ctx, &mut r, &d).is_none(), "{name}: drawn");
-                            refused += 1;
-                            continue;
-                        }
+                        assert_eq!(d.check(), Ok(()), "{name}");
                         let got = draw(&ctx, &mut r, &d).expect("drawn");
                         let want = cpu_image(&p, &baked, &s, field, m, k, &settings);
                         let dep = departure(&got, &want);
@@ -312,12 +316,318 @@ fn parallax_methods_match_the_cpu() {
         }
     }
     println!(
-        "{compared} panes compared, {refused} refused; worst max abs error {worst_max:.3e} of \
-         the peak, worst rel RMSE {worst_rel:.3e}"
+        "{compared} panes compared; worst max abs error {worst_max:.3e} of the peak, worst \
+         rel RMSE {worst_rel:.3e}"
     );
     // 5 methods x 2 elevations x 2 levels x (none, offset, offset-limited, pom x 2).
     assert_eq!(compared, 5 * 2 * 2 * 5);
-    assert_eq!(refused, 5 * 2 * 2 * 2);
+}
+
+/// smith-slope on the GPU (pane_parallax.wgsl's smith_factors, f32) against the CPU's
+/// `ParallaxReads::image(&SMITH_SLOPE, ..)` (smith_factors in f64 from the same f32
+/// moments) for linear, gaussian, lean, vmf and filament's rule, at levels 0, 2, 3: within tests/gpu.rs's bound (max |GPU - CPU| <= 1e-3 * peak +
+/// 1e-4 at every value, relative RMSE under 1e-3). Why that bound holds for f32: the
+/// moments are the same f32 values on both sides; Sigma_n = M - Bbar Bbar^T is formed by
+/// fma and Sigma_c as e K without cancellation, so the f32 factors carry a few ulps of
+/// relative error where Sigma_n is not far below rounding (the guard), and rho_v =
+/// exp(ln G - ln Z_v) moves by |ln G| ulps (about 1e-6 where |ln G| < 10); erfcc's own
+/// error (1.2e-7) is shared. The worst is printed (measured on lavapipe: see the report).
+/// Besides 15 and 45 degrees, a grazing view and light (4 and 1.5 degrees) meet the
+/// diffuse guard and G's tail (c_0 / s_0 < -3, the continued fraction) at levels 2 and
+/// 3 (asserted, counted from the CPU's moments); measured there up to 5e-5 of the peak.
+/// At level 0 (Sigma_n = 0, rho_v = 1, the factor 1) the pane is the method's own
+/// texel-aligned pane bit for bit. At levels 2 and 3 the masking moves the image (from
+/// the method's own, CPU) by more than the tolerance, so the factors reach the GPU. A
+/// smith-slope pane without the moments uploaded draws nothing.
+#[test]
+fn smith_slope_matches_the_cpu() {
+    let Some(ctx) = context() else { return };
+    let hts = heights();
+    let p = surface_of(&hts);
+    let relief = Relief::new(hts, 1.0);
+    let mut r = GpuRenderer::new(&ctx.device, wgpu::TextureFormat::Rgba8Unorm);
+    r.set_surface(&ctx.device, &ctx.queue, &p);
+    r.set_heights(&ctx.device, &ctx.queue, &relief.field);
+    let settings = ParallaxSettings::default();
+    let par = Parallax::new(SMITH_SLOPE.id);
+    {
+        let s = shading(view(45.0));
+        let baked = bake(&p, &s, "linear");
+        r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+        let d = pane(&p, "linear", s, 2, Some(par));
+        assert_eq!(d.check(), Ok(()));
+        assert!(!r.has_slope_moments());
+        assert!(
+            draw(&ctx, &mut r, &d).is_none(),
+            "drawn without the moments"
+        );
+    }
+    r.set_slope_moments(&ctx.device, &ctx.queue, &p);
+    assert!(r.has_slope_moments());
+    // The reads per shading and level (the baked methods share them).
+    let grazing = {
+        let (e, phi) = (1.5f64.to_radians(), 200f64.to_radians());
+        Shading {
+            light: DVec3::new(e.cos() * phi.cos(), e.cos() * phi.sin(), e.sin()).as_vec3(),
+            ..shading(view(4.0))
+        }
+    };
+    let mut reads = Vec::new();
+    // The guards and G's tail met at levels 2 and 3.
+    let (mut guarded, mut tails) = (0usize, 0usize);
+    for (e, s) in [
+        ("15", shading(view(15.0))),
+        ("45", shading(view(45.0))),
+        ("4, light at 1.5", grazing),
+    ] {
+        for k in [0usize, 2, 3] {
+            let (w, h) = p.level_size(k);
+            let offsets = vec![DVec2::ZERO; w * h];
+            let rd = ParallaxReads::new(&p, &relief, &s, k, &offsets, &settings);
+            println!(
+                "e {e} level {k}: faces away {} and diffuse guarded {} of {} texels",
+                rd.counts.faces_away, rd.counts.diffuse_guarded, rd.counts.texels
+            );
+            if k > 0 {
+                // (Level 0's Sigma_n is rounding, 0 by smith_factors' guard.)
+                let tail = tail_texels(&rd, s.v());
+                println!("e {e} level {k}: c_0 / s_0 below -3 (G's tail) at {tail} texels");
+                guarded += rd.counts.diffuse_guarded;
+                tails += tail;
+            }
+            reads.push((e, k, s, rd));
+        }
+    }
+    let (mut worst_max, mut worst_rel) = (0.0f32, 0.0f64);
+    let mut compared = 0;
+    for id in METHOD_IDS {
+        let baked = bake(&p, &shading(view(45.0)), id);
+        r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+        for (e, k, s, rd) in &reads {
+            let (e, k, s) = (*e, *k, *s);
+            let name = format!("{id} + smith-slope e {e} level {k}");
+            let got = draw(&ctx, &mut r, &pane(&p, id, s, k, Some(par))).expect("drawn");
+            let want = rd.image(&SMITH_SLOPE, &p, &baked, &s);
+            let dep = departure(&got, &want);
+            let own = render::method_texel_aligned(&p, &baked, &s, k);
+            let masked_by = departure(&want, &own);
+            println!(
+                "{name}: max abs error {:.3e} (peak {:.3}, {:.3e} of it), rel RMSE {:.3e}, \
+                 {} of {} values beyond the bound; CPU masked vs own: max {:.3e} of the \
+                 peak, rel RMSE {:.3e}",
+                dep.max_err,
+                dep.peak,
+                dep.max_err / dep.peak,
+                dep.rel_rmse,
+                dep.beyond,
+                dep.values,
+                masked_by.max_err / masked_by.peak,
+                masked_by.rel_rmse
+            );
+            assert!(dep.peak > 0.0, "{name}: black reference");
+            assert!(
+                dep.rel_rmse < 1e-3,
+                "{name}: relative RMSE {}",
+                dep.rel_rmse
+            );
+            assert_eq!(
+                dep.beyond, 0,
+                "{name}: values beyond 1e-3 * {} + 1e-4 (max {})",
+                dep.peak, dep.max_err
+            );
+            if k == 0 {
+                let today = draw(&ctx, &mut r, &pane(&p, id, s, k, None)).expect("drawn");
+                let bits = |p: &Planes| p.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&got),
+                    bits(&today),
+                    "{name}: not the method's own pane"
+                );
+            } else {
+                assert!(
+                    masked_by.max_err > 1e-3 * masked_by.peak + 1e-4,
+                    "{name}: the masking moves the CPU image by {} only",
+                    masked_by.max_err
+                );
+            }
+            worst_max = worst_max.max(dep.max_err / dep.peak);
+            worst_rel = worst_rel.max(dep.rel_rmse);
+            compared += 1;
+        }
+    }
+    println!(
+        "smith-slope: {compared} panes compared; worst max abs error {worst_max:.3e} of the \
+         peak, worst rel RMSE {worst_rel:.3e}"
+    );
+    assert_eq!(compared, 5 * 3 * 3);
+    assert!(guarded > 0, "the diffuse guard is not met");
+    assert!(tails > 0, "G's tail is not met");
+}
+
+/// horizon-mask on the GPU (pane_parallax.wgsl's horizon_texel: T's level-0 texels with
+/// R_k's composite weights times the uploaded W_x) against the CPU's
+/// `ParallaxReads::image(&HORIZON_MASK, ..)` (`HorizonMask::image`) for linear, gaussian,
+/// lean, vmf and filament's rule (linear parameters: W-weighted parameters and albedo;
+/// vmf: the W factor on its own value), at elevations 15 and 45 degrees and 4 degrees
+/// (where the horizon hides much), levels 0, 2, 3: within tests/gpu.rs's bound at every
+/// value, relative RMSE under 1e-3 (the same W_x on both sides, from the CPU; the
+/// weighted sums differ by f32 summation order, R_k level by level on the CPU and the
+/// composite weights once here, about 1e-7 relative, below the shading's own GPU-CPU
+/// difference). At level 0 the image is the method's own (W par / W) within the same
+/// bound; at levels 2 and 3 the masking moves it by more than the bound. Weights made
+/// for another view draw nothing. Also on a 100 x 76 map (fractional R_k weights),
+/// linear and vmf at 15 degrees, levels 2 and 3.
+#[test]
+fn horizon_mask_matches_the_cpu() {
+    let Some(ctx) = context() else { return };
+    let hts = heights();
+    let p = surface_of(&hts);
+    let relief = Relief::new(hts, 1.0);
+    let mut r = GpuRenderer::new(&ctx.device, wgpu::TextureFormat::Rgba8Unorm);
+    r.set_surface(&ctx.device, &ctx.queue, &p);
+    r.set_heights(&ctx.device, &ctx.queue, &relief.field);
+    let settings = ParallaxSettings::default();
+    let par = Parallax::new(HORIZON_MASK.id);
+    let bakes: Vec<(&str, Baked)> = METHOD_IDS
+        .iter()
+        .map(|&id| (id, bake(&p, &shading(view(45.0)), id)))
+        .collect();
+    {
+        let (id, baked) = &bakes[0];
+        r.set_bake(&ctx.device, &ctx.queue, &p, baked);
+        let d = pane(&p, id, shading(view(30.0)), 2, Some(par));
+        assert_eq!(d.check(), Ok(()));
+        assert!(draw(&ctx, &mut r, &d).is_none(), "drawn without weights");
+        r.set_horizon_mask(&ctx.device, &ctx.queue, &p, &relief, &shading(view(31.0)));
+        assert!(
+            draw(&ctx, &mut r, &d).is_none(),
+            "drawn with another view's weights"
+        );
+    }
+    let (mut worst_max, mut worst_rel) = (0.0f32, 0.0f64);
+    let mut compared = 0;
+    for e in [15.0, 45.0, 4.0] {
+        let s = shading(view(e));
+        r.set_horizon_mask(&ctx.device, &ctx.queue, &p, &relief, &s);
+        assert_eq!(r.horizon_mask_view(), Some(s.v()));
+        for k in [0usize, 2, 3] {
+            let (w, h) = p.level_size(k);
+            let offsets = vec![DVec2::ZERO; w * h];
+            let rd = ParallaxReads::new(&p, &relief, &s, k, &offsets, &settings);
+            println!(
+                "e {e} level {k}: seen fraction {:.3}, {} of {} texels all hidden",
+                rd.horizon.seen_fraction,
+                rd.horizon.all_hidden,
+                w * h
+            );
+            for (id, baked) in &bakes {
+                r.set_bake(&ctx.device, &ctx.queue, &p, baked);
+                let name = format!("{id} + horizon-mask e {e} level {k}");
+                let got = draw(&ctx, &mut r, &pane(&p, id, s, k, Some(par))).expect("drawn");
+                let want = rd.image(&HORIZON_MASK, &p, baked, &s);
+                let dep = departure(&got, &want);
+                let own = render::method_texel_aligned(&p, baked, &s, k);
+                let masked_by = departure(&want, &own);
+                println!(
+                    "{name}: max abs error {:.3e} (peak {:.3}, {:.3e} of it), rel RMSE {:.3e}, \
+                     {} of {} values beyond the bound; CPU masked vs own: max {:.3e} of the \
+                     peak, rel RMSE {:.3e}",
+                    dep.max_err,
+                    dep.peak,
+                    dep.max_err / dep.peak,
+                    dep.rel_rmse,
+                    dep.beyond,
+                    dep.values,
+                    masked_by.max_err / masked_by.peak,
+                    masked_by.rel_rmse
+                );
+                assert!(dep.peak > 0.0, "{name}: black reference");
+                assert!(
+                    dep.rel_rmse < 1e-3,
+                    "{name}: relative RMSE {}",
+                    dep.rel_rmse
+                );
+                assert_eq!(
+                    dep.beyond, 0,
+                    "{name}: values beyond 1e-3 * {} + 1e-4 (max {})",
+                    dep.peak, dep.max_err
+                );
+                if k == 0 {
+                    let from_own = departure(&got, &own);
+                    assert_eq!(
+                        from_own.beyond, 0,
+                        "{name}: level 0 is not the method's own (max {})",
+                        from_own.max_err
+                    );
+                } else {
+                    assert!(
+                        masked_by.max_err > 1e-3 * masked_by.peak + 1e-4,
+                        "{name}: the masking moves the CPU image by {} only",
+                        masked_by.max_err
+                    );
+                }
+                worst_max = worst_max.max(dep.max_err / dep.peak);
+                worst_rel = worst_rel.max(dep.rel_rmse);
+                compared += 1;
+            }
+        }
+    }
+    println!(
+        "horizon-mask: {compared} panes compared; worst max abs error {worst_max:.3e} of the \
+         peak, worst rel RMSE {worst_rel:.3e}"
+    );
+    assert_eq!(compared, 5 * 3 * 3);
+    // A map whose sides do not halve exactly (100 x 76: level 3 is 12 x 9 of 25 x 19),
+    // where R_k's composite weights are fractional: the same bound.
+    let hts = heights_of(100, 76);
+    let p = surface_of(&hts);
+    let relief = Relief::new(hts, 1.0);
+    r.set_surface(&ctx.device, &ctx.queue, &p);
+    r.set_heights(&ctx.device, &ctx.queue, &relief.field);
+    let s = shading(view(15.0));
+    r.set_horizon_mask(&ctx.device, &ctx.queue, &p, &relief, &s);
+    for id in ["linear", "vmf"] {
+        let baked = bake(&p, &s, id);
+        r.set_bake(&ctx.device, &ctx.queue, &p, &baked);
+        for k in [2usize, 3] {
+            let (w, h) = p.level_size(k);
+            let offsets = vec![DVec2::ZERO; w * h];
+            let rd = ParallaxReads::new(&p, &relief, &s, k, &offsets, &settings);
+            let name = format!("{id} + horizon-mask on 100 x 76, level {k} ({w} x {h})");
+            let got = draw(&ctx, &mut r, &pane(&p, id, s, k, Some(par))).expect("drawn");
+            let dep = departure(&got, &rd.image(&HORIZON_MASK, &p, &baked, &s));
+            println!(
+                "{name}: max abs error {:.3e} of the peak, rel RMSE {:.3e}",
+                dep.max_err / dep.peak,
+                dep.rel_rmse
+            );
+            assert!(
+                dep.beyond == 0 && dep.rel_rmse < 1e-3,
+                "{name}: max {} (peak {}), rel RMSE {}",
+                dep.max_err,
+                dep.peak,
+                dep.rel_rmse
+            );
+        }
+    }
+}
+
+/// The level's texels whose Z_v = G(c_0, s_0) is read in G's tail (c_0 / s_0 < -3,
+/// `masking::g_pos`' continued fraction), from the moments without smith_factors' guard.
+fn tail_texels(rd: &ParallaxReads, v: Vec3) -> usize {
+    use ndfscope_core::parallax::masking::{ViewMasking, slope_gaussian};
+    let v = DVec3::new(v.x as f64, v.y as f64, v.z as f64);
+    rd.moments
+        .moments
+        .data
+        .chunks(5)
+        .filter(|m| {
+            let m = [m[0], m[1], m[2], m[3], m[4]].map(f64::from);
+            let bbar = DVec2::new(m[0], m[1]);
+            let vm = ViewMasking::new(v, bbar, slope_gaussian(bbar, [m[2], m[3], m[4]], 0.0));
+            vm.s0 > 0.0 && vm.c0 / vm.s0 < -3.0
+        })
+        .count()
 }
 
 /// Towards the vertical the parallax vanishes. Straight down (v = (0, 0, 1), u = 0)

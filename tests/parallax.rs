@@ -246,10 +246,6 @@ fn without_relief_or_looking_down_every_figure_is_todays() {
 fn bad_values_and_combinations_are_refused_before_any_work() {
     for (args, want) in [
         (
-            &["--parallax", "--shadows"][..],
-            "--parallax and --shadows: not yet",
-        ),
-        (
             &["--parallax", "--env", "builtin:sky"][..],
             "--parallax and --env: not yet",
         ),
@@ -482,5 +478,59 @@ fn render_parallax_refuses_what_it_does_not_take() {
         all.extend(["--out", s(&out)]);
         fails(&all, want);
         assert!(!out.exists(), "{args:?} made its output folder");
+    }
+}
+
+/// With --shadows the parallax block is shadowed by the same relief and reports the lit
+/// shares: on the bumps under a grazing light, the lit share of what is seen (exact),
+/// today's lit fraction and Smith's G2 are fractions that differ from one another, every
+/// method's figures are finite, and the march towards the light agrees with the landing
+/// texel's V on most rays; at relief 0 nothing is shadowed (the exact and today's shares
+/// 1, no disagreement; Smith's G2, from the normals' slopes, still below 1) and the
+/// floor is 0.
+#[test]
+fn with_shadows_the_lit_share_of_what_is_seen_is_reported() {
+    for (name, relief) in [("shadows", "1"), ("shadows0", "0")] {
+        let (stdout, r, _) = compare(
+            name,
+            "builtin:bumps@64x64",
+            GRAZING,
+            &[
+                "--shadows",
+                "--light",
+                "-0.8365,0.4830,0.2588",
+                "--parallax-relief",
+                relief,
+                "--methods",
+                "gaussian,lean",
+            ],
+        );
+        let p = &r["parallax"];
+        let lit = &p["shadows"]["lit_share"];
+        let f = |k: &str| num(&lit[k]);
+        assert!(stdout.contains("lit share of what is seen"), "{stdout}");
+        assert_eq!(p["shadows"]["pane_visibility"], "horizon-table");
+        for id in ["gaussian", "lean"] {
+            for (pid, m) in p["methods"][id].as_object().unwrap() {
+                assert!(num(&m["rel_rmse"]).is_finite(), "{id} {pid}");
+            }
+        }
+        if relief == "0" {
+            for k in ["mean_exact", "mean_independent"] {
+                assert!((f(k) - 1.0).abs() < 1e-6, "{k}: {lit}");
+            }
+            // G2 reads the normals' slopes, not the heights (as smith-slope does).
+            assert!(f("mean_g2") < 1.0, "{lit}");
+            assert_eq!(f("march_disagreement"), 0.0);
+            assert_eq!(num(&p["split"]["floor"]), 0.0);
+            continue;
+        }
+        for k in ["mean_exact", "mean_independent", "mean_g2"] {
+            assert!(f(k) > 0.2 && f(k) < 0.999, "{k}: {lit}");
+        }
+        assert!(f("independent_vs_exact") > 0.01, "{lit}");
+        assert!(f("g2_vs_exact") > 0.01, "{lit}");
+        assert!(f("march_disagreement") < 0.25, "{lit}");
+        assert!(f("probe_rays") >= 4096.0, "{lit}");
     }
 }

@@ -53,8 +53,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     if a.shadows.shadows && a.env.env.is_some() {
         anyhow::bail!("--shadows and --env: shadows are cast by one light direction (--light)");
     }
-    a.parallax
-        .check(&s, a.shadows.shadows, a.env.env.is_some())?;
+    a.parallax.check(&s, a.env.env.is_some())?;
     let prepared = Prepared::new(surface);
     prepared.check_level(a.level)?;
     let source = a.env.read()?;
@@ -81,7 +80,11 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         )?;
     }
     let env = a.env.setup(source)?;
-    let parallax = a.parallax.setup(&a.map, &prepared, &s, a.force)?;
+    let horizon = match a.shadows.shadows {
+        true => Some(a.shadows.settings()?),
+        false => None,
+    };
+    let parallax = a.parallax.setup(&a.map, &prepared, &s, horizon, a.force)?;
     out_dir(&a.out, &inputs)?;
     if let Some(e) = &env {
         e.write(&a.out, &inputs)?;
@@ -113,9 +116,10 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     let mut lobe_errors = Vec::new();
     // The truth with parallax before the bakes, so that each method is read at the
     // parallax methods' points from the bake compare renders.
-    let px_view = parallax
-        .as_ref()
-        .map(|px| px.prepare(&prepared, &s, a.level));
+    let px_view = match &parallax {
+        Some(px) => Some(px.prepare(&prepared, &s, a.level)?),
+        None => None,
+    };
     let mut px_images = Vec::new();
     // Each method holds level `a.level` alone, and one method at a time.
     let results = bake_and_render_each(

@@ -4,7 +4,10 @@
 //! beside today's ground truth, read at the base point (`none`) and at each parallax
 //! method's texture point uv' (offset, offset-limited, pom: "m + p", with p's coordinate
 //! error): report.json's "parallax" block, a table on stdout and GT*_k as
-//! OUT/ground_truth_parallax.exr (and .png, at the run's exposure).
+//! OUT/ground_truth_parallax.exr (and .png, at the run's exposure). With --shadows the
+//! truths and the methods are shadowed by the relief (the truth's V_x(l) at the texel
+//! each ray lands in, the panes by the default visibility method) and the lit shares
+//! (exact, today's independent, Smith's G2) are reported.
 //!
 //! The truth and the parallax methods' texture points are made before compare bakes the
 //! methods ([`Parallax::prepare`]); each method's images at those points are read from
@@ -19,6 +22,7 @@ use ndfscope_core::measure::parallax::{
     Relief, TexelAligned, march_seconds, straight_down, texel_aligned,
 };
 use ndfscope_core::measure::parallax_methods::ParallaxReads;
+use ndfscope_core::measure::parallax_shadows::{LitShares, lit_shares};
 use ndfscope_core::methods::Baked;
 use ndfscope_core::parallax::methods::{ParallaxMethod, parse_parallax_methods};
 use ndfscope_core::parallax::offset::{ParallaxSettings, pom_steps};
@@ -28,6 +32,8 @@ use ndfscope_core::parallax::{
 };
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
+use ndfscope_core::render::shadowed::Shadowing;
+use ndfscope_core::shadows::vis::{DEFAULT_VIS, HorizonSettings, ShadowMapSettings};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -47,7 +53,8 @@ pub struct ParallaxArgs {
     /// ground_truth_parallax.exr), its split (the base-plane floor GT vs GT*, where and
     /// which) and every method's rel_rmse against GT* beside its rel_rmse against GT.
     /// Heights as --shadows reads them: the height map's (--height), the one beside the
-    /// normal map, else integrated from the normals. Not yet with --shadows or --env.
+    /// normal map, else integrated from the normals. With --shadows, shadowed by the same
+    /// relief (the light's side too). Not yet with --env.
     #[arg(long)]
     pub parallax: bool,
     /// With --parallax: multiply the heights by this (>= 0; 0 is the base plane, where
@@ -81,20 +88,16 @@ pub struct Parallax {
     relief: Relief,
     rays: usize,
     methods: Vec<&'static ParallaxMethod>,
+    /// With --shadows: the horizon settings the light's visibility is made with.
+    shadows: Option<HorizonSettings>,
 }
 
 impl ParallaxArgs {
     /// Refuses in one line, before any work, values out of range and what --parallax
     /// does not take (yet): shadows, an environment, a view not above the surface.
-    pub fn check(&self, s: &Shading, shadows: bool, env: bool) -> Result<()> {
+    pub fn check(&self, s: &Shading, env: bool) -> Result<()> {
         if !self.parallax {
             return Ok(());
-        }
-        if shadows {
-            bail!(
-                "--parallax and --shadows: not yet (the light's visibility at the point each \
-                 ray sees is not built); run them apart"
-            );
         }
         if env {
             bail!(
@@ -131,6 +134,7 @@ impl ParallaxArgs {
         map: &MapArgs,
         p: &Prepared,
         s: &Shading,
+        shadows: Option<HorizonSettings>,
         force: bool,
     ) -> Result<Option<Parallax>> {
         if !self.parallax {
@@ -161,6 +165,7 @@ impl ParallaxArgs {
             relief,
             rays,
             methods,
+            shadows,
         }))
     }
 }
@@ -174,16 +179,22 @@ pub struct ParallaxView {
     t: TexelAligned,
     /// Every parallax method's reads at the level (texture points, masks).
     reads: ParallaxReads,
+    /// With --shadows: the surface shadowed by the relief's heights (the truth's V_x(l)
+    /// at the texel each ray lands in, the methods' panes by [`DEFAULT_VIS`]) and the
+    /// lit shares.
+    shadowed: Option<(Prepared, LitShares)>,
     /// The parallax methods asked for, `none` first.
     methods: Vec<&'static ParallaxMethod>,
     settings: ParallaxSettings,
 }
 
 impl ParallaxView {
-    /// Baked method `b` under every parallax method asked for but `none` (its image is
-    /// compare's own), in their order.
+    /// Baked method `b` under every parallax method asked for, `none` first (compare's
+    /// own image bit for bit where the map's sides halve exactly; shadowed with
+    /// --shadows), in their order.
     pub fn images(&self, p: &Prepared, b: &Baked, s: &Shading) -> Vec<Planes> {
-        self.methods[1..]
+        let p = self.shadowed.as_ref().map_or(p, |(q, _)| q);
+        self.methods
             .iter()
             .map(|m| self.reads.image(m, p, b, s))
             .collect()
@@ -193,19 +204,45 @@ impl ParallaxView {
 impl Parallax {
     /// The truth at level `k` of `p` shaded by `s` (its view) and the parallax methods'
     /// texture points there.
-    pub fn prepare(&self, p: &Prepared, s: &Shading, k: usize) -> ParallaxView {
+    pub fn prepare(&self, p: &Prepared, s: &Shading, k: usize) -> Result<ParallaxView> {
         let started = Instant::now();
-        let t = texel_aligned(p, s, &self.relief.field, k, self.rays);
+        let field = &self.relief.field;
+        let shadowed = match &self.shadows {
+            Some(hs) => {
+                // The relief's heights (times its factor) cast the shadows.
+                let mut heights = self.relief.heights.clone();
+                heights.h.clone_from(&field.h);
+                let sh = Shadowing::with_panes(
+                    DEFAULT_VIS,
+                    hs,
+                    &ShadowMapSettings::default(),
+                    &heights,
+                    &p.map.normals,
+                    None,
+                    s.l(),
+                )?;
+                Some(p.without_shadowing().with_shadowing(sh))
+            }
+            None => None,
+        };
+        let q = shadowed.as_ref().unwrap_or(p);
+        let t = texel_aligned(q, s, field, k, self.rays);
         let settings = ParallaxSettings::default();
-        let reads = ParallaxReads::new(p, &self.relief, s, k, &t.split.offsets, &settings);
-        ParallaxView {
+        let reads = ParallaxReads::new(q, &self.relief, s, k, &t.split.offsets, &settings);
+        let shadowed = shadowed.map(|q| {
+            let truth = &q.shadowing.as_ref().expect("shadowed").truth;
+            let lit = lit_shares(&t, truth, field, &reads.moments, s, k);
+            (q, lit)
+        });
+        Ok(ParallaxView {
             started,
             k,
             t,
             reads,
+            shadowed,
             methods: self.methods.clone(),
             settings,
-        }
+        })
     }
 
     /// The parallax of `view`: writes GT*_k, prints the figures and returns report.json's
@@ -229,6 +266,7 @@ impl Parallax {
             k,
             t,
             reads,
+            shadowed,
             methods,
             settings,
         } = view;
@@ -300,13 +338,13 @@ impl Parallax {
         }
         println!(" {:>12}", "none vs GT");
         let mut per = serde_json::Map::new();
-        for ((id, img, ..), at) in results.iter().zip(images) {
-            let (row, figures) = with_parallax(&t, &methods, img, at);
+        for ((id, ..), at) in results.iter().zip(images) {
+            let (row, figures) = with_parallax(&t, &methods, at);
             print!("{id:<12}");
             for f in &row {
                 print!(" {f:>14.4}");
             }
-            println!(" {:>12.4}", t.method(img).rel_rmse_vs_gt);
+            println!(" {:>12.4}", t.method(&at[0]).rel_rmse_vs_gt);
             per.insert(id.to_string(), figures);
         }
         print!("{:<12}", "coord. error");
@@ -325,6 +363,28 @@ impl Parallax {
             reads.horizon.seen_fraction,
             reads.horizon.all_hidden
         );
+        let shadows_json = shadowed.as_ref().map(|(_, lit)| {
+            let f = &lit.figures;
+            println!(
+                "  shadows (the relief's, V_x(l) at the texel each ray lands in; panes: {}): \
+                 lit share of what is seen {:.3}; today's lit fraction {:.3} (rel_rmse {:.4} \
+                 against it), Smith's G2 {:.3} (rel_rmse {:.4}); the march towards the light \
+                 from the landing point disagrees with the landing texel's V at {:.2}% of {} \
+                 probed rays",
+                DEFAULT_VIS.id,
+                f.mean_exact,
+                f.mean_independent,
+                f.independent_vs_exact,
+                f.mean_g2,
+                f.g2_vs_exact,
+                100.0 * f.march_disagreement,
+                f.probe_rays
+            );
+            json!({
+                "pane_visibility": DEFAULT_VIS.id,
+                "lit_share": f,
+            })
+        });
         let parallax_methods: serde_json::Map<_, _> = methods
             .iter()
             .map(|m| {
@@ -381,31 +441,29 @@ impl Parallax {
                 "diffuse_guarded": c.diffuse_guarded,
                 "texels": c.texels,
             },
+            "shadows": shadows_json,
             "horizon_mask": {
                 "seen_fraction": reads.horizon.seen_fraction,
                 "all_hidden": reads.horizon.all_hidden,
             },
             "pom_steps": pom_steps(v, &settings),
             "seconds": started.elapsed().as_secs_f64(),
-            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p asked for: the same figures of the method read at p's texture point uv' (offset, offset-limited, pom: its level-k kernel moved by uv' - y, bilinear at the level) or masked (smith-slope: the specular term times rho_v and the diffuse term times d(Bbar_v, l) / d(Bbar, l) from the footprint's slope moments; horizon-mask: the method's level-0 parameters over the footprint weighted by V_x(v) max(0, v.n_x) / n_x.z, or its level-0 shading so weighted where its parameters do not filter linearly (vmf)), from the method's own bake (the one compare renders). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view; smith_slope: the level's texels where Z_v = 0 (the unmasked lobe kept) and where the diffuse factor's guard (d(Bbar, l) < 0.01) kept D_A; horizon_mask.seen_fraction: F_v, the mean of R_k[V_x(v)]; all_hidden: texels with every W_x = 0 (the method's own value kept). a vs b: a's relative RMSE against b",
+            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). With --shadows every image is shadowed: the truths by the relief's V_x(l) of the texel each ray lands in (the Shadows truth, heights as here), the methods by the visibility method shadows.pane_visibility; shadows.lit_share: mean_exact = mean of R_k[sum_x' A(x, x') V_x'(l)] (the lit share of what is seen), mean_independent = mean of R_k[V_x(l)] (today's), mean_g2 = mean of Smith's height-correlated (1 + Lambda(v)) / (1 + Lambda(v) + Lambda(l)) from the footprints' slope moments, independent_vs_exact and g2_vs_exact their rel_rmse against the exact; march_disagreement: of probe_rays rays, the share whose landing texel's V_x'(l) disagrees with a march from the landing point towards the light. Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p asked for: the same figures of the method read at p's texture point uv' (offset, offset-limited, pom: its level-k kernel moved by uv' - y, bilinear at the level) or masked (smith-slope: the specular term times rho_v and the diffuse term times d(Bbar_v, l) / d(Bbar, l) from the footprint's slope moments; horizon-mask: the method's level-0 parameters over the footprint weighted by V_x(v) max(0, v.n_x) / n_x.z, or its level-0 shading so weighted where its parameters do not filter linearly (vmf)), from the method's own bake (the one compare renders). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view; smith_slope: the level's texels where Z_v = 0 (the unmasked lobe kept) and where the diffuse factor's guard (d(Bbar, l) < 0.01) kept D_A; horizon_mask.seen_fraction: F_v, the mean of R_k[V_x(v)]; all_hidden: texels with every W_x = 0 (the method's own value kept). a vs b: a's relative RMSE against b",
         }))
     }
 }
 
-/// A method's figures under parallax: `img`, compare's level-k image (read at the base
-/// point: `none`), and `at`, its images at the other parallax methods' points, each
-/// against GT*_k: its rel_rmse per parallax method (the table's row) and its block.
+/// A method's figures under parallax: `at`, its level-k images under each parallax
+/// method (`none` first), each against GT*_k: its rel_rmse per parallax method (the
+/// table's row) and its block.
 fn with_parallax(
     t: &TexelAligned,
     methods: &[&'static ParallaxMethod],
-    img: &Planes,
     at: &[Planes],
 ) -> (Vec<f64>, Value) {
-    let none = t.method(img);
     let mut figures = serde_json::Map::new();
-    figures.insert("none".into(), json!(none));
-    let mut row = vec![none.rel_rmse];
-    for (p, image) in methods[1..].iter().zip(at) {
+    let mut row = Vec::new();
+    for (p, image) in methods.iter().zip(at) {
         let m = t.method(image);
         row.push(m.rel_rmse);
         figures.insert(p.id.into(), json!(m));

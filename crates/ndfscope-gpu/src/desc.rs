@@ -29,9 +29,12 @@ pub enum View {
     /// `parallax.method` reads it (`measure::parallax_methods::method_at` at
     /// `ParallaxPoints`' uv'), from the heights of
     /// [`GpuRenderer::set_heights`](crate::GpuRenderer::set_heights). A method pane lit
-    /// by [`Light::Direction`] only; `none` is today's `TexelAligned` pane itself; what
-    /// the GPU does not draw (the masking methods, a ground-truth pane), [`PaneDesc::check`]
-    /// names.
+    /// by [`Light::Direction`] only; `none` is today's `TexelAligned` pane itself;
+    /// smith-slope reads the slope moments of
+    /// [`GpuRenderer::set_slope_moments`](crate::GpuRenderer::set_slope_moments),
+    /// horizon-mask the weights of
+    /// [`GpuRenderer::set_horizon_mask`](crate::GpuRenderer::set_horizon_mask); what the
+    /// GPU does not draw (a ground-truth pane, shadows), [`PaneDesc::check`] names.
     TexelAlignedParallax {
         level: usize,
         center: glam::Vec2,
@@ -184,10 +187,12 @@ impl PaneDesc {
     ///
     /// A [`View::TexelAlignedParallax`] pane is drawn for a method under the shading's
     /// light from above the plane, with a parallax method whose `uv` pane_parallax.wgsl
-    /// computes and which masks nothing (src/parallax.rs derives the branch from the
-    /// list's `uv` and `mask`); the masking methods (smith-slope, horizon-mask), an
-    /// unknown id, the ground truth (GT* is the CPU's), shadows and environments are
-    /// refused, named.
+    /// computes and which masks nothing, or a masking method (smith-slope, horizon-mask)
+    /// at the base point (src/parallax.rs derives the branch from the list's `uv` and
+    /// `mask`); an unknown id, the ground truth (GT* is the CPU's), shadows and
+    /// environments are refused, named. (A smith-slope pane also needs
+    /// `GpuRenderer::set_slope_moments`, a horizon-mask pane
+    /// `GpuRenderer::set_horizon_mask` for its own view, else it is not drawn.)
     pub fn check(&self) -> Result<(), String> {
         if let View::TexelAlignedParallax { parallax, .. } = self.view.resolved() {
             return crate::parallax::check(&parallax, self);

@@ -111,7 +111,16 @@
 //! its values beyond them for a march step its f32 comparison may end apart): measured
 //! on lavapipe at most 3.9e-6 of the peak, relative RMSE at most 1.4e-6, none beyond;
 //! `none` is today's pane itself, and straight down every point method draws it bit for
-//! bit.
+//! bit. smith-slope (its factors rho_v and the diffuse one from the slope moments of
+//! `GpuRenderer::set_slope_moments`, in f32) against `ParallaxReads::image` (the same
+//! methods, elevations 15 and 45 degrees and a grazing view and light that meet the
+//! diffuse guard and G's tail, levels 0, 2, 3, the same tolerances, none beyond): at
+//! most 4.7e-5 of the peak (grazing; 2.4e-6 at 15 and 45 degrees), relative RMSE at most
+//! 2.4e-5; at level 0 it is the method's own pane bit for bit. horizon-mask (the W_x of
+//! `GpuRenderer::set_horizon_mask` for one view, T's level-0 texels with R_k's composite
+//! weights) against `ParallaxReads::image` (the same methods, 15, 45 and 4 degrees,
+//! levels 0, 2, 3, and a 100 x 76 map): at most 4.7e-6 of the peak, relative RMSE at
+//! most 2.5e-6, none beyond.
 //!
 //! # Display
 //! A texel-aligned pane wraps around the map like the perspective view tiles it. An

@@ -9,22 +9,33 @@
 //! `offset::offset_limited`, `offset::pom` the WGSL computes uv' as those functions do,
 //! per pixel in f32 (the per-view constants, u, unit v, pom's J and step, in f64 here),
 //! then reads the method at level k around uv' as `measure::parallax_methods::method_at`
-//! does. A masking method (smith-slope, horizon-mask) or another `uv` is refused, named.
+//! does. smith-slope (`Mask::SmithSlope` at `offset::none`) reads the base point and
+//! masks it by the footprint's slope moments ([`GpuSlopeMoments`], pane_parallax.wgsl:
+//! `measure::parallax_masks::smith_factors` in f32, shaded as `smith_at_taps`).
+//! horizon-mask (`Mask::Horizon` at `offset::none`) reads level-k texel T's level-0
+//! texels with R_k's weights times W_x ([`GpuHorizonMask`]) as `HorizonMask::image`
+//! does. A masking method away from the base point, or another `uv`, is refused, named.
 
 use crate::desc::{Light, PaneDesc, PaneSource, Parallax};
 use crate::textures::float_texture;
 use crate::uniforms::ParallaxUniforms;
 use glam::{DVec2, DVec3, Vec3};
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::parallax::Relief;
+use ndfscope_core::measure::parallax_masks::{HorizonMask, SlopeMoments, base_variance};
 use ndfscope_core::parallax::HeightField;
 use ndfscope_core::parallax::Ray;
 use ndfscope_core::parallax::methods::{Mask, PARALLAX_METHODS, ParallaxMethod, parallax_by_id};
 use ndfscope_core::parallax::offset::{self, LevelHeights, ParallaxSettings};
+use ndfscope_core::pyramid::Footprints;
 
 /// The WGSL branches (pane_parallax.wgsl's `PARALLAX_*`).
 pub(crate) const KIND_NONE: u32 = 0;
 pub(crate) const KIND_OFFSET: u32 = 1;
 pub(crate) const KIND_OFFSET_LIMITED: u32 = 2;
 pub(crate) const KIND_POM: u32 = 3;
+pub(crate) const KIND_SMITH_SLOPE: u32 = 4;
+pub(crate) const KIND_HORIZON_MASK: u32 = 5;
 
 /// A parallax method's `uv`.
 type UvFn = fn(&LevelHeights, DVec2, Vec3, &ParallaxSettings) -> DVec2;
@@ -34,17 +45,25 @@ type UvFn = fn(&LevelHeights, DVec2, Vec3, &ParallaxSettings) -> DVec2;
 pub(crate) fn kind_of(m: &ParallaxMethod) -> Result<u32, String> {
     match m.mask {
         Mask::None => {}
+        Mask::SmithSlope if std::ptr::fn_addr_eq(m.uv as UvFn, offset::none as UvFn) => {
+            return Ok(KIND_SMITH_SLOPE);
+        }
         Mask::SmithSlope => {
             return Err(format!(
-                "parallax method {} masks by Smith's G1 from the footprint's slope moments: \
-                 the GPU does not draw it (measure::parallax_methods draws it on the CPU)",
+                "parallax method {} masks by Smith's G1 from the footprint's slope moments \
+                 away from the base point: the GPU draws smith-slope at offset::none only \
+                 (measure::parallax_methods draws it on the CPU)",
                 m.id
             ));
         }
+        Mask::Horizon if std::ptr::fn_addr_eq(m.uv as UvFn, offset::none as UvFn) => {
+            return Ok(KIND_HORIZON_MASK);
+        }
         Mask::Horizon => {
             return Err(format!(
-                "parallax method {} masks the footprint's texels by the horizon map: the GPU \
-                 does not draw it (measure::parallax_methods draws it on the CPU)",
+                "parallax method {} masks the footprint's texels by the horizon map away \
+                 from the base point: the GPU draws horizon-mask at offset::none only \
+                 (measure::parallax_methods draws it on the CPU)",
                 m.id
             ));
         }
@@ -157,11 +176,164 @@ impl GpuHeights {
     }
 }
 
+/// smith-slope's slope moments on the GPU: `SlopeMoments::new(p, k)` (Bx, By, Bx^2, By^2,
+/// Bx By, averaged by R_k in f32) of every level k, one two-layer `rgba32float` array,
+/// mip k = level k: layer 0 (Bx, By, Bx^2, By^2), layer 1 (Bx By, 0, 0, 0).
+pub(crate) struct GpuSlopeMoments {
+    pub view: wgpu::TextureView,
+}
+
+impl GpuSlopeMoments {
+    /// The moments of `p`'s map at `levels` levels.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        p: &ndfscope_core::render::Prepared,
+        levels: usize,
+    ) -> GpuSlopeMoments {
+        let (w, h) = (p.map.width as u32, p.map.height as u32);
+        let levels = levels.max(1);
+        let tex = float_texture(
+            device,
+            "slope moments",
+            (w, h, 2),
+            levels as u32,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
+        for k in 0..levels {
+            let m = SlopeMoments::new(p, k).moments;
+            let size = (m.width as u32, m.height as u32);
+            let first: Vec<f32> = m
+                .data
+                .chunks(5)
+                .flat_map(|t| [t[0], t[1], t[2], t[3]])
+                .collect();
+            let second: Vec<f32> = m
+                .data
+                .chunks(5)
+                .flat_map(|t| [t[4], 0.0, 0.0, 0.0])
+                .collect();
+            crate::textures::write_level(queue, &tex, k as u32, 0, size, &first);
+            crate::textures::write_level(queue, &tex, k as u32, 1, size, &second);
+        }
+        GpuSlopeMoments {
+            view: tex.create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            }),
+        }
+    }
+
+    /// A 1 x 1 stand-in bound where a pane reads no moments.
+    pub fn dummy(device: &wgpu::Device) -> wgpu::TextureView {
+        let tex = float_texture(
+            device,
+            "no slope moments",
+            (1, 1, 2),
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        tex.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..Default::default()
+        })
+    }
+}
+
+/// horizon-mask's weights on the GPU: `HorizonMask::new(..).weights` (W_x = V_x(v)
+/// max(0, v . n_x) / n_x.z per level-0 texel, V_x from the relief's heights as
+/// `ParallaxReads::new` passes them) for one view v, in x of an `rgba32float` texture,
+/// and the map's footprints (`pyramid::Footprints`: R_k's level-0 taps per axis).
+pub(crate) struct GpuHorizonMask {
+    pub view: wgpu::TextureView,
+    /// The view the weights are for (unnormalised, as the shading's `v()` gives it).
+    pub towards: Vec3,
+    footprints: Footprints,
+}
+
+impl GpuHorizonMask {
+    /// The weights of `p`'s level-0 texels towards `s`'s view over `relief`.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        p: &ndfscope_core::render::Prepared,
+        relief: &Relief,
+        s: &Shading,
+    ) -> GpuHorizonMask {
+        let mut heights = relief.heights.clone();
+        heights.h.clone_from(&relief.field.h);
+        let mask = HorizonMask::new(p, s, &heights, 0);
+        let (w, h) = (p.map.width, p.map.height);
+        let tex = float_texture(
+            device,
+            "horizon-mask weights",
+            (w as u32, h as u32, 1),
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
+        let rgba: Vec<f32> = mask
+            .weights
+            .iter()
+            .flat_map(|&v| [v, 0.0, 0.0, 0.0])
+            .collect();
+        crate::textures::write_level(queue, &tex, 0, 0, (w as u32, h as u32), &rgba);
+        GpuHorizonMask {
+            view: tex.create_view(&Default::default()),
+            towards: s.v(),
+            footprints: Footprints::new(w, h),
+        }
+    }
+
+    /// Level k's footprints packed for pane_parallax.wgsl's `horizon_taps`: a header of
+    /// the offsets of the x starts, x taps, y starts, y taps, then each: starts (one per
+    /// level-k column / row, and the end), taps as (level-0 index, weight's bits).
+    pub fn taps(&self, k: usize) -> Vec<u32> {
+        let k = k.min(self.footprints.x.len() - 1);
+        let mut out = vec![0u32; 4];
+        for (a, axis) in [&self.footprints.x[k], &self.footprints.y[k]]
+            .into_iter()
+            .enumerate()
+        {
+            out[2 * a] = out.len() as u32;
+            out.extend_from_slice(&axis.start);
+            out[2 * a + 1] = out.len() as u32;
+            for (i, w) in axis.idx.iter().zip(&axis.w) {
+                out.extend_from_slice(&[*i, w.to_bits()]);
+            }
+        }
+        out
+    }
+
+    /// A 1 x 1 stand-in bound where a pane reads no weights.
+    pub fn dummy(device: &wgpu::Device) -> wgpu::TextureView {
+        float_texture(
+            device,
+            "no horizon-mask weights",
+            (1, 1, 1),
+            1,
+            wgpu::TextureUsages::TEXTURE_BINDING,
+        )
+        .create_view(&Default::default())
+    }
+}
+
+/// Whether parallax `p` reads horizon-mask's weights.
+pub(crate) fn reads_horizon_weights(p: &Parallax) -> bool {
+    kind_of_id(p.method) == Ok(KIND_HORIZON_MASK)
+}
+
+/// Whether parallax `p` reads the slope moments (smith-slope).
+pub(crate) fn reads_moments(p: &Parallax) -> bool {
+    kind_of_id(p.method) == Ok(KIND_SMITH_SLOPE)
+}
+
 impl ParallaxUniforms {
-    /// The block of parallax `p` at level `k` of `heights` towards the viewer `v`.
+    /// The block of parallax `p` at level `k` of `heights` for shading `s` (its view v;
+    /// smith-slope's base variance).
     ///
     /// Panics for a method [`kind_of`] refuses ([`check`] comes first).
-    pub fn new(p: &Parallax, heights: &GpuHeights, k: usize, v: Vec3) -> ParallaxUniforms {
+    pub fn new(p: &Parallax, heights: &GpuHeights, k: usize, s: &Shading) -> ParallaxUniforms {
+        let v = s.v();
         let kind = kind_of_id(p.method).expect("checked by PaneDesc::check");
         let ((lo, hi), scale) = heights.levels[k.min(heights.levels.len() - 1)];
         // As parallax::offset: v normalised in f64, Ray::u, pom_steps.
@@ -178,6 +350,8 @@ impl ParallaxUniforms {
             scale: scale.as_vec2().to_array(),
             dz: ((hi - lo) / steps as f64) as f32,
             pad0: 0,
+            view: unit.as_vec3().to_array(),
+            extra: base_variance(s) as f32,
         }
     }
 }
@@ -187,41 +361,29 @@ mod tests {
     use super::*;
     use wgpu::naga;
 
-    /// Every method of the list maps to a WGSL branch or is refused with an error naming
-    /// it; the point methods map to distinct branches (so the function pointers compare
-    /// as they should), and the masking methods are refused.
+    /// Every method of the list maps to a WGSL branch of its own (so the function
+    /// pointers compare as they should); an unknown id is refused, named.
     #[test]
     fn every_parallax_method_has_a_branch_or_is_refused() {
         let mut seen = Vec::new();
         for m in PARALLAX_METHODS {
-            match kind_of(m) {
-                Ok(k) => {
-                    assert!(k <= KIND_POM, "{}: branch {k}", m.id);
-                    assert!(!seen.contains(&k), "{}: branch {k} taken twice", m.id);
-                    seen.push(k);
-                }
-                Err(e) => {
-                    assert!(
-                        e.contains(m.id),
-                        "{}: the error does not name it: {e}",
-                        m.id
-                    );
-                    assert_ne!(m.mask, Mask::None, "{}: a point method refused: {e}", m.id);
-                }
-            }
+            let k = kind_of(m).unwrap_or_else(|e| panic!("{}: refused: {e}", m.id));
+            assert!(k <= KIND_HORIZON_MASK, "{}: branch {k}", m.id);
+            assert!(!seen.contains(&k), "{}: branch {k} taken twice", m.id);
+            seen.push(k);
         }
         for (id, k) in [
             ("none", KIND_NONE),
             ("offset", KIND_OFFSET),
             ("offset-limited", KIND_OFFSET_LIMITED),
             ("pom", KIND_POM),
+            ("smith-slope", KIND_SMITH_SLOPE),
+            ("horizon-mask", KIND_HORIZON_MASK),
         ] {
             assert_eq!(kind_of_id(id), Ok(k), "{id}");
         }
-        for id in ["smith-slope", "horizon-mask", "nonsense"] {
-            let e = kind_of_id(id).unwrap_err();
-            assert!(e.contains(id), "{e}");
-        }
+        let e = kind_of_id("nonsense").unwrap_err();
+        assert!(e.contains("nonsense"), "{e}");
     }
 
     /// The composed pass parses and validates for every method (as pipeline creation
@@ -245,6 +407,8 @@ mod tests {
             ("PARALLAX_OFFSET", KIND_OFFSET),
             ("PARALLAX_OFFSET_LIMITED", KIND_OFFSET_LIMITED),
             ("PARALLAX_POM", KIND_POM),
+            ("PARALLAX_SMITH_SLOPE", KIND_SMITH_SLOPE),
+            ("PARALLAX_HORIZON_MASK", KIND_HORIZON_MASK),
         ] {
             assert!(
                 src.contains(&format!("const {name}: u32 = {k}u;")),

@@ -5,7 +5,7 @@
 use crate::desc::{Display, Light, PaneDesc, PaneSource, View};
 use crate::lights::{GpuEnvironment, GpuShadows, Lit};
 use crate::panes::PaneTargets;
-use crate::parallax::GpuHeights;
+use crate::parallax::{GpuHeights, GpuHorizonMask, GpuSlopeMoments};
 use crate::pyramids::GpuPyramids;
 use crate::renderers::display::DisplayRenderer;
 use crate::renderers::ground_truth::GroundTruthRenderer;
@@ -36,6 +36,10 @@ pub struct GpuRenderer {
     parallax: ParallaxRenderer,
     /// The level heights the parallax panes read (`set_heights`).
     heights: Option<GpuHeights>,
+    /// The slope moments smith-slope's panes read (`set_slope_moments`).
+    slope_moments: Option<GpuSlopeMoments>,
+    /// horizon-mask's weights for one view (`set_horizon_mask`).
+    horizon_mask: Option<GpuHorizonMask>,
 }
 
 impl GpuRenderer {
@@ -52,6 +56,8 @@ impl GpuRenderer {
             environment: None,
             parallax: ParallaxRenderer::new(device),
             heights: None,
+            slope_moments: None,
+            horizon_mask: None,
         }
     }
 
@@ -68,6 +74,8 @@ impl GpuRenderer {
         self.pyramids.set_surface(device, queue, prepared);
         self.shadows = GpuShadows::default();
         self.heights = None;
+        self.slope_moments = None;
+        self.horizon_mask = None;
         self.ground_truth.forget_levels();
     }
 
@@ -97,6 +105,68 @@ impl GpuRenderer {
     /// Whether the parallax heights are uploaded.
     pub fn has_heights(&self) -> bool {
         self.heights.is_some()
+    }
+
+    /// Upload the slope moments smith-slope's panes read (`View::TexelAlignedParallax`
+    /// with `Parallax::new("smith-slope")`): `measure::parallax_masks::SlopeMoments::new`
+    /// of `prepared` (the surface uploaded) at every level of its pyramid, replacing the
+    /// last ones; forgotten with the surface. Without them a smith-slope pane is not
+    /// drawn. Panics without a surface or at another size.
+    pub fn set_slope_moments(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &Prepared,
+    ) {
+        let s = self
+            .pyramids
+            .surface()
+            .expect("a surface before its slope moments");
+        assert_eq!(
+            (prepared.map.width as u32, prepared.map.height as u32),
+            (s.map_w, s.map_h),
+            "slope moments of the surface's size"
+        );
+        self.slope_moments = Some(GpuSlopeMoments::new(device, queue, prepared, s.levels));
+    }
+
+    /// Whether smith-slope's slope moments are uploaded.
+    pub fn has_slope_moments(&self) -> bool {
+        self.slope_moments.is_some()
+    }
+
+    /// Upload horizon-mask's weights for the view of `shading` (`View::TexelAlignedParallax`
+    /// with `Parallax::new("horizon-mask")`): `measure::parallax_masks::HorizonMask::new`'s
+    /// W_x of `prepared` (the surface uploaded) with the horizon test on `relief`'s
+    /// heights, as `ParallaxReads::new` makes them, replacing the last ones; forgotten
+    /// with the surface. A horizon-mask pane is drawn only for the view they were made
+    /// for (its shading's `v()` equal), else not. Panics without a surface, at another
+    /// size or for a view from below the plane.
+    pub fn set_horizon_mask(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        prepared: &Prepared,
+        relief: &ndfscope_core::measure::parallax::Relief,
+        shading: &ndfscope_core::lobes::Shading,
+    ) {
+        let s = self
+            .pyramids
+            .surface()
+            .expect("a surface before its horizon-mask weights");
+        assert_eq!(
+            (prepared.map.width as u32, prepared.map.height as u32),
+            (s.map_w, s.map_h),
+            "horizon-mask weights of the surface's size"
+        );
+        self.horizon_mask = Some(GpuHorizonMask::new(
+            device, queue, prepared, relief, shading,
+        ));
+    }
+
+    /// The view horizon-mask's weights are uploaded for, if they are.
+    pub fn horizon_mask_view(&self) -> Option<glam::Vec3> {
+        self.horizon_mask.as_ref().map(|m| m.towards)
     }
 
     /// Upload the shadows' truth: V_x of every level-0 texel under the light (row-major,
@@ -322,7 +392,7 @@ impl GpuRenderer {
         let Some(s) = self.pyramids.surface() else {
             return false;
         };
-        if let (View::TexelAlignedParallax { .. }, PaneSource::Method(id)) =
+        if let (View::TexelAlignedParallax { parallax, .. }, PaneSource::Method(id)) =
             (&desc.view, desc.source)
         {
             // (PaneDesc::check keeps these to a method under the shading's light.)
@@ -330,9 +400,19 @@ impl GpuRenderer {
             else {
                 return false;
             };
-            return self
-                .parallax
-                .render(device, queue, encoder, id, desc, s, py, heights, p, stamps);
+            let moments = self.slope_moments.as_ref();
+            if crate::parallax::reads_moments(parallax) && moments.is_none() {
+                return false;
+            }
+            let horizon = self.horizon_mask.as_ref();
+            if crate::parallax::reads_horizon_weights(parallax)
+                && horizon.is_none_or(|m| m.towards != desc.shading.v())
+            {
+                return false;
+            }
+            return self.parallax.render(
+                device, queue, encoder, id, desc, s, py, heights, moments, horizon, p, stamps,
+            );
         }
         let is_gt = desc.source == PaneSource::GroundTruth;
         // The light's pipelines, its bindings and its data's generation.

@@ -301,6 +301,11 @@ uniform_struct! {
         /// pom's step in height, (H_hi - H_lo) / J.
         dz: f32,
         pad0: u32,
+        /// smith-slope: unit v in the tangent frame (x right, y up; normalised in f64 as
+        /// `ViewMasking::new` does).
+        view: [f32; 3],
+        /// smith-slope: lean's base variance e (`parallax_masks::base_variance`).
+        extra: f32,
     }
 }
 
