@@ -399,10 +399,16 @@ fn render_parallax_measures_the_perspective_view_against_p_star() {
     );
     assert!(num(&p["moved_fraction"]) > 0.05, "{p}");
     assert!(num(&p["reference_rel_std_error"]) > 0.0);
-    assert_eq!(p["parallax_methods"], serde_json::json!(["none"]));
+    // `all`: the texture-point methods (the masking ones are the texel-aligned view's).
+    assert_eq!(
+        p["parallax_methods"],
+        serde_json::json!(["none", "offset", "offset-limited", "pom"])
+    );
     for id in ["gaussian", "vmf"] {
         let m = &p["methods"][id];
-        assert!(num(&m["none"]["rel_rmse"]).is_finite(), "{m}");
+        for pid in ["none", "offset", "offset-limited", "pom"] {
+            assert!(num(&m[pid]["rel_rmse"]).is_finite(), "{m}");
+        }
         assert_eq!(m["rel_rmse_vs_p"], r["methods"][id]["rel_rmse"], "{id}");
     }
     assert!(stdout.contains("floor (P vs P*)"), "{stdout}");
@@ -432,6 +438,10 @@ fn render_parallax_measures_the_perspective_view_against_p_star() {
         let m = &p["methods"][id];
         let d = num(&m["none"]["rel_rmse"]) - num(&m["rel_rmse_vs_p"]);
         assert!(d.abs() < 1e-6, "{id}: {m}");
+        // On the base plane every texture point is the base point.
+        for pid in ["offset", "offset-limited", "pom"] {
+            assert_eq!(m[pid], m["none"], "{id} {pid}");
+        }
     }
 }
 
@@ -461,8 +471,9 @@ fn render_parallax_refuses_what_it_does_not_take() {
         ),
         (&["--parallax-relief", "-2"][..], "--parallax-relief -2"),
         (
-            &["--parallax-methods", "pom"][..],
-            "--parallax-methods \"pom\": pom is measured in the texel-aligned view",
+            &["--parallax-methods", "pom,smith-slope"][..],
+            "--parallax-methods \"pom,smith-slope\": smith-slope is measured in the \
+             texel-aligned view",
         ),
         (
             &["--parallax-methods", "nope"][..],
@@ -532,5 +543,41 @@ fn with_shadows_the_lit_share_of_what_is_seen_is_reported() {
         assert!(f("g2_vs_exact") > 0.01, "{lit}");
         assert!(f("march_disagreement") < 0.25, "{lit}");
         assert!(f("probe_rays") >= 4096.0, "{lit}");
+    }
+}
+
+/// In perspective on the 256x256 bumps (heights their normals' integral) at a grazing
+/// camera, pom's texture point lowers gaussian's and vmf's error against P* (measured
+/// on this machine: 0.81 to 0.76 and 0.80 to 0.74 at 160x120, 16 spp).
+#[test]
+fn in_perspective_pom_lowers_the_error_against_p_star_on_the_bumps() {
+    let out = tmp("render-bumps256");
+    ok(&[
+        "render",
+        "--map",
+        "builtin:bumps@256x256",
+        "--size",
+        "160x120",
+        "--elevation",
+        "12",
+        "--spp",
+        "16",
+        "--footprint-spp",
+        "8",
+        "--methods",
+        "gaussian,vmf",
+        "--parallax",
+        "--parallax-methods",
+        "pom",
+        "--out",
+        s(&out),
+    ]);
+    let r = report(&out);
+    let p = &r["parallax"];
+    assert_eq!(p["parallax_methods"], serde_json::json!(["none", "pom"]));
+    for id in ["gaussian", "vmf"] {
+        let m = &p["methods"][id];
+        let f = |pid: &str| num(&m[pid]["rel_rmse"]);
+        assert!(f("pom") < f("none") - 0.02, "{id}: {m}");
     }
 }

@@ -346,7 +346,11 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
     let mut gpu_extra: Vec<Value> = Vec::new();
     let mut method_times = Vec::new();
     let mut gpu_error = None;
+    let mut px_images = Vec::new();
     let results = bake_and_render_each(&prepared, &list, &settings, Base::of(&s), levels, |b| {
+        if let Some(px) = &parallax {
+            px_images.push(px.images(&prepared, b, &s, &cam));
+        }
         if let Some(g) = &mut gpu {
             match g.method(&prepared, b, &s, &cam) {
                 Ok(pane) => {
@@ -422,7 +426,8 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
                 .map(|(id, ..)| report[*id]["rel_rmse"].as_f64().unwrap_or(f64::NAN))
                 .collect();
             Some(px.figures(
-                &prepared, &s, &cam, &pixel, a.seed, &results, &vs_p, &a.out, exposure, &inputs,
+                &prepared, &s, &cam, &pixel, a.seed, &results, &px_images, &vs_p, &a.out, exposure,
+                &inputs,
             )?)
         }
         None => None,

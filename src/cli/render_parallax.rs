@@ -8,9 +8,12 @@
 //! P* beside its figure against P. Writes reference_parallax.exr/.png (P*) and
 //! parallax_change.exr/.png (|P* - P|).
 //!
-//! The parallax methods that move the texture point or mask are measured in the
-//! texel-aligned view (`compare --parallax`); in perspective every method is read at
-//! its base point, and `--parallax-methods` takes `none` only (others refused, named).
+//! Every method is also read under each texture-point parallax method asked for
+//! (`--parallax-methods`: offset, offset-limited, pom; `all` by default), each pixel's
+//! kernel moved to the method's point for its own view direction
+//! (`measure::parallax_perspective`), against P* beside P. The masking methods
+//! (smith-slope, horizon-mask) are measured in the texel-aligned view (`compare
+//! --parallax`): asked for by name they are refused; `all` leaves them out, said.
 
 use super::args::MapArgs;
 use super::output::write_radiance;
@@ -20,9 +23,14 @@ use glam::Vec3;
 use ndfscope_core::lobes::Shading;
 use ndfscope_core::measure::noisy::{Debiased, Noisy, debiased_rel_rmse};
 use ndfscope_core::measure::parallax::{EyeReference, Relief, eye_reference, march_seconds};
+use ndfscope_core::measure::parallax_perspective::{
+    PyramidHeights, method_perspective_at, supports,
+};
 use ndfscope_core::measure::reference::PixelReference;
+use ndfscope_core::methods::Baked;
 use ndfscope_core::parallax::MarchSettings;
-use ndfscope_core::parallax::methods::parse_parallax_methods;
+use ndfscope_core::parallax::methods::{ParallaxMethod, parse_parallax_methods};
+use ndfscope_core::parallax::offset::ParallaxSettings;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{Perspective, Prepared};
 use serde_json::{Value, json};
@@ -55,13 +63,13 @@ pub struct RenderParallaxArgs {
         allow_hyphen_values = true
     )]
     pub parallax_relief: f32,
-    /// With --parallax: the parallax methods every method is read under. The perspective
-    /// view reads at the base point only (none); the others are measured by compare
-    /// --parallax.
+    /// With --parallax: the parallax methods every method is read under, comma-separated
+    /// (none, offset, offset-limited, pom, or all: those; none is always read). The
+    /// masking ones (smith-slope, horizon-mask) are measured by compare --parallax.
     #[arg(
         long,
         value_name = "LIST",
-        default_value = "none",
+        default_value = "all",
         requires = "parallax"
     )]
     pub parallax_methods: String,
@@ -70,6 +78,8 @@ pub struct RenderParallaxArgs {
 /// What `render --parallax` works with, made before any output.
 pub struct RenderParallax {
     relief: Relief,
+    methods: Vec<&'static ParallaxMethod>,
+    heights: PyramidHeights,
 }
 
 /// The rendering render --parallax is asked to join: each flag it does not take, on or
@@ -98,16 +108,7 @@ impl RenderParallaxArgs {
                 self.parallax_relief
             );
         }
-        let methods = parse_parallax_methods(&self.parallax_methods)
-            .map_err(|e| anyhow::anyhow!("--parallax-methods {:?}: {e}", self.parallax_methods))?;
-        if let Some(m) = methods.iter().find(|m| m.id != "none") {
-            bail!(
-                "--parallax-methods {:?}: {} is measured in the texel-aligned view (compare \
-                 --parallax); the perspective view reads every method at its base point (none)",
-                self.parallax_methods,
-                m.id
-            );
-        }
+        self.methods()?;
         if !(s.light.z > 0.0) {
             bail!("--parallax needs a light above the surface (--light with z > 0)");
         }
@@ -148,7 +149,30 @@ impl RenderParallaxArgs {
             per_ray * rays,
             force,
         )?;
-        Ok(Some(RenderParallax { relief }))
+        let heights = PyramidHeights::new(&relief.field, p.level_count());
+        Ok(Some(RenderParallax {
+            relief,
+            methods: self.methods()?,
+            heights,
+        }))
+    }
+
+    /// The parallax methods asked for that the perspective view reads (`all`: those),
+    /// `none` first; a masking method named is refused.
+    fn methods(&self) -> Result<Vec<&'static ParallaxMethod>> {
+        let list = &self.parallax_methods;
+        let methods = parse_parallax_methods(list)
+            .map_err(|e| anyhow::anyhow!("--parallax-methods {list:?}: {e}"))?;
+        let named = |id: &str| list.split(',').any(|x| x.trim() == id);
+        if let Some(m) = methods.iter().find(|m| !supports(m) && named(m.id)) {
+            bail!(
+                "--parallax-methods {list:?}: {} is measured in the texel-aligned view (compare \
+                 --parallax); the perspective view reads the texture-point methods (none, \
+                 offset, offset-limited, pom)",
+                m.id
+            );
+        }
+        Ok(methods.into_iter().filter(|m| supports(m)).collect())
     }
 }
 
@@ -188,6 +212,16 @@ fn floor(e: &EyeReference, mask: &[bool]) -> Debiased {
 }
 
 impl RenderParallax {
+    /// Baked method `b`'s perspective images under every parallax method asked for but
+    /// `none` (render's own image), in their order.
+    pub fn images(&self, p: &Prepared, b: &Baked, s: &Shading, cam: &Perspective) -> Vec<Planes> {
+        let settings = ParallaxSettings::default();
+        self.methods[1..]
+            .iter()
+            .map(|m| method_perspective_at(p, b, s, cam, m, &self.heights, &settings))
+            .collect()
+    }
+
     /// P* of `cam`'s view of `p` shaded by `s`, from the samples `pixel` was made of
     /// (`spp`, `seed`), the figures printed, the images written and report.json's
     /// "parallax" block returned; `results` are the methods' images as render made them,
@@ -201,6 +235,7 @@ impl RenderParallax {
         pixel: &PixelReference,
         seed: u64,
         results: &[(&'static str, Planes, f64, f64)],
+        images: &[Vec<Planes>],
         against_p: &[f64],
         out: &Path,
         exposure: f32,
@@ -231,15 +266,26 @@ impl RenderParallax {
             "  floor (P vs P*) {:.4} (raw {:.4}; P*'s relative standard error {star_se:.4})",
             f.rel_rmse, f.rel_rmse_raw
         );
-        println!("{:<12} {:>12} {:>12}", "rel_rmse", "vs P* none", "vs P");
+        print!("{:<12}", "rel_rmse");
+        for m in &self.methods {
+            print!(" {:>14}", format!("vs P* {}", m.id));
+        }
+        println!(" {:>12}", "none vs P");
         let mut per = serde_json::Map::new();
-        for ((id, img, ..), vs_p) in results.iter().zip(against_p) {
-            let d = debiased_rel_rmse(&Noisy::exact(img.clone()), &e.star, Some(&mask));
-            println!("{id:<12} {:>12.4} {vs_p:>12.4}", d.rel_rmse);
-            per.insert(
-                id.to_string(),
-                json!({"none": {"rel_rmse": d.rel_rmse, "rel_rmse_raw": d.rel_rmse_raw}, "rel_rmse_vs_p": vs_p}),
-            );
+        for (((id, img, ..), at), vs_p) in results.iter().zip(images).zip(against_p) {
+            let mut block = serde_json::Map::new();
+            print!("{id:<12}");
+            for (m, image) in self.methods.iter().zip(std::iter::once(img).chain(at)) {
+                let d = debiased_rel_rmse(&Noisy::exact(image.clone()), &e.star, Some(&mask));
+                print!(" {:>14.4}", d.rel_rmse);
+                block.insert(
+                    m.id.to_string(),
+                    json!({"rel_rmse": d.rel_rmse, "rel_rmse_raw": d.rel_rmse_raw}),
+                );
+            }
+            println!(" {vs_p:>12.4}");
+            block.insert("rel_rmse_vs_p".into(), json!(vs_p));
+            per.insert(id.to_string(), Value::Object(block));
         }
         Ok(json!({
             "view": "perspective",
@@ -262,9 +308,9 @@ impl RenderParallax {
             "image": format!("{IMAGE}.exr"),
             "change_image": format!("{CHANGE}.exr"),
             "methods": per,
-            "parallax_methods": ["none"],
+            "parallax_methods": self.methods.iter().map(|m| m.id).collect::<Vec<_>>(),
             "seconds": seconds,
-            "measures": "perspective view on the plane. P: today's pixel reference (supersampled.exr); P*: the same samples, each ray marched from the eye to the relief (heights as the shadows read them, times height.relief, mean removed) and shading the level-0 texel it lands in (reference_parallax.exr); parallax_change.exr: |P* - P| per pixel, estimated per sample. floor.rel_rmse: rel_rmse(P vs P*), debiased: sqrt(max(0, mean[D^2 - V_D]) / mean[P*^2 - V_P*]) with D = P* - P and V_D its variance from its own halves (rel_rmse_raw: without the correction), over the pixels the reference counts (the horizon left out). methods.<id>.none.rel_rmse: the method as render drew it, debiased against P*; rel_rmse_vs_p: its figure against P (methods.<id>.rel_rmse). moved_fraction: the marched samples landing in another texel than the one under their base point; steps_per_sample: the march's samples of g a ray.",
+            "measures": "perspective view on the plane. P: today's pixel reference (supersampled.exr); P*: the same samples, each ray marched from the eye to the relief (heights as the shadows read them, times height.relief, mean removed) and shading the level-0 texel it lands in (reference_parallax.exr); parallax_change.exr: |P* - P| per pixel, estimated per sample. floor.rel_rmse: rel_rmse(P vs P*), debiased: sqrt(max(0, mean[D^2 - V_D]) / mean[P*^2 - V_P*]) with D = P* - P and V_D its variance from its own halves (rel_rmse_raw: without the correction), over the pixels the reference counts (the horizon left out). methods.<id>.none.rel_rmse: the method as render drew it, debiased against P*; methods.<id>.<p> for the texture-point parallax methods p (parallax_methods): the same of the method with each pixel's kernel moved to p's point for the pixel's own view (heights of level floor(log2 max(|dx|, |dy|))); rel_rmse_vs_p: its figure against P (methods.<id>.rel_rmse). moved_fraction: the marched samples landing in another texel than the one under their base point; steps_per_sample: the march's samples of g a ray.",
         }))
     }
 }

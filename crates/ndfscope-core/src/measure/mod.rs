@@ -11,6 +11,7 @@ pub mod noisy;
 pub mod parallax;
 pub mod parallax_masks;
 pub mod parallax_methods;
+pub mod parallax_perspective;
 pub mod parallax_shadows;
 pub mod reference;
 pub mod shadow_figures;
