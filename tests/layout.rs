@@ -508,6 +508,7 @@ fn without_tests(src: &str) -> String {
 
 #[test]
 fn method_and_visibility_ids_are_written_only_in_their_own_files() {
+    // (The NDF methods, the visibility methods and the parallax methods.)
     use ndfscope_core::methods::METHODS;
     use ndfscope_core::shadows::vis::VIS_METHODS;
     let mut files = Vec::new();
@@ -543,9 +544,19 @@ fn method_and_visibility_ids_are_written_only_in_their_own_files() {
             f.expect("a visibility method declares its id").0.clone(),
         ));
     }
+    // The parallax family declares every method in one file, its list. Its "none" is
+    // also the other families' word for nothing (no geometric AA rule, no compression,
+    // no colour carrier): left out here, the five others are checked.
+    let parallax = root().join("crates/ndfscope-core/src/parallax/methods.rs");
+    for m in ndfscope_core::parallax::methods::PARALLAX_METHODS {
+        if m.id != "none" {
+            own.push((m.id, parallax.clone()));
+        }
+    }
     let lists = [
         root().join("crates/ndfscope-core/src/methods/mod.rs"),
         root().join("crates/ndfscope-core/src/shadows/vis/mod.rs"),
+        parallax.clone(),
     ];
     let mut found = Vec::new();
     for (f, text) in &files {

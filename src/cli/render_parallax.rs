@@ -29,7 +29,7 @@ use ndfscope_core::measure::parallax_perspective::{
 use ndfscope_core::measure::reference::PixelReference;
 use ndfscope_core::methods::Baked;
 use ndfscope_core::parallax::MarchSettings;
-use ndfscope_core::parallax::methods::{ParallaxMethod, parse_parallax_methods};
+use ndfscope_core::parallax::methods::{PARALLAX_METHODS, ParallaxMethod, parse_parallax_methods};
 use ndfscope_core::parallax::offset::ParallaxSettings;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{Perspective, Prepared};
@@ -165,11 +165,16 @@ impl RenderParallaxArgs {
             .map_err(|e| anyhow::anyhow!("--parallax-methods {list:?}: {e}"))?;
         let named = |id: &str| list.split(',').any(|x| x.trim() == id);
         if let Some(m) = methods.iter().find(|m| !supports(m) && named(m.id)) {
+            let read: Vec<&str> = PARALLAX_METHODS
+                .iter()
+                .filter(|m| supports(m))
+                .map(|m| m.id)
+                .collect();
             bail!(
                 "--parallax-methods {list:?}: {} is measured in the texel-aligned view (compare \
-                 --parallax); the perspective view reads the texture-point methods (none, \
-                 offset, offset-limited, pom)",
-                m.id
+                 --parallax); the perspective view reads the texture-point methods ({})",
+                m.id,
+                read.join(", ")
             );
         }
         Ok(methods.into_iter().filter(|m| supports(m)).collect())
