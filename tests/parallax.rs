@@ -160,6 +160,12 @@ fn the_bumps_at_a_grazing_view_have_a_floor_and_every_method_against_the_truth()
             }
         }
     }
+    for id in methods.keys() {
+        let split = &p["methods"][id]["split"];
+        for k in ["where", "which"] {
+            assert!(num(&split[k]["rel_rmse"]).is_finite(), "{id} {k}: {split}");
+        }
+    }
     let error = |pid: &str| num(&p["parallax_methods"][pid]["coordinate_error"]);
     assert!(error("pom") < error("none"), "{}", p["parallax_methods"]);
     assert!((error("none") - num(&split["rms_offset"])).abs() < 1e-9);
@@ -219,6 +225,12 @@ fn without_relief_or_looking_down_every_figure_is_todays() {
                     "{name}: {pid}"
                 );
             }
+            // The method's own split: with the truth's where (the centroid: the base
+            // point here) and its which (every seen area 1 here) it is none.
+            let split = &p["methods"][id]["split"];
+            assert_eq!(split["where"], *m, "{name}: {id}");
+            let d = num(&split["which"]["rel_rmse"]) - num(&m["rel_rmse"]);
+            assert!(d.abs() <= 1e-6, "{name}: {id} which: {d}");
             // The masking methods read the normals' slopes, not the heights: at relief 0
             // the bumps' normals still mask. On the flat map (every slope 0) and looking
             // straight down (v.xy = 0) they are none: smith-slope's rho_v = 1 exactly,
@@ -323,7 +335,7 @@ fn the_shipped_bricks_have_a_floor_and_from_above_every_method_is_none() {
         assert!(floor < 1e-3, "{floor}");
         for (id, m) in p["methods"].as_object().unwrap() {
             let none = num(&m["none"]["rel_rmse"]);
-            for (pid, f) in m.as_object().unwrap() {
+            for (pid, f) in m.as_object().unwrap().iter().filter(|(k, _)| *k != "split") {
                 let d = (num(&f["rel_rmse"]) - none).abs();
                 assert!(d <= 1e-3, "{id} + {pid} at 89 deg: {d}");
             }
@@ -522,7 +534,8 @@ fn with_shadows_the_lit_share_of_what_is_seen_is_reported() {
         assert!(stdout.contains("lit share of what is seen"), "{stdout}");
         assert_eq!(p["shadows"]["pane_visibility"], "horizon-table");
         for id in ["gaussian", "lean"] {
-            for (pid, m) in p["methods"][id].as_object().unwrap() {
+            let all = p["methods"][id].as_object().unwrap();
+            for (pid, m) in all.iter().filter(|(k, _)| *k != "split") {
                 assert!(num(&m["rel_rmse"]).is_finite(), "{id} {pid}");
             }
         }

@@ -21,7 +21,7 @@ use ndfscope_core::lobes::Shading;
 use ndfscope_core::measure::parallax::{
     Relief, TexelAligned, march_seconds, straight_down, texel_aligned,
 };
-use ndfscope_core::measure::parallax_methods::ParallaxReads;
+use ndfscope_core::measure::parallax_methods::{Oracles, ParallaxReads};
 use ndfscope_core::measure::parallax_shadows::{LitShares, lit_shares};
 use ndfscope_core::methods::Baked;
 use ndfscope_core::parallax::methods::{ParallaxMethod, parse_parallax_methods};
@@ -179,6 +179,8 @@ pub struct ParallaxView {
     t: TexelAligned,
     /// Every parallax method's reads at the level (texture points, masks).
     reads: ParallaxReads,
+    /// The method's own split: read with the truth's where and with its which.
+    oracles: Oracles,
     /// With --shadows: the surface shadowed by the relief's heights (the truth's V_x(l)
     /// at the texel each ray lands in, the methods' panes by [`DEFAULT_VIS`]) and the
     /// lit shares.
@@ -191,13 +193,18 @@ pub struct ParallaxView {
 impl ParallaxView {
     /// Baked method `b` under every parallax method asked for, `none` first (compare's
     /// own image bit for bit where the map's sides halve exactly; shadowed with
-    /// --shadows), in their order.
+    /// --shadows), in their order, then read with the truth's where and with its which
+    /// ([`Oracles`]).
     pub fn images(&self, p: &Prepared, b: &Baked, s: &Shading) -> Vec<Planes> {
         let p = self.shadowed.as_ref().map_or(p, |(q, _)| q);
-        self.methods
+        let mut out: Vec<Planes> = self
+            .methods
             .iter()
             .map(|m| self.reads.image(m, p, b, s))
-            .collect()
+            .collect();
+        out.push(self.oracles.where_image(p, b, s));
+        out.push(self.oracles.which_image(p, b, s, &out[0]));
+        out
     }
 }
 
@@ -229,6 +236,7 @@ impl Parallax {
         let t = texel_aligned(q, s, field, k, self.rays);
         let settings = ParallaxSettings::default();
         let reads = ParallaxReads::new(q, &self.relief, s, k, &t.split.offsets, &settings);
+        let oracles = Oracles::new(q, &t.landing, &t.split.offsets, k);
         let shadowed = shadowed.map(|q| {
             let truth = &q.shadowing.as_ref().expect("shadowed").truth;
             let lit = lit_shares(&t, truth, field, &reads.moments, s, k);
@@ -239,6 +247,7 @@ impl Parallax {
             k,
             t,
             reads,
+            oracles,
             shadowed,
             methods: self.methods.clone(),
             settings,
@@ -269,6 +278,7 @@ impl Parallax {
             shadowed,
             methods,
             settings,
+            ..
         } = view;
         let (field, heights) = (&self.relief.field, &self.relief.heights);
         let v = s.v();
@@ -338,14 +348,27 @@ impl Parallax {
         }
         println!(" {:>12}", "none vs GT");
         let mut per = serde_json::Map::new();
-        for ((id, ..), at) in results.iter().zip(images) {
-            let (row, figures) = with_parallax(&t, &methods, at);
+        let mut split_rows = Vec::new();
+        for ((id, ..), images) in results.iter().zip(images) {
+            let (at, oracles) = images.split_at(methods.len());
+            let (row, mut figures) = with_parallax(&t, &methods, at);
+            let (w, h) = (t.method(&oracles[0]), t.method(&oracles[1]));
+            figures["split"] = json!({"where": w, "which": h});
+            split_rows.push((*id, row[0], w.rel_rmse, h.rel_rmse));
             print!("{id:<12}");
             for f in &row {
                 print!(" {f:>14.4}");
             }
             println!(" {:>12.4}", t.method(&at[0]).rel_rmse_vs_gt);
             per.insert(id.to_string(), figures);
+        }
+        println!(
+            "{:<12} {:>14} {:>14} {:>14}   (each method read with the truth's where: at the \
+             landing points' centroid; with its which: its normals weighted by their seen area)",
+            "rel_rmse", "vs GT* none", "truth's where", "truth's which"
+        );
+        for (id, none, w, h) in &split_rows {
+            println!("{id:<12} {none:>14.4} {w:>14.4} {h:>14.4}");
         }
         print!("{:<12}", "coord. error");
         for m in &methods {
@@ -448,7 +471,7 @@ impl Parallax {
             },
             "pom_steps": pom_steps(v, &settings),
             "seconds": started.elapsed().as_secs_f64(),
-            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). With --shadows every image is shadowed: the truths by the relief's V_x(l) of the texel each ray lands in (the Shadows truth, heights as here), the methods by the visibility method shadows.pane_visibility; shadows.lit_share: mean_exact = mean of R_k[sum_x' A(x, x') V_x'(l)] (the lit share of what is seen), mean_independent = mean of R_k[V_x(l)] (today's), mean_g2 = mean of Smith's height-correlated (1 + Lambda(v)) / (1 + Lambda(v) + Lambda(l)) from the footprints' slope moments, independent_vs_exact and g2_vs_exact their rel_rmse against the exact; march_disagreement: of probe_rays rays, the share whose landing texel's V_x'(l) disagrees with a march from the landing point towards the light. Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p asked for: the same figures of the method read at p's texture point uv' (offset, offset-limited, pom: its level-k kernel moved by uv' - y, bilinear at the level) or masked (smith-slope: the specular term times rho_v and the diffuse term times d(Bbar_v, l) / d(Bbar, l) from the footprint's slope moments; horizon-mask: the method's level-0 parameters over the footprint weighted by V_x(v) max(0, v.n_x) / n_x.z, or its level-0 shading so weighted where its parameters do not filter linearly (vmf)), from the method's own bake (the one compare renders). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view; smith_slope: the level's texels where Z_v = 0 (the unmasked lobe kept) and where the diffuse factor's guard (d(Bbar, l) < 0.01) kept D_A; horizon_mask.seen_fraction: F_v, the mean of R_k[V_x(v)]; all_hidden: texels with every W_x = 0 (the method's own value kept). a vs b: a's relative RMSE against b",
+            "measures": "texel-aligned view at the level, distant viewer v (the shading's view). With --shadows every image is shadowed: the truths by the relief's V_x(l) of the texel each ray lands in (the Shadows truth, heights as here), the methods by the visibility method shadows.pane_visibility; shadows.lit_share: mean_exact = mean of R_k[sum_x' A(x, x') V_x'(l)] (the lit share of what is seen), mean_independent = mean of R_k[V_x(l)] (today's), mean_g2 = mean of Smith's height-correlated (1 + Lambda(v)) / (1 + Lambda(v) + Lambda(l)) from the footprints' slope moments, independent_vs_exact and g2_vs_exact their rel_rmse against the exact; march_disagreement: of probe_rays rays, the share whose landing texel's V_x'(l) disagrees with a march from the landing point towards the light. Heights H in level-0 texel units (height.source, strength, residual as the shadows read them), times height.relief, minus their mean (mean_removed): the base plane z = 0 is the mean plane; lo, hi: H_lo, H_hi. A(x, x'): the share of the S x S rays (rays_per_side) through base texel x that land in texel x' (marched: samples delta texels of travel apart, then bisections; march.texel_change_fraction: the rays whose landing texel changes from delta to fine_delta; sliver_bound: the deepest crossing the march can miss, texels). GT*: R_k of the mean shading of each base texel's rays, each ray shading the texel it lands in (ground_truth_parallax.exr); GT: today's ground truth. split: floor = rel_rmse(GT vs GT*), where_only = rel_rmse(GT vs GT^shift) (the footprint moved rigidly by o_T = u zbar*), which_only = rel_rmse(GT vs GT^vis) (the footprint's own texels weighted by their seen area), shift_vs_truth = rel_rmse(GT^shift vs GT*), vis_vs_truth = rel_rmse(GT^vis vs GT*), rms_offset: RMS |o_T| in level-0 texels, all_hidden: the level's texels whose texels are all hidden (GT^vis = GT there) of texels; floor_rmse: the RMSE of GT against GT*. seen_area: a(x') = sum_x A(x, x'), the base-plane area of the rays landing in texel x' (mean 1; hidden: 0). methods.<id>.none: the method as today, read at the base point: rel_rmse (and rmse) against GT* and rel_rmse_vs_gt against GT (today's figure); methods.<id>.<p> for the parallax methods p asked for: the same figures of the method read at p's texture point uv' (offset, offset-limited, pom: its level-k kernel moved by uv' - y, bilinear at the level) or masked (smith-slope: the specular term times rho_v and the diffuse term times d(Bbar_v, l) / d(Bbar, l) from the footprint's slope moments; horizon-mask: the method's level-0 parameters over the footprint weighted by V_x(v) max(0, v.n_x) / n_x.z, or its level-0 shading so weighted where its parameters do not filter linearly (vmf)), from the method's own bake (the one compare renders). methods.<id>.split: the method read with the truth's answer to one question at a time, against GT*: where = its NDF read at y + o_T (the landing points' centroid: a perfect rigid offset), which = its footprint's normals weighted by their seen area a(x) (a perfect masking, no offset; read as horizon-mask reads its weights). parallax_methods.<p>.coordinate_error: RMS over the level's texels of |uv' - (y + o_T)|, level-0 texels (none's is split.rms_offset); pom_steps: pom's J at the view; smith_slope: the level's texels where Z_v = 0 (the unmasked lobe kept) and where the diffuse factor's guard (d(Bbar, l) < 0.01) kept D_A; horizon_mask.seen_fraction: F_v, the mean of R_k[V_x(v)]; all_hidden: texels with every W_x = 0 (the method's own value kept). a vs b: a's relative RMSE against b",
         }))
     }
 }

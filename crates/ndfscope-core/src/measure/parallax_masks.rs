@@ -239,6 +239,24 @@ pub struct HorizonMask {
 }
 
 impl HorizonMask {
+    /// Level-0 weights `weights` (row-major, >= 0) read as horizon-mask reads its own,
+    /// at level `k` (its seen fraction: the share of texels of positive weight).
+    pub fn with_weights(p: &Prepared, weights: Vec<f32>, k: usize) -> HorizonMask {
+        let m = &p.map;
+        assert_eq!(weights.len(), m.width * m.height, "the weights' size");
+        let level = pyramid::level_of((m.width, m.height), k, 2, |x, y, out| {
+            let w = weights[y * m.width + x];
+            out.copy_from_slice(&[f32::from(w > 0.0), w]);
+        });
+        let n = (level.width * level.height).max(1) as f64;
+        HorizonMask {
+            level: k,
+            seen_fraction: level.data.chunks(2).map(|t| t[0] as f64).sum::<f64>() / n,
+            all_hidden: level.data.chunks(2).filter(|t| !(t[1] > 0.0)).count(),
+            weights,
+        }
+    }
+
     /// The weights of `p`'s level-0 texels towards the shading's view, V_x(v) from
     /// `heights` (the relief's, in texel units), and their figures at level `k`.
     ///

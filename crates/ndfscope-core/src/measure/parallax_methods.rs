@@ -33,6 +33,7 @@ use crate::methods::Baked;
 use crate::parallax::HeightField;
 use crate::parallax::methods::{Mask, NONE, PARALLAX_METHODS, ParallaxMethod};
 use crate::parallax::offset::{LevelHeights, ParallaxSettings};
+use crate::parallax::truth::Landing;
 use crate::planes::Planes;
 use crate::pyramid;
 use crate::render::{Prepared, radiance_at_taps, trilinear_taps};
@@ -301,5 +302,50 @@ impl ParallaxReads {
                 }
             });
         out
+    }
+}
+
+/// A method's error split into where and which (MATH.md's split of the truth, applied to
+/// a method): the method read with the truth's own answers to each question, one at a
+/// time. *where*: its NDF read at y + o_T, the landing points' centroid (a perfect rigid
+/// offset, [`Split::offsets`](crate::parallax::Split::offsets)); *which*: its
+/// footprint's normals weighted by their seen area a(x) from the truth's rays (a perfect
+/// masking, no offset: [`HorizonMask::image`]'s reading with W_x = a(x)).
+#[derive(Clone, Debug)]
+pub struct Oracles {
+    pub level: usize,
+    /// y + o_T per level-k texel (row-major), level-0 texels on the image.
+    pub uv: Vec<DVec2>,
+    /// The seen-area weights, read as horizon-mask reads its own.
+    pub seen: HorizonMask,
+}
+
+impl Oracles {
+    /// The oracles of level `k` of `p` from the truth's landing `landing` and offsets
+    /// o_T (`offsets`, level-k row-major).
+    pub fn new(p: &Prepared, landing: &Landing, offsets: &[DVec2], k: usize) -> Oracles {
+        let (mw, mh) = (p.map.width, p.map.height);
+        let (w, h) = p.level_size(k);
+        assert_eq!(offsets.len(), w * h, "the offsets' size");
+        let uv = (0..w * h)
+            .map(|i| texel_centre(mw, mh, k, i % w, i / w) + offsets[i])
+            .collect();
+        let a: Vec<f32> = landing.seen_area().iter().map(|&a| a as f32).collect();
+        Oracles {
+            level: k,
+            uv,
+            seen: HorizonMask::with_weights(p, a, k),
+        }
+    }
+
+    /// `baked` read at the landing points' centroid (perfect *where*).
+    pub fn where_image(&self, p: &Prepared, baked: &Baked, s: &Shading) -> Planes {
+        method_at(p, baked, s, self.level, &self.uv)
+    }
+
+    /// `baked`'s footprint weighted by the seen area (perfect *which*); `own` its image
+    /// at the base point (kept where a texel is wholly hidden).
+    pub fn which_image(&self, p: &Prepared, baked: &Baked, s: &Shading, own: &Planes) -> Planes {
+        self.seen.image(p, baked, s, own)
     }
 }
