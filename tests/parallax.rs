@@ -5,7 +5,9 @@
 //! written); at relief 0, on a flat map and looking straight down the floor is 0 and
 //! every method's figure against GT* is today's (and with every parallax
 //! method); bad values and combinations refused
-//! in one line before any output folder is made.
+//! in one line before any output folder is made; the truth against an independent ray
+//! cast written here; render --parallax's P* and its figures; the lit shares with
+//! --shadows; the cases on the bricks (the floor, from above) and the bumps.
 
 use ndfscope_core::export::read_exr_layers;
 use serde_json::Value;
@@ -592,5 +594,144 @@ fn in_perspective_pom_lowers_the_error_against_p_star_on_the_bumps() {
         let m = &p["methods"][id];
         let f = |pid: &str| num(&m[pid]["rel_rmse"]);
         assert!(f("pom") < f("none") - 0.02, "{id}: {m}");
+    }
+}
+
+/// An independent height-field ray cast, written here apart from the library: the
+/// heights H (the relief's, texel units, mean removed) bilinear between texel centres
+/// (c + 1/2, r + 1/2) and wrapping, each ray from above the highest height stepped down
+/// by 1/16 texel of horizontal travel until it is at or below the surface, then 30
+/// bisections; the ray shades the level-0 texel holding its landing point; a base
+/// texel's value is the mean of its S x S rays at the cells' midpoints; level k the
+/// 2^k x 2^k box mean (the maps here halve exactly). Returns level k, RGB row-major.
+fn cast_truth(
+    h: &[f32],
+    (w, hh): (usize, usize),
+    shade: &[glam::Vec3],
+    v: glam::Vec3,
+    k: usize,
+    s_rays: usize,
+) -> Vec<f64> {
+    let hv = |x: f64, y: f64| -> f64 {
+        let (fx, fy) = (x - 0.5, y - 0.5);
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - x0, fy - y0);
+        let at = |c: f64, r: f64| {
+            let c = c.rem_euclid(w as f64) as usize;
+            let r = r.rem_euclid(hh as f64) as usize;
+            h[r * w + c] as f64
+        };
+        let a = at(x0, y0) * (1.0 - tx) + at(x0 + 1.0, y0) * tx;
+        let b = at(x0, y0 + 1.0) * (1.0 - tx) + at(x0 + 1.0, y0 + 1.0) * tx;
+        a * (1.0 - ty) + b * ty
+    };
+    let v = v.as_dvec3().normalize();
+    // On the image rows grow down: the tangent frame's y is -row.
+    let u = glam::DVec2::new(v.x / v.z, -v.y / v.z);
+    let travel_per_z = u.length();
+    let hi = h.iter().fold(f32::MIN, |m, &x| m.max(x)) as f64;
+    let lo = h.iter().fold(f32::MAX, |m, &x| m.min(x)) as f64;
+    let dz = (1.0 / 16.0) / travel_per_z;
+    let mut q = vec![[0.0f64; 3]; w * hh];
+    for r in 0..hh {
+        for c in 0..w {
+            let mut sum = [0.0f64; 3];
+            for j in 0..s_rays * s_rays {
+                let y = glam::DVec2::new(
+                    c as f64 + ((j % s_rays) as f64 + 0.5) / s_rays as f64,
+                    r as f64 + ((j / s_rays) as f64 + 0.5) / s_rays as f64,
+                );
+                let g = |z: f64| {
+                    let p = y + z * u;
+                    z - hv(p.x, p.y)
+                };
+                let (mut above, mut z) = (hi + 1e-9, hi + 1e-9);
+                while z > lo && g(z) > 0.0 {
+                    above = z;
+                    z = (z - dz).max(lo);
+                }
+                let mut below = z;
+                if g(below) <= 0.0 && below < above {
+                    for _ in 0..30 {
+                        let mid = 0.5 * (above + below);
+                        if g(mid) > 0.0 {
+                            above = mid;
+                        } else {
+                            below = mid;
+                        }
+                    }
+                }
+                let x = y + below * u;
+                let tc = x.x.floor().rem_euclid(w as f64) as usize;
+                let tr = x.y.floor().rem_euclid(hh as f64) as usize;
+                let sh = shade[tr * w + tc];
+                for (o, s) in sum.iter_mut().zip([sh.x, sh.y, sh.z]) {
+                    *o += s as f64;
+                }
+            }
+            let n = (s_rays * s_rays) as f64;
+            q[r * w + c] = sum.map(|x| x / n);
+        }
+    }
+    let f = 1 << k;
+    let (lw, lh) = (w / f, hh / f);
+    let mut out = vec![0.0f64; lw * lh * 3];
+    for r in 0..hh {
+        for c in 0..w {
+            for ch in 0..3 {
+                out[((r / f) * lw + c / f) * 3 + ch] += q[r * w + c][ch] / (f * f) as f64;
+            }
+        }
+    }
+    out
+}
+
+/// The library's truth GT* equals the independent ray cast above on two maps (the
+/// 64x64 bumps at level 2, the shipped bricks at level 3) at two elevations (15 and 45
+/// degrees): mean |difference| at most 0.005 of the peak (the bound; the two
+/// casts differ by the library's coarser march, 1/2 texel steps and 16 bisections,
+/// whose texel changes report.json counts).
+#[test]
+fn the_truth_agrees_with_an_independent_ray_cast() {
+    use ndfscope_core::measure::parallax::{Relief, texel_aligned};
+    let bricks = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/maps/adsk_bricks_10_normal_256.exr"
+    );
+    for (map, k) in [("builtin:bumps@64x64", 2usize), (bricks, 3)] {
+        let surface = ndfscope_core::map::open(map, &Default::default()).unwrap();
+        let p = ndfscope_core::render::Prepared::new(surface);
+        let relief = Relief::of_map(map, &Default::default(), &p.map, 1.0).unwrap();
+        for (e, phi) in [(15.0f64, 30.0f64), (45.0, -60.0)] {
+            let (e, phi) = (e.to_radians(), phi.to_radians());
+            let v = glam::DVec3::new(e.cos() * phi.cos(), e.cos() * phi.sin(), e.sin()).as_vec3();
+            let s = ndfscope_core::lobes::Shading {
+                view: v,
+                kd: 0.3,
+                ..Default::default()
+            };
+            let t = texel_aligned(&p, &s, &relief.field, k, 4);
+            let size = (relief.field.width, relief.field.height);
+            let cast = cast_truth(&relief.field.h, size, &t.shade, v, k, 4);
+            let lib = &t.truth().data;
+            assert_eq!(lib.len(), cast.len());
+            let peak = cast.iter().fold(0.0f64, |m, &x| m.max(x));
+            let mean = lib
+                .iter()
+                .zip(&cast)
+                .map(|(a, b)| (*a as f64 - b).abs())
+                .sum::<f64>()
+                / cast.len() as f64;
+            assert!(
+                mean <= 0.005 * peak,
+                "{map} at {:.0} deg: mean |GT* - cast| {mean} of peak {peak}",
+                e.to_degrees()
+            );
+            eprintln!(
+                "{map} {:.0} deg: {:.2e} of the peak",
+                e.to_degrees(),
+                mean / peak
+            );
+        }
     }
 }
