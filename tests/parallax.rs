@@ -413,14 +413,14 @@ fn render_parallax_measures_the_perspective_view_against_p_star() {
     );
     assert!(num(&p["moved_fraction"]) > 0.05, "{p}");
     assert!(num(&p["reference_rel_std_error"]) > 0.0);
-    // `all`: the texture-point methods (the masking ones are the texel-aligned view's).
+    // `all`: every method but horizon-mask (the texel-aligned view's).
     assert_eq!(
         p["parallax_methods"],
-        serde_json::json!(["none", "offset", "offset-limited", "pom"])
+        serde_json::json!(["none", "offset", "offset-limited", "pom", "smith-slope"])
     );
     for id in ["gaussian", "vmf"] {
         let m = &p["methods"][id];
-        for pid in ["none", "offset", "offset-limited", "pom"] {
+        for pid in ["none", "offset", "offset-limited", "pom", "smith-slope"] {
             assert!(num(&m[pid]["rel_rmse"]).is_finite(), "{m}");
         }
         assert_eq!(m["rel_rmse_vs_p"], r["methods"][id]["rel_rmse"], "{id}");
@@ -485,8 +485,8 @@ fn render_parallax_refuses_what_it_does_not_take() {
         ),
         (&["--parallax-relief", "-2"][..], "--parallax-relief -2"),
         (
-            &["--parallax-methods", "pom,smith-slope"][..],
-            "--parallax-methods \"pom,smith-slope\": smith-slope is measured in the \
+            &["--parallax-methods", "pom,horizon-mask"][..],
+            "--parallax-methods \"pom,horizon-mask\": horizon-mask is measured in the \
              texel-aligned view",
         ),
         (

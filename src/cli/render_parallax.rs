@@ -8,12 +8,12 @@
 //! P* beside its figure against P. Writes reference_parallax.exr/.png (P*) and
 //! parallax_change.exr/.png (|P* - P|).
 //!
-//! Every method is also read under each texture-point parallax method asked for
-//! (`--parallax-methods`: offset, offset-limited, pom; `all` by default), each pixel's
-//! kernel moved to the method's point for its own view direction
-//! (`measure::parallax_perspective`), against P* beside P. The masking methods
-//! (smith-slope, horizon-mask) are measured in the texel-aligned view (`compare
-//! --parallax`): asked for by name they are refused; `all` leaves them out, said.
+//! Every method is also read under each parallax method asked for that this view reads
+//! (`--parallax-methods`, `all` by default: offset, offset-limited, pom, each pixel's
+//! kernel moved to the method's point for its own view direction, and smith-slope, from
+//! the slope moments at the kernel's taps: `measure::parallax_perspective`), against P*
+//! beside P. horizon-mask is measured in the texel-aligned view (`compare --parallax`):
+//! named it is refused; `all` leaves it out, said in report.json's parallax_methods.
 
 use super::args::MapArgs;
 use super::output::write_radiance;
@@ -24,12 +24,14 @@ use ndfscope_core::lobes::Shading;
 use ndfscope_core::measure::noisy::{Debiased, Noisy, debiased_rel_rmse};
 use ndfscope_core::measure::parallax::{EyeReference, Relief, eye_reference, march_seconds};
 use ndfscope_core::measure::parallax_perspective::{
-    PyramidHeights, method_perspective_at, supports,
+    PyramidHeights, SlopePyramid, method_perspective_at, supports,
 };
 use ndfscope_core::measure::reference::PixelReference;
 use ndfscope_core::methods::Baked;
 use ndfscope_core::parallax::MarchSettings;
-use ndfscope_core::parallax::methods::{PARALLAX_METHODS, ParallaxMethod, parse_parallax_methods};
+use ndfscope_core::parallax::methods::{
+    Mask, PARALLAX_METHODS, ParallaxMethod, parse_parallax_methods,
+};
 use ndfscope_core::parallax::offset::ParallaxSettings;
 use ndfscope_core::planes::Planes;
 use ndfscope_core::render::{Perspective, Prepared};
@@ -64,8 +66,8 @@ pub struct RenderParallaxArgs {
     )]
     pub parallax_relief: f32,
     /// With --parallax: the parallax methods every method is read under, comma-separated
-    /// (none, offset, offset-limited, pom, or all: those; none is always read). The
-    /// masking ones (smith-slope, horizon-mask) are measured by compare --parallax.
+    /// (none, offset, offset-limited, pom, smith-slope, or all: those; none is always
+    /// read). horizon-mask is measured by compare --parallax.
     #[arg(
         long,
         value_name = "LIST",
@@ -80,6 +82,8 @@ pub struct RenderParallax {
     relief: Relief,
     methods: Vec<&'static ParallaxMethod>,
     heights: PyramidHeights,
+    /// smith-slope's slope moments at every level, when it is asked for.
+    slopes: Option<SlopePyramid>,
 }
 
 /// The rendering render --parallax is asked to join: each flag it does not take, on or
@@ -150,10 +154,16 @@ impl RenderParallaxArgs {
             force,
         )?;
         let heights = PyramidHeights::new(&relief.field, p.level_count());
+        let methods = self.methods()?;
+        let slopes = methods
+            .iter()
+            .any(|m| m.mask == Mask::SmithSlope)
+            .then(|| SlopePyramid::new(p));
         Ok(Some(RenderParallax {
             relief,
-            methods: self.methods()?,
+            methods,
             heights,
+            slopes,
         }))
     }
 
@@ -172,7 +182,8 @@ impl RenderParallaxArgs {
                 .collect();
             bail!(
                 "--parallax-methods {list:?}: {} is measured in the texel-aligned view (compare \
-                 --parallax); the perspective view reads the texture-point methods ({})",
+                 --parallax: its weights belong to one view, and every pixel has its own); \
+                 the perspective view reads {}",
                 m.id,
                 read.join(", ")
             );
@@ -223,7 +234,18 @@ impl RenderParallax {
         let settings = ParallaxSettings::default();
         self.methods[1..]
             .iter()
-            .map(|m| method_perspective_at(p, b, s, cam, m, &self.heights, &settings))
+            .map(|m| {
+                method_perspective_at(
+                    p,
+                    b,
+                    s,
+                    cam,
+                    m,
+                    &self.heights,
+                    self.slopes.as_ref(),
+                    &settings,
+                )
+            })
             .collect()
     }
 
@@ -315,7 +337,7 @@ impl RenderParallax {
             "methods": per,
             "parallax_methods": self.methods.iter().map(|m| m.id).collect::<Vec<_>>(),
             "seconds": seconds,
-            "measures": "perspective view on the plane. P: today's pixel reference (supersampled.exr); P*: the same samples, each ray marched from the eye to the relief (heights as the shadows read them, times height.relief, mean removed) and shading the level-0 texel it lands in (reference_parallax.exr); parallax_change.exr: |P* - P| per pixel, estimated per sample. floor.rel_rmse: rel_rmse(P vs P*), debiased: sqrt(max(0, mean[D^2 - V_D]) / mean[P*^2 - V_P*]) with D = P* - P and V_D its variance from its own halves (rel_rmse_raw: without the correction), over the pixels the reference counts (the horizon left out). methods.<id>.none.rel_rmse: the method as render drew it, debiased against P*; methods.<id>.<p> for the texture-point parallax methods p (parallax_methods): the same of the method with each pixel's kernel moved to p's point for the pixel's own view (heights of level floor(log2 max(|dx|, |dy|))); rel_rmse_vs_p: its figure against P (methods.<id>.rel_rmse). moved_fraction: the marched samples landing in another texel than the one under their base point; steps_per_sample: the march's samples of g a ray.",
+            "measures": "perspective view on the plane. P: today's pixel reference (supersampled.exr); P*: the same samples, each ray marched from the eye to the relief (heights as the shadows read them, times height.relief, mean removed) and shading the level-0 texel it lands in (reference_parallax.exr); parallax_change.exr: |P* - P| per pixel, estimated per sample. floor.rel_rmse: rel_rmse(P vs P*), debiased: sqrt(max(0, mean[D^2 - V_D]) / mean[P*^2 - V_P*]) with D = P* - P and V_D its variance from its own halves (rel_rmse_raw: without the correction), over the pixels the reference counts (the horizon left out). methods.<id>.none.rel_rmse: the method as render drew it, debiased against P*; methods.<id>.<p> for the parallax methods p this view reads (parallax_methods): the same of the method with each pixel's kernel moved to p's point for the pixel's own view (offset, offset-limited, pom; heights of level floor(log2 max(|dx|, |dy|))) or masked by smith-slope (the slope moments at the kernel's taps, the pixel's own view); rel_rmse_vs_p: its figure against P (methods.<id>.rel_rmse). moved_fraction: the marched samples landing in another texel than the one under their base point; steps_per_sample: the march's samples of g a ray.",
         }))
     }
 }

@@ -167,8 +167,8 @@ pub fn smith_factors(m: [f64; 5], extra: f64, l: Vec3, v: Vec3, h: Vec3) -> Smit
     }
 }
 
-/// `baked`'s radiance at `taps` under smith-slope: as the perspective view evaluates a
-/// tap set (parameters blended where the method filters linearly, else each tap
+/// `baked`'s radiance at `taps` towards light `l` from viewer `v` under smith-slope: as
+/// the perspective view evaluates a tap set (parameters blended where the method filters linearly, else each tap
 /// evaluated and blended), its specular term times `f.rho` and its diffuse term times
 /// `f.diffuse`. Directional light only (no environment).
 #[allow(clippy::too_many_arguments)]
@@ -178,10 +178,11 @@ pub fn smith_at_taps(
     eval: &dyn Evaluator,
     s: &Shading,
     taps: &[Tap],
+    (l, v): (Vec3, Vec3),
     f: &SmithFactors,
     (par, acc): (&mut [f32], &mut [f32]),
 ) -> Vec3 {
-    let (l, h) = (s.l(), half_vector(s.l(), s.v()));
+    let h = half_vector(l, v);
     let (rho, dfac) = (f.rho as f32, f.diffuse as f32);
     let mut albedo = Vec3::ZERO;
     for &(k, x, y, w) in taps {

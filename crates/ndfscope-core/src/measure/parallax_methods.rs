@@ -293,8 +293,16 @@ impl ParallaxReads {
                     } else {
                         smith_factors(self.moments.at_taps(taps), extra, l, v, hv)
                     };
-                    let mut r =
-                        smith_at_taps(p, baked, eval.as_ref(), s, taps, &f, (&mut par, &mut acc));
+                    let mut r = smith_at_taps(
+                        p,
+                        baked,
+                        eval.as_ref(),
+                        s,
+                        taps,
+                        (l, v),
+                        &f,
+                        (&mut par, &mut acc),
+                    );
                     if let Some(sh) = &p.shadowing {
                         r *= sh.at_taps(taps);
                     }
