@@ -73,6 +73,10 @@ pub struct NdfApp {
     pub mesh: jobs::mesh::MeshLoading,
     /// The wgpu renderer of the panes, when eframe's device can run it.
     pub gpu: Option<panes::gpu::GpuPanes>,
+    /// The relief the texel-aligned panes are drawn under for the parallax choice, and
+    /// how they are drawn under it this frame.
+    pub pane_relief: jobs::parallax_panes::PanesRelief,
+    pub parallax_panes: panes::gpu::ParallaxPanes,
     /// Said with the first map's summary (the shipped map is missing).
     start_note: Option<String>,
     /// The time a window's job may take (estimated before it starts) before the app asks
@@ -110,6 +114,8 @@ impl NdfApp {
             dock: Default::default(),
             mesh: jobs::mesh::MeshLoading::new(ctx),
             gpu: None,
+            pane_relief: Default::default(),
+            parallax_panes: Default::default(),
             start_note: None,
             budget_seconds: ndfscope_core::measure::budget::BUDGET_SECONDS,
             started: Instant::now(),
@@ -145,6 +151,53 @@ impl NdfApp {
     /// Panes are drawn by the GPU renderer (else from the CPU renders).
     pub fn gpu_drawn(&self) -> bool {
         self.gpu.as_ref().is_some_and(|g| g.ready) && self.settings.gpu_panes
+    }
+
+    /// How the texel-aligned panes are drawn under the side panel's parallax choice this
+    /// frame: the relief asked for (in the background) and uploaded with what the method
+    /// reads, or why the panes are drawn as under `none` (shadows on, no GPU panes, the
+    /// relief still being made, ...).
+    fn sync_parallax_panes(&mut self, ctx: &egui::Context) -> panes::gpu::ParallaxPanes {
+        use panes::gpu::ParallaxPanes;
+        self.pane_relief.poll();
+        let m = self.settings.parallax_method();
+        if m.id == ndfscope_core::parallax::methods::NONE.id
+            || self.settings.view != ViewMode::TexelAligned
+        {
+            return ParallaxPanes::Off;
+        }
+        let as_none = |why: &str| ParallaxPanes::AsNone(format!("{}: {why}", m.id));
+        if self.shadows_on_panes() {
+            return as_none(
+                "not with shadows on (the GPU draws parallax under the light alone); the \
+                 panes are none's",
+            );
+        }
+        if self.gpu.is_none() || !self.settings.gpu_panes {
+            return as_none("the GPU panes draw it; the CPU panes are none's");
+        }
+        if !self.gpu_drawn() {
+            return as_none("waiting for the GPU renderer; the panes are none's meanwhile");
+        }
+        let Some(l) = self.work.loaded.as_ref() else {
+            return ParallaxPanes::Off;
+        };
+        self.pane_relief.request(ctx, l, self.parallax.relief);
+        let key = jobs::parallax_panes::ReliefKey {
+            map: l.map_id,
+            factor: self.parallax.relief,
+        };
+        let relief = match self.pane_relief.of(&key) {
+            None => return as_none("reading the heights; the panes are none's meanwhile"),
+            Some(Err(e)) => return as_none(&format!("no heights ({e}); the panes are none's")),
+            Some(Ok(r)) => r.clone(),
+        };
+        let shading = self.settings.shading;
+        let g = self.gpu.as_mut().expect("checked above");
+        match g.sync_parallax(l, key, &relief, m, &shading) {
+            Ok(()) => ParallaxPanes::Drawn(m),
+            Err(e) => as_none(&format!("{e}; the panes are none's")),
+        }
     }
 
     /// The panes show shadows.
@@ -238,6 +291,7 @@ impl NdfApp {
             || self.cost.busy()
             || self.shadows.busy()
             || self.parallax.busy()
+            || self.pane_relief.busy()
             || self.colour.busy()
             || self.env.busy()
             || self.shimmer.busy()
@@ -890,6 +944,7 @@ impl NdfApp {
                 g.sync_shadows(shadows.as_deref(), level);
             }
         }
+        self.parallax_panes = self.sync_parallax_panes(&ctx);
         self.shortcuts(ui);
         self.handle_drops(ui);
 
@@ -931,6 +986,7 @@ impl NdfApp {
                         &mut self.settings,
                         self.work.loaded.as_ref(),
                         self.gpu.as_ref().map(|g| g.adapter.as_str()),
+                        &self.parallax_panes,
                         &mut actions,
                     )
                 });
@@ -994,6 +1050,7 @@ impl NdfApp {
                 &self.work,
                 self.inspector.selection,
                 gpu_drawn,
+                self.parallax_panes.drawn(),
                 &mut actions,
             )
         });

@@ -3,6 +3,7 @@
 use crate::app::jobs::data::Source;
 use ndfscope_core::map::MapSpec;
 use ndfscope_core::methods::{METHODS, MethodEntry, MethodSettings};
+use ndfscope_core::parallax::methods::{NONE, ParallaxMethod, parallax_by_id};
 use ndfscope_core::render::curved::{NormalDerivative, POLE_DEG, ShapeView};
 use ndfscope_core::render::paths::{CameraPath, PathKind};
 use ndfscope_core::rules::gsaa::{GsaaRule, gsaa_by_id};
@@ -379,6 +380,10 @@ pub struct Settings {
     pub heat_scale: f32,
     /// Draw the panes with the GPU renderer where there is one.
     pub gpu_panes: bool,
+    /// The parallax method the texel-aligned view's method panes are read under, by id
+    /// in `parallax::methods::PARALLAX_METHODS` (`none`: today's panes; settings files
+    /// without it load as `none`).
+    pub parallax: String,
     /// The perspective view's camera path and its playback.
     pub motion: Motion,
     /// The surface of the perspective view: the plane or a shape.
@@ -413,6 +418,7 @@ impl Default for Settings {
             heatmap: false,
             heat_scale: 0.25,
             gpu_panes: true,
+            parallax: NONE.id.to_string(),
             motion: Motion::default(),
             shape: ShapeSettings::default(),
         }
@@ -452,6 +458,9 @@ impl Settings {
         {
             self.center = None;
         }
+        if parallax_by_id(&self.parallax).is_none() {
+            self.parallax = NONE.id.to_string();
+        }
         self.motion.sanitize();
         self.shape.sanitize();
         let min = self.orbit_min_distance();
@@ -470,6 +479,11 @@ impl Settings {
                 HEIGHT_STRENGTH_DEFAULT
             });
         }
+    }
+
+    /// The parallax method chosen for the panes (`none` for an unknown id).
+    pub fn parallax_method(&self) -> &'static ParallaxMethod {
+        parallax_by_id(&self.parallax).unwrap_or(&NONE)
     }
 
     /// The perspective camera the view is rendered and measured with: the camera of the

@@ -423,16 +423,7 @@ impl Parallax {
             "view": v.to_array(),
             "view_elevation_deg": elevation,
             "straight_down": down,
-            "height": {
-                "source": heights.source.label(),
-                "strength": heights.strength,
-                "residual": heights.residual,
-                "file": heights.companion.as_ref().map(|f| f.display().to_string()),
-                "relief": self.relief.factor,
-                "lo": field.lo,
-                "hi": field.hi,
-                "mean_removed": field.mean,
-            },
+            "height": height_json(&self.relief),
             "rays_per_side": self.rays,
             "rays": rays,
             "march": {
@@ -492,4 +483,20 @@ fn with_parallax(
         figures.insert(p.id.into(), json!(m));
     }
     (row, Value::Object(figures))
+}
+
+/// report.json's "height" of a parallax block: the heights' source, strength and
+/// residual as the shadows read them, the relief factor, H_lo, H_hi and the mean removed.
+pub fn height_json(relief: &Relief) -> Value {
+    let (h, field) = (&relief.heights, &relief.field);
+    json!({
+        "source": h.source.label(),
+        "strength": h.strength,
+        "residual": h.residual,
+        "file": h.companion.as_ref().map(|f| f.display().to_string()),
+        "relief": relief.factor,
+        "lo": field.lo,
+        "hi": field.hi,
+        "mean_removed": field.mean,
+    })
 }

@@ -316,16 +316,7 @@ impl RenderParallax {
         }
         Ok(json!({
             "view": "perspective",
-            "height": {
-                "source": heights.source.label(),
-                "strength": heights.strength,
-                "residual": heights.residual,
-                "file": heights.companion.as_ref().map(|f| f.display().to_string()),
-                "relief": self.relief.factor,
-                "lo": field.lo,
-                "hi": field.hi,
-                "mean_removed": field.mean,
-            },
+            "height": super::parallax::height_json(&self.relief),
             "spp": pixel.spp,
             "marched": e.marched,
             "moved_fraction": e.moved_fraction(),

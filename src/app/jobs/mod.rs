@@ -8,6 +8,7 @@ pub mod converge;
 pub mod data;
 pub mod mesh;
 pub mod parallax;
+pub mod parallax_panes;
 pub mod shadows;
 pub mod shape;
 

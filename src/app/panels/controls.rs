@@ -4,12 +4,14 @@
 
 use crate::app::action::Action;
 use crate::app::jobs::compute::Loaded;
+use crate::app::panes::gpu::ParallaxPanes;
 use crate::app::settings::{
     HEIGHT_STRENGTH_DEFAULT, HEIGHT_STRENGTH_RANGE, HeatKind, REFERENCE_CAP_MAX, Settings, ViewMode,
 };
 use egui::Slider;
 use ndfscope_core::map::{BUILTINS, MapSpec, RoughnessChannel};
 use ndfscope_core::methods::{METHODS, all_settings};
+use ndfscope_core::parallax::methods::PARALLAX_METHODS;
 use ndfscope_core::render::aniso::ANISO_LEVELS;
 use ndfscope_core::{lobes::Lobe, render::Lookup, render::PixelFilter};
 
@@ -33,6 +35,8 @@ struct Cx<'a> {
     loaded: Option<&'a Loaded>,
     /// Name of the GPU renderer's adapter, when there is one.
     gpu: Option<&'a str>,
+    /// How the panes are drawn under the parallax choice.
+    parallax: &'a ParallaxPanes,
     out: &'a mut Vec<Action>,
 }
 
@@ -44,6 +48,7 @@ impl ControlPanel {
         settings: &mut Settings,
         loaded: Option<&Loaded>,
         gpu: Option<&str>,
+        parallax: &ParallaxPanes,
         out: &mut Vec<Action>,
     ) {
         if let Some(h) = settings.map.options.height_strength {
@@ -53,6 +58,7 @@ impl ControlPanel {
             settings,
             loaded,
             gpu,
+            parallax,
             out,
         };
         show(self, &mut cx, ui);
@@ -426,6 +432,7 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
                     ]);
                 }
             }
+            parallax_choice(ui, s, app.parallax);
         }
         ViewMode::Perspective => {
             // The plane or a shape; a shape has its own orbit camera and settings.
@@ -523,9 +530,55 @@ fn view_section(app: &mut Cx, ui: &mut egui::Ui) {
                     .text("reference cap (spp)"),
             )
             .on_hover_text("... or until it has this many samples per pixel");
+            if s.parallax_method().id != ndfscope_core::parallax::methods::NONE.id {
+                ui.weak(format!(
+                    "parallax {}: drawn in the texel-aligned view only",
+                    s.parallax_method().id
+                ));
+            }
         }
     }
     ui.add(Slider::new(&mut s.exposure, -12.0..=6.0).text("exposure (stops)"));
+}
+
+/// The texel-aligned panes' parallax method: every method of PARALLAX_METHODS; below
+/// it, in one line, why the panes are drawn as under `none` when they are.
+fn parallax_choice(ui: &mut egui::Ui, s: &mut Settings, how: &ParallaxPanes) {
+    let chosen = s.parallax_method();
+    egui::ComboBox::new("parallax", "parallax")
+        .selected_text(chosen.id)
+        .show_ui(ui, |ui| {
+            for m in PARALLAX_METHODS {
+                if ui
+                    .selectable_label(m.id == chosen.id, m.id)
+                    .on_hover_text(format!("{}: {}", m.name, m.summary))
+                    .clicked()
+                {
+                    s.parallax = m.id.to_string();
+                }
+            }
+        })
+        .response
+        .on_hover_text(
+            "every method pane read where this parallax method reads it, from the map's \
+             heights times the Parallax window's relief factor (GPU panes)",
+        );
+    match how {
+        ParallaxPanes::Off => {}
+        ParallaxPanes::Drawn(m) => {
+            ui.weak(format!(
+                "method panes under {}; the ground truth stays GT (GT* is in the Parallax \
+                 window)",
+                m.id
+            ));
+        }
+        ParallaxPanes::AsNone(why) => {
+            ui.add(egui::Label::new(
+                egui::RichText::new(why).color(ui.visuals().warn_fg_color),
+            ))
+            .on_hover_text("the panes are drawn as under none");
+        }
+    }
 }
 
 /// A roughness channel's name for the map panel (None: the loader's default, G of

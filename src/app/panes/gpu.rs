@@ -8,8 +8,12 @@
 
 use crate::app::jobs::compute::Loaded;
 use crate::app::jobs::data::{DataId, PaneShadows, Source};
+use crate::app::jobs::parallax_panes::ReliefKey;
 use egui_wgpu::wgpu;
+use ndfscope_core::lobes::Shading;
+use ndfscope_core::measure::parallax::Relief;
 use ndfscope_core::methods::METHODS;
+use ndfscope_core::parallax::methods::{Mask, ParallaxMethod};
 use ndfscope_gpu::{self as gpu, Display, GpuRenderer, Light, PaneDesc, PaneSource};
 use std::sync::Arc;
 
@@ -22,6 +26,10 @@ pub struct GpuPanes {
     /// The shadows uploaded: their identity and the level they are of (None: the
     /// perspective view's pyramids).
     shadows: Option<(DataId, Option<usize>)>,
+    /// The relief whose heights are uploaded for the parallax panes, and the one
+    /// horizon-mask's weights were made over (for the view the renderer keeps).
+    heights: Option<ReliefKey>,
+    horizon: Option<ReliefKey>,
     pub adapter: String,
     /// The renderer while its pipelines are built.
     building: Option<std::sync::mpsc::Receiver<Result<GpuRenderer, String>>>,
@@ -90,6 +98,8 @@ impl GpuPanes {
             surface: None,
             bakes: Vec::new(),
             shadows: None,
+            heights: None,
+            horizon: None,
             building: None,
             started: false,
             ready: false,
@@ -155,6 +165,9 @@ impl GpuPanes {
             r.set_surface(device, queue, prepared);
             self.bakes.clear();
             self.shadows = None;
+            // (And its parallax uploads.)
+            self.heights = None;
+            self.horizon = None;
             w.callback_resources.insert(PaneLights::default());
         }
         let Some(r) = w.callback_resources.get_mut::<GpuRenderer>() else {
@@ -239,6 +252,99 @@ impl GpuPanes {
     }
 }
 
+/// How the texel-aligned panes are drawn under the side panel's parallax choice.
+#[derive(Clone, Debug, Default)]
+pub enum ParallaxPanes {
+    /// `none` is chosen: today's panes.
+    #[default]
+    Off,
+    /// The method panes are drawn under this parallax method (the ground truth stays GT).
+    Drawn(&'static ParallaxMethod),
+    /// The panes are drawn as under `none`: why, in one line.
+    AsNone(String),
+}
+
+impl PartialEq for ParallaxPanes {
+    fn eq(&self, o: &ParallaxPanes) -> bool {
+        match (self, o) {
+            (ParallaxPanes::Off, ParallaxPanes::Off) => true,
+            (ParallaxPanes::Drawn(a), ParallaxPanes::Drawn(b)) => a.id == b.id,
+            (ParallaxPanes::AsNone(a), ParallaxPanes::AsNone(b)) => a == b,
+            _ => false,
+        }
+    }
+}
+
+impl ParallaxPanes {
+    /// The parallax method the method panes are drawn under (None: as today's).
+    pub fn drawn(&self) -> Option<&'static ParallaxMethod> {
+        match self {
+            ParallaxPanes::Drawn(m) => Some(m),
+            _ => None,
+        }
+    }
+}
+
+impl GpuPanes {
+    /// Upload what the texel-aligned panes read under parallax method `m` (the heights of
+    /// `relief`, made for `key`; smith-slope's slope moments, horizon-mask's weights for
+    /// `shading`'s view, as the method's mask asks) when they changed, once the renderer
+    /// has `l`'s surface; an error says why the panes cannot be drawn under it.
+    pub fn sync_parallax(
+        &mut self,
+        l: &Loaded,
+        key: ReliefKey,
+        relief: &Relief,
+        m: &ParallaxMethod,
+        shading: &Shading,
+    ) -> Result<(), String> {
+        if !self.ready || self.surface != Some(l.map_id) {
+            return Err("the GPU renderer is not ready yet".into());
+        }
+        let p = &l.prepared;
+        if (relief.field.width, relief.field.height) != (p.map.width, p.map.height) {
+            return Err(format!(
+                "the heights are {}x{}, the map {}x{}: no parallax",
+                relief.field.width, relief.field.height, p.map.width, p.map.height
+            ));
+        }
+        let v = shading.v();
+        if v.z.is_nan() || v.z <= 0.0 {
+            return Err(format!(
+                "{} needs a view from above the surface (v.z > 0)",
+                m.id
+            ));
+        }
+        let (device, queue) = (&self.state.device, &self.state.queue);
+        let mut w = self.state.renderer.write();
+        let Some(r) = w.callback_resources.get_mut::<GpuRenderer>() else {
+            return Err("the GPU renderer is not ready yet".into());
+        };
+        let mut changed = false;
+        if self.heights != Some(key) || !r.has_heights() {
+            r.set_heights(device, queue, &relief.field);
+            self.heights = Some(key);
+            changed = true;
+        }
+        match m.mask {
+            Mask::SmithSlope if !r.has_slope_moments() => {
+                r.set_slope_moments(device, queue, p);
+                changed = true;
+            }
+            Mask::Horizon if r.horizon_mask_view() != Some(v) || self.horizon != Some(key) => {
+                r.set_horizon_mask(device, queue, p, relief, shading);
+                self.horizon = Some(key);
+                changed = true;
+            }
+            _ => {}
+        }
+        if changed {
+            new_generation(&mut w.callback_resources);
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 impl GpuPanes {
     /// What pane `pane` was last drawn with, and its radiance read back (blocking).
@@ -309,6 +415,21 @@ impl egui_wgpu::CallbackTrait for PaneCallback {
             .and_then(|l| l.0.get(&self.index))
         {
             desc.light = *l;
+            // Parallax is drawn under the shading's light only: a shadowed pane is
+            // today's (the app asks for parallax only without shadows).
+            if let gpu::View::TexelAlignedParallax {
+                level,
+                center,
+                zoom,
+                ..
+            } = desc.view
+            {
+                desc.view = gpu::View::TexelAligned {
+                    level,
+                    center,
+                    zoom,
+                };
+            }
         }
         let desc = &desc;
         let generation = resources.get::<Rendered>().map_or(0, |r| r.generation);

@@ -31,6 +31,7 @@ use crate::app::work::Work;
 use egui::emath::GuiRounding as _;
 use egui::{Color32, Rect, Sense, Vec2, pos2, vec2};
 use ndfscope_core::methods::METHODS;
+use ndfscope_core::parallax::methods::ParallaxMethod;
 use ndfscope_core::render::curved::ShapeView;
 
 /// The panes' part of the app: textures of the latest CPU render and the pane size.
@@ -75,6 +76,7 @@ impl PanesView {
         work: &Work,
         selection: Option<Selection>,
         gpu_drawn: bool,
+        parallax: Option<&'static ParallaxMethod>,
         out: &mut Vec<Action>,
     ) {
         if self.generation != Some(work.rendered_generation) {
@@ -102,6 +104,7 @@ impl PanesView {
             selection,
             // A shape's panes are the CPU's (the GPU draws the plane).
             gpu: gpu_drawn && !settings.on_shape(),
+            parallax: parallax.filter(|_| gpu_drawn && settings.view == ViewMode::TexelAligned),
             textures: &self.textures,
             reference: &self.reference,
         };
@@ -343,7 +346,10 @@ fn figures(app: &AppView, src: Source) -> String {
 /// The pane's name, or its method's id where the name is wider than the pane; on a
 /// shape with a geometric AA rule, the rule after it ("Fit + tokuyoshi21").
 fn fitting_name(ui: &egui::Ui, app: &AppView, src: Source, width: f32) -> String {
-    let rule = app.rule_of(src).map(shape::rule_short);
+    let rule = app
+        .rule_of(src)
+        .map(shape::rule_short)
+        .or(parallax_of(app, src));
     let with = |n: &str| match rule {
         Some(r) => format!("{n} + {r}"),
         None => n.to_string(),
@@ -360,6 +366,14 @@ fn fitting_name(ui: &egui::Ui, app: &AppView, src: Source, width: f32) -> String
         Source::Method(i) => with(METHODS[i].info.id),
         Source::GroundTruth => "reference".to_string(),
     }
+}
+
+/// The parallax method a method pane is drawn under, by id (None: `none`, and the
+/// ground truth, which stays GT).
+fn parallax_of(app: &AppView, src: Source) -> Option<&'static str> {
+    app.parallax
+        .filter(|_| src != Source::GroundTruth)
+        .map(|m| m.id)
 }
 
 /// A pane's label: its name on the first line, its figures on the second; the full
@@ -388,10 +402,13 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
             ),
         );
     resp.widget_info(|| {
-        // (On a shape the rule follows the name, as the pane's name line shows it.)
+        // (On a shape the rule follows the name, as the pane's name line shows it; in
+        // the texel-aligned view the parallax method.)
         let rule = app
             .rule_of(src)
-            .map(|r| format!(" + {}", shape::rule_short(r)));
+            .map(shape::rule_short)
+            .or(parallax_of(app, src))
+            .map(|r| format!(" + {r}"));
         egui::WidgetInfo::labeled(
             egui::Role::Label,
             true,
@@ -427,6 +444,13 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
                 if let Some(e) = extra {
                     ui.colored_label(ui.visuals().error_fg_color, e);
                 }
+                if let Some(p) = app.parallax {
+                    ui.label(format!(
+                        "read under parallax method {} ({}); the figures are the method's \
+                         without parallax (the Parallax window puts it against GT*)",
+                        p.id, p.name
+                    ));
+                }
                 ui.weak(&how);
                 ui.separator();
                 ui.label(doc);
@@ -434,8 +458,16 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
             })
         }
         Source::GroundTruth => resp.on_hover_text(format!(
-            "{}\nGround truth: R_k of the shaded level-0 texels, exact.\n{how}",
-            src.name()
+            "{}\nGround truth: R_k of the shaded level-0 texels, exact.\n{how}{}",
+            src.name(),
+            match app.parallax {
+                Some(p) => format!(
+                    "\nThe ground truth stays GT under {}: the truth with parallax and \
+                     masking (GT*) is in the Parallax window.",
+                    p.id
+                ),
+                None => String::new(),
+            }
         )),
     };
     if resp.clicked()
@@ -685,7 +717,8 @@ fn screen_to_texel(
 fn gpu_pane(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source, ppp: f32) {
     use crate::app::panes::gpu as g;
     let peak = app.rendered.as_ref().map(|r| r.peak).unwrap_or(1.0);
-    let (desc, target) = gpu_desc(app.settings, app.center(), src, rect, ppp, peak);
+    let parallax = app.parallax.filter(|_| src != Source::GroundTruth);
+    let (desc, target) = gpu_desc_under(app.settings, app.center(), src, rect, ppp, peak, parallax);
     painter.add(egui_wgpu::Callback::new_paint_callback(
         target,
         g::PaneCallback {
@@ -699,6 +732,7 @@ fn gpu_pane(app: &AppView, painter: &egui::Painter, rect: Rect, src: Source, ppp
 /// the reference's, for the heatmaps), and where. In the perspective view every pane
 /// takes the camera of the path's current frame; while it plays, the reference pane is
 /// supersampled with the play's samples a frame, fresh in every frame.
+#[cfg(test)]
 pub fn gpu_desc(
     s: &Settings,
     center: [f32; 2],
@@ -706,6 +740,21 @@ pub fn gpu_desc(
     rect: Rect,
     ppp: f32,
     peak: f32,
+) -> (ndfscope_gpu::PaneDesc, Rect) {
+    gpu_desc_under(s, center, src, rect, ppp, peak, None)
+}
+
+/// [`gpu_desc`] with the texel-aligned view read under parallax method `parallax` (None:
+/// `none`, today's pane); a pane the GPU would refuse under it (`PaneDesc::check`) is
+/// today's.
+pub fn gpu_desc_under(
+    s: &Settings,
+    center: [f32; 2],
+    src: Source,
+    rect: Rect,
+    ppp: f32,
+    peak: f32,
+    parallax: Option<&'static ParallaxMethod>,
 ) -> (ndfscope_gpu::PaneDesc, Rect) {
     use crate::app::panes::gpu as g;
     let (view, target) = match s.view {
@@ -740,6 +789,28 @@ pub fn gpu_desc(
         height: (target.height() * ppp).round().max(1.0) as u32,
         light: ndfscope_gpu::Light::Direction,
     };
+    if let (
+        Some(p),
+        ndfscope_gpu::View::TexelAligned {
+            level,
+            center,
+            zoom,
+        },
+    ) = (parallax, &desc.view)
+    {
+        let under = ndfscope_gpu::PaneDesc {
+            view: ndfscope_gpu::View::TexelAlignedParallax {
+                level: *level,
+                center: *center,
+                zoom: *zoom,
+                parallax: ndfscope_gpu::Parallax::new(p.id),
+            },
+            ..desc.clone()
+        };
+        if under.check().is_ok() {
+            return (under, target);
+        }
+    }
     (desc, target)
 }
 

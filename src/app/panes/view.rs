@@ -100,6 +100,9 @@ pub struct AppView<'a> {
     pub reference_error: Option<&'a str>,
     pub selection: Option<Selection>,
     pub(super) gpu: bool,
+    /// The parallax method the GPU's texel-aligned method panes are drawn under (None:
+    /// as today's, `none`).
+    pub(super) parallax: Option<&'static ndfscope_core::parallax::methods::ParallaxMethod>,
     pub(super) textures: &'a Textures,
     pub reference: &'a ReferenceTextures,
 }

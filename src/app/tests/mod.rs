@@ -10,6 +10,7 @@ mod menu;
 mod mesh;
 mod motion;
 mod parallax;
+mod parallax_panes;
 mod perspective;
 mod shadows;
 mod shapes;

@@ -9,49 +9,10 @@ use glam::{DVec3, Vec3};
 use super::*;
 use crate::map::{NormalMap, Surface};
 use crate::measure::parallax::{Relief, texel_aligned};
+use crate::measure::parallax_fixtures::{bakes, shading, surface_of, view};
 use crate::measure::parallax_methods::{ParallaxReads, method_at};
-use crate::methods::{Base, MethodSettings};
 use crate::parallax::methods::{NONE, PARALLAX_METHODS, SMITH_SLOPE};
 use crate::parallax::offset::ParallaxSettings;
-
-fn surface_of(heights: &Heights) -> Prepared {
-    let normals = NormalMap::from_normals(
-        heights.width,
-        heights.height,
-        heights.normals(),
-        "heights",
-        "test",
-    );
-    Prepared::new(Surface {
-        normals,
-        albedo: None,
-        roughness: None,
-    })
-}
-
-fn view(e_deg: f64, phi_deg: f64) -> Vec3 {
-    let (e, phi) = (e_deg.to_radians(), phi_deg.to_radians());
-    DVec3::new(e.cos() * phi.cos(), e.cos() * phi.sin(), e.sin()).as_vec3()
-}
-
-fn shading(v: Vec3) -> Shading {
-    Shading {
-        alpha: 32.0,
-        kd: 0.3,
-        view: v,
-        ..Shading::default()
-    }
-}
-
-fn bakes(p: &Prepared, s: &Shading, k: usize, ids: &[&str]) -> Vec<Baked> {
-    ids.iter()
-        .map(|id| {
-            let e = crate::methods::by_id(id).unwrap();
-            let m = e.build_for(&MethodSettings::default(), Base::of(s));
-            p.bake_levels(m, k..=k, &|_| {})
-        })
-        .collect()
-}
 
 /// The reads at level `k` of `p` with `relief` towards `s`'s view.
 fn reads(p: &Prepared, relief: &Relief, s: &Shading, k: usize) -> ParallaxReads {

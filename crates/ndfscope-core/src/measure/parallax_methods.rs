@@ -29,14 +29,14 @@ use crate::measure::parallax_masks::{
     HorizonMask, MaskCounts, SlopeMoments, SmithFactors, base_variance, smith_at_taps,
     smith_factors,
 };
-use crate::methods::Baked;
+use crate::methods::{Baked, Evaluator};
 use crate::parallax::HeightField;
 use crate::parallax::methods::{Mask, NONE, PARALLAX_METHODS, ParallaxMethod};
 use crate::parallax::offset::{LevelHeights, ParallaxSettings};
 use crate::parallax::truth::Landing;
 use crate::planes::Planes;
 use crate::pyramid;
-use crate::render::{Prepared, radiance_at_taps, trilinear_taps};
+use crate::render::{Prepared, Tap, radiance_at_taps, trilinear_taps};
 
 // The tests sit beside this file (measure/parallax_methods_tests.rs).
 #[cfg(test)]
@@ -129,11 +129,28 @@ impl ParallaxPoints {
 ///
 /// Panics unless `uv` has level k's size and `baked` holds level k.
 pub fn method_at(p: &Prepared, baked: &Baked, s: &Shading, k: usize, uv: &[DVec2]) -> Planes {
+    let (l, v) = (s.l(), s.v());
+    read_at(p, baked, s, k, uv, |_, taps, eval, bufs| {
+        radiance_at_taps(p, baked, eval, s, taps, (l, v), bufs)
+    })
+}
+
+/// The level-k image of `baked` with texel T's value `f(T, taps, evaluator, buffers)` of
+/// the taps at `uv[T]` (bilinear at level k, wrapping; T = (x, y)), times the visibility
+/// method's V^_k at the same taps on a shadowed surface: [`method_at`]'s reading, with
+/// the shading left to `f`.
+fn read_at(
+    p: &Prepared,
+    baked: &Baked,
+    s: &Shading,
+    k: usize,
+    uv: &[DVec2],
+    f: impl Fn((usize, usize), &[Tap], &dyn Evaluator, (&mut [f32], &mut [f32])) -> Vec3 + Sync,
+) -> Planes {
     let (mw, mh) = (p.map.width, p.map.height);
     let (w, h) = p.level_size(k);
     assert_eq!(uv.len(), w * h, "uv's size");
     let eval = baked.method.evaluator(s.alpha);
-    let (l, v) = (s.l(), s.v());
     let c = baked.channels();
     let levels = p.level_count();
     let mut out = Planes::new(w, h, 3);
@@ -146,15 +163,7 @@ pub fn method_at(p: &Prepared, baked: &Baked, s: &Shading, k: usize, uv: &[DVec2
                 let t = uv[y * w + x].as_vec2();
                 let (taps, n) = trilinear_taps(mw, mh, levels, Vec2::new(t.x, t.y), k as f32);
                 let taps = &taps[..n];
-                let mut r = radiance_at_taps(
-                    p,
-                    baked,
-                    eval.as_ref(),
-                    s,
-                    taps,
-                    (l, v),
-                    (&mut par, &mut acc),
-                );
+                let mut r = f((x, y), taps, eval.as_ref(), (&mut par, &mut acc));
                 if let Some(sh) = &p.shadowing {
                     r *= sh.at_taps(taps);
                 }
@@ -267,49 +276,20 @@ impl ParallaxReads {
             "smith-slope is made under the directional light"
         );
         let k = self.level;
-        let (mw, mh) = (p.map.width, p.map.height);
-        let (w, h) = p.level_size(k);
-        assert_eq!(uv.len(), w * h, "uv's size");
-        let eval = baked.method.evaluator(s.alpha);
-        let c = baked.channels();
-        let levels = p.level_count();
+        let (w, _) = p.level_size(k);
         let (extra, l, v) = (base_variance(s), s.l(), s.v());
         let hv = half_vector(l, v);
-        let mut out = Planes::new(w, h, 3);
-        out.data
-            .par_chunks_mut(w * 3)
-            .enumerate()
-            .for_each(|(y, row)| {
-                let (mut par, mut acc) = (vec![0.0f32; c], vec![0.0f32; c]);
-                for x in 0..w {
-                    let t = uv[y * w + x].as_vec2();
-                    let (taps, n) = trilinear_taps(mw, mh, levels, Vec2::new(t.x, t.y), k as f32);
-                    let taps = &taps[..n];
-                    let own = taps
-                        .iter()
-                        .all(|&(tk, tx, ty, tw)| tw == 0.0 || (tk == k && tx == x && ty == y));
-                    let f = if own {
-                        self.smith[y * w + x]
-                    } else {
-                        smith_factors(self.moments.at_taps(taps), extra, l, v, hv)
-                    };
-                    let mut r = smith_at_taps(
-                        p,
-                        baked,
-                        eval.as_ref(),
-                        s,
-                        taps,
-                        (l, v),
-                        &f,
-                        (&mut par, &mut acc),
-                    );
-                    if let Some(sh) = &p.shadowing {
-                        r *= sh.at_taps(taps);
-                    }
-                    row[x * 3..x * 3 + 3].copy_from_slice(&r.to_array());
-                }
-            });
-        out
+        read_at(p, baked, s, k, uv, |(x, y), taps, eval, bufs| {
+            let own = taps
+                .iter()
+                .all(|&(tk, tx, ty, tw)| tw == 0.0 || (tk == k && tx == x && ty == y));
+            let f = if own {
+                self.smith[y * w + x]
+            } else {
+                smith_factors(self.moments.at_taps(taps), extra, l, v, hv)
+            };
+            smith_at_taps(p, baked, eval, s, taps, (l, v), &f, bufs)
+        })
     }
 }
 

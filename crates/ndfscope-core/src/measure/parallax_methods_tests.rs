@@ -3,60 +3,11 @@
 //! point, its image none's and its coordinate error 0; on the bumps at 15 degrees every
 //! combination is finite and pom lands nearer the truth's centroid than none.
 
-use glam::{DVec3, Vec3};
-
 use super::*;
-use crate::map::{NormalMap, Surface};
 use crate::measure::parallax::{Relief, texel_aligned};
-use crate::methods::{Base, MethodSettings};
+use crate::measure::parallax_fixtures::{bakes, bits, shading, surface_of, view};
 use crate::parallax::methods::Mask;
 use crate::render::method_texel_aligned;
-use crate::shadows::Heights;
-
-fn surface_of(heights: &Heights) -> Prepared {
-    let normals = NormalMap::from_normals(
-        heights.width,
-        heights.height,
-        heights.normals(),
-        "heights",
-        "test",
-    );
-    Prepared::new(Surface {
-        normals,
-        albedo: None,
-        roughness: None,
-    })
-}
-
-/// The view of elevation `e_deg` degrees at azimuth `phi_deg` (tangent frame).
-fn view(e_deg: f64, phi_deg: f64) -> Vec3 {
-    let (e, phi) = (e_deg.to_radians(), phi_deg.to_radians());
-    DVec3::new(e.cos() * phi.cos(), e.cos() * phi.sin(), e.sin()).as_vec3()
-}
-
-fn shading(v: Vec3) -> Shading {
-    Shading {
-        alpha: 32.0,
-        kd: 0.3,
-        view: v,
-        ..Shading::default()
-    }
-}
-
-fn bits(p: &Planes) -> Vec<u32> {
-    p.data.iter().map(|v| v.to_bits()).collect()
-}
-
-/// Level `k` of the methods `ids` (vmf's lobes blend, the others filter linearly).
-fn bakes(p: &Prepared, s: &Shading, k: usize, ids: &[&str]) -> Vec<Baked> {
-    ids.iter()
-        .map(|id| {
-            let e = crate::methods::by_id(id).unwrap();
-            let m = e.build_for(&MethodSettings::default(), Base::of(s));
-            p.bake_levels(m, k..=k, &|_| {})
-        })
-        .collect()
-}
 
 /// `none` reads T's own texel: today's texel-aligned image bit for bit, at levels 0 and
 /// 2, on the base plane and with relief, at a grazing view.

@@ -4,46 +4,12 @@
 //! method's figure today's; with relief the floor is positive and the seen area averages
 //! 1; the relief factor; the march's cost probe.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 
 use super::*;
-use crate::map::Surface;
+use crate::measure::parallax_fixtures::{bits, shading, surface_of, view};
 use crate::measure::reference::pixel_reference;
 use crate::render::{PixelFilter, ground_truth_texel_aligned};
-
-fn surface_of(heights: &Heights) -> Prepared {
-    let normals = NormalMap::from_normals(
-        heights.width,
-        heights.height,
-        heights.normals(),
-        "heights",
-        "test",
-    );
-    Prepared::new(Surface {
-        normals,
-        albedo: None,
-        roughness: None,
-    })
-}
-
-/// The view direction of elevation `e_deg` degrees and azimuth `phi_deg` (tangent frame).
-fn view(e_deg: f64, phi_deg: f64) -> Vec3 {
-    let (e, phi) = (e_deg.to_radians(), phi_deg.to_radians());
-    DVec3::new(e.cos() * phi.cos(), e.cos() * phi.sin(), e.sin()).as_vec3()
-}
-
-fn shading(v: Vec3) -> Shading {
-    Shading {
-        alpha: 32.0,
-        kd: 0.3,
-        view: v,
-        ..Shading::default()
-    }
-}
-
-fn bits(p: &Planes) -> Vec<u32> {
-    p.data.iter().map(|v| v.to_bits()).collect()
-}
 
 /// P is `pixel_reference`'s bit for bit (mean, variance, horizon, spp) with and without
 /// relief; at strength 0 P* is too and P* - P is 0, with both pixel filters, at a grazing
