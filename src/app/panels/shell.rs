@@ -108,7 +108,7 @@ struct WindowToggle<'a> {
 
 impl Toggles<'_> {
     /// The windows of the Windows menu and of the toolbar, in their order.
-    fn windows(&mut self) -> [WindowToggle<'_>; 7] {
+    fn windows(&mut self) -> [WindowToggle<'_>; 8] {
         [
             WindowToggle {
                 label: "Inspector",
@@ -158,6 +158,13 @@ impl Toggles<'_> {
                       error against supersampling's, fresh and fixed, and a flicker map",
                 open: self.shimmer,
             },
+            WindowToggle {
+                label: "Parallax",
+                shortcut: SC_PARALLAX,
+                tip: "parallax and masking towards the viewer: the truth where each ray meets \
+                      the relief, its floor, and every method under every parallax method",
+                open: self.parallax,
+            },
         ]
     }
 }
@@ -204,7 +211,6 @@ impl Shell<'_> {
                 for w in self.toggles.windows() {
                     check_item(ui, w.open, w.label, &w.shortcut);
                 }
-                check_item(ui, self.toggles.parallax, "Parallax", &SC_PARALLAX);
             });
             ui.menu_button("Lessons", |ui| {
                 // The argument of the survey, one step at a time (windows/lessons.rs).

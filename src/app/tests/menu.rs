@@ -6,7 +6,9 @@
 use crate::app::NdfApp;
 use crate::app::jobs::data::Source;
 use crate::app::jobs::shadows::START_ELEVATION;
-use crate::app::panels::shell::{SC_COLOUR, SC_COST, SC_ENV, SC_HEAT, SC_SHADOWS, SC_SHIMMER};
+use crate::app::panels::shell::{
+    SC_COLOUR, SC_COST, SC_ENV, SC_HEAT, SC_PARALLAX, SC_SHADOWS, SC_SHIMMER,
+};
 use crate::app::settings::Settings;
 use crate::app::tests::{
     TestApp, harness, label_text, picture_harness, settle, sized_harness, small_settings,
@@ -33,6 +35,7 @@ fn toolbar_windows() -> Vec<(&'static str, IsOpen)> {
         ("Colour", |a| a.colour.open),
         ("Environment", |a| a.env.open),
         ("Shimmer", |a| a.shimmer.open),
+        ("Parallax", |a| a.parallax.open),
         ("Shortcuts", |a| a.help.open),
     ]
 }
@@ -156,6 +159,7 @@ fn each_menu_lists_its_items() {
                 ("Colour", Some(sc::SC_COLOUR)),
                 ("Environment", Some(sc::SC_ENV)),
                 ("Shimmer", Some(sc::SC_SHIMMER)),
+                ("Parallax", Some(sc::SC_PARALLAX)),
             ],
         ),
         ("Help", vec![("Shortcuts", Some(sc::SC_HELP))]),
@@ -209,12 +213,13 @@ fn each_menu_lists_its_items() {
 fn the_shortcuts_the_menus_show_work() {
     let mut h = harness(small_settings());
     settle(&mut h);
-    let windows: [(&str, egui::KeyboardShortcut, IsOpen); 5] = [
+    let windows: [(&str, egui::KeyboardShortcut, IsOpen); 6] = [
         ("Cost curve", SC_COST, |a| a.cost.open),
         ("Shadows", SC_SHADOWS, |a| a.shadows.open),
         ("Colour", SC_COLOUR, |a| a.colour.open),
         ("Environment", SC_ENV, |a| a.env.open),
         ("Shimmer", SC_SHIMMER, |a| a.shimmer.open),
+        ("Parallax", SC_PARALLAX, |a| a.parallax.open),
     ];
     for (text, sc, open) in windows {
         open_menu(&mut h, "Windows");
