@@ -186,9 +186,9 @@ impl PaneDesc {
     /// only (`measure::curved`).
     ///
     /// A [`View::TexelAlignedParallax`] pane is drawn for a method under the shading's
-    /// light from above the plane, with a parallax method whose `uv` pane_parallax.wgsl
+    /// light from above the plane, with a parallax method whose point pane_parallax.wgsl
     /// computes and which masks nothing, or a masking method (smith-slope, horizon-mask)
-    /// at the base point (src/parallax.rs derives the branch from the list's `uv` and
+    /// at the base point (src/parallax.rs derives the branch from the list's `point` and
     /// `mask`); an unknown id, the ground truth (GT* is the CPU's), shadows and
     /// environments are refused, named. (A smith-slope pane also needs
     /// `GpuRenderer::set_slope_moments`, a horizon-mask pane

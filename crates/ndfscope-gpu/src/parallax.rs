@@ -1,20 +1,21 @@
 //! The parallax methods in the texel-aligned view (`View::TexelAlignedParallax`,
 //! pane_parallax.wgsl): which WGSL branch draws each method of
-//! `parallax::methods::PARALLAX_METHODS`, read from what the list declares (its `uv` and
-//! its `mask`, not its id), what the GPU refuses ([`check`]), the level heights H_k on
-//! the GPU ([`GpuHeights`]) and the pane's [`ParallaxUniforms`].
+//! `parallax::methods::PARALLAX_METHODS`, read from what the list declares (its `point`
+//! and its `mask`, not its id: a function's address is not a method's identity, the
+//! compiler may give one function several), what the GPU refuses ([`check`]), the level
+//! heights H_k on the GPU ([`GpuHeights`]) and the pane's [`ParallaxUniforms`].
 //!
-//! The branches: a method that masks nothing and reads at `offset::none` (the base
-//! point) is today's texel-aligned pane (`View::resolved`); at `offset::offset`,
-//! `offset::offset_limited`, `offset::pom` the WGSL computes uv' as those functions do,
-//! per pixel in f32 (the per-view constants, u, unit v, pom's J and step, in f64 here),
-//! then reads the method at level k around uv' as `measure::parallax_methods::method_at`
-//! does. smith-slope (`Mask::SmithSlope` at `offset::none`) reads the base point and
-//! masks it by the footprint's slope moments ([`GpuSlopeMoments`], pane_parallax.wgsl:
-//! `measure::parallax_masks::smith_factors` in f32, shaded as `smith_at_taps`).
-//! horizon-mask (`Mask::Horizon` at `offset::none`) reads level-k texel T's level-0
-//! texels with R_k's weights times W_x ([`GpuHorizonMask`]) as `HorizonMask::image`
-//! does. A masking method away from the base point, or another `uv`, is refused, named.
+//! The branches: a method that masks nothing and reads at `Point::Base` is today's
+//! texel-aligned pane (`View::resolved`); at `Point::Offset`, `Point::OffsetLimited`,
+//! `Point::Pom` the WGSL computes uv' as `offset::offset`, `offset::offset_limited` and
+//! `offset::pom` do, per pixel in f32 (the per-view constants, u, unit v, pom's J and
+//! step, in f64 here), then reads the method at level k around uv' as
+//! `measure::parallax_methods::method_at` does. smith-slope (`Mask::SmithSlope` at the
+//! base point) masks it by the footprint's slope moments ([`GpuSlopeMoments`],
+//! pane_parallax.wgsl: `measure::parallax_masks::smith_factors` in f32, shaded as
+//! `smith_at_taps`). horizon-mask (`Mask::Horizon` at the base point) reads level-k texel
+//! T's level-0 texels with R_k's weights times W_x ([`GpuHorizonMask`]) as
+//! `HorizonMask::image` does. A masking method away from the base point is refused, named.
 
 use crate::desc::{Light, PaneDesc, PaneSource, Parallax};
 use crate::textures::float_texture;
@@ -25,8 +26,10 @@ use ndfscope_core::measure::parallax::Relief;
 use ndfscope_core::measure::parallax_masks::{HorizonMask, SlopeMoments, base_variance};
 use ndfscope_core::parallax::HeightField;
 use ndfscope_core::parallax::Ray;
-use ndfscope_core::parallax::methods::{Mask, PARALLAX_METHODS, ParallaxMethod, parallax_by_id};
-use ndfscope_core::parallax::offset::{self, LevelHeights, ParallaxSettings};
+use ndfscope_core::parallax::methods::{
+    Mask, PARALLAX_METHODS, ParallaxMethod, Point, parallax_by_id,
+};
+use ndfscope_core::parallax::offset::{self, LevelHeights};
 use ndfscope_core::pyramid::Footprints;
 
 /// The WGSL branches (pane_parallax.wgsl's `PARALLAX_*`).
@@ -37,54 +40,29 @@ pub(crate) const KIND_POM: u32 = 3;
 pub(crate) const KIND_SMITH_SLOPE: u32 = 4;
 pub(crate) const KIND_HORIZON_MASK: u32 = 5;
 
-/// A parallax method's `uv`.
-type UvFn = fn(&LevelHeights, DVec2, Vec3, &ParallaxSettings) -> DVec2;
-
-/// The WGSL branch of `m`, from its `uv` and `mask`; an error naming why the GPU does
-/// not draw it.
+/// The WGSL branch of `m`, from the point and the mask it declares; an error naming why
+/// the GPU does not draw it.
 pub(crate) fn kind_of(m: &ParallaxMethod) -> Result<u32, String> {
-    match m.mask {
-        Mask::None => {}
-        Mask::SmithSlope if std::ptr::fn_addr_eq(m.uv as UvFn, offset::none as UvFn) => {
-            return Ok(KIND_SMITH_SLOPE);
-        }
-        Mask::SmithSlope => {
-            return Err(format!(
-                "parallax method {} masks by Smith's G1 from the footprint's slope moments \
-                 away from the base point: the GPU draws smith-slope at offset::none only \
-                 (measure::parallax_methods draws it on the CPU)",
-                m.id
-            ));
-        }
-        Mask::Horizon if std::ptr::fn_addr_eq(m.uv as UvFn, offset::none as UvFn) => {
-            return Ok(KIND_HORIZON_MASK);
-        }
-        Mask::Horizon => {
-            return Err(format!(
-                "parallax method {} masks the footprint's texels by the horizon map away \
-                 from the base point: the GPU draws horizon-mask at offset::none only \
-                 (measure::parallax_methods draws it on the CPU)",
-                m.id
-            ));
-        }
+    match (m.point, m.mask) {
+        (Point::Base, Mask::None) => Ok(KIND_NONE),
+        (Point::Offset, Mask::None) => Ok(KIND_OFFSET),
+        (Point::OffsetLimited, Mask::None) => Ok(KIND_OFFSET_LIMITED),
+        (Point::Pom, Mask::None) => Ok(KIND_POM),
+        (Point::Base, Mask::SmithSlope) => Ok(KIND_SMITH_SLOPE),
+        (Point::Base, Mask::Horizon) => Ok(KIND_HORIZON_MASK),
+        (_, Mask::SmithSlope) => Err(format!(
+            "parallax method {} masks by Smith's G1 from the footprint's slope moments \
+             away from the base point: the GPU draws smith-slope at the base point only \
+             (measure::parallax_methods draws it on the CPU)",
+            m.id
+        )),
+        (_, Mask::Horizon) => Err(format!(
+            "parallax method {} masks the footprint's texels by the horizon map away from \
+             the base point: the GPU draws horizon-mask at the base point only \
+             (measure::parallax_methods draws it on the CPU)",
+            m.id
+        )),
     }
-    let branches: [(UvFn, u32); 4] = [
-        (offset::none, KIND_NONE),
-        (offset::offset, KIND_OFFSET),
-        (offset::offset_limited, KIND_OFFSET_LIMITED),
-        (offset::pom, KIND_POM),
-    ];
-    branches
-        .iter()
-        .find(|(f, _)| std::ptr::fn_addr_eq(*f, m.uv))
-        .map(|(_, k)| *k)
-        .ok_or_else(|| {
-            format!(
-                "parallax method {} reads at a point pane_parallax.wgsl does not compute \
-                 (its uv is none of offset::none, offset, offset_limited, pom)",
-                m.id
-            )
-        })
 }
 
 /// The WGSL branch of the method of id `id` ([`kind_of`]), or an error naming it and the

@@ -12,11 +12,39 @@
 //!   parameters of the normals seen).
 //!
 //! The UI, the command line and the tests iterate over the list and read what a method
-//! declares (its id, name, summary, `uv` and `mask`).
+//! declares (its id, name, summary, `point` and `mask`).
 
 use glam::{DVec2, Vec3};
 
 use super::offset::{self, LevelHeights, ParallaxSettings};
+
+/// Where a parallax method reads the method's NDF: the texture point uv' it declares
+/// (parallax/offset.rs computes each). Declared as data, so that what reads the list (the
+/// GPU's WGSL branches, the perspective view) matches on it, never on a function's
+/// address (which the compiler may duplicate across crates).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Point {
+    /// The base point y (`offset::none`).
+    Base,
+    /// y + H_k(y) u (`offset::offset`).
+    Offset,
+    /// y + H_k(y) v.xy (`offset::offset_limited`).
+    OffsetLimited,
+    /// Parallax occlusion mapping's crossing (`offset::pom`).
+    Pom,
+}
+
+impl Point {
+    /// The function that computes this point.
+    pub fn uv(self) -> fn(&LevelHeights, DVec2, Vec3, &ParallaxSettings) -> DVec2 {
+        match self {
+            Point::Base => offset::none,
+            Point::Offset => offset::offset,
+            Point::OffsetLimited => offset::offset_limited,
+            Point::Pom => offset::pom,
+        }
+    }
+}
 
 /// How a parallax method weights the normals it reads towards the viewer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,9 +70,9 @@ pub struct ParallaxMethod {
     pub name: &'static str,
     /// One line on what it does, for the UI and `--help`.
     pub summary: &'static str,
-    /// uv' (level-0 texels, image) from the level's heights, y (image), v (tangent
-    /// frame, v.z > 0) and the settings.
-    pub uv: fn(&LevelHeights, DVec2, Vec3, &ParallaxSettings) -> DVec2,
+    /// Where it reads: uv' (level-0 texels, image) from the level's heights, y (image),
+    /// v (tangent frame, v.z > 0) and the settings ([`Point::uv`]).
+    pub point: Point,
     pub mask: Mask,
 }
 
@@ -57,7 +85,7 @@ impl ParallaxMethod {
         v: Vec3,
         settings: &ParallaxSettings,
     ) -> DVec2 {
-        (self.uv)(heights, y, v, settings)
+        (self.point.uv())(heights, y, v, settings)
     }
 }
 
@@ -65,28 +93,28 @@ pub static NONE: ParallaxMethod = ParallaxMethod {
     id: "none",
     name: "No parallax (the base point)",
     summary: "the method as today: its NDF at the base point, base-area weights",
-    uv: offset::none,
+    point: Point::Base,
     mask: Mask::None,
 };
 pub static OFFSET: ParallaxMethod = ParallaxMethod {
     id: "offset",
     name: "Parallax offset (Kaneko et al. 2001)",
     summary: "read at y + H_k(y) v.xy / v.z: exact for a flat surface at that height",
-    uv: offset::offset,
+    point: Point::Offset,
     mask: Mask::None,
 };
 pub static OFFSET_LIMITED: ParallaxMethod = ParallaxMethod {
     id: "offset-limited",
     name: "Parallax offset with offset limiting (Welsh 2004)",
     summary: "read at y + H_k(y) v.xy: the shift never exceeds the height",
-    uv: offset::offset_limited,
+    point: Point::OffsetLimited,
     mask: Mask::None,
 };
 pub static POM: ParallaxMethod = ParallaxMethod {
     id: "pom",
     name: "Parallax occlusion mapping (Tatarchuk 2006)",
     summary: "read where a stepped march of the level's heights meets the relief",
-    uv: offset::pom,
+    point: Point::Pom,
     mask: Mask::None,
 };
 pub static SMITH_SLOPE: ParallaxMethod = ParallaxMethod {
@@ -94,7 +122,7 @@ pub static SMITH_SLOPE: ParallaxMethod = ParallaxMethod {
     name: "Masking by Smith's G1 from the slope moments",
     summary: "the base point, each normal weighted by the area of it the viewer sees \
               (Smith's G1 from the footprint's slope moments)",
-    uv: offset::none,
+    point: Point::Base,
     mask: Mask::SmithSlope,
 };
 pub static HORIZON_MASK: ParallaxMethod = ParallaxMethod {
@@ -102,7 +130,7 @@ pub static HORIZON_MASK: ParallaxMethod = ParallaxMethod {
     name: "Masking by the horizon map towards the viewer",
     summary: "the footprint's texels, each as much as the horizon map says it is seen \
               and by its projected area, read at the footprint's cost",
-    uv: offset::none,
+    point: Point::Base,
     mask: Mask::Horizon,
 };
 
