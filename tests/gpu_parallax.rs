@@ -36,29 +36,9 @@ use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::shadows::Heights;
 use ndfscope_gpu::{Display, GpuContext, GpuRenderer, Light, PaneDesc, PaneSource, Parallax, View};
 
-/// A Vulkan device, or None (skip) with NDFSCOPE_SKIP_GPU=1; fails otherwise (as
-/// tests/gpu.rs).
-fn context() -> Option<GpuContext> {
-    let skip = std::env::var("NDFSCOPE_SKIP_GPU").is_ok_and(|v| v == "1");
-    match GpuContext::headless() {
-        Ok(c) => {
-            assert_eq!(c.info.backend, wgpu::Backend::Vulkan);
-            println!(
-                "GPU: {} ({:?}, driver {} {})",
-                c.info.name, c.info.device_type, c.info.driver, c.info.driver_info
-            );
-            Some(c)
-        }
-        Err(e) if skip => {
-            ndfscope_core::skip::skip(&format!("NDFSCOPE_SKIP_GPU=1 and no device: {e}"));
-            None
-        }
-        Err(e) => panic!(
-            "{e}\nThe GPU tests need a Vulkan device: install mesa-vulkan-drivers (lavapipe) \
-             and libvulkan1, or set NDFSCOPE_SKIP_GPU=1 to skip them."
-        ),
-    }
-}
+#[path = "support/gpu_context.rs"]
+mod gpu_context;
+use gpu_context::context;
 
 /// The shadows' test field (shadows::test_field's formula) at 128 x 128, heights 0 to 6
 /// level-0 texels: a bump with ridges whose parallax at 15 degrees spans several level-2

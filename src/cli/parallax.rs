@@ -197,11 +197,7 @@ impl ParallaxView {
     /// ([`Oracles`]).
     pub fn images(&self, p: &Prepared, b: &Baked, s: &Shading) -> Vec<Planes> {
         let p = self.shadowed.as_ref().map_or(p, |(q, _)| q);
-        let mut out: Vec<Planes> = self
-            .methods
-            .iter()
-            .map(|m| self.reads.image(m, p, b, s))
-            .collect();
+        let mut out = self.reads.images(&self.methods, p, b, s);
         out.push(self.oracles.where_image(p, b, s));
         out.push(self.oracles.which_image(p, b, s, &out[0]));
         out

@@ -242,10 +242,7 @@ fn run(
             0.8 + 0.2 * n as f32 / q.bakes.len().max(1) as f32,
         );
         let made = guarded("a method under parallax", || {
-            PARALLAX_METHODS
-                .iter()
-                .map(|m| tm.reads.image(m, p, b, &tk.shading))
-                .collect::<Vec<Planes>>()
+            tm.reads.images(PARALLAX_METHODS, p, b, &tk.shading)
         });
         let images = match made {
             Ok(v) => v,

@@ -268,6 +268,27 @@ impl ParallaxReads {
         }
     }
 
+    /// `baked` under each of `methods` (in their order), its base-point image made once:
+    /// `none`'s, and horizon-mask's fallback where a texel is wholly hidden. Each image is
+    /// [`ParallaxReads::image`]'s.
+    pub fn images(
+        &self,
+        methods: &[&'static ParallaxMethod],
+        p: &Prepared,
+        baked: &Baked,
+        s: &Shading,
+    ) -> Vec<Planes> {
+        let own = method_at(p, baked, s, self.level, &self.points_of(&NONE).uv);
+        methods
+            .iter()
+            .map(|m| match m.mask {
+                _ if std::ptr::eq(*m, &NONE) => own.clone(),
+                Mask::Horizon => self.horizon.image(p, baked, s, &own),
+                _ => self.image(m, p, baked, s),
+            })
+            .collect()
+    }
+
     /// smith-slope's image read at `uv`: the factors at the base point where uv' = y
     /// (the texel's own), else from the moments read at the same taps as the method.
     fn smith_image(&self, p: &Prepared, baked: &Baked, s: &Shading, uv: &[DVec2]) -> Planes {
