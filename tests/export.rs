@@ -3,7 +3,7 @@
 //! layout loaded by three.js's KTX2Loader under node (tests/js), PNG levels, BC4/BC5
 //! bounds, refused outputs.
 
-use ndfscope_core::export::texture::bc;
+use ndfscope_core::export::texture::{Format, bc, dds};
 use ndfscope_core::pyramid::{Footprints, level_count, level_size};
 use ndfscope_core::rules::engine_rules as er;
 use ndfscope_core::skip::skip;
@@ -13,6 +13,20 @@ use std::process::Command;
 #[path = "support/run.rs"]
 mod run;
 use run::{fails, ok, s};
+
+/// A DDS file's legacy pixel format is the export's for `f` (export/texture/dds.rs's
+/// table), read from the bytes: `ddsfile` identifies no luminance format when it reads
+/// a file (its parse leaves their masks out), so the words are compared here.
+fn assert_dds_format(bytes: &[u8], f: Format, what: &str) {
+    let u = |i: usize| u32::from_le_bytes(bytes[4 * i..4 * i + 4].try_into().unwrap());
+    let pf = dds::pixel_format(f).unwrap();
+    let want = [&[pf.flags, pf.fourcc, pf.bits][..], &pf.masks].concat();
+    assert_eq!(
+        (20..27).map(u).collect::<Vec<_>>(),
+        want,
+        "{what}: the pixel format of {f:?}"
+    );
+}
 
 fn tmp(name: &str) -> PathBuf {
     run::tmp("export", name)
@@ -153,21 +167,17 @@ fn export_16(rule: &str, base: &Path, map: Option<&Path>) -> Chains16 {
         (
             "normal",
             4,
-            ddsfile::DxgiFormat::R16G16B16A16_UNorm,
+            Format::Rgba16,
             ktx2::Format::R16G16B16A16_SFLOAT,
         ),
-        (
-            "roughness",
-            1,
-            ddsfile::DxgiFormat::R16_UNorm,
-            ktx2::Format::R16_SFLOAT,
-        ),
+        ("roughness", 1, Format::R16, ktx2::Format::R16_SFLOAT),
     ] {
-        let d = ddsfile::Dds::read(&file(part, "dds")[..]).unwrap();
-        assert_eq!(d.get_dxgi_format(), Some(dxgi), "{rule} {part}");
+        let bytes = file(part, "dds");
+        let d = ddsfile::Dds::read(&bytes[..]).unwrap();
+        assert_dds_format(&bytes, dxgi, &format!("{rule} {part}"));
         assert_eq!((d.get_width(), d.get_height()), (40, 24));
         assert_eq!(d.get_num_mipmap_levels() as usize, n_levels);
-        let all = u16s(d.get_data(0).unwrap());
+        let all = u16s(&d.data);
         let kb = file(part, "ktx2");
         let kr = ktx2::Reader::new(&kb[..]).unwrap();
         let h = kr.header();
@@ -351,27 +361,18 @@ fn dds_8_bit_and_orm() {
         ok(&args);
         let stem = d.join(format!("out-{orm}"));
         let rname = if orm { "orm" } else { "roughness" };
-        let n = ddsfile::Dds::read(&std::fs::read(format!("{}_normal.dds", s(&stem))).unwrap()[..])
-            .unwrap();
-        let r =
-            ddsfile::Dds::read(&std::fs::read(format!("{}_{rname}.dds", s(&stem))).unwrap()[..])
-                .unwrap();
-        assert_eq!(
-            n.get_dxgi_format(),
-            Some(ddsfile::DxgiFormat::R8G8B8A8_UNorm)
-        );
-        let rf = if orm {
-            ddsfile::DxgiFormat::R8G8B8A8_UNorm
-        } else {
-            ddsfile::DxgiFormat::R8_UNorm
-        };
-        assert_eq!(r.get_dxgi_format(), Some(rf));
+        let nb = std::fs::read(format!("{}_normal.dds", s(&stem))).unwrap();
+        let rb = std::fs::read(format!("{}_{rname}.dds", s(&stem))).unwrap();
+        let n = ddsfile::Dds::read(&nb[..]).unwrap();
+        let r = ddsfile::Dds::read(&rb[..]).unwrap();
+        assert_dds_format(&nb, Format::Rgba8, "normal");
+        assert_dds_format(&rb, if orm { Format::Rgba8 } else { Format::R8 }, rname);
         for f in [&n, &r] {
             assert_eq!((f.get_width(), f.get_height()), (40, 24));
             assert_eq!(f.get_num_mipmap_levels() as usize, level_count(40, 24));
         }
         let c = if orm { 4 } else { 1 };
-        let data = r.get_data(0).unwrap();
+        let data = &r.data;
         let mut off = 0;
         for k in 0..level_count(40, 24) {
             let (w, h) = level_size(40, 24, k);
@@ -407,14 +408,12 @@ fn dds_8_bit_and_orm() {
                 "--out",
                 s(&rg),
             ]);
-            let g =
-                ddsfile::Dds::read(&std::fs::read(format!("{}_normal.dds", s(&rg))).unwrap()[..])
-                    .unwrap();
-            assert_eq!(g.get_dxgi_format(), Some(ddsfile::DxgiFormat::R8G8_UNorm));
+            let gb = std::fs::read(format!("{}_normal.dds", s(&rg))).unwrap();
+            let g = ddsfile::Dds::read(&gb[..]).unwrap();
+            assert_dds_format(&gb, Format::Rg8, "rg normal");
             assert_eq!(g.get_num_mipmap_levels() as usize, level_count(40, 24));
-            let rgba = n.get_data(0).unwrap();
-            let want: Vec<u8> = rgba.chunks_exact(4).flat_map(|t| [t[0], t[1]]).collect();
-            assert_eq!(g.get_data(0).unwrap(), &want[..]);
+            let want: Vec<u8> = n.data.chunks_exact(4).flat_map(|t| [t[0], t[1]]).collect();
+            assert_eq!(g.data, want);
         }
     }
 }

@@ -378,6 +378,9 @@ pub struct Settings {
     pub heatmap: bool,
     /// Heatmap full colour at this fraction of the ground truth's peak.
     pub heat_scale: f32,
+    /// The texel-aligned view's labels give FLIP (NVIDIA's perceptual difference, on the
+    /// tone-mapped panes) beside the relative RMSE (docs/flip.md).
+    pub flip: bool,
     /// Draw the panes with the GPU renderer where there is one.
     pub gpu_panes: bool,
     /// The parallax method the texel-aligned view's method panes are read under, by id
@@ -417,6 +420,7 @@ impl Default for Settings {
             exposure: -3.0,
             heatmap: false,
             heat_scale: 0.25,
+            flip: false,
             gpu_panes: true,
             parallax: NONE.id.to_string(),
             motion: Motion::default(),

@@ -30,6 +30,7 @@ struct RenderKey {
     spp: u32,
     exposure: f32,
     heat_scale: f32,
+    flip: bool,
     base: bool,
     /// The shadows the panes show (their figures' identity).
     shadows: Option<DataId>,
@@ -465,6 +466,7 @@ impl Work {
             spp: s.spp,
             exposure: s.exposure,
             heat_scale: s.heat_scale,
+            flip: s.flip,
             base: want.pictures && want.play.is_none(),
             shadows: want.shadows.as_ref().map(|p| p.id),
             play: want.play,
@@ -503,6 +505,7 @@ impl Work {
                 spp: s.spp,
                 exposure: s.exposure,
                 heat_scale: s.heat_scale,
+                flip: s.flip,
                 base: want.pictures && want.play.is_none(),
                 shadows: want.shadows,
                 play: want.play,

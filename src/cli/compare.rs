@@ -39,6 +39,10 @@ pub struct CompareArgs {
     /// Run even when the estimated time is past the budget (10 minutes).
     #[arg(long)]
     pub force: bool,
+    /// Leave out FLIP, the perceptual figure beside rel_rmse (report.json's flip blocks
+    /// and the ID_flip.png heatmaps; see docs/flip.md).
+    #[arg(long)]
+    pub no_flip: bool,
 }
 
 pub fn compare(a: &CompareArgs) -> Result<()> {
@@ -152,6 +156,20 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
         a.shading.exposure,
         &inputs,
     )?;
+    let flip = (!a.no_flip)
+        .then(|| {
+            super::flip::add_flip(
+                &a.out,
+                &gt,
+                &results,
+                exposure,
+                None,
+                None,
+                &mut report,
+                &inputs,
+            )
+        })
+        .transpose()?;
     for ((id, ..), e) in results.iter().zip(&lobe_errors) {
         if let Some(m) = report.get_mut(*id).and_then(|m| m.as_object_mut()) {
             m.insert("lobe_l2".into(), serde_json::to_value(e)?);
@@ -201,6 +219,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
             "ground_truth_seconds": gt_secs,
             "heatmap_scale": scale,
             "exposure": exposure,
+            "flip": flip,
             "side_by_side_order": order,
             "map": map_json(&prepared),
             "shadows": shadows,

@@ -8,6 +8,7 @@ mod colour;
 mod compare;
 mod environment;
 mod export;
+pub(crate) mod flip;
 mod info;
 mod lobe;
 mod motion;

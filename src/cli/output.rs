@@ -121,27 +121,31 @@ pub fn map_json(p: &Prepared) -> Value {
 }
 
 pub fn print_table(report: &serde_json::Map<String, Value>) {
-    // The lobe error (compare under GGX) where any method has one.
+    // The lobe error (compare under GGX) where any method has one; FLIP unless --no-flip.
     let lobe = report.values().any(|m| m["lobe_l2"].is_object());
+    let flip = report.values().any(|m| m["flip"].is_object());
     println!(
-        "{:<10} {:>12} {:>10} {:>10} {:>10} {:>9}{}",
+        "{:<12} {:>12} {:>10} {:>10} {:>10} {:>9}{}{}",
         "method",
         "rmse",
         "rel_rmse",
         "peak_rmse",
         "mean_ratio",
         "seconds",
-        if lobe { "    lobe_l2" } else { "" }
+        if lobe { "    lobe_l2" } else { "" },
+        if flip { "       flip" } else { "" }
     );
     for (id, m) in report {
         let g = |k: &str| m[k].as_f64().unwrap_or(f64::NAN);
-        let l = match m["lobe_l2"]["rel_l2"].as_f64() {
+        let column = |v: Option<f64>, shown: bool| match v {
             Some(v) => format!(" {v:>10.4}"),
-            None if lobe => format!(" {:>10}", "-"),
+            None if shown => format!(" {:>10}", "-"),
             None => String::new(),
         };
+        let l = column(m["lobe_l2"]["rel_l2"].as_f64(), lobe);
+        let f = column(m["flip"]["mean"].as_f64(), flip);
         println!(
-            "{:<10} {:>12.5} {:>10.4} {:>10.4} {:>10.4} {:>9.3}{l}",
+            "{:<12} {:>12.5} {:>10.4} {:>10.4} {:>10.4} {:>9.3}{l}{f}",
             id,
             g("rmse"),
             g("rel_rmse"),

@@ -118,6 +118,10 @@ pub struct RenderArgs {
     /// Run even when the estimated time is past the budget (10 minutes).
     #[arg(long)]
     pub force: bool,
+    /// Leave out FLIP, the perceptual figure beside rel_rmse (report.json's flip blocks
+    /// and the ID_flip.png heatmaps; see docs/flip.md).
+    #[arg(long)]
+    pub no_flip: bool,
     #[command(flatten)]
     pub env: super::environment::EnvArgs,
     #[command(flatten)]
@@ -398,6 +402,20 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
         a.shading.exposure,
         &inputs,
     )?;
+    let flip = (!a.no_flip)
+        .then(|| {
+            super::flip::add_flip(
+                &a.out,
+                &gt,
+                &results,
+                exposure,
+                Some(&mask),
+                Some((&pixel.image, pixel.spp)),
+                &mut report,
+                &inputs,
+            )
+        })
+        .transpose()?;
     let order: Vec<_> = std::iter::once("supersampled")
         .chain(results.iter().map(|r| r.0))
         .collect();
@@ -460,6 +478,7 @@ pub fn render_cmd(a: &RenderArgs) -> Result<()> {
             "supersampled_seconds": ref_secs,
             "heatmap_scale": scale,
             "exposure": exposure,
+            "flip": flip,
             "side_by_side_order": order,
             "map": map_json(&prepared),
     });

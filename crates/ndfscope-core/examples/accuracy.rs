@@ -8,12 +8,14 @@
 //! are rendered in the texel-aligned view of `ndfscope compare` (default light and view,
 //! specular only, Blinn-Phong of exponent ALPHA) and measured against the ground truth:
 //! the relative RMSE that `compare` reports. Then a Markdown table: per method and level,
-//! the median and the worst over the maps.
+//! the median and the worst over the maps. The same again, apart, on the relief builtins
+//! (bevels, rings, stripes, brushed at 1024^2), made by the project's own code and not
+//! among the maps that vmf's settings were first chosen on.
 
 use ndfscope_core::lobes::Shading;
-use ndfscope_core::map::{LoadOptions, Surface, load_normal_map};
+use ndfscope_core::map::{self, LoadOptions, NormalMap, Surface, load_normal_map};
 use ndfscope_core::measure::metrics::compare;
-use ndfscope_core::methods::{Baked, MethodSettings, parse_list, vmf};
+use ndfscope_core::methods::{Baked, MethodEntry, MethodSettings, parse_list, vmf};
 use ndfscope_core::render::{self, Prepared};
 use std::path::Path;
 use std::sync::Arc;
@@ -27,6 +29,10 @@ const MAPS: [(&str, bool); 5] = [
     ("materialx_brick_normal_2k.jpg", true),
     ("polyhaven_wood_cabinet_worn_long_nor_gl_1k.png", false),
 ];
+/// The relief builtins, made at BUILTIN_SIDE^2 (level 8 is 4x4 texels): surfaces whose
+/// footprints hold arcs and bands of normals, reported apart from the shared maps.
+const BUILTIN_SET: [&str; 4] = ["bevels", "rings", "stripes", "brushed"];
+const BUILTIN_SIDE: usize = 1024;
 const TOP: usize = 8;
 
 fn main() {
@@ -52,16 +58,48 @@ fn main() {
         alpha,
         ..Shading::default()
     };
-    // errors[method][level]: one relative RMSE per map.
-    let mut errors = vec![vec![Vec::<f64>::new(); TOP + 1]; methods.len()];
     println!("alpha {alpha}, settings {settings:?}");
-    for (name, directx) in MAPS {
-        let path = Path::new(dir).join(name);
-        let opts = LoadOptions {
-            directx,
-            ..Default::default()
-        };
-        let map = match load_normal_map(&path, &opts) {
+    let shared: Vec<(String, Result<NormalMap, String>)> = MAPS
+        .iter()
+        .map(|&(name, directx)| {
+            let opts = LoadOptions {
+                directx,
+                ..Default::default()
+            };
+            let map = load_normal_map(&Path::new(dir).join(name), &opts).map_err(|e| e.to_string());
+            (name.to_string(), map)
+        })
+        .collect();
+    let builtins: Vec<(String, Result<NormalMap, String>)> = BUILTIN_SET
+        .iter()
+        .map(|name| {
+            let spec = format!("builtin:{name}@{BUILTIN_SIDE}x{BUILTIN_SIDE}");
+            let map = map::open(&spec, &LoadOptions::default())
+                .map(|s| s.normals)
+                .map_err(|e| e.to_string());
+            (spec, map)
+        })
+        .collect();
+    for (title, set) in [
+        (format!("the shared maps ({dir})"), shared),
+        ("the relief builtins".to_string(), builtins),
+    ] {
+        println!("\n## {title}");
+        let errors = measure_set(set, &methods, &settings, &shading);
+        table(&errors, &methods);
+    }
+}
+
+/// Every method on every map of a set: errors[method][level], one relative RMSE per map.
+fn measure_set(
+    set: Vec<(String, Result<NormalMap, String>)>,
+    methods: &[&MethodEntry],
+    settings: &MethodSettings,
+    shading: &Shading,
+) -> Vec<Vec<Vec<f64>>> {
+    let mut errors = vec![vec![Vec::<f64>::new(); TOP + 1]; methods.len()];
+    for (name, map) in set {
+        let map = match map {
             Ok(m) => m,
             Err(e) => {
                 eprintln!("skipped: {e}");
@@ -75,10 +113,10 @@ fn main() {
         });
         let (w, h) = (prepared.map.width, prepared.map.height);
         let truth: Vec<_> = (1..=TOP.min(prepared.footprints.levels() - 1))
-            .map(|k| render::ground_truth_texel_aligned(&prepared, &shading, k))
+            .map(|k| render::ground_truth_texel_aligned(&prepared, shading, k))
             .collect();
         for (mi, entry) in methods.iter().enumerate() {
-            let method = entry.build(&settings);
+            let method = entry.build(settings);
             let t = Instant::now();
             let (baked, work) = if entry.id() == vmf::INFO.id {
                 let k = settings.get(&vmf::VMF_LOBES);
@@ -111,7 +149,7 @@ fn main() {
             let secs = t.elapsed().as_secs_f64();
             let mut line = String::new();
             for (i, gt) in truth.iter().enumerate() {
-                let img = render::method_texel_aligned(&prepared, &baked, &shading, i + 1);
+                let img = render::method_texel_aligned(&prepared, &baked, shading, i + 1);
                 let e = compare(gt, &img).rel_rmse;
                 errors[mi][i + 1].push(e);
                 line += &format!(" {e:.4}");
@@ -122,12 +160,18 @@ fn main() {
             );
         }
     }
+    errors
+}
+
+/// The Markdown table: per method and level, the median and the worst over the maps.
+fn table(errors: &[Vec<Vec<f64>>], methods: &[&MethodEntry]) {
     println!();
     let head: String = (1..=TOP).map(|k| format!(" level {k} |")).collect();
     println!("| method |{head}");
     println!("|---|{}", "---|".repeat(TOP));
     for (mi, entry) in methods.iter().enumerate() {
-        let cells: String = errors[mi][1..]
+        let mut e = errors[mi].clone();
+        let cells: String = e[1..]
             .iter_mut()
             .map(|e| match summary(e) {
                 Some((median, worst)) => format!(" {median:.3} / {worst:.3} |"),

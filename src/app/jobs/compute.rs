@@ -229,6 +229,9 @@ pub struct RenderRequest {
     pub exposure: f32,
     /// Heatmap colour scale as a fraction of the ground truth's peak.
     pub heat_scale: f32,
+    /// Texel-aligned view: each method pane's FLIP against the ground truth, both
+    /// tone-mapped at `exposure` as the panes show them.
+    pub flip: bool,
     /// Perspective view: make the footprint-matched reference too (once the first
     /// pictures are drawn).
     pub base: bool,
@@ -250,6 +253,8 @@ pub struct PaneImage {
     pub heat: Option<ColorImage>,
     pub planes: Option<Arc<Planes>>,
     pub metrics: Option<Metrics>,
+    /// The mean FLIP against the ground truth (texel-aligned view, when asked for).
+    pub flip: Option<f64>,
     pub error: Option<String>,
     /// On a shape: the geometric AA rule its image has (None: none, or one asked for
     /// that does not apply: its texels declare no GGX lobes).
@@ -451,6 +456,11 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         .map(|g| g.data.iter().fold(0.0f32, |m, &v| m.max(v)))
         .unwrap_or(1.0)
         .max(1e-12);
+    // The ground truth as the pane shows it, for the method panes' FLIP.
+    let flip_reference = gt
+        .as_ref()
+        .filter(|_| q.flip && perspective.is_none())
+        .map(|g| ndfscope_core::export::color::tonemap_rgb(&g.data, q.exposure));
     let mut panes = Vec::new();
     for &src in &q.panes {
         let Some(r) = floats.get(&src) else {
@@ -462,6 +472,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
                 heat: None,
                 planes: None,
                 metrics: None,
+                flip: None,
                 error: None,
                 gsaa: None,
             });
@@ -473,6 +484,7 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
             heat: None,
             planes: None,
             metrics: None,
+            flip: None,
             error: None,
             gsaa: None,
         };
@@ -491,6 +503,10 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
                 pane.radiance = Some(ColorImage::from_rgb([img.width, img.height], &rgb));
                 if let Some(g) = &gt {
                     pane.metrics = Some(metrics::compare(g, img));
+                    if let (Some(r), Source::Method(_)) = (&flip_reference, src) {
+                        let map = crate::cli::flip::error_map(r, &rgb, img.width, img.height);
+                        pane.flip = Some(crate::cli::flip::mean(&map, None));
+                    }
                     let err = metrics::signed_error(g, img);
                     let heat =
                         ndfscope_core::export::color::error_heatmap(&err, q.heat_scale * peak);

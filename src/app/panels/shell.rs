@@ -307,6 +307,17 @@ impl Shell<'_> {
         ui.separator();
         let s = &mut *self.settings;
         check_item(ui, &mut s.heatmap, "Error heatmaps", &SC_HEAT);
+        let flip = ui
+            .add(Button::selectable(s.flip, "FLIP in the labels"))
+            .on_hover_text(
+                "the texel-aligned view's labels give NVIDIA's perceptual difference beside \
+                 the relative RMSE: each pane against the ground truth, both tone-mapped as \
+                 shown, at FLIP's default viewing (67 pixels per degree); see docs/flip.md",
+            );
+        if flip.clicked() {
+            s.flip = !s.flip;
+            ui.close();
+        }
         ui.menu_button("Aspect", |ui| {
             for a in Aspect::ALL {
                 if ui

@@ -340,7 +340,10 @@ fn figures(app: &AppView, src: Source) -> String {
         .and_then(|r| r.panes.iter().find(|p| p.source == src));
     match (src, pane.and_then(|p| p.metrics)) {
         (Source::GroundTruth, _) => "reference (exact)".to_string(),
-        (_, Some(m)) => format!("rel. RMSE {:.1}%", m.rel_rmse * 100.0),
+        (_, Some(m)) => match pane.and_then(|p| p.flip).filter(|_| app.settings.flip) {
+            Some(f) => format!("rel. RMSE {:.1}% · FLIP {f:.3}", m.rel_rmse * 100.0),
+            None => format!("rel. RMSE {:.1}%", m.rel_rmse * 100.0),
+        },
         (_, None) => match pane.and_then(|p| p.error.as_ref()) {
             Some(_) => "unavailable".into(),
             None => "…".into(),
@@ -447,6 +450,16 @@ fn pane_label(app: &AppView, ui: &mut egui::Ui, rect: Rect, src: Source, out: &m
                         m.rmse,
                         m.peak_rmse * 100.0,
                         m.mean_ratio
+                    ));
+                }
+                if let Some(f) = pane.and_then(|p| p.flip).filter(|_| app.settings.flip) {
+                    ui.label(format!(
+                        "FLIP {f:.4}: NVIDIA's perceptual difference (LDR) of this pane against \
+                         the ground truth's, both as shown (exposure {:+.1} EV, Reinhard, sRGB), \
+                         the mean over the pane's pixels in [0, 1] (0: no visible difference), \
+                         at FLIP's default of 67 pixels per degree (a 0.7 m, 3840 pixel wide \
+                         monitor seen from 0.7 m), one texel a pixel",
+                        app.settings.exposure
                     ));
                 }
                 if let Some(e) = extra {

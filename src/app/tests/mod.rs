@@ -5,6 +5,7 @@
 mod budget;
 mod colour;
 mod environment;
+mod flip;
 mod lessons;
 mod menu;
 mod mesh;

@@ -63,6 +63,34 @@ pub static BUILTINS: &[BuiltinInfo] = &[
                       about 5 texels per flake at 512 (worst-case aliasing)",
         has_color: false,
     },
+    BuiltinInfo {
+        name: "bevels",
+        description: "bevelled plates: rounded rectangles on a 6x6 layout, each with its own \
+                      bevel width, corner radius and profile (flat chamfer, round or cove), \
+                      so a footprint holds arcs of normals around the corners",
+        has_color: false,
+    },
+    BuiltinInfo {
+        name: "rings",
+        description: "turned rings: concentric sine grooves (15-35 degrees) around a random \
+                      centre in each cell of a 4x4 layout, so a footprint holds two arcs of \
+                      normals that turn with the radius",
+        has_color: false,
+    },
+    BuiltinInfo {
+        name: "stripes",
+        description: "stripes at a random angle and period in each cell of a 4x4 layout, \
+                      sine or triangle profiles (10-40 degrees): bands of normals along a \
+                      great circle",
+        has_color: false,
+    },
+    BuiltinInfo {
+        name: "brushed",
+        description: "brushed grain: 48 fine sine ridges nearly across one brushing \
+                      direction (+-6 degrees), periods 0.4-6% of the image, slopes of about \
+                      15 degrees: a continuous anisotropic band of normals",
+        has_color: false,
+    },
 ];
 
 /// The surface the app shows first: colour and normals correlated, visible MIP effects.
@@ -91,6 +119,10 @@ pub fn builtin(name: &str, width: usize, height: usize) -> Result<Surface> {
         "flat" => (vec![Vec2::ZERO; width * height], None),
         "scratches" => (scratches(&g), None),
         "flakes" => return Ok(finish(name, &g, flakes(&g), None)),
+        "bevels" => (bevels(&g), None),
+        "rings" => (rings(&g), None),
+        "stripes" => (stripes(&g), None),
+        "brushed" => (brushed(&g), None),
         "tiles" => {
             let (s, c) = tiles(&g);
             (s, Some(c))
@@ -399,6 +431,166 @@ fn flakes(g: &Grid) -> Vec<Vec3> {
             }
         }
         best.1
+    })
+}
+
+/// Bevelled plates: a 6x6 layout of rounded rectangles, each inset from its cell by a
+/// flat gap of 3-6% of the cell, with a corner radius of 5-30% of the cell, a bevel 4-14%
+/// of the cell wide, a slight tilt of its top (up to 3 degrees), and a profile drawn per
+/// plate: a flat chamfer (25-55 degrees), a round edge (a quarter circle, steepest 70
+/// degrees at the rim) or a cove (steepest in the middle of the bevel, 30-60 degrees).
+/// Around a corner the bevel's normals turn with the corner: arcs, not clusters.
+fn bevels(g: &Grid) -> Vec<Vec2> {
+    const SEED: u64 = 0xBE7E1;
+    let cells = g.cells(6.0);
+    g.each(|x, y| {
+        let c = cells.at(x, y);
+        let mut rng = Rng::cell(SEED, c.i, c.j);
+        let l = cells.l();
+        let gap = rng.range(0.03, 0.06) * l;
+        let radius = rng.range(0.05, 0.3) * l;
+        let width = rng.range(0.04, 0.14) * l;
+        let profile = (rng.next_f32() * 3.0) as u32;
+        let steep = rng.range(25.0, 55.0).to_radians().tan();
+        let cove = rng.range(30.0, 60.0).to_radians().tan();
+        let tilt = rng.range(0.0, 3.0).to_radians().tan();
+        let tilt_dir = rng.next_f32() * std::f32::consts::TAU;
+        // The rounded rectangle's signed distance and its gradient (outwards).
+        let centre = Vec2::new(0.5 * cells.lx, 0.5 * cells.ly);
+        let half = centre - Vec2::splat(gap + radius);
+        let d = c.p - centre;
+        let sign = Vec2::new(d.x.signum(), d.y.signum());
+        let q = d.abs() - half;
+        let (sdf, out) = if q.x > 0.0 && q.y > 0.0 {
+            (q.length() - radius, sign * q / q.length().max(1e-6))
+        } else if q.x > q.y {
+            (q.x - radius, Vec2::new(sign.x, 0.0))
+        } else {
+            (q.y - radius, Vec2::new(0.0, sign.y))
+        };
+        if sdf >= 0.0 {
+            return Vec2::ZERO;
+        }
+        let e = -sdf;
+        if e >= width {
+            return Vec2::new(tilt_dir.cos(), tilt_dir.sin()) * tilt;
+        }
+        // The height rises inwards, so dh = -slope along the outward direction.
+        let t = e / width;
+        let slope = match profile {
+            0 => steep,
+            // A quarter circle, h = sqrt(1 - (1 - t)^2): slope (1 - t) / sqrt(1 - (1 - t)^2),
+            // capped at 70 degrees.
+            1 => {
+                let u = 1.0 - t;
+                (u / (1.0 - u * u).max(1e-6).sqrt()).min(70f32.to_radians().tan())
+            }
+            _ => cove * (std::f32::consts::PI * t).sin(),
+        };
+        -out * slope
+    })
+}
+
+/// Turned rings: in each cell of a 4x4 layout, concentric grooves h = A sin(2 pi d /
+/// lambda) around a random centre (0.4-0.6 of the cell) out to 0.38 of the cell, lambda 2-6% of the cell,
+/// steepest slope 15-35 degrees; flat beyond. A footprint holds two arcs of normals (the
+/// grooves' two walls) whose azimuth turns with the radius.
+fn rings(g: &Grid) -> Vec<Vec2> {
+    const SEED: u64 = 0x21A65;
+    let cells = g.cells(4.0);
+    g.each(|x, y| {
+        let c = cells.at(x, y);
+        let mut rng = Rng::cell(SEED, c.i, c.j);
+        let l = cells.l();
+        let centre = Vec2::new(
+            rng.range(0.4, 0.6) * cells.lx,
+            rng.range(0.4, 0.6) * cells.ly,
+        );
+        let lambda = rng.range(0.02, 0.06) * l;
+        let steep = rng.range(15.0, 35.0).to_radians().tan();
+        let reach = 0.38 * l;
+        let dv = c.p - centre;
+        let d = dv.length();
+        if d >= reach || d < 1e-6 {
+            return Vec2::ZERO;
+        }
+        let w = std::f32::consts::TAU / lambda;
+        // h = (steep / w) sin(w d): slope steep cos(w d) along the radius.
+        dv / d * (steep * (w * d).cos())
+    })
+}
+
+/// Stripes: in each cell of a 4x4 layout, parallel ridges at a random angle with a period
+/// of 1-4% of the image, a sine profile (steepest 10-40 degrees; a band of normals with
+/// most of them at its ends) or, in a third of the cells, a triangle profile (two facets).
+fn stripes(g: &Grid) -> Vec<Vec2> {
+    const SEED: u64 = 0x5791E;
+    let cells = g.cells(4.0);
+    g.each(|x, y| {
+        let c = cells.at(x, y);
+        let mut rng = Rng::cell(SEED, c.i, c.j);
+        let angle = rng.next_f32() * std::f32::consts::PI;
+        let period = rng.range(0.01, 0.04) * g.s;
+        let steep = rng.range(10.0, 40.0).to_radians().tan();
+        let triangle = rng.next_f32() < 1.0 / 3.0;
+        let across = Vec2::new(angle.cos(), angle.sin());
+        let t = (x as f32 + 0.5) * across.x + (y as f32 + 0.5) * across.y;
+        let phase = t / period;
+        let slope = if triangle {
+            if phase - phase.floor() < 0.5 {
+                steep
+            } else {
+                -steep
+            }
+        } else {
+            steep * (std::f32::consts::TAU * phase).cos()
+        };
+        across * slope
+    })
+}
+
+/// Brushed grain: 48 sine ridges whose wave vectors lie within +-6 degrees of the normal
+/// to one brushing direction (20 degrees from x), periods from 0.4% to 6% of the image
+/// (rounded to whole cycles across the image, so it tiles), height amplitudes growing
+/// as the square root of the period, scaled to an RMS slope of tan 15 degrees.
+fn brushed(g: &Grid) -> Vec<Vec2> {
+    const SEED: u64 = 0xB2051;
+    const WAVES: usize = 48;
+    let (w, h) = (g.w as f32, g.h as f32);
+    let brush = 20f32.to_radians();
+    let mut rng = Rng::hashed(SEED);
+    // (wave vector in radians per texel, amplitude of the slope, phase).
+    let mut waves: Vec<(Vec2, f32, f32)> = (0..WAVES)
+        .map(|_| {
+            let dir = brush + std::f32::consts::FRAC_PI_2 + rng.range(-6.0, 6.0).to_radians();
+            let period = (0.004f32.ln() + rng.next_f32() * (0.06f32 / 0.004).ln()).exp() * g.s;
+            let k = Vec2::new(dir.cos(), dir.sin()) / period.max(2.0);
+            // Whole cycles across the image in x and in rows.
+            let k = Vec2::new((k.x * w).round() / w, (k.y * h).round() / h);
+            let amp = period.sqrt();
+            (
+                k * std::f32::consts::TAU,
+                amp,
+                rng.next_f32() * std::f32::consts::TAU,
+            )
+        })
+        .collect();
+    // The slope of one wave is amp |k| cos(...): scale to an RMS slope of tan 15 degrees.
+    let power: f32 = waves
+        .iter()
+        .map(|(k, a, _)| 0.5 * (a * k.length()).powi(2))
+        .sum();
+    let scale = 15f32.to_radians().tan() / power.max(1e-12).sqrt();
+    for wv in &mut waves {
+        wv.1 *= scale;
+    }
+    g.each(|x, y| {
+        let p = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+        let mut grad = Vec2::ZERO;
+        for (k, a, phase) in &waves {
+            grad += *k * (*a * (k.dot(p) + phase).cos());
+        }
+        grad
     })
 }
 

@@ -1,6 +1,6 @@
 //! Mip chains as engines load them: unsigned-normalised 8/16-bit texels, 16-bit floats
 //! (IEEE half) or BC4/BC5 blocks, every level down to 1x1, written as KTX2 ([`ktx2`], written here: no
-//! maintained Rust crate writes KTX2) or DDS ([`dds`], through the `ddsfile` crate).
+//! maintained Rust crate writes KTX2) or DDS ([`dds`], its legacy header written here).
 //! [`bc`] holds the block encoders. Sizes follow the GPU rule, max(1, n >> k).
 
 pub mod bc;
