@@ -48,6 +48,10 @@ fn roughness_png(path: &Path) {
     img.save(path).unwrap();
 }
 
+fn widen<T: Into<u32>>(v: Vec<T>) -> Vec<u32> {
+    v.into_iter().map(Into::into).collect()
+}
+
 /// One export: the options that differ between cases.
 #[derive(Clone, Copy, Debug)]
 struct Case {
@@ -166,31 +170,12 @@ fn png_levels(dir: &Path, rough: &Path, bits: u32, orm: bool) -> (Levels, Levels
                 let (w, h) = (img.width() as usize, img.height() as usize);
                 assert_eq!((w, h), level_size(W, H, k), "{p}");
                 let ch = img.color().channel_count() as usize;
+                // 16-bit PNGs as 16-bit values, 8-bit ones as bytes; grey or RGB.
                 let v: Vec<u32> = match (bits, ch) {
-                    (8, 1) => img
-                        .into_luma8()
-                        .into_raw()
-                        .into_iter()
-                        .map(u32::from)
-                        .collect(),
-                    (8, 3) => img
-                        .into_rgb8()
-                        .into_raw()
-                        .into_iter()
-                        .map(u32::from)
-                        .collect(),
-                    (16, 1) => img
-                        .into_luma16()
-                        .into_raw()
-                        .into_iter()
-                        .map(u32::from)
-                        .collect(),
-                    (16, 3) => img
-                        .into_rgb16()
-                        .into_raw()
-                        .into_iter()
-                        .map(u32::from)
-                        .collect(),
+                    (8, 1) => widen(img.into_luma8().into_raw()),
+                    (8, 3) => widen(img.into_rgb8().into_raw()),
+                    (16, 1) => widen(img.into_luma16().into_raw()),
+                    (16, 3) => widen(img.into_rgb16().into_raw()),
                     other => panic!("{p}: {other:?}"),
                 };
                 (w, h, ch, v)
