@@ -7,7 +7,10 @@
 //! `NDFSCOPE_RECORD=1` on the version in which every evaluation redid the texel's work.
 //! It holds each texel's parameters, so a change of a bake does not change this test.
 //! The engines' rules and fit came later: their blocks were recorded from their first
-//! version (the earlier blocks were rewritten unchanged, bit for bit).
+//! version (the earlier blocks were rewritten unchanged, bit for bit). sh-colour's and
+//! lean-colour's blocks were recorded again when their diffuse terms changed (issue 29:
+//! sh's own term plus the band-2 covariance; the colour-weighted slope Gaussian, 23
+//! parameters); every other block is as it was.
 
 use glam::Vec3;
 use ndfscope_core::map::{self, procedural::BUILTINS};
@@ -278,6 +281,11 @@ fn random_streams_are_unchanged() {
         ("bumps", 0x5238_3a4e_403d_09ad),
         ("scratches", 0x4a2c_01e0_c491_b5cd),
         ("flakes", 0xaf95_d728_e711_e724),
+        // Added for issue 29's relief builtins, recorded from their first version.
+        ("bevels", 0x2220_6350_cc5b_1175),
+        ("rings", 0x1850_6e43_51d1_d6ba),
+        ("stripes", 0xb7b9_d771_b7f9_a842),
+        ("brushed", 0x168c_b4d2_963f_2127),
     ];
     let got = builtins_fingerprint();
     assert_eq!(got.len(), want.len(), "builtins: {got:?}");

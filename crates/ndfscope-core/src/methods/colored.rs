@@ -2,8 +2,15 @@
 //! follows the normals"): each is the method it extends (its base: the same parameters,
 //! the same specular lobe, the same NDF) with colour parameters appended to every texel,
 //! from which it makes its own coloured diffuse term instead of R_k albedo times D_A.
-//! Colour multiplies the diffuse term only, so a colour method and its base differ by the
-//! colour alone.
+//! Colour multiplies the diffuse term only, so a colour method and its base share their
+//! specular term and NDF. vmf-colour and sh-colour are their base wherever the colour
+//! does not follow the normals (vmf-colour's lobe colours are then all R_k albedo,
+//! sh-colour's covariance series is 0); lean-colour's diffuse term integrates the cosine
+//! over its Gaussian of slopes, where lean takes the mean slope's Lambert term, so it
+//! differs from lean even without colour (docs/colour.md measures both).
+//!
+//! A part's diffuse term gets the base's texel made ready (sh-colour adds its covariance
+//! series to the base's own D_A) and the filtered albedo R_k albedo.
 //!
 //! A colour part whose parameters filter linearly is baked with them (R_k of the level-0
 //! encoding, the base's and the colour's side by side); a part fitted per level (vmf's
@@ -26,18 +33,34 @@ pub trait ColorPart: Clone + Send + Sync + 'static {
     fn channel_names(&self) -> Vec<String>;
     /// Level-0 colour parameters of a texel of unit normal `n` and albedo `albedo`.
     fn encode(&self, n: Vec3, albedo: Vec3, out: &mut [f32]);
-    /// The coloured diffuse term (what multiplies k_d) from the base's parameters
-    /// `base` and the colour parameters `color`, towards `l`.
-    fn diffuse(&self, base: &[f32], color: &[f32], l: Vec3) -> Vec3;
+    /// The coloured diffuse term (what multiplies k_d) towards `l`, from the base's
+    /// texel made ready (`texel`, its own uncoloured terms), the base's parameters
+    /// `base`, the colour parameters `color` and the filtered albedo R_k albedo
+    /// (`albedo`, what the base multiplies its D_A by).
+    fn diffuse(
+        &self,
+        texel: &dyn Texel,
+        base: &[f32],
+        color: &[f32],
+        albedo: Vec3,
+        l: Vec3,
+    ) -> Vec3;
     /// Numbers that describe the colour parameters, for the inspector.
     fn stats(&self, color: &[f32]) -> Vec<Stat>;
     /// The coloured diffuse term under the clipped environment: the quadrature of
     /// [`ColorPart::diffuse`] over its texels, sum_j E'_j dOmega_j D_A(omega_j) per
     /// channel, unless the part has a closed form (sh-colour's SH product).
-    fn env_diffuse(&self, base: &[f32], color: &[f32], env: &crate::lighting::Lighting) -> Vec3 {
+    fn env_diffuse(
+        &self,
+        texel: &dyn Texel,
+        base: &[f32],
+        color: &[f32],
+        albedo: Vec3,
+        env: &crate::lighting::Lighting,
+    ) -> Vec3 {
         env.texels()
             .iter()
-            .map(|t| t.power * self.diffuse(base, color, t.dir))
+            .map(|t| t.power * self.diffuse(texel, base, color, albedo, t.dir))
             .sum()
     }
     /// A part fitted per level: the colour parameters of level `k` of the surface
@@ -201,8 +224,9 @@ impl<P: ColorPart> Texel for ColoredTexel<'_, P> {
     fn diffuse(&self, l: Vec3) -> f32 {
         self.texel.diffuse(l)
     }
-    fn diffuse_albedo(&self, l: Vec3, _albedo: Vec3) -> Vec3 {
-        self.part.diffuse(self.base, self.color, l)
+    fn diffuse_albedo(&self, l: Vec3, albedo: Vec3) -> Vec3 {
+        self.part
+            .diffuse(self.texel.as_ref(), self.base, self.color, albedo, l)
     }
     fn ndf(&self, n: Vec3, blur: f32) -> f32 {
         self.texel.ndf(n, blur)
@@ -216,8 +240,9 @@ impl<P: ColorPart> Texel for ColoredTexel<'_, P> {
     fn env_diffuse(&self, env: &crate::lighting::Lighting) -> Vec3 {
         self.texel.env_diffuse(env)
     }
-    fn env_diffuse_albedo(&self, env: &crate::lighting::Lighting, _albedo: Vec3) -> Vec3 {
-        self.part.env_diffuse(self.base, self.color, env)
+    fn env_diffuse_albedo(&self, env: &crate::lighting::Lighting, albedo: Vec3) -> Vec3 {
+        self.part
+            .env_diffuse(self.texel.as_ref(), self.base, self.color, albedo, env)
     }
     fn env_specular(&self, env: &crate::lighting::Lighting, v: Vec3) -> Vec3 {
         self.texel.env_specular(env, v)

@@ -33,7 +33,9 @@
 
 use super::colored::{ColorPart, Colored, rgb_names};
 use super::vmf::{DEFAULT_LOBES, LOBE_CHANNELS, VMF_LOBES, Vmf, log_norm, mean_length};
-use super::{ColorInfo, EnvRead, MethodEntry, MethodInfo, MethodSettings, Source, Stat, TableRow};
+use super::{
+    ColorInfo, EnvRead, MethodEntry, MethodInfo, MethodSettings, Source, Stat, TableRow, Texel,
+};
 use crate::planes::Planes;
 use crate::pyramid::{Footprints, level_size};
 use glam::{DVec3, Vec3};
@@ -94,7 +96,7 @@ impl ColorPart for LobeColors {
         out.fill(0.0);
         out[..3].copy_from_slice(&albedo.to_array());
     }
-    fn diffuse(&self, base: &[f32], color: &[f32], l: Vec3) -> Vec3 {
+    fn diffuse(&self, _t: &dyn Texel, base: &[f32], color: &[f32], _albedo: Vec3, l: Vec3) -> Vec3 {
         let mut d = Vec3::ZERO;
         for (lobe, c) in base.chunks_exact(LOBE_CHANNELS).zip(color.chunks_exact(3)) {
             if lobe[0] > 0.0 {
