@@ -10,6 +10,8 @@ use ndfscope_core::skip::skip;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "support/readers.rs"]
+mod readers;
 #[path = "support/run.rs"]
 mod run;
 use run::{fails, ok, s};
@@ -666,14 +668,10 @@ fn three_format(f: ktx2::Format) -> (&'static str, &'static str, bool, usize) {
 /// passed, when node or tests/js/node_modules is missing (.ci/run installs both).
 #[test]
 fn every_ktx2_file_loads_in_three_js() {
-    let js = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/js");
-    let node = match Command::new("node").arg("--version").output() {
-        Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).trim().to_string(),
-        _ => return skip("node is not installed (apt-get install nodejs npm)"),
+    let (js, node) = match readers::three_js() {
+        Ok(t) => t,
+        Err(why) => return skip(why),
     };
-    if !js.join("node_modules/three/package.json").exists() {
-        return skip("tests/js/node_modules/three is missing: run npm ci --prefix tests/js");
-    }
     let d = tmp("three");
     let rpath = d.join("rough.png");
     let ramp = roughness_png(&rpath, 40, 24);

@@ -26,6 +26,8 @@ use ndfscope_core::skip::skip;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "support/readers.rs"]
+mod readers;
 #[path = "support/run.rs"]
 mod run;
 use run::{ok, s};
@@ -347,19 +349,10 @@ fn every_dds_export_reads_back_in_pillow() {
     let out_dir = d.join("pillow-out");
     std::fs::create_dir_all(&out_dir).unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/py/dds_read.py");
-    let out = Command::new(&py)
-        .arg(&script)
-        .arg(&spec)
-        .arg(&out_dir)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "dds_read.py failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let r = readers::run_json(
+        Command::new(&py).arg(&script).arg(&spec).arg(&out_dir),
+        "tests/py/dds_read.py",
     );
-    let r: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let files = r["files"].as_array().unwrap();
     assert_eq!(files.len(), expect.len());
     let mut failures = Vec::new();
@@ -443,14 +436,10 @@ fn half_of_unorm16(h: u16, p: u32) -> bool {
 /// f16 of the PNG's value; BC4/BC5 blocks decoded here within BC's error).
 #[test]
 fn every_ktx2_exports_mip_data_in_three_js_is_the_png_exports() {
-    let js = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/js");
-    let node = match Command::new("node").arg("--version").output() {
-        Ok(o) if o.status.success() => String::from_utf8_lossy(&o.stdout).trim().to_string(),
-        _ => return skip("node is not installed (apt-get install nodejs npm)"),
+    let (js, node) = match readers::three_js() {
+        Ok(t) => t,
+        Err(why) => return skip(why),
     };
-    if !js.join("node_modules/three/package.json").exists() {
-        return skip("tests/js/node_modules/three is missing: run npm ci --prefix tests/js");
-    }
     let d = tmp("three");
     let rough = d.join("rough.png");
     roughness_png(&rough);
@@ -474,19 +463,13 @@ fn every_ktx2_exports_mip_data_in_three_js_is_the_png_exports() {
     std::fs::write(&spec, serde_json::to_vec(&specs).unwrap()).unwrap();
     let out_dir = d.join("three-out");
     std::fs::create_dir_all(&out_dir).unwrap();
-    let out = Command::new("node")
-        .arg(js.join("ktx2_levels.mjs"))
-        .arg(&spec)
-        .arg(&out_dir)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "ktx2_levels.mjs (node {node}) failed: {}",
-        String::from_utf8_lossy(&out.stderr)
+    let r = readers::run_json(
+        Command::new("node")
+            .arg(js.join("ktx2_levels.mjs"))
+            .arg(&spec)
+            .arg(&out_dir),
+        &format!("tests/js/ktx2_levels.mjs (node {node})"),
     );
-    let r: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let files = r["files"].as_array().unwrap();
     assert_eq!(files.len(), expect.len());
     let mut failures = Vec::new();
