@@ -55,12 +55,14 @@ const MAPS: [(&str, &str, bool, Option<&str>); 3] = [
     ),
     ("builtin:tiles", "builtin:tiles", false, None),
 ];
-/// (base, carrier), in the table's order.
-const PAIRS: [(&str, &str); 3] = [
-    ("vmf", "vmf-colour"),
-    ("sh", "sh-colour"),
-    ("lean", "lean-colour"),
-];
+/// (base, carrier) of every colour carrier in METHODS, in its order (what each carrier
+/// declares as its base).
+fn carrier_pairs() -> Vec<(&'static str, &'static str)> {
+    ndfscope_core::methods::METHODS
+        .iter()
+        .filter_map(|e| e.info.color.as_ref().map(|c| (c.base.id, e.info.id)))
+        .collect()
+}
 const LEVELS: std::ops::RangeInclusive<usize> = 1..=6;
 /// Below this floor colour is taken not to follow the relief (the brief's threshold).
 const FLOOR_MIN: f64 = 0.005;
@@ -76,11 +78,11 @@ fn main() {
     let no_env = args.iter().any(|a| a == "--no-env");
     // --pairs=sh,lean: only those bases and their carriers.
     let pairs: Vec<(&str, &str)> = match args.iter().find_map(|a| a.strip_prefix("--pairs=")) {
-        Some(list) => PAIRS
+        Some(list) => carrier_pairs()
             .into_iter()
             .filter(|(b, _)| list.split(',').any(|x| x == *b))
             .collect(),
-        None => PAIRS.to_vec(),
+        None => carrier_pairs(),
     };
     let dir = args
         .iter()

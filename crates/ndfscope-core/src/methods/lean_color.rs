@@ -48,7 +48,7 @@ use std::sync::Arc;
 
 pub static INFO: MethodInfo = MethodInfo {
     id: "lean-colour",
-    name: "LEAN with colour-weighted slope moments",
+    name: "LEAN with colour-slope moments",
     source: include_str!("lean_color.rs"),
     wgsl: concat!(
         "const MAX_LAYERS: u32 = 6u;\n",
