@@ -99,24 +99,27 @@ impl Case {
         if self.orm { "orm" } else { "roughness" }
     }
     /// The two files of `container` this case writes under `dir`, normals first, with
-    /// (part, channels of the data, channels the PNG export has).
-    fn files(self, dir: &Path, ext: &str) -> Vec<(PathBuf, &'static str, usize, usize)> {
+    /// (part, channels of the data).
+    fn files(self, dir: &Path, ext: &str) -> [(PathBuf, &'static str, usize); 2] {
         let base = dir.join(self.name());
-        let nc = if self.rg { 2 } else { 4 };
+        let nc = if self.bc {
+            2
+        } else if self.rg {
+            2
+        } else {
+            4
+        };
         let rc = if self.orm { 4 } else { 1 };
-        let (npng, rpng) = (3, if self.orm { 3 } else { 1 });
-        vec![
+        [
             (
                 PathBuf::from(format!("{}_normal.{ext}", s(&base))),
                 "normal",
-                if self.bc { 2 } else { nc },
-                npng,
+                nc,
             ),
             (
                 PathBuf::from(format!("{}_{}.{ext}", s(&base), self.rough_part())),
                 self.rough_part(),
                 rc,
-                rpng,
             ),
         ]
     }
@@ -185,6 +188,44 @@ fn png_levels(dir: &Path, rough: &Path, bits: u32, orm: bool) -> (Levels, Levels
             .collect()
     };
     (read("normal"), read(c.rough_part()))
+}
+
+/// An exported file of one case: its path, its name (the case's and the part's), the
+/// case, the channels of its data, and the PNG export's levels of the same chain.
+struct Exported {
+    path: PathBuf,
+    name: String,
+    case: Case,
+    data_c: usize,
+    want: Levels,
+}
+
+/// Every case exported as `format` under `dir`, each file with the PNG export's levels
+/// of its chain (one PNG export per bit depth and roughness layout, for the cases that
+/// share it).
+fn export_all(dir: &Path, rough: &Path, format: &str) -> Vec<Exported> {
+    let mut pngs = std::collections::HashMap::new();
+    let mut out = Vec::new();
+    for case in Case::all() {
+        case.export(dir, rough, format);
+        let (normals, roughness) = pngs
+            .entry((case.bits, case.orm))
+            .or_insert_with(|| png_levels(&dir.join("png"), rough, case.bits, case.orm));
+        for (path, part, data_c) in case.files(dir, format) {
+            out.push(Exported {
+                path,
+                name: format!("{}-{part}", case.name()),
+                case,
+                data_c,
+                want: if part == "normal" {
+                    normals.clone()
+                } else {
+                    roughness.clone()
+                },
+            });
+        }
+    }
+    out
 }
 
 /// Where the levels start in a DDS file: after "DDS ", the 124-byte header and, when the
@@ -316,34 +357,25 @@ fn every_dds_export_reads_back_in_pillow() {
     let d = tmp("pillow");
     let rough = d.join("rough.png");
     roughness_png(&rough);
-    let mut specs = Vec::new();
-    let mut expect = Vec::new();
-    for c in Case::all() {
-        c.export(&d, &rough, "dds");
-        let (npng, rpng) = png_levels(&d.join("png"), &rough, c.bits, c.orm);
-        for (path, part, data_c, _) in c.files(&d, "dds") {
-            let bytes = std::fs::read(&path).unwrap();
+    let expect = export_all(&d, &rough, "dds");
+    let specs: Vec<serde_json::Value> = expect
+        .iter()
+        .map(|e| {
+            let bytes = std::fs::read(&e.path).unwrap();
             let mut off = dds_data_start(&bytes);
             let levels: Vec<serde_json::Value> = (0..level_count(W, H))
                 .map(|k| {
                     let (w, h) = level_size(W, H, k);
-                    let n = level_bytes(w, h, data_c, c.bits, c.bc);
+                    let n = level_bytes(w, h, e.data_c, e.case.bits, e.case.bc);
                     let v = serde_json::json!({"width": w, "height": h, "offset": off, "bytes": n});
                     off += n;
                     v
                 })
                 .collect();
-            assert_eq!(off, bytes.len(), "{}: levels and size", path.display());
-            let name = format!("{}-{part}", c.name());
-            specs.push(serde_json::json!({"path": s(&path), "name": name, "levels": levels}));
-            let want = if part == "normal" {
-                npng.clone()
-            } else {
-                rpng.clone()
-            };
-            expect.push((name, c, data_c, want));
-        }
-    }
+            assert_eq!(off, bytes.len(), "{}: levels and size", e.path.display());
+            serde_json::json!({"path": s(&e.path), "name": e.name, "levels": levels})
+        })
+        .collect();
     let spec = d.join("spec.json");
     std::fs::write(&spec, serde_json::to_vec(&specs).unwrap()).unwrap();
     let out_dir = d.join("pillow-out");
@@ -357,7 +389,14 @@ fn every_dds_export_reads_back_in_pillow() {
     assert_eq!(files.len(), expect.len());
     let mut failures = Vec::new();
     let mut limits = 0;
-    for (f, (name, c, data_c, want)) in files.iter().zip(&expect) {
+    for (f, e) in files.iter().zip(&expect) {
+        let Exported {
+            name,
+            case: c,
+            data_c,
+            want,
+            ..
+        } = e;
         assert_eq!(f["name"].as_str(), Some(name.as_str()));
         let mode = f["mode"].as_str().unwrap_or("");
         let layout = pillow_layout(mode);
@@ -443,22 +482,11 @@ fn every_ktx2_exports_mip_data_in_three_js_is_the_png_exports() {
     let d = tmp("three");
     let rough = d.join("rough.png");
     roughness_png(&rough);
-    let mut specs = Vec::new();
-    let mut expect = Vec::new();
-    for c in Case::all() {
-        c.export(&d, &rough, "ktx2");
-        let (npng, rpng) = png_levels(&d.join("png"), &rough, c.bits, c.orm);
-        for (path, part, data_c, _) in c.files(&d, "ktx2") {
-            let name = format!("{}-{part}", c.name());
-            specs.push(serde_json::json!({"path": s(&path), "name": name}));
-            let want = if part == "normal" {
-                npng.clone()
-            } else {
-                rpng.clone()
-            };
-            expect.push((name, c, data_c, want));
-        }
-    }
+    let expect = export_all(&d, &rough, "ktx2");
+    let specs: Vec<serde_json::Value> = expect
+        .iter()
+        .map(|e| serde_json::json!({"path": s(&e.path), "name": e.name}))
+        .collect();
     let spec = d.join("spec.json");
     std::fs::write(&spec, serde_json::to_vec(&specs).unwrap()).unwrap();
     let out_dir = d.join("three-out");
@@ -473,7 +501,14 @@ fn every_ktx2_exports_mip_data_in_three_js_is_the_png_exports() {
     let files = r["files"].as_array().unwrap();
     assert_eq!(files.len(), expect.len());
     let mut failures = Vec::new();
-    for (f, (name, c, data_c, want)) in files.iter().zip(&expect) {
+    for (f, e) in files.iter().zip(&expect) {
+        let Exported {
+            name,
+            case: c,
+            data_c,
+            want,
+            ..
+        } = e;
         if let Some(e) = f["error"].as_str() {
             failures.push(format!("{name}: three.js {} refused it: {e}", r["three"]));
             continue;
@@ -587,78 +622,80 @@ fn every_dds_export_reads_back_in_nvdecompress() {
     roughness_png(&rough);
     let mut failures = Vec::new();
     let mut limits = Vec::new();
-    for c in Case::all() {
-        c.export(&d, &rough, "dds");
-        let (npng, rpng) = png_levels(&d.join("png"), &rough, c.bits, c.orm);
-        for (path, part, data_c, _) in c.files(&d, "dds") {
-            let name = format!("{}-{part}", c.name());
-            let out = Command::new("nvdecompress").arg(&path).output().unwrap();
-            let tga = path.with_extension("tga");
-            let bytes = match std::fs::read(&tga) {
-                Ok(b) if out.status.success() => b,
-                _ => {
-                    failures.push(format!(
-                        "{name}: nvdecompress wrote no {}: {}{}",
-                        tga.display(),
-                        String::from_utf8_lossy(&out.stdout),
-                        String::from_utf8_lossy(&out.stderr)
-                    ));
-                    continue;
-                }
-            };
-            let px = match read_tga(&bytes) {
-                Ok((w, h, px)) if (w, h) == (W, H) => px,
-                Ok((w, h, _)) => {
-                    failures.push(format!("{name}: nvdecompress gave {w}x{h}"));
-                    continue;
-                }
-                Err(e) => {
-                    failures.push(format!("{name}: its TGA: {e}"));
-                    continue;
-                }
-            };
-            // Luminance (one channel, or RG8 as A8L8) and 64-bit RGBA16: nvtt's zeros.
-            let unsupported = !c.bc
-                && (data_c == 1 || (data_c == 2 && c.bits == 8) || (data_c == 4 && c.bits == 16));
-            if unsupported {
-                if px.chunks_exact(4).all(|p| p[..3] == [0, 0, 0]) {
-                    limits.push(name);
-                } else {
-                    failures.push(format!(
-                        "{name}: nvdecompress now decodes it (not all zeros): compare it"
-                    ));
-                }
+    for e in export_all(&d, &rough, "dds") {
+        let Exported {
+            path,
+            name,
+            case: c,
+            data_c,
+            want,
+        } = e;
+        let out = Command::new("nvdecompress").arg(&path).output().unwrap();
+        let tga = path.with_extension("tga");
+        let bytes = match std::fs::read(&tga) {
+            Ok(b) if out.status.success() => b,
+            _ => {
+                failures.push(format!(
+                    "{name}: nvdecompress wrote no {}: {}{}",
+                    tga.display(),
+                    String::from_utf8_lossy(&out.stdout),
+                    String::from_utf8_lossy(&out.stderr)
+                ));
                 continue;
             }
-            let want = if part == "normal" { &npng[0] } else { &rpng[0] };
-            // The PNG's level 0 in 8 bits, and nvdecompress's channels that hold the data.
-            let narrowed: Vec<u32> = want
-                .3
-                .iter()
-                .map(|&v| if c.bits == 8 { v } else { v >> 8 })
-                .collect();
-            let want8 = (want.0, want.1, want.2, narrowed);
-            let got_c = data_c.min(3);
-            let got: Vec<u32> = px
-                .chunks_exact(4)
-                .flat_map(|p| p[..got_c].iter().map(|&b| u32::from(b)))
-                .collect();
-            if data_c == 1 && px.chunks_exact(4).any(|p| p[1] != p[0] || p[2] != p[0]) {
-                failures.push(format!("{name}: not grey"));
+        };
+        let px = match read_tga(&bytes) {
+            Ok((w, h, px)) if (w, h) == (W, H) => px,
+            Ok((w, h, _)) => {
+                failures.push(format!("{name}: nvdecompress gave {w}x{h}"));
                 continue;
             }
-            match check_level(
-                &format!("{name} level 0 (nvdecompress)"),
-                &got,
-                got_c,
-                &want8,
-                got_c,
-                8,
-                c.bc,
-            ) {
-                Ok(e) => eprintln!("{name}: nvdecompress level 0, worst difference {e}"),
-                Err(e) => failures.push(e),
+            Err(e) => {
+                failures.push(format!("{name}: its TGA: {e}"));
+                continue;
             }
+        };
+        // Luminance (one channel, or RG8 as A8L8) and 64-bit RGBA16: nvtt's zeros.
+        let unsupported =
+            !c.bc && (data_c == 1 || (data_c == 2 && c.bits == 8) || (data_c == 4 && c.bits == 16));
+        if unsupported {
+            if px.chunks_exact(4).all(|p| p[..3] == [0, 0, 0]) {
+                limits.push(name);
+            } else {
+                failures.push(format!(
+                    "{name}: nvdecompress now decodes it (not all zeros): compare it"
+                ));
+            }
+            continue;
+        }
+        let want = &want[0];
+        // The PNG's level 0 in 8 bits, and nvdecompress's channels that hold the data.
+        let narrowed: Vec<u32> = want
+            .3
+            .iter()
+            .map(|&v| if c.bits == 8 { v } else { v >> 8 })
+            .collect();
+        let want8 = (want.0, want.1, want.2, narrowed);
+        let got_c = data_c.min(3);
+        let got: Vec<u32> = px
+            .chunks_exact(4)
+            .flat_map(|p| p[..got_c].iter().map(|&b| u32::from(b)))
+            .collect();
+        if data_c == 1 && px.chunks_exact(4).any(|p| p[1] != p[0] || p[2] != p[0]) {
+            failures.push(format!("{name}: not grey"));
+            continue;
+        }
+        match check_level(
+            &format!("{name} level 0 (nvdecompress)"),
+            &got,
+            got_c,
+            &want8,
+            got_c,
+            8,
+            c.bc,
+        ) {
+            Ok(e) => eprintln!("{name}: nvdecompress level 0, worst difference {e}"),
+            Err(e) => failures.push(e),
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
