@@ -17,6 +17,7 @@ use glam::Vec3;
 use std::ops::RangeInclusive;
 use std::sync::Arc;
 
+pub mod aniso;
 pub mod base;
 pub mod colored;
 pub mod filament;
@@ -51,6 +52,7 @@ pub static METHODS: &[MethodEntry] = &[
     lean::ENTRY,
     sh::ENTRY,
     vmf::ENTRY,
+    aniso::ENTRY,
     filament::ENTRY,
     neubelt::ENTRY,
     hdrp::ENTRY,

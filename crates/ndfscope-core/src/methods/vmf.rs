@@ -92,7 +92,7 @@ use std::f32::consts::PI;
 use std::sync::Arc;
 
 mod bake;
-mod estep;
+pub(crate) mod estep;
 mod fit;
 
 pub use bake::{BakeStats, bake, bake_range};

@@ -24,20 +24,7 @@ fn vmf_convolved_alpha(kappa: f32, a: f32) -> f32 {
     return 0.0;
 }
 
-/// vmf::mean_length, A(kappa) = coth(kappa) - 1/kappa. The CPU has f64; in f32 the
-/// difference cancels for small kappa, so the series is used up to 0.5 (its next term
-/// is below 3e-7 of the value there).
-fn vmf_mean_length(k: f32) -> f32 {
-    if !(k > 0.0) {
-        return 0.0;
-    }
-    if k < 0.5 {
-        let k2 = k * k;
-        return k * (1.0 / 3.0 - k2 * (1.0 / 45.0 - k2 * (2.0 / 945.0 - k2 * (1.0 / 4725.0))));
-    }
-    let e = exp(-2.0 * k);
-    return (1.0 + e) / (1.0 - e) - 1.0 / k;
-}
+// vmf_mean_length (vmf::mean_length) is in common.wgsl: aniso reads it too.
 
 fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
     var s = 0.0;

@@ -247,21 +247,21 @@ pub(super) fn run<const K: usize>(
 
 /// Normals as a struct of arrays, with weights.
 #[derive(Default)]
-pub(super) struct Soa {
-    pub(super) x: Vec<f32>,
-    pub(super) y: Vec<f32>,
-    pub(super) z: Vec<f32>,
-    pub(super) w: Vec<f32>,
+pub(crate) struct Soa {
+    pub(crate) x: Vec<f32>,
+    pub(crate) y: Vec<f32>,
+    pub(crate) z: Vec<f32>,
+    pub(crate) w: Vec<f32>,
 }
 
 impl Soa {
-    pub(super) fn clear(&mut self) {
+    pub(crate) fn clear(&mut self) {
         self.x.clear();
         self.y.clear();
         self.z.clear();
         self.w.clear();
     }
-    pub(super) fn push(&mut self, n: Vec3, w: f32) {
+    pub(crate) fn push(&mut self, n: Vec3, w: f32) {
         self.x.push(n.x);
         self.y.push(n.y);
         self.z.push(n.z);
