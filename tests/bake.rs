@@ -159,6 +159,29 @@ fn bake_half_round_trips_to_f16_rounding() {
     }
 }
 
+/// A method whose parameters a 16-bit float cannot hold (vmf-aniso's packed weight and
+/// angle, integers up to 2^24) refuses --half with a message naming it, and writes no
+/// file; its 32-bit bake reads back exactly.
+#[test]
+fn bake_half_is_refused_where_f16_cannot_hold_the_parameters() {
+    let d = tmp("bake-half-refused");
+    let mut refused = 0;
+    for e in ndfscope_core::methods::METHODS {
+        if e.build(&Default::default()).half_floats_hold_it() {
+            continue;
+        }
+        refused += 1;
+        let f = d.join(format!("{}.exr", e.id()));
+        let args = ["bake", "--map", MAP, "--method", e.id(), "--out", s(&f)];
+        let msg = fails(&[&args[..], &["--half"][..]].concat(), e.id());
+        assert!(msg.contains("--half"), "{msg}");
+        assert!(!f.exists(), "{}: a file was written", e.id());
+        ok(&args);
+        check_bake_file(&f, e.id(), 1, |v| v);
+    }
+    assert!(refused >= 1);
+}
+
 #[test]
 fn bake_never_overwrites_its_input() {
     let d = tmp("bake-input");

@@ -116,16 +116,16 @@ fn every_lobe_integrates_to_one() {
 
 /// Flipping the green channel and mirroring l and v in y leaves every result unchanged
 /// (texel-aligned images at levels 0..=3 equal to relative 1e-4 of the image's peak),
-/// under both base lobes.
+/// under both base lobes. The flipped map is the same unit normals with y negated, bit
+/// for bit (not normalised again: that can move a unit vector by an ulp, and vmf-aniso's
+/// EM turns a one-ulp change of its input into 1.6e-4 of the peak at level 3).
 #[test]
 fn green_flip_symmetry() {
     let a = bumpy(32, 32, 4, 0.6);
-    let flipped: Vec<Vec3> = a
-        .normals
-        .iter()
-        .map(|n| Vec3::new(n.x, -n.y, n.z))
-        .collect();
-    let b = NormalMap::from_normals(32, 32, flipped, "flipped", "test");
+    let mut b = a.clone();
+    for n in &mut b.normals {
+        n.y = -n.y;
+    }
     let (pa, pb) = (prepared(a), prepared(b));
     let s = Shading {
         alpha: 24.0,

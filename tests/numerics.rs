@@ -10,7 +10,8 @@
 //! version (the earlier blocks were rewritten unchanged, bit for bit). sh-colour's and
 //! lean-colour's blocks were recorded again when their diffuse terms changed (issue 29:
 //! sh's own term plus the band-2 covariance; the colour-weighted slope Gaussian, 23
-//! parameters); every other block is as it was.
+//! parameters); every other block is as it was. vmf-aniso's blocks were recorded from
+//! its first version (issue 29) and appended; every other block is as it was.
 
 use glam::Vec3;
 use ndfscope_core::map::{self, procedural::BUILTINS};

@@ -254,6 +254,13 @@ pub fn write_bake_exr_with(path: &Path, baked: &Baked, layout: &BakeLayout) -> R
             baked.level_count()
         )));
     }
+    if layout.half && !baked.method.half_floats_hold_it() {
+        return Err(crate::Error::invalid(format!(
+            "{} stores numbers a 16-bit float cannot hold (its weight and axis angle packed \
+             as one integer): write its bake with 32-bit floats (without --half)",
+            baked.method.info().id
+        )));
+    }
     let names = baked.method.channel_names();
     // OpenEXR lists a part's channels sorted by name; `order[i]` is the method's channel
     // stored i-th.

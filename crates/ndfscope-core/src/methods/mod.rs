@@ -17,7 +17,7 @@ use glam::Vec3;
 use std::ops::RangeInclusive;
 use std::sync::Arc;
 
-pub mod aniso;
+pub mod vmf_aniso;
 pub mod base;
 pub mod colored;
 pub mod filament;
@@ -52,7 +52,7 @@ pub static METHODS: &[MethodEntry] = &[
     lean::ENTRY,
     sh::ENTRY,
     vmf::ENTRY,
-    aniso::ENTRY,
+    vmf_aniso::ENTRY,
     filament::ENTRY,
     neubelt::ENTRY,
     hdrp::ENTRY,
@@ -340,6 +340,12 @@ pub trait Method: Send + Sync {
     fn encode_surface(&self, n: Vec3, r: f32, albedo: Vec3, out: &mut [f32]) {
         let _ = albedo;
         self.encode_texel(n, r, out)
+    }
+
+    /// False when a 16-bit float cannot hold its parameters (vmf-aniso's packed
+    /// integers): a half-float export of its bake is refused.
+    fn half_floats_hold_it(&self) -> bool {
+        true
     }
 
     /// True when the parameters filter linearly: the pyramid is R_k of the encoding,

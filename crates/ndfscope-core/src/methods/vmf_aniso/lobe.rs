@@ -46,15 +46,12 @@ impl Lobe {
             return;
         }
         let [ox, oy] = oct_enc(self.mu);
-        // The angle of e1 in the frame of the decoded mean; a round lobe stores 0.
+        // The angle of e1 in the frame of the decoded mean, an axis (e1 and -e1 alike);
+        // a round lobe stores 0.
         let mut s = 0u32;
         if self.v1 != self.v2 {
             let (t, b) = oct_dec([ox, oy]).any_orthonormal_pair();
-            let mut phi = self.e1.dot(b).atan2(self.e1.dot(t));
-            if phi < 0.0 {
-                phi += PI;
-            }
-            s = ((phi / PI * ANGLE_STEPS as f32).round() as u32) % ANGLE_STEPS;
+            s = angle_step(self.e1.dot(t), self.e1.dot(b));
         }
         let packed = (q * ANGLE_STEPS + s) as f32;
         o.copy_from_slice(&[packed, ox, oy, self.v1, self.v2]);
@@ -70,11 +67,11 @@ impl Lobe {
         }
         let mu = oct_dec([p[1], p[2]]);
         let (t, b) = mu.any_orthonormal_pair();
-        let phi = s as f32 / ANGLE_STEPS as f32 * PI;
+        let (c, sn) = angle_of_step(s);
         Lobe {
             a,
             mu,
-            e1: (phi.cos() * t + phi.sin() * b).normalize(),
+            e1: (c * t + sn * b).normalize(),
             v1: p[3].max(VMIN),
             v2: p[4].max(VMIN),
         }
@@ -91,6 +88,39 @@ impl Lobe {
         let k1 = 1.0 / (self.v1 as f64 + blur.max(0.0));
         let k2 = 1.0 / (self.v2 as f64 + blur.max(0.0));
         log_norm(k1, k2) - (k1 * u * u + k2 * v * v) / (1.0 + c)
+    }
+}
+
+/// The step of the axis (x, y) (a direction in a tangent frame, taken with either sign),
+/// in 0..ANGLE_STEPS: round(phi / pi ANGLE_STEPS) for its angle phi in [0, pi). Made from
+/// |phi| in [0, pi/2] with x >= 0, so that the mirror image (x, -y) gets exactly
+/// ANGLE_STEPS minus the step (mod ANGLE_STEPS): a map and its green-flipped copy store
+/// mirrored lobes bit for bit.
+pub fn angle_step(x: f32, y: f32) -> u32 {
+    let (x, y) = if x < 0.0 { (-x, -y) } else { (x, y) };
+    let q = (y.abs().atan2(x) / PI * ANGLE_STEPS as f32).round() as u32;
+    if y >= 0.0 || q == 0 {
+        q
+    } else {
+        ANGLE_STEPS - q
+    }
+}
+
+/// (cos, sin) of an axis' step: of s pi / ANGLE_STEPS up to pi/2, beyond it of the same
+/// axis turned by -pi (cos and -sin of (ANGLE_STEPS - s) pi / ANGLE_STEPS), so that steps
+/// s and ANGLE_STEPS - s give mirrored axes bit for bit.
+pub fn angle_of_step(s: u32) -> (f32, f32) {
+    let half = ANGLE_STEPS / 2;
+    let s = s % ANGLE_STEPS;
+    let th = |k: u32| k as f32 / ANGLE_STEPS as f32 * PI;
+    if s == half {
+        // Exactly (0, 1), where cos(pi / 2) in f32 is -4e-8: its own mirror image.
+        (0.0, 1.0)
+    } else if s < half {
+        (th(s).cos(), th(s).sin())
+    } else {
+        let t = th(ANGLE_STEPS - s);
+        (t.cos(), -t.sin())
     }
 }
 

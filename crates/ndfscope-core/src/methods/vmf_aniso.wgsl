@@ -1,4 +1,4 @@
-// Anisotropic lobes (src/methods/aniso.rs): 6 lobes of 5 channels, (1024 round(16383 a)
+// Anisotropic lobes (src/methods/vmf_aniso.rs): 6 lobes of 5 channels, (1024 round(16383 a)
 // + angle step, oct x, oct y, v1, v2), the mean alpha^2 last under GGX. Each lobe
 // convolved with Blinn-Phong in the Ashikhmin-Shirley form, or an anisotropic GGX lobe.
 // The parameters do not filter linearly: pane.wgsl blends the evaluated taps. Under an
@@ -47,14 +47,23 @@ fn aniso_lobe(p: ptr<function, Params>, j: u32) -> AnisoLobe {
     }
     let mu = aniso_oct_dec(par(p, 5u * j + 1u), par(p, 5u * j + 2u));
     let f = aniso_frame(mu);
-    let phi = f32(packed % 1024u) / 1024.0 * PI;
-    let e1 = normalize(cos(phi) * f[0] + sin(phi) * f[1]);
+    // lobe::angle_of_step: beyond pi/2 the same axis turned by -pi.
+    let st = packed % 1024u;
+    var cs = vec2f(0.0, 1.0);
+    if st < 512u {
+        let th = f32(st) / 1024.0 * PI;
+        cs = vec2f(cos(th), sin(th));
+    } else if st > 512u {
+        let th = f32(1024u - st) / 1024.0 * PI;
+        cs = vec2f(cos(th), -sin(th));
+    }
+    let e1 = normalize(cs.x * f[0] + cs.y * f[1]);
     let v1 = max(par(p, 5u * j + 3u), 1e-6);
     let v2 = max(par(p, 5u * j + 4u), 1e-6);
     return AnisoLobe(w, mu, e1, cross(mu, e1), v1, v2);
 }
 
-/// aniso::lobe_sharpness.
+/// vmf_aniso::lobe_sharpness.
 fn aniso_sharpness(v: f32, a2: f32) -> f32 {
     if ggx() {
         return clamp(sqrt(max(a2, 0.0) + 2.0 * v), GGX_ALPHA_MIN, 1.0);
@@ -76,13 +85,13 @@ fn method_specular(p: ptr<function, Params>, h: vec3f) -> f32 {
         let u = dot(h, l.e1);
         let v = dot(h, l.e2);
         if ggx() {
-            // aniso::ggx_aniso.
+            // vmf_aniso::ggx_aniso.
             let x = u / s1;
             let y = v / s2;
             let q = x * x + y * y + c * c;
             s += l.w * c / (PI * s1 * s2 * q * q);
         } else {
-            // aniso::ashikhmin_shirley.
+            // vmf_aniso::ashikhmin_shirley.
             let t = u * u + v * v;
             var e = s1;
             if t > 0.0 {

@@ -7,7 +7,8 @@
 //! zero. A lobe's numbers: (1) the weight and the major axis' angle as one integer,
 //! 1024 round(16383 a) + round(1024 phi / pi) mod 1024 (below 2^24, so exact in an f32;
 //! the weight in steps of 1/16383, the angle of e1 in [0, pi) in steps of pi/1024, in
-//! the frame `any_orthonormal_pair` makes from the decoded mean; a round lobe stores 0);
+//! the frame `any_orthonormal_pair` makes from the decoded mean, coded so that a mirrored
+//! axis gets the mirrored step bit for bit; a round lobe stores 0);
 //! (2, 3) the mean as two octahedral numbers; (4, 5) v1 and v2 (at least 10^-6). Level 0
 //! is one lobe per texel: a delta at the texel's normal (v1 = v2 = 10^-6, vmf's kappa cap).
 //! The stored numbers need f32: a half-float export cannot hold the packed integer.
@@ -88,10 +89,10 @@ pub use bake::{BakeStats, bake_range};
 pub use lobe::{Lobe, lobes, oct_dec, oct_enc};
 
 pub static INFO: MethodInfo = MethodInfo {
-    id: "aniso",
+    id: "vmf-aniso",
     name: "Anisotropic lobes (EM fit)",
-    source: include_str!("aniso.rs"),
-    wgsl: concat!("const MAX_LAYERS: u32 = 8u;\n", include_str!("aniso.wgsl")),
+    source: include_str!("vmf_aniso.rs"),
+    wgsl: concat!("const MAX_LAYERS: u32 = 8u;\n", include_str!("vmf_aniso.wgsl")),
     settings: &[],
     default_pane: false,
     color: None,
@@ -185,6 +186,9 @@ impl Method for Aniso {
         }
     }
     fn linear(&self) -> bool {
+        false
+    }
+    fn half_floats_hold_it(&self) -> bool {
         false
     }
     fn bake_levels(
@@ -437,9 +441,30 @@ mod tests {
     }
 
     #[test]
+    fn angle_steps_mirror_exactly() {
+        // Every step and its mirror (x, -y): steps s and (ANGLE_STEPS - s) mod
+        // ANGLE_STEPS, and (cos, sin) of the one the (cos, -sin) of the other, bit for
+        // bit; each decoded axis encodes to its own step.
+        use lobe::{angle_of_step, angle_step};
+        for s in 0..ANGLE_STEPS {
+            let m = (ANGLE_STEPS - s) % ANGLE_STEPS;
+            let (c, sn) = angle_of_step(s);
+            let (cm, snm) = angle_of_step(m);
+            if s != 0 && s != ANGLE_STEPS / 2 {
+                assert_eq!((c.to_bits(), (-sn).to_bits()), (cm.to_bits(), snm.to_bits()));
+            }
+            assert_eq!(angle_step(c, sn), s, "step {s}");
+            assert_eq!(angle_step(c, -sn), m, "mirror of step {s}");
+            assert_eq!(angle_step(-c, -sn), s, "the axis' other sign, step {s}");
+        }
+    }
+
+    #[test]
     fn a_round_lobe_is_vmfs_lobe() {
-        // v1 = v2 = 1 / kappa: the same specular as vmf's lobe of that kappa, to f32
-        // rounding of pow (relative 1e-5), at several half vectors.
+        // v1 = v2 = 1 / kappa: the same specular as vmf's lobe of that kappa at several
+        // half vectors, within 5e-5 relative: the stored mean is two f32 octahedral
+        // numbers (about 1e-7 rad off), and c^a' with a' near 90 turns a change of 1e-7
+        // in c = mu.h into 1e-5 (measured 1.1e-5 at h = mu).
         let kappa = 300.0f32;
         let mu = Vec3::new(0.2, 0.1, 1.0).normalize();
         let l = Lobe {
@@ -457,7 +482,7 @@ mod tests {
             let h = h.normalize();
             let want = crate::lobes::brdf::blinn_phong(mu.dot(h), ex);
             let got = ev.specular(&p, h);
-            assert!((got - want).abs() <= 1e-5 * want.max(1e-3), "{got} {want}");
+            assert!((got - want).abs() <= 5e-5 * want.max(1e-3), "{got} {want}");
         }
     }
 }

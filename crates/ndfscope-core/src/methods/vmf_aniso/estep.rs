@@ -193,3 +193,77 @@ pub(super) fn run<const K: usize>(p: &EP<K>, s: [&[f32]; 4], scale: f32, acc: &m
     run_body(p, s, scale, acc)
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DVec3, Vec3};
+
+    #[test]
+    fn lanes_match_the_f64_formulas() {
+        // 203 normals (not a multiple of the lanes, so the tail is padded) around three
+        // lobes, one round, one elongated, one broad: the f32 sums within 2e-4 of their
+        // f64 values relative to the largest sum of their kind, the log-likelihood within
+        // 2e-4 relative. f32 holds about 7 digits; 512-normal blocks flushed to f64 keep
+        // the error of each block's sum at a few 1e-6 of it.
+        let mk = |a: f32, mu: Vec3, v1: f32, v2: f32| {
+            let mu = mu.normalize();
+            Lobe {
+                a,
+                mu,
+                e1: mu.any_orthonormal_vector(),
+                v1,
+                v2,
+            }
+        };
+        let mix = [
+            mk(0.5, Vec3::Z, 0.01, 0.01),
+            mk(0.3, Vec3::new(0.4, 0.1, 1.0), 0.05, 0.002),
+            mk(0.2, Vec3::new(-0.3, -0.6, 0.8), 0.5, 0.2),
+        ];
+        let (mut x, mut y, mut z, mut w) = (vec![], vec![], vec![], vec![]);
+        for i in 0..203 {
+            let t = i as f32 * 0.618_034;
+            let r = 0.6 * ((i * 37 % 101) as f32 / 101.0);
+            let n = Vec3::new(r * (6.283 * t).cos(), r * (6.283 * t).sin(), 1.0).normalize();
+            x.push(n.x);
+            y.push(n.y);
+            z.push(n.z);
+            w.push(0.5 + (i % 7) as f32 / 7.0);
+        }
+        let mut acc = Acc::<3>::zero();
+        run(&EP::new(&mix), [&x, &y, &z, &w], 1.0, &mut acc);
+        let mut want = [[0.0f64; 7]; 3];
+        let mut ll = 0.0;
+        for i in 0..w.len() {
+            let n = DVec3::new(x[i] as f64, y[i] as f64, z[i] as f64);
+            let lp: Vec<f64> = mix
+                .iter()
+                .map(|l| (l.a as f64).ln() + l.log_density(n, 0.0))
+                .collect();
+            let m = lp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let s: f64 = lp.iter().map(|v| (v - m).exp()).sum();
+            ll += w[i] as f64 * (m + s.ln());
+            for (j, l) in mix.iter().enumerate() {
+                let q = w[i] as f64 * (lp[j] - m).exp() / s;
+                let (mu, e1) = (l.mu.as_dvec3(), l.e1.as_dvec3());
+                let (u, v, c) = (n.dot(e1), n.dot(mu.cross(e1)), n.dot(mu));
+                let r = 1.0 / (1.0 + c);
+                let terms = [1.0, n.x, n.y, n.z, u * u * r, u * v * r, v * v * r];
+                for (a, t) in want[j].iter_mut().zip(terms) {
+                    *a += q * t;
+                }
+            }
+        }
+        for k in 0..7 {
+            let scale = (0..3).map(|j| want[j][k].abs()).fold(0.0, f64::max);
+            for j in 0..3 {
+                let e = (acc.s[j][k] - want[j][k]).abs() / scale;
+                assert!(e < 2e-4, "lobe {j} sum {k}: {} against {}", acc.s[j][k], want[j][k]);
+            }
+        }
+        assert!((acc.ll - ll).abs() < 2e-4 * ll.abs(), "{} against {ll}", acc.ll);
+        let tw: f64 = w.iter().map(|&v| v as f64).sum();
+        assert!((acc.w - tw).abs() < 1e-5 * tw);
+    }
+}
