@@ -1,7 +1,7 @@
 //! Each method's accuracy on the shared real maps against the exact ground truth, level by
 //! level, and its bake time:
 //! `cargo run --release -p ndfscope-core --example accuracy -- [METHODS] [ALPHA] [K] [MAPS_DIR]`
-//! (defaults: linear,toksvig,gaussian,lean,sh,vmf; 128; vmf's default K; ../shared/maps).
+//! (defaults: linear,toksvig,gaussian,lean,sh,vmf,vmf-aniso; 128; vmf's default K; ../shared/maps).
 //!
 //! For each shared normal map the whole pyramid of each method is baked once (timed; for
 //! vmf with the EM's work: normals visited and iterations per EM texel) and levels 1 to 8
@@ -40,7 +40,7 @@ fn main() {
     let list = args
         .get(1)
         .map(String::as_str)
-        .unwrap_or("linear,toksvig,gaussian,lean,sh,vmf");
+        .unwrap_or("linear,toksvig,gaussian,lean,sh,vmf,vmf-aniso");
     let alpha: f32 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(128.0);
     let mut settings = MethodSettings::default();
     if let Some(k) = args.get(3).and_then(|s| s.parse().ok()) {

@@ -17,7 +17,6 @@ use glam::Vec3;
 use std::ops::RangeInclusive;
 use std::sync::Arc;
 
-pub mod vmf_aniso;
 pub mod base;
 pub mod colored;
 pub mod filament;
@@ -38,6 +37,7 @@ pub mod sh_color;
 pub mod toksvig;
 pub mod unreal;
 pub mod vmf;
+pub mod vmf_aniso;
 pub mod vmf_color;
 
 pub use crate::lobes::{GgxLobe, PhongLobe};

@@ -69,8 +69,8 @@
 //! Phong BRDF model", 2000; C. Han et al., "Frequency domain normal map filtering", 2007.
 
 use super::{
-    BakeKey, Base, EnvRead, Evaluator, Expect, Method, MethodEntry, MethodInfo,
-    MethodSettings, Stat, TableRow, Texel, VGroove,
+    BakeKey, Base, EnvRead, Evaluator, Expect, Method, MethodEntry, MethodInfo, MethodSettings,
+    Stat, TableRow, Texel, VGroove,
 };
 use crate::lobes::ggx;
 use crate::methods::vmf::mean_length;
@@ -92,7 +92,10 @@ pub static INFO: MethodInfo = MethodInfo {
     id: "vmf-aniso",
     name: "Anisotropic lobes (EM fit)",
     source: include_str!("vmf_aniso.rs"),
-    wgsl: concat!("const MAX_LAYERS: u32 = 8u;\n", include_str!("vmf_aniso.wgsl")),
+    wgsl: concat!(
+        "const MAX_LAYERS: u32 = 8u;\n",
+        include_str!("vmf_aniso.wgsl")
+    ),
     settings: &[],
     default_pane: false,
     color: None,
@@ -405,9 +408,13 @@ mod tests {
         // A round lobe and an elongated one at several means: the packed weight within
         // half a step (1 / 32766), the mean within 1e-6 (f32 octahedral numbers), the
         // axis within half an angle step (pi / 2048) up to its sign.
-        for (i, mu) in [Vec3::Z, Vec3::new(0.3, -0.5, 0.8), Vec3::new(-0.6, 0.1, -0.79)]
-            .into_iter()
-            .enumerate()
+        for (i, mu) in [
+            Vec3::Z,
+            Vec3::new(0.3, -0.5, 0.8),
+            Vec3::new(-0.6, 0.1, -0.79),
+        ]
+        .into_iter()
+        .enumerate()
         {
             let mu = mu.normalize();
             let (t, b) = mu.any_orthonormal_pair();
@@ -425,7 +432,10 @@ mod tests {
             assert_eq!(p[0], p[0].round(), "the packed number is an integer");
             assert!(p[0] < (1 << 24) as f32);
             let r = Lobe::load(&p);
-            assert!((r.a - 0.37).abs() <= 0.5 / WEIGHT_STEPS as f32 + 1e-7, "{r:?}");
+            assert!(
+                (r.a - 0.37).abs() <= 0.5 / WEIGHT_STEPS as f32 + 1e-7,
+                "{r:?}"
+            );
             assert!((r.mu - mu).length() < 1e-6, "{r:?}");
             assert_eq!((r.v1, r.v2), (l.v1, l.v2));
             if l.v1 != l.v2 {
@@ -451,7 +461,10 @@ mod tests {
             let (c, sn) = angle_of_step(s);
             let (cm, snm) = angle_of_step(m);
             if s != 0 && s != ANGLE_STEPS / 2 {
-                assert_eq!((c.to_bits(), (-sn).to_bits()), (cm.to_bits(), snm.to_bits()));
+                assert_eq!(
+                    (c.to_bits(), (-sn).to_bits()),
+                    (cm.to_bits(), snm.to_bits())
+                );
             }
             assert_eq!(angle_step(c, sn), s, "step {s}");
             assert_eq!(angle_step(c, -sn), m, "mirror of step {s}");

@@ -154,9 +154,9 @@ fn fit_texel(
             all_exact &= ctx.prev_exact[cy * ctx.cw + cx];
             match ctx.prev {
                 None => sc.cands.push(Lobe::delta(wc, ctx.map.at(cx, cy))),
-                Some(p) => sc.cands.extend(
-                    lobes(p.texel(cx, cy)).map(|l| Lobe { a: wc * l.a, ..l }),
-                ),
+                Some(p) => sc
+                    .cands
+                    .extend(lobes(p.texel(cx, cy)).map(|l| Lobe { a: wc * l.a, ..l })),
             }
         }
     }

@@ -193,7 +193,6 @@ pub(super) fn run<const K: usize>(p: &EP<K>, s: [&[f32]; 4], scale: f32, acc: &m
     run_body(p, s, scale, acc)
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -259,10 +258,19 @@ mod tests {
             let scale = (0..3).map(|j| want[j][k].abs()).fold(0.0, f64::max);
             for j in 0..3 {
                 let e = (acc.s[j][k] - want[j][k]).abs() / scale;
-                assert!(e < 2e-4, "lobe {j} sum {k}: {} against {}", acc.s[j][k], want[j][k]);
+                assert!(
+                    e < 2e-4,
+                    "lobe {j} sum {k}: {} against {}",
+                    acc.s[j][k],
+                    want[j][k]
+                );
             }
         }
-        assert!((acc.ll - ll).abs() < 2e-4 * ll.abs(), "{} against {ll}", acc.ll);
+        assert!(
+            (acc.ll - ll).abs() < 2e-4 * ll.abs(),
+            "{} against {ll}",
+            acc.ll
+        );
         let tw: f64 = w.iter().map(|&v| v as f64).sum();
         assert!((acc.w - tw).abs() < 1e-5 * tw);
     }

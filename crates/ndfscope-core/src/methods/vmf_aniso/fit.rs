@@ -233,4 +233,3 @@ pub(super) fn exact_union<const K: usize>(cands: &[Lobe], out: &mut Vec<Lobe>) -
     }
     true
 }
-

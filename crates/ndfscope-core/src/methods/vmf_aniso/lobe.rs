@@ -145,10 +145,7 @@ pub fn lobes(p: &[f32]) -> impl Iterator<Item = Lobe> + '_ {
 pub fn oct_enc(n: Vec3) -> [f32; 2] {
     let p = n / (n.x.abs() + n.y.abs() + n.z.abs());
     if p.z < 0.0 {
-        [
-            (1.0 - p.y.abs()) * sign(p.x),
-            (1.0 - p.x.abs()) * sign(p.y),
-        ]
+        [(1.0 - p.y.abs()) * sign(p.x), (1.0 - p.x.abs()) * sign(p.y)]
     } else {
         [p.x, p.y]
     }
