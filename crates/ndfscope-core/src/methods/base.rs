@@ -142,3 +142,39 @@ pub fn ggx_key(id: &'static str, mut values: Vec<usize>, roughness: f32) -> supe
     values.push(roughness.to_bits() as usize);
     super::BakeKey { id, values }
 }
+
+/// The fitted levels `lobes` (levels `levels` of `src`'s pyramid) with the footprint's
+/// mean alpha^2 (R_k of each texel's alpha^2, as the linear methods filter it) appended
+/// to every texel: the GGX layout of the methods that fit lobes (vmf, vmf-aniso).
+pub fn with_mean_alpha2(
+    lobes: Vec<Planes>,
+    src: &super::Source,
+    footprints: &crate::pyramid::Footprints,
+    levels: std::ops::RangeInclusive<usize>,
+) -> Vec<Planes> {
+    let a2 = crate::pyramid::build_range(
+        footprints,
+        1,
+        levels,
+        |x, y, out| out[0] = src.roughness.alpha_at(x, y).powi(2),
+        &|_| {},
+    );
+    lobes
+        .into_iter()
+        .zip(a2)
+        .map(|(l, a)| {
+            let c = l.channels;
+            let mut out = Planes::new(l.width, l.height, c + 1);
+            for ((o, t), v) in out
+                .data
+                .chunks_exact_mut(c + 1)
+                .zip(l.data.chunks_exact(c))
+                .zip(&a.data)
+            {
+                o[..c].copy_from_slice(t);
+                o[c] = *v;
+            }
+            out
+        })
+        .collect()
+}

@@ -91,9 +91,9 @@ use glam::Vec3;
 use std::f32::consts::PI;
 use std::sync::Arc;
 
-mod bake;
+pub(crate) mod bake;
 pub(crate) mod estep;
-mod fit;
+pub(crate) mod fit;
 
 pub use bake::{BakeStats, bake, bake_range};
 pub use fit::fit;
@@ -237,32 +237,7 @@ impl Method for Vmf {
         if self.ggx.is_none() {
             return lobes;
         }
-        // The footprint's mean alpha^2, R_k as for the linear methods, appended.
-        let a2 = crate::pyramid::build_range(
-            footprints,
-            1,
-            levels,
-            |x, y, out| out[0] = src.roughness.alpha_at(x, y).powi(2),
-            &|_| {},
-        );
-        let c = LOBE_CHANNELS * self.k;
-        lobes
-            .into_iter()
-            .zip(a2)
-            .map(|(l, a)| {
-                let mut out = Planes::new(l.width, l.height, c + 1);
-                for ((o, t), v) in out
-                    .data
-                    .chunks_exact_mut(c + 1)
-                    .zip(l.data.chunks_exact(c))
-                    .zip(&a.data)
-                {
-                    o[..c].copy_from_slice(t);
-                    o[c] = *v;
-                }
-                out
-            })
-            .collect()
+        super::base::with_mean_alpha2(lobes, src, footprints, levels)
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
         Box::new(VmfEval {

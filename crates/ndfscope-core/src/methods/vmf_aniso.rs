@@ -205,32 +205,7 @@ impl Method for Aniso {
         if self.ggx.is_none() {
             return lobes;
         }
-        // The footprint's mean alpha^2, R_k as for the linear methods, appended.
-        let a2 = crate::pyramid::build_range(
-            footprints,
-            1,
-            levels,
-            |x, y, out| out[0] = src.roughness.alpha_at(x, y).powi(2),
-            &|_| {},
-        );
-        let c = LOBE_CHANNELS * K;
-        lobes
-            .into_iter()
-            .zip(a2)
-            .map(|(l, a)| {
-                let mut out = Planes::new(l.width, l.height, c + 1);
-                for ((o, t), v) in out
-                    .data
-                    .chunks_exact_mut(c + 1)
-                    .zip(l.data.chunks_exact(c))
-                    .zip(&a.data)
-                {
-                    o[..c].copy_from_slice(t);
-                    o[c] = *v;
-                }
-                out
-            })
-            .collect()
+        super::base::with_mean_alpha2(lobes, src, footprints, levels)
     }
     fn evaluator(&self, alpha: f32) -> Box<dyn Evaluator> {
         Box::new(AnisoEval {

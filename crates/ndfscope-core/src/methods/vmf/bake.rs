@@ -93,12 +93,40 @@ fn bake_k<const K: usize>(
     keep: std::ops::RangeInclusive<usize>,
     progress: &(dyn Fn(f32) + Sync),
 ) -> (Vec<Planes>, BakeStats) {
+    bake_levels(
+        map,
+        fp,
+        LOBE_CHANNELS * K,
+        keep,
+        progress,
+        BakeStats::add,
+        |ctx: &Ctx, i, j, sc: &mut Scratch, out, exact, st| {
+            fit_texel::<K>(ctx, i, j, sc, out, exact, st)
+        },
+    )
+}
+
+/// Only the levels `keep` (clamped to 1..=the top level) of a pyramid of fitted lobes,
+/// `channels` numbers a texel: every level below is fitted too (a level starts from the
+/// lobes of the one below), but dropped once the next one is made. `fit(ctx, i, j,
+/// scratch, out, exact, stats)` fits level `ctx.k`'s texel (i, j) into `out` and says
+/// whether it was fitted exactly; rows run in parallel, each thread with its scratch.
+/// vmf's bake and vmf-aniso's.
+pub(crate) fn bake_levels<S: Default + Send, St: Default + Send>(
+    map: &NormalMap,
+    fp: &Footprints,
+    channels: usize,
+    keep: std::ops::RangeInclusive<usize>,
+    progress: &(dyn Fn(f32) + Sync),
+    add: fn(St, St) -> St,
+    fit: impl Fn(&Ctx, usize, usize, &mut S, &mut [f32], &mut bool, &mut St) + Sync,
+) -> (Vec<Planes>, St) {
     let (w, h) = (map.width, map.height);
     assert_eq!((fp.width, fp.height), (w, h), "footprints of another map");
     let n = fp.levels().min(keep.end().saturating_add(1));
-    let c = LOBE_CHANNELS * K;
+    let c = channels;
     let mut levels: Vec<Planes> = Vec::with_capacity(n.saturating_sub(1));
-    let mut stats = BakeStats::default();
+    let mut stats = St::default();
     let mut prev_exact = vec![true; w * h];
     if n <= 1 {
         progress(1.0);
@@ -133,10 +161,10 @@ fn bake_k<const K: usize>(
                 .par_chunks_mut(pw * c)
                 .zip(exact.par_chunks_mut(pw))
                 .enumerate()
-                .map_init(Scratch::default, |sc, (j, (row, ex))| {
-                    let mut st = BakeStats::default();
+                .map_init(S::default, |sc, (j, (row, ex))| {
+                    let mut st = St::default();
                     for i in 0..pw {
-                        fit_texel::<K>(
+                        fit(
                             &ctx,
                             i,
                             j,
@@ -148,9 +176,9 @@ fn bake_k<const K: usize>(
                     }
                     st
                 })
-                .reduce(BakeStats::default, BakeStats::add)
+                .reduce(St::default, add)
         };
-        stats = stats.add(level_stats);
+        stats = add(stats, level_stats);
         levels.push(out);
         if k >= 2 && k - 1 < *keep.start() {
             levels[k - 2] = Planes::new(0, 0, 0);
@@ -162,16 +190,116 @@ fn bake_k<const K: usize>(
     (levels, stats)
 }
 
-struct Ctx<'a> {
-    map: &'a NormalMap,
-    soa: &'a Soa,
-    fp: &'a Footprints,
-    k: usize,
-    sx: &'a AxisTaps,
-    sy: &'a AxisTaps,
-    prev: Option<&'a Planes>,
-    prev_exact: &'a [bool],
-    cw: usize,
+/// What a level's fit of one texel reads: the map (and its normals as a struct of
+/// arrays), the footprints, the level k, the reduction step's taps, and the level below
+/// (None at level 1, whose children are level-0 normals) with which of its texels were
+/// fitted exactly.
+pub(crate) struct Ctx<'a> {
+    pub(crate) map: &'a NormalMap,
+    pub(crate) soa: &'a Soa,
+    pub(crate) fp: &'a Footprints,
+    pub(crate) k: usize,
+    pub(crate) sx: &'a AxisTaps,
+    pub(crate) sy: &'a AxisTaps,
+    pub(crate) prev: Option<&'a Planes>,
+    pub(crate) prev_exact: &'a [bool],
+    pub(crate) cw: usize,
+}
+
+impl Ctx<'_> {
+    /// The children of texel (i, j): level k - 1's texels (x, y) under it, each with its
+    /// weight in the reduction step, and whether all of them were fitted exactly.
+    pub(crate) fn children(
+        &self,
+        i: usize,
+        j: usize,
+        mut each: impl FnMut(usize, usize, f32),
+    ) -> bool {
+        let mut all_exact = true;
+        for (cy, wy) in self.sy.taps(j) {
+            for (cx, wx) in self.sx.taps(i) {
+                let (cx, cy) = (cx as usize, cy as usize);
+                all_exact &= self.prev_exact[cy * self.cw + cx];
+                each(cx, cy, wx * wy);
+            }
+        }
+        all_exact
+    }
+
+    /// EM over the level-0 normals of texel (i, j)'s footprint, each weighted as R_k
+    /// weights it: `em` is handed the E-step, which runs `run(p, x, y, z, w, scale, acc)`
+    /// over rows straight from the map in fixed chunks of rows summed in order (footprints
+    /// of 2^16 normals or more: the same result on any number of threads), else over the
+    /// normals gathered once into `gather`.
+    pub(crate) fn footprint_em<P: Sync, A: Send, R>(
+        &self,
+        i: usize,
+        j: usize,
+        gather: &mut Soa,
+        zero: impl Fn() -> A + Sync,
+        add: impl Fn(A, A) -> A,
+        run: impl Fn(&P, &[f32], &[f32], &[f32], &[f32], f32, &mut A) + Sync,
+        em: impl FnOnce(&dyn Fn(&P) -> A) -> R,
+    ) -> R {
+        let (soa, width) = (self.soa, self.map.width);
+        let (xt, yt) = (&self.fp.x[self.k], &self.fp.y[self.k]);
+        let xr = xt.start[i] as usize..xt.start[i + 1] as usize;
+        let yr = yt.start[j] as usize..yt.start[j + 1] as usize;
+        let (xi, xw) = (&xt.idx[xr.clone()], &xt.w[xr]);
+        let (yi, yw) = (&yt.idx[yr.clone()], &yt.w[yr]);
+        let x0 = xi[0] as usize;
+        let contiguous = xi[xi.len() - 1] as usize - x0 + 1 == xi.len();
+        if contiguous && xi.len() * yi.len() >= PAR_FOOTPRINT {
+            // Large footprints: rows straight from the map, in fixed chunks of rows summed
+            // in order (the same result on any number of threads).
+            let nx = xi.len();
+            let rows = |p: &P, yi: &[u32], yw: &[f32]| {
+                let mut acc = zero();
+                for (&y, &wy) in yi.iter().zip(yw) {
+                    let o = y as usize * width + x0;
+                    let r = o..o + nx;
+                    run(
+                        p,
+                        &soa.x[r.clone()],
+                        &soa.y[r.clone()],
+                        &soa.z[r],
+                        xw,
+                        wy,
+                        &mut acc,
+                    );
+                }
+                acc
+            };
+            let per = (CHUNK_NORMALS / nx).max(1);
+            em(&|p: &P| {
+                yi.par_chunks(per)
+                    .zip(yw.par_chunks(per))
+                    .map(|(a, b)| rows(p, a, b))
+                    .collect::<Vec<_>>()
+                    .into_iter()
+                    .fold(zero(), &add)
+            })
+        } else {
+            // Small footprints: gathered once, then every iteration runs over one array.
+            let g = gather;
+            g.clear();
+            for (&y, &wy) in yi.iter().zip(yw) {
+                for (&x, &wx) in xi.iter().zip(xw) {
+                    let o = y as usize * width + x as usize;
+                    g.x.push(soa.x[o]);
+                    g.y.push(soa.y[o]);
+                    g.z.push(soa.z[o]);
+                    g.w.push(wx * wy);
+                }
+            }
+            let g = &*g;
+            em(&|p: &P| {
+                let mut acc = zero();
+                run(p, &g.x, &g.y, &g.z, &g.w, 1.0, &mut acc);
+                acc
+            })
+        }
+    }
 }
 
 /// Fit level-k texel (i, j) into `out`; `exact` tells whether it has at most K normals.
@@ -186,25 +314,18 @@ fn fit_texel<const K: usize>(
 ) {
     // Candidates: the children's lobes, weighted by the reduction step.
     sc.cands.clear();
-    let mut all_exact = true;
-    for (cy, wy) in ctx.sy.taps(j) {
-        for (cx, wx) in ctx.sx.taps(i) {
-            let (cx, cy) = (cx as usize, cy as usize);
-            let wc = wx * wy;
-            all_exact &= ctx.prev_exact[cy * ctx.cw + cx];
-            match ctx.prev {
-                None => sc.cands.push(Lobe {
-                    weight: wc,
-                    mean: ctx.map.at(cx, cy),
-                    kappa: KAPPA_CAP,
-                }),
-                Some(p) => sc.cands.extend(lobes(p.texel(cx, cy)).map(|l| Lobe {
-                    weight: wc * l.weight,
-                    ..l
-                })),
-            }
-        }
-    }
+    let cands = &mut sc.cands;
+    let all_exact = ctx.children(i, j, |cx, cy, wc| match ctx.prev {
+        None => cands.push(Lobe {
+            weight: wc,
+            mean: ctx.map.at(cx, cy),
+            kappa: KAPPA_CAP,
+        }),
+        Some(p) => cands.extend(lobes(p.texel(cx, cy)).map(|l| Lobe {
+            weight: wc * l.weight,
+            ..l
+        })),
+    });
     if all_exact && exact_union::<K>(&sc.cands, &mut sc.lobes) {
         write_lobes(&sc.lobes, out);
         *exact = true;
@@ -215,60 +336,15 @@ fn fit_texel<const K: usize>(
     let start = merge::<K>(&sc.cands, &mut sc.mind);
 
     // EM over the level-0 normals of the footprint, with the weights of R_k.
-    let (soa, width) = (ctx.soa, ctx.map.width);
-    let (xt, yt) = (&ctx.fp.x[ctx.k], &ctx.fp.y[ctx.k]);
-    let xr = xt.start[i] as usize..xt.start[i + 1] as usize;
-    let yr = yt.start[j] as usize..yt.start[j + 1] as usize;
-    let (xi, xw) = (&xt.idx[xr.clone()], &xt.w[xr]);
-    let (yi, yw) = (&yt.idx[yr.clone()], &yt.w[yr]);
-    let x0 = xi[0] as usize;
-    let contiguous = xi[xi.len() - 1] as usize - x0 + 1 == xi.len();
-    let (mix, iters, visits) = if contiguous && xi.len() * yi.len() >= PAR_FOOTPRINT {
-        // Large footprints: rows straight from the map, in fixed chunks of rows summed in
-        // order (the same result on any number of threads).
-        let nx = xi.len();
-        let rows = |p: &EParams<K>, yi: &[u32], yw: &[f32]| {
-            let mut acc = Acc::zero();
-            for (&y, &wy) in yi.iter().zip(yw) {
-                let o = y as usize * width + x0;
-                let r = o..o + nx;
-                run(
-                    p,
-                    &soa.x[r.clone()],
-                    &soa.y[r.clone()],
-                    &soa.z[r],
-                    xw,
-                    wy,
-                    &mut acc,
-                );
-            }
-            acc
-        };
-        let per = (CHUNK_NORMALS / nx).max(1);
-        em(start, |p: &EParams<K>| {
-            yi.par_chunks(per)
-                .zip(yw.par_chunks(per))
-                .map(|(a, b)| rows(p, a, b))
-                .collect::<Vec<_>>()
-                .into_iter()
-                .fold(Acc::zero(), Acc::add)
-        })
-    } else {
-        // Small footprints: gathered once, then every iteration runs over one array.
-        let g = &mut sc.soa;
-        g.clear();
-        for (&y, &wy) in yi.iter().zip(yw) {
-            for (&x, &wx) in xi.iter().zip(xw) {
-                let o = y as usize * width + x as usize;
-                g.x.push(soa.x[o]);
-                g.y.push(soa.y[o]);
-                g.z.push(soa.z[o]);
-                g.w.push(wx * wy);
-            }
-        }
-        let g = &sc.soa;
-        em(start, |p: &EParams<K>| g.estep(p))
-    };
+    let (mix, iters, visits) = ctx.footprint_em(
+        i,
+        j,
+        &mut sc.soa,
+        Acc::<K>::zero,
+        Acc::add,
+        |p: &EParams<K>, x, y, z, w, scale, acc| run(p, x, y, z, w, scale, acc),
+        |estep| em(start, estep),
+    );
     st.em += 1;
     st.iterations += iters as usize;
     st.visits += visits;

@@ -111,34 +111,59 @@ pub(super) fn em<const K: usize>(
 /// When the candidates (all deltas) hold at most K distinct means: one lobe per mean with
 /// its total weight (normalised), kappa the cap, heaviest first, into `out`.
 pub(super) fn exact_union<const K: usize>(cands: &[Lobe], out: &mut Vec<Lobe>) -> bool {
+    let ok = exact_union_of::<_, K>(
+        cands,
+        out,
+        |c| (c.weight, c.mean),
+        |weight, mean| Lobe {
+            weight,
+            mean,
+            kappa: KAPPA_CAP,
+        },
+    );
+    if ok {
+        sort_lobes(out);
+    }
+    ok
+}
+
+/// At most K distinct means (bit for bit) among the candidates' `(weight, mean)`: one
+/// lobe each, `delta(weight, mean)`, of the candidates' weight at that mean over their
+/// total, in first-seen order; false (and `out` unfinished) when there are more. The
+/// exact fit of vmf and of vmf-aniso.
+pub(crate) fn exact_union_of<T, const K: usize>(
+    cands: &[T],
+    out: &mut Vec<T>,
+    weight_mean: impl Fn(&T) -> (f32, Vec3),
+    delta: impl Fn(f32, Vec3) -> T,
+) -> bool {
     out.clear();
     let mut total = 0.0f64;
     let mut sums = [0.0f64; K];
+    let mut keys = [[0u32; 3]; K];
+    let mut n = 0;
     for c in cands {
-        total += c.weight as f64;
-        let key = c.mean.to_array().map(f32::to_bits);
-        match out
-            .iter()
-            .position(|l| l.mean.to_array().map(f32::to_bits) == key)
-        {
-            Some(i) => sums[i] += c.weight as f64,
+        let (w, m) = weight_mean(c);
+        total += w as f64;
+        let key = m.to_array().map(f32::to_bits);
+        match keys[..n].iter().position(|k| *k == key) {
+            Some(i) => sums[i] += w as f64,
             None => {
-                if out.len() == K {
+                if n == K {
                     return false;
                 }
-                sums[out.len()] = c.weight as f64;
-                out.push(Lobe {
-                    weight: 0.0,
-                    mean: c.mean,
-                    kappa: KAPPA_CAP,
-                });
+                sums[n] = w as f64;
+                keys[n] = key;
+                n += 1;
             }
         }
     }
-    for (l, s) in out.iter_mut().zip(sums) {
-        l.weight = (s / total) as f32;
+    for (s, key) in sums.iter().zip(&keys).take(n) {
+        out.push(delta(
+            (s / total) as f32,
+            Vec3::from_array(key.map(f32::from_bits)),
+        ));
     }
-    sort_lobes(out);
     true
 }
 

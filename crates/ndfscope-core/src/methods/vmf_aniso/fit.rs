@@ -4,6 +4,7 @@
 use super::estep::{Acc, EP};
 use super::lobe::Lobe;
 use super::{EM_MAX_ITERS, VMAX, VMIN};
+use crate::methods::vmf::fit::exact_union_of;
 use crate::methods::vmf::{EM_TOL, MIN_LOBE_WEIGHT, banerjee_kappa, mean_length};
 use glam::{DVec3, Vec3};
 
@@ -208,28 +209,5 @@ pub(super) fn merge<const K: usize>(
 
 /// At most K distinct means among the (all delta) candidates: one lobe each.
 pub(super) fn exact_union<const K: usize>(cands: &[Lobe], out: &mut Vec<Lobe>) -> bool {
-    out.clear();
-    let mut total = 0.0f64;
-    let mut sums = [0.0f64; K];
-    for c in cands {
-        total += c.a as f64;
-        let key = c.mu.to_array().map(f32::to_bits);
-        match out
-            .iter()
-            .position(|l| l.mu.to_array().map(f32::to_bits) == key)
-        {
-            Some(i) => sums[i] += c.a as f64,
-            None => {
-                if out.len() == K {
-                    return false;
-                }
-                sums[out.len()] = c.a as f64;
-                out.push(Lobe::delta(0.0, c.mu));
-            }
-        }
-    }
-    for (l, s) in out.iter_mut().zip(sums) {
-        l.a = (s / total) as f32;
-    }
-    true
+    exact_union_of::<_, K>(cands, out, |c| (c.a, c.mu), Lobe::delta)
 }
