@@ -168,35 +168,40 @@ pub(crate) fn exact_union_of<T, const K: usize>(
 }
 
 #[inline]
-pub(super) fn dist(a: Vec3, b: Vec3) -> f32 {
+pub(crate) fn dist(a: Vec3, b: Vec3) -> f32 {
     // 1 - a.b for unit vectors.
     0.5 * (a - b).length_squared()
 }
 
-/// Merge weighted candidate lobes down to at most K: seeds by weighted farthest point
-/// (heaviest first, then the largest weight x distance to the seeds, ties to the first),
-/// each candidate to its nearest seed, each group moment-matched into one lobe.
-pub(super) fn merge<const K: usize>(cands: &[Lobe], mind: &mut Vec<f32>) -> Mix<K> {
+/// Up to K seeds among the candidates' `(weight, mean)` by weighted farthest point: the
+/// heaviest first (ties to the first), then again and again the largest weight x
+/// distance to the seeds chosen; the seeds' indices and how many. `mind` is scratch.
+/// vmf's merge and vmf-aniso's.
+pub(crate) fn farthest_seeds<T, const K: usize>(
+    cands: &[T],
+    weight_mean: impl Fn(&T) -> (f32, Vec3),
+    mind: &mut Vec<f32>,
+) -> ([usize; K], usize) {
     let mut seeds = [0usize; K];
-    let mut ns = 0;
     let mut best = 0;
     for (i, c) in cands.iter().enumerate() {
-        if c.weight > cands[best].weight {
+        if weight_mean(c).0 > weight_mean(&cands[best]).0 {
             best = i;
         }
     }
-    seeds[ns] = best;
-    ns += 1;
+    seeds[0] = best;
+    let mut ns = 1;
     mind.clear();
     mind.resize(cands.len(), f32::INFINITY);
     while ns < K {
-        let s = cands[seeds[ns - 1]].mean;
+        let s = weight_mean(&cands[seeds[ns - 1]]).1;
         let mut best = usize::MAX;
         let mut score = 0.0f32;
         for (i, c) in cands.iter().enumerate() {
-            let d = dist(c.mean, s).min(mind[i]);
+            let (w, m) = weight_mean(c);
+            let d = dist(m, s).min(mind[i]);
             mind[i] = d;
-            let sc = c.weight * d;
+            let sc = w * d;
             if sc > score {
                 score = sc;
                 best = i;
@@ -208,6 +213,14 @@ pub(super) fn merge<const K: usize>(cands: &[Lobe], mind: &mut Vec<f32>) -> Mix<
         seeds[ns] = best;
         ns += 1;
     }
+    (seeds, ns)
+}
+
+/// Merge weighted candidate lobes down to at most K: seeds by weighted farthest point
+/// (heaviest first, then the largest weight x distance to the seeds, ties to the first),
+/// each candidate to its nearest seed, each group moment-matched into one lobe.
+pub(super) fn merge<const K: usize>(cands: &[Lobe], mind: &mut Vec<f32>) -> Mix<K> {
+    let (seeds, ns) = farthest_seeds::<_, K>(cands, |c| (c.weight, c.mean), mind);
     let mut w = [0.0f64; K];
     let mut r = [[0.0f64; 3]; K];
     let mut total = 0.0f64;

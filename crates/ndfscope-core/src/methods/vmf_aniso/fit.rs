@@ -4,7 +4,7 @@
 use super::estep::{Acc, EP};
 use super::lobe::Lobe;
 use super::{EM_MAX_ITERS, VMAX, VMIN};
-use crate::methods::vmf::fit::exact_union_of;
+use crate::methods::vmf::fit::{dist, exact_union_of, farthest_seeds};
 use crate::methods::vmf::{EM_TOL, MIN_LOBE_WEIGHT, banerjee_kappa, mean_length};
 use glam::{DVec3, Vec3};
 
@@ -110,38 +110,13 @@ pub(super) fn em<const K: usize>(
     (mix, iters, visits)
 }
 
-pub(super) fn dist(a: Vec3, b: Vec3) -> f32 {
-    0.5 * (a - b).length_squared()
-}
-
 /// The children's lobes (weights summing to 1) merged down to at most K.
 pub(super) fn merge<const K: usize>(
     cands: &[Lobe],
     mind: &mut Vec<f32>,
     group: &mut Vec<usize>,
 ) -> [Lobe; K] {
-    let mut seeds = [0usize; K];
-    let mut ns = 1;
-    seeds[0] = (0..cands.len()).fold(0, |b, i| if cands[i].a > cands[b].a { i } else { b });
-    mind.clear();
-    mind.resize(cands.len(), f32::INFINITY);
-    while ns < K {
-        let s = cands[seeds[ns - 1]].mu;
-        let (mut best, mut score) = (usize::MAX, 0.0f32);
-        for (i, c) in cands.iter().enumerate() {
-            let d = dist(c.mu, s).min(mind[i]);
-            mind[i] = d;
-            if c.a * d > score {
-                score = c.a * d;
-                best = i;
-            }
-        }
-        if best == usize::MAX {
-            break;
-        }
-        seeds[ns] = best;
-        ns += 1;
-    }
+    let (seeds, ns) = farthest_seeds::<_, K>(cands, |c| (c.a, c.mu), mind);
     let mut w = [0.0f64; K];
     let mut r = [DVec3::ZERO; K];
     group.clear();
