@@ -1,13 +1,15 @@
 //! The `ndfscope` binary: the desktop app when run without a subcommand, else the
-//! headless command line (see `ndfscope --help`).
+//! headless command line (see `ndfscope --help`). Built for wasm32 it is the web build
+//! (scripts/web.sh): the app in a page's canvas, without the command line.
 
 mod app;
+#[cfg(not(target_arch = "wasm32"))]
 mod cli;
 
-use clap::Parser;
-use std::process::ExitCode;
-
-fn main() -> ExitCode {
+#[cfg(not(target_arch = "wasm32"))]
+fn main() -> std::process::ExitCode {
+    use clap::Parser;
+    use std::process::ExitCode;
     let args = cli::Cli::parse();
     let result = match &args.command {
         Some(cli::Command::Compare(a)) => cli::compare(a),
@@ -35,4 +37,10 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// The web build: the app starts in the page's canvas (its id `ndfscope`).
+#[cfg(target_arch = "wasm32")]
+fn main() {
+    app::web::start();
 }

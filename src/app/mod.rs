@@ -19,12 +19,15 @@
 //! asks for but cannot do alone (open a map or a mesh, re-bake, save, select a texel).
 
 mod action;
+mod dialog;
 mod jobs;
 mod lessons;
 mod panels;
 mod panes;
 mod settings;
 mod status;
+#[cfg(target_arch = "wasm32")]
+pub mod web;
 mod widgets;
 mod windows;
 mod work;
@@ -42,7 +45,7 @@ use panels::shell::{self as sc, Shell, Toggles};
 use settings::{Settings, ViewMode};
 use status::StatusBar;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use web_time::Instant;
 use work::{BakeOutcome, Wanted, Work};
 
 pub struct NdfApp {
@@ -263,9 +266,7 @@ impl NdfApp {
     /// The native dialog for an image that goes with the map (its colour, roughness or
     /// heights); None, with a status line saying so, when none was chosen.
     fn pick_image(&mut self, what: &str) -> Option<PathBuf> {
-        let picked = rfd::FileDialog::new()
-            .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
-            .pick_file();
+        let picked = dialog::pick("images", &["png", "jpg", "jpeg", "tga", "exr"]);
         if picked.is_none() {
             self.status.set(
                 format!("no {what} chosen (the file dialog needs a desktop portal)"),
@@ -349,10 +350,11 @@ impl NdfApp {
 
     /// The native open dialog; without a desktop portal it returns None at once.
     pub fn open_dialog(&mut self) {
-        let picked = rfd::FileDialog::new()
-            .add_filter("maps", &["png", "jpg", "jpeg", "tga", "exr"])
-            .pick_file();
-        match picked {
+        // The web build: the browser's own picker; the file opens once it is read.
+        #[cfg(target_arch = "wasm32")]
+        return web::pick_map();
+        #[cfg(not(target_arch = "wasm32"))]
+        match dialog::pick("maps", &["png", "jpg", "jpeg", "tga", "exr"]) {
             Some(p) => self.open_path(&p),
             None => self.status.set(
                 "no file chosen (without a desktop file dialog, drop a file on the window or \
@@ -905,6 +907,25 @@ impl NdfApp {
     }
 
     fn handle_drops(&mut self, ui: &egui::Ui) {
+        // A browser hands the page a dropped file's bytes (read asynchronously), never its
+        // path: the web build holds them in memory and opens them once read, as it does
+        // the file its picker chose.
+        #[cfg(target_arch = "wasm32")]
+        {
+            let files: Vec<_> = ui.input(|i| i.raw.dropped_files.clone());
+            if let Some(f) = files.into_iter().next() {
+                web::receive(f, ui.ctx().clone());
+            }
+            if let Some(p) = web::take_opened().last() {
+                self.open_path(p);
+            }
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        self.handle_native_drops(ui);
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn handle_native_drops(&mut self, ui: &egui::Ui) {
         let dropped: Vec<PathBuf> = ui.input(|i| {
             i.raw
                 .dropped_files
@@ -1125,6 +1146,7 @@ impl eframe::App for NdfApp {
 /// Launch the window. Err(one line) when there is no display or no window can be made.
 /// Open the app's window; `map` (a file or `builtin:NAME[@WxH]`) is opened instead of
 /// the last session's map, with the last session's load options.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run(map: Option<String>) -> Result<(), String> {
     let has_display = ["DISPLAY", "WAYLAND_DISPLAY"]
         .iter()

@@ -54,7 +54,8 @@ pub fn default_map() -> (MapSpec, Option<String>) {
 
 /// The file `path` if it is there, else the default builtin with a note saying so.
 pub fn map_or_builtin(path: &str) -> (MapSpec, Option<String>) {
-    if std::path::Path::new(path).is_file() {
+    let p = std::path::Path::new(path);
+    if p.is_file() || ndfscope_core::map::memory::holds(p) {
         (MapSpec::new(path), None)
     } else {
         let spec = MapSpec::default();

@@ -3,7 +3,7 @@
 
 use crate::app::work::Work;
 use std::collections::VecDeque;
-use std::time::Instant;
+use web_time::Instant;
 
 /// A line in the status bar; errors are also shown in a modal until dismissed.
 #[derive(Clone, Debug)]

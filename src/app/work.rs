@@ -18,7 +18,7 @@ use ndfscope_core::methods::MethodSettings;
 use ndfscope_core::methods::{BakeKey, Base, METHODS};
 use ndfscope_core::render::Prepared;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// What the pane renders depend on.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,7 +9,7 @@
 
 use crate::desc::PaneDesc;
 use crate::renderer::GpuRenderer;
-use std::time::Instant;
+use web_time::Instant;
 
 /// The features timestamps need; asked for where the adapter offers them.
 pub fn timing_features() -> wgpu::Features {

@@ -384,7 +384,7 @@ fn bake_id(q: &RenderRequest, src: Source) -> Option<DataId> {
 /// view the supersampled pane is the converging reference (converge.rs), not rendered
 /// here; the footprint-matched reference is made instead.
 pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) -> Option<Rendered> {
-    let start = std::time::Instant::now();
+    let start = web_time::Instant::now();
     let key = CacheKey {
         map: q.data.map,
         shading: q.shading,
@@ -456,7 +456,9 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
         .map(|g| g.data.iter().fold(0.0f32, |m, &v| m.max(v)))
         .unwrap_or(1.0)
         .max(1e-12);
-    // The ground truth as the pane shows it, for the method panes' FLIP.
+    // The ground truth as the pane shows it, for the method panes' FLIP (none in the
+    // web build).
+    #[cfg(not(target_arch = "wasm32"))]
     let flip_reference = gt
         .as_ref()
         .filter(|_| q.flip && perspective.is_none())
@@ -503,6 +505,9 @@ pub fn render_panes(q: RenderRequest, cache: &mut RenderCache, token: &Token) ->
                 pane.radiance = Some(ColorImage::from_rgb([img.width, img.height], &rgb));
                 if let Some(g) = &gt {
                     pane.metrics = Some(metrics::compare(g, img));
+                    // FLIP is C++ (nv-flip), which the web build cannot build: no FLIP
+                    // figure there.
+                    #[cfg(not(target_arch = "wasm32"))]
                     if let (Some(r), Source::Method(_)) = (&flip_reference, src) {
                         let map = crate::cli::flip::error_map(r, &rgb, img.width, img.height);
                         pane.flip = Some(crate::cli::flip::mean(&map, None));

@@ -32,7 +32,7 @@ use ndfscope_core::shapes::Shape;
 use ndfscope_core::{export::color, measure::metrics, measure::split};
 use ndfscope_core::{lobes::Shading, render::Perspective};
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// Samples (both halves) a batch may take at most. Measured on two shared cores with the
 /// dev profile (the project's crates at opt-level 1), 256x192 pixels of the brick map at

@@ -12,9 +12,12 @@ pub mod parallax_panes;
 pub mod shadows;
 pub mod shape;
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
+#[cfg(not(target_arch = "wasm32"))]
 use std::sync::mpsc::{Receiver, Sender, channel};
-use std::sync::{Arc, Condvar, Mutex};
+#[cfg(not(target_arch = "wasm32"))]
+use std::sync::{Condvar, Mutex};
 
 /// What a running job can ask: has a newer request arrived?
 #[derive(Clone)]
@@ -38,12 +41,14 @@ impl Token {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 struct Slot<Q> {
     request: Mutex<(Option<(u64, Q)>, bool)>,
     wake: Condvar,
 }
 
 /// A background thread that runs the latest request it was given.
+#[cfg(not(target_arch = "wasm32"))]
 pub struct Worker<Q: Send + 'static, R: Send + 'static> {
     slot: Arc<Slot<Q>>,
     latest: Arc<AtomicU64>,
@@ -53,6 +58,7 @@ pub struct Worker<Q: Send + 'static, R: Send + 'static> {
     thread: Option<std::thread::JoinHandle<()>>,
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
     /// `run` computes a result; it returns None when it gave up because it was superseded.
     /// `notify` is called after every result (to wake the UI).
@@ -133,6 +139,7 @@ impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 impl<Q: Send + 'static, R: Send + 'static> Drop for Worker<Q, R> {
     fn drop(&mut self) {
         // Supersede whatever runs, and stop the thread once it is done.
@@ -148,6 +155,60 @@ impl<Q: Send + 'static, R: Send + 'static> Drop for Worker<Q, R> {
                 let _ = t.join();
             }
         }
+    }
+}
+
+/// The web build's worker: a browser page's wasm32 has no threads, so the latest request
+/// runs on the UI's thread when the UI polls for it (the frame waits for it).
+#[cfg(target_arch = "wasm32")]
+pub struct Worker<Q: Send + 'static, R: Send + 'static> {
+    run: Box<dyn FnMut(Q, &Token) -> Option<R>>,
+    request: Option<(u64, Q)>,
+    latest: Arc<AtomicU64>,
+    /// Generation of the request whose result has not come back yet (None = idle).
+    pending: Option<u64>,
+}
+
+#[cfg(target_arch = "wasm32")]
+impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
+    /// As the desktop's; `notify` is not needed (the result comes back in `poll`).
+    pub fn new(
+        _name: &str,
+        run: impl FnMut(Q, &Token) -> Option<R> + Send + 'static,
+        _notify: impl Fn() + Send + 'static,
+    ) -> Self {
+        Worker {
+            run: Box::new(run),
+            request: None,
+            latest: Arc::new(AtomicU64::new(0)),
+            pending: None,
+        }
+    }
+
+    /// Replace any waiting request with this one.
+    pub fn submit(&mut self, q: Q) {
+        let generation = self.latest.fetch_add(1, Ordering::Relaxed) + 1;
+        self.pending = Some(generation);
+        self.request = Some((generation, q));
+    }
+
+    /// Runs the waiting request, if any, and returns its result.
+    pub fn poll(&mut self) -> Option<R> {
+        let (generation, q) = self.request.take()?;
+        let token = Token {
+            generation,
+            latest: self.latest.clone(),
+        };
+        let r = (self.run)(q, &token);
+        if Some(generation) == self.pending {
+            self.pending = None;
+        }
+        r
+    }
+
+    /// A request is waiting.
+    pub fn busy(&self) -> bool {
+        self.pending.is_some()
     }
 }
 
@@ -181,7 +242,7 @@ mod tests {
         for q in 0..5 {
             w.submit(q);
         }
-        let start = std::time::Instant::now();
+        let start = web_time::Instant::now();
         let r = loop {
             if let Some(r) = w.poll() {
                 break r;

@@ -38,7 +38,7 @@ use ndfscope_core::planes::Planes;
 use ndfscope_core::render::Prepared;
 use ndfscope_core::shadows::Heights;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// What the truth depends on: the map, the shading (its view and light), the level,
 /// the relief factor and the rays per side of a texel.

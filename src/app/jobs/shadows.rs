@@ -28,7 +28,7 @@ use ndfscope_core::shadows::vis::{
 };
 use std::collections::BTreeMap;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// What the figures depend on.
 #[derive(Clone, Debug, PartialEq)]

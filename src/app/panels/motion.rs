@@ -10,7 +10,7 @@ use crate::app::settings::{Motion, PLAY_SPP};
 use egui::{Button, Slider};
 use ndfscope_core::render::paths::PathKind;
 use std::collections::VecDeque;
-use std::time::Instant;
+use web_time::Instant;
 
 /// The frames shown while playing: the rate of the last seconds, and the whole run's.
 #[derive(Default)]

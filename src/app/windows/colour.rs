@@ -117,7 +117,7 @@ pub fn slide_shading(s: &Shading, full: bool) -> Shading {
 }
 
 fn run(q: ColourRequest, token: &Token) -> Option<Result<ColourOutcome, String>> {
-    let t = std::time::Instant::now();
+    let t = web_time::Instant::now();
     let p = &*q.prepared;
     let (s, k) = (&q.key.shading, q.key.level.min(p.level_count() - 1));
     let methods = slide_methods();

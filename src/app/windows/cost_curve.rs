@@ -29,7 +29,7 @@ use ndfscope_core::{lobes::Shading, render::Perspective};
 use ndfscope_gpu::GpuMeasure;
 use std::ops::RangeInclusive;
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// Largest N of the curve the user can pick (the reference then has 2 N samples).
 pub const CAPS: [usize; 7] = [16, 32, 64, 128, 256, 512, 1024];

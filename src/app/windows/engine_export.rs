@@ -235,9 +235,10 @@ impl ExportDialog {
                         ui.add(egui::Slider::new(&mut self.roughness, 0.0..=1.0));
                     }
                     if ui.button("Map...").clicked()
-                        && let Some(p) = rfd::FileDialog::new()
-                            .add_filter("images", &["png", "jpg", "jpeg", "tga", "exr"])
-                            .pick_file()
+                        && let Some(p) = crate::app::dialog::pick(
+                            "images",
+                            &["png", "jpg", "jpeg", "tga", "exr"],
+                        )
                     {
                         self.roughness_map = Some(p);
                     }
@@ -274,9 +275,8 @@ impl ExportDialog {
                         .unwrap_or_else(|| "(not chosen)".into());
                     ui.label(shown);
                     if ui.button("Choose...").clicked()
-                        && let Some(p) = rfd::FileDialog::new()
-                            .set_file_name(format!("export.{}", self.container.id()))
-                            .save_file()
+                        && let Some(p) =
+                            crate::app::dialog::save(&format!("export.{}", self.container.id()))
                     {
                         self.out = Some(p);
                     }
@@ -326,7 +326,7 @@ impl ExportDialog {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::time::{Duration, Instant};
+    use web_time::{Duration, Instant};
 
     /// Wait for the worker's outcome (a minute at most).
     fn outcome(d: &mut ExportDialog) -> (String, bool) {

@@ -239,7 +239,7 @@ fn measure(
     let (_, lit, strip) = cache.lit.as_ref().expect("made above");
     let k = key.level.min(p.level_count() - 1);
     q.progress.set("the quadrature ground truth", 0.1);
-    let t = std::time::Instant::now();
+    let t = web_time::Instant::now();
     let gt = match guarded("truth", || {
         ground_truth_env_texel_aligned(p, &key.shading, lit, k, &|_| {})
     }) {
@@ -446,9 +446,7 @@ impl EnvState {
                 self.choice.spec = PARK.into();
             }
             if ui.button("Open…").clicked()
-                && let Some(p) = rfd::FileDialog::new()
-                    .add_filter("environments", &["exr", "hdr"])
-                    .pick_file()
+                && let Some(p) = crate::app::dialog::pick("environments", &["exr", "hdr"])
             {
                 self.choice.spec = p.display().to_string();
             }

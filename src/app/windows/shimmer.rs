@@ -27,7 +27,7 @@ use ndfscope_core::render::{self, Prepared};
 use ndfscope_core::{lobes::Shading, render::Perspective};
 use plot::{method_lines, plot};
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 mod plot;
 

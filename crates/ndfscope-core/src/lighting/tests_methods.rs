@@ -237,12 +237,12 @@ fn measure() {
     }
     for spec in &specs {
         for (w, h) in [(64, 32), (128, 64)] {
-            let t0 = std::time::Instant::now();
+            let t0 = web_time::Instant::now();
             let lit = lighting(spec, w, h);
             let made = t0.elapsed();
             for lobe in Lobe::ALL {
                 let s = shading(lobe, 0.3);
-                let t1 = std::time::Instant::now();
+                let t1 = web_time::Instant::now();
                 let _ = ground_truth_env_texel_aligned(&p, &s, &lit, 0, &|_| {});
                 println!(
                     "{spec} {w}x{h} ({} clipped texels): Lighting {:.2} s, {lobe} truth 256x256 level 0 {:.2} s",

@@ -241,12 +241,23 @@ pub fn load_normal_map_from_bytes(
     opts: &LoadOptions,
 ) -> Result<NormalMap> {
     // The normals' vector is made ready while the image decodes (decoding uses one core).
+    #[cfg(not(target_arch = "wasm32"))]
     let (raster, ready) = std::thread::scope(|s| {
         let ready =
             (opts.height_strength.is_none()).then(|| s.spawn(|| ready_normals(path, bytes)));
         let raster = read_raster(path, bytes);
         (raster, ready.and_then(|t| t.join().ok().flatten()))
     });
+    // A browser page's wasm32 has no threads: one after the other.
+    #[cfg(target_arch = "wasm32")]
+    let (raster, ready) = {
+        let ready = opts
+            .height_strength
+            .is_none()
+            .then(|| ready_normals(path, bytes))
+            .flatten();
+        (read_raster(path, bytes), ready)
+    };
     let raster = raster?;
     let source = path.display().to_string();
     if let Some(strength) = opts.height_strength {

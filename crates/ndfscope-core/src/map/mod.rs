@@ -22,6 +22,7 @@ use crate::error::{Error, Result};
 pub mod convention;
 pub mod height;
 pub mod load;
+pub mod memory;
 pub mod procedural;
 pub(crate) mod raster;
 pub mod roughness;

@@ -62,8 +62,12 @@ impl Raster {
     }
 }
 
-/// Reads the file into memory, refusing an unreadable one.
+/// Reads the file into memory (one held in [`super::memory`] first), refusing an
+/// unreadable one.
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>> {
+    if let Some(b) = super::memory::get(path) {
+        return Ok(b.to_vec());
+    }
     std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,

@@ -12,7 +12,7 @@ use crate::render::{
     Perspective, Prepared, ground_truth_env_texel_aligned, supersampled_perspective,
 };
 use std::sync::Arc;
-use std::time::Instant;
+use web_time::Instant;
 
 /// The time a command or a window's job may take before it asks: ten minutes.
 pub const BUDGET_SECONDS: f64 = 600.0;

@@ -545,7 +545,7 @@ pub fn method_figures(
 ) -> (ShapeMethodFigures, Vec<Option<PixelLobes>>) {
     let mask = reference.mask();
     let size = (view.cam.width, view.cam.height);
-    let t = std::time::Instant::now();
+    let t = web_time::Instant::now();
     let lobes = method_lobes(p, baked, s, view);
     let own = Noisy::exact(own_image(&lobes, size));
     let seconds = t.elapsed().as_secs_f64();
@@ -561,7 +561,7 @@ pub fn method_figures(
     if lobes.iter().flatten().all(|l| l.lobes.is_some()) && s.lobe == crate::lobes::Lobe::Ggx {
         geometric_aa.push(figure("none", &own, 0.0));
         for r in rules {
-            let t = std::time::Instant::now();
+            let t = web_time::Instant::now();
             let img = widened_image(&lobes, &s_n, size, s.ks, Widen::Rule(r)).expect("GGX lobes");
             let secs = t.elapsed().as_secs_f64();
             geometric_aa.push(figure(r.id, &Noisy::exact(img), secs));

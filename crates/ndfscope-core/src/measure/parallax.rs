@@ -23,7 +23,7 @@
 //! "a vs b" is a's relative RMSE against b as the reference ([`rel_rmse`]), MATH.md's
 //! reading of "m vs GT".
 
-use std::time::Instant;
+use web_time::Instant;
 
 use glam::{DVec2, Vec3};
 use rayon::prelude::*;

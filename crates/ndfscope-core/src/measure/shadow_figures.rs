@@ -7,7 +7,7 @@
 //! receiver makes (their filtered map tested at each texel's own depth against at the
 //! footprint's mean depth), and the shadow map's own level-0 error against V_x.
 
-use std::time::Instant;
+use web_time::Instant;
 
 use crate::Result;
 use crate::error::Error;

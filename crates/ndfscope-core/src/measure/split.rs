@@ -13,7 +13,7 @@ use crate::methods::Baked;
 use crate::planes::Planes;
 use crate::render::{self, Prepared};
 use crate::{lobes::Shading, render::Perspective};
-use std::time::Instant;
+use web_time::Instant;
 
 /// What to compute.
 #[derive(Clone, Copy, Debug)]

@@ -27,7 +27,7 @@ use crate::measure::cost_curve::{self, CostPoint, Equivalent};
 use crate::measure::reference::{Halves, pixel_reference_halves};
 use crate::planes::Planes;
 use crate::render::{Perspective, Prepared, supersampled_perspective};
-use std::time::Instant;
+use web_time::Instant;
 
 /// The seed term of frame `t`: every frame's samples are independent of every other's.
 pub fn frame_seed(seed: u64, t: usize) -> u64 {

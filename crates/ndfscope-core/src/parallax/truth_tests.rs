@@ -3,7 +3,7 @@
 //! 1 and the seen area averages 1; a flat field lands every ray at home; a fully seen
 //! facet has the seen area (v.n_g) / (n_g.z v.z); the figures on the shipped bricks.
 
-use std::time::Instant;
+use web_time::Instant;
 
 use glam::{DVec3, Vec3};
 

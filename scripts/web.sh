@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The web build: the app for a browser, a static site in target/web/site (index.html, the
+# .wasm and its JS glue; the default map is inside the .wasm). Serve it with
+#   python3 -m http.server --bind 127.0.0.1 --directory target/web/site 8080
+# Needs Debian's rustc-web, cargo-web, rust-web-src and lld-16 (Rust 1.96 with the
+# standard library's source, built for wasm32 here) and wasm-bindgen-cli at the lock's
+# wasm-bindgen version (cargo install wasm-bindgen-cli --version 0.2.130 --locked).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+for tool in /usr/bin/cargo /usr/lib/llvm-16/bin/wasm-ld; do
+    if [ ! -x "$tool" ]; then
+        echo "web.sh: $tool is missing (apt-get install rustc-web cargo-web rust-web-src lld-16)" >&2
+        exit 1
+    fi
+done
+want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/[^0-9.]/, ""); print; exit }' Cargo.lock)
+if ! command -v wasm-bindgen > /dev/null || [ "$(wasm-bindgen --version | awk '{print $2}')" != "$want" ]; then
+    echo "web.sh: wasm-bindgen $want is missing (cargo install wasm-bindgen-cli --version $want --locked)" >&2
+    exit 1
+fi
+
+# Debian's toolchain (its std source builds for wasm32); RUSTC_BOOTSTRAP allows
+# -Zbuild-std on a stable compiler. Its own target directory: the desktop build's stays.
+PATH=/usr/bin:$PATH RUSTC_BOOTSTRAP=1 \
+    CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_LINKER=/usr/lib/llvm-16/bin/wasm-ld \
+    /usr/bin/cargo build --locked --release --target wasm32-unknown-unknown \
+    -Zbuild-std=std,panic_abort --bin ndfscope --target-dir target/web
+
+site=target/web/site
+rm -rf "$site.tmp"
+mkdir -p "$site.tmp"
+wasm-bindgen --target web --no-typescript --out-dir "$site.tmp" \
+    target/web/wasm32-unknown-unknown/release/ndfscope.wasm
+cp web/index.html "$site.tmp/"
+rm -rf "$site"
+mv "$site.tmp" "$site"
+ls -l "$site"

@@ -1,0 +1,93 @@
+//! The web build's entry (scripts/web.sh, docs/web.md): the app in the page's canvas of
+//! id `ndfscope`, through eframe's web runner. What differs from the desktop stays behind
+//! `cfg(target_arch = "wasm32")` where it is, with its reason.
+
+use ndfscope_core::map::memory;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use wasm_bindgen::JsCast;
+
+/// Files read (picked or dropped) and held in memory, to be opened by the next frame.
+static OPENED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// The app's context, to wake it when a file has been read.
+static CTX: Mutex<Option<egui::Context>> = Mutex::new(None);
+
+/// The files read since the last call, oldest first.
+pub fn take_opened() -> Vec<PathBuf> {
+    std::mem::take(&mut *OPENED.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
+fn hold_and_open(path: PathBuf, bytes: Vec<u8>) {
+    memory::put(path.clone(), bytes);
+    OPENED.lock().unwrap_or_else(|e| e.into_inner()).push(path);
+    if let Some(c) = CTX.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+        c.request_repaint();
+    }
+}
+
+fn console_error(what: &str) {
+    web_sys::console::error_1(&format!("ndfscope: {what}").into());
+}
+
+/// A dropped file: its bytes read, held as `/dropped/NAME` and opened.
+pub fn receive(f: egui::DroppedFileHandle, ctx: egui::Context) {
+    *CTX.lock().unwrap_or_else(|e| e.into_inner()) = Some(ctx);
+    wasm_bindgen_futures::spawn_local(async move {
+        let path = PathBuf::from("/dropped").join(f.path());
+        match f.bytes_async().await {
+            Ok(b) => hold_and_open(path, b),
+            Err(e) => console_error(&format!("cannot read the dropped {}: {e}", path.display())),
+        }
+    });
+}
+
+/// File > Open: the browser's file picker; the chosen file is held as `/picked/NAME` and
+/// opened once read.
+pub fn pick_map() {
+    wasm_bindgen_futures::spawn_local(async {
+        let picked = rfd::AsyncFileDialog::new()
+            .add_filter("maps", &["png", "jpg", "jpeg", "tga", "exr"])
+            .pick_file()
+            .await;
+        if let Some(h) = picked {
+            let path = PathBuf::from("/picked").join(h.file_name());
+            hold_and_open(path, h.read().await);
+        }
+    });
+}
+
+/// The default map's bytes, held under its desktop path ([`super::settings::DEFAULT_MAP_FILE`]):
+/// a page has no file system.
+const DEFAULT_MAP: &[u8] = include_bytes!("../../assets/maps/adsk_bricks_10_normal_256.exr");
+
+/// Start the app in the page's canvas; a failure is written to the browser's console.
+pub fn start() {
+    ndfscope_core::map::memory::put(super::settings::DEFAULT_MAP_FILE, DEFAULT_MAP);
+    wasm_bindgen_futures::spawn_local(async {
+        let fail = |what: String| console_error(&what);
+        let Some(canvas) = web_sys::window()
+            .and_then(|w| w.document())
+            .and_then(|d| d.get_element_by_id("ndfscope"))
+            .and_then(|e| e.dyn_into::<web_sys::HtmlCanvasElement>().ok())
+        else {
+            return fail("the page has no canvas of id 'ndfscope'".into());
+        };
+        let options = eframe::WebOptions {
+            wgpu_options: super::panes::gpu::wgpu_options(),
+            ..Default::default()
+        };
+        let started = eframe::WebRunner::new()
+            .start(
+                canvas,
+                options,
+                Box::new(|cc| {
+                    *CTX.lock().unwrap_or_else(|e| e.into_inner()) = Some(cc.egui_ctx.clone());
+                    Ok(Box::new(super::NdfApp::from_creation(cc)))
+                }),
+            )
+            .await;
+        if let Err(e) = started {
+            fail(format!("cannot start: {e:?}"));
+        }
+    });
+}
