@@ -60,19 +60,40 @@ impl GpuPanes {
 /// Ask eframe for a device that the renderer can use (where the adapter offers it).
 pub fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
-    setup.device_descriptor = Arc::new(|adapter: &wgpu::Adapter| wgpu::DeviceDescriptor {
-        label: Some("ndfscope"),
-        required_features: (gpu::required_features() | gpu::timing_features()) & adapter.features(),
-        required_limits: wgpu::Limits {
-            max_texture_dimension_2d: adapter.limits().max_texture_dimension_2d.min(16384),
-            ..gpu::required_limits(adapter)
-        },
-        ..Default::default()
+    setup.device_descriptor = Arc::new(|adapter: &wgpu::Adapter| {
+        if !has_compute(adapter) {
+            // A browser's WebGL2: no compute, so no GPU panes (the CPU panes serve); the
+            // device asks only for what WebGL2 gives, for egui's own drawing.
+            return wgpu::DeviceDescriptor {
+                label: Some("ndfscope"),
+                required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+                    .using_resolution(adapter.limits()),
+                ..Default::default()
+            };
+        }
+        wgpu::DeviceDescriptor {
+            label: Some("ndfscope"),
+            required_features: (gpu::required_features() | gpu::timing_features())
+                & adapter.features(),
+            required_limits: wgpu::Limits {
+                max_texture_dimension_2d: adapter.limits().max_texture_dimension_2d.min(16384),
+                ..gpu::required_limits(adapter)
+            },
+            ..Default::default()
+        }
     });
     egui_wgpu::WgpuConfiguration {
         wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
         ..Default::default()
     }
+}
+
+/// The adapter runs compute shaders (every desktop one; not a browser's WebGL2).
+fn has_compute(adapter: &wgpu::Adapter) -> bool {
+    adapter
+        .get_downlevel_capabilities()
+        .flags
+        .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
 }
 
 pub fn pane_index(src: Source) -> usize {
@@ -89,7 +110,9 @@ impl GpuPanes {
     /// until they are ready the panes are drawn from the CPU renders.
     pub fn new(state: Option<&egui_wgpu::RenderState>) -> Option<GpuPanes> {
         let state = state?;
-        if !state.device.features().contains(gpu::required_features()) {
+        if !has_compute(&state.adapter)
+            || !state.device.features().contains(gpu::required_features())
+        {
             return None;
         }
         Some(GpuPanes {
