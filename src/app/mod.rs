@@ -19,15 +19,13 @@
 //! asks for but cannot do alone (open a map or a mesh, re-bake, save, select a texel).
 
 mod action;
-mod dialog;
 mod jobs;
 mod lessons;
 mod panels;
 mod panes;
+mod platform;
 mod settings;
 mod status;
-#[cfg(target_arch = "wasm32")]
-pub mod web;
 mod widgets;
 mod windows;
 mod work;
@@ -266,7 +264,7 @@ impl NdfApp {
     /// The native dialog for an image that goes with the map (its colour, roughness or
     /// heights); None, with a status line saying so, when none was chosen.
     fn pick_image(&mut self, what: &str) -> Option<PathBuf> {
-        let picked = dialog::pick("images", &["png", "jpg", "jpeg", "tga", "exr"]);
+        let picked = platform::dialog::pick("images", &["png", "jpg", "jpeg", "tga", "exr"]);
         if picked.is_none() {
             self.status.set(
                 format!("no {what} chosen (the file dialog needs a desktop portal)"),
@@ -352,9 +350,9 @@ impl NdfApp {
     pub fn open_dialog(&mut self) {
         // The web build: the browser's own picker; the file opens once it is read.
         #[cfg(target_arch = "wasm32")]
-        return web::pick_map();
+        return platform::web::pick_map();
         #[cfg(not(target_arch = "wasm32"))]
-        match dialog::pick("maps", &["png", "jpg", "jpeg", "tga", "exr"]) {
+        match platform::dialog::pick("maps", &["png", "jpg", "jpeg", "tga", "exr"]) {
             Some(p) => self.open_path(&p),
             None => self.status.set(
                 "no file chosen (without a desktop file dialog, drop a file on the window or \
@@ -914,9 +912,9 @@ impl NdfApp {
         {
             let files: Vec<_> = ui.input(|i| i.raw.dropped_files.clone());
             if let Some(f) = files.into_iter().next() {
-                web::receive(f, ui.ctx().clone());
+                platform::web::receive(f, ui.ctx().clone());
             }
-            if let Some(p) = web::take_opened().last() {
+            if let Some(p) = platform::web::take_opened().last() {
                 self.open_path(p);
             }
         }

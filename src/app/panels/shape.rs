@@ -239,7 +239,7 @@ const NOTES_IN_STATUS: usize = 2;
 
 /// The native dialog for a glTF file; without a desktop portal it returns None at once.
 pub fn pick_mesh() -> Option<PathBuf> {
-    crate::app::dialog::pick("glTF meshes", &MESH_EXTENSIONS)
+    crate::app::platform::dialog::pick("glTF meshes", &MESH_EXTENSIONS)
 }
 
 /// The status line when no glTF file was chosen.

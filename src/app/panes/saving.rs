@@ -15,7 +15,7 @@ const NOTHING: &str = "nothing to save yet";
 /// a time-stamped name in the working directory.
 pub fn target(given: Option<PathBuf>, ext: &str) -> PathBuf {
     given
-        .or_else(|| crate::app::dialog::save(&default_name(ext).display().to_string()))
+        .or_else(|| crate::app::platform::dialog::save(&default_name(ext).display().to_string()))
         .unwrap_or_else(|| default_name(ext))
 }
 

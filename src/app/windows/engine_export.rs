@@ -235,7 +235,7 @@ impl ExportDialog {
                         ui.add(egui::Slider::new(&mut self.roughness, 0.0..=1.0));
                     }
                     if ui.button("Map...").clicked()
-                        && let Some(p) = crate::app::dialog::pick(
+                        && let Some(p) = crate::app::platform::dialog::pick(
                             "images",
                             &["png", "jpg", "jpeg", "tga", "exr"],
                         )
@@ -275,8 +275,10 @@ impl ExportDialog {
                         .unwrap_or_else(|| "(not chosen)".into());
                     ui.label(shown);
                     if ui.button("Choose...").clicked()
-                        && let Some(p) =
-                            crate::app::dialog::save(&format!("export.{}", self.container.id()))
+                        && let Some(p) = crate::app::platform::dialog::save(&format!(
+                            "export.{}",
+                            self.container.id()
+                        ))
                     {
                         self.out = Some(p);
                     }

@@ -446,7 +446,7 @@ impl EnvState {
                 self.choice.spec = PARK.into();
             }
             if ui.button("Open…").clicked()
-                && let Some(p) = crate::app::dialog::pick("environments", &["exr", "hdr"])
+                && let Some(p) = crate::app::platform::dialog::pick("environments", &["exr", "hdr"])
             {
                 self.choice.spec = p.display().to_string();
             }

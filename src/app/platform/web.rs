@@ -56,13 +56,13 @@ pub fn pick_map() {
     });
 }
 
-/// The default map's bytes, held under its desktop path ([`super::settings::DEFAULT_MAP_FILE`]):
+/// The default map's bytes, held under its desktop path ([`crate::app::settings::DEFAULT_MAP_FILE`]):
 /// a page has no file system.
-const DEFAULT_MAP: &[u8] = include_bytes!("../../assets/maps/adsk_bricks_10_normal_256.exr");
+const DEFAULT_MAP: &[u8] = include_bytes!("../../../assets/maps/adsk_bricks_10_normal_256.exr");
 
 /// Start the app in the page's canvas; a failure is written to the browser's console.
 pub fn start() {
-    ndfscope_core::map::memory::put(super::settings::DEFAULT_MAP_FILE, DEFAULT_MAP);
+    ndfscope_core::map::memory::put(crate::app::settings::DEFAULT_MAP_FILE, DEFAULT_MAP);
     wasm_bindgen_futures::spawn_local(async {
         let fail = |what: String| console_error(&what);
         let Some(canvas) = web_sys::window()
@@ -73,7 +73,7 @@ pub fn start() {
             return fail("the page has no canvas of id 'ndfscope'".into());
         };
         let options = eframe::WebOptions {
-            wgpu_options: super::panes::gpu::wgpu_options(),
+            wgpu_options: crate::app::panes::gpu::wgpu_options(),
             ..Default::default()
         };
         let started = eframe::WebRunner::new()
@@ -82,7 +82,7 @@ pub fn start() {
                 options,
                 Box::new(|cc| {
                     *CTX.lock().unwrap_or_else(|e| e.into_inner()) = Some(cc.egui_ctx.clone());
-                    Ok(Box::new(super::NdfApp::from_creation(cc)))
+                    Ok(Box::new(crate::app::NdfApp::from_creation(cc)))
                 }),
             )
             .await;
