@@ -42,5 +42,5 @@ fn main() -> std::process::ExitCode {
 /// The web build: the app starts in the page's canvas (its id `ndfscope`).
 #[cfg(target_arch = "wasm32")]
 fn main() {
-    app::platform::web::start();
+    app::run_web();
 }

@@ -1144,6 +1144,12 @@ impl eframe::App for NdfApp {
 /// Launch the window. Err(one line) when there is no display or no window can be made.
 /// Open the app's window; `map` (a file or `builtin:NAME[@WxH]`) is opened instead of
 /// the last session's map, with the last session's load options.
+/// The web build: the app in the page's canvas (src/app/platform/web.rs).
+#[cfg(target_arch = "wasm32")]
+pub fn run_web() {
+    platform::web::start(|cc| Box::new(NdfApp::from_creation(cc)));
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 pub fn run(map: Option<String>) -> Result<(), String> {
     let has_display = ["DISPLAY", "WAYLAND_DISPLAY"]

@@ -60,10 +60,12 @@ pub fn pick_map() {
 /// a page has no file system.
 const DEFAULT_MAP: &[u8] = include_bytes!("../../../assets/maps/adsk_bricks_10_normal_256.exr");
 
-/// Start the app in the page's canvas; a failure is written to the browser's console.
-pub fn start() {
+/// Start the app (`make`, given eframe's creation context) in the page's canvas; a
+/// failure is written to the browser's console. `make` comes from app/mod.rs, so that
+/// this file does not name the app (tests/layout.rs: no circles among the app's files).
+pub fn start(make: fn(&eframe::CreationContext<'_>) -> Box<dyn eframe::App>) {
     ndfscope_core::map::memory::put(crate::app::settings::DEFAULT_MAP_FILE, DEFAULT_MAP);
-    wasm_bindgen_futures::spawn_local(async {
+    wasm_bindgen_futures::spawn_local(async move {
         let fail = |what: String| console_error(&what);
         let Some(canvas) = web_sys::window()
             .and_then(|w| w.document())
@@ -80,9 +82,9 @@ pub fn start() {
             .start(
                 canvas,
                 options,
-                Box::new(|cc| {
+                Box::new(move |cc| {
                     *CTX.lock().unwrap_or_else(|e| e.into_inner()) = Some(cc.egui_ctx.clone());
-                    Ok(Box::new(crate::app::NdfApp::from_creation(cc)))
+                    Ok(make(cc))
                 }),
             )
             .await;
