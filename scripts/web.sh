@@ -4,7 +4,7 @@
 #   python3 -m http.server --bind 127.0.0.1 --directory target/web/site 8080
 # Needs Debian's rustc-web, cargo-web, rust-web-src and lld-16 (Rust 1.96 with the
 # standard library's source, built for wasm32 here) and wasm-bindgen-cli at the lock's
-# wasm-bindgen version (cargo install wasm-bindgen-cli --version 0.2.130 --locked).
+# wasm-bindgen version (.ci/run installs them all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -16,23 +16,29 @@ for tool in /usr/bin/cargo /usr/lib/llvm-16/bin/wasm-ld; do
 done
 want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/[^0-9.]/, ""); print; exit }' Cargo.lock)
 if ! command -v wasm-bindgen > /dev/null || [ "$(wasm-bindgen --version | awk '{print $2}')" != "$want" ]; then
-    echo "web.sh: wasm-bindgen $want is missing (cargo install wasm-bindgen-cli --version $want --locked)" >&2
+    echo "web.sh: wasm-bindgen $want is missing (cargo install wasm-bindgen-cli --version $want --no-default-features)" >&2
     exit 1
 fi
 
 # Debian's toolchain (its std source builds for wasm32); RUSTC_BOOTSTRAP allows
 # -Zbuild-std on a stable compiler. Its own target directory: the desktop build's stays.
-PATH=/usr/bin:$PATH RUSTC_BOOTSTRAP=1 \
+# The profile `web` (Cargo.toml): the core's numerics optimised, the rest lightly. What
+# a cargo that runs this (cargo test, tests/web.rs) sets for its own toolchain is unset.
+env -u RUSTC -u RUSTDOC -u RUSTC_WRAPPER -u RUSTUP_TOOLCHAIN -u CARGO -u CARGO_TARGET_DIR \
+    PATH=/usr/bin:$PATH RUSTC_BOOTSTRAP=1 \
     CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_LINKER=/usr/lib/llvm-16/bin/wasm-ld \
-    /usr/bin/cargo build --locked --release --target wasm32-unknown-unknown \
+    /usr/bin/cargo build --locked --profile web --target wasm32-unknown-unknown \
     -Zbuild-std=std,panic_abort --bin ndfscope --target-dir target/web
 
 site=target/web/site
 rm -rf "$site.tmp"
 mkdir -p "$site.tmp"
-wasm-bindgen --target web --no-typescript --out-dir "$site.tmp" \
-    target/web/wasm32-unknown-unknown/release/ndfscope.wasm
+# Without the name section (function names for a debugger: a third of the file). wasm-opt
+# -Os (binaryen) was measured and does not pay: docs/web.md.
+wasm-bindgen --target web --no-typescript --remove-name-section --out-dir "$site.tmp" \
+    target/web/wasm32-unknown-unknown/web/ndfscope.wasm
 cp web/index.html "$site.tmp/"
 rm -rf "$site"
 mv "$site.tmp" "$site"
-ls -l "$site"
+wasm="$site/ndfscope_bg.wasm"
+echo "web.sh: the site is in $site; ndfscope_bg.wasm $(stat -c %s "$wasm") bytes, $(gzip -9 -c "$wasm" | wc -c) gzipped"

@@ -144,7 +144,13 @@ impl NdfApp {
             .storage
             .and_then(|s| eframe::get_value::<Settings>(s, eframe::APP_KEY))
             .unwrap_or_default();
+        #[cfg(target_arch = "wasm32")]
+        let (settings, note) = platform::web::restored(settings);
         let mut app = NdfApp::new(&cc.egui_ctx, settings);
+        #[cfg(target_arch = "wasm32")]
+        if note.is_some() {
+            app.start_note = note;
+        }
         app.gpu = panes::gpu::GpuPanes::new(cc.wgpu_render_state.as_ref());
         app
     }
@@ -1133,7 +1139,27 @@ fn map_summary(l: &jobs::compute::Loaded) -> String {
 impl eframe::App for NdfApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         self.status.times.cpu_ms = frame.info().cpu_usage.map(|s| s * 1000.0);
+        // The web build runs its jobs in the frame, within a time per frame.
+        #[cfg(target_arch = "wasm32")]
+        jobs::frame_begins();
         self.show(ui);
+        // The web build writes the windows it opens and closes to the page's console
+        // (docs/web.md; tests/web.rs reads it).
+        #[cfg(target_arch = "wasm32")]
+        {
+            let t = self.toggles();
+            platform::web::report_windows(&[
+                ("inspector", *t.inspector),
+                ("plot", *t.plot),
+                ("cost curve", *t.cost),
+                ("shadows", *t.shadows),
+                ("parallax", *t.parallax),
+                ("colour", *t.colour),
+                ("environment", *t.env),
+                ("shimmer", *t.shimmer),
+                ("help", *t.help),
+            ]);
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

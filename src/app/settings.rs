@@ -41,10 +41,15 @@ pub enum HeatKind {
 /// The map the app opens on first start: a real brick normal map shipped in the
 /// package's `assets/maps/` (256x256, so the first view stays responsive on a software
 /// GPU), found relative to the package's directory.
+#[cfg(not(target_arch = "wasm32"))]
 pub const DEFAULT_MAP_FILE: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/assets/maps/adsk_bricks_10_normal_256.exr"
 );
+/// The web build holds the same file in memory (src/app/platform/web.rs), under the
+/// path a user sees on the desktop: a page has no file system.
+#[cfg(target_arch = "wasm32")]
+pub const DEFAULT_MAP_FILE: &str = "assets/maps/adsk_bricks_10_normal_256.exr";
 
 /// The first map: [`DEFAULT_MAP_FILE`], or the default builtin when that file is missing
 /// (then with a note saying so).

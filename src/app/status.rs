@@ -88,6 +88,17 @@ impl Default for StatusBar {
 impl StatusBar {
     pub fn set(&mut self, text: impl Into<String>, error: bool) {
         let text = text.into();
+        // The web build also writes the status line to the page's console (an error as
+        // a warning: the page itself has not failed).
+        #[cfg(target_arch = "wasm32")]
+        {
+            let line = format!("ndfscope: {text}").into();
+            if error {
+                web_sys::console::warn_1(&line)
+            } else {
+                web_sys::console::info_1(&line)
+            }
+        }
         if error {
             self.modal = Some(text.clone());
         }

@@ -230,7 +230,9 @@ pub struct RenderRequest {
     /// Heatmap colour scale as a fraction of the ground truth's peak.
     pub heat_scale: f32,
     /// Texel-aligned view: each method pane's FLIP against the ground truth, both
-    /// tone-mapped at `exposure` as the panes show them.
+    /// tone-mapped at `exposure` as the panes show them. (Not read by the web build,
+    /// which has no FLIP: its C++ does not build for wasm32.)
+    #[cfg_attr(target_arch = "wasm32", allow(dead_code))]
     pub flip: bool,
     /// Perspective view: make the footprint-matched reference too (once the first
     /// pictures are drawn).

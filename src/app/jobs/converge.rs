@@ -38,7 +38,13 @@ use web_time::Instant;
 /// dev profile (the project's crates at opt-level 1), 256x192 pixels of the brick map at
 /// elevation 15: 2^21 samples took 0.45 to 0.63 s, so 2^20 keeps a batch (and the wait
 /// before a changed view restarts) near a quarter of a second.
+#[cfg(not(target_arch = "wasm32"))]
 pub const BATCH_SAMPLES: usize = 1 << 20;
+/// The web build runs a batch in the UI's frame, on one thread (jobs/mod.rs,
+/// `FRAME_JOBS`): a batch a quarter of the desktop's keeps the page responsive
+/// (docs/web.md has the frame interval it gives).
+#[cfg(target_arch = "wasm32")]
+pub const BATCH_SAMPLES: usize = 1 << 18;
 /// The reference is not called converged below this many samples per pixel (unless
 /// the cap is lower): its noise estimate must rest on a few batches.
 pub const MIN_SPP: usize = 64;

@@ -159,26 +159,74 @@ impl<Q: Send + 'static, R: Send + 'static> Drop for Worker<Q, R> {
 }
 
 /// The web build's worker: a browser page's wasm32 has no threads, so the latest request
-/// runs on the UI's thread when the UI polls for it (the frame waits for it).
+/// runs on the UI's thread when the UI polls for it. The jobs of one frame share
+/// [`FRAME_JOBS`]: once they have taken it, the rest wait for the next frame (which they
+/// ask for), so that the page stays responsive while a job's work comes in small pieces
+/// (one method's bake, one batch of the reference).
 #[cfg(target_arch = "wasm32")]
 pub struct Worker<Q: Send + 'static, R: Send + 'static> {
+    /// This worker among the page's (for [`FIRST_IN_LINE`]).
+    id: u64,
+    name: String,
     run: Box<dyn FnMut(Q, &Token) -> Option<R>>,
+    notify: Box<dyn Fn()>,
     request: Option<(u64, Q)>,
     latest: Arc<AtomicU64>,
     /// Generation of the request whose result has not come back yet (None = idle).
     pending: Option<u64>,
 }
 
+/// The web build: how long the jobs of one frame may run before the others wait for the
+/// next frame (a frame at about 30 fps, with the UI's own time).
+#[cfg(target_arch = "wasm32")]
+pub const FRAME_JOBS: std::time::Duration = std::time::Duration::from_millis(25);
+
+/// The web build: a job that runs this long is written to the page's console.
+#[cfg(target_arch = "wasm32")]
+const LONG_JOB: std::time::Duration = std::time::Duration::from_millis(500);
+
+#[cfg(target_arch = "wasm32")]
+thread_local! {
+    /// The time the jobs have run in this frame.
+    static JOBS_THIS_FRAME: std::cell::Cell<std::time::Duration> =
+        const { std::cell::Cell::new(std::time::Duration::ZERO) };
+    /// The frames so far.
+    static FRAME: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    /// A worker that had no time left in a frame, and the frame it was told so: it goes
+    /// first, and the others wait for it (a job that fills every frame, the reference,
+    /// must not starve the others). Forgotten after [`LINE_FRAMES`] frames, should that
+    /// worker no longer be polled.
+    static FIRST_IN_LINE: std::cell::Cell<Option<(u64, u64)>> = const { std::cell::Cell::new(None) };
+    static NEXT_ID: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+#[cfg(target_arch = "wasm32")]
+const LINE_FRAMES: u64 = 8;
+
+/// The web build: a new frame begins (its jobs have the whole of [`FRAME_JOBS`]).
+#[cfg(target_arch = "wasm32")]
+pub fn frame_begins() {
+    JOBS_THIS_FRAME.set(std::time::Duration::ZERO);
+    FRAME.set(FRAME.get() + 1);
+    if FIRST_IN_LINE.get().is_some_and(|(_, f)| FRAME.get() > f + LINE_FRAMES) {
+        FIRST_IN_LINE.set(None);
+    }
+}
+
 #[cfg(target_arch = "wasm32")]
 impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
-    /// As the desktop's; `notify` is not needed (the result comes back in `poll`).
+    /// As the desktop's; `notify` asks for the frame that runs a job this one had no time for.
     pub fn new(
-        _name: &str,
+        name: &str,
         run: impl FnMut(Q, &Token) -> Option<R> + Send + 'static,
-        _notify: impl Fn() + Send + 'static,
+        notify: impl Fn() + Send + 'static,
     ) -> Self {
+        NEXT_ID.set(NEXT_ID.get() + 1);
         Worker {
+            id: NEXT_ID.get(),
+            name: name.to_string(),
             run: Box::new(run),
+            notify: Box::new(notify),
             request: None,
             latest: Arc::new(AtomicU64::new(0)),
             pending: None,
@@ -190,16 +238,41 @@ impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
         let generation = self.latest.fetch_add(1, Ordering::Relaxed) + 1;
         self.pending = Some(generation);
         self.request = Some((generation, q));
+        (self.notify)();
     }
 
-    /// Runs the waiting request, if any, and returns its result.
+    /// Runs the waiting request, if any and if this frame's jobs have time left, and
+    /// returns its result.
     pub fn poll(&mut self) -> Option<R> {
+        if self.request.is_none() {
+            return None;
+        }
+        let line = FIRST_IN_LINE.get();
+        let behind = line.is_some_and(|(id, _)| id != self.id);
+        if JOBS_THIS_FRAME.get() >= FRAME_JOBS || behind {
+            if line.is_none() {
+                FIRST_IN_LINE.set(Some((self.id, FRAME.get())));
+            }
+            (self.notify)();
+            return None;
+        }
+        if line.is_some() {
+            FIRST_IN_LINE.set(None);
+        }
         let (generation, q) = self.request.take()?;
         let token = Token {
             generation,
             latest: self.latest.clone(),
         };
+        let t = web_time::Instant::now();
         let r = (self.run)(q, &token);
+        let took = t.elapsed();
+        JOBS_THIS_FRAME.set(JOBS_THIS_FRAME.get() + took);
+        // A job that holds the page for long says so (docs/web.md: what takes long).
+        if took >= LONG_JOB {
+            let line = format!("ndfscope: the {} job took {} ms", self.name, took.as_millis());
+            web_sys::console::info_1(&line.into());
+        }
         if Some(generation) == self.pending {
             self.pending = None;
         }

@@ -25,6 +25,42 @@ fn hold_and_open(path: PathBuf, bytes: Vec<u8>) {
     }
 }
 
+/// A page keeps no files between visits: restored settings whose map names a file that
+/// is not held (picked or dropped in an earlier visit) open the default map instead, with
+/// a note saying so for the status line.
+pub fn restored(mut s: crate::app::settings::Settings) -> (crate::app::settings::Settings, Option<String>) {
+    let gone: Vec<_> = s.map.input_files().into_iter().filter(|f| !memory::holds(f)).collect();
+    let Some(first) = gone.first() else {
+        return (s, None);
+    };
+    let note = format!(
+        "the browser keeps no files between visits: {} is not here, the default map is shown",
+        first.display()
+    );
+    s.map = crate::app::settings::default_map().0;
+    (s, Some(note))
+}
+
+/// The windows open at the last report.
+static OPEN_WINDOWS: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
+
+/// Writes each window that opened or closed since the last call to the page's console
+/// (`ndfscope: window NAME opened`), for whoever drives the page (tests/web.rs).
+pub fn report_windows(windows: &[(&'static str, bool)]) {
+    let mut was = OPEN_WINDOWS.lock().unwrap_or_else(|e| e.into_inner());
+    for &(name, open) in windows {
+        if open != was.contains(&name) {
+            let what = if open { "opened" } else { "closed" };
+            web_sys::console::info_1(&format!("ndfscope: window {name} {what}").into());
+            if open {
+                was.push(name);
+            } else {
+                was.retain(|n| *n != name);
+            }
+        }
+    }
+}
+
 fn console_error(what: &str) {
     web_sys::console::error_1(&format!("ndfscope: {what}").into());
 }
@@ -56,7 +92,7 @@ pub fn pick_map() {
     });
 }
 
-/// The default map's bytes, held under its desktop path ([`crate::app::settings::DEFAULT_MAP_FILE`]):
+/// The default map's bytes, held as [`crate::app::settings::DEFAULT_MAP_FILE`]:
 /// a page has no file system.
 const DEFAULT_MAP: &[u8] = include_bytes!("../../../assets/maps/adsk_bricks_10_normal_256.exr");
 
