@@ -4,20 +4,37 @@
 #   python3 -m http.server --bind 127.0.0.1 --directory target/web/site 8080
 # Needs Debian's rustc-web, cargo-web, rust-web-src and lld-16 (Rust 1.96 with the
 # standard library's source, built for wasm32 here) and wasm-bindgen-cli at the lock's
-# wasm-bindgen version (.ci/run installs them all).
+# wasm-bindgen version (.ci/run installs them all). Exits 3 when one is missing.
+#
+# One web build at a time: it holds target/web.lock (a second waits for the first and
+# then finds the site built), unless NDFSCOPE_WEB_LOCKED says the caller holds it (.ci/run
+# starts the build in the background under that lock).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-for tool in /usr/bin/cargo /usr/lib/llvm-16/bin/wasm-ld; do
+if [ -z "${NDFSCOPE_WEB_LOCKED:-}" ]; then
+    mkdir -p target
+    exec 9> target/web.lock
+    if ! flock -n 9; then
+        echo "web.sh: waiting for the web build already running" >&2
+        flock 9
+    fi
+fi
+
+if [ ! -f /usr/lib/rustlib/src/rust/library/std/Cargo.toml ]; then
+    echo "web.sh: the standard library's source is missing (apt-get install rust-web-src)" >&2
+    exit 3
+fi
+for tool in /usr/bin/cargo /usr/bin/rustc /usr/lib/llvm-16/bin/wasm-ld; do
     if [ ! -x "$tool" ]; then
         echo "web.sh: $tool is missing (apt-get install rustc-web cargo-web rust-web-src lld-16)" >&2
-        exit 1
+        exit 3
     fi
 done
 want=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/[^0-9.]/, ""); print; exit }' Cargo.lock)
 if ! command -v wasm-bindgen > /dev/null || [ "$(wasm-bindgen --version | awk '{print $2}')" != "$want" ]; then
     echo "web.sh: wasm-bindgen $want is missing (cargo install wasm-bindgen-cli --version $want --no-default-features)" >&2
-    exit 1
+    exit 3
 fi
 
 # Debian's toolchain (its std source builds for wasm32); RUSTC_BOOTSTRAP allows

@@ -29,17 +29,10 @@ fn root() -> &'static Path {
 
 /// Why the web toolchain is not all here, if it is not.
 fn missing_toolchain() -> Option<String> {
-    let files = [
-        ("/usr/bin/cargo", "cargo-web"),
-        ("/usr/bin/rustc", "rustc-web"),
-        ("/usr/lib/rustlib/src/rust/library/std/Cargo.toml", "rust-web-src"),
-        ("/usr/lib/llvm-16/bin/wasm-ld", "lld-16"),
-        ("/usr/bin/chromium", "chromium"),
-    ];
-    for (f, package) in files {
-        if !Path::new(f).exists() {
-            return Some(format!("{f} is missing (apt-get install {package})"));
-        }
+    // The build's own tools scripts/web.sh checks (its exit status 3), once it holds
+    // the build's lock: .ci/run installs wasm-bindgen-cli under that lock.
+    if !Path::new("/usr/bin/chromium").exists() {
+        return Some("/usr/bin/chromium is missing (apt-get install chromium)".into());
     }
     let has = |cmd: &str| {
         Command::new(cmd)
@@ -47,9 +40,6 @@ fn missing_toolchain() -> Option<String> {
             .output()
             .is_ok_and(|o| o.status.success())
     };
-    if !has("wasm-bindgen") {
-        return Some("wasm-bindgen is missing (cargo install wasm-bindgen-cli)".into());
-    }
     if !has("node") {
         return Some("node is missing (apt-get install nodejs npm)".into());
     }
@@ -57,7 +47,9 @@ fn missing_toolchain() -> Option<String> {
         .join("tests/js/node_modules/puppeteer-core/package.json")
         .exists()
     {
-        return Some("tests/js/node_modules/puppeteer-core is missing: npm ci --prefix tests/js".into());
+        return Some(
+            "tests/js/node_modules/puppeteer-core is missing: npm ci --prefix tests/js".into(),
+        );
     }
     None
 }
@@ -89,10 +81,16 @@ fn answer(mut stream: TcpStream, dir: &Path) {
         h.clear();
     }
     let path = line.split_whitespace().nth(1).unwrap_or("/");
-    let path = path.split('?').next().unwrap_or("/").trim_start_matches('/');
+    let path = path
+        .split('?')
+        .next()
+        .unwrap_or("/")
+        .trim_start_matches('/');
     let path = if path.is_empty() { "index.html" } else { path };
     let file = dir.join(path);
-    let body = (!path.contains("..")).then(|| std::fs::read(&file).ok()).flatten();
+    let body = (!path.contains(".."))
+        .then(|| std::fs::read(&file).ok())
+        .flatten();
     let kind = match file.extension().and_then(|e| e.to_str()) {
         Some("html") => "text/html",
         Some("js") => "text/javascript",
@@ -119,7 +117,9 @@ fn answer(mut stream: TcpStream, dir: &Path) {
 fn waves_png(path: &Path, n: u32, seed: u64) {
     let mut state = seed;
     let mut next = || {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (state >> 11) as f32 / (1u64 << 53) as f32
     };
     let tau = std::f32::consts::TAU;
@@ -163,22 +163,26 @@ fn the_run() -> Result<&'static Run, &'static NoRun> {
         if let Some(why) = missing_toolchain() {
             return Err(NoRun::Absent(why));
         }
-        make_run().map_err(NoRun::Failed)
+        make_run()
     })
     .as_ref()
 }
 
-fn make_run() -> Result<Run, String> {
+fn make_run() -> Result<Run, NoRun> {
+    let failed = NoRun::Failed;
     let build = Command::new("bash")
         .arg(root().join("scripts/web.sh"))
         .output()
-        .map_err(|e| format!("cannot run scripts/web.sh: {e}"))?;
+        .map_err(|e| failed(format!("cannot run scripts/web.sh: {e}")))?;
     let log = String::from_utf8_lossy(&build.stderr);
+    if build.status.code() == Some(3) {
+        return Err(NoRun::Absent(log.trim().to_string()));
+    }
     if !build.status.success() {
-        return Err(format!(
+        return Err(failed(format!(
             "scripts/web.sh failed: {}",
             &log[log.len().saturating_sub(4000)..]
-        ));
+        )));
     }
     eprintln!("{}", String::from_utf8_lossy(&build.stdout).trim());
     let site = root().join("target/web/site");
@@ -186,7 +190,7 @@ fn make_run() -> Result<Run, String> {
     let dir = run::tmp("web", "chromium");
     let drop_file = dir.join("bumps.png");
     waves_png(&drop_file, 64, 1);
-    let pick = dir.join("ridges.png");
+    let pick = dir.join("waves.png");
     waves_png(&pick, 96, 2);
     let out = Command::new("node")
         .arg(root().join("tests/js/web_check.mjs"))
@@ -194,18 +198,22 @@ fn make_run() -> Result<Run, String> {
         .arg(&drop_file)
         .arg(&pick)
         .output()
-        .map_err(|e| format!("cannot run node: {e}"))?;
+        .map_err(|e| failed(format!("cannot run node: {e}")))?;
     if !out.status.success() {
-        return Err(format!(
+        return Err(failed(format!(
             "tests/js/web_check.mjs failed: {}",
             String::from_utf8_lossy(&out.stderr)
-        ));
+        )));
     }
     let text = std::fs::read_to_string(dir.join("report.json"))
-        .map_err(|e| format!("the page's report: {e}"))?;
-    let report: Value = serde_json::from_str(&text).map_err(|e| format!("the report: {e}"))?;
+        .map_err(|e| failed(format!("the page's report: {e}")))?;
+    let report: Value =
+        serde_json::from_str(&text).map_err(|e| failed(format!("the report: {e}")))?;
     if let Some(e) = report.get("driverError") {
-        return Err(format!("driving the page failed: {e} (shots in {})", dir.display()));
+        return Err(failed(format!(
+            "driving the page failed: {e} (shots in {})",
+            dir.display()
+        )));
     }
     eprintln!("site served at {url}; screenshots in {}", dir.display());
     Ok(Run { report, dir })
@@ -251,7 +259,12 @@ fn textured_blocks(img: &image::DynamicImage, x0: u32, y0: u32, x1: u32, y1: u32
 fn pane_cells() -> [(u32, u32, u32, u32); 4] {
     let (x0, x1, y0, y1) = (300, 1280, 60, 780);
     let (xm, ym) = ((x0 + x1) / 2, (y0 + y1) / 2);
-    [(x0, y0, xm, ym), (xm, y0, x1, ym), (x0, ym, xm, y1), (xm, ym, x1, y1)]
+    [
+        (x0, y0, xm, ym),
+        (xm, y0, x1, ym),
+        (x0, ym, xm, y1),
+        (xm, ym, x1, y1),
+    ]
 }
 
 /// The fewest picture blocks in a cell of the pane area.
@@ -297,12 +310,19 @@ fn the_panes_are_drawn_within_10_s_of_the_load_event() {
     eprintln!("seconds after the load event, fewest picture blocks in a pane's cell: {drawn:?}");
     let first = drawn.iter().find(|(_, b)| *b >= PANE_BLOCKS);
     let (t, _) = first.unwrap_or_else(|| {
-        panic!("no screenshot within 10 s shows four drawn panes (see {})", r.dir.display())
+        panic!(
+            "no screenshot within 10 s shows four drawn panes (see {})",
+            r.dir.display()
+        )
     });
     assert!(*t <= 10.5, "the panes first drawn at {t} s");
     // The criterion tells the UI from pictures: the side panel holds none.
     let last = open(shots.last().unwrap()["path"].as_str().unwrap());
-    assert_eq!(textured_blocks(&last, 0, 50, 290, 770), 0, "the side panel looks like a picture");
+    assert_eq!(
+        textured_blocks(&last, 0, 50, 290, 770),
+        0,
+        "the side panel looks like a picture"
+    );
     // Still drawn at the end (not a flash of a first frame).
     assert!(drawn.last().unwrap().1 >= PANE_BLOCKS);
     let frames: Vec<f64> = r.report["frames"]
@@ -333,7 +353,8 @@ fn the_console_holds_no_error() {
         .iter()
         .filter(|m| {
             m["type"] == "error"
-                || (m["type"] == "warn" && m["text"].as_str().unwrap_or("").starts_with("ndfscope:"))
+                || (m["type"] == "warn"
+                    && m["text"].as_str().unwrap_or("").starts_with("ndfscope:"))
         })
         .collect();
     assert!(errors.is_empty(), "the console's errors: {errors:?}");
@@ -347,7 +368,11 @@ fn the_console_holds_no_error() {
             .as_str()
             .is_some_and(|t| t.contains("adsk_bricks_10_normal_256.exr"))
     });
-    assert!(said, "the console never named the default map: {:?}", r.report["console"]);
+    assert!(
+        said,
+        "the console never named the default map: {:?}",
+        r.report["console"]
+    );
 }
 
 #[test]
@@ -356,18 +381,27 @@ fn a_click_on_a_pane_opens_the_inspector() {
     let s = step(r, "click a pane");
     assert!(s["error"].is_null(), "{s}");
     assert!(
-        s["seen"].as_str().is_some_and(|t| t.contains("window inspector opened")),
+        s["seen"]
+            .as_str()
+            .is_some_and(|t| t.contains("window inspector opened")),
         "the console did not say the inspector opened: {s}"
     );
     // And it is there to see: the right of the window changed from the last first-view
     // shot (the inspector docks on the right).
-    let before = open(r.report["shots"].as_array().unwrap().last().unwrap()["path"].as_str().unwrap());
+    let before = open(
+        r.report["shots"].as_array().unwrap().last().unwrap()["path"]
+            .as_str()
+            .unwrap(),
+    );
     let after = open(s["shot"].as_str().unwrap());
     let changed = (980..1280)
         .flat_map(|x| (100..700).map(move |y| (x, y)))
         .filter(|&(x, y)| before.get_pixel(x, y) != after.get_pixel(x, y))
         .count();
-    assert!(changed > 300 * 600 / 4, "only {changed} pixels changed where the inspector opens");
+    assert!(
+        changed > 300 * 600 / 4,
+        "only {changed} pixels changed where the inspector opens"
+    );
 }
 
 #[test]
@@ -379,7 +413,11 @@ fn every_window_opens_and_closes_from_its_shortcut() {
         let Some(window) = name.strip_prefix("open ").or(name.strip_prefix("close ")) else {
             continue;
         };
-        let verb = if name.starts_with("open") { "opened" } else { "closed" };
+        let verb = if name.starts_with("open") {
+            "opened"
+        } else {
+            "closed"
+        };
         assert!(s["error"].is_null(), "{s}");
         assert!(
             s["seen"]
@@ -389,7 +427,10 @@ fn every_window_opens_and_closes_from_its_shortcut() {
         );
         opened += (verb == "opened") as usize;
     }
-    assert_eq!(opened, 8, "plot, cost curve, shadows, parallax, colour, environment, shimmer, help");
+    assert_eq!(
+        opened, 8,
+        "plot, cost curve, shadows, parallax, colour, environment, shimmer, help"
+    );
 }
 
 /// The step's console line names `file` as the map shown (the status line's summary,
@@ -405,7 +446,9 @@ fn opened(r: &Run, step_name: &str, file: &str) {
         .unwrap_or_else(|| panic!("no step {step_name}"));
     let s = &steps(r)[i];
     assert!(s["error"].is_null(), "{s}");
-    let seen = s["seen"].as_str().unwrap_or_else(|| panic!("the console never named {file}: {s}"));
+    let seen = s["seen"]
+        .as_str()
+        .unwrap_or_else(|| panic!("the console never named {file}: {s}"));
     assert!(
         seen.contains(file) && seen.contains("texels") && !seen.contains("cannot"),
         "{seen}"
@@ -435,7 +478,7 @@ fn a_file_dropped_on_the_page_opens() {
 #[test]
 fn the_file_picker_opens_the_chosen_map() {
     let r = run_or_skip!();
-    opened(r, "pick ridges.png", "ridges.png");
+    opened(r, "pick waves.png", "waves.png");
 }
 
 #[test]
@@ -446,7 +489,7 @@ fn the_settings_are_kept_in_local_storage() {
         .unwrap_or_else(|| panic!("no settings in local storage: {}", r.report["storage"]));
     // Saved when the canvas lost focus, after the picked map was shown: it names it.
     assert!(
-        stored.contains("/picked/ridges.png"),
+        stored.contains("/picked/waves.png"),
         "the stored settings do not name the last map: {stored}"
     );
 }

@@ -270,6 +270,19 @@ impl NdfApp {
     /// The native dialog for an image that goes with the map (its colour, roughness or
     /// heights); None, with a status line saying so, when none was chosen.
     fn pick_image(&mut self, what: &str) -> Option<PathBuf> {
+        // The web build: the browser's picker; the file comes back in a later frame
+        // (handle_drops).
+        #[cfg(target_arch = "wasm32")]
+        {
+            let kind = match what {
+                "colour map" => platform::web::Pick::Colour,
+                "roughness map" => platform::web::Pick::Roughness,
+                _ => platform::web::Pick::Height,
+            };
+            platform::web::pick(kind);
+            return None;
+        }
+        #[allow(unreachable_code)]
         let picked = platform::dialog::pick("images", &["png", "jpg", "jpeg", "tga", "exr"]);
         if picked.is_none() {
             self.status.set(
@@ -356,7 +369,7 @@ impl NdfApp {
     pub fn open_dialog(&mut self) {
         // The web build: the browser's own picker; the file opens once it is read.
         #[cfg(target_arch = "wasm32")]
-        return platform::web::pick_map();
+        return platform::web::pick(platform::web::Pick::Map);
         #[cfg(not(target_arch = "wasm32"))]
         match platform::dialog::pick("maps", &["png", "jpg", "jpeg", "tga", "exr"]) {
             Some(p) => self.open_path(&p),
@@ -370,6 +383,9 @@ impl NdfApp {
 
     /// View > Shape > Mesh (glTF)…: the native dialog for a glTF file.
     pub fn open_mesh_dialog(&mut self) {
+        #[cfg(target_arch = "wasm32")]
+        return self.status.set(platform::web::NO_MESHES, false);
+        #[allow(unreachable_code)]
         match panels::shape::pick_mesh() {
             Some(p) => self.open_mesh_path(&p),
             None => self.status.set(panels::shape::NO_MESH_CHOSEN, false),
@@ -920,8 +936,20 @@ impl NdfApp {
             if let Some(f) = files.into_iter().next() {
                 platform::web::receive(f, ui.ctx().clone());
             }
-            if let Some(p) = platform::web::take_opened().last() {
+            use platform::web::{Pick, take_opened};
+            if let Some(p) = take_opened(Pick::Map).last() {
                 self.open_path(p);
+            }
+            if let Some(p) = take_opened(Pick::Colour).pop() {
+                self.settings.map.color = Some(p);
+                self.reload();
+            }
+            if let Some(p) = take_opened(Pick::Roughness).pop() {
+                self.settings.map.roughness = Some(p);
+                self.reload();
+            }
+            if let Some(p) = take_opened(Pick::Height).last() {
+                self.open_height_path(p);
             }
         }
         #[cfg(not(target_arch = "wasm32"))]
@@ -1173,7 +1201,19 @@ impl eframe::App for NdfApp {
 /// The web build: the app in the page's canvas (src/app/platform/web.rs).
 #[cfg(target_arch = "wasm32")]
 pub fn run_web() {
-    platform::web::start(|cc| Box::new(NdfApp::from_creation(cc)));
+    platform::web::start(
+        |cc| Box::new(NdfApp::from_creation(cc)),
+        &[
+            (
+                settings::DEFAULT_MAP_FILE,
+                include_bytes!("../../assets/maps/adsk_bricks_10_normal_256.exr"),
+            ),
+            (
+                windows::environment::PARK,
+                include_bytes!("../../assets/env/rooitou_park.exr"),
+            ),
+        ],
+    );
 }
 
 #[cfg(not(target_arch = "wasm32"))]

@@ -208,7 +208,10 @@ const LINE_FRAMES: u64 = 8;
 pub fn frame_begins() {
     JOBS_THIS_FRAME.set(std::time::Duration::ZERO);
     FRAME.set(FRAME.get() + 1);
-    if FIRST_IN_LINE.get().is_some_and(|(_, f)| FRAME.get() > f + LINE_FRAMES) {
+    if FIRST_IN_LINE
+        .get()
+        .is_some_and(|(_, f)| FRAME.get() > f + LINE_FRAMES)
+    {
         FIRST_IN_LINE.set(None);
     }
 }
@@ -270,7 +273,11 @@ impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
         JOBS_THIS_FRAME.set(JOBS_THIS_FRAME.get() + took);
         // A job that holds the page for long says so (docs/web.md: what takes long).
         if took >= LONG_JOB {
-            let line = format!("ndfscope: the {} job took {} ms", self.name, took.as_millis());
+            let line = format!(
+                "ndfscope: the {} job took {} ms",
+                self.name,
+                took.as_millis()
+            );
             web_sys::console::info_1(&line.into());
         }
         if Some(generation) == self.pending {

@@ -137,6 +137,16 @@ impl GpuPanes {
         self.started = true;
         let (tx, rx) = std::sync::mpsc::channel();
         let (device, format) = (self.state.device.clone(), self.state.target_format);
+        // The web build has no threads: the pipelines are built in this frame.
+        #[cfg(target_arch = "wasm32")]
+        {
+            let r = crate::app::jobs::guarded("gpu", || GpuRenderer::new(&device, format));
+            let _ = tx.send(r);
+            wake();
+            self.building = Some(rx);
+            return;
+        }
+        #[allow(unreachable_code)]
         let spawned = std::thread::Builder::new()
             .name("gpu-pipelines".into())
             .spawn(move || {

@@ -13,12 +13,20 @@ const NOTHING: &str = "nothing to save yet";
 
 /// Where to save: the path given, else one picked in the save dialog, else (no dialog)
 /// a time-stamped name in the working directory.
-pub fn target(given: Option<PathBuf>, ext: &str) -> PathBuf {
-    given
+#[cfg(not(target_arch = "wasm32"))]
+fn target(given: Option<PathBuf>, ext: &str) -> Result<PathBuf, String> {
+    Ok(given
         .or_else(|| crate::app::platform::dialog::save(&default_name(ext).display().to_string()))
-        .unwrap_or_else(|| default_name(ext))
+        .unwrap_or_else(|| default_name(ext)))
 }
 
+/// The web build writes no files (a page has no file system).
+#[cfg(target_arch = "wasm32")]
+fn target(_given: Option<PathBuf>, _ext: &str) -> Result<PathBuf, String> {
+    Err(crate::app::platform::web::NO_WRITES.into())
+}
+
+#[cfg(not(target_arch = "wasm32"))]
 fn default_name(ext: &str) -> PathBuf {
     let t = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
@@ -63,7 +71,7 @@ pub fn save_png(
     path: Option<PathBuf>,
 ) -> Result<PathBuf, String> {
     let (rgb, w, h) = r.and_then(|r| composite(r, heat)).ok_or(NOTHING)?;
-    let out = target(path, "png");
+    let out = target(path, "png")?;
     write(&out, inputs, |o| export::write_png_rgb8(o, w, h, &rgb))
 }
 
@@ -89,7 +97,7 @@ pub fn save_exr(
     if layers.is_empty() {
         return Err(NOTHING.into());
     }
-    let out = target(path, "exr");
+    let out = target(path, "exr")?;
     write(&out, inputs, |o| export::write_exr_layers(o, &layers))
 }
 

@@ -7,29 +7,97 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 use wasm_bindgen::JsCast;
 
+/// What a file read in the page is for: the file picker is asked by one of the app's
+/// buttons, and its answer comes back frames later.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Pick {
+    Map,
+    Colour,
+    Roughness,
+    Height,
+    Environment,
+}
+
 /// Files read (picked or dropped) and held in memory, to be opened by the next frame.
-static OPENED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+static OPENED: Mutex<Vec<(Pick, PathBuf)>> = Mutex::new(Vec::new());
 /// The app's context, to wake it when a file has been read.
 static CTX: Mutex<Option<egui::Context>> = Mutex::new(None);
 
-/// The files read since the last call, oldest first.
-pub fn take_opened() -> Vec<PathBuf> {
-    std::mem::take(&mut *OPENED.lock().unwrap_or_else(|e| e.into_inner()))
+/// The files read for `kind` since the last call, oldest first.
+pub fn take_opened(kind: Pick) -> Vec<PathBuf> {
+    let mut all = OPENED.lock().unwrap_or_else(|e| e.into_inner());
+    let (these, rest): (Vec<_>, Vec<_>) = all.drain(..).partition(|(k, _)| *k == kind);
+    *all = rest;
+    these.into_iter().map(|(_, p)| p).collect()
 }
 
-fn hold_and_open(path: PathBuf, bytes: Vec<u8>) {
+fn hold_and_open(kind: Pick, path: PathBuf, bytes: Vec<u8>) {
     memory::put(path.clone(), bytes);
-    OPENED.lock().unwrap_or_else(|e| e.into_inner()).push(path);
+    OPENED
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push((kind, path));
     if let Some(c) = CTX.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
         c.request_repaint();
     }
 }
 
+fn console_error(what: &str) {
+    web_sys::console::error_1(&format!("ndfscope: {what}").into());
+}
+
+/// A dropped file: its bytes read, held as `/dropped/NAME` and opened as the map.
+pub fn receive(f: egui::DroppedFileHandle, ctx: egui::Context) {
+    *CTX.lock().unwrap_or_else(|e| e.into_inner()) = Some(ctx);
+    wasm_bindgen_futures::spawn_local(async move {
+        let path = PathBuf::from("/dropped").join(f.path());
+        match f.bytes_async().await {
+            Ok(b) => hold_and_open(Pick::Map, path, b),
+            Err(e) => console_error(&format!("cannot read the dropped {}: {e}", path.display())),
+        }
+    });
+}
+
+/// The browser's file picker for `kind`; the chosen file is held as `/picked/NAME` and
+/// handed to whoever takes `kind` ([`take_opened`]) once read.
+pub fn pick(kind: Pick) {
+    let (what, extensions): (&str, &[&str]) = match kind {
+        Pick::Environment => ("environments", &["exr", "hdr"]),
+        _ => ("images", &["png", "jpg", "jpeg", "tga", "exr"]),
+    };
+    wasm_bindgen_futures::spawn_local(async move {
+        let picked = rfd::AsyncFileDialog::new()
+            .add_filter(what, extensions)
+            .pick_file()
+            .await;
+        if let Some(h) = picked {
+            let path = PathBuf::from("/picked").join(h.file_name());
+            hold_and_open(kind, path, h.read().await);
+        }
+    });
+}
+
+/// What the web build says where the desktop writes a file: a page has no file system.
+pub const NO_WRITES: &str =
+    "saving needs the desktop app: a web page cannot write files (docs/web.md)";
+
+/// What the web build says for a glTF mesh: a .gltf names its buffers and textures as
+/// files beside it, which a page cannot read.
+pub const NO_MESHES: &str = "glTF meshes need the desktop app: a web page cannot read the files a .gltf names \
+     (the sphere, cylinder and torus are here)";
+
 /// A page keeps no files between visits: restored settings whose map names a file that
 /// is not held (picked or dropped in an earlier visit) open the default map instead, with
 /// a note saying so for the status line.
-pub fn restored(mut s: crate::app::settings::Settings) -> (crate::app::settings::Settings, Option<String>) {
-    let gone: Vec<_> = s.map.input_files().into_iter().filter(|f| !memory::holds(f)).collect();
+pub fn restored(
+    mut s: crate::app::settings::Settings,
+) -> (crate::app::settings::Settings, Option<String>) {
+    let gone: Vec<_> = s
+        .map
+        .input_files()
+        .into_iter()
+        .filter(|f| !memory::holds(f))
+        .collect();
     let Some(first) = gone.first() else {
         return (s, None);
     };
@@ -61,46 +129,18 @@ pub fn report_windows(windows: &[(&'static str, bool)]) {
     }
 }
 
-fn console_error(what: &str) {
-    web_sys::console::error_1(&format!("ndfscope: {what}").into());
-}
-
-/// A dropped file: its bytes read, held as `/dropped/NAME` and opened.
-pub fn receive(f: egui::DroppedFileHandle, ctx: egui::Context) {
-    *CTX.lock().unwrap_or_else(|e| e.into_inner()) = Some(ctx);
-    wasm_bindgen_futures::spawn_local(async move {
-        let path = PathBuf::from("/dropped").join(f.path());
-        match f.bytes_async().await {
-            Ok(b) => hold_and_open(path, b),
-            Err(e) => console_error(&format!("cannot read the dropped {}: {e}", path.display())),
-        }
-    });
-}
-
-/// File > Open: the browser's file picker; the chosen file is held as `/picked/NAME` and
-/// opened once read.
-pub fn pick_map() {
-    wasm_bindgen_futures::spawn_local(async {
-        let picked = rfd::AsyncFileDialog::new()
-            .add_filter("maps", &["png", "jpg", "jpeg", "tga", "exr"])
-            .pick_file()
-            .await;
-        if let Some(h) = picked {
-            let path = PathBuf::from("/picked").join(h.file_name());
-            hold_and_open(path, h.read().await);
-        }
-    });
-}
-
-/// The default map's bytes, held as [`crate::app::settings::DEFAULT_MAP_FILE`]:
-/// a page has no file system.
-const DEFAULT_MAP: &[u8] = include_bytes!("../../../assets/maps/adsk_bricks_10_normal_256.exr");
-
 /// Start the app (`make`, given eframe's creation context) in the page's canvas; a
 /// failure is written to the browser's console. `make` comes from app/mod.rs, so that
 /// this file does not name the app (tests/layout.rs: no circles among the app's files).
-pub fn start(make: fn(&eframe::CreationContext<'_>) -> Box<dyn eframe::App>) {
-    ndfscope_core::map::memory::put(crate::app::settings::DEFAULT_MAP_FILE, DEFAULT_MAP);
+/// `held`: the shipped files the app opens by path (a page has no file system), held in
+/// memory under those paths.
+pub fn start(
+    make: fn(&eframe::CreationContext<'_>) -> Box<dyn eframe::App>,
+    held: &[(&str, &'static [u8])],
+) {
+    for &(path, bytes) in held {
+        memory::put(path, bytes);
+    }
     wasm_bindgen_futures::spawn_local(async move {
         let fail = |what: String| console_error(&what);
         let Some(canvas) = web_sys::window()

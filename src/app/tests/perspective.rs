@@ -107,7 +107,13 @@ fn the_reference_grows_while_the_view_rests_and_restarts_when_it_changes() {
     for w in seen.windows(2) {
         assert!(w[1].0 > w[0].0 && w[1].1 < w[0].1, "{seen:?}");
     }
-    assert!(h.state().work.converging());
+    // Still refining, unless the batches reached the target first (on a loaded machine
+    // the UI sees fewer of them: CI once failed here while another build ran).
+    let done = h.state().work.shown.as_ref().is_some_and(|sh| {
+        let s = &h.state().settings;
+        sh.accum.done(s.reference_target, s.reference_cap)
+    });
+    assert!(h.state().work.converging() || done, "{seen:?}");
     h.state_mut().settings.camera.elevation_deg = 25.0;
     let changed = Instant::now();
     let key = {

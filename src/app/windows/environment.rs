@@ -27,7 +27,11 @@ use ndfscope_core::render::{ground_truth_env_texel_aligned, method_env_texel_ali
 use std::sync::Arc;
 
 /// The shipped environment (Poly Haven's Rooitou Park, CC0; assets/env/SOURCES.md).
+#[cfg(not(target_arch = "wasm32"))]
 pub const PARK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/env/rooitou_park.exr");
+/// The web build holds the same file in memory (src/app/platform/web.rs).
+#[cfg(target_arch = "wasm32")]
+pub const PARK: &str = "assets/env/rooitou_park.exr";
 
 /// The resolutions offered for the truth's quadrature (the larger ones take minutes to
 /// hours: the window asks before they start).
@@ -445,6 +449,18 @@ impl EnvState {
             if ui.button("park (assets/env)").clicked() {
                 self.choice.spec = PARK.into();
             }
+            // The web build: the browser's picker, its file back in a later frame.
+            #[cfg(target_arch = "wasm32")]
+            {
+                use crate::app::platform::web::{Pick, pick, take_opened};
+                if ui.button("Open…").clicked() {
+                    pick(Pick::Environment);
+                }
+                if let Some(p) = take_opened(Pick::Environment).pop() {
+                    self.choice.spec = p.display().to_string();
+                }
+            }
+            #[cfg(not(target_arch = "wasm32"))]
             if ui.button("Open…").clicked()
                 && let Some(p) = crate::app::platform::dialog::pick("environments", &["exr", "hdr"])
             {
