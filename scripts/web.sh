@@ -9,8 +9,25 @@
 # One web build at a time: it holds target/web.lock (a second waits for the first and
 # then finds the site built), unless NDFSCOPE_WEB_LOCKED says the caller holds it (.ci/run
 # starts the build in the background under that lock).
+#
+#   scripts/web.sh [--profile web|web-check]
+# `web` (the default) is the site to serve, in target/web/site; `web-check` the same code
+# built faster, less optimised, for the browser test, in target/web/site-web-check
+# (Cargo.toml, docs/web.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+
+profile=web
+if [ "${1:-}" = "--profile" ] && [ -n "${2:-}" ]; then
+    profile=$2
+elif [ -n "${1:-}" ]; then
+    echo "web.sh: usage: scripts/web.sh [--profile web|web-check]" >&2
+    exit 2
+fi
+case "$profile" in
+    web | web-check) ;;
+    *) echo "web.sh: no profile $profile (web or web-check)" >&2; exit 2 ;;
+esac
 
 if [ -z "${NDFSCOPE_WEB_LOCKED:-}" ]; then
     mkdir -p target
@@ -44,18 +61,19 @@ fi
 env -u RUSTC -u RUSTDOC -u RUSTC_WRAPPER -u RUSTUP_TOOLCHAIN -u CARGO -u CARGO_TARGET_DIR \
     PATH=/usr/bin:$PATH RUSTC_BOOTSTRAP=1 \
     CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_LINKER=/usr/lib/llvm-16/bin/wasm-ld \
-    /usr/bin/cargo build --locked --profile web --target wasm32-unknown-unknown \
+    /usr/bin/cargo build --locked --profile "$profile" --target wasm32-unknown-unknown \
     -Zbuild-std=std,panic_abort --bin ndfscope --target-dir target/web
 
 site=target/web/site
+if [ "$profile" != web ]; then site=target/web/site-$profile; fi
 rm -rf "$site.tmp"
 mkdir -p "$site.tmp"
 # Without the name section (function names for a debugger: a third of the file). wasm-opt
 # -Os (binaryen) was measured and does not pay: docs/web.md.
 wasm-bindgen --target web --no-typescript --remove-name-section --out-dir "$site.tmp" \
-    target/web/wasm32-unknown-unknown/web/ndfscope.wasm
+    "target/web/wasm32-unknown-unknown/$profile/ndfscope.wasm"
 cp web/index.html "$site.tmp/"
 rm -rf "$site"
 mv "$site.tmp" "$site"
 wasm="$site/ndfscope_bg.wasm"
-echo "web.sh: the site is in $site; ndfscope_bg.wasm $(stat -c %s "$wasm") bytes, $(gzip -9 -c "$wasm" | wc -c) gzipped"
+echo "web.sh: the site ($profile) is in $site; ndfscope_bg.wasm $(stat -c %s "$wasm") bytes, $(gzip -9 -c "$wasm" | wc -c) gzipped"

@@ -2,9 +2,10 @@
 //! small server here serves it on 127.0.0.1, and headless Chromium, driven through the
 //! DevTools protocol by tests/js/web_check.mjs (puppeteer-core), loads it at 1280x800:
 //! screenshots every half second for 10 s after the load event, a click on a pane, every
-//! window's shortcut, a file dropped on the canvas, a file chosen in the picker, and the
-//! page's local storage. The tests below judge that one run (made once, by whichever test
-//! comes first): what the page showed, as pixels, and what its console said.
+//! window's shortcut, the first lesson, a file dropped on the canvas, a file chosen in
+//! the picker, and the page's local storage. The tests below judge that one run (made
+//! once, by whichever test comes first): what the page showed, as pixels, and what its
+//! console said.
 //!
 //! Skipped, never passed, only where the web toolchain is absent (Debian's rustc-web,
 //! cargo-web, rust-web-src and lld-16, wasm-bindgen-cli, chromium, node with
@@ -168,10 +169,19 @@ fn the_run() -> Result<&'static Run, &'static NoRun> {
     .as_ref()
 }
 
+/// The build the test drives: `web-check` (the same code as the site to serve, less
+/// optimised: it builds in about half the time, which keeps CI within its time), or the
+/// profile `NDFSCOPE_WEB_PROFILE` names (`web`, the site to serve).
+fn profile() -> String {
+    std::env::var("NDFSCOPE_WEB_PROFILE").unwrap_or_else(|_| "web-check".into())
+}
+
 fn make_run() -> Result<Run, NoRun> {
     let failed = NoRun::Failed;
+    let profile = profile();
     let build = Command::new("bash")
         .arg(root().join("scripts/web.sh"))
+        .args(["--profile", &profile])
         .output()
         .map_err(|e| failed(format!("cannot run scripts/web.sh: {e}")))?;
     let log = String::from_utf8_lossy(&build.stderr);
@@ -185,7 +195,10 @@ fn make_run() -> Result<Run, NoRun> {
         )));
     }
     eprintln!("{}", String::from_utf8_lossy(&build.stdout).trim());
-    let site = root().join("target/web/site");
+    let site = root().join(match profile.as_str() {
+        "web" => "target/web/site".to_string(),
+        p => format!("target/web/site-{p}"),
+    });
     let url = serve(site.clone());
     let dir = run::tmp("web", "chromium");
     let drop_file = dir.join("bumps.png");
@@ -491,5 +504,18 @@ fn the_settings_are_kept_in_local_storage() {
     assert!(
         stored.contains("/picked/waves.png"),
         "the stored settings do not name the last map: {stored}"
+    );
+}
+
+#[test]
+fn the_first_lesson_opens_from_the_menu() {
+    let r = run_or_skip!();
+    let s = step(r, "lesson 1 from the menu");
+    assert!(s["error"].is_null(), "{s}");
+    assert!(
+        s["seen"]
+            .as_str()
+            .is_some_and(|t| t.contains("lesson step 1 of")),
+        "the console did not say the first lesson step is shown: {s}"
     );
 }

@@ -1187,6 +1187,8 @@ impl eframe::App for NdfApp {
                 ("shimmer", *t.shimmer),
                 ("help", *t.help),
             ]);
+            let titles: Vec<&str> = lessons::STEPS.iter().map(|s| s.title).collect();
+            platform::web::report_lesson(self.lessons.step, &titles);
         }
     }
 

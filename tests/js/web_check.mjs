@@ -77,15 +77,17 @@ try {
   // A click on the first pane opens the inspector on the texel under it.
   const [px, py] = (process.env.PANE_CLICK || '580,400').split(',').map(Number);
   await step('click a pane', () => page.mouse.click(px, py), /window inspector opened/);
-  await step('close inspector', () => page.keyboard.press('i'), /window inspector closed/, 5000);
+  await step('close inspector', () => page.keyboard.press('i'), /window inspector closed/, 20000);
   // Every window from its shortcut, each closed again before the next.
   for (const [key, name] of [['p', 'plot'], ['c', 'cost curve'], ['l', 'shadows'],
                              ['r', 'parallax'], ['a', 'colour'], ['e', 'environment'],
                              ['m', 'shimmer'], ['F1', 'help']]) {
     await step(`open ${name}`, () => page.keyboard.press(key),
-               new RegExp(`window ${name} opened`));
+               new RegExp(`window ${name} opened`), 20000);
+    // A window's first measurement may hold the page for seconds (docs/web.md): the key
+    // is handled once it is done.
     await step(`close ${name}`, () => page.keyboard.press(key),
-               new RegExp(`window ${name} closed`), 5000);
+               new RegExp(`window ${name} closed`), 20000);
   }
 
   // A dropped file: a drop event on the canvas carrying the file's bytes.
@@ -124,6 +126,15 @@ try {
   await sleep(1000);
   report.storage = await page.evaluate(() => Object.fromEntries(
     Object.keys(localStorage).map(k => [k, localStorage.getItem(k)])));
+
+  // Lessons, last (a lesson sets the panes and the map): the menu's first lesson.
+  const [lx, ly] = (process.env.LESSON_ITEM || '200,40').split(',').map(Number);
+  await step('lesson 1 from the menu', async () => {
+    await page.mouse.click(170, 12);
+    await sleep(1000);
+    await page.mouse.click(lx, ly);
+  }, /lesson step 1 of/, 15000, 3000);
+
 } catch (e) {
   report.driverError = String(e.stack || e);
 } finally {

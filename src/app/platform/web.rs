@@ -109,6 +109,29 @@ pub fn restored(
     (s, Some(note))
 }
 
+/// The lesson step shown at the last report.
+static LESSON: Mutex<Option<usize>> = Mutex::new(None);
+
+/// Writes the lesson step to the page's console when it changed since the last call
+/// (`ndfscope: lesson step N of M: TITLE`, or `ndfscope: lesson closed`).
+pub fn report_lesson(step: Option<usize>, titles: &[&str]) {
+    let mut was = LESSON.lock().unwrap_or_else(|e| e.into_inner());
+    if *was == step {
+        return;
+    }
+    *was = step;
+    let line = match step {
+        Some(i) => format!(
+            "ndfscope: lesson step {} of {}: {}",
+            i + 1,
+            titles.len(),
+            titles.get(i).copied().unwrap_or("")
+        ),
+        None => "ndfscope: lesson closed".to_string(),
+    };
+    web_sys::console::info_1(&line.into());
+}
+
 /// The windows open at the last report.
 static OPEN_WINDOWS: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
 
