@@ -147,11 +147,21 @@ impl NdfApp {
         #[cfg(target_arch = "wasm32")]
         let (settings, note) = platform::web::restored(settings);
         let mut app = NdfApp::new(&cc.egui_ctx, settings);
-        #[cfg(target_arch = "wasm32")]
-        if note.is_some() {
-            app.start_note = note;
-        }
         app.gpu = panes::gpu::GpuPanes::new(cc.wgpu_render_state.as_ref());
+        // The web build says in the status line when the browser gives no GPU panes
+        // (WebGL2 has no compute shaders), with the note on the restored map if any.
+        #[cfg(target_arch = "wasm32")]
+        {
+            let no_gpu = app.gpu.is_none().then(|| {
+                "no GPU panes in this browser (WebGL2 has no compute shaders): the panes are drawn \
+                 from CPU renders"
+                    .to_string()
+            });
+            let notes: Vec<String> = no_gpu.into_iter().chain(note).collect();
+            if !notes.is_empty() {
+                app.start_note = Some(notes.join("; "));
+            }
+        }
         app
     }
 
