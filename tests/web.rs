@@ -309,6 +309,30 @@ fn step<'a>(r: &'a Run, name: &str) -> &'a Value {
         .unwrap_or_else(|| panic!("no step {name}"))
 }
 
+/// The step `name`, checked: its action raised no error, and the console said `text`
+/// after it (`what` names it in the failure).
+fn step_said<'a>(r: &'a Run, name: &str, text: &str, what: &str) -> &'a Value {
+    let s = step(r, name);
+    assert!(s["error"].is_null(), "{s}");
+    assert!(
+        s["seen"].as_str().is_some_and(|t| t.contains(text)),
+        "the console did not say {what}: {s}"
+    );
+    s
+}
+
+/// The pixels that differ between two screenshots in (x0, y0)..(x1, y1).
+fn changed(
+    a: &image::DynamicImage,
+    b: &image::DynamicImage,
+    (x0, y0, x1, y1): (u32, u32, u32, u32),
+) -> usize {
+    (x0..x1)
+        .flat_map(|x| (y0..y1).map(move |y| (x, y)))
+        .filter(|&(x, y)| a.get_pixel(x, y) != b.get_pixel(x, y))
+        .count()
+}
+
 #[test]
 fn the_panes_are_drawn_within_10_s_of_the_load_event() {
     let r = run_or_skip!();
@@ -391,13 +415,11 @@ fn the_console_holds_no_error() {
 #[test]
 fn a_click_on_a_pane_opens_the_inspector() {
     let r = run_or_skip!();
-    let s = step(r, "click a pane");
-    assert!(s["error"].is_null(), "{s}");
-    assert!(
-        s["seen"]
-            .as_str()
-            .is_some_and(|t| t.contains("window inspector opened")),
-        "the console did not say the inspector opened: {s}"
+    let s = step_said(
+        r,
+        "click a pane",
+        "window inspector opened",
+        "the inspector opened",
     );
     // And it is there to see: the right of the window changed from the last first-view
     // shot (the inspector docks on the right).
@@ -407,10 +429,7 @@ fn a_click_on_a_pane_opens_the_inspector() {
             .unwrap(),
     );
     let after = open(s["shot"].as_str().unwrap());
-    let changed = (980..1280)
-        .flat_map(|x| (100..700).map(move |y| (x, y)))
-        .filter(|&(x, y)| before.get_pixel(x, y) != after.get_pixel(x, y))
-        .count();
+    let changed = changed(&before, &after, (980, 100, 1280, 700));
     assert!(
         changed > 300 * 600 / 4,
         "only {changed} pixels changed where the inspector opens"
@@ -431,13 +450,7 @@ fn every_window_opens_and_closes_from_its_shortcut() {
         } else {
             "closed"
         };
-        assert!(s["error"].is_null(), "{s}");
-        assert!(
-            s["seen"]
-                .as_str()
-                .is_some_and(|t| t.contains(&format!("window {window} {verb}"))),
-            "{name}: the console did not say so: {s}"
-        );
+        step_said(r, name, &format!("window {window} {verb}"), name);
         opened += (verb == "opened") as usize;
     }
     assert_eq!(
@@ -469,10 +482,7 @@ fn opened(r: &Run, step_name: &str, file: &str) {
     let before = open(steps(r)[i - 1]["shot"].as_str().unwrap());
     let after = open(s["shot"].as_str().unwrap());
     for (x0, y0, x1, y1) in pane_cells() {
-        let changed = (x0..x1)
-            .flat_map(|x| (y0..y1).map(move |y| (x, y)))
-            .filter(|&(x, y)| before.get_pixel(x, y) != after.get_pixel(x, y))
-            .count();
+        let changed = changed(&before, &after, (x0, y0, x1, y1));
         let all = ((x1 - x0) * (y1 - y0)) as usize;
         assert!(
             changed * 20 >= all,
@@ -510,12 +520,10 @@ fn the_settings_are_kept_in_local_storage() {
 #[test]
 fn the_first_lesson_opens_from_the_menu() {
     let r = run_or_skip!();
-    let s = step(r, "lesson 1 from the menu");
-    assert!(s["error"].is_null(), "{s}");
-    assert!(
-        s["seen"]
-            .as_str()
-            .is_some_and(|t| t.contains("lesson step 1 of")),
-        "the console did not say the first lesson step is shown: {s}"
+    step_said(
+        r,
+        "lesson 1 from the menu",
+        "lesson step 1 of",
+        "the first lesson step is shown",
     );
 }

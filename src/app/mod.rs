@@ -279,24 +279,22 @@ impl NdfApp {
 
     /// The native dialog for an image that goes with the map (its colour, roughness or
     /// heights); None, with a status line saying so, when none was chosen.
-    fn pick_image(&mut self, what: &str) -> Option<PathBuf> {
+    fn pick_image(&mut self, kind: platform::dialog::Pick) -> Option<PathBuf> {
         // The web build: the browser's picker; the file comes back in a later frame
         // (handle_drops).
         #[cfg(target_arch = "wasm32")]
         {
-            let kind = match what {
-                "colour map" => platform::web::Pick::Colour,
-                "roughness map" => platform::web::Pick::Roughness,
-                _ => platform::web::Pick::Height,
-            };
             platform::web::pick(kind);
             return None;
         }
         #[allow(unreachable_code)]
-        let picked = platform::dialog::pick("images", &["png", "jpg", "jpeg", "tga", "exr"]);
+        let picked = platform::dialog::pick_for(kind);
         if picked.is_none() {
             self.status.set(
-                format!("no {what} chosen (the file dialog needs a desktop portal)"),
+                format!(
+                    "no {} chosen (the file dialog needs a desktop portal)",
+                    kind.what()
+                ),
                 false,
             );
         }
@@ -381,7 +379,7 @@ impl NdfApp {
         #[cfg(target_arch = "wasm32")]
         return platform::web::pick(platform::web::Pick::Map);
         #[cfg(not(target_arch = "wasm32"))]
-        match platform::dialog::pick("maps", &["png", "jpg", "jpeg", "tga", "exr"]) {
+        match platform::dialog::pick_for(platform::dialog::Pick::Map) {
             Some(p) => self.open_path(&p),
             None => self.status.set(
                 "no file chosen (without a desktop file dialog, drop a file on the window or \
@@ -439,19 +437,19 @@ impl NdfApp {
             Action::OpenMeshDialog => self.open_mesh_dialog(),
             Action::UseMeshTexture => self.use_mesh_texture(),
             Action::PickColourMap => {
-                if let Some(p) = self.pick_image("colour map") {
+                if let Some(p) = self.pick_image(platform::dialog::Pick::Colour) {
                     self.settings.map.color = Some(p);
                     self.reload();
                 }
             }
             Action::PickRoughnessMap => {
-                if let Some(p) = self.pick_image("roughness map") {
+                if let Some(p) = self.pick_image(platform::dialog::Pick::Roughness) {
                     self.settings.map.roughness = Some(p);
                     self.reload();
                 }
             }
             Action::PickHeightMap => {
-                if let Some(p) = self.pick_image("height map") {
+                if let Some(p) = self.pick_image(platform::dialog::Pick::Height) {
                     self.open_height_path(&p);
                 }
             }
@@ -944,7 +942,7 @@ impl NdfApp {
         {
             let files: Vec<_> = ui.input(|i| i.raw.dropped_files.clone());
             if let Some(f) = files.into_iter().next() {
-                platform::web::receive(f, ui.ctx().clone());
+                platform::web::receive(f);
             }
             use platform::web::{Pick, take_opened};
             if let Some(p) = take_opened(Pick::Map).last() {

@@ -2,23 +2,15 @@
 //! id `ndfscope`, through eframe's web runner. What differs from the desktop stays behind
 //! `cfg(target_arch = "wasm32")` where it is, with its reason.
 
+pub use super::dialog::Pick;
 use ndfscope_core::map::memory;
 use std::path::PathBuf;
 use std::sync::Mutex;
 use wasm_bindgen::JsCast;
 
-/// What a file read in the page is for: the file picker is asked by one of the app's
-/// buttons, and its answer comes back frames later.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-pub enum Pick {
-    Map,
-    Colour,
-    Roughness,
-    Height,
-    Environment,
-}
-
-/// Files read (picked or dropped) and held in memory, to be opened by the next frame.
+/// Files read (picked or dropped) and held in memory, to be opened by the next frame:
+/// the picker is asked by one of the app's buttons, and its answer comes back frames
+/// later, with what it was asked for.
 static OPENED: Mutex<Vec<(Pick, PathBuf)>> = Mutex::new(Vec::new());
 /// The app's context, to wake it when a file has been read.
 static CTX: Mutex<Option<egui::Context>> = Mutex::new(None);
@@ -47,8 +39,7 @@ fn console_error(what: &str) {
 }
 
 /// A dropped file: its bytes read, held as `/dropped/NAME` and opened as the map.
-pub fn receive(f: egui::DroppedFileHandle, ctx: egui::Context) {
-    *CTX.lock().unwrap_or_else(|e| e.into_inner()) = Some(ctx);
+pub fn receive(f: egui::DroppedFileHandle) {
     wasm_bindgen_futures::spawn_local(async move {
         let path = PathBuf::from("/dropped").join(f.path());
         match f.bytes_async().await {
@@ -61,10 +52,7 @@ pub fn receive(f: egui::DroppedFileHandle, ctx: egui::Context) {
 /// The browser's file picker for `kind`; the chosen file is held as `/picked/NAME` and
 /// handed to whoever takes `kind` ([`take_opened`]) once read.
 pub fn pick(kind: Pick) {
-    let (what, extensions): (&str, &[&str]) = match kind {
-        Pick::Environment => ("environments", &["exr", "hdr"]),
-        _ => ("images", &["png", "jpg", "jpeg", "tga", "exr"]),
-    };
+    let (what, extensions) = kind.filter();
     wasm_bindgen_futures::spawn_local(async move {
         let picked = rfd::AsyncFileDialog::new()
             .add_filter(what, extensions)

@@ -237,7 +237,7 @@ impl ExportDialog {
                     if ui.button("Map...").clicked()
                         && let Some(p) = crate::app::platform::dialog::pick(
                             "images",
-                            &["png", "jpg", "jpeg", "tga", "exr"],
+                            crate::app::platform::dialog::IMAGES,
                         )
                     {
                         self.roughness_map = Some(p);

@@ -462,7 +462,9 @@ impl EnvState {
             }
             #[cfg(not(target_arch = "wasm32"))]
             if ui.button("Open…").clicked()
-                && let Some(p) = crate::app::platform::dialog::pick("environments", &["exr", "hdr"])
+                && let Some(p) = crate::app::platform::dialog::pick_for(
+                    crate::app::platform::dialog::Pick::Environment,
+                )
             {
                 self.choice.spec = p.display().to_string();
             }
