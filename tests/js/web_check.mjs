@@ -58,9 +58,13 @@ try {
   t0 = Date.now();
   await page.goto(url, { waitUntil: 'load' });
   report.loaded = now();
-  // The first view: a screenshot every half second for 10 s after the load event.
+  // The first view: a screenshot every half second for 10 s after the load event (a
+  // screenshot waits for the page's next frame, so a half second that passed while one
+  // was taken is skipped).
   const loadedAt = Date.now();
-  for (let i = 1; i <= 20; i++) {
+  for (let i = 1; ; i++) {
+    i = Math.max(i, Math.ceil((Date.now() - loadedAt) / 500));
+    if (i > 20) break;
     await sleep(Math.max(0, loadedAt + i * 500 - Date.now()));
     const t = now();
     report.shots.push({ t, after_load: (Date.now() - loadedAt) / 1000,
@@ -78,16 +82,19 @@ try {
   const [px, py] = (process.env.PANE_CLICK || '580,400').split(',').map(Number);
   await step('click a pane', () => page.mouse.click(px, py), /window inspector opened/);
   await step('close inspector', () => page.keyboard.press('i'), /window inspector closed/, 20000);
-  // Every window from its shortcut, each closed again before the next.
-  for (const [key, name] of [['p', 'plot'], ['c', 'cost curve'], ['l', 'shadows'],
-                             ['r', 'parallax'], ['a', 'colour'], ['e', 'environment'],
-                             ['m', 'shimmer'], ['F1', 'help']]) {
+  // Every window from its shortcut, each closed again before the next. Only the console
+  // is read for these steps, so their screenshots are taken soon after; the last one, the
+  // picture the drop below is compared with, after the usual settling time.
+  const windows = [['p', 'plot'], ['c', 'cost curve'], ['l', 'shadows'], ['r', 'parallax'],
+                   ['a', 'colour'], ['e', 'environment'], ['m', 'shimmer'], ['F1', 'help']];
+  for (const [n, [key, name]] of windows.entries()) {
     await step(`open ${name}`, () => page.keyboard.press(key),
-               new RegExp(`window ${name} opened`), 20000);
+               new RegExp(`window ${name} opened`), 20000, 300);
     // A window's first measurement may hold the page for seconds (docs/web.md): the key
     // is handled once it is done.
     await step(`close ${name}`, () => page.keyboard.press(key),
-               new RegExp(`window ${name} closed`), 20000);
+               new RegExp(`window ${name} closed`), 20000,
+               n + 1 === windows.length ? 1500 : 300);
   }
 
   // A dropped file: a drop event on the canvas carrying the file's bytes.

@@ -368,8 +368,15 @@ impl ParallaxState {
         }
     }
 
-    /// Take a result that came.
+    /// Take a measurement that came; a closed window stops the one running (at its next
+    /// stage) and measures again when it opens.
     pub fn poll(&mut self) {
+        if !self.open && self.busy() {
+            // Dropping the worker supersedes its job.
+            self.worker = None;
+            self.submitted = None;
+            return;
+        }
         if !self.open && self.asking.is_some() {
             // Closed while it asked: as Cancel.
             self.answer(Answer::Cancel);

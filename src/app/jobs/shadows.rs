@@ -369,8 +369,16 @@ impl ShadowsState {
         out
     }
 
-    /// Take a result that came.
+    /// Take a result that came; when nothing wants the figures any more (the window
+    /// closed, the panes' shadows off) the running job stops (at its next stage) and
+    /// they are measured again when wanted.
     pub fn poll(&mut self) {
+        if !self.wanted() && self.busy() {
+            // Dropping the worker supersedes its job.
+            self.worker = None;
+            self.submitted = None;
+            return;
+        }
         if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
             self.result = Some(r);
         }

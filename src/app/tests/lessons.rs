@@ -19,7 +19,10 @@ fn frames(h: &mut Harness<'_, TestApp>, n: usize) {
     }
 }
 
-/// Wait for the map that a step asked for, with everything it needs.
+/// Wait for the map that a step asked for, with everything its panes need. The windows'
+/// measurements a step starts (the colour window's on the 2k bricks, the shadows
+/// window's horizon maps) are not waited for: the steps assert what the lesson set, and
+/// a later step goes on while they run, as a person clicking Next does.
 fn loaded(h: &mut Harness<'_, TestApp>, spec_contains: &str) {
     let start = std::time::Instant::now();
     loop {
@@ -30,7 +33,8 @@ fn loaded(h: &mut Harness<'_, TestApp>, spec_contains: &str) {
             .loaded
             .as_ref()
             .is_some_and(|l| l.spec.spec.contains(spec_contains))
-            && !app.busy();
+            && !app.work.busy()
+            && app.panes.pending.click.is_none();
         if ok {
             break;
         }

@@ -10,7 +10,8 @@ use crate::app::jobs::converge::RefKey;
 use crate::app::jobs::data::Source;
 use crate::app::settings::{HeatKind, Settings, ViewMode, default_panes};
 use crate::app::tests::{
-    build_app, harness, label_text, perspective_settings, settle, sized_harness, vulkan_setup,
+    TestApp, build_app, harness, label_text, perspective_settings, settle, sized_harness,
+    vulkan_setup,
 };
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -91,7 +92,15 @@ fn the_reference_grows_while_the_view_rests_and_restarts_when_it_changes() {
     let mut h = harness(s);
     let start = Instant::now();
     let mut seen: Vec<(usize, f64)> = Vec::new();
-    while seen.len() < 4 {
+    let done = |h: &Harness<'_, TestApp>| {
+        let s = &h.state().settings;
+        let sh = h.state().work.shown.as_ref();
+        sh.is_some_and(|sh| sh.accum.done(s.reference_target, s.reference_cap))
+    };
+    // Four states, or as many as the UI saw before the reference was done: a UI thread
+    // slower than the batches (a loaded machine) sees only the newest of them (once, with
+    // the app tests sharing 2 cores, the UI saw 16144 spp first, then the cap).
+    while seen.len() < 4 && !(seen.len() >= 2 && done(&h)) {
         h.step();
         if let Some(sh) = &h.state().work.shown
             && seen.last().is_none_or(|l| l.0 != sh.accum.spp())
@@ -101,19 +110,15 @@ fn the_reference_grows_while_the_view_rests_and_restarts_when_it_changes() {
         assert!(start.elapsed() < Duration::from_secs(300), "{seen:?}");
         std::thread::sleep(Duration::from_millis(5));
     }
-    // The first batch is 8 spp; a UI thread slower than the batches (a loaded machine)
-    // first sees a later state, as the app keeps only the newest.
+    // The first batch is 8 spp; a UI thread slower than the batches first sees a later
+    // state, as the app keeps only the newest.
     assert!(seen[0].0 >= 8, "{seen:?}");
     for w in seen.windows(2) {
         assert!(w[1].0 > w[0].0 && w[1].1 < w[0].1, "{seen:?}");
     }
     // Still refining, unless the batches reached the target first (on a loaded machine
     // the UI sees fewer of them: CI once failed here while another build ran).
-    let done = h.state().work.shown.as_ref().is_some_and(|sh| {
-        let s = &h.state().settings;
-        sh.accum.done(s.reference_target, s.reference_cap)
-    });
-    assert!(h.state().work.converging() || done, "{seen:?}");
+    assert!(h.state().work.converging() || done(&h), "{seen:?}");
     h.state_mut().settings.camera.elevation_deg = 25.0;
     let changed = Instant::now();
     let key = {

@@ -362,3 +362,26 @@ fn the_gpu_panes_draw_the_shadows() {
         assert!(peak > 0.0 && worst <= 1e-3 * peak + 1e-4, "{i}: {worst}");
     }
 }
+
+/// A closed window's measurement stops (a lesson goes on past windows whose figures take
+/// long on the 2k bricks): closing the Shadows window while it measures leaves nothing
+/// running and no result, and opening it again measures again, to a result.
+#[test]
+fn closing_the_shadows_window_stops_its_measurement() {
+    let mut h = harness(shadow_settings());
+    settle(&mut h);
+    h.state_mut().shadows.open = true;
+    h.step();
+    assert!(h.state().shadows.busy(), "the open window measures");
+    h.state_mut().shadows.open = false;
+    h.step();
+    let app = h.state();
+    assert!(!app.shadows.busy(), "the closed window still measures");
+    assert!(
+        app.shadows.result.is_none(),
+        "a result of a stopped measurement"
+    );
+    h.state_mut().shadows.open = true;
+    settle(&mut h);
+    assert!(matches!(h.state().shadows.result, Some(Ok(_))));
+}

@@ -254,7 +254,15 @@ impl ColourState {
         self.worker.as_ref().is_some_and(|w| w.busy())
     }
 
+    /// Take a result that came; a closed window stops the one running (at its next
+    /// stage) and measures again when it opens.
     pub fn poll(&mut self) {
+        if !self.open && self.busy() {
+            // Dropping the worker supersedes its job.
+            self.worker = None;
+            self.submitted = None;
+            return;
+        }
         if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {
             self.result = Some(r);
         }
