@@ -66,13 +66,25 @@ env -u RUSTC -u RUSTDOC -u RUSTC_WRAPPER -u RUSTUP_TOOLCHAIN -u CARGO -u CARGO_T
 
 site=target/web/site
 if [ "$profile" != web ]; then site=target/web/site-$profile; fi
+wasm_in="target/web/wasm32-unknown-unknown/$profile/ndfscope.wasm"
+made_by="$(wasm-bindgen --version)"
+# A site made from this .wasm, page and wasm-bindgen already (tests/web.rs runs this after
+# .ci/run's own build): kept.
+if [ -f "$site/ndfscope_bg.wasm" ] && [ "$site/ndfscope_bg.wasm" -nt "$wasm_in" ] \
+    && cmp -s web/index.html "$site/index.html" \
+    && [ "$(cat "$site/.made-by" 2> /dev/null)" = "$made_by" ]; then
+    wasm="$site/ndfscope_bg.wasm"
+    echo "web.sh: the site ($profile) in $site is up to date; ndfscope_bg.wasm $(stat -c %s "$wasm") bytes"
+    exit 0
+fi
 rm -rf "$site.tmp"
 mkdir -p "$site.tmp"
 # Without the name section (function names for a debugger: a third of the file). wasm-opt
 # -Os (binaryen) was measured and does not pay: docs/web.md.
 wasm-bindgen --target web --no-typescript --remove-name-section --out-dir "$site.tmp" \
-    "target/web/wasm32-unknown-unknown/$profile/ndfscope.wasm"
+    "$wasm_in"
 cp web/index.html "$site.tmp/"
+echo "$made_by" > "$site.tmp/.made-by"
 rm -rf "$site"
 mv "$site.tmp" "$site"
 wasm="$site/ndfscope_bg.wasm"
