@@ -82,14 +82,15 @@ try {
   const [px, py] = (process.env.PANE_CLICK || '580,400').split(',').map(Number);
   await step('click a pane', () => page.mouse.click(px, py), /window inspector opened/);
   await step('close inspector', () => page.keyboard.press('i'), /window inspector closed/, 20000);
-  // Every window from its shortcut, each closed again before the next. Only the console
-  // is read for these steps, so their screenshots are taken soon after; the last one, the
-  // picture the drop below is compared with, after the usual settling time.
+  // Every window from its shortcut, each closed again before the next. An open window
+  // settles as long as the other steps (its measurement starts: the console would show
+  // its errors); only the console is read after a close, so its screenshot is taken
+  // soon, but for the last one, the picture the drop below is compared with.
   const windows = [['p', 'plot'], ['c', 'cost curve'], ['l', 'shadows'], ['r', 'parallax'],
                    ['a', 'colour'], ['e', 'environment'], ['m', 'shimmer'], ['F1', 'help']];
   for (const [n, [key, name]] of windows.entries()) {
     await step(`open ${name}`, () => page.keyboard.press(key),
-               new RegExp(`window ${name} opened`), 20000, 300);
+               new RegExp(`window ${name} opened`), 20000);
     // A window's first measurement may hold the page for seconds (docs/web.md): the key
     // is handled once it is done.
     await step(`close ${name}`, () => page.keyboard.press(key),
