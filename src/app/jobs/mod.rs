@@ -292,6 +292,22 @@ impl<Q: Send + 'static, R: Send + 'static> Worker<Q, R> {
     }
 }
 
+/// Stop a window's job that nothing wants any more (its window closed): dropping the
+/// worker supersedes the job (it stops at its next stage), and forgetting what was asked
+/// makes the window ask again when it is wanted. True when it stopped one.
+pub fn stop_unwanted<Q: Send + 'static, R: Send + 'static, K>(
+    wanted: bool,
+    worker: &mut Option<Worker<Q, R>>,
+    submitted: &mut Option<K>,
+) -> bool {
+    if wanted || !worker.as_ref().is_some_and(|w| w.busy()) {
+        return false;
+    }
+    *worker = None;
+    *submitted = None;
+    true
+}
+
 /// Run `f`, turning a panic into an error message (a method that cannot evaluate must
 /// not take the app down).
 pub fn guarded<T>(what: &str, f: impl FnOnce() -> T) -> Result<T, String> {

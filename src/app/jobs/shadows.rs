@@ -373,10 +373,7 @@ impl ShadowsState {
     /// closed, the panes' shadows off) the running job stops (at its next stage) and
     /// they are measured again when wanted.
     pub fn poll(&mut self) {
-        if !self.wanted() && self.busy() {
-            // Dropping the worker supersedes its job.
-            self.worker = None;
-            self.submitted = None;
+        if crate::app::jobs::stop_unwanted(self.wanted(), &mut self.worker, &mut self.submitted) {
             return;
         }
         if let Some(r) = self.worker.as_mut().and_then(|w| w.poll()) {

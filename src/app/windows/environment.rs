@@ -336,10 +336,7 @@ impl EnvState {
     /// Take a measurement that came; a closed window stops the one running (at its next
     /// stage) and measures again when it opens.
     pub fn poll(&mut self) {
-        if !self.open && self.busy() {
-            // Dropping the worker supersedes its job.
-            self.worker = None;
-            self.submitted = None;
+        if crate::app::jobs::stop_unwanted(self.open, &mut self.worker, &mut self.submitted) {
             return;
         }
         if !self.open && self.asking.is_some() {

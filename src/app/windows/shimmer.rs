@@ -322,10 +322,7 @@ impl ShimmerWindow {
     /// Take a measurement that came; a closed window stops the one running (at its
     /// next stage: it takes every core) and measures again when it opens.
     pub fn poll(&mut self) {
-        if !self.open && self.busy() {
-            // Dropping the worker supersedes its job.
-            self.worker = None;
-            self.submitted = None;
+        if crate::app::jobs::stop_unwanted(self.open, &mut self.worker, &mut self.submitted) {
             return;
         }
         if !self.open
